@@ -1,0 +1,25 @@
+#pragma once
+// Subcommands of the chaintune executable: each parses into an options struct and calls one
+// library entry point (the apps are thin).
+
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace chaintune::app {
+
+struct CommonOptions {
+  std::string study;                // STUDY file
+  std::string out;                  // --out DIR ("" = write nothing, print only)
+  std::vector<std::string> sets;    // --set key.path=value
+  bool force = false;               // --force: reuse a non-empty DIR
+  bool quiet = false;               // -q
+};
+
+void add_common_options(CLI::App& cmd, CommonOptions& o, bool out_required);
+
+// Returns the process exit code. Throws InputError for bad input.
+int run_simulate(const CommonOptions& o);
+
+}  // namespace chaintune::app

@@ -1,0 +1,65 @@
+// chaintune: simulate, verify and tune the finite-time switching tracking controller.
+// Exit codes: 0 success, 2 bad input (file, key, value, command line), 1 any other failure.
+
+#include <cstdio>
+#include <exception>
+#include <functional>
+
+#include "chaintune/core/error.h"
+#include "commands.h"
+
+namespace chaintune::app {
+
+void add_common_options(CLI::App& cmd, CommonOptions& o, bool out_required) {
+  cmd.add_option("STUDY", o.study, "study file (TOML), see docs/study-file.md")->required();
+  auto* out = cmd.add_option("--out", o.out, "output folder (created if missing)");
+  if (out_required) out->required();
+  cmd.add_option("--set", o.sets, "override a study key: key.path=value (repeatable)");
+  cmd.add_flag("--force", o.force, "write into an existing non-empty output folder");
+  cmd.add_flag("-q,--quiet", o.quiet, "no progress or notes on stderr");
+}
+
+namespace {
+
+int do_main(int argc, char** argv) {
+  CLI::App app{"chaintune: finite-time switching tracking control of extended chained-form "
+               "systems (simulate, verify, tune)"};
+  app.set_version_flag("--version", CHAINTUNE_VERSION);
+  app.require_subcommand(1);
+
+  CommonOptions sim_opts;
+  auto* sim = app.add_subcommand(
+      "simulate", "one closed-loop run: summary.json, trajectory.csv, study.resolved.toml");
+  add_common_options(*sim, sim_opts, false);
+  std::function<int()> action;
+  sim->callback([&] { action = [&] { return run_simulate(sim_opts); }; });
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "chaintune: %s (see --help)\n", e.what());
+    return 2;
+  }
+  return action();
+}
+
+}  // namespace
+}  // namespace chaintune::app
+
+int main(int argc, char** argv) {
+  try {
+    return chaintune::app::do_main(argc, argv);
+  } catch (const chaintune::InputError& e) {
+    std::fprintf(stderr, "chaintune: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "chaintune: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,3 @@
+chaintune_module(control
+  SOURCES src/lemma4.cc src/theorem5.cc
+  DEPS chaintune::model)

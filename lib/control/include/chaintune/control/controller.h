@@ -1,0 +1,55 @@
+#pragma once
+// The interface between the simulator and a control law, so that baselines can be added
+// without touching the simulator. A Controller object is per-run state: the simulator clones
+// a prototype at the start of every run, so runs share nothing mutable.
+
+#include <array>
+#include <cstddef>
+#include <memory>
+#include <span>
+
+#include "chaintune/model/plant.h"
+#include "chaintune/model/target.h"
+
+namespace chaintune::control {
+
+// What the controller sees at a sample.
+struct ControlInput {
+  double t = 0.0;
+  model::PlantState x;       // measured plant state
+  model::ErrorState z;       // error coordinates (from x and ref)
+  model::TargetSample ref;   // target position, f, f', f''
+  // The true disturbances at t. Only an oracle sign estimate may read them; an implementable
+  // law (Remark 7) must not.
+  double d1_true = 0.0, d2_true = 0.0;
+};
+
+// What the controller commands, with the parts the metrics and the verifier look at.
+struct ControlOutput {
+  double tau1 = 0.0, tau2 = 0.0;    // commanded torques (before actuator saturation)
+  double tau1h = 0.0, tau2h = 0.0;  // nominal parts: v_2, v_3 of Lemma 4 (16), (17)
+  double tau1r = 0.0, tau2r = 0.0;  // switching parts: filter outputs (16), (17)
+  double eps1 = 0.0, eps2 = 0.0;    // sliding variables as the controller sees them
+  double s1 = 0.0, s2 = 0.0;        // the sign (or its implicit substitute) fed to the filters
+};
+
+class Controller {
+ public:
+  static constexpr std::size_t kMaxContinuousStates = 4;
+
+  virtual ~Controller() = default;
+  // A fresh copy with the same gains and reset internal state.
+  [[nodiscard]] virtual std::unique_ptr<Controller> clone() const = 0;
+
+  // Sampled-data use: called once per control period with the measurement at t_k; returns the
+  // torque to hold on [t_k, t_k + period) and advances the internal state to t_k + period.
+  virtual ControlOutput sample(const ControlInput& in) = 0;
+
+  // Continuous-time use (the idealised law): the controller's own states xc (filters), their
+  // derivatives dxc, and the torque at this instant. Does not change the object.
+  [[nodiscard]] virtual std::size_t continuous_states() const = 0;
+  virtual ControlOutput continuous(const ControlInput& in, std::span<const double> xc,
+                                   std::span<double> dxc) const = 0;
+};
+
+}  // namespace chaintune::control

@@ -1,0 +1,43 @@
+#pragma once
+// Lemma 4, (6)-(8): finite-time stabiliser of an integrator chain z1' = z2, ..., zn' = u.
+// One implementation for any length n and any k; both subsystems of Theorem 5 use it.
+
+#include <cstddef>
+#include <span>
+#include <vector>
+
+namespace chaintune::control {
+
+class Lemma4Chain {
+ public:
+  // Largest chain the stack-only evaluation supports (the paper needs n = 2 and 3).
+  static constexpr std::size_t kMaxLength = 16;
+
+  // k in (-1, 0]; l_i (any finite value; Lemma 4 asks l_i > 0, the verifier checks it);
+  // beta_0..beta_{n-1} > 0. Requires every weight r_i > 0 so that the exponents exist.
+  // Throws std::invalid_argument on a violated precondition.
+  Lemma4Chain(double k, std::vector<double> l, std::vector<double> beta);
+
+  // (7): r_1 = 1, r_{i+1} = r_i + k.
+  [[nodiscard]] static std::vector<double> weights(std::size_t n, double k);
+  // (7): beta_0 = r_2, (beta_i + 1) r_{i+1} = (beta_{i-1} + 1) r_i.
+  [[nodiscard]] static std::vector<double> beta_from_relation(std::size_t n, double k);
+
+  [[nodiscard]] std::size_t size() const { return l_.size(); }
+  [[nodiscard]] double k() const { return k_; }
+  [[nodiscard]] const std::vector<double>& l() const { return l_; }
+  [[nodiscard]] const std::vector<double>& beta() const { return beta_; }
+  [[nodiscard]] const std::vector<double>& r() const { return r_; }
+
+  // (8): u = v_n(z); z.size() must equal size(). Allocates nothing.
+  [[nodiscard]] double control(std::span<const double> z) const;
+  // All virtual controls v_1..v_n into v (size n).
+  void virtual_controls(std::span<const double> z, std::span<double> v) const;
+
+ private:
+  double k_;
+  std::vector<double> l_, beta_, r_;
+  std::vector<double> exponent_;  // (r_i + k) / (r_i beta_{i-1})
+};
+
+}  // namespace chaintune::control

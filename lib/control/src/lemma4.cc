@@ -1,0 +1,61 @@
+#include "chaintune/control/lemma4.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "chaintune/core/math.h"
+
+namespace chaintune::control {
+
+std::vector<double> Lemma4Chain::weights(std::size_t n, double k) {
+  std::vector<double> r(n);
+  for (std::size_t i = 0; i < n; ++i) r[i] = 1.0 + static_cast<double>(i) * k;
+  return r;
+}
+
+std::vector<double> Lemma4Chain::beta_from_relation(std::size_t n, double k) {
+  const std::vector<double> r = weights(n + 1, k);
+  std::vector<double> beta(n);
+  if (n == 0) return beta;
+  beta[0] = r[1];  // beta_0 = r_2
+  for (std::size_t i = 1; i < n; ++i) beta[i] = (beta[i - 1] + 1.0) * r[i - 1] / r[i] - 1.0;
+  return beta;
+}
+
+Lemma4Chain::Lemma4Chain(double k, std::vector<double> l, std::vector<double> beta)
+    : k_(k), l_(std::move(l)), beta_(std::move(beta)) {
+  const std::size_t n = l_.size();
+  if (n == 0 || n > kMaxLength)
+    throw std::invalid_argument("Lemma4Chain: length must be 1.." + std::to_string(kMaxLength));
+  if (beta_.size() != n) throw std::invalid_argument("Lemma4Chain: beta must have n entries");
+  if (!(k > -1.0 && k <= 0.0)) throw std::invalid_argument("Lemma4Chain: k must be in (-1, 0]");
+  r_ = weights(n, k);
+  exponent_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(r_[i] > 0.0)) throw std::invalid_argument("Lemma4Chain: weight r_i <= 0");
+    if (!(beta_[i] > 0.0) || !std::isfinite(beta_[i]))
+      throw std::invalid_argument("Lemma4Chain: beta_i must be > 0");
+    if (!std::isfinite(l_[i])) throw std::invalid_argument("Lemma4Chain: l_i must be finite");
+    exponent_[i] = (r_[i] + k) / (r_[i] * beta_[i]);
+  }
+}
+
+void Lemma4Chain::virtual_controls(std::span<const double> z, std::span<double> v) const {
+  double v_prev = 0.0;  // v_0 = 0
+  for (std::size_t i = 0; i < l_.size(); ++i) {
+    // (8): w_i = sig(z_i)^beta_{i-1} - sig(v_{i-1})^beta_{i-1}
+    const double w = sig(z[i], beta_[i]) - sig(v_prev, beta_[i]);
+    //      v_i = -l_i sig(w_i)^((r_i + k) / (r_i beta_{i-1}))
+    v_prev = -l_[i] * sig(w, exponent_[i]);
+    v[i] = v_prev;
+  }
+}
+
+double Lemma4Chain::control(std::span<const double> z) const {
+  double v[kMaxLength];
+  virtual_controls(z, std::span<double>(v, l_.size()));
+  return v[l_.size() - 1];
+}
+
+}  // namespace chaintune::control

@@ -1,0 +1,1 @@
+chaintune_module(core SOURCES src/error.cc)

@@ -1,0 +1,34 @@
+#pragma once
+// Bad user input is reported by one exception type with a precise, one-line message
+// (STYLE.md: three tiers of errors). Expected numerical outcomes never throw.
+
+#include <stdexcept>
+#include <string>
+
+namespace chaintune {
+
+// Where a value came from: a file and line (line 0 when unknown), and its key path.
+struct SourceLocation {
+  std::string file;      // study file path, or "--set" for a command-line override
+  int line = 0;          // 1-based; 0 when the value has no line (e.g. a missing key)
+  std::string key_path;  // e.g. "controller.sub1.l"
+};
+
+// Thrown for bad user input: the message reads
+//   FILE:LINE: key.path: expected <expected>, got <got>
+class InputError : public std::runtime_error {
+ public:
+  InputError(SourceLocation where, const std::string& expected, const std::string& got);
+  // For errors that are not about one value (e.g. an unreadable file).
+  explicit InputError(const std::string& message);
+
+  [[nodiscard]] const SourceLocation& where() const { return where_; }
+
+ private:
+  SourceLocation where_;
+};
+
+// Formats a number for messages: shortest form that round-trips.
+[[nodiscard]] std::string format_number(double x);
+
+}  // namespace chaintune

@@ -1,0 +1,27 @@
+#pragma once
+// Study files (TOML): strict loading with `--set key.path=value` overrides, and the resolved
+// form (every default filled in) that repeats a run exactly. Keys: docs/study-file.md.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "chaintune/sim/study.h"
+
+namespace chaintune::io {
+
+// Loads and validates a study file. `overrides` are "key.path=value" strings whose values are
+// TOML values ("0.002", "\"rk78\"", "[1, 2]"). Throws InputError with
+// "FILE:LINE: key.path: expected ..., got ..." on any problem.
+[[nodiscard]] sim::Study load_study(const std::string& path,
+                                    const std::vector<std::string>& overrides = {});
+
+// The same from text; `name` is used in messages, relative CSV paths resolve from `base_dir`.
+[[nodiscard]] sim::Study parse_study(std::string_view text, const std::string& name,
+                                     const std::vector<std::string>& overrides = {},
+                                     const std::string& base_dir = ".");
+
+// The study as TOML with every key written out; load_study of it gives the same study.
+[[nodiscard]] std::string resolved_study_toml(const sim::Study& study);
+
+}  // namespace chaintune::io

@@ -1,0 +1,84 @@
+#pragma once
+// Strict reading of a TOML table: every key read is marked, every key not read is an error,
+// and every error names the file, the line, the key path and what was expected.
+
+#include <array>
+#include <optional>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "chaintune/core/error.h"
+
+namespace chaintune::io {
+
+// An allowed interval for a number, with its description for messages ("> 0", "in (-1, 0]").
+struct Range {
+  double lo = -INFINITY, hi = INFINITY;
+  bool lo_open = false, hi_open = false;
+  bool allow_infinite = false;
+  [[nodiscard]] bool contains(double x) const;
+  [[nodiscard]] std::string describe() const;
+
+  static Range any() { return {}; }
+  static Range positive() { return {0.0, INFINITY, true, false}; }
+  static Range non_negative() { return {0.0, INFINITY, false, false}; }
+  static Range open_closed(double lo, double hi) { return {lo, hi, true, false}; }
+  static Range closed(double lo, double hi) { return {lo, hi, false, false}; }
+};
+
+class TableReader {
+ public:
+  // `table` may be null (an absent section): then every read gives its default.
+  TableReader(const toml::table* table, std::string key_path, std::string file);
+
+  [[nodiscard]] bool has(std::string_view key) const;
+  [[nodiscard]] double number(std::string_view key, double fallback, const Range& range);
+  [[nodiscard]] std::optional<double> optional_number(std::string_view key, const Range& range);
+  [[nodiscard]] long integer(std::string_view key, long fallback, long lo, long hi);
+  [[nodiscard]] std::optional<long> optional_integer(std::string_view key, long lo, long hi);
+  [[nodiscard]] std::string string(std::string_view key, std::string fallback);
+  // One of `names`; a bad value lists the valid ones.
+  [[nodiscard]] std::string choice(std::string_view key, std::string fallback,
+                                   const std::vector<std::string>& names);
+  // A number array; `size` < 0 means any length >= 1.
+  [[nodiscard]] std::optional<std::vector<double>> optional_numbers(std::string_view key, int size,
+                                                                    const Range& range);
+  [[nodiscard]] std::vector<double> numbers(std::string_view key, std::vector<double> fallback,
+                                            int size, const Range& range);
+  template <std::size_t N>
+  [[nodiscard]] std::array<double, N> pair_or_array(std::string_view key, std::array<double, N> fb,
+                                                    const Range& range) {
+    auto v = numbers(key, std::vector<double>(fb.begin(), fb.end()), static_cast<int>(N), range);
+    std::array<double, N> out{};
+    for (std::size_t i = 0; i < N; ++i) out[i] = v[i];
+    return out;
+  }
+  // A sub-table (null reader if absent). A non-table value there is an error.
+  [[nodiscard]] TableReader table(std::string_view key);
+
+  // Throws InputError for the first key that was never read.
+  void finish() const;
+
+  // Location of a key (or of this table when the key is absent), for cross-field errors.
+  [[nodiscard]] SourceLocation where(std::string_view key) const;
+  [[nodiscard]] const std::string& key_path() const { return path_; }
+  [[nodiscard]] const std::string& file() const { return file_; }
+
+ private:
+  [[nodiscard]] std::string child_path(std::string_view key) const;
+  [[nodiscard]] SourceLocation where_node(const toml::node& n, std::string_view key) const;
+  const toml::node* get(std::string_view key);
+
+  const toml::table* table_;
+  std::string path_, file_;
+  std::set<std::string, std::less<>> used_;
+};
+
+// Describes a node for "got ..." in messages: a value, or its type.
+[[nodiscard]] std::string describe_node(const toml::node& n);
+
+}  // namespace chaintune::io

@@ -1,0 +1,140 @@
+#include "chaintune/io/outputs.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "chaintune/core/error.h"
+
+namespace chaintune::io {
+
+namespace fs = std::filesystem;
+
+void OutputDir::check(const std::string& dir, bool force) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return;
+  if (!fs::is_directory(dir, ec))
+    throw InputError({dir, 0, "--out"}, "a folder", "an existing file");
+  if (!force && !fs::is_empty(dir, ec))
+    throw InputError({dir, 0, "--out"}, "a new or empty folder (or --force)",
+                     "a folder that is not empty");
+}
+
+OutputDir::OutputDir(std::string dir) : dir_(std::move(dir)) {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec) throw std::runtime_error(dir_ + ": cannot create the output folder: " + ec.message());
+}
+
+void OutputDir::write(const std::string& name, const std::string& content) const {
+  const fs::path final_path = fs::path(dir_) / name;
+  const fs::path tmp = fs::path(dir_) / ("." + name + ".tmp." + std::to_string(::getpid()));
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << content;
+    out.flush();
+    if (!out) throw std::runtime_error(tmp.string() + ": write failed");
+  }
+  std::error_code ec;
+  fs::rename(tmp, final_path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error(final_path.string() + ": cannot rename into place");
+  }
+}
+
+namespace {
+
+nlohmann::json optional_json(const std::optional<double>& x) {
+  return x ? nlohmann::json(*x) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run) {
+  nlohmann::json j;
+  j["settling_time"] = {{"subsystem1", optional_json(run.sub[0].settling_time)},
+                        {"subsystem2", optional_json(run.sub[1].settling_time)},
+                        {"overall", optional_json(run.overall_settling_time)},
+                        {"tolerance", run.tolerance}};
+  j["settled"] = run.settled;
+  j["peak_torque"] = {run.sub[0].peak_torque, run.sub[1].peak_torque};
+  j["diverged"] = run.diverged;
+  j["diverged_at"] = optional_json(run.diverged_at);
+  j["t_end"] = run.t_end;
+  j["samples"] = run.samples;
+  const std::array<const control::SubsystemGains*, 2> gains = {&study.gains.sub1,
+                                                               &study.gains.sub2};
+  nlohmann::json subs = nlohmann::json::array();
+  for (std::size_t i = 0; i < 2; ++i) {
+    const sim::SubsystemMetrics& m = run.sub[i];
+    subs.push_back({{"subsystem", i + 1},
+                    {"settling_time", optional_json(m.settling_time)},
+                    {"reaching_time", optional_json(m.reaching_time)},
+                    {"sliding_band", m.sliding_band},
+                    {"eps0", m.eps0},
+                    {"residual_band", m.residual_band},
+                    {"itae", m.itae},
+                    {"peak_torque", m.peak_torque},
+                    {"energy", m.energy},
+                    {"total_variation", m.total_variation},
+                    {"max_abs_tau_r", m.max_abs_tau_r},
+                    {"b_max_abs_tau_r", gains[i]->b * m.max_abs_tau_r},
+                    {"a_b", gains[i]->a_b},
+                    {"saturated_fraction", m.saturated_fraction}});
+  }
+  j["subsystems"] = subs;
+  j["warnings"] = sim::diagnose(study, run);
+  return j;
+}
+
+std::string trajectory_csv(const sim::TrajectoryLog& log) {
+  std::string out =
+      "t,e1,ut1,e2,xt3,ut2,tau1,tau2,tau1r,tau2r,eps1,eps2,x1,x2,x3,u1,u2,x1r,x2r,"
+      "tau1h,tau2h,tau1_cmd,tau2_cmd,eps1_hat,eps2_hat,d1,d2,f1,f2,x,y,theta,v,w\n";
+  out.reserve(out.size() + log.rows.size() * 420);
+  char buf[64];
+  auto put = [&](double v, char sep) {
+    const int n = std::snprintf(buf, sizeof buf, "%.12g%c", v, sep);
+    out.append(buf, static_cast<std::size_t>(n));
+  };
+  for (const sim::TrajectoryRow& r : log.rows) {
+    const model::UnicycleState q = model::unicycle_from_chained(r.x);
+    for (double v : {r.t, r.z.e1, r.z.ut1, r.z.e2, r.z.xt3, r.z.ut2, r.tau1, r.tau2, r.u.tau1r,
+                     r.u.tau2r, r.eps1, r.eps2, r.x.x1(), r.x.x2(), r.x.x3(), r.x.u1(), r.x.u2(),
+                     r.ref.x1r, r.ref.x2r, r.u.tau1h, r.u.tau2h, r.u.tau1, r.u.tau2, r.u.eps1,
+                     r.u.eps2, r.d1, r.d2, r.ref.f1, r.ref.f2, q.x, q.y, q.theta, q.v})
+      put(v, ',');
+    put(q.w, '\n');
+  }
+  return out;
+}
+
+std::string summary_text(const sim::Study& study, const sim::RunSummary& run) {
+  auto time = [](const std::optional<double>& t) {
+    if (!t) return std::string("not settled");
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3f s", *t);
+    return std::string(b);
+  };
+  std::ostringstream s;
+  s << "tolerance " << format_number(run.tolerance) << " on |z|_inf, horizon "
+    << format_number(study.simulation.horizon) << " s, control period "
+    << format_number(study.simulation.control_period) << " s\n";
+  if (run.diverged) s << "DIVERGED at t = " << format_number(*run.diverged_at) << " s\n";
+  s << "settling time: subsystem 1 " << time(run.sub[0].settling_time) << ", subsystem 2 "
+    << time(run.sub[1].settling_time) << ", overall " << time(run.overall_settling_time) << "\n";
+  char b[200];
+  std::snprintf(b, sizeof b, "peak |tau|: %.4g, %.4g   residual band: %.3g, %.3g\n",
+                run.sub[0].peak_torque, run.sub[1].peak_torque, run.sub[0].residual_band,
+                run.sub[1].residual_band);
+  s << b;
+  for (const auto& w : sim::diagnose(study, run)) s << "warning: " << w << "\n";
+  return s.str();
+}
+
+}  // namespace chaintune::io

@@ -1,0 +1,329 @@
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "chaintune/control/lemma4.h"
+#include "chaintune/io/study_file.h"
+#include "chaintune/io/toml_reader.h"
+
+namespace chaintune::io {
+
+namespace {
+
+namespace fs = std::filesystem;
+using model::Disturbance;
+
+// How finely the target is scanned for the f1 margin (Assumption 2): at most this step.
+constexpr double kTargetScanStep = 1e-3;  // s
+// horizon / control_period must be a whole number to this relative accuracy.
+constexpr double kWholePeriodsTolerance = 1e-9;
+
+// ---- --set overrides ------------------------------------------------------------------------
+
+void apply_override(toml::table& root, const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError({"--set", 0, text}, "key.path=value", "'" + text + "'");
+  const std::string path = text.substr(0, eq);
+  const std::string value = text.substr(eq + 1);
+  toml::table snippet;
+  try {
+    snippet = toml::parse("v = " + value, std::string_view("--set"));
+  } catch (const toml::parse_error&) {
+    // A bare word is taken as a string, so that --set simulation.mode=continuous works.
+    try {
+      snippet = toml::parse("v = \"" + value + "\"", std::string_view("--set"));
+    } catch (const toml::parse_error&) {
+      throw InputError({"--set", 1, path}, "a TOML value", "'" + value + "'");
+    }
+  }
+  toml::table* t = &root;
+  std::string_view rest = path;
+  while (true) {
+    const auto dot = rest.find('.');
+    const std::string key(rest.substr(0, dot));
+    if (key.empty()) throw InputError({"--set", 1, path}, "a dotted key path", "'" + path + "'");
+    if (dot == std::string_view::npos) {
+      t->insert_or_assign(key, std::move(*snippet.get("v")));
+      return;
+    }
+    rest = rest.substr(dot + 1);
+    if (!t->contains(key)) t->insert(key, toml::table{});
+    toml::node* next = t->get(key);
+    if (!next->is_table())
+      throw InputError({"--set", 1, path}, "'" + key + "' to be a table", describe_node(*next));
+    t = next->as_table();
+  }
+}
+
+// ---- sections -------------------------------------------------------------------------------
+
+sim::SimulationOptions read_simulation(TableReader r) {
+  sim::SimulationOptions o;
+  o.horizon = r.number("horizon", o.horizon, Range::positive());
+  o.control_period = r.number("control_period", o.control_period, Range::positive());
+  const std::string mode = r.choice("mode", "sampled", {"sampled", "continuous"});
+  o.mode = mode == "sampled" ? sim::Mode::kSampled : sim::Mode::kContinuous;
+  const std::string integ = r.choice("integrator", "rk4", {"rk4", "dopri5", "rk78"});
+  o.integrator = integ == "rk4"      ? sim::Integrator::kRk4
+                 : integ == "dopri5" ? sim::Integrator::kDopri5
+                                     : sim::Integrator::kRk78;
+  o.substeps = static_cast<int>(r.integer("substeps", o.substeps, 1, 10000));
+  o.abs_tol = r.number("abs_tol", o.abs_tol, Range::positive());
+  o.rel_tol = r.number("rel_tol", o.rel_tol, Range::positive());
+  o.max_step = r.number("max_step", o.max_step, Range::non_negative());
+  const std::string se = r.choice("sign_estimate", "oracle", {"oracle", "remark7"});
+  o.sign_estimate = se == "oracle" ? control::SignEstimate::kOracle : control::SignEstimate::kRemark7;
+  const std::string fs_ = r.choice("filter_sign", "explicit", {"explicit", "implicit"});
+  o.filter_sign = fs_ == "explicit" ? control::FilterSign::kExplicit : control::FilterSign::kImplicit;
+  o.log_decimation = static_cast<int>(r.integer("log_decimation", o.log_decimation, 1, 1000000));
+  o.divergence_limit = r.number("divergence_limit", o.divergence_limit, Range::positive());
+
+  const double periods = o.horizon / o.control_period;
+  if (std::fabs(periods - std::round(periods)) > kWholePeriodsTolerance * periods)
+    throw InputError(r.where("horizon"),
+                     "a whole number of control periods (" + format_number(o.control_period) +
+                         " s)",
+                     format_number(o.horizon) + " s = " + format_number(periods) + " periods");
+  if (o.mode == sim::Mode::kContinuous && o.sign_estimate != control::SignEstimate::kOracle)
+    throw InputError(r.where("sign_estimate"), "\"oracle\" with mode = \"continuous\"",
+                     "\"remark7\" (a sampled-data estimate)");
+  r.finish();
+  return o;
+}
+
+model::ErrorState read_initial(TableReader r, const model::ErrorState& fallback) {
+  model::ErrorState z;
+  z.e1 = r.number("e1", fallback.e1, Range::any());
+  z.ut1 = r.number("ut1", fallback.ut1, Range::any());
+  z.e2 = r.number("e2", fallback.e2, Range::any());
+  z.xt3 = r.number("xt3", fallback.xt3, Range::any());
+  z.ut2 = r.number("ut2", fallback.ut2, Range::any());
+  r.finish();
+  return z;
+}
+
+model::Target read_target(TableReader& r, const std::string& base_dir) {
+  const std::string type =
+      r.choice("type", "constant_velocity", {"constant_velocity", "sinusoid", "lane_change", "csv"});
+  const Range any = Range::any();
+  if (type == "constant_velocity") {
+    model::ConstantVelocityTarget t;
+    t.x0 = r.pair_or_array("x0", t.x0, any);
+    t.velocity = r.pair_or_array("velocity", t.velocity, any);
+    return model::Target(t);
+  }
+  if (type == "sinusoid") {
+    model::SinusoidTarget t;
+    t.x0 = r.pair_or_array("x0", t.x0, any);
+    t.c = r.pair_or_array("c", t.c, any);
+    t.amplitude = r.pair_or_array("amplitude", t.amplitude, any);
+    t.omega = r.pair_or_array("omega", t.omega, Range::non_negative());
+    t.phase = r.pair_or_array("phase", t.phase, any);
+    return model::Target(t);
+  }
+  if (type == "lane_change") {
+    model::LaneChangeTarget t;
+    t.x0 = r.pair_or_array("x0", t.x0, any);
+    t.speed = r.number("speed", t.speed, any);
+    t.offset = r.number("offset", t.offset, any);
+    t.start = r.number("start", t.start, any);
+    t.duration = r.number("duration", t.duration, Range::positive());
+    return model::Target(t);
+  }
+  if (!r.has("file"))
+    throw InputError(r.where("file"), "a CSV file path for type = \"csv\"", "nothing");
+  const std::string file = r.string("file", "");
+  const double spacing = r.number("knot_spacing", 0.0, Range::non_negative());
+  fs::path p(file);
+  if (p.is_relative()) p = fs::path(base_dir) / p;
+  std::error_code ec;
+  const fs::path abs = fs::weakly_canonical(p, ec);
+  const std::string resolved = ec ? p.string() : abs.string();
+  // The CSV's own errors name the CSV file and line, with this key path.
+  return model::Target(model::load_csv_target(resolved, spacing, r.key_path() + ".file"));
+}
+
+Disturbance read_disturbance(TableReader r) {
+  const std::string type = r.choice(
+      "type", "none", {"none", "constant", "sine", "multisine", "slope_limited", "noise"});
+  const Range any = Range::any();
+  Disturbance d;
+  if (type == "constant") {
+    d = Disturbance(model::ConstantDisturbance{r.number("value", 0.0, any)});
+  } else if (type == "sine") {
+    model::SineDisturbance s;
+    s.offset = r.number("offset", s.offset, any);
+    s.amplitude = r.number("amplitude", s.amplitude, any);
+    s.omega = r.number("omega", s.omega, Range::non_negative());
+    s.phase = r.number("phase", s.phase, any);
+    d = Disturbance(s);
+  } else if (type == "multisine") {
+    model::MultisineDisturbance s;
+    s.offset = r.number("offset", s.offset, any);
+    if (!r.has("amplitude"))
+      throw InputError(r.where("amplitude"), "an array of amplitudes", "nothing");
+    s.amplitude = r.numbers("amplitude", {}, -1, any);
+    const int n = static_cast<int>(s.amplitude.size());
+    s.omega = r.numbers("omega", std::vector<double>(n, 1.0), n, Range::non_negative());
+    s.phase = r.numbers("phase", std::vector<double>(n, 0.0), n, any);
+    d = Disturbance(s);
+  } else if (type == "slope_limited") {
+    model::SlopeLimitedDisturbance s;
+    s.rate = r.number("rate", s.rate, Range::positive());
+    s.bound = r.number("bound", s.bound, Range::positive());
+    s.initial = r.number("initial", s.initial, Range::closed(-s.bound, s.bound));
+    s.initial_direction = static_cast<int>(r.integer("initial_direction", 1, -1, 1));
+    if (s.initial_direction == 0)
+      throw InputError(r.where("initial_direction"), "+1 or -1", "0");
+    s.switch_times = r.numbers("switch_times", {}, -1, Range::positive());
+    for (std::size_t i = 1; i < s.switch_times.size(); ++i)
+      if (!(s.switch_times[i] > s.switch_times[i - 1]))
+        throw InputError(r.where("switch_times"), "strictly increasing times",
+                         format_number(s.switch_times[i]) + " after " +
+                             format_number(s.switch_times[i - 1]));
+    d = Disturbance(s);
+  } else if (type == "noise") {
+    model::NoiseDisturbance s;
+    s.bound = r.number("bound", s.bound, Range::non_negative());
+    s.bandwidth = r.number("bandwidth", s.bandwidth, Range::positive());
+    s.components = static_cast<int>(r.integer("components", s.components, 1, 4096));
+    s.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, std::numeric_limits<long>::max()));
+    d = Disturbance(s);
+  }
+  r.finish();
+  return d;
+}
+
+control::SubsystemGains read_subsystem(TableReader r, const control::SubsystemGains& fallback,
+                                       std::size_t n, double k) {
+  control::SubsystemGains g = fallback;
+  const int size = static_cast<int>(n);
+  g.l = r.numbers("l", fallback.l, size, Range::positive());
+  auto beta = r.optional_numbers("beta", size, Range::positive());
+  g.beta_explicit = beta.has_value();
+  g.beta = beta ? *beta : control::Lemma4Chain::beta_from_relation(n, k);
+  g.b = r.number("b", fallback.b, Range::positive());
+  g.a_b = r.number("a_b", fallback.a_b, Range::positive());
+  g.a_c = r.number("a_c", fallback.a_c, Range::positive());
+  g.delta = r.number("delta", fallback.delta, Range::positive());
+  r.finish();
+  return g;
+}
+
+control::Theorem5Gains read_controller(TableReader r) {
+  const control::Theorem5Gains paper = control::Theorem5Gains::paper();
+  control::Theorem5Gains g = paper;
+  const bool has_pq = r.has("p") || r.has("q");
+  if (has_pq && r.has("k"))
+    throw InputError(r.where("k"), "either k or p, q (k = p/q - 1), not both", "both");
+  if (has_pq) {
+    if (!r.has("p") || !r.has("q"))
+      throw InputError(r.where(r.has("p") ? "q" : "p"), "p and q together", "only one of them");
+    g.p = r.integer("p", 0, 1, 1000001);
+    g.q = r.integer("q", 0, 1, 1000001);
+    if (g.p % 2 == 0) throw InputError(r.where("p"), "a positive odd integer", std::to_string(g.p));
+    if (g.q % 2 == 0) throw InputError(r.where("q"), "a positive odd integer", std::to_string(g.q));
+    if (g.p > g.q)
+      throw InputError(r.where("p"), "p <= q (so that k = p/q - 1 <= 0)",
+                       std::to_string(g.p) + " > " + std::to_string(g.q));
+    g.k = static_cast<double>(g.p) / static_cast<double>(g.q) - 1.0;
+  } else {
+    g.p = g.q = 0;
+    g.k = r.number("k", paper.k, Range::open_closed(-1.0, 0.0));
+  }
+  // Every weight r_i = 1 + (i-1) k of the 3-chain must be positive for (8) to be defined.
+  // (Lemma 4 asks more, r_i > -k; the verifier reports that.)
+  if (!(1.0 + 2.0 * g.k > 0.0))
+    throw InputError(r.where(has_pq ? "p" : "k"),
+                     "k > -1/2, so that the weights r_i = 1 + (i-1) k of the 3-chain are positive",
+                     "k = " + format_number(g.k));
+  g.sub1 = read_subsystem(r.table("sub1"), paper.sub1, 2, g.k);
+  g.sub2 = read_subsystem(r.table("sub2"), paper.sub2, 3, g.k);
+  r.finish();
+  return g;
+}
+
+void check_target(const sim::Study& s, const TableReader& r) {
+  if (const auto* csv = std::get_if<model::CsvTarget>(&s.target.variant())) {
+    if (csv->t_begin() > 0.0 || csv->t_end() < s.simulation.horizon)
+      throw InputError(r.where("file"),
+                       "samples covering [0, " + format_number(s.simulation.horizon) + "] s",
+                       "[" + format_number(csv->t_begin()) + ", " + format_number(csv->t_end()) +
+                           "] s");
+  }
+  const double step = std::min(kTargetScanStep, s.simulation.control_period);
+  const model::TargetBounds b = model::scan_target(s.target, s.simulation.horizon, step);
+  if (!(b.inf_abs_f1 > s.f1_margin))
+    throw InputError(r.where("type"),
+                     "|f1| > f1_margin = " + format_number(s.f1_margin) +
+                         " m/s over the horizon (tau2 divides by f1, Assumption 2)",
+                     "|f1| = " + format_number(b.inf_abs_f1) + " at t = " +
+                         format_number(b.t_inf_abs_f1) + " s");
+}
+
+sim::Study read_study(const toml::table& root_table, const std::string& name,
+                      const std::string& base_dir) {
+  TableReader root(&root_table, "", name);
+  sim::Study s;
+  s.simulation = read_simulation(root.table("simulation"));
+  s.initial = read_initial(root.table("initial"), s.initial);
+
+  TableReader target = root.table("target");
+  s.target = read_target(target, base_dir);
+  s.f1_margin = target.number("f1_margin", s.f1_margin, Range::non_negative());
+  target.finish();
+
+  TableReader dist = root.table("disturbance");
+  s.d1 = read_disturbance(dist.table("d1"));
+  s.d2 = read_disturbance(dist.table("d2"));
+  dist.finish();
+
+  s.gains = read_controller(root.table("controller"));
+
+  TableReader act = root.table("actuator");
+  Range limit = Range::positive();
+  limit.allow_infinite = true;
+  s.tau_max = act.pair_or_array("tau_max", s.tau_max, limit);
+  act.finish();
+
+  TableReader met = root.table("metrics");
+  s.metrics.tolerance = met.number("tolerance", s.metrics.tolerance, Range::positive());
+  s.metrics.residual_window =
+      met.number("residual_window", s.metrics.residual_window, Range::open_closed(0.0, 1.0));
+  s.metrics.sliding_band_periods =
+      met.number("sliding_band_periods", s.metrics.sliding_band_periods, Range::positive());
+  met.finish();
+  root.finish();
+
+  check_target(s, target);
+  return s;
+}
+
+}  // namespace
+
+sim::Study parse_study(std::string_view text, const std::string& name,
+                       const std::vector<std::string>& overrides, const std::string& base_dir) {
+  toml::table root;
+  try {
+    root = toml::parse(text, std::string_view(name));
+  } catch (const toml::parse_error& e) {
+    const auto line = static_cast<int>(e.source().begin.line);
+    throw InputError(name + ":" + std::to_string(line) + ": invalid TOML: " +
+                     std::string(e.description()));
+  }
+  for (const auto& o : overrides) apply_override(root, o);
+  return read_study(root, name, base_dir);
+}
+
+sim::Study load_study(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot read the study file (no such file or not readable)");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const fs::path parent = fs::path(path).parent_path();
+  return parse_study(ss.str(), path, overrides, parent.empty() ? "." : parent.string());
+}
+
+}  // namespace chaintune::io

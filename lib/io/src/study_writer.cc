@@ -1,0 +1,159 @@
+#include <sstream>
+
+#include "chaintune/io/study_file.h"
+#include <toml++/toml.h>
+
+namespace chaintune::io {
+
+namespace {
+
+template <typename Range>
+toml::array to_array(const Range& values) {
+  toml::array a;
+  for (double v : values) a.push_back(v);
+  return a;
+}
+
+const char* name(sim::Mode m) { return m == sim::Mode::kSampled ? "sampled" : "continuous"; }
+const char* name(sim::Integrator i) {
+  switch (i) {
+    case sim::Integrator::kRk4: return "rk4";
+    case sim::Integrator::kDopri5: return "dopri5";
+    case sim::Integrator::kRk78: return "rk78";
+  }
+  return "rk4";
+}
+const char* name(control::SignEstimate s) {
+  return s == control::SignEstimate::kOracle ? "oracle" : "remark7";
+}
+const char* name(control::FilterSign f) {
+  return f == control::FilterSign::kExplicit ? "explicit" : "implicit";
+}
+
+toml::table target_table(const sim::Study& s) {
+  toml::table t;
+  t.insert("type", std::string(s.target.type_name()));
+  std::visit(
+      [&t](const auto& x) {
+        using T = std::decay_t<decltype(x)>;
+        if constexpr (std::is_same_v<T, model::ConstantVelocityTarget>) {
+          t.insert("x0", to_array(x.x0));
+          t.insert("velocity", to_array(x.velocity));
+        } else if constexpr (std::is_same_v<T, model::SinusoidTarget>) {
+          t.insert("x0", to_array(x.x0));
+          t.insert("c", to_array(x.c));
+          t.insert("amplitude", to_array(x.amplitude));
+          t.insert("omega", to_array(x.omega));
+          t.insert("phase", to_array(x.phase));
+        } else if constexpr (std::is_same_v<T, model::LaneChangeTarget>) {
+          t.insert("x0", to_array(x.x0));
+          t.insert("speed", x.speed);
+          t.insert("offset", x.offset);
+          t.insert("start", x.start);
+          t.insert("duration", x.duration);
+        } else {
+          t.insert("file", x.file);
+          t.insert("knot_spacing", x.knot_spacing);
+        }
+      },
+      s.target.variant());
+  t.insert("f1_margin", s.f1_margin);
+  return t;
+}
+
+toml::table disturbance_table(const model::Disturbance& d) {
+  toml::table t;
+  t.insert("type", std::string(d.type_name()));
+  std::visit(
+      [&t](const auto& x) {
+        using T = std::decay_t<decltype(x)>;
+        if constexpr (std::is_same_v<T, model::ConstantDisturbance>) {
+          t.insert("value", x.value);
+        } else if constexpr (std::is_same_v<T, model::SineDisturbance>) {
+          t.insert("offset", x.offset);
+          t.insert("amplitude", x.amplitude);
+          t.insert("omega", x.omega);
+          t.insert("phase", x.phase);
+        } else if constexpr (std::is_same_v<T, model::MultisineDisturbance>) {
+          t.insert("offset", x.offset);
+          t.insert("amplitude", to_array(x.amplitude));
+          t.insert("omega", to_array(x.omega));
+          t.insert("phase", to_array(x.phase));
+        } else if constexpr (std::is_same_v<T, model::SlopeLimitedDisturbance>) {
+          t.insert("rate", x.rate);
+          t.insert("bound", x.bound);
+          t.insert("initial", x.initial);
+          t.insert("initial_direction", x.initial_direction);
+          t.insert("switch_times", to_array(x.switch_times));
+        } else if constexpr (std::is_same_v<T, model::NoiseDisturbance>) {
+          t.insert("bound", x.bound);
+          t.insert("bandwidth", x.bandwidth);
+          t.insert("components", x.components);
+          t.insert("seed", static_cast<std::int64_t>(x.seed));
+        }
+      },
+      d.spec());
+  return t;
+}
+
+toml::table subsystem_table(const control::SubsystemGains& g) {
+  toml::table t;
+  t.insert("l", to_array(g.l));
+  if (g.beta_explicit) t.insert("beta", to_array(g.beta));
+  t.insert("b", g.b);
+  t.insert("a_b", g.a_b);
+  t.insert("a_c", g.a_c);
+  t.insert("delta", g.delta);
+  return t;
+}
+
+}  // namespace
+
+std::string resolved_study_toml(const sim::Study& s) {
+  const sim::SimulationOptions& o = s.simulation;
+  toml::table simulation{{"horizon", o.horizon},
+                         {"control_period", o.control_period},
+                         {"mode", name(o.mode)},
+                         {"integrator", name(o.integrator)},
+                         {"substeps", o.substeps},
+                         {"abs_tol", o.abs_tol},
+                         {"rel_tol", o.rel_tol},
+                         {"max_step", o.max_step},
+                         {"sign_estimate", name(o.sign_estimate)},
+                         {"filter_sign", name(o.filter_sign)},
+                         {"log_decimation", o.log_decimation},
+                         {"divergence_limit", o.divergence_limit}};
+  toml::table initial{{"e1", s.initial.e1},
+                      {"ut1", s.initial.ut1},
+                      {"e2", s.initial.e2},
+                      {"xt3", s.initial.xt3},
+                      {"ut2", s.initial.ut2}};
+  toml::table controller;
+  if (s.gains.p > 0) {
+    controller.insert("p", s.gains.p);
+    controller.insert("q", s.gains.q);
+  } else {
+    controller.insert("k", s.gains.k);
+  }
+  controller.insert("sub1", subsystem_table(s.gains.sub1));
+  controller.insert("sub2", subsystem_table(s.gains.sub2));
+
+  toml::table root;
+  root.insert("simulation", std::move(simulation));
+  root.insert("initial", std::move(initial));
+  root.insert("target", target_table(s));
+  root.insert("disturbance",
+              toml::table{{"d1", disturbance_table(s.d1)}, {"d2", disturbance_table(s.d2)}});
+  root.insert("controller", std::move(controller));
+  root.insert("actuator", toml::table{{"tau_max", to_array(s.tau_max)}});
+  root.insert("metrics", toml::table{{"tolerance", s.metrics.tolerance},
+                                     {"residual_window", s.metrics.residual_window},
+                                     {"sliding_band_periods", s.metrics.sliding_band_periods}});
+  std::ostringstream out;
+  out << "# Resolved study: every key with its value, defaults filled in (chaintune).\n"
+      << "# Beta not listed means beta from relation (7).\n\n"
+      << root << "\n";
+  return out.str();
+}
+
+}  // namespace chaintune::io

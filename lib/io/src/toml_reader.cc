@@ -1,0 +1,177 @@
+#include "chaintune/io/toml_reader.h"
+
+#include <cmath>
+
+namespace chaintune::io {
+
+bool Range::contains(double x) const {
+  if (std::isnan(x)) return false;
+  if (std::isinf(x) && !allow_infinite) return false;
+  if (lo_open ? !(x > lo) : !(x >= lo)) return false;
+  if (hi_open ? !(x < hi) : !(x <= hi)) return false;
+  return true;
+}
+
+std::string Range::describe() const {
+  const std::string what = allow_infinite ? "a number" : "a finite number";
+  const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
+  if (!has_lo && !has_hi) return what;
+  if (has_lo && !has_hi) return what + (lo_open ? " > " : " >= ") + format_number(lo);
+  if (!has_lo) return what + (hi_open ? " < " : " <= ") + format_number(hi);
+  return what + " in " + (lo_open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) +
+         (hi_open ? ")" : "]");
+}
+
+std::string describe_node(const toml::node& n) {
+  if (auto v = n.as_floating_point()) return format_number(v->get());
+  if (auto v = n.as_integer()) return std::to_string(v->get());
+  if (auto v = n.as_string()) return "\"" + v->get() + "\"";
+  if (auto v = n.as_boolean()) return v->get() ? "true" : "false";
+  if (n.is_array()) return "an array";
+  if (n.is_table()) return "a table";
+  return "a date/time";
+}
+
+TableReader::TableReader(const toml::table* table, std::string key_path, std::string file)
+    : table_(table), path_(std::move(key_path)), file_(std::move(file)) {}
+
+std::string TableReader::child_path(std::string_view key) const {
+  return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+}
+
+SourceLocation TableReader::where_node(const toml::node& n, std::string_view key) const {
+  const auto& src = n.source();
+  SourceLocation w{file_, static_cast<int>(src.begin.line), child_path(key)};
+  if (src.path && !src.path->empty()) w.file = *src.path;
+  return w;
+}
+
+SourceLocation TableReader::where(std::string_view key) const {
+  if (table_ != nullptr) {
+    if (const toml::node* n = table_->get(key)) return where_node(*n, key);
+    return where_node(*table_, key);
+  }
+  return {file_, 0, child_path(key)};
+}
+
+bool TableReader::has(std::string_view key) const {
+  return table_ != nullptr && table_->contains(key);
+}
+
+const toml::node* TableReader::get(std::string_view key) {
+  if (table_ == nullptr) return nullptr;
+  const toml::node* n = table_->get(key);
+  if (n != nullptr) used_.emplace(key);
+  return n;
+}
+
+std::optional<double> TableReader::optional_number(std::string_view key, const Range& range) {
+  const toml::node* n = get(key);
+  if (n == nullptr) return std::nullopt;
+  double x;
+  if (auto f = n->as_floating_point()) {
+    x = f->get();
+  } else if (auto i = n->as_integer()) {
+    x = static_cast<double>(i->get());
+  } else {
+    throw InputError(where_node(*n, key), range.describe(), describe_node(*n));
+  }
+  if (!range.contains(x)) throw InputError(where_node(*n, key), range.describe(), format_number(x));
+  return x;
+}
+
+double TableReader::number(std::string_view key, double fallback, const Range& range) {
+  return optional_number(key, range).value_or(fallback);
+}
+
+std::optional<long> TableReader::optional_integer(std::string_view key, long lo, long hi) {
+  const toml::node* n = get(key);
+  if (n == nullptr) return std::nullopt;
+  const std::string expected =
+      "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  auto i = n->as_integer();
+  if (!i) throw InputError(where_node(*n, key), expected, describe_node(*n));
+  if (i->get() < lo || i->get() > hi)
+    throw InputError(where_node(*n, key), expected, std::to_string(i->get()));
+  return static_cast<long>(i->get());
+}
+
+long TableReader::integer(std::string_view key, long fallback, long lo, long hi) {
+  return optional_integer(key, lo, hi).value_or(fallback);
+}
+
+std::string TableReader::string(std::string_view key, std::string fallback) {
+  const toml::node* n = get(key);
+  if (n == nullptr) return fallback;
+  auto s = n->as_string();
+  if (!s) throw InputError(where_node(*n, key), "a string", describe_node(*n));
+  return s->get();
+}
+
+std::string TableReader::choice(std::string_view key, std::string fallback,
+                                const std::vector<std::string>& names) {
+  std::string expected = "one of";
+  for (std::size_t i = 0; i < names.size(); ++i) expected += (i ? ", \"" : " \"") + names[i] + "\"";
+  const toml::node* n = get(key);
+  if (n == nullptr) return fallback;
+  auto s = n->as_string();
+  if (!s) throw InputError(where_node(*n, key), expected, describe_node(*n));
+  for (const auto& name : names)
+    if (s->get() == name) return name;
+  throw InputError(where_node(*n, key), expected, describe_node(*n));
+}
+
+std::optional<std::vector<double>> TableReader::optional_numbers(std::string_view key, int size,
+                                                                 const Range& range) {
+  const toml::node* n = get(key);
+  if (n == nullptr) return std::nullopt;
+  const std::string count = size < 0 ? "an array" : "an array of " + std::to_string(size);
+  const std::string expected = count + " of " + range.describe() + "s";
+  auto a = n->as_array();
+  if (!a) throw InputError(where_node(*n, key), expected, describe_node(*n));
+  if ((size >= 0 && a->size() != static_cast<std::size_t>(size)) || a->empty())
+    throw InputError(where_node(*n, key), expected, std::to_string(a->size()) + " entries");
+  std::vector<double> out;
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const toml::node& e = *a->get(i);
+    double x;
+    if (auto f = e.as_floating_point()) {
+      x = f->get();
+    } else if (auto iv = e.as_integer()) {
+      x = static_cast<double>(iv->get());
+    } else {
+      throw InputError(where_node(*n, key), expected, "entry " + std::to_string(i) + " = " +
+                                                          describe_node(e));
+    }
+    if (!range.contains(x))
+      throw InputError(where_node(*n, key), expected,
+                       "entry " + std::to_string(i) + " = " + format_number(x));
+    out.push_back(x);
+  }
+  return out;
+}
+
+std::vector<double> TableReader::numbers(std::string_view key, std::vector<double> fallback,
+                                         int size, const Range& range) {
+  auto v = optional_numbers(key, size, range);
+  return v ? *v : fallback;
+}
+
+TableReader TableReader::table(std::string_view key) {
+  const toml::node* n = get(key);
+  if (n == nullptr) return TableReader(nullptr, child_path(key), file_);
+  auto t = n->as_table();
+  if (!t) throw InputError(where_node(*n, key), "a table", describe_node(*n));
+  return TableReader(t, child_path(key), file_);
+}
+
+void TableReader::finish() const {
+  if (table_ == nullptr) return;
+  for (const auto& [k, node] : *table_) {
+    if (used_.find(k.str()) == used_.end())
+      throw InputError(where_node(node, k.str()), "a known key (see docs/study-file.md)",
+                       "unknown key '" + std::string(k.str()) + "'");
+  }
+}
+
+}  // namespace chaintune::io

@@ -1,0 +1,254 @@
+#include "chaintune/model/target.h"
+
+#include <Eigen/Sparse>
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <unsupported/Eigen/Splines>
+#include <vector>
+
+#include "chaintune/core/error.h"
+
+namespace chaintune::model {
+
+// ---- constant velocity and sinusoid -------------------------------------------------------
+
+TargetSample ConstantVelocityTarget::eval(double t) const {
+  TargetSample s;
+  s.x1r = x0[0] + velocity[0] * t;
+  s.x2r = x0[1] + velocity[1] * t;
+  s.f1 = velocity[0];
+  s.f2 = velocity[1];
+  return s;
+}
+
+namespace {
+struct Coordinate {
+  double pos, f, df, ddf;
+};
+
+// f = c + A sin(w t + phi); the position is its integral from x0.
+Coordinate sinusoid_coordinate(double x0, double c, double a, double w, double phi, double t) {
+  const double s = std::sin(w * t + phi);
+  const double co = std::cos(w * t + phi);
+  Coordinate r{};
+  r.f = c + a * s;
+  r.df = a * w * co;
+  r.ddf = -a * w * w * s;
+  r.pos = (w == 0.0) ? x0 + (c + a * std::sin(phi)) * t
+                     : x0 + c * t + (a / w) * (std::cos(phi) - co);
+  return r;
+}
+}  // namespace
+
+TargetSample SinusoidTarget::eval(double t) const {
+  const Coordinate a = sinusoid_coordinate(x0[0], c[0], amplitude[0], omega[0], phase[0], t);
+  const Coordinate b = sinusoid_coordinate(x0[1], c[1], amplitude[1], omega[1], phase[1], t);
+  return {a.pos, b.pos, a.f, b.f, a.df, b.df, a.ddf, b.ddf};
+}
+
+// ---- lane change --------------------------------------------------------------------------
+
+TargetSample LaneChangeTarget::eval(double t) const {
+  const double u = std::clamp((t - start) / duration, 0.0, 1.0);
+  const bool moving = t > start && t < start + duration;
+  const double u2 = u * u, u3 = u2 * u, u4 = u3 * u;
+  // Septic smoothstep and its derivatives in u.
+  const double s = u4 * (35.0 - 84.0 * u + 70.0 * u2 - 20.0 * u3);
+  const double s1 = moving ? u3 * (140.0 - 420.0 * u + 420.0 * u2 - 140.0 * u3) : 0.0;
+  const double s2 = moving ? u2 * (420.0 - 1680.0 * u + 2100.0 * u2 - 840.0 * u3) : 0.0;
+  const double s3 = moving ? u * (840.0 - 5040.0 * u + 8400.0 * u2 - 4200.0 * u3) : 0.0;
+  const double d = duration;
+  TargetSample r;
+  r.x1r = x0[0] + speed * t;
+  r.f1 = speed;
+  r.x2r = x0[1] + offset * s;
+  r.f2 = offset * s1 / d;
+  r.df2 = offset * s2 / (d * d);
+  r.ddf2 = offset * s3 / (d * d * d);
+  return r;
+}
+
+// ---- CSV ------------------------------------------------------------------------------------
+
+namespace {
+constexpr int kCsvSplineDegree = 5;  // quintic: C^4, so f'' = x''' is continuous
+}  // namespace
+
+struct CsvSpline {
+  using Spline = Eigen::Spline<double, 2, kCsvSplineDegree>;
+  Spline spline;
+  double t0 = 0, t1 = 1;
+};
+
+double CsvTarget::t_begin() const { return spline->t0; }
+double CsvTarget::t_end() const { return spline->t1; }
+
+TargetSample CsvTarget::eval(double t) const {
+  const double span = spline->t1 - spline->t0;
+  const double u = std::clamp((t - spline->t0) / span, 0.0, 1.0);
+  const auto d = spline->spline.derivatives<3>(u);
+  TargetSample r;
+  r.x1r = d(0, 0);
+  r.x2r = d(1, 0);
+  r.f1 = d(0, 1) / span;
+  r.f2 = d(1, 1) / span;
+  r.df1 = d(0, 2) / (span * span);
+  r.df2 = d(1, 2) / (span * span);
+  r.ddf1 = d(0, 3) / (span * span * span);
+  r.ddf2 = d(1, 3) / (span * span * span);
+  return r;
+}
+
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+std::vector<std::string> split_commas(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) out.push_back(trim(cell));
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+}  // namespace
+
+CsvTarget load_csv_target(const std::string& path, double knot_spacing,
+                          const std::string& key_path) {
+  std::ifstream in(path);
+  if (!in) throw InputError({path, 0, key_path}, "a readable CSV file t,x1r,x2r", "no such file");
+
+  std::vector<double> t, x1, x2;
+  std::string line;
+  int lineno = 0;
+  bool header_seen = false;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const std::string l = trim(line);
+    if (l.empty() || l[0] == '#') continue;
+    const auto cells = split_commas(l);
+    if (!header_seen) {
+      header_seen = true;
+      if (cells != std::vector<std::string>{"t", "x1r", "x2r"})
+        throw InputError({path, lineno, key_path}, "header 't,x1r,x2r'", "'" + l + "'");
+      continue;
+    }
+    if (cells.size() != 3)
+      throw InputError({path, lineno, key_path}, "3 columns t,x1r,x2r",
+                       std::to_string(cells.size()) + " columns");
+    double v[3];
+    for (int i = 0; i < 3; ++i) {
+      char* end = nullptr;
+      errno = 0;
+      v[i] = std::strtod(cells[i].c_str(), &end);
+      if (cells[i].empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v[i]))
+        throw InputError({path, lineno, key_path}, "a finite number", "'" + cells[i] + "'");
+    }
+    if (!t.empty() && !(v[0] > t.back()))
+      throw InputError({path, lineno, key_path}, "strictly increasing time (> " +
+                           format_number(t.back()) + ")", format_number(v[0]));
+    t.push_back(v[0]);
+    x1.push_back(v[1]);
+    x2.push_back(v[2]);
+  }
+  if (!header_seen) throw InputError({path, 0, key_path}, "header 't,x1r,x2r'", "an empty file");
+
+  const int p = kCsvSplineDegree;
+  const auto n = static_cast<Eigen::Index>(t.size());
+  if (n < 2 * (p + 1))
+    throw InputError({path, 0, key_path}, "at least " + std::to_string(2 * (p + 1)) + " samples",
+                     std::to_string(n));
+  const double span = t.back() - t.front();
+  const double h = knot_spacing > 0.0 ? knot_spacing : 2.0 * span / static_cast<double>(n - 1);
+  const auto spans = std::max<Eigen::Index>(1, std::lround(span / h));
+  const Eigen::Index m = spans + p;  // control points
+  if (m > n)
+    throw InputError({path, 0, key_path + " / target.knot_spacing"},
+                     "no more spline coefficients than samples (" + std::to_string(n) + ")",
+                     std::to_string(m) + " coefficients for knot spacing " + format_number(h));
+
+  // Clamped uniform knot vector on u in [0, 1].
+  CsvSpline::Spline::KnotVectorType knots(m + p + 1);
+  for (Eigen::Index i = 0; i <= p; ++i) {
+    knots(i) = 0.0;
+    knots(m + i) = 1.0;
+  }
+  for (Eigen::Index i = 1; i < spans; ++i) knots(p + i) = static_cast<double>(i) / spans;
+
+  // Least squares A c = y with A_ji = N_i(u_j): banded normal equations, sparse LDLT.
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(static_cast<std::size_t>(n) * (p + 1));
+  Eigen::MatrixXd y(n, 2);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double u = (t[j] - t.front()) / span;
+    const auto s = CsvSpline::Spline::Span(u, p, knots);
+    const auto basis = CsvSpline::Spline::BasisFunctions(u, p, knots);
+    for (int i = 0; i <= p; ++i) trip.emplace_back(j, s - p + i, basis(i));
+    y(j, 0) = x1[j];
+    y(j, 1) = x2[j];
+  }
+  Eigen::SparseMatrix<double> a(n, m);
+  a.setFromTriplets(trip.begin(), trip.end());
+  const Eigen::SparseMatrix<double> ata = a.transpose() * a;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(ata);
+  const Eigen::MatrixXd aty = a.transpose() * y;
+  const Eigen::MatrixXd coef = ldlt.solve(aty);
+  if (ldlt.info() != Eigen::Success || !coef.allFinite() || (ldlt.vectorD().array() <= 0).any())
+    throw InputError({path, 0, key_path + " / target.knot_spacing"},
+                     "samples dense enough for the knot spacing",
+                     "a singular fit with knot spacing " + format_number(h) + " s");
+
+  auto data = std::make_shared<CsvSpline>();
+  data->spline = CsvSpline::Spline(knots, coef.transpose());
+  data->t0 = t.front();
+  data->t1 = t.back();
+  CsvTarget target;
+  target.file = path;
+  target.knot_spacing = knot_spacing;
+  target.spline = std::move(data);
+  return target;
+}
+
+// ---- variant helpers ----------------------------------------------------------------------
+
+std::string_view Target::type_name() const {
+  struct Names {
+    std::string_view operator()(const ConstantVelocityTarget&) const { return "constant_velocity"; }
+    std::string_view operator()(const SinusoidTarget&) const { return "sinusoid"; }
+    std::string_view operator()(const LaneChangeTarget&) const { return "lane_change"; }
+    std::string_view operator()(const CsvTarget&) const { return "csv"; }
+  };
+  return std::visit(Names{}, v_);
+}
+
+TargetBounds scan_target(const Target& target, double horizon, double dt) {
+  TargetBounds b;
+  b.inf_abs_f1 = b.inf_abs_f2 = INFINITY;
+  const auto steps = static_cast<long>(std::ceil(horizon / dt));
+  for (long i = 0; i <= steps; ++i) {
+    const double t = std::min(horizon, static_cast<double>(i) * dt);
+    const TargetSample s = target.eval(t);
+    if (std::fabs(s.f1) < b.inf_abs_f1) {
+      b.inf_abs_f1 = std::fabs(s.f1);
+      b.t_inf_abs_f1 = t;
+    }
+    b.sup_abs_f1 = std::max(b.sup_abs_f1, std::fabs(s.f1));
+    b.sup_abs_df1 = std::max(b.sup_abs_df1, std::fabs(s.df1));
+    b.sup_abs_ddf1 = std::max(b.sup_abs_ddf1, std::fabs(s.ddf1));
+    b.inf_abs_f2 = std::min(b.inf_abs_f2, std::fabs(s.f2));
+    b.sup_abs_f2 = std::max(b.sup_abs_f2, std::fabs(s.f2));
+  }
+  return b;
+}
+
+}  // namespace chaintune::model

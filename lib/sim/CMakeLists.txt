@@ -1,0 +1,3 @@
+chaintune_module(sim
+  SOURCES src/metrics.cc src/simulator.cc src/nominal_chain.cc
+  DEPS chaintune::control Boost::headers)

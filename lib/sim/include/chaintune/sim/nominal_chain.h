@@ -1,0 +1,33 @@
+#pragma once
+// The nominal continuous chain of Lemma 4 (d = 0): z1' = z2, ..., zn' = u = v_n(z).
+// Used for the homogeneity, linear-limit and minimum-time tests and by the verifier's probes.
+
+#include <optional>
+#include <span>
+
+#include "chaintune/control/lemma4.h"
+
+namespace chaintune::sim {
+
+struct ChainRunOptions {
+  double step = 1e-3;      // s, fixed RK4 step (> 0)
+  double horizon = 50.0;   // s
+  double tolerance = 1e-3;  // settling band on the chosen norm
+  bool homogeneous_norm = false;  // band on max_i |z_i|^(1/r_i) instead of max_i |z_i|
+  double divergence_limit = 1e8;
+};
+
+struct ChainRun {
+  std::optional<double> settling_time;  // interpolated; nullopt = not settled (censored)
+  double peak_abs_u = 0.0;              // max |u| over the run
+  bool diverged = false;
+  std::array<double, control::Lemma4Chain::kMaxLength> z_end{};
+};
+
+// max_i |z_i|^(1/r_i): homogeneous of degree 1 under the dilation z_i -> lambda^{r_i} z_i.
+[[nodiscard]] double homogeneous_norm(const control::Lemma4Chain& chain, std::span<const double> z);
+
+[[nodiscard]] ChainRun simulate_chain(const control::Lemma4Chain& chain,
+                                      std::span<const double> z0, const ChainRunOptions& options);
+
+}  // namespace chaintune::sim

@@ -1,0 +1,59 @@
+#pragma once
+// The closed loop: plant (1), moving target (2), disturbances, and a controller, either as a
+// sampled-data loop (default) or in continuous time.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "chaintune/control/controller.h"
+#include "chaintune/sim/metrics.h"
+#include "chaintune/sim/study.h"
+
+namespace chaintune::sim {
+
+// One logged sample (trajectory.csv).
+struct TrajectoryRow {
+  double t;
+  model::ErrorState z;
+  model::PlantState x;
+  model::TargetSample ref;
+  double d1, d2;
+  control::ControlOutput u;    // commanded values and their parts
+  double tau1, tau2;           // applied (after saturation)
+  double eps1, eps2;           // exact (22), (31): tau_ir + d_i and tau_2r + f1 d2
+};
+
+struct TrajectoryLog {
+  std::vector<TrajectoryRow> rows;
+};
+
+struct RunSummary {
+  std::array<SubsystemMetrics, 2> sub;
+  std::optional<double> overall_settling_time;  // max of the two, when both settled
+  bool settled = false;
+  bool diverged = false;
+  std::optional<double> diverged_at;  // s
+  double t_end = 0.0;                 // s, time the run reached
+  long samples = 0;                   // control samples (or fixed steps in continuous mode)
+  double tolerance = 0.0;
+};
+
+// Runs one closed loop. `controller` is a prototype: it is cloned, never changed, so one
+// prototype may serve many concurrent runs. With `log` null the run is summary-only and
+// allocates nothing per step.
+[[nodiscard]] RunSummary simulate(const Study& study, const control::Controller& controller,
+                                  TrajectoryLog* log = nullptr);
+
+// The Theorem 5 controller of a study.
+[[nodiscard]] RunSummary simulate(const Study& study, TrajectoryLog* log = nullptr);
+
+}  // namespace chaintune::sim
+
+namespace chaintune::sim {
+
+// Plain-language warnings about a run: a tolerance below the residual band that sampled
+// switching leaves, actuator saturation, a diverged run.
+[[nodiscard]] std::vector<std::string> diagnose(const Study& study, const RunSummary& run);
+
+}  // namespace chaintune::sim

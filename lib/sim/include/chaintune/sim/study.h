@@ -1,0 +1,54 @@
+#pragma once
+// A study: everything one closed-loop run needs, as plain copyable data. Copying is cheap
+// (a CSV target's spline is shared, immutable), so tuners and Monte Carlo vary copies.
+
+#include <array>
+#include <limits>
+#include <string>
+
+#include "chaintune/control/theorem5.h"
+#include "chaintune/model/disturbance.h"
+#include "chaintune/model/plant.h"
+#include "chaintune/model/target.h"
+#include "chaintune/sim/metrics.h"
+
+namespace chaintune::sim {
+
+enum class Mode {
+  kSampled,     // controller every period, zero-order hold, plant integrated in between
+  kContinuous,  // the idealised continuous-time law inside the right-hand side, fixed step
+};
+enum class Integrator { kRk4, kDopri5, kRk78 };
+
+struct SimulationOptions {
+  double horizon = 40.0;          // s, > 0, a whole number of control periods
+  double control_period = 1e-3;   // s, > 0
+  Mode mode = Mode::kSampled;
+  Integrator integrator = Integrator::kRk4;
+  int substeps = 1;               // RK4 steps per control period (>= 1); continuous mode too
+  double abs_tol = 1e-9;          // dopri5 / rk78 error tolerances (> 0)
+  double rel_tol = 1e-9;
+  double max_step = 0.0;          // s, dopri5 / rk78 step cap; 0 = the control period
+  control::SignEstimate sign_estimate = control::SignEstimate::kOracle;
+  control::FilterSign filter_sign = control::FilterSign::kExplicit;
+  int log_decimation = 10;        // trajectory row every this many samples (>= 1)
+  double divergence_limit = 1e6;  // |state| beyond this ends the run as diverged (> 0)
+};
+
+struct Study {
+  SimulationOptions simulation;
+  model::ErrorState initial{2.5, 6.0, 2.0, -2.0, 0.0};  // MODEL.md 7, reading of the paper
+  model::Target target;
+  double f1_margin = 0.05;  // m/s: inf |f1| over the horizon must exceed this (Assumption 2)
+  model::Disturbance d1, d2;
+  control::Theorem5Gains gains = control::Theorem5Gains::paper();
+  std::array<double, 2> tau_max{std::numeric_limits<double>::infinity(),
+                                std::numeric_limits<double>::infinity()};  // actuator limits
+  MetricsOptions metrics;
+
+  [[nodiscard]] control::Theorem5Options controller_options() const {
+    return {simulation.control_period, simulation.sign_estimate, simulation.filter_sign};
+  }
+};
+
+}  // namespace chaintune::sim

@@ -1,0 +1,68 @@
+#include "chaintune/sim/nominal_chain.h"
+
+#include <algorithm>
+#include <boost/numeric/odeint.hpp>
+#include <cmath>
+
+#include "chaintune/sim/metrics.h"
+
+namespace chaintune::sim {
+
+namespace {
+using ChainVector = std::array<double, control::Lemma4Chain::kMaxLength>;
+
+struct ChainSystem {
+  const control::Lemma4Chain* chain;
+  void operator()(const ChainVector& z, ChainVector& dz, double /*t*/) const {
+    const std::size_t n = chain->size();
+    for (std::size_t i = 0; i + 1 < n; ++i) dz[i] = z[i + 1];
+    dz[n - 1] = chain->control(std::span<const double>(z.data(), n));
+    for (std::size_t i = n; i < dz.size(); ++i) dz[i] = 0.0;
+  }
+};
+}  // namespace
+
+double homogeneous_norm(const control::Lemma4Chain& chain, std::span<const double> z) {
+  double m = 0.0;
+  for (std::size_t i = 0; i < chain.size(); ++i)
+    m = std::max(m, std::pow(std::fabs(z[i]), 1.0 / chain.r()[i]));
+  return m;
+}
+
+ChainRun simulate_chain(const control::Lemma4Chain& chain, std::span<const double> z0,
+                        const ChainRunOptions& o) {
+  const std::size_t n = chain.size();
+  ChainVector z{};
+  std::copy_n(z0.begin(), n, z.begin());
+  const ChainSystem sys{&chain};
+  boost::numeric::odeint::runge_kutta4<ChainVector> stepper;
+  SettlingTracker settle(o.tolerance);
+  ChainRun run;
+  const long steps = std::lround(o.horizon / o.step);
+  for (long k = 0; k <= steps; ++k) {
+    const double t = static_cast<double>(k) * o.step;
+    const std::span<const double> zs(z.data(), n);
+    double norm = 0.0;
+    if (o.homogeneous_norm) {
+      norm = homogeneous_norm(chain, zs);
+    } else {
+      for (std::size_t i = 0; i < n; ++i) norm = std::max(norm, std::fabs(z[i]));
+    }
+    settle.add(t, norm);
+    run.peak_abs_u = std::max(run.peak_abs_u, std::fabs(chain.control(zs)));
+    if (k == steps) break;
+    stepper.do_step(sys, z, t, o.step);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(z[i]) || std::fabs(z[i]) > o.divergence_limit) {
+        run.diverged = true;
+        run.z_end = z;
+        return run;
+      }
+    }
+  }
+  run.settling_time = settle.settling_time();
+  run.z_end = z;
+  return run;
+}
+
+}  // namespace chaintune::sim

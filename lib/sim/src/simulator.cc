@@ -1,0 +1,308 @@
+#include "chaintune/sim/simulator.h"
+
+#include <algorithm>
+#include <boost/numeric/odeint.hpp>
+#include <cmath>
+
+#include "chaintune/core/math.h"
+
+namespace chaintune::sim {
+
+namespace odeint = boost::numeric::odeint;
+
+namespace {
+
+using PlantVector = std::array<double, 5>;
+constexpr std::size_t kContinuousSize = 5 + control::Controller::kMaxContinuousStates;
+using ContinuousVector = std::array<double, kContinuousSize>;
+
+double norm_inf(std::initializer_list<double> v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, std::fabs(x));
+  return m;
+}
+
+// Accumulates the metrics of one run online: nothing is stored per sample.
+class MetricsAccumulator {
+ public:
+  MetricsAccumulator(const Study& s, double period) : study_(s) {
+    const double tol = s.metrics.tolerance;
+    settle_ = {SettlingTracker(tol), SettlingTracker(tol)};
+    window_start_ = (1.0 - s.metrics.residual_window) * s.simulation.horizon;
+    const double band_scale = s.metrics.sliding_band_periods * period;
+    summary_.sub[0].sliding_band = band_scale * s.gains.sub1.K();
+    summary_.sub[1].sliding_band = band_scale * s.gains.sub2.K();
+    summary_.tolerance = tol;
+  }
+
+  // A sample at t whose torques are held for dt (dt = 0 for the final sample).
+  void add(double t, const model::ErrorState& z, const control::ControlOutput& u,
+           std::array<double, 2> tau, std::array<double, 2> eps, double dt) {
+    const std::array<double, 2> norm = {norm_inf({z.e1, z.ut1}), norm_inf({z.e2, z.xt3, z.ut2})};
+    const std::array<double, 2> l1 = {std::fabs(z.e1) + std::fabs(z.ut1),
+                                      std::fabs(z.e2) + std::fabs(z.xt3) + std::fabs(z.ut2)};
+    const std::array<double, 2> tau_r = {u.tau1r, u.tau2r};
+    for (std::size_t i = 0; i < 2; ++i) {
+      SubsystemMetrics& m = summary_.sub[i];
+      settle_[i].add(t, norm[i]);
+      if (t >= window_start_) m.residual_band = std::max(m.residual_band, norm[i]);
+      if (first_) m.eps0 = std::fabs(eps[i]);
+      if (!m.reaching_time && std::fabs(eps[i]) <= m.sliding_band) m.reaching_time = t;
+      m.max_abs_tau_r = std::max(m.max_abs_tau_r, std::fabs(tau_r[i]));
+      if (dt > 0.0) {
+        m.itae += t * l1[i] * dt;
+        m.energy += tau[i] * tau[i] * dt;
+        m.peak_torque = std::max(m.peak_torque, std::fabs(tau[i]));
+        if (!first_) m.total_variation += std::fabs(tau[i] - tau_prev_[i]);
+        if (std::fabs(tau[i]) >= study_.tau_max[i]) saturated_[i] += 1.0;
+        tau_prev_[i] = tau[i];
+      }
+    }
+    if (dt > 0.0) ++summary_.samples;
+    first_ = false;
+  }
+
+  RunSummary finish(double t_end, bool diverged) {
+    summary_.t_end = t_end;
+    summary_.diverged = diverged;
+    if (diverged) summary_.diverged_at = t_end;
+    for (std::size_t i = 0; i < 2; ++i) {
+      SubsystemMetrics& m = summary_.sub[i];
+      m.settling_time = diverged ? std::nullopt : settle_[i].settling_time();
+      m.saturated_fraction =
+          summary_.samples > 0 ? saturated_[i] / static_cast<double>(summary_.samples) : 0.0;
+    }
+    const auto& t1 = summary_.sub[0].settling_time;
+    const auto& t2 = summary_.sub[1].settling_time;
+    summary_.settled = t1.has_value() && t2.has_value();
+    if (summary_.settled) summary_.overall_settling_time = std::max(*t1, *t2);
+    return summary_;
+  }
+
+ private:
+  const Study& study_;
+  RunSummary summary_;
+  std::array<SettlingTracker, 2> settle_;
+  double window_start_ = 0.0;
+  bool first_ = true;
+  std::array<double, 2> tau_prev_{};
+  std::array<double, 2> saturated_{};
+};
+
+control::ControlInput make_input(const Study& s, double t, const model::PlantState& x) {
+  control::ControlInput in;
+  in.t = t;
+  in.x = x;
+  in.ref = s.target.eval(t);
+  in.z = model::to_error(x, in.ref);
+  in.d1_true = s.d1.value(t);
+  in.d2_true = s.d2.value(t);
+  return in;
+}
+
+std::array<double, 2> exact_eps(const control::ControlInput& in, const control::ControlOutput& u) {
+  return {u.tau1r + in.d1_true, u.tau2r + in.ref.f1 * in.d2_true};  // (22), (31)
+}
+
+bool finite_and_bounded(const double* v, std::size_t n, double limit) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(v[i]) || std::fabs(v[i]) > limit) return false;
+  return true;
+}
+
+void log_row(TrajectoryLog* log, const control::ControlInput& in, const control::ControlOutput& u,
+             std::array<double, 2> tau, std::array<double, 2> eps) {
+  if (log == nullptr) return;
+  log->rows.push_back(
+      {in.t, in.z, in.x, in.ref, in.d1_true, in.d2_true, u, tau[0], tau[1], eps[0], eps[1]});
+}
+
+// Plant (1) with held torques; the disturbances act in continuous time.
+struct HeldTorquePlant {
+  const model::Disturbance* d1;
+  const model::Disturbance* d2;
+  double tau1, tau2;
+  void operator()(const PlantVector& x, PlantVector& dx, double t) const {
+    model::plant_rhs(x, dx, tau1, tau2, d1->value(t), d2->value(t));
+  }
+};
+
+// odeint's rk78 stepper copies its uninitialised scratch arrays on construction; GCC 12 warns
+// (-Wmaybe-uninitialized) inside Boost's header. The scratch is written before it is read.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+void advance_plant(const Study& s, const HeldTorquePlant& sys, PlantVector& x, double t0,
+                   double period) {
+  const SimulationOptions& o = s.simulation;
+  switch (o.integrator) {
+    case Integrator::kRk4: {
+      odeint::runge_kutta4<PlantVector> stepper;
+      const double h = period / o.substeps;
+      for (int i = 0; i < o.substeps; ++i) stepper.do_step(sys, x, t0 + i * h, h);
+      return;
+    }
+    case Integrator::kDopri5: {
+      const double max_dt = o.max_step > 0.0 ? o.max_step : period;
+      auto stepper = odeint::make_controlled(o.abs_tol, o.rel_tol, max_dt,
+                                             odeint::runge_kutta_dopri5<PlantVector>());
+      odeint::integrate_adaptive(boost::ref(stepper), sys, x, t0, t0 + period, max_dt);
+      return;
+    }
+    case Integrator::kRk78: {
+      const double max_dt = o.max_step > 0.0 ? o.max_step : period;
+      auto stepper = odeint::make_controlled(o.abs_tol, o.rel_tol, max_dt,
+                                             odeint::runge_kutta_fehlberg78<PlantVector>());
+      odeint::integrate_adaptive(boost::ref(stepper), sys, x, t0, t0 + period, max_dt);
+      return;
+    }
+  }
+}
+#pragma GCC diagnostic pop
+
+std::array<double, 2> saturate(const Study& s, const control::ControlOutput& u) {
+  return {clamp_abs(u.tau1, s.tau_max[0]), clamp_abs(u.tau2, s.tau_max[1])};
+}
+
+RunSummary run_sampled(const Study& s, const control::Controller& prototype, TrajectoryLog* log) {
+  const SimulationOptions& o = s.simulation;
+  const double period = o.control_period;
+  const long n = std::lround(o.horizon / period);
+  auto controller = prototype.clone();
+  MetricsAccumulator metrics(s, period);
+
+  model::PlantState x = model::from_error(s.initial, s.target.eval(0.0));
+  HeldTorquePlant sys{&s.d1, &s.d2, 0.0, 0.0};
+  control::ControlOutput u;
+  std::array<double, 2> tau{};
+  for (long k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * period;
+    const control::ControlInput in = make_input(s, t, x);
+    u = controller->sample(in);
+    tau = saturate(s, u);
+    const auto eps = exact_eps(in, u);
+    if (!finite_and_bounded(tau.data(), 2, INFINITY)) return metrics.finish(t, true);
+    metrics.add(t, in.z, u, tau, eps, period);
+    if (k % o.log_decimation == 0) log_row(log, in, u, tau, eps);
+    sys.tau1 = tau[0];
+    sys.tau2 = tau[1];
+    advance_plant(s, sys, x.v, t, period);
+    if (!finite_and_bounded(x.v.data(), x.v.size(), o.divergence_limit))
+      return metrics.finish(t + period, true);
+  }
+  // Final sample at T_end: the state reached, with the last held torque.
+  const double t_end = static_cast<double>(n) * period;
+  const control::ControlInput in = make_input(s, t_end, x);
+  const auto eps = exact_eps(in, u);
+  metrics.add(t_end, in.z, u, tau, eps, 0.0);
+  log_row(log, in, u, tau, eps);
+  return metrics.finish(t_end, false);
+}
+
+// The idealised continuous-time law inside the right-hand side.
+struct ContinuousLoop {
+  const Study* s;
+  const control::Controller* c;
+  std::size_t nc;
+  control::ControlOutput evaluate(const ContinuousVector& x, ContinuousVector& dx, double t,
+                                  control::ControlInput& in, std::array<double, 2>& tau) const {
+    model::PlantState p;
+    std::copy_n(x.begin(), 5, p.v.begin());
+    in = make_input(*s, t, p);
+    const auto u = c->continuous(in, std::span<const double>(x.data() + 5, nc),
+                                 std::span<double>(dx.data() + 5, nc));
+    tau = saturate(*s, u);
+    PlantVector xp, dxp;
+    std::copy_n(x.begin(), 5, xp.begin());
+    model::plant_rhs(xp, dxp, tau[0], tau[1], in.d1_true, in.d2_true);
+    std::copy_n(dxp.begin(), 5, dx.begin());
+    return u;
+  }
+  void operator()(const ContinuousVector& x, ContinuousVector& dx, double t) const {
+    control::ControlInput in;
+    std::array<double, 2> tau;
+    evaluate(x, dx, t, in, tau);
+  }
+};
+
+RunSummary run_continuous(const Study& s, const control::Controller& prototype,
+                          TrajectoryLog* log) {
+  const SimulationOptions& o = s.simulation;
+  const long n = std::lround(o.horizon / o.control_period) * o.substeps;
+  const double h = o.control_period / o.substeps;
+  MetricsAccumulator metrics(s, o.control_period);
+
+  ContinuousVector x{};
+  const model::PlantState x0 = model::from_error(s.initial, s.target.eval(0.0));
+  std::copy(x0.v.begin(), x0.v.end(), x.begin());  // filters start at tau_ir(0) = 0
+  const ContinuousLoop loop{&s, &prototype, prototype.continuous_states()};
+  odeint::runge_kutta4<ContinuousVector> stepper;
+  const long decimation = static_cast<long>(o.log_decimation) * o.substeps;
+  for (long k = 0;; ++k) {
+    const double t = static_cast<double>(k) * h;
+    ContinuousVector dx{};
+    control::ControlInput in;
+    std::array<double, 2> tau;
+    const auto u = loop.evaluate(x, dx, t, in, tau);
+    const auto eps = exact_eps(in, u);
+    const bool last = k == n;
+    metrics.add(t, in.z, u, tau, eps, last ? 0.0 : h);
+    if (last || k % decimation == 0) log_row(log, in, u, tau, eps);
+    if (last) return metrics.finish(t, false);
+    stepper.do_step(loop, x, t, h);
+    if (!finite_and_bounded(x.data(), 5 + loop.nc, o.divergence_limit))
+      return metrics.finish(t + h, true);
+  }
+}
+
+}  // namespace
+
+RunSummary simulate(const Study& study, const control::Controller& controller, TrajectoryLog* log) {
+  if (study.simulation.mode == Mode::kContinuous) return run_continuous(study, controller, log);
+  return run_sampled(study, controller, log);
+}
+
+RunSummary simulate(const Study& study, TrajectoryLog* log) {
+  const control::Theorem5Controller controller(study.gains, study.controller_options());
+  return simulate(study, controller, log);
+}
+
+}  // namespace chaintune::sim
+
+namespace chaintune::sim {
+
+namespace {
+// A residual band within this factor above the tolerance suggests the tolerance, not the
+// controller, is why a subsystem did not settle.
+constexpr double kNearToleranceFactor = 10.0;
+}  // namespace
+
+std::vector<std::string> diagnose(const Study& study, const RunSummary& run) {
+  std::vector<std::string> w;
+  char b[400];
+  if (run.diverged) {
+    std::snprintf(b, sizeof b, "the run diverged at t = %.6g s (state beyond %.3g or not finite)",
+                  run.diverged_at.value_or(run.t_end), study.simulation.divergence_limit);
+    w.emplace_back(b);
+    return w;
+  }
+  for (std::size_t i = 0; i < 2; ++i) {
+    const SubsystemMetrics& m = run.sub[i];
+    if (!m.settling_time && m.residual_band > run.tolerance &&
+        m.residual_band <= kNearToleranceFactor * run.tolerance) {
+      std::snprintf(b, sizeof b,
+                    "subsystem %zu did not settle, but its residual band %.3g is within %gx of the "
+                    "tolerance %.3g: sampled switching leaves a band of the order of the control "
+                    "period; a tolerance above %.3g would measure its settling",
+                    i + 1, m.residual_band, kNearToleranceFactor, run.tolerance, m.residual_band);
+      w.emplace_back(b);
+    }
+    if (m.saturated_fraction > 0.0) {
+      std::snprintf(b, sizeof b, "tau%zu was at its limit %.4g on %.1f%% of the samples", i + 1,
+                    study.tau_max[i], 100.0 * m.saturated_fraction);
+      w.emplace_back(b);
+    }
+  }
+  return w;
+}
+
+}  // namespace chaintune::sim
