@@ -1,1 +1,23 @@
+include(GoogleTest)
 
+# One test executable per module, linked as an outside user would link the library.
+function(chaintune_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_DEPS} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    CHAINTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    CHAINTUNE_BINARY="$<TARGET_FILE:chaintune>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+chaintune_test(control_tests SOURCES control/lemma4_test.cc control/theorem5_test.cc
+               DEPS chaintune::sim Eigen3::Eigen)
+chaintune_test(model_tests SOURCES model/target_test.cc model/disturbance_test.cc model/plant_test.cc
+               DEPS chaintune::model)
+chaintune_test(sim_tests SOURCES sim/simulator_test.cc sim/metrics_test.cc DEPS chaintune::sim)
+# Separate binary: it replaces the global operator new to count allocations.
+chaintune_test(alloc_tests SOURCES sim/alloc_test.cc DEPS chaintune::sim)
+chaintune_test(io_tests SOURCES io/study_file_test.cc DEPS chaintune::io)
+chaintune_test(app_tests SOURCES app/cli_test.cc DEPS chaintune::io)
+add_dependencies(app_tests chaintune)

@@ -1,0 +1,90 @@
+// The chaintune executable end to end: exit codes, one-line messages, nothing written on bad
+// input, the three output files on success.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kBinary = CHAINTUNE_BINARY;
+const std::string kPaper = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/paper/study.toml";
+
+struct Result {
+  int code;
+  std::string err;
+};
+
+Result run(const std::string& args) {
+  const fs::path err = fs::temp_directory_path() / ("chaintune_cli_err_" + std::to_string(::getpid()));
+  const std::string cmd = kBinary + " " + args + " >/dev/null 2>" + err.string();
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(err);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  fs::remove(err);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("chaintune_cli_" + name + std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p;
+}
+
+TEST(Cli, SimulateWritesSummaryTrajectoryAndResolvedStudy) {
+  const fs::path out = temp_dir("ok");
+  const Result r = run("simulate " + kPaper + " --out " + out.string() + " -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream js(out / "summary.json");
+  const auto j = nlohmann::json::parse(js);
+  EXPECT_TRUE(j.contains("settling_time"));
+  EXPECT_TRUE(j["settling_time"]["subsystem1"].is_number());
+  EXPECT_TRUE(j["settling_time"].contains("overall"));
+  EXPECT_EQ(j["peak_torque"].size(), 2u);
+  EXPECT_FALSE(j["diverged"].get<bool>());
+  std::ifstream csv(out / "trajectory.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("t,e1,ut1,e2,xt3,ut2,tau1,tau2,tau1r,tau2r,eps1,eps2,x1,x2,x3,u1,u2,x1r,x2r", 0), 0u);
+  EXPECT_TRUE(fs::exists(out / "study.resolved.toml"));
+  // The resolved study repeats the run exactly.
+  const fs::path again = temp_dir("again");
+  ASSERT_EQ(run("simulate " + (out / "study.resolved.toml").string() + " --out " + again.string() + " -q").code, 0);
+  std::ifstream a(out / "summary.json"), b(again / "summary.json");
+  std::stringstream sa, sb;
+  sa << a.rdbuf();
+  sb << b.rdbuf();
+  EXPECT_EQ(sa.str(), sb.str());
+  // A non-empty folder is refused without --force.
+  const Result refused = run("simulate " + kPaper + " --out " + out.string());
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find("--out: expected a new or empty folder (or --force)"), std::string::npos);
+  EXPECT_EQ(run("simulate " + kPaper + " --out " + out.string() + " --force -q").code, 0);
+  fs::remove_all(out);
+  fs::remove_all(again);
+}
+
+TEST(Cli, BadInputExitsTwoWithOneLineAndWritesNothing) {
+  const fs::path out = temp_dir("bad");
+  const Result r = run("simulate " + kPaper + " --set controller.k=0.5 --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("controller.k: expected either k or p, q"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+
+  const Result missing = run("simulate /no/such/study.toml --out " + out.string());
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(run("simulate").code, 2);
+  EXPECT_EQ(run("frobnicate x").code, 2);
+}
+
+}  // namespace

@@ -1,0 +1,186 @@
+// Strict study files: one test per class of bad input (message and location), --set
+// overrides, and the resolved form round-tripping.
+
+#include "chaintune/io/study_file.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "chaintune/core/error.h"
+#include "chaintune/sim/simulator.h"
+
+namespace chaintune::io {
+namespace {
+
+const std::string kPaper = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/paper/study.toml";
+
+// Expects InputError whose message contains every fragment.
+void expect_error(const std::string& text, std::vector<std::string> fragments,
+                  const std::vector<std::string>& sets = {}) {
+  try {
+    (void)parse_study(text, "s.toml", sets);
+    FAIL() << "accepted:\n" << text;
+  } catch (const InputError& e) {
+    for (const auto& f : fragments)
+      EXPECT_NE(std::string(e.what()).find(f), std::string::npos)
+          << "message: " << e.what() << "\nmissing: " << f;
+  }
+}
+
+TEST(StudyFile, PaperStudyLoadsWithTheStatedReading) {
+  const sim::Study s = load_study(kPaper);
+  EXPECT_EQ(s.gains.p, 5);
+  EXPECT_EQ(s.gains.q, 7);
+  EXPECT_NEAR(s.gains.k, -2.0 / 7.0, 1e-15);
+  EXPECT_NEAR(s.gains.sub2.beta[2], 3.0, 1e-14);
+  EXPECT_EQ(s.gains.sub1.b, 2.2);
+  EXPECT_EQ(s.initial.ut1, 6.0);
+  EXPECT_EQ(s.target.type_name(), "sinusoid");
+  EXPECT_EQ(s.d2.sup_abs(), 0.3);
+}
+
+TEST(StudyFile, EmptyFileGivesTheDocumentedDefaults) {
+  const sim::Study s = parse_study("", "empty.toml");
+  const sim::Study d;
+  EXPECT_EQ(s.simulation.horizon, d.simulation.horizon);
+  EXPECT_EQ(s.simulation.control_period, d.simulation.control_period);
+  EXPECT_EQ(s.metrics.tolerance, d.metrics.tolerance);
+  EXPECT_EQ(s.gains.sub2.l, d.gains.sub2.l);
+}
+
+TEST(StudyFile, ResolvedFormRoundTrips) {
+  const std::string variant =
+      "[simulation]\nmode = \"continuous\"\nhorizon = 20\n"
+      "[controller]\nk = -0.25\n[controller.sub2]\nbeta = [0.75, 1.4, 1.0]\n"
+      "[disturbance.d1]\ntype = \"slope_limited\"\nswitch_times = [1.5, 3]\nrate = 0.4\n"
+      "bound = 0.1\n[disturbance.d2]\ntype = \"noise\"\nseed = 9\n"
+      "[target]\ntype = \"lane_change\"\n[actuator]\ntau_max = [5, inf]\n";
+  for (const sim::Study& a : {load_study(kPaper), parse_study(variant, "variant.toml")}) {
+    const std::string text = resolved_study_toml(a);
+    const sim::Study b = parse_study(text, "resolved.toml");
+    EXPECT_EQ(resolved_study_toml(b), text);
+    EXPECT_EQ(b.gains.sub2.beta_explicit, a.gains.sub2.beta_explicit);
+    const sim::RunSummary ra = sim::simulate(a), rb = sim::simulate(b);
+    EXPECT_EQ(ra.sub[0].itae, rb.sub[0].itae);
+    EXPECT_EQ(ra.sub[1].itae, rb.sub[1].itae);
+  }
+}
+
+TEST(StudyFile, SetOverridesAValueWithTheSameValidation) {
+  const sim::Study s = load_study(kPaper, {"controller.sub2.l=[1, 2, 3]", "simulation.mode=continuous"});
+  EXPECT_EQ(s.gains.sub2.l, (std::vector<double>{1, 2, 3}));
+  EXPECT_EQ(s.simulation.mode, sim::Mode::kContinuous);
+  try {
+    (void)load_study(kPaper, {"controller.sub1.b=-1"});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(),
+                 "--set:1: controller.sub1.b: expected a finite number > 0, got -1");
+  }
+}
+
+TEST(StudyFile, UnknownKeyIsAnError) {
+  expect_error("[simulation]\nhorizon = 10\ncontrol_perod = 0.001\n",
+               {"s.toml:3: simulation.control_perod: expected a known key", "unknown key"});
+  expect_error("[controler]\nk = -0.2\n", {"s.toml:1: controler:"});
+  expect_error("", {"--set:1: metrics.tolerence"}, {"metrics.tolerence=0.1"});
+  // A key of another target type is unknown for this one.
+  expect_error("[target]\ntype = \"constant_velocity\"\namplitude = [1, 1]\n",
+               {"s.toml:3: target.amplitude"});
+}
+
+TEST(StudyFile, WrongTypeIsAnError) {
+  expect_error("[simulation]\nhorizon = \"long\"\n",
+               {"s.toml:2: simulation.horizon: expected a finite number > 0, got \"long\""});
+  expect_error("[controller.sub1]\nl = 1.0\n", {"controller.sub1.l: expected an array of 2"});
+  expect_error("simulation = 3\n", {"simulation: expected a table, got 3"});
+}
+
+TEST(StudyFile, OutOfRangeValueIsAnError) {
+  expect_error("[simulation]\ncontrol_period = 0\n",
+               {"s.toml:2: simulation.control_period: expected a finite number > 0, got 0"});
+  expect_error("[metrics]\nresidual_window = 1.5\n", {"expected a finite number in (0, 1], got 1.5"});
+  expect_error("[simulation]\nmode = \"fast\"\n",
+               {"expected one of \"sampled\", \"continuous\", got \"fast\""});
+  expect_error("[simulation]\nhorizon = 1.0005\n", {"simulation.horizon: expected a whole number"});
+  expect_error("[simulation]\nmode = \"continuous\"\nsign_estimate = \"remark7\"\n",
+               {"simulation.sign_estimate: expected \"oracle\" with mode = \"continuous\""});
+}
+
+TEST(StudyFile, KOutsideItsRangeIsAnError) {
+  expect_error("[controller]\nk = 0.1\n",
+               {"s.toml:2: controller.k: expected a finite number in (-1, 0], got 0.1"});
+  expect_error("[controller]\nk = -1\n", {"got -1"});
+  expect_error("[controller]\nk = -0.6\n", {"controller.k: expected k > -1/2"});
+  expect_error("[controller]\nk = -0.2\np = 5\nq = 7\n", {"either k or p, q"});
+}
+
+TEST(StudyFile, NonPositiveGainIsAnError) {
+  expect_error("[controller.sub2]\nl = [1, 0, 1]\n",
+               {"s.toml:2: controller.sub2.l: expected an array of 3 of a finite number > 0s",
+                "entry 1 = 0"});
+  expect_error("[controller.sub1]\ndelta = -0.5\n", {"controller.sub1.delta", "got -0.5"});
+  expect_error("[controller.sub1]\nbeta = [1, 0]\n", {"controller.sub1.beta"});
+}
+
+TEST(StudyFile, EvenPOrQIsAnError) {
+  expect_error("[controller]\np = 4\nq = 7\n",
+               {"s.toml:2: controller.p: expected a positive odd integer, got 4"});
+  expect_error("[controller]\np = 5\nq = 8\n", {"controller.q: expected a positive odd integer"});
+  expect_error("[controller]\np = 9\nq = 7\n", {"controller.p: expected p <= q"});
+  expect_error("[controller]\np = 5\n", {"controller.q: expected p and q together"});
+}
+
+TEST(StudyFile, NanIsAnError) {
+  expect_error("[initial]\ne1 = nan\n", {"s.toml:2: initial.e1: expected a finite number, got nan"});
+  expect_error("[actuator]\ntau_max = [nan, 1]\n", {"actuator.tau_max", "entry 0 = nan"});
+}
+
+TEST(StudyFile, TargetWhoseF1CrossesZeroIsAnError) {
+  expect_error("[target]\ntype = \"sinusoid\"\nc = [0.5, 0]\namplitude = [1.0, 0]\n",
+               {"s.toml:2: target.type: expected |f1| > f1_margin = 0.05", "got |f1| = "});
+  expect_error("[target]\ntype = \"constant_velocity\"\nvelocity = [0, 1]\n", {"got |f1| = 0 at t = 0 s"});
+}
+
+TEST(StudyFile, MissingOrBrokenFilesAreErrors) {
+  try {
+    (void)load_study("/nonexistent/study.toml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/study.toml: cannot read"), std::string::npos);
+  }
+  expect_error("[simulation\nhorizon = 1\n", {"s.toml:1: invalid TOML"});
+  expect_error("[target]\ntype = \"csv\"\n", {"target.file: expected a CSV file path"});
+  expect_error("[target]\ntype = \"csv\"\nfile = \"no_such.csv\"\n",
+               {"no_such.csv", "target.file", "no such file"});
+}
+
+TEST(StudyFile, CsvTargetResolvesRelativeToTheStudyAndMustCoverTheHorizon) {
+  const auto dir = std::filesystem::temp_directory_path() / "chaintune_io_csv";
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream csv(dir / "traj.csv");
+    csv << "t,x1r,x2r\n";
+    for (int i = 0; i <= 100; ++i) csv << i * 0.1 << "," << i * 0.1 << ",0\n";
+    std::ofstream(dir / "study.toml") << "[simulation]\nhorizon = 10\n[target]\ntype = \"csv\"\n"
+                                         "file = \"traj.csv\"\n";
+    std::ofstream(dir / "long.toml") << "[simulation]\nhorizon = 20\n[target]\ntype = \"csv\"\n"
+                                        "file = \"traj.csv\"\n";
+  }
+  const sim::Study s = load_study((dir / "study.toml").string());
+  EXPECT_NEAR(s.target.eval(5.0).f1, 1.0, 1e-9);
+  try {
+    (void)load_study((dir / "long.toml").string());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected samples covering [0, 20] s, got [0, 10] s"),
+              std::string::npos)
+        << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace chaintune::io

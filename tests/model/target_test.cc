@@ -1,0 +1,148 @@
+// Targets: f, f', f'' against finite differences of the position; the CSV spline against a
+// known smooth trajectory; strict CSV errors.
+
+#include "chaintune/model/target.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "chaintune/core/error.h"
+
+namespace chaintune::model {
+namespace {
+
+// Central differences with step h have error h^2/6 sup|x'''|: at h = 1e-4 and derivatives of
+// order 1..10 here that is below 1e-7; 1e-6 leaves margin for rounding (eps / h ~ 1e-12).
+void expect_consistent_derivatives(const Target& target, double t0, double t1) {
+  const double h = 1e-4, tol = 1e-6;
+  for (double t = t0; t <= t1; t += (t1 - t0) / 37.0) {
+    const TargetSample a = target.eval(t - h), b = target.eval(t + h), s = target.eval(t);
+    EXPECT_NEAR(s.f1, (b.x1r - a.x1r) / (2 * h), tol) << target.type_name() << " t=" << t;
+    EXPECT_NEAR(s.f2, (b.x2r - a.x2r) / (2 * h), tol) << target.type_name() << " t=" << t;
+    EXPECT_NEAR(s.df1, (b.f1 - a.f1) / (2 * h), tol) << target.type_name() << " t=" << t;
+    EXPECT_NEAR(s.df2, (b.f2 - a.f2) / (2 * h), tol) << target.type_name() << " t=" << t;
+    EXPECT_NEAR(s.ddf1, (b.df1 - a.df1) / (2 * h), tol) << target.type_name() << " t=" << t;
+    EXPECT_NEAR(s.ddf2, (b.df2 - a.df2) / (2 * h), tol) << target.type_name() << " t=" << t;
+  }
+}
+
+TEST(Target, ConstantVelocityDerivativesAgreeWithFiniteDifferences) {
+  expect_consistent_derivatives(Target(ConstantVelocityTarget{{1.0, 2.0}, {0.7, -0.3}}), 0.1, 20);
+}
+
+TEST(Target, SinusoidDerivativesAgreeWithFiniteDifferences) {
+  SinusoidTarget s;
+  s.x0 = {1.0, -1.0};
+  s.c = {1.0, 0.2};
+  s.amplitude = {0.3, 0.8};
+  s.omega = {0.7, 1.9};
+  s.phase = {0.4, -1.0};
+  expect_consistent_derivatives(Target(s), 0.1, 30);
+  s.omega = {0.0, 1.0};  // w = 0: f = c + A sin(phi), constant
+  expect_consistent_derivatives(Target(s), 0.1, 5);
+  EXPECT_DOUBLE_EQ(Target(s).eval(0.0).x1r, 1.0);
+}
+
+TEST(Target, LaneChangeDerivativesAgreeAndF2DoublePrimeIsContinuous) {
+  LaneChangeTarget l;
+  l.start = 2.0;
+  l.duration = 3.0;
+  l.offset = 3.5;
+  const Target t(l);
+  expect_consistent_derivatives(t, 0.05, 8.0);
+  EXPECT_DOUBLE_EQ(t.eval(0.0).x2r, 0.0);
+  EXPECT_NEAR(t.eval(10.0).x2r, 3.5, 1e-12);
+  // f2'' = y''' is continuous: it tends to 0 at both ends of the manoeuvre.
+  for (double edge : {2.0, 5.0}) {
+    EXPECT_NEAR(t.eval(edge - 1e-6).ddf2, t.eval(edge + 1e-6).ddf2, 1e-4);
+    EXPECT_NEAR(t.eval(edge + 1e-6).ddf2, 0.0, 1e-4);
+  }
+}
+
+class CsvTargetTest : public ::testing::Test {
+ protected:
+  std::filesystem::path dir_ = std::filesystem::temp_directory_path() /
+                               ("chaintune_csv_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+                                ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  void SetUp() override { std::filesystem::create_directories(dir_); }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    const auto p = dir_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+};
+
+TEST_F(CsvTargetTest, SplineReproducesAKnownSmoothTrajectory) {
+  SinusoidTarget truth_spec;
+  truth_spec.c = {1.0, 0.0};
+  truth_spec.amplitude = {0.2, 0.5};
+  truth_spec.omega = {0.5, 0.3};
+  const Target truth(truth_spec);
+  std::string csv = "t,x1r,x2r\n";
+  char line[128];
+  for (int i = 0; i <= 2000; ++i) {  // 20 s at 10 ms
+    const double t = i * 0.01;
+    const TargetSample s = truth.eval(t);
+    std::snprintf(line, sizeof line, "%.17g,%.17g,%.17g\n", t, s.x1r, s.x2r);
+    csv += line;
+  }
+  const CsvTarget fitted = load_csv_target(write("traj.csv", csv), 0.0, "target.file");
+  // Quintic least squares with knots every 20 ms: the error in the k-th derivative is of order
+  // h^(6-k) sup|x^(6)| with sup|x^(6)| <= 0.2 * 0.5^5 here: far below the tolerances used.
+  for (double t = 0.5; t < 19.5; t += 0.123) {
+    const TargetSample a = fitted.eval(t), b = truth.eval(t);
+    EXPECT_NEAR(a.x1r, b.x1r, 1e-9);
+    EXPECT_NEAR(a.x2r, b.x2r, 1e-9);
+    EXPECT_NEAR(a.f1, b.f1, 1e-7);
+    EXPECT_NEAR(a.f2, b.f2, 1e-7);
+    EXPECT_NEAR(a.df1, b.df1, 1e-5);
+    EXPECT_NEAR(a.df2, b.df2, 1e-5);
+    EXPECT_NEAR(a.ddf1, b.ddf1, 1e-3);
+    EXPECT_NEAR(a.ddf2, b.ddf2, 1e-3);
+  }
+  expect_consistent_derivatives(Target(fitted), 0.5, 19.5);
+}
+
+void expect_csv_error(const std::string& path, const std::string& fragment) {
+  try {
+    (void)load_csv_target(path, 0.0, "target.file");
+    FAIL() << "no error for " << path;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("target.file"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(CsvTargetTest, RejectsNonMonotoneTimeWithFileAndLine) {
+  std::string csv = "t,x1r,x2r\n";
+  for (int i = 0; i < 20; ++i) csv += std::to_string(i == 7 ? 5 : i) + ",0,0\n";
+  const auto p = write("bad.csv", csv);
+  expect_csv_error(p, p + ":9: target.file: expected strictly increasing time");
+}
+
+TEST_F(CsvTargetTest, RejectsNanHeaderMissingFileAndTooFewSamples) {
+  expect_csv_error(write("nan.csv", "t,x1r,x2r\n0,0,0\n1,nan,0\n"), "nan.csv:3:");
+  expect_csv_error(write("hdr.csv", "time,x,y\n0,0,0\n"), "expected header 't,x1r,x2r'");
+  expect_csv_error((dir_ / "missing.csv").string(), "no such file");
+  expect_csv_error(write("few.csv", "t,x1r,x2r\n0,0,0\n1,1,1\n"), "expected at least 12 samples");
+}
+
+TEST(Target, ScanFindsTheSmallestAbsF1) {
+  SinusoidTarget s;
+  s.c = {1.0, 0.0};
+  s.amplitude = {0.9, 0.0};
+  s.omega = {1.0, 1.0};
+  const TargetBounds b = scan_target(Target(s), 10.0, 1e-3);
+  EXPECT_NEAR(b.inf_abs_f1, 0.1, 1e-6);  // 1 - 0.9 at sin = -1
+  EXPECT_NEAR(b.t_inf_abs_f1, 3.0 * M_PI / 2.0, 1e-3);
+  EXPECT_NEAR(b.sup_abs_f1, 1.9, 1e-6);
+  EXPECT_NEAR(b.sup_abs_df1, 0.9, 1e-6);
+}
+
+}  // namespace
+}  // namespace chaintune::model

@@ -1,0 +1,194 @@
+// The closed loop against independent truth: (22) on the trajectory, convergence to the
+// continuous-time solution at order one as the period halves, integrators that must agree,
+// the divergence guard, censoring and saturation.
+
+#include "chaintune/sim/simulator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace chaintune::sim {
+namespace {
+
+Study paper_like() {
+  Study s;
+  model::SinusoidTarget t;
+  t.c = {1.0, 0.0};
+  t.amplitude = {0.2, 0.5};
+  t.omega = {0.5, 0.3};
+  s.target = model::Target(t);
+  s.d1 = model::Disturbance(model::SineDisturbance{0.0, 0.1, 2.0, 0.3});
+  s.d2 = model::Disturbance(model::SineDisturbance{0.0, 0.3, 1.0, 0.0});
+  // Gains whose subsystem 2 settles well inside the horizon (the paper's l = 1 do not).
+  s.gains.sub2.l = {1.0, 2.0, 3.0};
+  return s;
+}
+
+TEST(Simulator, OracleEpsSatisfies22OnTheTrajectory) {
+  Study s = paper_like();
+  s.simulation.horizon = 10.0;
+  s.simulation.log_decimation = 1;
+  s.simulation.substeps = 4;
+  TrajectoryLog log;
+  (void)simulate(s, &log);
+  const double theta = s.simulation.control_period;
+  // ut1' = v2_k + tau1r_k + f1'(t_k) - f1'(t) + d1(t) on [t_k, t_k + theta), so the mean slope
+  // of ut1 over a period minus v2_k differs from eps1_k = tau1r_k + d1(t_k) by at most
+  // theta/2 (sup|d1'| + sup|f1''|); sup|d1'| = 0.2, sup|f1''| = 0.2 * 0.5^2 = 0.05.
+  const double bound = theta / 2 * (0.2 + 0.05) + 1e-9;
+  ASSERT_GT(log.rows.size(), 1000u);
+  double worst = 0.0;
+  for (std::size_t k = 0; k + 1 < log.rows.size(); ++k) {
+    const auto& a = log.rows[k];
+    const auto& b = log.rows[k + 1];
+    const double eps_fd = (b.z.ut1 - a.z.ut1) / theta - a.u.tau1h;
+    worst = std::max(worst, std::fabs(eps_fd - a.eps1));
+  }
+  EXPECT_LE(worst, bound);
+  EXPECT_GT(worst, 0.0);
+}
+
+TEST(Simulator, Remark7EstimateLagsTheExactEpsByOnePeriod) {
+  Study s = paper_like();
+  s.simulation.horizon = 20.0;
+  s.simulation.log_decimation = 1;
+  s.simulation.sign_estimate = control::SignEstimate::kRemark7;
+  TrajectoryLog log;
+  const RunSummary run = simulate(s, &log);
+  EXPECT_TRUE(run.sub[0].settling_time.has_value());
+  // (h(t_k) - h(t_{k-1})) / theta is the mean of eps1 over the last period: same bound as (22).
+  const double bound = s.simulation.control_period / 2 * (0.2 + 0.05) + 1e-9;
+  // (The last row is the state at T_end with the output of the last sample, so it is skipped.)
+  for (std::size_t k = 1; k + 1 < log.rows.size(); ++k)
+    ASSERT_LE(std::fabs(log.rows[k].u.eps1 - log.rows[k - 1].eps1), bound) << "k = " << k;
+}
+
+// Subsystem-1 and -2 state at time t from a logged run.
+std::array<double, 5> state_at(const TrajectoryLog& log, double t) {
+  for (const auto& r : log.rows)
+    if (std::fabs(r.t - t) < 1e-9) return {r.z.e1, r.z.ut1, r.z.e2, r.z.xt3, r.z.ut2};
+  ADD_FAILURE() << "no row at t = " << t;
+  return {};
+}
+
+TEST(Simulator, SampledLoopConvergesToContinuousAtOrderOne) {
+  // d = 0: eps = tau_r = 0 stays 0, so the sampled loop differs from the continuous one only by
+  // the zero-order hold: a first-order method in the period.
+  Study s = paper_like();
+  s.d1 = s.d2 = model::Disturbance();
+  s.simulation.horizon = 2.0;
+  s.simulation.log_decimation = 1;
+  Study c = s;
+  c.simulation.mode = Mode::kContinuous;
+  c.simulation.control_period = 1e-4;
+  TrajectoryLog ref;
+  (void)simulate(c, &ref);
+  const double t_check = 2.0;
+  const auto exact = state_at(ref, t_check);
+  std::vector<double> errors;
+  for (double theta : {8e-3, 4e-3, 2e-3, 1e-3}) {
+    s.simulation.control_period = theta;
+    TrajectoryLog log;
+    (void)simulate(s, &log);
+    const auto x = state_at(log, t_check);
+    double e = 0.0;
+    for (int i = 0; i < 5; ++i) e = std::max(e, std::fabs(x[i] - exact[i]));
+    errors.push_back(e);
+  }
+  for (std::size_t i = 1; i < errors.size(); ++i) {
+    const double ratio = errors[i - 1] / errors[i];
+    EXPECT_GT(ratio, 1.7) << "period halving " << i;
+    EXPECT_LT(ratio, 2.3) << "period halving " << i;
+  }
+}
+
+TEST(Simulator, SettlingTimesConvergeAsThePeriodHalves) {
+  Study s = paper_like();
+  s.d1 = s.d2 = model::Disturbance();
+  s.simulation.horizon = 30.0;
+  std::vector<double> t1, t2;
+  for (double theta : {4e-3, 2e-3, 1e-3, 5e-4}) {
+    s.simulation.control_period = theta;
+    const RunSummary r = simulate(s);
+    ASSERT_TRUE(r.settled) << theta;
+    t1.push_back(*r.sub[0].settling_time);
+    t2.push_back(*r.sub[1].settling_time);
+  }
+  for (std::size_t i = 2; i < t1.size(); ++i) {
+    EXPECT_LT(std::fabs(t1[i] - t1[i - 1]), 0.75 * std::fabs(t1[i - 1] - t1[i - 2]) + 1e-6);
+    EXPECT_LT(std::fabs(t2[i] - t2[i - 1]), 0.75 * std::fabs(t2[i - 1] - t2[i - 2]) + 1e-6);
+  }
+}
+
+TEST(Simulator, IntegratorsAgree) {
+  Study s = paper_like();
+  s.simulation.horizon = 15.0;
+  std::vector<RunSummary> runs;
+  for (Integrator i : {Integrator::kRk4, Integrator::kDopri5, Integrator::kRk78}) {
+    s.simulation.integrator = i;
+    s.simulation.substeps = 2;
+    runs.push_back(simulate(s));
+  }
+  // RK4 at h = 0.5 ms on a plant with smooth disturbances: local error ~ h^5 |x^(5)|, far
+  // below 1e-6 over the horizon; the adaptive ones run at 1e-9 tolerances.
+  for (std::size_t i = 1; i < runs.size(); ++i) {
+    ASSERT_TRUE(runs[i].sub[0].settling_time.has_value());
+    EXPECT_NEAR(*runs[i].sub[0].settling_time, *runs[0].sub[0].settling_time, 1e-6);
+    EXPECT_NEAR(runs[i].sub[1].itae, runs[0].sub[1].itae, 1e-6 * runs[0].sub[1].itae);
+  }
+}
+
+TEST(Simulator, DivergedRunIsReportedNotThrown) {
+  Study s = paper_like();
+  s.gains.sub1.l = {-1.0, 1.0};  // destabilising: Lemma 4 needs l_i > 0
+  const RunSummary r = simulate(s);
+  EXPECT_TRUE(r.diverged);
+  ASSERT_TRUE(r.diverged_at.has_value());
+  EXPECT_LT(*r.diverged_at, s.simulation.horizon);
+  EXPECT_FALSE(r.settled);
+  EXPECT_FALSE(r.sub[0].settling_time.has_value());
+  EXPECT_FALSE(diagnose(s, r).empty());
+}
+
+TEST(Simulator, ShortHorizonIsCensoredNotTheHorizon) {
+  Study s = paper_like();
+  s.simulation.horizon = 2.0;
+  const RunSummary r = simulate(s);
+  EXPECT_FALSE(r.diverged);
+  EXPECT_FALSE(r.sub[0].settling_time.has_value());
+  EXPECT_FALSE(r.overall_settling_time.has_value());
+  EXPECT_FALSE(r.settled);
+}
+
+TEST(Simulator, SaturationCapsTheAppliedTorque) {
+  Study s = paper_like();
+  s.tau_max = {1.0, 1.5};
+  const RunSummary r = simulate(s);
+  EXPECT_LE(r.sub[0].peak_torque, 1.0);
+  EXPECT_LE(r.sub[1].peak_torque, 1.5);
+  EXPECT_GT(r.sub[0].saturated_fraction, 0.0);
+}
+
+TEST(Simulator, SummaryOnlyAndLoggedRunsGiveIdenticalMetrics) {
+  const Study s = paper_like();
+  TrajectoryLog log;
+  const RunSummary a = simulate(s), b = simulate(s, &log);
+  EXPECT_EQ(a.sub[1].settling_time, b.sub[1].settling_time);
+  EXPECT_EQ(a.sub[0].itae, b.sub[0].itae);
+  EXPECT_EQ(a.sub[1].total_variation, b.sub[1].total_variation);
+  EXPECT_EQ(log.rows.size(), 4001u);  // every 10th of 40000 samples, plus T_end
+}
+
+TEST(Simulator, ImplicitFilterSignReducesChattering) {
+  Study s = paper_like();
+  const RunSummary ex = simulate(s);
+  s.simulation.filter_sign = control::FilterSign::kImplicit;
+  const RunSummary im = simulate(s);
+  ASSERT_TRUE(im.settled);
+  EXPECT_LT(im.sub[0].total_variation, ex.sub[0].total_variation);
+  EXPECT_LT(im.sub[1].total_variation, ex.sub[1].total_variation);
+}
+
+}  // namespace
+}  // namespace chaintune::sim
