@@ -89,14 +89,38 @@ class MetricsAccumulator {
   std::array<double, 2> saturated_{};
 };
 
-control::ControlInput make_input(const Study& s, double t, const model::PlantState& x) {
+// d1(t), d2(t) remembered at the last two times asked: RK4 asks at t, t + h/2 (twice) and
+// t + h, and the next sample asks at t + h again, so half of the evaluations are repeats.
+class DisturbanceCache {
+ public:
+  DisturbanceCache(const model::Disturbance& d1, const model::Disturbance& d2) : d1_(d1), d2_(d2) {}
+  std::array<double, 2> at(double t) {
+    for (int i = 0; i < 2; ++i)
+      if (t_[i] == t) return v_[i];
+    t_[next_] = t;
+    v_[next_] = {d1_.value(t), d2_.value(t)};
+    const int filled = next_;
+    next_ ^= 1;
+    return v_[filled];
+  }
+
+ private:
+  const model::Disturbance& d1_;
+  const model::Disturbance& d2_;
+  std::array<double, 2> t_{NAN, NAN};
+  std::array<std::array<double, 2>, 2> v_{};
+  int next_ = 0;
+};
+
+control::ControlInput make_input(const Study& s, double t, const model::PlantState& x,
+                                 std::array<double, 2> d) {
   control::ControlInput in;
   in.t = t;
   in.x = x;
   in.ref = s.target.eval(t);
   in.z = model::to_error(x, in.ref);
-  in.d1_true = s.d1.value(t);
-  in.d2_true = s.d2.value(t);
+  in.d1_true = d[0];
+  in.d2_true = d[1];
   return in;
 }
 
@@ -119,11 +143,11 @@ void log_row(TrajectoryLog* log, const control::ControlInput& in, const control:
 
 // Plant (1) with held torques; the disturbances act in continuous time.
 struct HeldTorquePlant {
-  const model::Disturbance* d1;
-  const model::Disturbance* d2;
+  DisturbanceCache* d;
   double tau1, tau2;
   void operator()(const PlantVector& x, PlantVector& dx, double t) const {
-    model::plant_rhs(x, dx, tau1, tau2, d1->value(t), d2->value(t));
+    const auto dt = d->at(t);
+    model::plant_rhs(x, dx, tau1, tau2, dt[0], dt[1]);
   }
 };
 
@@ -171,12 +195,13 @@ RunSummary run_sampled(const Study& s, const control::Controller& prototype, Tra
   MetricsAccumulator metrics(s, period);
 
   model::PlantState x = model::from_error(s.initial, s.target.eval(0.0));
-  HeldTorquePlant sys{&s.d1, &s.d2, 0.0, 0.0};
+  DisturbanceCache dist(s.d1, s.d2);
+  HeldTorquePlant sys{&dist, 0.0, 0.0};
   control::ControlOutput u;
   std::array<double, 2> tau{};
   for (long k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * period;
-    const control::ControlInput in = make_input(s, t, x);
+    const control::ControlInput in = make_input(s, t, x, dist.at(t));
     u = controller->sample(in);
     tau = saturate(s, u);
     const auto eps = exact_eps(in, u);
@@ -191,7 +216,7 @@ RunSummary run_sampled(const Study& s, const control::Controller& prototype, Tra
   }
   // Final sample at T_end: the state reached, with the last held torque.
   const double t_end = static_cast<double>(n) * period;
-  const control::ControlInput in = make_input(s, t_end, x);
+  const control::ControlInput in = make_input(s, t_end, x, dist.at(t_end));
   const auto eps = exact_eps(in, u);
   metrics.add(t_end, in.z, u, tau, eps, 0.0);
   log_row(log, in, u, tau, eps);
@@ -207,7 +232,7 @@ struct ContinuousLoop {
                                   control::ControlInput& in, std::array<double, 2>& tau) const {
     model::PlantState p;
     std::copy_n(x.begin(), 5, p.v.begin());
-    in = make_input(*s, t, p);
+    in = make_input(*s, t, p, {s->d1.value(t), s->d2.value(t)});
     const auto u = c->continuous(in, std::span<const double>(x.data() + 5, nc),
                                  std::span<double>(dx.data() + 5, nc));
     tau = saturate(*s, u);

@@ -1,0 +1,75 @@
+// Cost of one 40 s run of the paper study at 1 kHz (summary-only, and with a full log), and,
+// for the same number of steps, of evaluating the two Lemma 4 control laws alone: the floor
+// set by the powers in sig().
+
+#include <benchmark/benchmark.h>
+
+#include "chaintune/control/theorem5.h"
+#include "chaintune/io/study_file.h"
+#include "chaintune/sim/simulator.h"
+
+namespace {
+
+const chaintune::sim::Study& paper_study() {
+  static const chaintune::sim::Study s =
+      chaintune::io::load_study(std::string(CHAINTUNE_SOURCE_DIR) + "/studies/paper/study.toml");
+  return s;
+}
+
+void BM_PaperRunSummaryOnly(benchmark::State& state) {
+  chaintune::sim::Study s = paper_study();
+  s.simulation.filter_sign = state.range(0) ? chaintune::control::FilterSign::kImplicit
+                                            : chaintune::control::FilterSign::kExplicit;
+  for (auto _ : state) {
+    auto r = chaintune::sim::simulate(s);
+    benchmark::DoNotOptimize(r);
+  }
+  state.SetItemsProcessed(state.iterations() * 40000);
+}
+BENCHMARK(BM_PaperRunSummaryOnly)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+void BM_PaperRunLogged(benchmark::State& state) {
+  const chaintune::sim::Study& s = paper_study();
+  for (auto _ : state) {
+    chaintune::sim::TrajectoryLog log;
+    auto r = chaintune::sim::simulate(s, &log);
+    benchmark::DoNotOptimize(r);
+  }
+}
+BENCHMARK(BM_PaperRunLogged)->Unit(benchmark::kMillisecond);
+
+void BM_PaperRunContinuous(benchmark::State& state) {
+  chaintune::sim::Study s = paper_study();
+  s.simulation.mode = chaintune::sim::Mode::kContinuous;
+  for (auto _ : state) {
+    auto r = chaintune::sim::simulate(s);
+    benchmark::DoNotOptimize(r);
+  }
+}
+BENCHMARK(BM_PaperRunContinuous)->Unit(benchmark::kMillisecond);
+
+// The two control laws alone, on the states a run visits (taken from a logged run first).
+void BM_ControlLawsOnly(benchmark::State& state) {
+  chaintune::sim::Study s = paper_study();
+  s.simulation.log_decimation = 1;
+  chaintune::sim::TrajectoryLog log;
+  (void)chaintune::sim::simulate(s, &log);
+  std::vector<chaintune::model::ErrorState> states;
+  for (const auto& r : log.rows) states.push_back(r.z);
+  states.resize(40000);
+  const chaintune::control::Theorem5Controller c(s.gains, s.controller_options());
+  for (auto _ : state) {
+    double acc = 0.0;
+    for (const auto& z : states) {
+      acc += c.chain1().control(z.sub1());
+      acc += c.chain2().control(z.sub2());
+    }
+    benchmark::DoNotOptimize(acc);
+  }
+  state.SetItemsProcessed(state.iterations() * 40000);
+}
+BENCHMARK(BM_ControlLawsOnly)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
