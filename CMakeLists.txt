@@ -25,6 +25,7 @@ find_package(Boost 1.74 REQUIRED)                 # header-only: odeint
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Ceres 2 REQUIRED)
 
 # Helper: one library target per module, with a namespaced alias (chaintune::<name>).
 function(chaintune_module name)

@@ -1,3 +1,3 @@
-add_executable(chaintune chaintune/main.cc chaintune/simulate_command.cc)
+add_executable(chaintune chaintune/main.cc chaintune/simulate_command.cc chaintune/verify_command.cc)
 target_link_libraries(chaintune PRIVATE chaintune::io CLI11::CLI11)
 target_compile_definitions(chaintune PRIVATE CHAINTUNE_VERSION="${PROJECT_VERSION}")

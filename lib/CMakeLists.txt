@@ -1,6 +1,7 @@
-# Module dependencies point one way: core -> model -> control -> sim; io at the side.
+# Module dependencies point one way: core -> model -> control -> sim -> verify; io at the side.
 add_subdirectory(core)
 add_subdirectory(model)
 add_subdirectory(control)
 add_subdirectory(sim)
+add_subdirectory(verify)
 add_subdirectory(io)

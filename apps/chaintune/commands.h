@@ -19,7 +19,15 @@ struct CommonOptions {
 
 void add_common_options(CLI::App& cmd, CommonOptions& o, bool out_required);
 
-// Returns the process exit code. Throws InputError for bad input.
+// Each returns the process exit code and throws InputError for bad input.
 int run_simulate(const CommonOptions& o);
+
+struct VerifyOptions {
+  CommonOptions common;
+  bool strict = false;  // --strict: exit 3 when the verdict fails
+};
+// Exit code 3 of `verify --strict` when the verdict fails.
+constexpr int kExitVerdictFailed = 3;
+int run_verify(const VerifyOptions& o);
 
 }  // namespace chaintune::app

@@ -34,6 +34,13 @@ int do_main(int argc, char** argv) {
   std::function<int()> action;
   sim->callback([&] { action = [&] { return run_simulate(sim_opts); }; });
 
+  VerifyOptions ver_opts;
+  auto* ver = app.add_subcommand(
+      "verify", "Theorem 5 / Lemma 4 conditions, a priori and on simulated runs: verify.json, verify.md");
+  add_common_options(*ver, ver_opts.common, false);
+  ver->add_flag("--strict", ver_opts.strict, "exit with code 3 when the verdict fails");
+  ver->callback([&] { action = [&] { return run_verify(ver_opts); }; });
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

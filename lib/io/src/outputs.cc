@@ -77,6 +77,7 @@ nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run)
                     {"reaching_time", optional_json(m.reaching_time)},
                     {"sliding_band", m.sliding_band},
                     {"eps0", m.eps0},
+                    {"reaching_margin", m.reaching_margin},
                     {"residual_band", m.residual_band},
                     {"itae", m.itae},
                     {"peak_torque", m.peak_torque},

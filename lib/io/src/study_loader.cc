@@ -263,10 +263,39 @@ void check_target(const sim::Study& s, const TableReader& r) {
                          format_number(b.t_inf_abs_f1) + " s");
 }
 
-sim::Study read_study(const toml::table& root_table, const std::string& name,
-                      const std::string& base_dir) {
+verify::PrintedSubsystem read_printed_subsystem(TableReader r) {
+  verify::PrintedSubsystem p;
+  p.r = r.numbers("r", {}, -1, Range::any());
+  p.beta = r.numbers("beta", {}, -1, Range::any());
+  r.finish();
+  return p;
+}
+
+verify::Options read_verify(TableReader r) {
+  verify::Options o;
+  o.initial_half_width = r.pair_or_array("initial_half_width", o.initial_half_width, Range::non_negative());
+  o.disturbance_extremes = r.boolean("disturbance_extremes", o.disturbance_extremes);
+  o.sphere_points = static_cast<int>(r.integer("sphere_points", o.sphere_points, 1, 100000));
+  o.probe_horizon = r.number("probe_horizon", o.probe_horizon, Range::positive());
+  o.probe_step = r.number("probe_step", o.probe_step, Range::positive());
+  o.probe_tolerance = r.number("probe_tolerance", o.probe_tolerance, Range::positive());
+  o.dilations = r.numbers("dilations", o.dilations, -1, Range::positive());
+  if (o.dilations.size() < 2)
+    throw InputError(r.where("dilations"), "two or more dilations", std::to_string(o.dilations.size()));
+  TableReader printed = r.table("printed");
+  o.printed.alpha = printed.optional_number("alpha", Range::any());
+  o.printed.sub1 = read_printed_subsystem(printed.table("sub1"));
+  o.printed.sub2 = read_printed_subsystem(printed.table("sub2"));
+  printed.finish();
+  r.finish();
+  return o;
+}
+
+StudyFile read_study(const toml::table& root_table, const std::string& name,
+                     const std::string& base_dir) {
   TableReader root(&root_table, "", name);
-  sim::Study s;
+  StudyFile file;
+  sim::Study& s = file.study;
   s.simulation = read_simulation(root.table("simulation"));
   s.initial = read_initial(root.table("initial"), s.initial);
 
@@ -295,16 +324,17 @@ sim::Study read_study(const toml::table& root_table, const std::string& name,
   s.metrics.sliding_band_periods =
       met.number("sliding_band_periods", s.metrics.sliding_band_periods, Range::positive());
   met.finish();
+  file.verify = read_verify(root.table("verify"));
   root.finish();
 
   check_target(s, target);
-  return s;
+  return file;
 }
 
 }  // namespace
 
-sim::Study parse_study(std::string_view text, const std::string& name,
-                       const std::vector<std::string>& overrides, const std::string& base_dir) {
+StudyFile parse_study_file(std::string_view text, const std::string& name,
+                           const std::vector<std::string>& overrides, const std::string& base_dir) {
   toml::table root;
   try {
     root = toml::parse(text, std::string_view(name));
@@ -317,13 +347,22 @@ sim::Study parse_study(std::string_view text, const std::string& name,
   return read_study(root, name, base_dir);
 }
 
-sim::Study load_study(const std::string& path, const std::vector<std::string>& overrides) {
+StudyFile load_study_file(const std::string& path, const std::vector<std::string>& overrides) {
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot read the study file (no such file or not readable)");
   std::stringstream ss;
   ss << in.rdbuf();
   const fs::path parent = fs::path(path).parent_path();
-  return parse_study(ss.str(), path, overrides, parent.empty() ? "." : parent.string());
+  return parse_study_file(ss.str(), path, overrides, parent.empty() ? "." : parent.string());
+}
+
+sim::Study parse_study(std::string_view text, const std::string& name,
+                       const std::vector<std::string>& overrides, const std::string& base_dir) {
+  return parse_study_file(text, name, overrides, base_dir).study;
+}
+
+sim::Study load_study(const std::string& path, const std::vector<std::string>& overrides) {
+  return load_study_file(path, overrides).study;
 }
 
 }  // namespace chaintune::io

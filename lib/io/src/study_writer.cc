@@ -107,9 +107,35 @@ toml::table subsystem_table(const control::SubsystemGains& g) {
   return t;
 }
 
+toml::table verify_table(const verify::Options& v) {
+  toml::table t{{"initial_half_width", to_array(v.initial_half_width)},
+                {"disturbance_extremes", v.disturbance_extremes},
+                {"sphere_points", v.sphere_points},
+                {"probe_horizon", v.probe_horizon},
+                {"probe_step", v.probe_step},
+                {"probe_tolerance", v.probe_tolerance},
+                {"dilations", to_array(v.dilations)}};
+  if (!v.printed.empty()) {
+    toml::table printed;
+    if (v.printed.alpha) printed.insert("alpha", *v.printed.alpha);
+    for (int i = 1; i <= 2; ++i) {
+      const verify::PrintedSubsystem& ps = i == 1 ? v.printed.sub1 : v.printed.sub2;
+      toml::table sub;
+      if (!ps.r.empty()) sub.insert("r", to_array(ps.r));
+      if (!ps.beta.empty()) sub.insert("beta", to_array(ps.beta));
+      if (!sub.empty()) printed.insert(i == 1 ? "sub1" : "sub2", std::move(sub));
+    }
+    t.insert("printed", std::move(printed));
+  }
+  return t;
+}
+
 }  // namespace
 
-std::string resolved_study_toml(const sim::Study& s) {
+std::string resolved_study_toml(const sim::Study& s) { return resolved_study_toml(StudyFile{s, {}}); }
+
+std::string resolved_study_toml(const StudyFile& file) {
+  const sim::Study& s = file.study;
   const sim::SimulationOptions& o = s.simulation;
   toml::table simulation{{"horizon", o.horizon},
                          {"control_period", o.control_period},
@@ -149,6 +175,7 @@ std::string resolved_study_toml(const sim::Study& s) {
   root.insert("metrics", toml::table{{"tolerance", s.metrics.tolerance},
                                      {"residual_window", s.metrics.residual_window},
                                      {"sliding_band_periods", s.metrics.sliding_band_periods}});
+  root.insert("verify", verify_table(file.verify));
   std::ostringstream out;
   out << "# Resolved study: every key with its value, defaults filled in (chaintune).\n"
       << "# Beta not listed means beta from relation (7).\n\n"

@@ -108,6 +108,14 @@ std::string TableReader::string(std::string_view key, std::string fallback) {
   return s->get();
 }
 
+bool TableReader::boolean(std::string_view key, bool fallback) {
+  const toml::node* n = get(key);
+  if (n == nullptr) return fallback;
+  auto b = n->as_boolean();
+  if (!b) throw InputError(where_node(*n, key), "true or false", describe_node(*n));
+  return b->get();
+}
+
 std::string TableReader::choice(std::string_view key, std::string fallback,
                                 const std::vector<std::string>& names) {
   std::string expected = "one of";

@@ -33,6 +33,7 @@ class MetricsAccumulator {
     summary_.sub[0].sliding_band = band_scale * s.gains.sub1.K();
     summary_.sub[1].sliding_band = band_scale * s.gains.sub2.K();
     summary_.tolerance = tol;
+    delta_ = {s.gains.sub1.delta, s.gains.sub2.delta};
   }
 
   // A sample at t whose torques are held for dt (dt = 0 for the final sample).
@@ -48,6 +49,8 @@ class MetricsAccumulator {
       if (t >= window_start_) m.residual_band = std::max(m.residual_band, norm[i]);
       if (first_) m.eps0 = std::fabs(eps[i]);
       if (!m.reaching_time && std::fabs(eps[i]) <= m.sliding_band) m.reaching_time = t;
+      if (!m.reaching_time)
+        m.reaching_margin = std::min(m.reaching_margin, m.eps0 - delta_[i] * t - std::fabs(eps[i]));
       m.max_abs_tau_r = std::max(m.max_abs_tau_r, std::fabs(tau_r[i]));
       if (dt > 0.0) {
         m.itae += t * l1[i] * dt;
@@ -87,6 +90,7 @@ class MetricsAccumulator {
   bool first_ = true;
   std::array<double, 2> tau_prev_{};
   std::array<double, 2> saturated_{};
+  std::array<double, 2> delta_{};
 };
 
 // d1(t), d2(t) remembered at the last two times asked: RK4 asks at t, t + h/2 (twice) and

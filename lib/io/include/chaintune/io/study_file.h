@@ -7,8 +7,21 @@
 #include <vector>
 
 #include "chaintune/sim/study.h"
+#include "chaintune/verify/verifier.h"
 
 namespace chaintune::io {
+
+// Everything a study file holds: the closed loop, and the options of each command.
+struct StudyFile {
+  sim::Study study;
+  verify::Options verify;  // [verify]
+};
+
+[[nodiscard]] StudyFile load_study_file(const std::string& path,
+                                        const std::vector<std::string>& overrides = {});
+[[nodiscard]] StudyFile parse_study_file(std::string_view text, const std::string& name,
+                                         const std::vector<std::string>& overrides = {},
+                                         const std::string& base_dir = ".");
 
 // Loads and validates a study file. `overrides` are "key.path=value" strings whose values are
 // TOML values ("0.002", "\"rk78\"", "[1, 2]"). Throws InputError with
@@ -22,6 +35,7 @@ namespace chaintune::io {
                                      const std::string& base_dir = ".");
 
 // The study as TOML with every key written out; load_study of it gives the same study.
+[[nodiscard]] std::string resolved_study_toml(const StudyFile& file);
 [[nodiscard]] std::string resolved_study_toml(const sim::Study& study);
 
 }  // namespace chaintune::io

@@ -41,6 +41,7 @@ class TableReader {
   [[nodiscard]] long integer(std::string_view key, long fallback, long lo, long hi);
   [[nodiscard]] std::optional<long> optional_integer(std::string_view key, long lo, long hi);
   [[nodiscard]] std::string string(std::string_view key, std::string fallback);
+  [[nodiscard]] bool boolean(std::string_view key, bool fallback);
   // One of `names`; a bad value lists the valid ones.
   [[nodiscard]] std::string choice(std::string_view key, std::string fallback,
                                    const std::vector<std::string>& names);

@@ -40,6 +40,9 @@ struct SubsystemMetrics {
   double eps0 = 0.0;             // |eps_i(0)|
   double sliding_band = 0.0;     // the band used for the reaching time
   double max_abs_tau_r = 0.0;    // max |tau_ir|, for b_i max|tau_ir| <= a_ib (27), (32)
+  // min over the samples before reaching of |eps_i(0)| - delta_i t - |eps_i(t)|: >= 0 when
+  // |eps_i| decreases at rate at least delta_i, the integrated form of (28), (33).
+  double reaching_margin = 0.0;
   double saturated_fraction = 0.0;  // fraction of samples with |tau_i| at tau_max
 };
 

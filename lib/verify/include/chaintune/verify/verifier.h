@@ -1,0 +1,87 @@
+#pragma once
+// Theorem 5 and Lemma 4, checked automatically (MODEL.md section 6): a priori from the
+// study, a posteriori on simulated runs, and numerical evidence beyond the theorem. Each
+// check names the equation it comes from.
+
+#include <array>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "chaintune/sim/simulator.h"
+#include "chaintune/verify/check.h"
+
+namespace chaintune::verify {
+
+// What a paper printed for a subsystem (empty = not printed), to be checked against (7).
+struct PrintedSubsystem {
+  std::vector<double> r, beta;
+};
+struct PrintedParameters {
+  std::optional<double> alpha;  // a printed exponent that a reader might take for k
+  PrintedSubsystem sub1, sub2;
+  [[nodiscard]] bool empty() const {
+    return !alpha && sub1.r.empty() && sub1.beta.empty() && sub2.r.empty() && sub2.beta.empty();
+  }
+};
+
+struct Options {
+  // Half-widths of the box of initial conditions around [initial] (e1, ut1, e2, xt3, ut2)
+  // whose 32 corners are run as well; all zero = no corner runs. Each >= 0.
+  std::array<double, 5> initial_half_width{0.5, 0.5, 0.5, 0.5, 0.5};
+  // Also run with each disturbance replaced by constants at +-sup|d_i| (four runs) and by
+  // slope-limited signals at the stated bounds (one run).
+  bool disturbance_extremes = true;
+  int sphere_points = 16;          // points on the homogeneous unit sphere per chain (>= 1)
+  double probe_horizon = 60.0;     // s, nominal-chain runs (> 0)
+  double probe_step = 1e-3;        // s, their RK4 step (> 0)
+  double probe_tolerance = 1e-3;   // band on the homogeneous norm (> 0)
+  std::vector<double> dilations{0.25, 0.5, 1.0, 2.0, 4.0};  // lambda > 0, two or more
+  PrintedParameters printed;
+};
+
+// Called as work proceeds: a label, and how many of how many runs are done.
+using Progress = std::function<void(const std::string& stage, int done, int total)>;
+
+struct LabelledRun {
+  std::string label;  // "nominal", "corner (+,-,+,+,-)", "d = (+dbar1, -dbar2)", ...
+  sim::Study study;
+  sim::RunSummary summary;
+};
+
+// From the study alone.
+[[nodiscard]] std::vector<Check> a_priori_checks(const sim::Study& study);
+
+// The runs of the a posteriori checks: the study, the corners of the initial box, the
+// disturbance extremes.
+[[nodiscard]] std::vector<LabelledRun> posterior_runs(const sim::Study& study,
+                                                      const Options& options,
+                                                      const Progress& progress = {});
+
+// On given runs (for Monte Carlo: one sample at a time). The residual-band check needs a
+// second nominal run at half the period, made here when `study` is given a nominal run.
+[[nodiscard]] std::vector<Check> a_posteriori_checks(const sim::Study& study,
+                                                     const std::vector<LabelledRun>& runs);
+
+// Linear limit (Routh-Hurwitz), homogeneous-sphere probe, homogeneity fit.
+[[nodiscard]] std::vector<Check> evidence_checks(const sim::Study& study, const Options& options,
+                                                 const Progress& progress = {});
+
+// The printed parameters against (7), against each other, and against what the study uses.
+[[nodiscard]] std::vector<Check> printed_checks(const sim::Study& study,
+                                                const PrintedParameters& printed);
+
+struct Verification {
+  Report report;
+  std::vector<LabelledRun> runs;
+};
+
+// All of the above.
+[[nodiscard]] Verification verify(const sim::Study& study, const Options& options,
+                                  const Progress& progress = {});
+
+// Throws InputError naming the option when an option is out of range.
+void validate(const Options& options);
+
+}  // namespace chaintune::verify

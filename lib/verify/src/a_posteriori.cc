@@ -1,0 +1,226 @@
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "chaintune/verify/verifier.h"
+
+namespace chaintune::verify {
+
+namespace {
+
+// A residual band that shrinks by at least this factor when the period halves is explained
+// by sampling (sampled switching leaves a band that scales with the period).
+constexpr double kBandShrinkFactor = 1.5;
+
+std::string fmt(const char* f, double a, double b = 0, double c = 0) {
+  char buf[400];
+  std::snprintf(buf, sizeof buf, f, a, b, c);
+  return buf;
+}
+
+std::string corner_label(int mask) {
+  std::string s = "corner (";
+  for (int j = 0; j < 5; ++j) s += std::string(j ? "," : "") + ((mask >> j) & 1 ? "+" : "-");
+  return s + ")";
+}
+
+const control::SubsystemGains& gains_of(const sim::Study& s, int i) {
+  return i == 1 ? s.gains.sub1 : s.gains.sub2;
+}
+
+}  // namespace
+
+std::vector<LabelledRun> posterior_runs(const sim::Study& study, const Options& o,
+                                        const Progress& progress) {
+  std::vector<std::pair<std::string, sim::Study>> plan;
+  plan.emplace_back("nominal", study);
+  const auto& h = o.initial_half_width;
+  if (std::any_of(h.begin(), h.end(), [](double x) { return x > 0.0; })) {
+    for (int mask = 0; mask < 32; ++mask) {
+      sim::Study s = study;
+      double* z[5] = {&s.initial.e1, &s.initial.ut1, &s.initial.e2, &s.initial.xt3, &s.initial.ut2};
+      for (int j = 0; j < 5; ++j) *z[j] += ((mask >> j) & 1 ? 1.0 : -1.0) * h[j];
+      plan.emplace_back(corner_label(mask), s);
+    }
+  }
+  if (o.disturbance_extremes) {
+    const double b1 = study.d1.sup_abs(), b2 = study.d2.sup_abs();
+    for (int mask = 0; mask < 4; ++mask) {
+      sim::Study s = study;
+      const double s1 = mask & 1 ? 1.0 : -1.0, s2 = mask & 2 ? 1.0 : -1.0;
+      s.d1 = model::Disturbance(model::ConstantDisturbance{s1 * b1});
+      s.d2 = model::Disturbance(model::ConstantDisturbance{s2 * b2});
+      plan.emplace_back(std::string("d = (") + (s1 > 0 ? "+" : "-") + "sup|d1|, " +
+                            (s2 > 0 ? "+" : "-") + "sup|d2|)",
+                        s);
+    }
+    // Slope-limited at the stated bounds: a triangle wave sweeping +-sup|d| at rate sup|d'|.
+    sim::Study s = study;
+    bool any = false;
+    for (int i = 0; i < 2; ++i) {
+      const model::Disturbance& d = i == 0 ? study.d1 : study.d2;
+      if (!(d.sup_abs() > 0.0 && d.sup_rate() > 0.0)) continue;
+      model::SlopeLimitedDisturbance sl;
+      sl.rate = d.sup_rate();
+      sl.bound = d.sup_abs();
+      const double half_period = 2.0 * sl.bound / sl.rate;
+      for (double t = sl.bound / sl.rate; t < study.simulation.horizon; t += half_period)
+        sl.switch_times.push_back(t);
+      (i == 0 ? s.d1 : s.d2) = model::Disturbance(sl);
+      any = true;
+    }
+    if (any) plan.emplace_back("d slope-limited at the stated bounds", s);
+  }
+
+  std::vector<LabelledRun> runs;
+  const int total = static_cast<int>(plan.size());
+  for (int j = 0; j < total; ++j) {
+    runs.push_back({plan[j].first, plan[j].second, sim::simulate(plan[j].second)});
+    if (progress) progress("a posteriori runs", j + 1, total);
+  }
+  return runs;
+}
+
+std::vector<Check> a_posteriori_checks(const sim::Study& study, const std::vector<LabelledRun>& runs) {
+  std::vector<Check> out;
+  if (runs.empty()) return out;
+  const double theta = study.simulation.control_period;
+  const std::string count = std::to_string(runs.size()) + " run" + (runs.size() > 1 ? "s" : "");
+
+  for (int i = 1; i <= 2; ++i) {
+    const control::SubsystemGains& g = gains_of(study, i);
+    const std::size_t si = static_cast<std::size_t>(i - 1);
+    {
+      Check c{"theorem5.a_b_aposteriori", Kind::kAPosteriori, i, i == 1 ? "(27)" : "(32)"};
+      double worst = -1.0;
+      std::string where;
+      for (const auto& r : runs) {
+        const double v = g.b * r.summary.sub[si].max_abs_tau_r;
+        if (v > worst) {
+          worst = v;
+          where = r.label;
+        }
+      }
+      c.status = pass_if(worst <= g.a_b);
+      c.value = worst;
+      c.bound = g.a_b;
+      c.relation = "<=";
+      c.detail = "max_t b_" + std::to_string(i) + " |tau_" + std::to_string(i) + "r| over " + count +
+                 fmt(" = %.6g (worst: ", worst) + where + ")" +
+                 (c.status == Status::kPass ? "" : ": exceeds a_b, so (27)/(32) and the reaching bound (28)/(33) are not guaranteed");
+      out.push_back(c);
+    }
+    {
+      Check c{"theorem5.reaching_time", Kind::kAPosteriori, i, i == 1 ? "(28)" : "(33)"};
+      // Measured reaching time against |eps_i(0)| / delta_i, plus one period (detection at
+      // samples). The worst run is the one that uses the largest fraction of its bound.
+      double worst_fraction = -1.0;
+      std::string where, what;
+      for (const auto& r : runs) {
+        const auto& m = r.summary.sub[si];
+        const double bound = m.eps0 / g.delta + theta;
+        const double fraction = m.reaching_time ? *m.reaching_time / bound : INFINITY;
+        if (fraction > worst_fraction) {
+          worst_fraction = fraction;
+          where = r.label;
+          what = m.reaching_time ? fmt("reached at %.6g s, bound |eps(0)|/delta = %.6g s", *m.reaching_time, bound - theta)
+                                 : std::string("never reached the sliding band");
+          c.value = m.reaching_time ? std::optional<double>(*m.reaching_time) : std::nullopt;
+          c.bound = bound;
+        }
+      }
+      c.status = pass_if(worst_fraction <= 1.0);
+      c.relation = "<=";
+      c.detail = "worst of " + count + ": " + where + ", " + what;
+      out.push_back(c);
+    }
+    {
+      Check c{"theorem5.reaching_rate", Kind::kAPosteriori, i, i == 1 ? "(28)" : "(33)"};
+      // |eps(t)| <= |eps(0)| - delta t until the band; slack: one period of switching, theta K.
+      const double slack = theta * g.K();
+      double worst = INFINITY;
+      std::string where;
+      for (const auto& r : runs) {
+        if (r.summary.sub[si].reaching_margin < worst) {
+          worst = r.summary.sub[si].reaching_margin;
+          where = r.label;
+        }
+      }
+      c.status = pass_if(worst >= -slack);
+      c.value = worst;
+      c.bound = -slack;
+      c.relation = ">=";
+      c.detail = worst < 0.0 ? "min_t (|eps(0)| - delta t - |eps(t)|) before reaching" +
+                                   fmt(" = %.3g (worst: ", worst) + where +
+                                   fmt("); slack one period theta K = %.3g", slack)
+                             : "|eps(t)| never rose above |eps(0)| - delta t before reaching, in any run";
+      out.push_back(c);
+    }
+    {
+      Check c{"theorem5.finite_time_settling", Kind::kAPosteriori, i, "Theorem 5 (T = T1 + T2)"};
+      double worst = 0.0;
+      std::string unsettled, where;
+      int n_unsettled = 0;
+      for (const auto& r : runs) {
+        const auto& m = r.summary.sub[si];
+        if (!m.settling_time || r.summary.diverged) {
+          if (n_unsettled++ == 0)
+            unsettled = r.label + (r.summary.diverged ? " (diverged)" : fmt(" (residual band %.3g)", m.residual_band));
+        } else if (*m.settling_time > worst) {
+          worst = *m.settling_time;
+          where = r.label;
+        }
+      }
+      c.status = pass_if(n_unsettled == 0);
+      if (n_unsettled == 0) c.value = worst;
+      c.bound = study.simulation.horizon;
+      c.relation = "<=";
+      c.detail = n_unsettled == 0
+                     ? fmt("settled in every run within tolerance %.3g; slowest %.6g s (", study.metrics.tolerance, worst) + where + ")"
+                     : std::to_string(n_unsettled) + " of " + count + " did not settle within the horizon, e.g. " + unsettled;
+      out.push_back(c);
+    }
+  }
+  {
+    Check c{"theorem5.settling_order", Kind::kAPosteriori, std::nullopt, "proof of Theorem 5"};
+    int both = 0, ordered = 0;
+    for (const auto& r : runs) {
+      const auto& a = r.summary.sub[0].settling_time;
+      const auto& b = r.summary.sub[1].settling_time;
+      if (a && b) {
+        ++both;
+        if (*b >= *a) ++ordered;
+      }
+    }
+    c.status = Status::kInfo;
+    c.value = both;
+    c.detail = std::to_string(ordered) + " of " + std::to_string(both) +
+               " runs where both settled had subsystem 2 settle after subsystem 1 (the proof's order)";
+    out.push_back(c);
+  }
+  // Residual band: does it shrink with the period, as sampling chatter does?
+  sim::Study half = runs.front().study;
+  half.simulation.control_period = theta / 2.0;
+  const sim::RunSummary fine = sim::simulate(half);
+  for (int i = 1; i <= 2; ++i) {
+    const std::size_t si = static_cast<std::size_t>(i - 1);
+    const double band = runs.front().summary.sub[si].residual_band;
+    const double band_half = fine.sub[si].residual_band;
+    Check c{"theorem5.residual_band", Kind::kAPosteriori, i, "MODEL.md section 9"};
+    c.value = band;
+    c.bound = study.metrics.tolerance;
+    c.relation = "<=";
+    const bool inside = band <= study.metrics.tolerance;
+    const bool shrinks = band_half > 0.0 ? band / band_half >= kBandShrinkFactor : band == 0.0;
+    c.status = inside || shrinks ? Status::kPass : Status::kWarn;
+    c.detail = fmt("residual band %.3g at the period, %.3g at half of it", band, band_half) +
+               (inside ? ": inside the tolerance"
+                       : shrinks ? ": shrinks with the period, as sampled switching does"
+                                 : ": does not shrink with the period, so sampling does not explain it "
+                                   "(an oscillation still decaying, or a disturbance not cancelled)");
+    out.push_back(c);
+  }
+  return out;
+}
+
+}  // namespace chaintune::verify

@@ -1,0 +1,99 @@
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "chaintune/control/lemma4.h"
+#include "chaintune/verify/verifier.h"
+
+namespace chaintune::verify {
+
+namespace {
+
+// Printed values are decimals of printed fractions: equal within this relative accuracy.
+constexpr double kPrintedTolerance = 1e-6;
+
+std::string list(const std::vector<double>& v) {
+  std::string s = "(";
+  char b[32];
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    std::snprintf(b, sizeof b, "%s%.6g", i ? ", " : "", v[i]);
+    s += b;
+  }
+  return s + ")";
+}
+
+double max_rel_dev(const std::vector<double>& a, const std::vector<double>& b) {
+  double d = 0.0;
+  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i)
+    d = std::max(d, std::fabs(a[i] - b[i]) / std::max(1.0, std::fabs(b[i])));
+  return d;
+}
+
+}  // namespace
+
+std::vector<Check> printed_checks(const sim::Study& s, const PrintedParameters& p) {
+  std::vector<Check> out;
+  const double k = s.gains.k;
+  char kb[64];
+  std::snprintf(kb, sizeof kb, "k = %.6g", k);
+  const std::string kstr = kb;
+  if (p.alpha) {
+    Check c{"printed.alpha_as_k", Kind::kPrinted, std::nullopt, "(7), Lemma 4"};
+    const bool ok = *p.alpha > -1.0 && *p.alpha < 0.0;
+    c.status = pass_if(ok);
+    c.value = *p.alpha;
+    c.relation = "in (-1, 0)";
+    char b[200];
+    std::snprintf(b, sizeof b, "printed alpha = %.6g %s the degree k of Lemma 4 (needs -1 < k < 0); the study uses %s",
+                  *p.alpha, ok ? "can be" : "cannot be", kstr.c_str());
+    c.detail = b;
+    out.push_back(c);
+  }
+  for (int i = 1; i <= 2; ++i) {
+    const PrintedSubsystem& ps = i == 1 ? p.sub1 : p.sub2;
+    const control::SubsystemGains& g = i == 1 ? s.gains.sub1 : s.gains.sub2;
+    const std::size_t n = g.l.size();
+    if (!ps.r.empty()) {
+      Check c{"printed.r", Kind::kPrinted, i, "(7)"};
+      const auto r = control::Lemma4Chain::weights(n, k);
+      const double dev = max_rel_dev(ps.r, r);
+      c.status = pass_if(ps.r.size() == n && dev <= kPrintedTolerance);
+      c.value = dev;
+      c.bound = kPrintedTolerance;
+      c.relation = "<=";
+      c.detail = "printed r = " + list(ps.r) + (c.status == Status::kPass ? " agrees with" : " contradicts") +
+                 " r_{i+1} = r_i + k = " + list(r) + " for " + kstr;
+      out.push_back(c);
+    }
+    if (ps.beta.size() >= 1 && ps.r.size() >= 2) {
+      Check c{"printed.beta0_equals_r2", Kind::kPrinted, i, "(7): beta_0 = r_2"};
+      const double dev = std::fabs(ps.beta[0] - ps.r[1]) / std::max(1.0, std::fabs(ps.r[1]));
+      c.status = pass_if(dev <= kPrintedTolerance);
+      c.value = ps.beta[0];
+      c.bound = ps.r[1];
+      c.relation = "=";
+      char b[200];
+      std::snprintf(b, sizeof b, "printed beta0 = %.6g and printed r2 = %.6g %s each other", ps.beta[0],
+                    ps.r[1], c.status == Status::kPass ? "agree with" : "contradict");
+      c.detail = b;
+      out.push_back(c);
+    }
+    if (!ps.beta.empty()) {
+      Check c{"printed.beta_relation", Kind::kPrinted, i, "(7)"};
+      const auto beta7 = control::Lemma4Chain::beta_from_relation(n, k);
+      const double dev = max_rel_dev(ps.beta, beta7);
+      c.status = pass_if(ps.beta.size() == n && dev <= kPrintedTolerance);
+      c.value = dev;
+      c.bound = kPrintedTolerance;
+      c.relation = "<=";
+      c.detail = "printed beta = " + list(ps.beta) +
+                 (c.status == Status::kPass ? " agrees with" : " contradicts") + " (7), which gives " +
+                 list(beta7) + " for " + kstr + "; the study uses " + list(g.beta) +
+                 (g.beta_explicit ? " (given)" : " (from (7))");
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
+}  // namespace chaintune::verify

@@ -1,0 +1,149 @@
+#include "chaintune/verify/verifier.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "chaintune/core/error.h"
+#include "chaintune/verify/probes.h"
+#include "chaintune/verify/routh.h"
+
+namespace chaintune::verify {
+
+namespace {
+
+// Fitted exponent p within this of -k counts as agreeing with homogeneity (the runs use the
+// band scaled with lambda, so the only deviation is discretisation).
+constexpr double kExponentTolerance = 0.02;
+
+std::string list(const std::vector<double>& v) {
+  std::string s = "(";
+  char b[32];
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    std::snprintf(b, sizeof b, "%s%.4g", i ? ", " : "", v[i]);
+    s += b;
+  }
+  return s + ")";
+}
+
+}  // namespace
+
+void validate(const Options& o) {
+  for (std::size_t j = 0; j < o.initial_half_width.size(); ++j)
+    if (!(o.initial_half_width[j] >= 0.0) || !std::isfinite(o.initial_half_width[j]))
+      throw InputError({"", 0, "verify.initial_half_width"}, "finite numbers >= 0",
+                       format_number(o.initial_half_width[j]));
+  if (o.sphere_points < 1) throw InputError({"", 0, "verify.sphere_points"}, ">= 1", std::to_string(o.sphere_points));
+  if (!(o.probe_horizon > 0)) throw InputError({"", 0, "verify.probe_horizon"}, "> 0", format_number(o.probe_horizon));
+  if (!(o.probe_step > 0)) throw InputError({"", 0, "verify.probe_step"}, "> 0", format_number(o.probe_step));
+  if (!(o.probe_tolerance > 0))
+    throw InputError({"", 0, "verify.probe_tolerance"}, "> 0", format_number(o.probe_tolerance));
+  if (o.dilations.size() < 2) throw InputError({"", 0, "verify.dilations"}, "two or more values", std::to_string(o.dilations.size()));
+  for (double l : o.dilations)
+    if (!(l > 0.0)) throw InputError({"", 0, "verify.dilations"}, "values > 0", format_number(l));
+}
+
+std::vector<Check> evidence_checks(const sim::Study& study, const Options& o, const Progress& progress) {
+  std::vector<Check> out;
+  const control::Theorem5Controller controller(study.gains, study.controller_options());
+  sim::ChainRunOptions run_options;
+  run_options.step = o.probe_step;
+  run_options.horizon = o.probe_horizon;
+  run_options.tolerance = o.probe_tolerance;
+  for (int i = 1; i <= 2; ++i) {
+    const control::Lemma4Chain& chain = i == 1 ? controller.chain1() : controller.chain2();
+    {
+      Check c{"evidence.linear_limit_hurwitz", Kind::kEvidence, i, "Lemma 4 at k -> 0, beta = 1"};
+      const auto poly = linear_limit_polynomial(chain.l());
+      const RouthResult rh = routh_hurwitz(poly);
+      c.value = rh.max_real_root;
+      c.bound = 0.0;
+      c.relation = "<";
+      std::string p = "s^" + std::to_string(poly.size() - 1);
+      char b[64];
+      for (std::size_t j = 1; j < poly.size(); ++j) {
+        const std::size_t deg = poly.size() - 1 - j;
+        std::snprintf(b, sizeof b, " + %.4g", poly[j]);
+        p += b;
+        if (deg > 0) p += deg == 1 ? " s" : " s^" + std::to_string(deg);
+      }
+      const bool marginal = !rh.hurwitz && std::fabs(rh.max_real_root) < 1e-9;
+      c.status = rh.hurwitz ? Status::kPass : Status::kWarn;
+      c.detail = p + ": Routh first column " + list(rh.first_column) +
+                 (rh.hurwitz ? ", all positive: Hurwitz"
+                  : marginal ? ". WARNING: only MARGINALLY stable in the linear limit (roots on the imaginary axis): expect slow or no convergence"
+                             : ". WARNING: NOT STABLE even in the linear limit: increase the gains (Routh-Hurwitz)");
+      out.push_back(c);
+    }
+    const auto points = homogeneous_sphere_points(chain, o.sphere_points);
+    const SphereProbe probe = probe_sphere(chain, points, run_options);
+    if (progress) progress("sphere probe", i, 2);
+    {
+      Check c{"evidence.sphere_probe", Kind::kEvidence, i, "homogeneity (Bhat and Bernstein)"};
+      c.value = probe.settled == probe.points ? probe.worst_settling_time : std::nullopt;
+      c.bound = o.probe_horizon;
+      c.relation = "<=";
+      c.status = probe.settled == probe.points ? Status::kPass : Status::kWarn;
+      char b[300];
+      if (probe.settled == probe.points) {
+        std::snprintf(b, sizeof b,
+                      "nominal chain (d = 0) settles from all %d points of its homogeneous unit sphere; "
+                      "worst %.4g s (band %.3g on the homogeneous norm): evidence of global finite-time stability",
+                      probe.points, *probe.worst_settling_time, o.probe_tolerance);
+      } else {
+        std::snprintf(b, sizeof b,
+                      "nominal chain (d = 0) did NOT settle within %.4g s from %d of %d points of its "
+                      "homogeneous unit sphere (%d diverged), e.g. from ",
+                      o.probe_horizon, probe.points - probe.settled, probe.points, probe.diverged);
+      }
+      c.detail = b;
+      if (probe.settled != probe.points) c.detail += list(probe.worst_point);
+      out.push_back(c);
+    }
+    {
+      Check c{"evidence.homogeneity_fit", Kind::kEvidence, i, "homogeneity of degree k"};
+      const std::vector<double> z0 = probe.worst_point.empty() ? points.front() : probe.worst_point;
+      const auto times = dilation_settling_times(chain, z0, o.dilations, run_options);
+      if (progress) progress("homogeneity fit", i, 2);
+      std::vector<double> lam, t;
+      for (std::size_t j = 0; j < times.size(); ++j)
+        if (times[j] && *times[j] > 0.0) {
+          lam.push_back(o.dilations[j]);
+          t.push_back(*times[j]);
+        }
+      c.bound = -study.gains.k;
+      c.relation = "=";
+      if (lam.size() == times.size() && lam.size() >= 2) {
+        const PowerFit fit = fit_power_law(lam, t);
+        c.value = fit.p;
+        const bool ok = fit.converged && std::fabs(fit.p + study.gains.k) <= kExponentTolerance;
+        c.status = ok ? Status::kPass : Status::kWarn;
+        char b[300];
+        std::snprintf(b, sizeof b,
+                      "T(lambda) = c lambda^p fitted (Ceres) over lambda = %s: p = %.4f, c = %.4g, rms %.2g; "
+                      "homogeneity predicts p = -k = %.4f",
+                      list(o.dilations).c_str(), fit.p, fit.c, fit.rms_relative, -study.gains.k);
+        c.detail = b;
+      } else {
+        c.status = Status::kWarn;
+        c.detail = "not fitted: the chain did not settle from every dilated initial state";
+      }
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
+Verification verify(const sim::Study& study, const Options& options, const Progress& progress) {
+  validate(options);
+  Verification v;
+  auto& checks = v.report.checks;
+  checks = a_priori_checks(study);
+  v.runs = posterior_runs(study, options, progress);
+  for (auto& c : a_posteriori_checks(study, v.runs)) checks.push_back(std::move(c));
+  for (auto& c : evidence_checks(study, options, progress)) checks.push_back(std::move(c));
+  for (auto& c : printed_checks(study, options.printed)) checks.push_back(std::move(c));
+  return v;
+}
+
+}  // namespace chaintune::verify
