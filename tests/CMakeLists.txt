@@ -21,3 +21,5 @@ chaintune_test(alloc_tests SOURCES sim/alloc_test.cc DEPS chaintune::sim)
 chaintune_test(io_tests SOURCES io/study_file_test.cc DEPS chaintune::io)
 chaintune_test(app_tests SOURCES app/cli_test.cc DEPS chaintune::io)
 add_dependencies(app_tests chaintune)
+chaintune_test(verify_tests SOURCES verify/routh_test.cc verify/probes_test.cc verify/verifier_test.cc
+               DEPS chaintune::verify)

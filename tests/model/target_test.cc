@@ -142,6 +142,12 @@ TEST(Target, ScanFindsTheSmallestAbsF1) {
   EXPECT_NEAR(b.t_inf_abs_f1, 3.0 * M_PI / 2.0, 1e-3);
   EXPECT_NEAR(b.sup_abs_f1, 1.9, 1e-6);
   EXPECT_NEAR(b.sup_abs_df1, 0.9, 1e-6);
+  // f1 = 0.5 + sin t crosses zero at t = 7 pi / 6 between samples: inf |f1| = 0 exactly.
+  s.c = {0.5, 0.0};
+  s.amplitude = {1.0, 0.0};
+  const TargetBounds z = scan_target(Target(s), 10.0, 0.3);
+  EXPECT_EQ(z.inf_abs_f1, 0.0);
+  EXPECT_NEAR(z.t_inf_abs_f1, 7.0 * M_PI / 6.0, 0.05);
 }
 
 }  // namespace

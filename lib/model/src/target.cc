@@ -235,6 +235,8 @@ TargetBounds scan_target(const Target& target, double horizon, double dt) {
   TargetBounds b;
   b.inf_abs_f1 = b.inf_abs_f2 = INFINITY;
   const auto steps = static_cast<long>(std::ceil(horizon / dt));
+  TargetSample prev;
+  double t_prev = 0.0;
   for (long i = 0; i <= steps; ++i) {
     const double t = std::min(horizon, static_cast<double>(i) * dt);
     const TargetSample s = target.eval(t);
@@ -242,6 +244,14 @@ TargetBounds scan_target(const Target& target, double horizon, double dt) {
       b.inf_abs_f1 = std::fabs(s.f1);
       b.t_inf_abs_f1 = t;
     }
+    // A sign change between samples is a zero crossing the samples straddle.
+    if (i > 0 && b.inf_abs_f1 > 0.0 && (prev.f1 > 0.0) != (s.f1 > 0.0)) {
+      b.inf_abs_f1 = 0.0;
+      b.t_inf_abs_f1 = t_prev + (t - t_prev) * prev.f1 / (prev.f1 - s.f1);
+    }
+    if (i > 0 && (prev.f2 > 0.0) != (s.f2 > 0.0)) b.inf_abs_f2 = 0.0;
+    prev = s;
+    t_prev = t;
     b.sup_abs_f1 = std::max(b.sup_abs_f1, std::fabs(s.f1));
     b.sup_abs_df1 = std::max(b.sup_abs_df1, std::fabs(s.df1));
     b.sup_abs_ddf1 = std::max(b.sup_abs_ddf1, std::fabs(s.ddf1));

@@ -1,0 +1,239 @@
+// Every check, on a study that passes it and one that fails it, with its numbers.
+
+#include "chaintune/verify/verifier.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "chaintune/core/error.h"
+
+namespace chaintune::verify {
+namespace {
+
+sim::Study base_study() {
+  sim::Study s;
+  model::SinusoidTarget t;
+  t.c = {1.0, 0.0};
+  t.amplitude = {0.2, 0.5};
+  t.omega = {0.5, 0.3};
+  s.target = model::Target(t);  // sup|f1| = 1.2, inf|f1| = 0.8, sup|f1'| = 0.1
+  s.d1 = model::Disturbance(model::SineDisturbance{0.0, 0.1, 2.0, 0.0});
+  s.d2 = model::Disturbance(model::SineDisturbance{0.0, 0.3, 1.0, 0.0});
+  s.gains.sub2.l = {1.0, 2.0, 3.0};
+  return s;
+}
+
+Options fast_options() {
+  Options o;
+  o.initial_half_width = {0, 0, 0, 0, 0};
+  o.sphere_points = 6;
+  o.probe_horizon = 40.0;
+  o.probe_step = 2e-3;
+  o.dilations = {0.5, 1.0, 2.0};
+  return o;
+}
+
+const Check& find(const std::vector<Check>& checks, const std::string& id, std::optional<int> sub = {}) {
+  for (const Check& c : checks)
+    if (c.id == id && c.subsystem == sub) return c;
+  ADD_FAILURE() << "no check " << id;
+  static const Check none;
+  return none;
+}
+
+TEST(APriori, KRangeAndWeights) {
+  sim::Study s = base_study();
+  auto c = a_priori_checks(s);
+  EXPECT_EQ(find(c, "lemma4.k_range").status, Status::kPass);
+  EXPECT_DOUBLE_EQ(*find(c, "lemma4.k_range").value, -2.0 / 7.0);
+  EXPECT_EQ(find(c, "lemma4.r_positive", 2).status, Status::kPass);
+  EXPECT_NEAR(*find(c, "lemma4.r_positive", 2).value, 3.0 / 7.0, 1e-15);
+  EXPECT_NEAR(*find(c, "lemma4.r_positive", 2).bound, 2.0 / 7.0, 1e-15);
+
+  s.gains.k = -0.4;  // r_3 = 0.2 < -k = 0.4 (loads, since every r_i > 0)
+  c = a_priori_checks(s);
+  EXPECT_EQ(find(c, "lemma4.r_positive", 2).status, Status::kFail);
+  EXPECT_NEAR(*find(c, "lemma4.r_positive", 2).value, 0.2, 1e-15);
+  EXPECT_EQ(find(c, "lemma4.r_positive", 1).status, Status::kPass);  // r_2 = 0.6 > 0.4
+
+  s.gains.k = 0.0;
+  EXPECT_EQ(find(a_priori_checks(s), "lemma4.k_range").status, Status::kFail);
+}
+
+TEST(APriori, BetaRelationWhenGivenExplicitly) {
+  sim::Study s = base_study();
+  s.gains.sub2.beta = {5.0 / 7.0, 7.0 / 5.0, 3.0};
+  s.gains.sub2.beta_explicit = true;
+  EXPECT_EQ(find(a_priori_checks(s), "lemma4.beta_relation", 2).status, Status::kPass);
+  s.gains.sub2.beta = {5.0 / 7.0, 7.0 / 5.0, 1.0};  // the paper's printed beta2
+  const Check c = find(a_priori_checks(s), "lemma4.beta_relation", 2);
+  EXPECT_EQ(c.status, Status::kFail);
+  EXPECT_NEAR(*c.value, 2.0 / 3.0, 1e-12);  // |1 - 3| / 3
+}
+
+TEST(APriori, GainPositivity) {
+  sim::Study s = base_study();
+  auto c = a_priori_checks(s);
+  EXPECT_EQ(find(c, "lemma4.gains_positive", 1).status, Status::kPass);
+  EXPECT_EQ(find(c, "theorem5.filter_gains_positive", 2).status, Status::kPass);
+  s.gains.sub1.l = {1.0, -0.5};
+  s.gains.sub2.b = -1.0;
+  c = a_priori_checks(s);
+  EXPECT_EQ(find(c, "lemma4.gains_positive", 1).status, Status::kFail);
+  EXPECT_EQ(*find(c, "lemma4.gains_positive", 1).value, -0.5);
+  EXPECT_EQ(find(c, "theorem5.filter_gains_positive", 2).status, Status::kFail);
+  EXPECT_EQ(*find(c, "theorem5.filter_gains_positive", 2).value, -1.0);
+}
+
+TEST(APriori, DisturbanceRateAgainstAc) {
+  sim::Study s = base_study();
+  auto c = a_priori_checks(s);
+  const Check& c1 = find(c, "theorem5.a_c_covers_disturbance_rate", 1);
+  EXPECT_EQ(c1.status, Status::kPass);
+  EXPECT_NEAR(*c1.value, 0.2, 1e-15);  // A w = 0.1 * 2
+  const Check& c2 = find(c, "theorem5.a_c_covers_disturbance_rate", 2);
+  EXPECT_EQ(c2.status, Status::kPass);
+  EXPECT_NEAR(*c2.value, 1.2 * 0.3 + 0.1 * 0.3, 1e-6);  // sup|f1| sup|d2'| + sup|f1'| sup|d2|
+  s.d1 = model::Disturbance(model::SineDisturbance{0.0, 0.1, 10.0, 0.0});
+  s.d2 = model::Disturbance(model::SineDisturbance{0.0, 0.3, 4.0, 0.0});
+  c = a_priori_checks(s);
+  EXPECT_EQ(find(c, "theorem5.a_c_covers_disturbance_rate", 1).status, Status::kFail);
+  EXPECT_NEAR(*find(c, "theorem5.a_c_covers_disturbance_rate", 1).value, 1.0, 1e-15);
+  EXPECT_EQ(find(c, "theorem5.a_c_covers_disturbance_rate", 2).status, Status::kFail);
+  EXPECT_NEAR(*find(c, "theorem5.a_c_covers_disturbance_rate", 2).value, 1.2 * 1.2 + 0.1 * 0.3, 1e-6);
+}
+
+TEST(APriori, SlidingSurfaceConditionOnAb) {
+  sim::Study s = base_study();
+  auto c = a_priori_checks(s);
+  EXPECT_EQ(find(c, "theorem5.a_b_covers_sliding_disturbance", 1).status, Status::kPass);
+  EXPECT_NEAR(*find(c, "theorem5.a_b_covers_sliding_disturbance", 1).value, 0.22, 1e-15);
+  EXPECT_NEAR(*find(c, "theorem5.a_b_covers_sliding_disturbance", 2).value, 0.36, 1e-6);
+  EXPECT_EQ(find(c, "theorem5.a_b_certified_a_priori", 1).status, Status::kInfo);
+  s.d1 = model::Disturbance(model::ConstantDisturbance{0.2});  // 2.2 * 0.2 = 0.44 > 0.3
+  c = a_priori_checks(s);
+  EXPECT_EQ(find(c, "theorem5.a_b_covers_sliding_disturbance", 1).status, Status::kFail);
+  EXPECT_NEAR(*find(c, "theorem5.a_b_covers_sliding_disturbance", 1).value, 0.44, 1e-15);
+}
+
+TEST(APriori, Assumption2) {
+  sim::Study s = base_study();
+  auto c = a_priori_checks(s);
+  EXPECT_EQ(find(c, "assumption2.f1_nonzero").status, Status::kPass);
+  EXPECT_NEAR(*find(c, "assumption2.f1_nonzero").value, 0.8, 1e-6);
+  EXPECT_EQ(find(c, "assumption2.f2_nonzero").status, Status::kInfo);  // f2 = 0.5 sin: reported
+  model::SinusoidTarget t;
+  t.c = {0.5, 0.0};
+  t.amplitude = {1.0, 0.0};
+  s.target = model::Target(t);  // f1 = 0.5 + sin t crosses zero
+  c = a_priori_checks(s);
+  EXPECT_EQ(find(c, "assumption2.f1_nonzero").status, Status::kFail);
+  EXPECT_LT(*find(c, "assumption2.f1_nonzero").value, 1e-3);
+}
+
+TEST(APosteriori, PassingStudy) {
+  const sim::Study s = base_study();
+  const auto runs = posterior_runs(s, fast_options());
+  ASSERT_EQ(runs.size(), 1u + 4u + 1u);  // nominal, constants at +-sup|d|, slope-limited
+  const auto c = a_posteriori_checks(s, runs);
+  for (int i : {1, 2}) {
+    EXPECT_EQ(find(c, "theorem5.a_b_aposteriori", i).status, Status::kPass) << i;
+    EXPECT_EQ(find(c, "theorem5.reaching_time", i).status, Status::kPass) << i;
+    EXPECT_EQ(find(c, "theorem5.reaching_rate", i).status, Status::kPass) << i;
+    EXPECT_EQ(find(c, "theorem5.finite_time_settling", i).status, Status::kPass) << i;
+    EXPECT_EQ(find(c, "theorem5.residual_band", i).status, Status::kPass) << i;
+  }
+  // On the surface tau_1r = -d1, so max b1 |tau_1r| is at least b1 sup|d1| = 0.22 (the constant
+  // runs hold d1 = +-0.1) and the filter keeps it below a_1b here.
+  EXPECT_GE(*find(c, "theorem5.a_b_aposteriori", 1).value, 0.22 - 1e-3);
+  // The constant runs start with eps1(0) = 0.1: the reaching time is at most 0.1 / delta.
+  EXPECT_GT(*find(c, "theorem5.reaching_time", 1).value, 0.0);
+  EXPECT_LE(*find(c, "theorem5.reaching_time", 1).value, 0.1 + 1e-3);
+}
+
+TEST(APosteriori, DisturbanceBeyondTheFilterNeverReachesTheSurface) {
+  // d1 = 2: the filter saturates at |tau_1r| = K1/b1 = 0.82 < 2, so eps1 = tau_1r + d1 stalls
+  // above zero: never reached, b1 max|tau_1r| = K1 = 1.8 > a_1b, subsystem 1 never settles.
+  sim::Study s = base_study();
+  s.d1 = model::Disturbance(model::ConstantDisturbance{2.0});
+  s.simulation.horizon = 10.0;
+  Options o = fast_options();
+  o.disturbance_extremes = false;
+  const auto c = a_posteriori_checks(s, posterior_runs(s, o));
+  EXPECT_EQ(find(c, "theorem5.reaching_time", 1).status, Status::kFail);
+  EXPECT_FALSE(find(c, "theorem5.reaching_time", 1).value.has_value());
+  EXPECT_EQ(find(c, "theorem5.a_b_aposteriori", 1).status, Status::kFail);
+  EXPECT_NEAR(*find(c, "theorem5.a_b_aposteriori", 1).value, 1.8, 1e-3);
+  EXPECT_EQ(find(c, "theorem5.reaching_rate", 1).status, Status::kFail);
+  EXPECT_EQ(find(c, "theorem5.finite_time_settling", 1).status, Status::kFail);
+}
+
+TEST(APosteriori, PaperGainsLeaveSubsystemTwoUnsettled) {
+  sim::Study s = base_study();
+  s.gains.sub2.l = {1.0, 1.0, 1.0};
+  Options o = fast_options();
+  o.disturbance_extremes = false;
+  const auto c = a_posteriori_checks(s, posterior_runs(s, o));
+  EXPECT_EQ(find(c, "theorem5.finite_time_settling", 1).status, Status::kPass);
+  EXPECT_EQ(find(c, "theorem5.finite_time_settling", 2).status, Status::kFail);
+  EXPECT_EQ(find(c, "theorem5.residual_band", 2).status, Status::kWarn);
+  EXPECT_GT(*find(c, "theorem5.residual_band", 2).value, 1.0);
+}
+
+TEST(Evidence, StableAndMarginalChains) {
+  sim::Study s = base_study();
+  auto c = evidence_checks(s, fast_options());
+  EXPECT_EQ(find(c, "evidence.linear_limit_hurwitz", 2).status, Status::kPass);
+  EXPECT_EQ(find(c, "evidence.sphere_probe", 2).status, Status::kPass);
+  const Check& fit = find(c, "evidence.homogeneity_fit", 2);
+  EXPECT_EQ(fit.status, Status::kPass);
+  EXPECT_NEAR(*fit.value, 2.0 / 7.0, 0.02);
+  s.gains.sub2.l = {1.0, 1.0, 1.0};
+  c = evidence_checks(s, fast_options());
+  EXPECT_EQ(find(c, "evidence.linear_limit_hurwitz", 2).status, Status::kWarn);
+  EXPECT_NEAR(*find(c, "evidence.linear_limit_hurwitz", 2).value, 0.0, 1e-9);
+  s.gains.sub2.l = {1.0, -1.0, 1.0};
+  c = evidence_checks(s, fast_options());
+  EXPECT_EQ(find(c, "evidence.sphere_probe", 2).status, Status::kWarn);
+  EXPECT_EQ(find(c, "evidence.linear_limit_hurwitz", 2).status, Status::kWarn);
+  EXPECT_GT(*find(c, "evidence.linear_limit_hurwitz", 2).value, 0.0);
+}
+
+TEST(Printed, ThePapersParametersContradictRelation7) {
+  const sim::Study s = base_study();
+  PrintedParameters p;
+  p.alpha = 1.0;
+  p.sub1 = {{1.0, 2.0}, {5.0 / 7.0, 7.0 / 5.0}};
+  p.sub2 = {{1.0, 5.0 / 7.0, 3.0 / 7.0}, {5.0 / 7.0, 7.0 / 5.0, 1.0}};
+  const auto c = printed_checks(s, p);
+  EXPECT_EQ(find(c, "printed.alpha_as_k").status, Status::kFail);
+  EXPECT_EQ(find(c, "printed.r", 1).status, Status::kFail);
+  EXPECT_EQ(find(c, "printed.beta0_equals_r2", 1).status, Status::kFail);
+  EXPECT_EQ(find(c, "printed.beta_relation", 1).status, Status::kPass);
+  EXPECT_EQ(find(c, "printed.r", 2).status, Status::kPass);
+  EXPECT_EQ(find(c, "printed.beta0_equals_r2", 2).status, Status::kPass);
+  EXPECT_EQ(find(c, "printed.beta_relation", 2).status, Status::kFail);
+  EXPECT_NEAR(*find(c, "printed.beta_relation", 2).value, 2.0 / 3.0, 1e-12);
+}
+
+TEST(Verify, VerdictCountsOnlyAPrioriAndAPosteriori) {
+  sim::Study s = base_study();
+  Options o = fast_options();
+  o.printed.alpha = 1.0;  // a failing printed check must not decide the verdict
+  const Verification v = verify(s, o);
+  EXPECT_TRUE(v.report.passed());
+  EXPECT_EQ(find(v.report.checks, "printed.alpha_as_k").status, Status::kFail);
+  s.d1 = model::Disturbance(model::ConstantDisturbance{0.2});
+  EXPECT_FALSE(verify(s, o).report.passed());
+}
+
+TEST(Verify, OptionDefaultsAreValidAndBadOnesAreNamed) {
+  EXPECT_NO_THROW(validate(Options{}));
+  Options o;
+  o.dilations = {1.0};
+  EXPECT_THROW(validate(o), InputError);
+}
+
+}  // namespace
+}  // namespace chaintune::verify
