@@ -72,6 +72,34 @@ TEST(Cli, SimulateWritesSummaryTrajectoryAndResolvedStudy) {
   fs::remove_all(again);
 }
 
+TEST(Cli, VerifyWritesReportsAndStrictExitsThreeOnAFailingVerdict) {
+  const fs::path out = temp_dir("verify");
+  // Fewer probe points and no corner runs keep this quick; the checks are the same.
+  const std::string fast = " --set verify.initial_half_width=[0,0,0,0,0] --set verify.sphere_points=4";
+  Result r = run("verify " + kPaper + fast + " --out " + out.string() + " -q");
+  ASSERT_EQ(r.code, 0) << r.err;  // a report: exit 0 whatever the verdict
+  std::ifstream js(out / "verify.json");
+  const auto j = nlohmann::json::parse(js);
+  EXPECT_EQ(j["verdict"], "fail");  // the printed l = (1, 1, 1) leave subsystem 2 unsettled
+  bool found = false;
+  for (const auto& c : j["checks"]) {
+    EXPECT_TRUE(c.contains("id") && c.contains("subsystem") && c.contains("source") &&
+                c.contains("status") && c.contains("value") && c.contains("bound") && c.contains("detail"));
+    if (c["id"] == "theorem5.finite_time_settling" && c["subsystem"] == 2) {
+      found = true;
+      EXPECT_EQ(c["status"], "fail");
+    }
+  }
+  EXPECT_TRUE(found);
+  std::ifstream md(out / "verify.md");
+  std::string first;
+  std::getline(md, first);
+  EXPECT_NE(first.find("# Verification of"), std::string::npos);
+  EXPECT_EQ(run("verify " + kPaper + fast + " --strict -q").code, 3);
+  EXPECT_EQ(run("verify " + kPaper + fast + " --set controller.sub2.l=[1,2,3] --strict -q").code, 0);
+  fs::remove_all(out);
+}
+
 TEST(Cli, BadInputExitsTwoWithOneLineAndWritesNothing) {
   const fs::path out = temp_dir("bad");
   const Result r = run("simulate " + kPaper + " --set controller.k=0.5 --out " + out.string());

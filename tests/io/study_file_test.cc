@@ -68,6 +68,20 @@ TEST(StudyFile, ResolvedFormRoundTrips) {
   }
 }
 
+TEST(StudyFile, VerifySectionLoadsStrictlyAndRoundTrips) {
+  const StudyFile f = load_study_file(kPaper);
+  EXPECT_EQ(f.verify.sphere_points, 16);
+  ASSERT_TRUE(f.verify.printed.alpha.has_value());
+  EXPECT_EQ(*f.verify.printed.alpha, 1.0);
+  EXPECT_EQ(f.verify.printed.sub2.beta.size(), 3u);
+  const StudyFile g = parse_study_file(resolved_study_toml(f), "resolved.toml");
+  EXPECT_EQ(resolved_study_toml(g), resolved_study_toml(f));
+  expect_error("[verify]\nsphere_point = 3\n", {"s.toml:2: verify.sphere_point", "unknown key"});
+  expect_error("[verify]\ndilations = [1]\n", {"verify.dilations: expected two or more dilations"});
+  expect_error("[verify]\ninitial_half_width = [1, 1, 1, 1, -1]\n", {"verify.initial_half_width", "entry 4 = -1"});
+  expect_error("[verify]\ndisturbance_extremes = 1\n", {"expected true or false, got 1"});
+}
+
 TEST(StudyFile, SetOverridesAValueWithTheSameValidation) {
   const sim::Study s = load_study(kPaper, {"controller.sub2.l=[1, 2, 3]", "simulation.mode=continuous"});
   EXPECT_EQ(s.gains.sub2.l, (std::vector<double>{1, 2, 3}));
