@@ -159,6 +159,15 @@ struct HeldTorquePlant {
 // (-Wmaybe-uninitialized) inside Boost's header. The scratch is written before it is read.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// One period with a controlled error stepper (fresh each period: the torque just jumped).
+template <typename ErrorStepper>
+void advance_controlled(const SimulationOptions& o, const HeldTorquePlant& sys, PlantVector& x,
+                        double t0, double period) {
+  const double max_dt = o.max_step > 0.0 ? o.max_step : period;
+  auto stepper = odeint::make_controlled(o.abs_tol, o.rel_tol, max_dt, ErrorStepper());
+  odeint::integrate_adaptive(boost::ref(stepper), sys, x, t0, t0 + period, max_dt);
+}
+
 void advance_plant(const Study& s, const HeldTorquePlant& sys, PlantVector& x, double t0,
                    double period) {
   const SimulationOptions& o = s.simulation;
@@ -169,20 +178,10 @@ void advance_plant(const Study& s, const HeldTorquePlant& sys, PlantVector& x, d
       for (int i = 0; i < o.substeps; ++i) stepper.do_step(sys, x, t0 + i * h, h);
       return;
     }
-    case Integrator::kDopri5: {
-      const double max_dt = o.max_step > 0.0 ? o.max_step : period;
-      auto stepper = odeint::make_controlled(o.abs_tol, o.rel_tol, max_dt,
-                                             odeint::runge_kutta_dopri5<PlantVector>());
-      odeint::integrate_adaptive(boost::ref(stepper), sys, x, t0, t0 + period, max_dt);
-      return;
-    }
-    case Integrator::kRk78: {
-      const double max_dt = o.max_step > 0.0 ? o.max_step : period;
-      auto stepper = odeint::make_controlled(o.abs_tol, o.rel_tol, max_dt,
-                                             odeint::runge_kutta_fehlberg78<PlantVector>());
-      odeint::integrate_adaptive(boost::ref(stepper), sys, x, t0, t0 + period, max_dt);
-      return;
-    }
+    case Integrator::kDopri5:
+      return advance_controlled<odeint::runge_kutta_dopri5<PlantVector>>(o, sys, x, t0, period);
+    case Integrator::kRk78:
+      return advance_controlled<odeint::runge_kutta_fehlberg78<PlantVector>>(o, sys, x, t0, period);
   }
 }
 #pragma GCC diagnostic pop

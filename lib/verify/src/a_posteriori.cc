@@ -3,8 +3,12 @@
 #include <cstdio>
 
 #include "chaintune/verify/verifier.h"
+#include "format.h"
 
 namespace chaintune::verify {
+
+using detail::fmt;
+using detail::list;
 
 namespace {
 
@@ -12,11 +16,6 @@ namespace {
 // by sampling (sampled switching leaves a band that scales with the period).
 constexpr double kBandShrinkFactor = 1.5;
 
-std::string fmt(const char* f, double a, double b = 0, double c = 0) {
-  char buf[400];
-  std::snprintf(buf, sizeof buf, f, a, b, c);
-  return buf;
-}
 
 std::string corner_label(int mask) {
   std::string s = "corner (";

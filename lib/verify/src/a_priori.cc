@@ -4,8 +4,12 @@
 
 #include "chaintune/control/lemma4.h"
 #include "chaintune/verify/verifier.h"
+#include "format.h"
 
 namespace chaintune::verify {
+
+using detail::fmt;
+using detail::list;
 
 namespace {
 
@@ -14,21 +18,7 @@ constexpr double kBetaRelationTolerance = 1e-9;
 // Target scan step for the sup/inf of f1, f1' (s).
 constexpr double kTargetScanStep = 1e-3;
 
-std::string list(const std::vector<double>& v) {
-  std::string s = "(";
-  char b[32];
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    std::snprintf(b, sizeof b, "%s%.6g", i ? ", " : "", v[i]);
-    s += b;
-  }
-  return s + ")";
-}
 
-std::string fmt(const char* f, double a, double b = 0, double c = 0, double d = 0) {
-  char buf[512];
-  std::snprintf(buf, sizeof buf, f, a, b, c, d);
-  return buf;
-}
 
 const control::SubsystemGains& gains_of(const sim::Study& s, int i) {
   return i == 1 ? s.gains.sub1 : s.gains.sub2;

@@ -4,23 +4,18 @@
 
 #include "chaintune/control/lemma4.h"
 #include "chaintune/verify/verifier.h"
+#include "format.h"
 
 namespace chaintune::verify {
+
+using detail::fmt;
+using detail::list;
 
 namespace {
 
 // Printed values are decimals of printed fractions: equal within this relative accuracy.
 constexpr double kPrintedTolerance = 1e-6;
 
-std::string list(const std::vector<double>& v) {
-  std::string s = "(";
-  char b[32];
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    std::snprintf(b, sizeof b, "%s%.6g", i ? ", " : "", v[i]);
-    s += b;
-  }
-  return s + ")";
-}
 
 double max_rel_dev(const std::vector<double>& a, const std::vector<double>& b) {
   double d = 0.0;

@@ -7,8 +7,12 @@
 #include "chaintune/core/error.h"
 #include "chaintune/verify/probes.h"
 #include "chaintune/verify/routh.h"
+#include "format.h"
 
 namespace chaintune::verify {
+
+using detail::fmt;
+using detail::list;
 
 namespace {
 
@@ -16,15 +20,6 @@ namespace {
 // band scaled with lambda, so the only deviation is discretisation).
 constexpr double kExponentTolerance = 0.02;
 
-std::string list(const std::vector<double>& v) {
-  std::string s = "(";
-  char b[32];
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    std::snprintf(b, sizeof b, "%s%.4g", i ? ", " : "", v[i]);
-    s += b;
-  }
-  return s + ")";
-}
 
 }  // namespace
 
