@@ -28,6 +28,20 @@ void BM_PaperRunSummaryOnly(benchmark::State& state) {
 }
 BENCHMARK(BM_PaperRunSummaryOnly)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
+// The loop's own overhead: the paper's gains on a constant-velocity target without
+// disturbances (no sin/cos in the model), same 40 000 steps.
+void BM_TrigFreeRunSummaryOnly(benchmark::State& state) {
+  chaintune::sim::Study s = paper_study();
+  s.target = chaintune::model::Target(chaintune::model::ConstantVelocityTarget{});
+  s.d1 = s.d2 = chaintune::model::Disturbance();
+  for (auto _ : state) {
+    auto r = chaintune::sim::simulate(s);
+    benchmark::DoNotOptimize(r);
+  }
+  state.SetItemsProcessed(state.iterations() * 40000);
+}
+BENCHMARK(BM_TrigFreeRunSummaryOnly)->Unit(benchmark::kMillisecond);
+
 void BM_PaperRunLogged(benchmark::State& state) {
   const chaintune::sim::Study& s = paper_study();
   for (auto _ : state) {

@@ -82,6 +82,24 @@ TEST(Lemma4Chain, LinearLimitTrajectoryMatchesMatrixExponential) {
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(run.z_end[i], exact[i], 1e-8);
 }
 
+TEST(Lemma4Chain, FastControlEqualsTheStagewiseLaw) {
+  // control() folds sig(v)^beta into one power; virtual_controls() evaluates (8) stage by stage.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> state(-4.0, 4.0), gain(-2.0, 3.0);
+  for (std::size_t n = 1; n <= 4; ++n) {
+    const double k = -0.2;
+    std::vector<double> l(n);
+    for (auto& x : l) x = gain(rng);
+    const Lemma4Chain chain(k, l, Lemma4Chain::beta_from_relation(n, k));
+    for (int trial = 0; trial < 50; ++trial) {
+      std::vector<double> z(n), v(n);
+      for (auto& x : z) x = state(rng);
+      chain.virtual_controls(z, v);
+      EXPECT_NEAR(chain.control(z), v[n - 1], 1e-12 * (1.0 + std::fabs(v[n - 1])));
+    }
+  }
+}
+
 TEST(Lemma4Chain, LawIsHomogeneousOfDegreeK) {
   // u(Delta_lambda z) = lambda^{r_n + k} u(z), Delta_lambda z_i = lambda^{r_i} z_i, for any
   // positive beta (MODEL.md 4).

@@ -32,12 +32,18 @@ Lemma4Chain::Lemma4Chain(double k, std::vector<double> l, std::vector<double> be
   if (!(k > -1.0 && k <= 0.0)) throw std::invalid_argument("Lemma4Chain: k must be in (-1, 0]");
   r_ = weights(n, k);
   exponent_.resize(n);
+  next_exponent_.assign(n, 0.0);
+  next_gain_.assign(n, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
     if (!(r_[i] > 0.0)) throw std::invalid_argument("Lemma4Chain: weight r_i <= 0");
     if (!(beta_[i] > 0.0) || !std::isfinite(beta_[i]))
       throw std::invalid_argument("Lemma4Chain: beta_i must be > 0");
     if (!std::isfinite(l_[i])) throw std::invalid_argument("Lemma4Chain: l_i must be finite");
     exponent_[i] = (r_[i] + k) / (r_[i] * beta_[i]);
+  }
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    next_exponent_[i] = exponent_[i] * beta_[i + 1];
+    next_gain_[i] = -std::copysign(std::pow(std::fabs(l_[i]), beta_[i + 1]), l_[i]);
   }
 }
 
@@ -53,9 +59,14 @@ void Lemma4Chain::virtual_controls(std::span<const double> z, std::span<double> 
 }
 
 double Lemma4Chain::control(std::span<const double> z) const {
-  double v[kMaxLength];
-  virtual_controls(z, std::span<double>(v, l_.size()));
-  return v[l_.size() - 1];
+  const std::size_t last = l_.size() - 1;
+  double sv = 0.0;  // sig(v_{i-1})^beta_{i-1}; v_0 = 0
+  for (std::size_t i = 0; i < last; ++i) {
+    const double w = sig(z[i], beta_[i]) - sv;    // (8): w_i
+    sv = next_gain_[i] * sig(w, next_exponent_[i]);  // sig(v_i)^beta_i
+  }
+  const double w = sig(z[last], beta_[last]) - sv;
+  return -l_[last] * sig(w, exponent_[last]);  // (8): u = v_n
 }
 
 }  // namespace chaintune::control

@@ -110,7 +110,8 @@ std::string verify_markdown(const verify::Verification& v, const std::string& st
   if (fails.empty()) {
     md << "Every a priori and a posteriori check passes.";
   } else {
-    md << fails.size() << " a priori / a posteriori check" << (fails.size() > 1 ? "s fail" : " fails") << ":";
+    md << fails.size() << " a priori / a posteriori check" << (fails.size() > 1 ? "s fail" : " fails")
+       << " (below).";
   }
   md << " The verdict counts the checks on the study as run (a priori, a posteriori); numerical "
         "evidence and the printed-parameter checks are reported beside it, not counted.\n\n";

@@ -29,8 +29,11 @@ double max_rel_dev(const std::vector<double>& a, const std::vector<double>& b) {
 std::vector<Check> printed_checks(const sim::Study& s, const PrintedParameters& p) {
   std::vector<Check> out;
   const double k = s.gains.k;
-  char kb[64];
-  std::snprintf(kb, sizeof kb, "k = %.6g", k);
+  char kb[96];
+  if (s.gains.p > 0)
+    std::snprintf(kb, sizeof kb, "k = %.6g (p/q - 1 with p = %ld, q = %ld)", k, s.gains.p, s.gains.q);
+  else
+    std::snprintf(kb, sizeof kb, "k = %.6g", k);
   const std::string kstr = kb;
   if (p.alpha) {
     Check c{"printed.alpha_as_k", Kind::kPrinted, std::nullopt, "(7), Lemma 4"};
@@ -38,7 +41,7 @@ std::vector<Check> printed_checks(const sim::Study& s, const PrintedParameters& 
     c.status = pass_if(ok);
     c.value = *p.alpha;
     c.relation = "in (-1, 0)";
-    char b[200];
+    char b[400];
     std::snprintf(b, sizeof b, "printed alpha = %.6g %s the degree k of Lemma 4 (needs -1 < k < 0); the study uses %s",
                   *p.alpha, ok ? "can be" : "cannot be", kstr.c_str());
     c.detail = b;
@@ -57,7 +60,8 @@ std::vector<Check> printed_checks(const sim::Study& s, const PrintedParameters& 
       c.bound = kPrintedTolerance;
       c.relation = "<=";
       c.detail = "printed r = " + list(ps.r) + (c.status == Status::kPass ? " agrees with" : " contradicts") +
-                 " r_{i+1} = r_i + k = " + list(r) + " for " + kstr;
+                 " r_{i+1} = r_i + k = " + list(r) + " for " + kstr +
+                 (c.status == Status::kPass ? "" : "; the study uses the weights of (7), which the law (8) is homogeneous in");
       out.push_back(c);
     }
     if (ps.beta.size() >= 1 && ps.r.size() >= 2) {
@@ -84,7 +88,7 @@ std::vector<Check> printed_checks(const sim::Study& s, const PrintedParameters& 
       c.detail = "printed beta = " + list(ps.beta) +
                  (c.status == Status::kPass ? " agrees with" : " contradicts") + " (7), which gives " +
                  list(beta7) + " for " + kstr + "; the study uses " + list(g.beta) +
-                 (g.beta_explicit ? " (given)" : " (from (7))");
+                 (g.beta_explicit ? " (given)" : " (from (7), the relation Lemma 4's Lyapunov proof needs)");
       out.push_back(c);
     }
   }

@@ -29,15 +29,19 @@ class Lemma4Chain {
   [[nodiscard]] const std::vector<double>& beta() const { return beta_; }
   [[nodiscard]] const std::vector<double>& r() const { return r_; }
 
-  // (8): u = v_n(z); z.size() must equal size(). Allocates nothing.
+  // (8): u = v_n(z); z.size() must equal size(). Allocates nothing. Only sig(v_{i-1})^beta_{i-1}
+  // of the intermediate stages enters w_i, so it is formed in one power:
+  //   sig(v_{i-1})^beta = -sgn(l_{i-1}) |l_{i-1}|^beta sig(w_{i-1})^(e_{i-1} beta).
   [[nodiscard]] double control(std::span<const double> z) const;
-  // All virtual controls v_1..v_n into v (size n).
+  // All virtual controls v_1..v_n into v (size n), stage by stage as (8) reads.
   void virtual_controls(std::span<const double> z, std::span<double> v) const;
 
  private:
   double k_;
   std::vector<double> l_, beta_, r_;
-  std::vector<double> exponent_;  // (r_i + k) / (r_i beta_{i-1})
+  std::vector<double> exponent_;  // e_i = (r_i + k) / (r_i beta_{i-1})
+  std::vector<double> next_exponent_;  // e_i beta_i: sig(v_i)^beta_i in one power
+  std::vector<double> next_gain_;      // -sgn(l_i) |l_i|^beta_i
 };
 
 }  // namespace chaintune::control
