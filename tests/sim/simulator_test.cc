@@ -8,6 +8,8 @@
 
 #include <cmath>
 
+#include "chaintune/core/error.h"
+
 namespace chaintune::sim {
 namespace {
 
@@ -23,6 +25,22 @@ Study paper_like() {
   // Gains whose subsystem 2 settles well inside the horizon (the paper's l = 1 do not).
   s.gains.sub2.l = {1.0, 2.0, 3.0};
   return s;
+}
+
+TEST(Study, DefaultsAreValidAndABadFieldIsNamed) {
+  EXPECT_NO_THROW(validate(Study{}));
+  EXPECT_NO_THROW(validate(paper_like()));
+  Study s;
+  s.simulation.substeps = 0;
+  try {
+    validate(s);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "<study>: simulation.substeps: expected >= 1, got 0");
+  }
+  s = Study{};
+  s.gains.sub2.l = {1.0, 1.0};
+  EXPECT_THROW((void)simulate(s), InputError);
 }
 
 TEST(Simulator, OracleEpsSatisfies22OnTheTrajectory) {

@@ -285,11 +285,13 @@ RunSummary run_continuous(const Study& s, const control::Controller& prototype,
 }  // namespace
 
 RunSummary simulate(const Study& study, const control::Controller& controller, TrajectoryLog* log) {
+  validate(study);
   if (study.simulation.mode == Mode::kContinuous) return run_continuous(study, controller, log);
   return run_sampled(study, controller, log);
 }
 
 RunSummary simulate(const Study& study, TrajectoryLog* log) {
+  validate(study);  // before the controller is built from the gains
   const control::Theorem5Controller controller(study.gains, study.controller_options());
   return simulate(study, controller, log);
 }

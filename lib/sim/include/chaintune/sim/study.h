@@ -51,4 +51,10 @@ struct Study {
   }
 };
 
+// Checks what the simulator relies on (ranges of the options, chain lengths 2 and 3, a whole
+// number of periods); throws InputError naming the field, the value and the bound. The study
+// loader checks the same with file and line; this guards studies built in code. It does not
+// scan the target (the loader does: `target.f1_margin`).
+void validate(const Study& study);
+
 }  // namespace chaintune::sim

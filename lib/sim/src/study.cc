@@ -1,0 +1,51 @@
+#include "chaintune/sim/study.h"
+
+#include <cmath>
+#include <string>
+
+#include "chaintune/core/error.h"
+
+namespace chaintune::sim {
+
+namespace {
+
+void require(bool ok, const char* field, const std::string& expected, double got) {
+  if (!ok) throw InputError({"<study>", 0, field}, expected, format_number(got));
+}
+
+void require_gains(const control::SubsystemGains& g, std::size_t n, const char* field) {
+  if (g.l.size() != n || g.beta.size() != n)
+    throw InputError({"<study>", 0, field}, std::to_string(n) + " entries in l and beta",
+                     std::to_string(g.l.size()) + " and " + std::to_string(g.beta.size()));
+}
+
+}  // namespace
+
+void validate(const Study& s) {
+  const SimulationOptions& o = s.simulation;
+  require(o.horizon > 0 && std::isfinite(o.horizon), "simulation.horizon", "> 0", o.horizon);
+  require(o.control_period > 0 && std::isfinite(o.control_period), "simulation.control_period", "> 0",
+          o.control_period);
+  const double periods = o.horizon / o.control_period;
+  require(std::fabs(periods - std::round(periods)) <= 1e-9 * periods, "simulation.horizon",
+          "a whole number of control periods", o.horizon);
+  require(o.substeps >= 1, "simulation.substeps", ">= 1", o.substeps);
+  require(o.log_decimation >= 1, "simulation.log_decimation", ">= 1", o.log_decimation);
+  require(o.abs_tol > 0, "simulation.abs_tol", "> 0", o.abs_tol);
+  require(o.rel_tol > 0, "simulation.rel_tol", "> 0", o.rel_tol);
+  require(o.max_step >= 0, "simulation.max_step", ">= 0", o.max_step);
+  require(o.divergence_limit > 0, "simulation.divergence_limit", "> 0", o.divergence_limit);
+  require(o.mode == Mode::kSampled || o.sign_estimate == control::SignEstimate::kOracle,
+          "simulation.sign_estimate", "oracle with mode = continuous", 1.0);
+  require(s.gains.k > -0.5 && s.gains.k <= 0.0, "controller.k", "in (-1/2, 0]", s.gains.k);
+  require_gains(s.gains.sub1, 2, "controller.sub1");
+  require_gains(s.gains.sub2, 3, "controller.sub2");
+  for (int i = 0; i < 2; ++i) require(s.tau_max[i] > 0, "actuator.tau_max", "> 0", s.tau_max[i]);
+  require(s.metrics.tolerance > 0, "metrics.tolerance", "> 0", s.metrics.tolerance);
+  require(s.metrics.residual_window > 0 && s.metrics.residual_window <= 1, "metrics.residual_window",
+          "in (0, 1]", s.metrics.residual_window);
+  require(s.metrics.sliding_band_periods > 0, "metrics.sliding_band_periods", "> 0",
+          s.metrics.sliding_band_periods);
+}
+
+}  // namespace chaintune::sim
