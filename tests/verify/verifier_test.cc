@@ -61,6 +61,17 @@ TEST(APriori, KRangeAndWeights) {
   EXPECT_EQ(find(a_priori_checks(s), "lemma4.k_range").status, Status::kFail);
 }
 
+TEST(APriori, OddPQ) {
+  sim::Study s = base_study();  // the paper's gains: p = 5, q = 7
+  EXPECT_EQ(find(a_priori_checks(s), "lemma4.pq_odd").status, Status::kPass);
+  EXPECT_NEAR(*find(a_priori_checks(s), "lemma4.pq_odd").value, 5.0 / 7.0, 1e-15);
+  s.gains.p = 4;  // only reachable from code: the loader refuses even p
+  s.gains.q = 7;
+  EXPECT_EQ(find(a_priori_checks(s), "lemma4.pq_odd").status, Status::kFail);
+  s.gains.p = s.gains.q = 0;  // k given directly
+  EXPECT_EQ(find(a_priori_checks(s), "lemma4.pq_odd").status, Status::kInfo);
+}
+
 TEST(APriori, BetaRelationWhenGivenExplicitly) {
   sim::Study s = base_study();
   s.gains.sub2.beta = {5.0 / 7.0, 7.0 / 5.0, 3.0};
@@ -196,6 +207,8 @@ TEST(Evidence, StableAndMarginalChains) {
   s.gains.sub2.l = {1.0, -1.0, 1.0};
   c = evidence_checks(s, fast_options());
   EXPECT_EQ(find(c, "evidence.sphere_probe", 2).status, Status::kWarn);
+  EXPECT_EQ(find(c, "evidence.homogeneity_fit", 2).status, Status::kWarn);  // nothing to fit
+  EXPECT_FALSE(find(c, "evidence.homogeneity_fit", 2).value.has_value());
   EXPECT_EQ(find(c, "evidence.linear_limit_hurwitz", 2).status, Status::kWarn);
   EXPECT_GT(*find(c, "evidence.linear_limit_hurwitz", 2).value, 0.0);
 }
