@@ -1,5 +1,7 @@
 #include "chaintune/io/verify_report.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -20,11 +22,17 @@ std::string num(const std::optional<double>& x) {
 
 std::string sub(const Check& c) { return c.subsystem ? std::to_string(*c.subsystem) : "-"; }
 
+// "value REL bound" with the relation that actually holds between the two numbers (the
+// condition a check asks for is in verify.json's "relation" and in the detail).
 std::string comparison(const Check& c) {
   if (!c.value && !c.bound) return "";
   if (!c.bound) return num(c.value);
   if (c.relation.rfind("in ", 0) == 0) return num(c.value) + " " + c.relation;
-  return num(c.value) + " " + (c.relation.empty() ? "vs" : c.relation) + " " + num(c.bound);
+  if (!c.value) return "none vs " + num(c.bound);
+  const double v = *c.value, b = *c.bound;
+  const double scale = std::max({1.0, std::fabs(v), std::fabs(b)});
+  const char* rel = std::fabs(v - b) <= 1e-9 * scale ? "=" : (v < b ? "<" : ">");
+  return num(c.value) + " " + rel + " " + num(c.bound);
 }
 
 std::string escape(std::string s) {
@@ -47,7 +55,7 @@ std::string status_cell(const Check& c) {
 }
 
 void table(std::ostringstream& md, const std::vector<const Check*>& checks, bool with_kind) {
-  md << "| check | sub | " << (with_kind ? "kind | " : "") << "source | status | value vs bound | explanation |\n";
+  md << "| check | sub | " << (with_kind ? "kind | " : "") << "source | status | value, bound | explanation |\n";
   md << "|---|---|" << (with_kind ? "---|" : "") << "---|---|---|---|\n";
   for (const Check* c : checks) {
     md << "| `" << c->id << "` | " << sub(*c) << " | ";
