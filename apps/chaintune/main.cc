@@ -23,7 +23,7 @@ namespace {
 
 int do_main(int argc, char** argv) {
   CLI::App app{"chaintune: finite-time switching tracking control of extended chained-form "
-               "systems (simulate, verify, tune)"};
+               "systems (simulate, verify)"};
   app.set_version_flag("--version", CHAINTUNE_VERSION);
   app.require_subcommand(1);
 

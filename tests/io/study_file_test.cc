@@ -41,6 +41,18 @@ TEST(StudyFile, PaperStudyLoadsWithTheStatedReading) {
   EXPECT_EQ(s.d2.sup_abs(), 0.3);
 }
 
+TEST(StudyFile, EveryCommittedStudyLoads) {
+  int count = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(CHAINTUNE_SOURCE_DIR) + "/studies")) {
+    const auto file = entry.path() / "study.toml";
+    if (!std::filesystem::exists(file)) continue;
+    EXPECT_NO_THROW((void)load_study_file(file.string())) << file;
+    ++count;
+  }
+  EXPECT_GE(count, 3);
+}
+
 TEST(StudyFile, EmptyFileGivesTheDocumentedDefaults) {
   const sim::Study s = parse_study("", "empty.toml");
   const sim::Study d;
