@@ -35,7 +35,7 @@ ChainRun simulate_chain(const control::Lemma4Chain& chain, std::span<const doubl
   ChainVector z{};
   std::copy_n(z0.begin(), n, z.begin());
   const ChainSystem sys{&chain};
-  boost::numeric::odeint::runge_kutta4<ChainVector> stepper;
+  boost::numeric::odeint::runge_kutta4_classic<ChainVector> stepper;
   SettlingTracker settle(o.tolerance);
   ChainRun run;
   const long steps = std::lround(o.horizon / o.step);

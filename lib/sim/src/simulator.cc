@@ -173,7 +173,7 @@ void advance_plant(const Study& s, const HeldTorquePlant& sys, PlantVector& x, d
   const SimulationOptions& o = s.simulation;
   switch (o.integrator) {
     case Integrator::kRk4: {
-      odeint::runge_kutta4<PlantVector> stepper;
+      odeint::runge_kutta4_classic<PlantVector> stepper;
       const double h = period / o.substeps;
       for (int i = 0; i < o.substeps; ++i) stepper.do_step(sys, x, t0 + i * h, h);
       return;
@@ -263,7 +263,7 @@ RunSummary run_continuous(const Study& s, const control::Controller& prototype,
   const model::PlantState x0 = model::from_error(s.initial, s.target.eval(0.0));
   std::copy(x0.v.begin(), x0.v.end(), x.begin());  // filters start at tau_ir(0) = 0
   const ContinuousLoop loop{&s, &prototype, prototype.continuous_states()};
-  odeint::runge_kutta4<ContinuousVector> stepper;
+  odeint::runge_kutta4_classic<ContinuousVector> stepper;
   const long decimation = static_cast<long>(o.log_decimation) * o.substeps;
   for (long k = 0;; ++k) {
     const double t = static_cast<double>(k) * h;
