@@ -115,4 +115,49 @@ TEST(Cli, BadInputExitsTwoWithOneLineAndWritesNothing) {
   EXPECT_EQ(run("frobnicate x").code, 2);
 }
 
+// One bad study file per class of error: exit code 2, the one-line message, nothing written.
+struct BadStudy {
+  const char* name;
+  const char* text;
+  const char* message;  // expected in stderr, after "FILE:"
+};
+
+class CliBadStudy : public ::testing::TestWithParam<BadStudy> {};
+
+TEST_P(CliBadStudy, ExitsTwoWithTheMessageAndWritesNothing) {
+  const BadStudy& b = GetParam();
+  const fs::path dir = temp_dir(std::string("badstudy_") + b.name);
+  fs::create_directories(dir);
+  const fs::path study = dir / "study.toml";
+  std::ofstream(study) << b.text;
+  std::ofstream(dir / "t.csv") << "t,x1r,x2r\n0,0,0\n1,1,0\n0.5,2,0\n";
+  const fs::path out = dir / "out";
+  for (const char* cmd : {"simulate", "verify"}) {
+    const Result r = run(std::string(cmd) + " " + study.string() + " --out " + out.string());
+    EXPECT_EQ(r.code, 2) << cmd << ": " << r.err;
+    // The message names the file the error is in (the study, or the CSV it points to).
+    EXPECT_EQ(r.err.rfind("chaintune: " + dir.string() + "/", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(b.message), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Classes, CliBadStudy,
+    ::testing::Values(
+        BadStudy{"unknown_key", "[metrics]\ntolerence = 0.1\n", ":2: metrics.tolerence: expected a known key"},
+        BadStudy{"wrong_type", "[simulation]\nhorizon = \"40\"\n", ":2: simulation.horizon: expected a finite number > 0, got \"40\""},
+        BadStudy{"out_of_range", "[simulation]\ncontrol_period = -0.001\n", ":2: simulation.control_period: expected a finite number > 0, got -0.001"},
+        BadStudy{"k_range", "[controller]\nk = 0.3\n", ":2: controller.k: expected a finite number in (-1, 0], got 0.3"},
+        BadStudy{"gain", "[controller.sub1]\nb = 0\n", ":2: controller.sub1.b: expected a finite number > 0, got 0"},
+        BadStudy{"p_even", "[controller]\np = 6\nq = 7\n", ":2: controller.p: expected a positive odd integer, got 6"},
+        BadStudy{"nan", "[initial]\nut1 = nan\n", ":2: initial.ut1: expected a finite number, got nan"},
+        BadStudy{"f1_zero", "[target]\ntype = \"sinusoid\"\nc = [0.2, 0]\namplitude = [0.5, 0]\n", ":2: target.type: expected |f1| > f1_margin"},
+        BadStudy{"enum", "[simulation]\nintegrator = \"euler\"\n", "expected one of \"rk4\", \"dopri5\", \"rk78\", got \"euler\""},
+        BadStudy{"toml", "[simulation\n", ":1: invalid TOML"},
+        BadStudy{"csv_time", "[target]\ntype = \"csv\"\nfile = \"t.csv\"\n", "t.csv:4: target.file: expected strictly increasing time"}),
+    [](const ::testing::TestParamInfo<BadStudy>& i) { return std::string(i.param.name); });
+
 }  // namespace
