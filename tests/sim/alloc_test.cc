@@ -13,6 +13,10 @@ namespace {
 std::atomic<long> g_allocations{0};
 }
 
+// The replaced operator new is malloc, so the replaced delete is free; GCC 12 cannot see that
+// pairing through inlining and warns (-Wmismatched-new-delete).
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
 void* operator new(std::size_t n) {
   ++g_allocations;
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
