@@ -107,6 +107,13 @@ TEST(StudyFile, SetOverridesAValueWithTheSameValidation) {
   }
 }
 
+TEST(StudyFile, ScalarTauMaxAppliesToBothChannels) {
+  const sim::Study s = parse_study("[actuator]\ntau_max = 2.5\n", "s.toml");
+  EXPECT_EQ(s.tau_max[0], 2.5);
+  EXPECT_EQ(s.tau_max[1], 2.5);
+  expect_error("[actuator]\ntau_max = -1\n", {"s.toml:2: actuator.tau_max: expected a number > 0, got -1"});
+}
+
 TEST(StudyFile, UnknownKeyIsAnError) {
   expect_error("[simulation]\nhorizon = 10\ncontrol_perod = 0.001\n",
                {"s.toml:3: simulation.control_perod: expected a known key", "unknown key"});

@@ -314,7 +314,7 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
   TableReader act = root.table("actuator");
   Range limit = Range::positive();
   limit.allow_infinite = true;
-  s.tau_max = act.pair_or_array("tau_max", s.tau_max, limit);
+  s.tau_max = act.array_or_scalar("tau_max", s.tau_max, limit);
   act.finish();
 
   TableReader met = root.table("metrics");

@@ -54,6 +54,12 @@ SourceLocation TableReader::where(std::string_view key) const {
   return {file_, 0, child_path(key)};
 }
 
+bool TableReader::is_number(std::string_view key) const {
+  if (table_ == nullptr) return false;
+  const toml::node* n = table_->get(key);
+  return n != nullptr && (n->is_floating_point() || n->is_integer());
+}
+
 bool TableReader::has(std::string_view key) const {
   return table_ != nullptr && table_->contains(key);
 }

@@ -58,6 +58,20 @@ class TableReader {
     for (std::size_t i = 0; i < N; ++i) out[i] = v[i];
     return out;
   }
+  // As pair_or_array, but a single number is accepted too and applies to every entry.
+  template <std::size_t N>
+  [[nodiscard]] std::array<double, N> array_or_scalar(std::string_view key, std::array<double, N> fb,
+                                                      const Range& range) {
+    if (is_number(key)) {
+      const double x = number(key, 0.0, range);
+      std::array<double, N> out;
+      out.fill(x);
+      return out;
+    }
+    return pair_or_array(key, fb, range);
+  }
+  [[nodiscard]] bool is_number(std::string_view key) const;
+
   // A sub-table (null reader if absent). A non-table value there is an error.
   [[nodiscard]] TableReader table(std::string_view key);
 
