@@ -28,20 +28,24 @@ Theorem5Controller::Theorem5Controller(const Theorem5Gains& gains, const Theorem
     : options_(options),
       chain1_(gains.k, gains.sub1.l, gains.sub1.beta),
       chain2_(gains.k, gains.sub2.l, gains.sub2.beta) {
-  f1_.b = gains.sub1.b;
-  f1_.K = gains.sub1.K();
-  f2_.b = gains.sub2.b;
-  f2_.K = gains.sub2.K();
-  init_filter(f1_.b, f1_.K, options_.period, f1_.decay, f1_.gain);
-  init_filter(f2_.b, f2_.K, options_.period, f2_.decay, f2_.gain);
+  const std::array<const SubsystemGains*, 2> g = {&gains.sub1, &gains.sub2};
+  for (std::size_t i = 0; i < 2; ++i) {
+    Filter& f = filter_[i];
+    f.b = g[i]->b;
+    f.K = g[i]->K();
+    init_filter(f.b, f.K, options_.period, f.decay, f.gain);
+  }
 }
 
 std::unique_ptr<Controller> Theorem5Controller::clone() const {
   auto c = std::make_unique<Theorem5Controller>(*this);
-  c->f1_.tau_r = c->f2_.tau_r = 0.0;  // tau_ir(0) = 0 (16), (17)
-  c->f1_.ut_prev = c->f1_.v_prev = c->f2_.ut_prev = c->f2_.v_prev = 0.0;
+  for (Filter& f : c->filter_) f.tau_r = f.ut_prev = f.v_prev = 0.0;  // tau_ir(0) = 0 (16), (17)
   c->samples_ = 0;
   return c;
+}
+
+std::array<double, 2> Theorem5Controller::seen_disturbance(const ControlInput& in) {
+  return {in.d1_true, in.ref.f1 * in.d2_true};
 }
 
 void Theorem5Controller::nominal(const ControlInput& in, double& v2, double& v3) const {
@@ -70,31 +74,33 @@ double Theorem5Controller::filter_sign(const Filter& f, double eps) const {
 ControlOutput Theorem5Controller::sample(const ControlInput& in) {
   ControlOutput out;
   nominal(in, out.tau1h, out.tau2h);
-  out.tau1r = f1_.tau_r;
-  out.tau2r = f2_.tau_r;
-
-  if (options_.sign_estimate == SignEstimate::kOracle) {
-    out.eps1 = f1_.tau_r + in.d1_true;              // (22)
-    out.eps2 = f2_.tau_r + in.ref.f1 * in.d2_true;  // (31)
-  } else if (samples_ > 0) {
-    // Remark 7: h_i = ut_i - ut_i(0) - int v ds, so (h_i(t_k) - h_i(t_{k-1})) / theta is the
-    // mean of eps_i over the last period; v was held there at v_prev.
-    const double theta = options_.period;
-    out.eps1 = (in.z.ut1 - f1_.ut_prev) / theta - f1_.v_prev;
-    out.eps2 = (in.z.ut2 - f2_.ut_prev) / theta - f2_.v_prev;
-  }  // first sample of Remark 7: no history yet, eps = 0 (no switching)
-
-  out.s1 = filter_sign(f1_, out.eps1);
-  out.s2 = filter_sign(f2_, out.eps2);
+  const std::array<double, 2> v = {out.tau1h, out.tau2h};
+  const std::array<double, 2> ut = {in.z.ut1, in.z.ut2};
+  const std::array<double, 2> d = seen_disturbance(in);
+  std::array<double, 2> eps{}, sign{}, tau_r{};
+  for (std::size_t i = 0; i < 2; ++i) {
+    Filter& f = filter_[i];
+    tau_r[i] = f.tau_r;
+    if (options_.sign_estimate == SignEstimate::kOracle) {
+      eps[i] = f.tau_r + d[i];  // (22), (31)
+    } else if (samples_ > 0) {
+      // Remark 7: h_i = ut_i - ut_i(0) - int v ds, so (h_i(t_k) - h_i(t_{k-1})) / theta is the
+      // mean of eps_i over the last period; v was held there at v_prev.
+      eps[i] = (ut[i] - f.ut_prev) / options_.period - f.v_prev;
+    }  // first sample of Remark 7: no history yet, eps = 0 (no switching)
+    sign[i] = filter_sign(f, eps[i]);
+    // Exact update of tau_r' = -b tau_r - K s over the period, s held.
+    f.tau_r = f.decay * f.tau_r - f.gain * sign[i];
+    f.ut_prev = ut[i];
+    f.v_prev = v[i];
+  }
+  out.tau1r = tau_r[0];
+  out.tau2r = tau_r[1];
+  out.eps1 = eps[0];
+  out.eps2 = eps[1];
+  out.s1 = sign[0];
+  out.s2 = sign[1];
   torques(in, out);
-
-  // Exact update of tau_r' = -b tau_r - K s over the period, s held.
-  f1_.tau_r = f1_.decay * f1_.tau_r - f1_.gain * out.s1;
-  f2_.tau_r = f2_.decay * f2_.tau_r - f2_.gain * out.s2;
-  f1_.ut_prev = in.z.ut1;
-  f2_.ut_prev = in.z.ut2;
-  f1_.v_prev = out.tau1h;
-  f2_.v_prev = out.tau2h;
   ++samples_;
   return out;
 }
@@ -103,15 +109,19 @@ ControlOutput Theorem5Controller::continuous(const ControlInput& in, std::span<c
                                              std::span<double> dxc) const {
   ControlOutput out;
   nominal(in, out.tau1h, out.tau2h);
+  const std::array<double, 2> d = seen_disturbance(in);
+  std::array<double, 2> eps{}, sign{};
+  for (std::size_t i = 0; i < 2; ++i) {
+    eps[i] = xc[i] + d[i];  // (22), (31)
+    sign[i] = sgn(eps[i]);
+    dxc[i] = -filter_[i].b * xc[i] - filter_[i].K * sign[i];  // (16), (17)
+  }
   out.tau1r = xc[0];
   out.tau2r = xc[1];
-  out.eps1 = xc[0] + in.d1_true;              // (22)
-  out.eps2 = xc[1] + in.ref.f1 * in.d2_true;  // (31)
-  out.s1 = sgn(out.eps1);
-  out.s2 = sgn(out.eps2);
-  // (16), (17): tau_ir' = -b_i tau_ir - K_i sgn(eps_i)
-  dxc[0] = -f1_.b * xc[0] - f1_.K * out.s1;
-  dxc[1] = -f2_.b * xc[1] - f2_.K * out.s2;
+  out.eps1 = eps[0];
+  out.eps2 = eps[1];
+  out.s1 = sign[0];
+  out.s2 = sign[1];
   torques(in, out);
   return out;
 }

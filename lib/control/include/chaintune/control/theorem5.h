@@ -2,6 +2,7 @@
 // The finite-time switching controller of Theorem 5, (15)-(17), with the filter
 // discretisations and sign estimates described in the README.
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -74,12 +75,14 @@ class Theorem5Controller final : public Controller {
   };
   [[nodiscard]] double filter_sign(const Filter& f, double eps) const;
   void nominal(const ControlInput& in, double& v2, double& v3) const;
+  // The disturbance each sliding variable contains: d1 (22) and f1 d2 (31).
+  [[nodiscard]] static std::array<double, 2> seen_disturbance(const ControlInput& in);
   // (15)-(17): torques from the nominal and switching parts.
   static void torques(const ControlInput& in, ControlOutput& out);
 
   Theorem5Options options_;
   Lemma4Chain chain1_, chain2_;
-  Filter f1_, f2_;
+  std::array<Filter, 2> filter_;  // subsystem 1, subsystem 2
   long samples_ = 0;
 };
 
