@@ -14,8 +14,6 @@ namespace {
 namespace fs = std::filesystem;
 using model::Disturbance;
 
-// How finely the target is scanned for the f1 margin (Assumption 2): at most this step.
-constexpr double kTargetScanStep = 1e-3;  // s
 // horizon / control_period must be a whole number to this relative accuracy.
 constexpr double kWholePeriodsTolerance = 1e-9;
 
@@ -253,8 +251,7 @@ void check_target(const sim::Study& s, const TableReader& r) {
                        "[" + format_number(csv->t_begin()) + ", " + format_number(csv->t_end()) +
                            "] s");
   }
-  const double step = std::min(kTargetScanStep, s.simulation.control_period);
-  const model::TargetBounds b = model::scan_target(s.target, s.simulation.horizon, step);
+  const model::TargetBounds b = s.target_bounds();
   if (!(b.inf_abs_f1 > s.f1_margin))
     throw InputError(r.where("type"),
                      "|f1| > f1_margin = " + format_number(s.f1_margin) +

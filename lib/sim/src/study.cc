@@ -1,5 +1,6 @@
 #include "chaintune/sim/study.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -8,6 +9,9 @@
 namespace chaintune::sim {
 
 namespace {
+
+// Target scan step for target_bounds(): at most this, and at most one control period.
+constexpr double kTargetScanStep = 1e-3;  // s
 
 void require(bool ok, const char* field, const std::string& expected, double got) {
   if (!ok) throw InputError({"<study>", 0, field}, expected, format_number(got));
@@ -20,6 +24,11 @@ void require_gains(const control::SubsystemGains& g, std::size_t n, const char* 
 }
 
 }  // namespace
+
+model::TargetBounds Study::target_bounds() const {
+  return model::scan_target(target, simulation.horizon,
+                            std::min(kTargetScanStep, simulation.control_period));
+}
 
 void validate(const Study& s) {
   const SimulationOptions& o = s.simulation;

@@ -23,9 +23,6 @@ std::string corner_label(int mask) {
   return s + ")";
 }
 
-const control::SubsystemGains& gains_of(const sim::Study& s, int i) {
-  return i == 1 ? s.gains.sub1 : s.gains.sub2;
-}
 
 }  // namespace
 
@@ -87,7 +84,7 @@ std::vector<Check> a_posteriori_checks(const sim::Study& study, const std::vecto
   const std::string count = std::to_string(runs.size()) + " run" + (runs.size() > 1 ? "s" : "");
 
   for (int i = 1; i <= 2; ++i) {
-    const control::SubsystemGains& g = gains_of(study, i);
+    const control::SubsystemGains& g = study.subsystem(i);
     const std::size_t si = static_cast<std::size_t>(i - 1);
     {
       Check c{"theorem5.a_b_aposteriori", Kind::kAPosteriori, i, i == 1 ? "(27)" : "(32)"};

@@ -15,14 +15,9 @@ namespace {
 
 // beta given explicitly must satisfy (7) to this relative accuracy.
 constexpr double kBetaRelationTolerance = 1e-9;
-// Target scan step for the sup/inf of f1, f1' (s).
-constexpr double kTargetScanStep = 1e-3;
 
 
 
-const control::SubsystemGains& gains_of(const sim::Study& s, int i) {
-  return i == 1 ? s.gains.sub1 : s.gains.sub2;
-}
 
 }  // namespace
 
@@ -59,10 +54,9 @@ std::vector<Check> a_priori_checks(const sim::Study& s) {
     add(c);
   }
 
-  const model::TargetBounds tb =
-      model::scan_target(s.target, s.simulation.horizon, std::min(kTargetScanStep, s.simulation.control_period));
+  const model::TargetBounds tb = s.target_bounds();
   for (int i = 1; i <= 2; ++i) {
-    const control::SubsystemGains& g = gains_of(s, i);
+    const control::SubsystemGains& g = s.subsystem(i);
     const std::size_t n = g.l.size();
     const auto r = control::Lemma4Chain::weights(n, k);
     {

@@ -24,6 +24,19 @@ double max_rel_dev(const std::vector<double>& a, const std::vector<double>& b) {
   return d;
 }
 
+// A printed vector against what (7) gives: the largest relative deviation, within
+// kPrintedTolerance, and the same length.
+Check compare_printed(const char* id, int subsystem, const std::vector<double>& printed,
+                      const std::vector<double>& relation7) {
+  Check c{id, Kind::kPrinted, subsystem, "(7)"};
+  const double dev = max_rel_dev(printed, relation7);
+  c.status = pass_if(printed.size() == relation7.size() && dev <= kPrintedTolerance);
+  c.value = dev;
+  c.bound = kPrintedTolerance;
+  c.relation = "<=";
+  return c;
+}
+
 }  // namespace
 
 std::vector<Check> printed_checks(const sim::Study& s, const PrintedParameters& p) {
@@ -49,16 +62,11 @@ std::vector<Check> printed_checks(const sim::Study& s, const PrintedParameters& 
   }
   for (int i = 1; i <= 2; ++i) {
     const PrintedSubsystem& ps = i == 1 ? p.sub1 : p.sub2;
-    const control::SubsystemGains& g = i == 1 ? s.gains.sub1 : s.gains.sub2;
+    const control::SubsystemGains& g = s.subsystem(i);
     const std::size_t n = g.l.size();
     if (!ps.r.empty()) {
-      Check c{"printed.r", Kind::kPrinted, i, "(7)"};
       const auto r = control::Lemma4Chain::weights(n, k);
-      const double dev = max_rel_dev(ps.r, r);
-      c.status = pass_if(ps.r.size() == n && dev <= kPrintedTolerance);
-      c.value = dev;
-      c.bound = kPrintedTolerance;
-      c.relation = "<=";
+      Check c = compare_printed("printed.r", i, ps.r, r);
       c.detail = "printed r = " + list(ps.r) + (c.status == Status::kPass ? " agrees with" : " contradicts") +
                  " r_{i+1} = r_i + k = " + list(r) + " for " + kstr +
                  (c.status == Status::kPass ? "" : "; the study uses the weights of (7), which the law (8) is homogeneous in");
@@ -78,13 +86,8 @@ std::vector<Check> printed_checks(const sim::Study& s, const PrintedParameters& 
       out.push_back(c);
     }
     if (!ps.beta.empty()) {
-      Check c{"printed.beta_relation", Kind::kPrinted, i, "(7)"};
       const auto beta7 = control::Lemma4Chain::beta_from_relation(n, k);
-      const double dev = max_rel_dev(ps.beta, beta7);
-      c.status = pass_if(ps.beta.size() == n && dev <= kPrintedTolerance);
-      c.value = dev;
-      c.bound = kPrintedTolerance;
-      c.relation = "<=";
+      Check c = compare_printed("printed.beta_relation", i, ps.beta, beta7);
       c.detail = "printed beta = " + list(ps.beta) +
                  (c.status == Status::kPass ? " agrees with" : " contradicts") + " (7), which gives " +
                  list(beta7) + " for " + kstr + "; the study uses " + list(g.beta) +

@@ -49,6 +49,13 @@ struct Study {
   [[nodiscard]] control::Theorem5Options controller_options() const {
     return {simulation.control_period, simulation.sign_estimate, simulation.filter_sign};
   }
+  // Gains of subsystem 1 or 2.
+  [[nodiscard]] const control::SubsystemGains& subsystem(int i) const {
+    return i == 1 ? gains.sub1 : gains.sub2;
+  }
+  // Extremes of the target's velocity over the horizon, scanned every min(1 ms, period): what
+  // the f1 margin (Assumption 2) and the verifier's bounds on f1 d2 use.
+  [[nodiscard]] model::TargetBounds target_bounds() const;
 };
 
 // Checks what the simulator relies on (ranges of the options, chain lengths 2 and 3, a whole
