@@ -189,7 +189,8 @@ TEST(APosteriori, PaperGainsLeaveSubsystemTwoUnsettled) {
   EXPECT_EQ(find(c, "theorem5.finite_time_settling", 1).status, Status::kPass);
   EXPECT_EQ(find(c, "theorem5.finite_time_settling", 2).status, Status::kFail);
   EXPECT_EQ(find(c, "theorem5.residual_band", 2).status, Status::kWarn);
-  EXPECT_GT(*find(c, "theorem5.residual_band", 2).value, 1.0);
+  // Not a sampling band: it is of the order of the error itself (the tolerance is 0.01).
+  EXPECT_GT(*find(c, "theorem5.residual_band", 2).value, 100.0 * s.metrics.tolerance);
 }
 
 TEST(Evidence, StableAndMarginalChains) {
