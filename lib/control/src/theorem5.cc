@@ -44,6 +44,17 @@ std::unique_ptr<Controller> Theorem5Controller::clone() const {
   return c;
 }
 
+void Theorem5Controller::switching_parts(ControlOutput& out, const std::array<double, 2>& tau_r,
+                                         const std::array<double, 2>& eps,
+                                         const std::array<double, 2>& sign) {
+  out.tau1r = tau_r[0];
+  out.tau2r = tau_r[1];
+  out.eps1 = eps[0];
+  out.eps2 = eps[1];
+  out.s1 = sign[0];
+  out.s2 = sign[1];
+}
+
 std::array<double, 2> Theorem5Controller::seen_disturbance(const ControlInput& in) {
   return {in.d1_true, in.ref.f1 * in.d2_true};
 }
@@ -94,12 +105,7 @@ ControlOutput Theorem5Controller::sample(const ControlInput& in) {
     f.ut_prev = ut[i];
     f.v_prev = v[i];
   }
-  out.tau1r = tau_r[0];
-  out.tau2r = tau_r[1];
-  out.eps1 = eps[0];
-  out.eps2 = eps[1];
-  out.s1 = sign[0];
-  out.s2 = sign[1];
+  switching_parts(out, tau_r, eps, sign);
   torques(in, out);
   ++samples_;
   return out;
@@ -116,12 +122,7 @@ ControlOutput Theorem5Controller::continuous(const ControlInput& in, std::span<c
     sign[i] = sgn(eps[i]);
     dxc[i] = -filter_[i].b * xc[i] - filter_[i].K * sign[i];  // (16), (17)
   }
-  out.tau1r = xc[0];
-  out.tau2r = xc[1];
-  out.eps1 = eps[0];
-  out.eps2 = eps[1];
-  out.s1 = sign[0];
-  out.s2 = sign[1];
+  switching_parts(out, {xc[0], xc[1]}, eps, sign);
   torques(in, out);
   return out;
 }

@@ -77,6 +77,9 @@ class Theorem5Controller final : public Controller {
   void nominal(const ControlInput& in, double& v2, double& v3) const;
   // The disturbance each sliding variable contains: d1 (22) and f1 d2 (31).
   [[nodiscard]] static std::array<double, 2> seen_disturbance(const ControlInput& in);
+  // Per-channel switching values into the output's named fields.
+  static void switching_parts(ControlOutput& out, const std::array<double, 2>& tau_r,
+                              const std::array<double, 2>& eps, const std::array<double, 2>& sign);
   // (15)-(17): torques from the nominal and switching parts.
   static void torques(const ControlInput& in, ControlOutput& out);
 
