@@ -11,11 +11,12 @@ function(chaintune_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-chaintune_test(control_tests SOURCES control/lemma4_test.cc control/theorem5_test.cc
+chaintune_test(control_tests SOURCES control/gains_test.cc control/lemma4_test.cc control/theorem5_test.cc
                DEPS chaintune::sim Eigen3::Eigen)
 chaintune_test(model_tests SOURCES model/target_test.cc model/disturbance_test.cc model/plant_test.cc
                DEPS chaintune::model)
-chaintune_test(sim_tests SOURCES sim/simulator_test.cc sim/metrics_test.cc DEPS chaintune::sim)
+chaintune_test(sim_tests SOURCES sim/simulator_test.cc sim/metrics_test.cc sim/remark7_test.cc
+               sim/closed_form_test.cc DEPS chaintune::sim)
 # Separate binary: it replaces the global operator new to count allocations.
 chaintune_test(alloc_tests SOURCES sim/alloc_test.cc DEPS chaintune::sim)
 chaintune_test(io_tests SOURCES io/study_file_test.cc DEPS chaintune::io)

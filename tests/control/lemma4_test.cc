@@ -10,6 +10,7 @@
 #include <random>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "chaintune/core/error.h"
 #include "chaintune/sim/nominal_chain.h"
 
 namespace chaintune::control {
@@ -172,10 +173,10 @@ TEST(Lemma4Chain, DoubleIntegratorNeverBeatsBangBangBound) {
 }
 
 TEST(Lemma4Chain, RejectsUndefinedExponents) {
-  EXPECT_THROW(Lemma4Chain(0.1, {1.0, 1.0}, {1.0, 1.0}), std::invalid_argument);
-  EXPECT_THROW(Lemma4Chain(-0.6, {1.0, 1.0, 1.0}, {1.0, 1.0, 1.0}), std::invalid_argument);
-  EXPECT_THROW(Lemma4Chain(-0.2, {1.0, 1.0}, {1.0, -1.0}), std::invalid_argument);
-  EXPECT_THROW(Lemma4Chain(-0.2, {1.0, 1.0}, {1.0}), std::invalid_argument);
+  EXPECT_THROW(Lemma4Chain(0.1, {1.0, 1.0}, {1.0, 1.0}), chaintune::InputError);
+  EXPECT_THROW(Lemma4Chain(-0.6, {1.0, 1.0, 1.0}, {1.0, 1.0, 1.0}), chaintune::InputError);
+  EXPECT_THROW(Lemma4Chain(-0.2, {1.0, 1.0}, {1.0, -1.0}), chaintune::InputError);
+  EXPECT_THROW(Lemma4Chain(-0.2, {1.0, 1.0}, {1.0}), chaintune::InputError);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "chaintune/control/lemma4.h"
 #include "chaintune/core/error.h"
 #include "chaintune/sim/simulator.h"
 
@@ -31,10 +32,11 @@ void expect_error(const std::string& text, std::vector<std::string> fragments,
 
 TEST(StudyFile, PaperStudyLoadsWithTheStatedReading) {
   const sim::Study s = load_study(kPaper);
-  EXPECT_EQ(s.gains.p, 5);
-  EXPECT_EQ(s.gains.q, 7);
-  EXPECT_NEAR(s.gains.k, -2.0 / 7.0, 1e-15);
-  EXPECT_NEAR(s.gains.sub2.beta[2], 3.0, 1e-14);
+  EXPECT_EQ(s.gains.p(), 5);
+  EXPECT_EQ(s.gains.q(), 7);
+  EXPECT_NEAR(s.gains.k(), -2.0 / 7.0, 1e-15);
+  EXPECT_FALSE(s.gains.beta_explicit(2));
+  EXPECT_NEAR(s.gains.beta(2)[2], 3.0, 1e-14);
   EXPECT_EQ(s.gains.sub1.b, 2.2);
   EXPECT_EQ(s.initial.ut1, 6.0);
   EXPECT_EQ(s.target.type_name(), "sinusoid");
@@ -73,11 +75,32 @@ TEST(StudyFile, ResolvedFormRoundTrips) {
     const std::string text = resolved_study_toml(a);
     const sim::Study b = parse_study(text, "resolved.toml");
     EXPECT_EQ(resolved_study_toml(b), text);
-    EXPECT_EQ(b.gains.sub2.beta_explicit, a.gains.sub2.beta_explicit);
+    EXPECT_EQ(b.gains.sub2.beta, a.gains.sub2.beta);
     const sim::RunSummary ra = sim::simulate(a), rb = sim::simulate(b);
     EXPECT_EQ(ra.sub[0].itae, rb.sub[0].itae);
     EXPECT_EQ(ra.sub[1].itae, rb.sub[1].itae);
   }
+}
+
+TEST(StudyFile, GainsChangedInCodeSurviveTheResolvedFileBitForBit) {
+  // The tuner's path: vary k (given as p/q in the file) and any gain through the flat view,
+  // write the study, load it back; the run must repeat exactly, with beta following (7).
+  sim::Study a = load_study(kPaper);
+  a.simulation.horizon = 10.0;
+  control::set_gain(a.gains, "k", -0.2);
+  control::set_gain(a.gains, "sub2.l2", 2.5);
+  control::set_gain(a.gains, "sub1.delta", 1.7);
+  const sim::Study b = parse_study(resolved_study_toml(a), "resolved.toml");
+  EXPECT_FALSE(b.gains.has_pq());
+  EXPECT_EQ(b.gains.k(), -0.2);
+  EXPECT_EQ(b.gains.beta(2), control::Lemma4Chain::beta_from_relation(3, -0.2));
+  for (const auto& p : control::gain_parameters(a.gains))
+    EXPECT_EQ(control::get_gain(b.gains, p.name), p.value) << p.name;
+  const sim::RunSummary ra = sim::simulate(a), rb = sim::simulate(b);
+  EXPECT_EQ(ra.sub[0].itae, rb.sub[0].itae);
+  EXPECT_EQ(ra.sub[1].itae, rb.sub[1].itae);
+  EXPECT_EQ(ra.sub[1].total_variation, rb.sub[1].total_variation);
+  EXPECT_EQ(ra.sub[1].settling_time, rb.sub[1].settling_time);
 }
 
 TEST(StudyFile, VerifySectionLoadsStrictlyAndRoundTrips) {

@@ -51,13 +51,13 @@ TEST(APriori, KRangeAndWeights) {
   EXPECT_NEAR(*find(c, "lemma4.r_positive", 2).value, 3.0 / 7.0, 1e-15);
   EXPECT_NEAR(*find(c, "lemma4.r_positive", 2).bound, 2.0 / 7.0, 1e-15);
 
-  s.gains.k = -0.4;  // r_3 = 0.2 < -k = 0.4 (loads, since every r_i > 0)
+  s.gains.set_k(-0.4);  // r_3 = 0.2 < -k = 0.4 (loads, since every r_i > 0)
   c = a_priori_checks(s);
   EXPECT_EQ(find(c, "lemma4.r_positive", 2).status, Status::kFail);
   EXPECT_NEAR(*find(c, "lemma4.r_positive", 2).value, 0.2, 1e-15);
   EXPECT_EQ(find(c, "lemma4.r_positive", 1).status, Status::kPass);  // r_2 = 0.6 > 0.4
 
-  s.gains.k = 0.0;
+  s.gains.set_k(0.0);
   EXPECT_EQ(find(a_priori_checks(s), "lemma4.k_range").status, Status::kFail);
 }
 
@@ -65,19 +65,17 @@ TEST(APriori, OddPQ) {
   sim::Study s = base_study();  // the paper's gains: p = 5, q = 7
   EXPECT_EQ(find(a_priori_checks(s), "lemma4.pq_odd").status, Status::kPass);
   EXPECT_NEAR(*find(a_priori_checks(s), "lemma4.pq_odd").value, 5.0 / 7.0, 1e-15);
-  s.gains.p = 4;  // only reachable from code: the loader refuses even p
-  s.gains.q = 7;
+  s.gains.set_pq(4, 7);  // only reachable from code: the loader refuses even p
   EXPECT_EQ(find(a_priori_checks(s), "lemma4.pq_odd").status, Status::kFail);
-  s.gains.p = s.gains.q = 0;  // k given directly
+  s.gains.set_k(s.gains.k());  // k given directly
   EXPECT_EQ(find(a_priori_checks(s), "lemma4.pq_odd").status, Status::kInfo);
 }
 
 TEST(APriori, BetaRelationWhenGivenExplicitly) {
   sim::Study s = base_study();
   s.gains.sub2.beta = {5.0 / 7.0, 7.0 / 5.0, 3.0};
-  s.gains.sub2.beta_explicit = true;
   EXPECT_EQ(find(a_priori_checks(s), "lemma4.beta_relation", 2).status, Status::kPass);
-  s.gains.sub2.beta = {5.0 / 7.0, 7.0 / 5.0, 1.0};  // the paper's printed beta2
+  s.gains.sub2.beta = std::vector<double>{5.0 / 7.0, 7.0 / 5.0, 1.0};  // the paper's printed beta2
   const Check c = find(a_priori_checks(s), "lemma4.beta_relation", 2);
   EXPECT_EQ(c.status, Status::kFail);
   EXPECT_NEAR(*c.value, 2.0 / 3.0, 1e-12);  // |1 - 3| / 3

@@ -1,9 +1,9 @@
 #include "chaintune/control/lemma4.h"
 
 #include <cmath>
-#include <stdexcept>
 #include <string>
 
+#include "chaintune/core/error.h"
 #include "chaintune/core/math.h"
 
 namespace chaintune::control {
@@ -27,18 +27,28 @@ Lemma4Chain::Lemma4Chain(double k, std::vector<double> l, std::vector<double> be
     : k_(k), l_(std::move(l)), beta_(std::move(beta)) {
   const std::size_t n = l_.size();
   if (n == 0 || n > kMaxLength)
-    throw std::invalid_argument("Lemma4Chain: length must be 1.." + std::to_string(kMaxLength));
-  if (beta_.size() != n) throw std::invalid_argument("Lemma4Chain: beta must have n entries");
-  if (!(k > -1.0 && k <= 0.0)) throw std::invalid_argument("Lemma4Chain: k must be in (-1, 0]");
+    throw InputError({"", 0, "lemma4.l"}, "1.." + std::to_string(kMaxLength) + " gains",
+                     std::to_string(n));
+  if (beta_.size() != n)
+    throw InputError({"", 0, "lemma4.beta"}, std::to_string(n) + " entries (one per gain)",
+                     std::to_string(beta_.size()));
+  if (!(k > -1.0 && k <= 0.0))
+    throw InputError({"", 0, "lemma4.k"}, "a number in (-1, 0]", format_number(k));
   r_ = weights(n, k);
   exponent_.resize(n);
   next_exponent_.assign(n, 0.0);
   next_gain_.assign(n, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
-    if (!(r_[i] > 0.0)) throw std::invalid_argument("Lemma4Chain: weight r_i <= 0");
+    if (!(r_[i] > 0.0))
+      throw InputError({"", 0, "lemma4.k"},
+                       "every weight r_i = 1 + (i-1) k > 0 (k > -1/(n-1))",
+                       "r_" + std::to_string(i + 1) + " = " + format_number(r_[i]));
     if (!(beta_[i] > 0.0) || !std::isfinite(beta_[i]))
-      throw std::invalid_argument("Lemma4Chain: beta_i must be > 0");
-    if (!std::isfinite(l_[i])) throw std::invalid_argument("Lemma4Chain: l_i must be finite");
+      throw InputError({"", 0, "lemma4.beta"}, "finite numbers > 0",
+                       "beta_" + std::to_string(i) + " = " + format_number(beta_[i]));
+    if (!std::isfinite(l_[i]))
+      throw InputError({"", 0, "lemma4.l"}, "finite gains",
+                       "l_" + std::to_string(i + 1) + " = " + format_number(l_[i]));
     exponent_[i] = (r_[i] + k) / (r_[i] * beta_[i]);
   }
   for (std::size_t i = 0; i + 1 < n; ++i) {

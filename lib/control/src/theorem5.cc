@@ -2,44 +2,45 @@
 
 #include <cmath>
 
+#include "chaintune/core/error.h"
 #include "chaintune/core/math.h"
 
 namespace chaintune::control {
 
 namespace {
-// Filter constants for b > 0 over one period theta; (1 - e^{-b theta}) / b -> theta as b -> 0.
+// Below this |b theta|, (1 - e^{-b theta}) / b is theta to within rounding (its relative
+// deviation is b theta / 2).
+constexpr double kSmallDecayExponent = 1e-12;
+
+// Filter constants over one period theta, exact for any finite b (b <= 0 too):
+// decay = e^{-b theta}, gain = K (1 - e^{-b theta}) / b, which tends to K theta as b -> 0.
 void init_filter(double b, double K, double theta, double& decay, double& gain) {
   decay = std::exp(-b * theta);
-  gain = K * (b * theta > 1e-12 ? -std::expm1(-b * theta) / b : theta);
+  gain = K * (std::fabs(b * theta) > kSmallDecayExponent ? -std::expm1(-b * theta) / b : theta);
 }
 }  // namespace
 
-Theorem5Gains Theorem5Gains::paper() {
-  Theorem5Gains g;
-  g.k = -2.0 / 7.0;
-  g.p = 5;
-  g.q = 7;
-  g.sub1 = {{1.0, 1.0}, Lemma4Chain::beta_from_relation(2, g.k), 2.2, 0.3, 0.5, 1.0, false};
-  g.sub2 = {{1.0, 1.0, 1.0}, Lemma4Chain::beta_from_relation(3, g.k), 1.0, 0.7, 1.3, 1.0, false};
-  return g;
+void Theorem5Options::validate() const {
+  if (!(period > 0.0) || !std::isfinite(period))
+    throw InputError({"", 0, "simulation.control_period"}, "a finite number > 0",
+                     format_number(period));
 }
 
 Theorem5Controller::Theorem5Controller(const Theorem5Gains& gains, const Theorem5Options& options)
-    : options_(options),
-      chain1_(gains.k, gains.sub1.l, gains.sub1.beta),
-      chain2_(gains.k, gains.sub2.l, gains.sub2.beta) {
-  const std::array<const SubsystemGains*, 2> g = {&gains.sub1, &gains.sub2};
-  for (std::size_t i = 0; i < 2; ++i) {
-    Filter& f = filter_[i];
-    f.b = g[i]->b;
-    f.K = g[i]->K();
-    init_filter(f.b, f.K, options_.period, f.decay, f.gain);
+    : options_((options.validate(), gains.validate(), options)),
+      chain1_(gains.k(), gains.sub1.l, gains.beta(1)),
+      chain2_(gains.k(), gains.sub2.l, gains.beta(2)) {
+  for (int i = 1; i <= 2; ++i) {
+    const SubsystemGains& g = gains.subsystem(i);
+    Filter& f = filter_[static_cast<std::size_t>(i - 1)];
+    f.gains = {g.b, g.a_b, g.delta, g.K()};
+    init_filter(g.b, g.K(), options_.period, f.decay, f.gain);
   }
 }
 
 std::unique_ptr<Controller> Theorem5Controller::clone() const {
   auto c = std::make_unique<Theorem5Controller>(*this);
-  for (Filter& f : c->filter_) f.tau_r = f.ut_prev = f.v_prev = 0.0;  // tau_ir(0) = 0 (16), (17)
+  for (Filter& f : c->filter_) f.tau_r = f.last_step = f.ut_prev = f.v_prev = 0.0;  // tau_ir(0) = 0 (16), (17)
   c->samples_ = 0;
   return c;
 }
@@ -74,11 +75,11 @@ void Theorem5Controller::torques(const ControlInput& in, ControlOutput& out) {
   out.tau2 = (out.tau2h + out.tau2r - 2.0 * in.x.u2() * r.df1 - in.x.x3() * r.ddf1 + r.ddf2) / r.f1;
 }
 
-double Theorem5Controller::filter_sign(const Filter& f, double eps) const {
-  if (options_.filter_sign == FilterSign::kExplicit) return sgn(eps);
+double Theorem5Controller::filter_sign(const Filter& f, double eps_now) const {
+  if (options_.filter_sign == FilterSign::kExplicit) return sgn(eps_now);
   // Implicit: over one period with d held, eps_{k+1} = eps_k - (1 - e^{-b theta}) tau_r - gain*s.
   // Choose s in Sgn(eps_{k+1}): s = sign(pred) if |pred| > gain, else pred/gain (eps_{k+1} = 0).
-  const double pred = eps - (1.0 - f.decay) * f.tau_r;
+  const double pred = eps_now - (1.0 - f.decay) * f.tau_r;
   return sat1(pred / f.gain);
 }
 
@@ -99,9 +100,18 @@ ControlOutput Theorem5Controller::sample(const ControlInput& in) {
       // mean of eps_i over the last period; v was held there at v_prev.
       eps[i] = (ut[i] - f.ut_prev) / options_.period - f.v_prev;
     }  // first sample of Remark 7: no history yet, eps = 0 (no switching)
-    sign[i] = filter_sign(f, eps[i]);
+    // The implicit sign predicts eps at t_{k+1} from eps at t_k. Remark 7's estimate is the mean
+    // over [t_{k-1}, t_k], formed with tau_r(t_{k-1}); with d held, eps(t_k) exceeds it by the
+    // filter's last step tau_r(t_k) - tau_r(t_{k-1}). Without this the prediction lags one
+    // period and the loop oscillates (e_{k+1} = e_k - e_{k-1}). The explicit sign is Remark 7's
+    // sgn(h_i(t_k) - h_i(t_{k-1})) as printed.
+    const bool delayed = options_.sign_estimate == SignEstimate::kRemark7 &&
+                         options_.filter_sign == FilterSign::kImplicit;
+    sign[i] = filter_sign(f, delayed ? eps[i] + f.last_step : eps[i]);
     // Exact update of tau_r' = -b tau_r - K s over the period, s held.
-    f.tau_r = f.decay * f.tau_r - f.gain * sign[i];
+    const double next = f.decay * f.tau_r - f.gain * sign[i];
+    f.last_step = next - f.tau_r;
+    f.tau_r = next;
     f.ut_prev = ut[i];
     f.v_prev = v[i];
   }
@@ -120,7 +130,7 @@ ControlOutput Theorem5Controller::continuous(const ControlInput& in, std::span<c
   for (std::size_t i = 0; i < 2; ++i) {
     eps[i] = xc[i] + d[i];  // (22), (31)
     sign[i] = sgn(eps[i]);
-    dxc[i] = -filter_[i].b * xc[i] - filter_[i].K * sign[i];  // (16), (17)
+    dxc[i] = -filter_[i].gains.b * xc[i] - filter_[i].gains.K * sign[i];  // (16), (17)
   }
   switching_parts(out, {xc[0], xc[1]}, eps, sign);
   torques(in, out);

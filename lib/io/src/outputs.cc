@@ -67,8 +67,6 @@ nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run)
   j["diverged_at"] = optional_json(run.diverged_at);
   j["t_end"] = run.t_end;
   j["samples"] = run.samples;
-  const std::array<const control::SubsystemGains*, 2> gains = {&study.gains.sub1,
-                                                               &study.gains.sub2};
   nlohmann::json subs = nlohmann::json::array();
   for (std::size_t i = 0; i < 2; ++i) {
     const sim::SubsystemMetrics& m = run.sub[i];
@@ -84,8 +82,8 @@ nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run)
                     {"energy", m.energy},
                     {"total_variation", m.total_variation},
                     {"max_abs_tau_r", m.max_abs_tau_r},
-                    {"b_max_abs_tau_r", gains[i]->b * m.max_abs_tau_r},
-                    {"a_b", gains[i]->a_b},
+                    {"b_max_abs_tau_r", m.switching ? nlohmann::json(m.switching->b * m.max_abs_tau_r) : nlohmann::json(nullptr)},
+                    {"a_b", m.switching ? nlohmann::json(m.switching->a_b) : nlohmann::json(nullptr)},
                     {"saturated_fraction", m.saturated_fraction}});
   }
   j["subsystems"] = subs;

@@ -195,13 +195,11 @@ Disturbance read_disturbance(TableReader r) {
 }
 
 control::SubsystemGains read_subsystem(TableReader r, const control::SubsystemGains& fallback,
-                                       std::size_t n, double k) {
+                                       std::size_t n) {
   control::SubsystemGains g = fallback;
   const int size = static_cast<int>(n);
   g.l = r.numbers("l", fallback.l, size, Range::positive());
-  auto beta = r.optional_numbers("beta", size, Range::positive());
-  g.beta_explicit = beta.has_value();
-  g.beta = beta ? *beta : control::Lemma4Chain::beta_from_relation(n, k);
+  g.beta = r.optional_numbers("beta", size, Range::positive());  // none: (7) from k
   g.b = r.number("b", fallback.b, Range::positive());
   g.a_b = r.number("a_b", fallback.a_b, Range::positive());
   g.a_c = r.number("a_c", fallback.a_c, Range::positive());
@@ -219,26 +217,25 @@ control::Theorem5Gains read_controller(TableReader r) {
   if (has_pq) {
     if (!r.has("p") || !r.has("q"))
       throw InputError(r.where(r.has("p") ? "q" : "p"), "p and q together", "only one of them");
-    g.p = r.integer("p", 0, 1, 1000001);
-    g.q = r.integer("q", 0, 1, 1000001);
-    if (g.p % 2 == 0) throw InputError(r.where("p"), "a positive odd integer", std::to_string(g.p));
-    if (g.q % 2 == 0) throw InputError(r.where("q"), "a positive odd integer", std::to_string(g.q));
-    if (g.p > g.q)
+    const long p = r.integer("p", 0, 1, 1000001);
+    const long q = r.integer("q", 0, 1, 1000001);
+    if (p % 2 == 0) throw InputError(r.where("p"), "a positive odd integer", std::to_string(p));
+    if (q % 2 == 0) throw InputError(r.where("q"), "a positive odd integer", std::to_string(q));
+    if (p > q)
       throw InputError(r.where("p"), "p <= q (so that k = p/q - 1 <= 0)",
-                       std::to_string(g.p) + " > " + std::to_string(g.q));
-    g.k = static_cast<double>(g.p) / static_cast<double>(g.q) - 1.0;
+                       std::to_string(p) + " > " + std::to_string(q));
+    g.set_pq(p, q);
   } else {
-    g.p = g.q = 0;
-    g.k = r.number("k", paper.k, Range::open_closed(-1.0, 0.0));
+    g.set_k(r.number("k", paper.k(), Range::open_closed(-1.0, 0.0)));
   }
   // Every weight r_i = 1 + (i-1) k of the 3-chain must be positive for (8) to be defined.
   // (Lemma 4 asks more, r_i > -k; the verifier reports that.)
-  if (!(1.0 + 2.0 * g.k > 0.0))
+  if (!(1.0 + 2.0 * g.k() > 0.0))
     throw InputError(r.where(has_pq ? "p" : "k"),
                      "k > -1/2, so that the weights r_i = 1 + (i-1) k of the 3-chain are positive",
-                     "k = " + format_number(g.k));
-  g.sub1 = read_subsystem(r.table("sub1"), paper.sub1, 2, g.k);
-  g.sub2 = read_subsystem(r.table("sub2"), paper.sub2, 3, g.k);
+                     "k = " + format_number(g.k()));
+  g.sub1 = read_subsystem(r.table("sub1"), paper.sub1, 2);
+  g.sub2 = read_subsystem(r.table("sub2"), paper.sub2, 3);
   r.finish();
   return g;
 }

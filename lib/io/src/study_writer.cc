@@ -99,7 +99,7 @@ toml::table disturbance_table(const model::Disturbance& d) {
 toml::table subsystem_table(const control::SubsystemGains& g) {
   toml::table t;
   t.insert("l", to_array(g.l));
-  if (g.beta_explicit) t.insert("beta", to_array(g.beta));
+  if (g.beta) t.insert("beta", to_array(*g.beta));
   t.insert("b", g.b);
   t.insert("a_b", g.a_b);
   t.insert("a_c", g.a_c);
@@ -155,11 +155,11 @@ std::string resolved_study_toml(const StudyFile& file) {
                       {"xt3", s.initial.xt3},
                       {"ut2", s.initial.ut2}};
   toml::table controller;
-  if (s.gains.p > 0) {
-    controller.insert("p", s.gains.p);
-    controller.insert("q", s.gains.q);
+  if (s.gains.has_pq()) {
+    controller.insert("p", s.gains.p());
+    controller.insert("q", s.gains.q());
   } else {
-    controller.insert("k", s.gains.k);
+    controller.insert("k", s.gains.k());
   }
   controller.insert("sub1", subsystem_table(s.gains.sub1));
   controller.insert("sub2", subsystem_table(s.gains.sub2));

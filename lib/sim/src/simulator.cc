@@ -25,15 +25,21 @@ double norm_inf(std::initializer_list<double> v) {
 // Accumulates the metrics of one run online: nothing is stored per sample.
 class MetricsAccumulator {
  public:
-  MetricsAccumulator(const Study& s, double period) : study_(s) {
+  // The sliding band and the reaching rate come from the controller that runs.
+  MetricsAccumulator(const Study& s, const control::Controller& c, double period) : study_(s) {
     const double tol = s.metrics.tolerance;
     settle_ = {SettlingTracker(tol), SettlingTracker(tol)};
     window_start_ = (1.0 - s.metrics.residual_window) * s.simulation.horizon;
     const double band_scale = s.metrics.sliding_band_periods * period;
-    summary_.sub[0].sliding_band = band_scale * s.gains.sub1.K();
-    summary_.sub[1].sliding_band = band_scale * s.gains.sub2.K();
+    const auto switching = c.switching_gains();
+    for (std::size_t i = 0; i < 2; ++i) {
+      SubsystemMetrics& m = summary_.sub[i];
+      m.switching = switching[i];
+      reaching_[i] = switching[i].has_value();
+      m.sliding_band = reaching_[i] ? band_scale * switching[i]->K : 0.0;
+      delta_[i] = reaching_[i] ? switching[i]->delta : 0.0;
+    }
     summary_.tolerance = tol;
-    delta_ = {s.gains.sub1.delta, s.gains.sub2.delta};
   }
 
   // A sample at t whose torques are held for dt (dt = 0 for the final sample).
@@ -48,8 +54,9 @@ class MetricsAccumulator {
       settle_[i].add(t, norm[i]);
       if (t >= window_start_) m.residual_band = std::max(m.residual_band, norm[i]);
       if (first_) m.eps0 = std::fabs(eps[i]);
-      if (!m.reaching_time && std::fabs(eps[i]) <= m.sliding_band) m.reaching_time = t;
-      if (!m.reaching_time)
+      if (reaching_[i] && !m.reaching_time && std::fabs(eps[i]) <= m.sliding_band)
+        m.reaching_time = t;
+      if (reaching_[i] && !m.reaching_time)
         m.reaching_margin = std::min(m.reaching_margin, m.eps0 - delta_[i] * t - std::fabs(eps[i]));
       m.max_abs_tau_r = std::max(m.max_abs_tau_r, std::fabs(tau_r[i]));
       if (dt > 0.0) {
@@ -91,6 +98,7 @@ class MetricsAccumulator {
   std::array<double, 2> tau_prev_{};
   std::array<double, 2> saturated_{};
   std::array<double, 2> delta_{};
+  std::array<bool, 2> reaching_{};  // the controller has a switching part to reach with
 };
 
 // d1(t), d2(t) remembered at the last two times asked: RK4 asks at t, t + h/2 (twice) and
@@ -195,7 +203,7 @@ RunSummary run_sampled(const Study& s, const control::Controller& prototype, Tra
   const double period = o.control_period;
   const long n = std::lround(o.horizon / period);
   auto controller = prototype.clone();
-  MetricsAccumulator metrics(s, period);
+  MetricsAccumulator metrics(s, prototype, period);
 
   model::PlantState x = model::from_error(s.initial, s.target.eval(0.0));
   DisturbanceCache dist(s.d1, s.d2);
@@ -257,7 +265,7 @@ RunSummary run_continuous(const Study& s, const control::Controller& prototype,
   const SimulationOptions& o = s.simulation;
   const long n = std::lround(o.horizon / o.control_period) * o.substeps;
   const double h = o.control_period / o.substeps;
-  MetricsAccumulator metrics(s, o.control_period);
+  MetricsAccumulator metrics(s, prototype, o.control_period);
 
   ContinuousVector x{};
   const model::PlantState x0 = model::from_error(s.initial, s.target.eval(0.0));

@@ -17,12 +17,6 @@ void require(bool ok, const char* field, const std::string& expected, double got
   if (!ok) throw InputError({"<study>", 0, field}, expected, format_number(got));
 }
 
-void require_gains(const control::SubsystemGains& g, std::size_t n, const char* field) {
-  if (g.l.size() != n || g.beta.size() != n)
-    throw InputError({"<study>", 0, field}, std::to_string(n) + " entries in l and beta",
-                     std::to_string(g.l.size()) + " and " + std::to_string(g.beta.size()));
-}
-
 }  // namespace
 
 model::TargetBounds Study::target_bounds() const {
@@ -46,9 +40,7 @@ void validate(const Study& s) {
   require(o.divergence_limit > 0, "simulation.divergence_limit", "> 0", o.divergence_limit);
   require(o.mode == Mode::kSampled || o.sign_estimate == control::SignEstimate::kOracle,
           "simulation.sign_estimate", "oracle with mode = continuous", 1.0);
-  require(s.gains.k > -0.5 && s.gains.k <= 0.0, "controller.k", "in (-1/2, 0]", s.gains.k);
-  require_gains(s.gains.sub1, 2, "controller.sub1");
-  require_gains(s.gains.sub2, 3, "controller.sub2");
+  s.gains.validate();
   for (int i = 0; i < 2; ++i) require(s.tau_max[i] > 0, "actuator.tau_max", "> 0", s.tau_max[i]);
   require(s.metrics.tolerance > 0, "metrics.tolerance", "> 0", s.metrics.tolerance);
   require(s.metrics.residual_window > 0 && s.metrics.residual_window <= 1, "metrics.residual_window",

@@ -23,7 +23,7 @@ constexpr double kBetaRelationTolerance = 1e-9;
 
 std::vector<Check> a_priori_checks(const sim::Study& s) {
   std::vector<Check> out;
-  const double k = s.gains.k;
+  const double k = s.gains.k();
   auto add = [&out](Check c) {
     c.kind = Kind::kAPriori;
     out.push_back(std::move(c));
@@ -41,11 +41,12 @@ std::vector<Check> a_priori_checks(const sim::Study& s) {
   }
   {
     Check c{"lemma4.pq_odd", Kind::kAPriori, std::nullopt, "Lemma 4"};
-    if (s.gains.p > 0) {
-      const bool odd = s.gains.p % 2 == 1 && s.gains.q % 2 == 1;
-      c.status = pass_if(odd && s.gains.p < s.gains.q);
-      c.value = static_cast<double>(s.gains.p) / static_cast<double>(s.gains.q);
-      c.detail = "p = " + std::to_string(s.gains.p) + ", q = " + std::to_string(s.gains.q) +
+    if (s.gains.has_pq()) {
+      const long p = s.gains.p(), q = s.gains.q();
+      const bool odd = p % 2 == 1 && q % 2 == 1;
+      c.status = pass_if(odd && p < q);
+      c.value = static_cast<double>(p) / static_cast<double>(q);
+      c.detail = "p = " + std::to_string(p) + ", q = " + std::to_string(q) +
                  (odd ? " are odd" : ": Lemma 4 needs odd p, q") + ", k = p/q - 1";
     } else {
       c.status = Status::kInfo;
@@ -73,20 +74,22 @@ std::vector<Check> a_priori_checks(const sim::Study& s) {
     {
       Check c{"lemma4.beta_relation", Kind::kAPriori, i, "(7)"};
       const auto beta7 = control::Lemma4Chain::beta_from_relation(n, k);
-      if (g.beta_explicit) {
+      if (g.beta) {
+        const std::vector<double>& beta = *g.beta;
         double dev = 0.0;
-        for (std::size_t j = 0; j < n; ++j)
-          dev = std::max(dev, std::fabs(g.beta[j] - beta7[j]) / std::max(1.0, std::fabs(beta7[j])));
+        for (std::size_t j = 0; j < std::min(n, beta.size()); ++j)
+          dev = std::max(dev, std::fabs(beta[j] - beta7[j]) / std::max(1.0, std::fabs(beta7[j])));
+        if (beta.size() != n) dev = INFINITY;
         c.status = pass_if(dev <= kBetaRelationTolerance);
         c.value = dev;
         c.bound = kBetaRelationTolerance;
         c.relation = "<=";
-        c.detail = "beta = " + list(g.beta) + (c.status == Status::kPass ? " satisfies" : " contradicts") +
+        c.detail = "beta = " + list(beta) + (c.status == Status::kPass ? " satisfies" : " contradicts") +
                    " (7), which gives " + list(beta7) +
                    (c.status == Status::kPass ? "" : "; the law stays homogeneous, but the Lyapunov proof of Lemma 4 does not cover it");
       } else {
-        c.status = Status::kPass;
-        c.detail = "beta from (7): " + list(g.beta);
+        c.status = Status::kInfo;  // cannot fail: derived from (7) for the current k
+        c.detail = "beta from (7): " + list(beta7);
       }
       add(c);
     }

@@ -41,10 +41,10 @@ Check compare_printed(const char* id, int subsystem, const std::vector<double>& 
 
 std::vector<Check> printed_checks(const sim::Study& s, const PrintedParameters& p) {
   std::vector<Check> out;
-  const double k = s.gains.k;
+  const double k = s.gains.k();
   char kb[96];
-  if (s.gains.p > 0)
-    std::snprintf(kb, sizeof kb, "k = %.6g (p/q - 1 with p = %ld, q = %ld)", k, s.gains.p, s.gains.q);
+  if (s.gains.has_pq())
+    std::snprintf(kb, sizeof kb, "k = %.6g (p/q - 1 with p = %ld, q = %ld)", k, s.gains.p(), s.gains.q());
   else
     std::snprintf(kb, sizeof kb, "k = %.6g", k);
   const std::string kstr = kb;
@@ -90,8 +90,8 @@ std::vector<Check> printed_checks(const sim::Study& s, const PrintedParameters& 
       Check c = compare_printed("printed.beta_relation", i, ps.beta, beta7);
       c.detail = "printed beta = " + list(ps.beta) +
                  (c.status == Status::kPass ? " agrees with" : " contradicts") + " (7), which gives " +
-                 list(beta7) + " for " + kstr + "; the study uses " + list(g.beta) +
-                 (g.beta_explicit ? " (given)" : " (from (7), the relation Lemma 4's Lyapunov proof needs)");
+                 list(beta7) + " for " + kstr + "; the study uses " + list(s.gains.beta(i)) +
+                 (g.beta ? " (given)" : " (from (7), the relation Lemma 4's Lyapunov proof needs)");
       out.push_back(c);
     }
   }

@@ -106,18 +106,18 @@ std::vector<Check> evidence_checks(const sim::Study& study, const Options& o, co
           lam.push_back(o.dilations[j]);
           t.push_back(*times[j]);
         }
-      c.bound = -study.gains.k;
+      c.bound = -study.gains.k();
       c.relation = "=";
       if (lam.size() == times.size() && lam.size() >= 2) {
         const PowerFit fit = fit_power_law(lam, t);
         c.value = fit.p;
-        const bool ok = fit.converged && std::fabs(fit.p + study.gains.k) <= kExponentTolerance;
+        const bool ok = fit.converged && std::fabs(fit.p + study.gains.k()) <= kExponentTolerance;
         c.status = ok ? Status::kPass : Status::kWarn;
         char b[300];
         std::snprintf(b, sizeof b,
                       "T(lambda) = c lambda^p fitted (Ceres) over lambda = %s: p = %.4f, c = %.4g, rms %.2g; "
                       "homogeneity predicts p = -k = %.4f",
-                      list(o.dilations).c_str(), fit.p, fit.c, fit.rms_relative, -study.gains.k);
+                      list(o.dilations).c_str(), fit.p, fit.c, fit.rms_relative, -study.gains.k());
         c.detail = b;
       } else {
         c.status = Status::kWarn;

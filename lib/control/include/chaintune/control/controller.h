@@ -6,6 +6,7 @@
 #include <array>
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <span>
 
 #include "chaintune/model/plant.h"
@@ -33,6 +34,13 @@ struct ControlOutput {
   double s1 = 0.0, s2 = 0.0;        // the sign (or its implicit substitute) fed to the filters
 };
 
+// The gains of one channel's switching part tau_ir' + b_i tau_ir = -K_i sgn(eps_i): what the
+// metrics (sliding band, reaching rate) and the a posteriori checks need, taken from the
+// controller that actually ran, not from a study.
+struct SwitchingGains {
+  double b = 0.0, a_b = 0.0, delta = 0.0, K = 0.0;
+};
+
 class Controller {
  public:
   static constexpr std::size_t kMaxContinuousStates = 4;
@@ -44,6 +52,11 @@ class Controller {
   // Sampled-data use: called once per control period with the measurement at t_k; returns the
   // torque to hold on [t_k, t_k + period) and advances the internal state to t_k + period.
   virtual ControlOutput sample(const ControlInput& in) = 0;
+
+  // Per subsystem, the gains of its switching part; none for a law without one.
+  [[nodiscard]] virtual std::array<std::optional<SwitchingGains>, 2> switching_gains() const {
+    return {};
+  }
 
   // Continuous-time use (the idealised law): the controller's own states xc (filters), their
   // derivatives dxc, and the torque at this instant. Does not change the object.

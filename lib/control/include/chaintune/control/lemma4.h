@@ -15,7 +15,7 @@ class Lemma4Chain {
 
   // k in (-1, 0]; l_i (any finite value; Lemma 4 asks l_i > 0, the verifier checks it);
   // beta_0..beta_{n-1} > 0. Requires every weight r_i > 0 so that the exponents exist.
-  // Throws std::invalid_argument on a violated precondition.
+  // Throws InputError (key lemma4.k, lemma4.l or lemma4.beta) on a violated precondition.
   Lemma4Chain(double k, std::vector<double> l, std::vector<double> beta);
 
   // (7): r_1 = 1, r_{i+1} = r_i + k.

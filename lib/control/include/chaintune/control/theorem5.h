@@ -7,33 +7,10 @@
 #include <vector>
 
 #include "chaintune/control/controller.h"
+#include "chaintune/control/gains.h"
 #include "chaintune/control/lemma4.h"
 
 namespace chaintune::control {
-
-// Gains of one subsystem's switching part: tau_ir' + b_i tau_ir = -K_i sgn(eps_i),
-// K_i = a_ic + a_ib + delta_i (16), (17).
-struct SubsystemGains {
-  std::vector<double> l;     // Lemma 4 gains l_1..l_n
-  std::vector<double> beta;  // beta_0..beta_{n-1}
-  double b = 1.0;            // 1/s, filter pole
-  double a_b = 1.0;          // covers b_i * sup|tau_ir| (27), (32)
-  double a_c = 1.0;          // covers sup|d_i'| (24), (32)
-  double delta = 1.0;        // reaching rate (28), (33)
-  bool beta_explicit = false;  // beta given by the user (else from relation (7))
-  [[nodiscard]] double K() const { return a_c + a_b + delta; }
-};
-
-struct Theorem5Gains {
-  double k = -2.0 / 7.0;  // homogeneity degree, shared by both chains
-  long p = 0, q = 0;      // k = p/q - 1 when given as odd integers (0 = k given directly)
-  SubsystemGains sub1;    // chain on (e1, ut1), n = 2
-  SubsystemGains sub2;    // chain on (e2, xt3, ut2), n = 3
-
-  // The paper's printed gains (MODEL.md 7) read consistently: k = -2/7 (p/q = 5/7, from
-  // beta_0 = r_2 = 5/7), l_i = 1, beta from (7), and the printed filter gains.
-  [[nodiscard]] static Theorem5Gains paper();
-};
 
 enum class SignEstimate {
   kOracle,   // sgn of the exact eps_i = tau_ir + d_i (22), (31): needs the disturbance
@@ -46,17 +23,24 @@ enum class FilterSign {
 };
 
 struct Theorem5Options {
-  double period = 1e-3;  // s, control period theta (> 0)
+  double period = 1e-3;  // s, control period theta (finite, > 0)
   SignEstimate sign_estimate = SignEstimate::kOracle;
   FilterSign filter_sign = FilterSign::kExplicit;
+  // Throws InputError naming simulation.control_period when the period is not finite and > 0.
+  void validate() const;
 };
 
 class Theorem5Controller final : public Controller {
  public:
+  // Validates both (Theorem5Gains::validate, Theorem5Options::validate). Any finite b is run as
+  // given (the filter is exact for b <= 0 too); Theorem 5's b_i > 0 is the verifier's check.
   Theorem5Controller(const Theorem5Gains& gains, const Theorem5Options& options);
 
   [[nodiscard]] std::unique_ptr<Controller> clone() const override;
   ControlOutput sample(const ControlInput& in) override;
+  [[nodiscard]] std::array<std::optional<SwitchingGains>, 2> switching_gains() const override {
+    return {filter_[0].gains, filter_[1].gains};
+  }
   [[nodiscard]] std::size_t continuous_states() const override { return 2; }
   ControlOutput continuous(const ControlInput& in, std::span<const double> xc,
                            std::span<double> dxc) const override;
@@ -67,13 +51,15 @@ class Theorem5Controller final : public Controller {
  private:
   // Per-channel sampled filter: the exact zero-order-hold update over one period.
   struct Filter {
-    double b = 0, K = 0;
+    SwitchingGains gains;
     double decay = 0;  // e^{-b theta}
     double gain = 0;   // (1 - e^{-b theta}) K / b: the change of tau_r a unit sign causes
     double tau_r = 0;  // tau_ir(t_k)
+    double last_step = 0;  // tau_ir(t_k) - tau_ir(t_{k-1}): the filter step of the last period
     double ut_prev = 0, v_prev = 0;  // Remark 7 history
   };
-  [[nodiscard]] double filter_sign(const Filter& f, double eps) const;
+  // The sign fed to the filter from the controller's value of eps at t_k.
+  [[nodiscard]] double filter_sign(const Filter& f, double eps_now) const;
   void nominal(const ControlInput& in, double& v2, double& v3) const;
   // The disturbance each sliding variable contains: d1 (22) and f1 d2 (31).
   [[nodiscard]] static std::array<double, 2> seen_disturbance(const ControlInput& in);

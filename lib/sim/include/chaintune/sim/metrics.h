@@ -5,6 +5,8 @@
 #include <array>
 #include <optional>
 
+#include "chaintune/control/controller.h"
+
 namespace chaintune::sim {
 
 // Settling time T_s = inf{t : |z(s)|_inf <= tol for all s in [t, T_end]}, with the crossing
@@ -36,6 +38,9 @@ struct SubsystemMetrics {
   double peak_torque = 0.0;    // max |tau_i| applied (after saturation)
   double energy = 0.0;         // int tau_i^2 dt
   double total_variation = 0.0;  // sum |tau_i(t_k) - tau_i(t_{k-1})| (chattering)
+  // The switching part's gains of the controller that ran (none for a law without one): the
+  // sliding band, the reaching margin and b_i max|tau_ir| <= a_ib are measured against these.
+  std::optional<control::SwitchingGains> switching;
   std::optional<double> reaching_time;  // first t with |eps_i| <= sliding band; nullopt = never
   double eps0 = 0.0;             // |eps_i(0)|
   double sliding_band = 0.0;     // the band used for the reaching time

@@ -51,7 +51,7 @@ struct Study {
   }
   // Gains of subsystem 1 or 2.
   [[nodiscard]] const control::SubsystemGains& subsystem(int i) const {
-    return i == 1 ? gains.sub1 : gains.sub2;
+    return gains.subsystem(i);
   }
   // Extremes of the target's velocity over the horizon, scanned every min(1 ms, period): what
   // the f1 margin (Assumption 2) and the verifier's bounds on f1 d2 use.

@@ -1,0 +1,170 @@
+#include "chaintune/control/gains.h"
+
+#include <charconv>
+#include <cmath>
+#include <limits>
+
+#include "chaintune/control/lemma4.h"
+#include "chaintune/core/error.h"
+
+namespace chaintune::control {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// k must exceed this so that every weight r_i = 1 + (i-1) k of the 3-chain is positive and the
+// exponents of (8) exist (Lemma 4 asks more, r_i > -k, which the verifier reports).
+constexpr double kMinK = -0.5;
+
+std::string sub_key(int i, std::string_view field) {
+  return "controller.sub" + std::to_string(i) + "." + std::string(field);
+}
+
+void require_length(const std::vector<double>& v, std::size_t n, const std::string& key) {
+  if (v.size() != n)
+    throw InputError({"", 0, key}, std::to_string(n) + " entries",
+                     std::to_string(v.size()) + " entries");
+}
+
+void require_finite(const std::vector<double>& v, const std::string& key) {
+  for (std::size_t j = 0; j < v.size(); ++j)
+    if (!std::isfinite(v[j]))
+      throw InputError({"", 0, key}, "finite numbers",
+                       "entry " + std::to_string(j) + " = " + format_number(v[j]));
+}
+
+void require_finite(double x, const std::string& key) {
+  if (!std::isfinite(x)) throw InputError({"", 0, key}, "a finite number", format_number(x));
+}
+
+// The fields of one subsystem the flat view exposes, by their short names.
+double* scalar_field(SubsystemGains& g, std::string_view field) {
+  if (field == "b") return &g.b;
+  if (field == "a_b") return &g.a_b;
+  if (field == "a_c") return &g.a_c;
+  if (field == "delta") return &g.delta;
+  return nullptr;
+}
+
+// "l2" -> index 1 of l (1-based as l_i); "beta0" -> index 0 of beta (0-based as beta_i).
+std::optional<std::size_t> indexed(std::string_view field, std::string_view stem, int base) {
+  if (field.substr(0, stem.size()) != stem) return std::nullopt;
+  const std::string_view digits = field.substr(stem.size());
+  int index = 0;
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), index);
+  if (digits.empty() || ec != std::errc() || end != digits.data() + digits.size() || index < base)
+    return std::nullopt;
+  return static_cast<std::size_t>(index - base);
+}
+
+// Resolves a flat name to the double it designates (null when unknown).
+double* resolve(Theorem5Gains& g, std::string_view name) {
+  if (name.size() < 6 || name.substr(0, 3) != "sub" || name[4] != '.') return nullptr;
+  if (name[3] != '1' && name[3] != '2') return nullptr;
+  SubsystemGains& s = g.subsystem(name[3] - '0');
+  const std::string_view field = name.substr(5);
+  if (double* x = scalar_field(s, field)) return x;
+  if (auto j = indexed(field, "l", 1); j && *j < s.l.size()) return &s.l[*j];
+  if (auto j = indexed(field, "beta", 0); j && s.beta && *j < s.beta->size()) return &(*s.beta)[*j];
+  return nullptr;
+}
+
+}  // namespace
+
+Theorem5Gains Theorem5Gains::paper() {
+  Theorem5Gains g;
+  g.set_pq(5, 7);  // k = -2/7
+  g.sub1 = {{1.0, 1.0}, std::nullopt, 2.2, 0.3, 0.5, 1.0};
+  g.sub2 = {{1.0, 1.0, 1.0}, std::nullopt, 1.0, 0.7, 1.3, 1.0};
+  return g;
+}
+
+void Theorem5Gains::set_k(double k) {
+  k_ = k;
+  p_ = q_ = 0;
+}
+
+void Theorem5Gains::set_pq(long p, long q) {
+  if (p < 1) throw InputError({"", 0, "controller.p"}, "an integer >= 1", std::to_string(p));
+  if (q < 1) throw InputError({"", 0, "controller.q"}, "an integer >= 1", std::to_string(q));
+  p_ = p;
+  q_ = q;
+  k_ = static_cast<double>(p) / static_cast<double>(q) - 1.0;
+}
+
+std::vector<double> Theorem5Gains::beta(int i) const {
+  const SubsystemGains& s = subsystem(i);
+  return s.beta ? *s.beta : Lemma4Chain::beta_from_relation(s.l.size(), k_);
+}
+
+void Theorem5Gains::validate() const {
+  if (!(k_ > kMinK && k_ <= 0.0))
+    throw InputError({"", 0, has_pq() ? "controller.p" : "controller.k"},
+                     "k in (-1/2, 0], so that the weights r_i = 1 + (i-1) k of the 3-chain are "
+                     "positive",
+                     "k = " + format_number(k_));
+  for (int i = 1; i <= 2; ++i) {
+    const SubsystemGains& s = subsystem(i);
+    const std::size_t n = i == 1 ? 2 : 3;
+    require_length(s.l, n, sub_key(i, "l"));
+    require_finite(s.l, sub_key(i, "l"));
+    if (s.beta) {
+      require_length(*s.beta, n, sub_key(i, "beta"));
+      for (std::size_t j = 0; j < n; ++j)
+        if (!((*s.beta)[j] > 0.0) || !std::isfinite((*s.beta)[j]))
+          throw InputError({"", 0, sub_key(i, "beta")}, "finite numbers > 0",
+                           "entry " + std::to_string(j) + " = " + format_number((*s.beta)[j]));
+    }
+    require_finite(s.b, sub_key(i, "b"));
+    require_finite(s.a_b, sub_key(i, "a_b"));
+    require_finite(s.a_c, sub_key(i, "a_c"));
+    require_finite(s.delta, sub_key(i, "delta"));
+  }
+}
+
+std::vector<GainParameter> gain_parameters(const Theorem5Gains& g) {
+  std::vector<GainParameter> out;
+  out.push_back({"k", g.k(), kMinK, 0.0, false});
+  for (int i = 1; i <= 2; ++i) {
+    const SubsystemGains& s = g.subsystem(i);
+    const std::string sub = "sub" + std::to_string(i) + ".";
+    for (std::size_t j = 0; j < s.l.size(); ++j)
+      out.push_back({sub + "l" + std::to_string(j + 1), s.l[j], 0.0, kInf, true});
+    if (s.beta)
+      for (std::size_t j = 0; j < s.beta->size(); ++j)
+        out.push_back({sub + "beta" + std::to_string(j), (*s.beta)[j], 0.0, kInf, true});
+    out.push_back({sub + "b", s.b, 0.0, kInf, true});
+    out.push_back({sub + "a_b", s.a_b, 0.0, kInf, true});
+    out.push_back({sub + "a_c", s.a_c, 0.0, kInf, true});
+    out.push_back({sub + "delta", s.delta, 0.0, kInf, true});
+  }
+  return out;
+}
+
+double get_gain(const Theorem5Gains& g, std::string_view name) {
+  if (name == "k") return g.k();
+  double* x = resolve(const_cast<Theorem5Gains&>(g), name);  // read only
+  if (x == nullptr)
+    throw InputError({"", 0, std::string(name)}, "a gain name (k, sub1.l1, sub2.a_b, ...)",
+                     "unknown gain '" + std::string(name) + "'");
+  return *x;
+}
+
+void set_gain(Theorem5Gains& g, std::string_view name, double value) {
+  const std::string key(name);
+  if (name == "k") {
+    if (!(value > kMinK && value <= 0.0))
+      throw InputError({"", 0, key}, "a number in (-0.5, 0]", format_number(value));
+    g.set_k(value);
+    return;
+  }
+  double* x = resolve(g, name);
+  if (x == nullptr)
+    throw InputError({"", 0, key}, "a gain name (k, sub1.l1, sub2.a_b, ...)",
+                     "unknown gain '" + key + "'");
+  if (!(value > 0.0) || !std::isfinite(value))
+    throw InputError({"", 0, key}, "a finite number > 0", format_number(value));
+  *x = value;
+}
+
+}  // namespace chaintune::control
