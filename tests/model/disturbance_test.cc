@@ -7,6 +7,8 @@
 
 #include <cmath>
 
+#include "chaintune/core/error.h"
+
 namespace chaintune::model {
 namespace {
 
@@ -76,6 +78,80 @@ TEST(Disturbance, NoiseIsReproducibleFromItsSeed) {
     diff = std::max(diff, std::fabs(a.value(t) - c.value(t)));
   }
   EXPECT_GT(diff, 1e-3);
+}
+
+TEST(Disturbance, NoiseOnTheTwoChannelsIsIndependentOnTheSameSeed) {
+  NoiseDisturbance n1, n2;
+  n2.channel = 2;
+  const Disturbance d1(n1), d2(n2);
+  double diff = 0.0, dot = 0.0, e1 = 0.0, e2 = 0.0;
+  for (double t = 0; t < 200; t += 0.05) {
+    diff = std::max(diff, std::fabs(d1.value(t) - d2.value(t)));
+    dot += d1.value(t) * d2.value(t);
+    e1 += d1.value(t) * d1.value(t);
+    e2 += d2.value(t) * d2.value(t);
+  }
+  EXPECT_GT(diff, 1e-2);
+  // Independent random phases: the sample correlation over 200 s (about 160 correlation times
+  // at 5 rad/s bandwidth) has a standard deviation near 0.08; identical signals would give 1.
+  EXPECT_LT(std::fabs(dot) / std::sqrt(e1 * e2), 0.4);
+}
+
+TEST(Disturbance, TheStatedBoundsOfOneSineAreTight) {
+  // For one sinusoid the triangle-inequality bounds |offset| + |A| and |A w| are attained, so
+  // dense sampling must come within 0.1% of them (the sampling step is 1e-4 of the period).
+  const Disturbance d(SineDisturbance{0.05, 0.2, 3.0, 0.5});
+  double max_abs = 0.0, max_rate = 0.0;
+  const double step = 2.0 * 3.14159265358979 / 3.0 * 1e-4;
+  for (int i = 0; i <= 20000; ++i) {
+    max_abs = std::max(max_abs, std::fabs(d.value(i * step)));
+    max_rate = std::max(max_rate, std::fabs(d.rate(i * step)));
+  }
+  EXPECT_GE(max_abs, 0.999 * d.sup_abs());
+  EXPECT_GE(max_rate, 0.999 * d.sup_rate());
+  EXPECT_DOUBLE_EQ(d.sup_abs(), 0.25);
+  EXPECT_DOUBLE_EQ(d.sup_rate(), 0.6);
+}
+
+// The message of the InputError a constructor throws.
+template <typename Spec>
+std::string refusal(const Spec& spec) {
+  try {
+    (void)Disturbance(spec);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Disturbance, ConstructorsRefuseInconsistentSpecsAndNameTheField) {
+  EXPECT_EQ(refusal(MultisineDisturbance{0.0, {0.1, 0.2}, {1.0}, {0.0, 0.0}}),
+            "<study>: multisine.omega: expected 2 entries (one per amplitude), got 1 entries");
+  EXPECT_NE(refusal(MultisineDisturbance{0.0, {0.1}, {1.0}, {}}).find("multisine.phase"),
+            std::string::npos);
+  EXPECT_NE(refusal(MultisineDisturbance{0.0, {0.1}, {-1.0}, {0.0}}).find("multisine.omega"),
+            std::string::npos);
+  SlopeLimitedDisturbance sl;
+  sl.switch_times = {2.0, 1.0};
+  EXPECT_NE(refusal(sl).find("slope_limited.switch_times"), std::string::npos);
+  sl = {};
+  sl.initial = 2.0;  // beyond the bound 1
+  EXPECT_NE(refusal(sl).find("slope_limited.initial"), std::string::npos);
+  sl = {};
+  sl.rate = 0.0;
+  EXPECT_NE(refusal(sl).find("slope_limited.rate"), std::string::npos);
+  sl = {};
+  sl.initial_direction = 0;
+  EXPECT_NE(refusal(sl).find("slope_limited.initial_direction"), std::string::npos);
+  NoiseDisturbance n;
+  n.components = 0;
+  EXPECT_NE(refusal(n).find("noise.components"), std::string::npos);
+  n = {};
+  n.channel = 3;
+  EXPECT_NE(refusal(n).find("noise.channel"), std::string::npos);
+  EXPECT_NE(refusal(SineDisturbance{NAN, 0.1, 1.0, 0.0}).find("sine.offset"), std::string::npos);
+  EXPECT_NE(refusal(ConstantDisturbance{INFINITY}).find("constant.value"), std::string::npos);
+  EXPECT_EQ(refusal(SineDisturbance{0.0, 0.1, 1.0, 0.0}), "");
 }
 
 }  // namespace

@@ -43,7 +43,9 @@ TEST(SummaryOnlyRun, AllocationsDoNotGrowWithSteps) {
       model::SlopeLimitedDisturbance d;
       d.switch_times = {1.0, 2.0, 3.0};
       s.d1 = model::Disturbance(d);
-      s.d2 = model::Disturbance(model::NoiseDisturbance{});
+      model::NoiseDisturbance noise;
+      noise.channel = 2;
+      s.d2 = model::Disturbance(noise);
       s.simulation.integrator = integ;
       s.simulation.mode = mode;
       const long short_run = allocations_for(s, 1.0);

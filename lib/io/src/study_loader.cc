@@ -5,6 +5,7 @@
 
 #include "chaintune/control/lemma4.h"
 #include "chaintune/io/study_file.h"
+#include "chaintune/sim/nominal_chain.h"
 #include "chaintune/io/toml_reader.h"
 
 namespace chaintune::io {
@@ -68,8 +69,9 @@ sim::SimulationOptions read_simulation(TableReader r) {
                  : integ == "dopri5" ? sim::Integrator::kDopri5
                                      : sim::Integrator::kRk78;
   o.substeps = static_cast<int>(r.integer("substeps", o.substeps, 1, 10000));
-  o.abs_tol = r.number("abs_tol", o.abs_tol, Range::positive());
-  o.rel_tol = r.number("rel_tol", o.rel_tol, Range::positive());
+  const Range tolerance{sim::kMinTolerance, INFINITY, false, false};
+  o.abs_tol = r.number("abs_tol", o.abs_tol, tolerance);
+  o.rel_tol = r.number("rel_tol", o.rel_tol, tolerance);
   o.max_step = r.number("max_step", o.max_step, Range::non_negative());
   const std::string se = r.choice("sign_estimate", "oracle", {"oracle", "remark7"});
   o.sign_estimate = se == "oracle" ? control::SignEstimate::kOracle : control::SignEstimate::kRemark7;
@@ -79,6 +81,19 @@ sim::SimulationOptions read_simulation(TableReader r) {
   o.divergence_limit = r.number("divergence_limit", o.divergence_limit, Range::positive());
 
   const double periods = o.horizon / o.control_period;
+  // Counts derived from floats are range-checked before anything becomes an integer.
+  if (!(periods <= sim::kMaxControlPeriods))
+    throw InputError(r.where("horizon"),
+                     "at most " + format_number(sim::kMaxControlPeriods) + " control periods",
+                     format_number(o.horizon) + " s = " + format_number(periods) + " periods of " +
+                         format_number(o.control_period) + " s");
+  const bool adaptive = o.integrator != sim::Integrator::kRk4 && o.mode == sim::Mode::kSampled;
+  const double steps = periods * (adaptive ? (o.max_step > 0.0 ? o.control_period / o.max_step : 1.0)
+                                           : static_cast<double>(o.substeps));
+  if (!(steps <= sim::kMaxSteps))
+    throw InputError(r.where(adaptive ? "max_step" : "substeps"),
+                     "at most " + format_number(sim::kMaxSteps) + " integrator steps in the run",
+                     format_number(steps));
   if (std::fabs(periods - std::round(periods)) > kWholePeriodsTolerance * periods)
     throw InputError(r.where("horizon"),
                      "a whole number of control periods (" + format_number(o.control_period) +
@@ -143,7 +158,7 @@ model::Target read_target(TableReader& r, const std::string& base_dir) {
   return model::Target(model::load_csv_target(resolved, spacing, r.key_path() + ".file"));
 }
 
-Disturbance read_disturbance(TableReader r) {
+Disturbance read_disturbance(TableReader r, int channel) {
   const std::string type = r.choice(
       "type", "none", {"none", "constant", "sine", "multisine", "slope_limited", "noise"});
   const Range any = Range::any();
@@ -186,8 +201,10 @@ Disturbance read_disturbance(TableReader r) {
     model::NoiseDisturbance s;
     s.bound = r.number("bound", s.bound, Range::non_negative());
     s.bandwidth = r.number("bandwidth", s.bandwidth, Range::positive());
-    s.components = static_cast<int>(r.integer("components", s.components, 1, 4096));
+    s.components = static_cast<int>(
+        r.integer("components", s.components, 1, model::NoiseDisturbance::kMaxComponents));
     s.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, std::numeric_limits<long>::max()));
+    s.channel = channel;  // keys the stream with the seed: d1 and d2 are independent
     d = Disturbance(s);
   }
   r.finish();
@@ -276,6 +293,24 @@ verify::Options read_verify(TableReader r) {
   o.dilations = r.numbers("dilations", o.dilations, -1, Range::positive());
   if (o.dilations.size() < 2)
     throw InputError(r.where("dilations"), "two or more dilations", std::to_string(o.dilations.size()));
+  for (std::size_t i = 0; i < o.dilations.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (o.dilations[i] == o.dilations[j])
+        throw InputError(r.where("dilations"), "distinct dilations (the fit needs two or more lambda)",
+                         format_number(o.dilations[i]) + " twice");
+  {
+    sim::ChainRunOptions probe;
+    probe.step = o.probe_step;
+    probe.horizon = o.probe_horizon;
+    probe.tolerance = o.probe_tolerance;
+    try {
+      probe.validate();
+    } catch (const InputError&) {
+      throw InputError(r.where("probe_step"),
+                       "at most " + format_number(sim::kMaxSteps) + " probe steps (probe_horizon / probe_step)",
+                       format_number(o.probe_horizon / o.probe_step));
+    }
+  }
   TableReader printed = r.table("printed");
   o.printed.alpha = printed.optional_number("alpha", Range::any());
   o.printed.sub1 = read_printed_subsystem(printed.table("sub1"));
@@ -299,8 +334,8 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
   target.finish();
 
   TableReader dist = root.table("disturbance");
-  s.d1 = read_disturbance(dist.table("d1"));
-  s.d2 = read_disturbance(dist.table("d2"));
+  s.d1 = read_disturbance(dist.table("d1"), 1);
+  s.d2 = read_disturbance(dist.table("d2"), 2);
   dist.finish();
 
   s.gains = read_controller(root.table("controller"));
@@ -322,6 +357,7 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
   root.finish();
 
   check_target(s, target);
+  sim::validate(s);  // what the simulator relies on, for anything the reads above let through
   return file;
 }
 

@@ -7,9 +7,87 @@
 #include <limits>
 #include <numbers>
 
+#include "chaintune/core/error.h"
+
 namespace chaintune::model {
 
+namespace {
+
+// Philox key word 1 of the noise streams: a tag ("noise") shifted left, the channel below it.
+constexpr std::uint64_t kNoiseTag = 0x6e6f697365ULL;
+
+void require(bool ok, const char* key, const std::string& expected, const std::string& got) {
+  if (!ok) throw InputError({"", 0, key}, expected, got);
+}
+void require_finite(double x, const char* key) {
+  require(std::isfinite(x), key, "a finite number", format_number(x));
+}
+void require_all(const std::vector<double>& v, const char* key, bool (*ok)(double),
+                 const char* expected) {
+  for (std::size_t j = 0; j < v.size(); ++j)
+    require(ok(v[j]), key, expected, "entry " + std::to_string(j) + " = " + format_number(v[j]));
+}
+bool finite(double x) { return std::isfinite(x); }
+bool finite_non_negative(double x) { return std::isfinite(x) && x >= 0.0; }
+bool finite_positive(double x) { return std::isfinite(x) && x > 0.0; }
+
+struct Validate {
+  void operator()(const NoDisturbance&) const {}
+  void operator()(const ConstantDisturbance& s) const { require_finite(s.value, "constant.value"); }
+  void operator()(const SineDisturbance& s) const {
+    require_finite(s.offset, "sine.offset");
+    require_finite(s.amplitude, "sine.amplitude");
+    require(finite_non_negative(s.omega), "sine.omega", "a finite number >= 0",
+            format_number(s.omega));
+    require_finite(s.phase, "sine.phase");
+  }
+  void operator()(const MultisineDisturbance& s) const {
+    require_finite(s.offset, "multisine.offset");
+    const std::string n = std::to_string(s.amplitude.size());
+    require(s.omega.size() == s.amplitude.size(), "multisine.omega",
+            n + " entries (one per amplitude)", std::to_string(s.omega.size()) + " entries");
+    require(s.phase.size() == s.amplitude.size(), "multisine.phase",
+            n + " entries (one per amplitude)", std::to_string(s.phase.size()) + " entries");
+    require_all(s.amplitude, "multisine.amplitude", finite, "finite numbers");
+    require_all(s.omega, "multisine.omega", finite_non_negative, "finite numbers >= 0");
+    require_all(s.phase, "multisine.phase", finite, "finite numbers");
+  }
+  void operator()(const SlopeLimitedDisturbance& s) const {
+    require(finite_positive(s.rate), "slope_limited.rate", "a finite number > 0",
+            format_number(s.rate));
+    require(finite_positive(s.bound), "slope_limited.bound", "a finite number > 0",
+            format_number(s.bound));
+    require(std::fabs(s.initial) <= s.bound, "slope_limited.initial",
+            "a number in [-bound, bound] = [" + format_number(-s.bound) + ", " +
+                format_number(s.bound) + "]",
+            format_number(s.initial));
+    require(s.initial_direction == 1 || s.initial_direction == -1,
+            "slope_limited.initial_direction", "+1 or -1", std::to_string(s.initial_direction));
+    require_all(s.switch_times, "slope_limited.switch_times", finite_positive,
+                "finite times > 0");
+    for (std::size_t i = 1; i < s.switch_times.size(); ++i)
+      require(s.switch_times[i] > s.switch_times[i - 1], "slope_limited.switch_times",
+              "strictly increasing times",
+              format_number(s.switch_times[i]) + " after " + format_number(s.switch_times[i - 1]));
+  }
+  void operator()(const NoiseDisturbance& s) const {
+    require(finite_non_negative(s.bound), "noise.bound", "a finite number >= 0",
+            format_number(s.bound));
+    require(finite_positive(s.bandwidth), "noise.bandwidth", "a finite number > 0",
+            format_number(s.bandwidth));
+    require(s.components >= 1 && s.components <= NoiseDisturbance::kMaxComponents,
+            "noise.components",
+            "an integer in [1, " + std::to_string(NoiseDisturbance::kMaxComponents) + "]",
+            std::to_string(s.components));
+    require(s.channel == 1 || s.channel == 2, "noise.channel", "1 (d1) or 2 (d2)",
+            std::to_string(s.channel));
+  }
+};
+
+}  // namespace
+
 Disturbance::Disturbance(DisturbanceVariant spec) : spec_(std::move(spec)) {
+  std::visit(Validate{}, spec_);
   std::visit(
       [this](const auto& s) {
         using T = std::decay_t<decltype(s)>;
@@ -26,10 +104,11 @@ Disturbance::Disturbance(DisturbanceVariant spec) : spec_(std::move(spec)) {
           w_ = s.omega;
           phi_ = s.phase;
         } else if constexpr (std::is_same_v<T, NoiseDisturbance>) {
-          // Component j draws from the Philox stream (seed, j): reproducible, order-free.
+          // Component j draws from the Philox stream keyed by (seed, channel) at counter j:
+          // reproducible, order-free, and independent between d1 and d2.
           using Rng = r123::Philox4x64;
           Rng rng;
-          const Rng::key_type key = {{s.seed, 0x6e6f697365ULL /* "noise" */}};
+          const Rng::key_type key = {{s.seed, (kNoiseTag << 8) | static_cast<std::uint64_t>(s.channel)}};
           const auto n = static_cast<std::size_t>(s.components);
           for (std::size_t j = 0; j < n; ++j) {
             const Rng::ctr_type ctr = {{j, 0, 0, 0}};

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <unsupported/Eigen/Splines>
@@ -125,6 +126,9 @@ std::vector<std::string> split_commas(const std::string& line) {
 
 CsvTarget load_csv_target(const std::string& path, double knot_spacing,
                           const std::string& key_path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError({path, 0, key_path}, "a readable CSV file t,x1r,x2r", "a folder");
   std::ifstream in(path);
   if (!in) throw InputError({path, 0, key_path}, "a readable CSV file t,x1r,x2r", "no such file");
 
@@ -134,6 +138,8 @@ CsvTarget load_csv_target(const std::string& path, double knot_spacing,
   bool header_seen = false;
   while (std::getline(in, line)) {
     ++lineno;
+    // A UTF-8 byte order mark (as spreadsheets write) is not part of the header.
+    if (lineno == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     const std::string l = trim(line);
     if (l.empty() || l[0] == '#') continue;
     const auto cells = split_commas(l);
@@ -170,7 +176,15 @@ CsvTarget load_csv_target(const std::string& path, double knot_spacing,
                      std::to_string(n));
   const double span = t.back() - t.front();
   const double h = knot_spacing > 0.0 ? knot_spacing : 2.0 * span / static_cast<double>(n - 1);
-  const auto spans = std::max<Eigen::Index>(1, std::lround(span / h));
+  // The span count is range-checked as a float before it becomes an integer: a least-squares
+  // fit needs no more coefficients (spans + p) than samples.
+  const double spans_f = std::round(span / h);
+  if (!(spans_f + p <= static_cast<double>(n)))
+    throw InputError({path, 0, key_path + " / target.knot_spacing"},
+                     "no more spline coefficients than samples (" + std::to_string(n) + ")",
+                     format_number(spans_f + p) + " coefficients for knot spacing " +
+                         format_number(h));
+  const auto spans = std::max<Eigen::Index>(1, static_cast<Eigen::Index>(spans_f));
   const Eigen::Index m = spans + p;  // control points
   if (m > n)
     throw InputError({path, 0, key_path + " / target.knot_spacing"},
@@ -231,9 +245,53 @@ std::string_view Target::type_name() const {
   return std::visit(Names{}, v_);
 }
 
+namespace {
+
+void require_finite(std::initializer_list<double> values, const char* key) {
+  for (double x : values)
+    if (!std::isfinite(x)) throw InputError({"", 0, key}, "finite numbers", format_number(x));
+}
+
+struct ValidateTarget {
+  void operator()(const ConstantVelocityTarget& t) const {
+    require_finite({t.x0[0], t.x0[1]}, "constant_velocity.x0");
+    require_finite({t.velocity[0], t.velocity[1]}, "constant_velocity.velocity");
+  }
+  void operator()(const SinusoidTarget& t) const {
+    require_finite({t.x0[0], t.x0[1]}, "sinusoid.x0");
+    require_finite({t.c[0], t.c[1]}, "sinusoid.c");
+    require_finite({t.amplitude[0], t.amplitude[1]}, "sinusoid.amplitude");
+    require_finite({t.phase[0], t.phase[1]}, "sinusoid.phase");
+    for (double w : t.omega)
+      if (!(w >= 0.0) || !std::isfinite(w))
+        throw InputError({"", 0, "sinusoid.omega"}, "finite numbers >= 0", format_number(w));
+  }
+  void operator()(const LaneChangeTarget& t) const {
+    require_finite({t.x0[0], t.x0[1], t.speed, t.offset, t.start}, "lane_change");
+    if (!(t.duration > 0.0) || !std::isfinite(t.duration))
+      throw InputError({"", 0, "lane_change.duration"}, "a finite number > 0",
+                       format_number(t.duration));
+  }
+  void operator()(const CsvTarget& t) const {
+    if (!t.spline)
+      throw InputError({"", 0, "csv.file"}, "a fitted trajectory (load_csv_target)", "none");
+  }
+};
+
+}  // namespace
+
+Target::Target(TargetVariant v) : v_(std::move(v)) { std::visit(ValidateTarget{}, v_); }
+
 TargetBounds scan_target(const Target& target, double horizon, double dt) {
   TargetBounds b;
   b.inf_abs_f1 = b.inf_abs_f2 = INFINITY;
+  if (!(horizon > 0.0 && dt > 0.0 && std::isfinite(horizon) && std::isfinite(dt)))
+    throw InputError({"", 0, "simulation.horizon"}, "a finite horizon > 0 and scan step > 0",
+                     format_number(horizon) + " and " + format_number(dt));
+  if (!(horizon / dt <= kMaxScanSamples))
+    throw InputError({"", 0, "simulation.horizon"},
+                     "at most " + format_number(kMaxScanSamples) + " target scan samples",
+                     format_number(horizon / dt));
   const auto steps = static_cast<long>(std::ceil(horizon / dt));
   TargetSample prev;
   double t_prev = 0.0;

@@ -4,7 +4,9 @@
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 
+#include "chaintune/core/error.h"
 #include "chaintune/sim/metrics.h"
+#include "chaintune/sim/study.h"
 
 namespace chaintune::sim {
 
@@ -22,6 +24,19 @@ struct ChainSystem {
 };
 }  // namespace
 
+void ChainRunOptions::validate() const {
+  auto require = [](bool ok, const char* key, const std::string& expected, double got) {
+    if (!ok) throw InputError({"", 0, key}, expected, format_number(got));
+  };
+  require(step > 0 && std::isfinite(step), "chain.step", "a finite number > 0", step);
+  require(horizon > 0 && std::isfinite(horizon), "chain.horizon", "a finite number > 0", horizon);
+  require(horizon / step <= kMaxSteps, "chain.step",
+          "at most " + format_number(kMaxSteps) + " steps (horizon / step)",
+          horizon / step);
+  require(tolerance > 0, "chain.tolerance", "a number > 0", tolerance);
+  require(divergence_limit > 0, "chain.divergence_limit", "a number > 0", divergence_limit);
+}
+
 double homogeneous_norm(const control::Lemma4Chain& chain, std::span<const double> z) {
   double m = 0.0;
   for (std::size_t i = 0; i < chain.size(); ++i)
@@ -31,6 +46,7 @@ double homogeneous_norm(const control::Lemma4Chain& chain, std::span<const doubl
 
 ChainRun simulate_chain(const control::Lemma4Chain& chain, std::span<const double> z0,
                         const ChainRunOptions& o) {
+  o.validate();
   const std::size_t n = chain.size();
   ChainVector z{};
   std::copy_n(z0.begin(), n, z.begin());

@@ -22,6 +22,9 @@ double norm_inf(std::initializer_list<double> v) {
   return m;
 }
 
+// How a run ended.
+enum class Ending { kCompleted, kDiverged, kIntegrationFailed, kStopped };
+
 // Accumulates the metrics of one run online: nothing is stored per sample.
 class MetricsAccumulator {
  public:
@@ -72,13 +75,16 @@ class MetricsAccumulator {
     first_ = false;
   }
 
-  RunSummary finish(double t_end, bool diverged) {
+  RunSummary finish(double t_end, Ending ending) {
     summary_.t_end = t_end;
-    summary_.diverged = diverged;
-    if (diverged) summary_.diverged_at = t_end;
+    summary_.diverged = ending == Ending::kDiverged;
+    summary_.integration_failed = ending == Ending::kIntegrationFailed;
+    summary_.stopped = ending == Ending::kStopped;
+    if (summary_.diverged) summary_.diverged_at = t_end;
+    const bool whole = ending == Ending::kCompleted;  // a run cut short has not settled
     for (std::size_t i = 0; i < 2; ++i) {
       SubsystemMetrics& m = summary_.sub[i];
-      m.settling_time = diverged ? std::nullopt : settle_[i].settling_time();
+      m.settling_time = whole ? settle_[i].settling_time() : std::nullopt;
       m.saturated_fraction =
           summary_.samples > 0 ? saturated_[i] / static_cast<double>(summary_.samples) : 0.0;
     }
@@ -149,8 +155,13 @@ bool finite_and_bounded(const double* v, std::size_t n, double limit) {
 void log_row(TrajectoryLog* log, const control::ControlInput& in, const control::ControlOutput& u,
              std::array<double, 2> tau, std::array<double, 2> eps) {
   if (log == nullptr) return;
-  log->rows.push_back(
-      {in.t, in.z, in.x, in.ref, in.d1_true, in.d2_true, u, tau[0], tau[1], eps[0], eps[1]});
+  const TrajectoryRow row{in.t,     in.z,   in.x,   in.ref, in.d1_true, in.d2_true,
+                          u,        tau[0], tau[1], eps[0], eps[1]};
+  if (log->sink) {
+    log->sink(row);
+  } else {
+    log->rows.push_back(row);
+  }
 }
 
 // Plant (1) with held torques; the disturbances act in continuous time.
@@ -167,16 +178,31 @@ struct HeldTorquePlant {
 // (-Wmaybe-uninitialized) inside Boost's header. The scratch is written before it is read.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// One period with a controlled error stepper (fresh each period: the torque just jumped).
+// One period with a controlled error stepper (fresh each period: the torque just jumped). The
+// loop is odeint's integrate_adaptive for controlled steppers, with a budget of accepted and
+// rejected steps: false when the period needs more than kMaxAdaptiveStepsPerPeriod.
 template <typename ErrorStepper>
-void advance_controlled(const SimulationOptions& o, const HeldTorquePlant& sys, PlantVector& x,
+bool advance_controlled(const SimulationOptions& o, const HeldTorquePlant& sys, PlantVector& x,
                         double t0, double period) {
   const double max_dt = o.max_step > 0.0 ? o.max_step : period;
   auto stepper = odeint::make_controlled(o.abs_tol, o.rel_tol, max_dt, ErrorStepper());
-  odeint::integrate_adaptive(boost::ref(stepper), sys, x, t0, t0 + period, max_dt);
+  double t = t0, dt = max_dt;
+  const double t1 = t0 + period;
+  long tries = 0;
+  while (odeint::detail::less_with_sign(t, t1, dt)) {
+    if (odeint::detail::less_with_sign(t1, t + dt, dt)) dt = t1 - t;
+    odeint::controlled_step_result res;
+    do {
+      if (++tries > kMaxAdaptiveStepsPerPeriod) return false;
+      res = stepper.try_step(sys, x, t, dt);
+    } while (res == odeint::fail);
+  }
+  return true;
 }
 
-void advance_plant(const Study& s, const HeldTorquePlant& sys, PlantVector& x, double t0,
+// Advances the plant over one period with the held torques; false when the adaptive
+// integrator ran out of its step budget.
+bool advance_plant(const Study& s, const HeldTorquePlant& sys, PlantVector& x, double t0,
                    double period) {
   const SimulationOptions& o = s.simulation;
   switch (o.integrator) {
@@ -184,13 +210,14 @@ void advance_plant(const Study& s, const HeldTorquePlant& sys, PlantVector& x, d
       odeint::runge_kutta4_classic<PlantVector> stepper;
       const double h = period / o.substeps;
       for (int i = 0; i < o.substeps; ++i) stepper.do_step(sys, x, t0 + i * h, h);
-      return;
+      return true;
     }
     case Integrator::kDopri5:
       return advance_controlled<odeint::runge_kutta_dopri5<PlantVector>>(o, sys, x, t0, period);
     case Integrator::kRk78:
       return advance_controlled<odeint::runge_kutta_fehlberg78<PlantVector>>(o, sys, x, t0, period);
   }
+  return true;
 }
 #pragma GCC diagnostic pop
 
@@ -198,7 +225,13 @@ std::array<double, 2> saturate(const Study& s, const control::ControlOutput& u) 
   return {clamp_abs(u.tau1, s.tau_max[0]), clamp_abs(u.tau2, s.tau_max[1])};
 }
 
-RunSummary run_sampled(const Study& s, const control::Controller& prototype, TrajectoryLog* log) {
+// Asks the progress callback every kProgressStride samples; true = stop.
+bool stop_requested(const RunProgress& progress, long k, double t) {
+  return progress && k > 0 && k % kProgressStride == 0 && !progress(t);
+}
+
+RunSummary run_sampled(const Study& s, const control::Controller& prototype, TrajectoryLog* log,
+                       const RunProgress& progress) {
   const SimulationOptions& o = s.simulation;
   const double period = o.control_period;
   const long n = std::lround(o.horizon / period);
@@ -212,18 +245,19 @@ RunSummary run_sampled(const Study& s, const control::Controller& prototype, Tra
   std::array<double, 2> tau{};
   for (long k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * period;
+    if (stop_requested(progress, k, t)) return metrics.finish(t, Ending::kStopped);
     const control::ControlInput in = make_input(s, t, x, dist.at(t));
     u = controller->sample(in);
     tau = saturate(s, u);
     const auto eps = exact_eps(in, u);
-    if (!finite_and_bounded(tau.data(), 2, INFINITY)) return metrics.finish(t, true);
+    if (!finite_and_bounded(tau.data(), 2, INFINITY)) return metrics.finish(t, Ending::kDiverged);
     metrics.add(t, in.z, u, tau, eps, period);
     if (k % o.log_decimation == 0) log_row(log, in, u, tau, eps);
     sys.tau1 = tau[0];
     sys.tau2 = tau[1];
-    advance_plant(s, sys, x.v, t, period);
+    if (!advance_plant(s, sys, x.v, t, period)) return metrics.finish(t, Ending::kIntegrationFailed);
     if (!finite_and_bounded(x.v.data(), x.v.size(), o.divergence_limit))
-      return metrics.finish(t + period, true);
+      return metrics.finish(t + period, Ending::kDiverged);
   }
   // Final sample at T_end: the state reached, with the last held torque.
   const double t_end = static_cast<double>(n) * period;
@@ -231,7 +265,7 @@ RunSummary run_sampled(const Study& s, const control::Controller& prototype, Tra
   const auto eps = exact_eps(in, u);
   metrics.add(t_end, in.z, u, tau, eps, 0.0);
   log_row(log, in, u, tau, eps);
-  return metrics.finish(t_end, false);
+  return metrics.finish(t_end, Ending::kCompleted);
 }
 
 // The idealised continuous-time law inside the right-hand side.
@@ -261,7 +295,7 @@ struct ContinuousLoop {
 };
 
 RunSummary run_continuous(const Study& s, const control::Controller& prototype,
-                          TrajectoryLog* log) {
+                          TrajectoryLog* log, const RunProgress& progress) {
   const SimulationOptions& o = s.simulation;
   const long n = std::lround(o.horizon / o.control_period) * o.substeps;
   const double h = o.control_period / o.substeps;
@@ -275,6 +309,7 @@ RunSummary run_continuous(const Study& s, const control::Controller& prototype,
   const long decimation = static_cast<long>(o.log_decimation) * o.substeps;
   for (long k = 0;; ++k) {
     const double t = static_cast<double>(k) * h;
+    if (stop_requested(progress, k, t)) return metrics.finish(t, Ending::kStopped);
     ContinuousVector dx{};
     control::ControlInput in;
     std::array<double, 2> tau;
@@ -283,25 +318,27 @@ RunSummary run_continuous(const Study& s, const control::Controller& prototype,
     const bool last = k == n;
     metrics.add(t, in.z, u, tau, eps, last ? 0.0 : h);
     if (last || k % decimation == 0) log_row(log, in, u, tau, eps);
-    if (last) return metrics.finish(t, false);
+    if (last) return metrics.finish(t, Ending::kCompleted);
     stepper.do_step(loop, x, t, h);
     if (!finite_and_bounded(x.data(), 5 + loop.nc, o.divergence_limit))
-      return metrics.finish(t + h, true);
+      return metrics.finish(t + h, Ending::kDiverged);
   }
 }
 
 }  // namespace
 
-RunSummary simulate(const Study& study, const control::Controller& controller, TrajectoryLog* log) {
+RunSummary simulate(const Study& study, const control::Controller& controller, TrajectoryLog* log,
+                    const RunProgress& progress) {
   validate(study);
-  if (study.simulation.mode == Mode::kContinuous) return run_continuous(study, controller, log);
-  return run_sampled(study, controller, log);
+  if (study.simulation.mode == Mode::kContinuous)
+    return run_continuous(study, controller, log, progress);
+  return run_sampled(study, controller, log, progress);
 }
 
-RunSummary simulate(const Study& study, TrajectoryLog* log) {
+RunSummary simulate(const Study& study, TrajectoryLog* log, const RunProgress& progress) {
   validate(study);  // before the controller is built from the gains
   const control::Theorem5Controller controller(study.gains, study.controller_options());
-  return simulate(study, controller, log);
+  return simulate(study, controller, log, progress);
 }
 
 }  // namespace chaintune::sim
@@ -320,6 +357,20 @@ std::vector<std::string> diagnose(const Study& study, const RunSummary& run) {
   if (run.diverged) {
     std::snprintf(b, sizeof b, "the run diverged at t = %.6g s (state beyond %.3g or not finite)",
                   run.diverged_at.value_or(run.t_end), study.simulation.divergence_limit);
+    w.emplace_back(b);
+    return w;
+  }
+  if (run.integration_failed) {
+    std::snprintf(b, sizeof b,
+                  "the adaptive integrator needed more than %ld steps in the period at t = %.6g s "
+                  "(tolerances abs %.3g, rel %.3g): the run ended there, unsettled",
+                  kMaxAdaptiveStepsPerPeriod, run.t_end, study.simulation.abs_tol,
+                  study.simulation.rel_tol);
+    w.emplace_back(b);
+    return w;
+  }
+  if (run.stopped) {
+    std::snprintf(b, sizeof b, "the run was stopped at t = %.6g s, before the horizon", run.t_end);
     w.emplace_back(b);
     return w;
   }

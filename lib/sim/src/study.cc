@@ -24,29 +24,51 @@ model::TargetBounds Study::target_bounds() const {
                             std::min(kTargetScanStep, simulation.control_period));
 }
 
+void MetricsOptions::validate() const {
+  require(tolerance > 0 && std::isfinite(tolerance), "metrics.tolerance", "> 0", tolerance);
+  require(residual_window > 0 && residual_window <= 1, "metrics.residual_window", "in (0, 1]",
+          residual_window);
+  require(sliding_band_periods > 0 && std::isfinite(sliding_band_periods),
+          "metrics.sliding_band_periods", "> 0", sliding_band_periods);
+}
+
 void validate(const Study& s) {
   const SimulationOptions& o = s.simulation;
   require(o.horizon > 0 && std::isfinite(o.horizon), "simulation.horizon", "> 0", o.horizon);
   require(o.control_period > 0 && std::isfinite(o.control_period), "simulation.control_period", "> 0",
           o.control_period);
   const double periods = o.horizon / o.control_period;
+  // Counts are range-checked as floats first: beyond these they would overflow or never end.
+  require(periods <= kMaxControlPeriods, "simulation.horizon",
+          "at most " + format_number(kMaxControlPeriods) + " control periods", periods);
   require(std::fabs(periods - std::round(periods)) <= 1e-9 * periods, "simulation.horizon",
           "a whole number of control periods", o.horizon);
   require(o.substeps >= 1, "simulation.substeps", ">= 1", o.substeps);
+  const bool adaptive = o.integrator != Integrator::kRk4 && o.mode == Mode::kSampled;
+  const double steps_per_period =
+      adaptive ? (o.max_step > 0.0 ? o.control_period / o.max_step : 1.0) : o.substeps;
+  require(periods * steps_per_period <= kMaxSteps, adaptive ? "simulation.max_step" : "simulation.substeps",
+          "at most " + format_number(kMaxSteps) + " integrator steps in the run",
+          periods * steps_per_period);
   require(o.log_decimation >= 1, "simulation.log_decimation", ">= 1", o.log_decimation);
-  require(o.abs_tol > 0, "simulation.abs_tol", "> 0", o.abs_tol);
-  require(o.rel_tol > 0, "simulation.rel_tol", "> 0", o.rel_tol);
-  require(o.max_step >= 0, "simulation.max_step", ">= 0", o.max_step);
+  require(o.abs_tol >= kMinTolerance && std::isfinite(o.abs_tol), "simulation.abs_tol",
+          ">= " + format_number(kMinTolerance), o.abs_tol);
+  require(o.rel_tol >= kMinTolerance && std::isfinite(o.rel_tol), "simulation.rel_tol",
+          ">= " + format_number(kMinTolerance), o.rel_tol);
+  require(o.max_step >= 0 && std::isfinite(o.max_step), "simulation.max_step", ">= 0", o.max_step);
   require(o.divergence_limit > 0, "simulation.divergence_limit", "> 0", o.divergence_limit);
+  s.metrics.validate();
   require(o.mode == Mode::kSampled || o.sign_estimate == control::SignEstimate::kOracle,
           "simulation.sign_estimate", "oracle with mode = continuous", 1.0);
   s.gains.validate();
+  for (int i = 1; i <= 2; ++i) {
+    const auto* noise = std::get_if<model::NoiseDisturbance>(&(i == 1 ? s.d1 : s.d2).spec());
+    if (noise != nullptr && noise->channel != i)
+      throw InputError({"<study>", 0, i == 1 ? "disturbance.d1.channel" : "disturbance.d2.channel"},
+                       std::to_string(i) + " (the noise stream is keyed by the input it drives)",
+                       std::to_string(noise->channel));
+  }
   for (int i = 0; i < 2; ++i) require(s.tau_max[i] > 0, "actuator.tau_max", "> 0", s.tau_max[i]);
-  require(s.metrics.tolerance > 0, "metrics.tolerance", "> 0", s.metrics.tolerance);
-  require(s.metrics.residual_window > 0 && s.metrics.residual_window <= 1, "metrics.residual_window",
-          "in (0, 1]", s.metrics.residual_window);
-  require(s.metrics.sliding_band_periods > 0, "metrics.sliding_band_periods", "> 0",
-          s.metrics.sliding_band_periods);
 }
 
 }  // namespace chaintune::sim

@@ -20,6 +20,14 @@ namespace {
 // band scaled with lambda, so the only deviation is discretisation).
 constexpr double kExponentTolerance = 0.02;
 
+sim::ChainRunOptions probe_options(const Options& o) {
+  sim::ChainRunOptions r;
+  r.step = o.probe_step;
+  r.horizon = o.probe_horizon;
+  r.tolerance = o.probe_tolerance;
+  return r;
+}
+
 
 }  // namespace
 
@@ -34,17 +42,21 @@ void validate(const Options& o) {
   if (!(o.probe_tolerance > 0))
     throw InputError({"", 0, "verify.probe_tolerance"}, "> 0", format_number(o.probe_tolerance));
   if (o.dilations.size() < 2) throw InputError({"", 0, "verify.dilations"}, "two or more values", std::to_string(o.dilations.size()));
-  for (double l : o.dilations)
-    if (!(l > 0.0)) throw InputError({"", 0, "verify.dilations"}, "values > 0", format_number(l));
+  for (std::size_t i = 0; i < o.dilations.size(); ++i) {
+    const double l = o.dilations[i];
+    if (!(l > 0.0) || !std::isfinite(l))
+      throw InputError({"", 0, "verify.dilations"}, "finite values > 0", format_number(l));
+    for (std::size_t j = 0; j < i; ++j)
+      if (o.dilations[j] == l)
+        throw InputError({"", 0, "verify.dilations"}, "distinct values", format_number(l) + " twice");
+  }
+  probe_options(o).validate();
 }
 
 std::vector<Check> evidence_checks(const sim::Study& study, const Options& o, const Progress& progress) {
   std::vector<Check> out;
   const control::Theorem5Controller controller(study.gains, study.controller_options());
-  sim::ChainRunOptions run_options;
-  run_options.step = o.probe_step;
-  run_options.horizon = o.probe_horizon;
-  run_options.tolerance = o.probe_tolerance;
+  const sim::ChainRunOptions run_options = probe_options(o);
   for (int i = 1; i <= 2; ++i) {
     const control::Lemma4Chain& chain = i == 1 ? controller.chain1() : controller.chain2();
     {

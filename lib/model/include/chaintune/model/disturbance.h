@@ -40,10 +40,15 @@ struct SlopeLimitedDisturbance {
 // [0, bandwidth] and random phases, drawn from a counter-based stream keyed by `seed`; each has
 // amplitude bound/components, so |d| <= bound holds exactly and |d'| <= sum_j A_j w_j.
 struct NoiseDisturbance {
-  double bound = 0.1;      // hard bound on |d|
-  double bandwidth = 5.0;  // rad/s
-  int components = 32;
+  double bound = 0.1;      // hard bound on |d|, >= 0
+  double bandwidth = 5.0;  // rad/s, > 0
+  int components = 32;     // 1..kMaxComponents
   std::uint64_t seed = 1;
+  // Which input the signal drives: 1 (d1) or 2 (d2). It keys the stream with the seed, so that
+  // d1 and d2 on the same seed are independent signals. The study loader sets it from the
+  // table ([disturbance.d1] or [disturbance.d2]); sim::validate checks it against the slot.
+  int channel = 1;
+  static constexpr int kMaxComponents = 4096;
 };
 
 using DisturbanceVariant = std::variant<NoDisturbance, ConstantDisturbance, SineDisturbance,
@@ -53,6 +58,9 @@ using DisturbanceVariant = std::variant<NoDisturbance, ConstantDisturbance, Sine
 class Disturbance {
  public:
   Disturbance() : Disturbance(NoDisturbance{}) {}
+  // Validates the spec: finite values, the ranges above, arrays of a multisine of one length,
+  // strictly increasing positive switch times. Throws InputError naming the type and field
+  // (e.g. "multisine.omega").
   explicit Disturbance(DisturbanceVariant spec);
 
   [[nodiscard]] double value(double t) const;

@@ -69,7 +69,9 @@ using TargetVariant =
 class Target {
  public:
   Target() = default;
-  explicit Target(TargetVariant v) : v_(std::move(v)) {}
+  // Validates the spec: finite values, omega >= 0 (sinusoid), duration > 0 (lane change), a
+  // fitted spline (csv). Throws InputError naming the type and field (e.g. "lane_change.duration").
+  explicit Target(TargetVariant v);
   [[nodiscard]] TargetSample eval(double t) const {
     return std::visit([t](const auto& x) { return x.eval(t); }, v_);
   }
@@ -87,6 +89,8 @@ struct TargetBounds {
   double sup_abs_f1 = 0, sup_abs_df1 = 0, sup_abs_ddf1 = 0;
   double inf_abs_f2 = 0, sup_abs_f2 = 0;
 };
+// Throws InputError when horizon / dt exceeds kMaxScanSamples (or either is not finite and > 0).
 [[nodiscard]] TargetBounds scan_target(const Target& target, double horizon, double dt);
+inline constexpr double kMaxScanSamples = 1e9;
 
 }  // namespace chaintune::model

@@ -29,6 +29,8 @@ struct MetricsOptions {
   double tolerance = 0.01;       // band on |z|_inf of each subsystem (> 0)
   double residual_window = 0.1;  // fraction of the horizon at its end for the residual band, (0, 1]
   double sliding_band_periods = 2.0;  // eps_i reached when |eps_i| <= this * period * K_i (> 0)
+  // Throws InputError naming the field (metrics.tolerance, ...) when out of range.
+  void validate() const;
 };
 
 struct SubsystemMetrics {

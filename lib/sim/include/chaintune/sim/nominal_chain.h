@@ -10,11 +10,13 @@
 namespace chaintune::sim {
 
 struct ChainRunOptions {
-  double step = 1e-3;      // s, fixed RK4 step (> 0)
-  double horizon = 50.0;   // s
-  double tolerance = 1e-3;  // settling band on the chosen norm
+  double step = 1e-3;      // s, fixed RK4 step (finite, > 0)
+  double horizon = 50.0;   // s (finite, > 0; horizon / step <= kMaxSteps of study.h)
+  double tolerance = 1e-3;  // settling band on the chosen norm (> 0)
   bool homogeneous_norm = false;  // band on max_i |z_i|^(1/r_i) instead of max_i |z_i|
-  double divergence_limit = 1e8;
+  double divergence_limit = 1e8;  // (> 0)
+  // Throws InputError naming the field (chain.step, ...) when out of range.
+  void validate() const;
 };
 
 struct ChainRun {
@@ -27,6 +29,7 @@ struct ChainRun {
 // max_i |z_i|^(1/r_i): homogeneous of degree 1 under the dilation z_i -> lambda^{r_i} z_i.
 [[nodiscard]] double homogeneous_norm(const control::Lemma4Chain& chain, std::span<const double> z);
 
+// Validates the options first.
 [[nodiscard]] ChainRun simulate_chain(const control::Lemma4Chain& chain,
                                       std::span<const double> z0, const ChainRunOptions& options);
 

@@ -2,6 +2,7 @@
 // The closed loop: plant (1), moving target (2), disturbances, and a controller, either as a
 // sampled-data loop (default) or in continuous time.
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,9 +25,17 @@ struct TrajectoryRow {
   double eps1, eps2;           // exact (22), (31): tau_ir + d_i and tau_2r + f1 d2
 };
 
+// Where logged samples go: into `rows`, or, when `sink` is set, to the sink as they are made
+// (rows stays empty), so that a long run's trajectory streams to disk in constant memory.
 struct TrajectoryLog {
   std::vector<TrajectoryRow> rows;
+  std::function<void(const TrajectoryRow&)> sink;
 };
+
+// Called about every kProgressStride control samples with the time reached; return false to
+// stop the run (it then ends as `stopped`). The library never prints: the caller decides.
+using RunProgress = std::function<bool(double t)>;
+inline constexpr long kProgressStride = 16384;
 
 struct RunSummary {
   std::array<SubsystemMetrics, 2> sub;
@@ -34,6 +43,10 @@ struct RunSummary {
   bool settled = false;
   bool diverged = false;
   std::optional<double> diverged_at;  // s
+  // The adaptive integrator needed more than kMaxAdaptiveStepsPerPeriod steps in one period
+  // (a stiff or unreachable tolerance): the run ended there, at t_end.
+  bool integration_failed = false;
+  bool stopped = false;  // the progress callback asked to stop; the run ended at t_end
   double t_end = 0.0;                 // s, time the run reached
   long samples = 0;                   // control samples (or fixed steps in continuous mode)
   double tolerance = 0.0;
@@ -43,10 +56,11 @@ struct RunSummary {
 // prototype may serve many concurrent runs. With `log` null the run is summary-only and
 // allocates nothing per step.
 [[nodiscard]] RunSummary simulate(const Study& study, const control::Controller& controller,
-                                  TrajectoryLog* log = nullptr);
+                                  TrajectoryLog* log = nullptr, const RunProgress& progress = {});
 
 // The Theorem 5 controller of a study.
-[[nodiscard]] RunSummary simulate(const Study& study, TrajectoryLog* log = nullptr);
+[[nodiscard]] RunSummary simulate(const Study& study, TrajectoryLog* log = nullptr,
+                                  const RunProgress& progress = {});
 
 }  // namespace chaintune::sim
 

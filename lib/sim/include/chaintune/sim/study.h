@@ -20,15 +20,25 @@ enum class Mode {
 };
 enum class Integrator { kRk4, kDopri5, kRk78 };
 
+// Work bounds, so that every count derived from a float fits and every run ends: a run is at
+// most kMaxControlPeriods periods and kMaxSteps integrator steps (periods x substeps, or
+// periods x period / max_step); an adaptive integrator that needs more than
+// kMaxAdaptiveStepsPerPeriod steps in one period ends the run as failed.
+inline constexpr double kMaxControlPeriods = 1e8;
+inline constexpr double kMaxSteps = 1e9;
+inline constexpr long kMaxAdaptiveStepsPerPeriod = 100000;
+// dopri5 / rk78 tolerances below this ask for more than double precision can give.
+inline constexpr double kMinTolerance = 1e-14;
+
 struct SimulationOptions {
-  double horizon = 40.0;          // s, > 0, a whole number of control periods
+  double horizon = 40.0;          // s, > 0, a whole number of control periods (<= 1e8 of them)
   double control_period = 1e-3;   // s, > 0
   Mode mode = Mode::kSampled;
   Integrator integrator = Integrator::kRk4;
   int substeps = 1;               // RK4 steps per control period (>= 1); continuous mode too
-  double abs_tol = 1e-9;          // dopri5 / rk78 error tolerances (> 0)
+  double abs_tol = 1e-9;          // dopri5 / rk78 error tolerances (>= kMinTolerance)
   double rel_tol = 1e-9;
-  double max_step = 0.0;          // s, dopri5 / rk78 step cap; 0 = the control period
+  double max_step = 0.0;          // s, dopri5 / rk78 step cap; 0 = the control period (within kMaxSteps)
   control::SignEstimate sign_estimate = control::SignEstimate::kOracle;
   control::FilterSign filter_sign = control::FilterSign::kExplicit;
   int log_decimation = 10;        // trajectory row every this many samples (>= 1)
@@ -58,8 +68,9 @@ struct Study {
   [[nodiscard]] model::TargetBounds target_bounds() const;
 };
 
-// Checks what the simulator relies on (ranges of the options, chain lengths 2 and 3, a whole
-// number of periods); throws InputError naming the field, the value and the bound. The study
+// Checks what the simulator relies on (ranges of the options, the work bounds above, the gains'
+// structure, a whole number of periods); throws InputError naming the field, the value and the
+// bound. The study
 // loader checks the same with file and line; this guards studies built in code. It does not
 // scan the target (the loader does: `target.f1_margin`).
 void validate(const Study& study);
