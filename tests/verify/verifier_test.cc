@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "chaintune/core/error.h"
 
@@ -151,7 +152,8 @@ TEST(APosteriori, PassingStudy) {
     EXPECT_EQ(find(c, "theorem5.reaching_time", i).status, Status::kPass) << i;
     EXPECT_EQ(find(c, "theorem5.reaching_rate", i).status, Status::kPass) << i;
     EXPECT_EQ(find(c, "theorem5.finite_time_settling", i).status, Status::kPass) << i;
-    EXPECT_EQ(find(c, "theorem5.residual_band", i).status, Status::kPass) << i;
+    // The residual band can only be explained (info) or not (warn): it never fails.
+    EXPECT_EQ(find(c, "theorem5.residual_band", i).status, Status::kInfo) << i;
   }
   // On the surface tau_1r = -d1, so max b1 |tau_1r| is at least b1 sup|d1| = 0.22 (the constant
   // runs hold d1 = +-0.1) and the filter keeps it below a_1b here.
@@ -245,6 +247,52 @@ TEST(Verify, OptionDefaultsAreValidAndBadOnesAreNamed) {
   Options o;
   o.dilations = {1.0};
   EXPECT_THROW(validate(o), InputError);
+  o.dilations = {1.0, 2.0, 1.0};  // the fit needs distinct lambda
+  try {
+    validate(o);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("verify.dilations"), std::string::npos) << e.what();
+  }
+  o = Options{};
+  o.probe_step = 0.0;
+  EXPECT_THROW(validate(o), InputError);
+}
+
+TEST(Verify, AStudyThatCannotBeSimulatedStillGetsItsAPrioriReport) {
+  // k = -0.7: the weight r_3 = 1 + 2k = -0.4 makes (8) undefined. Built in code (the loader
+  // refuses it): the report lists the failing a priori condition, then the runs not made.
+  sim::Study s = base_study();
+  s.gains.set_k(-0.7);
+  Verification v;
+  ASSERT_NO_THROW(v = verify(s, fast_options()));
+  EXPECT_FALSE(v.report.passed());
+  EXPECT_EQ(find(v.report.checks, "lemma4.r_positive", 2).status, Status::kFail);
+  const Check& runs = find(v.report.checks, "verify.runs_not_made");
+  EXPECT_EQ(runs.status, Status::kFail);
+  EXPECT_NE(runs.detail.find("controller.k"), std::string::npos) << runs.detail;
+  EXPECT_TRUE(v.runs.empty());
+}
+
+TEST(APosteriori, ResidualBandIsMeasuredOnTheStudyGivenNotTheFirstRun) {
+  // Monte Carlo hands one sample's runs at a time; here the only run is a corner of the box,
+  // whose band differs from the study's own. The check must measure the study it was given.
+  const sim::Study s = base_study();
+  Options o = fast_options();
+  o.initial_half_width = {2.0, 2.0, 2.0, 2.0, 2.0};
+  o.disturbance_extremes = false;
+  auto runs = posterior_runs(s, o);
+  runs.erase(runs.begin());  // drop the nominal run: the first is now a corner
+  const auto c = a_posteriori_checks(s, runs);
+  const sim::RunSummary own = sim::simulate(s);
+  ASSERT_NE(runs.front().summary.sub[1].residual_band, own.sub[1].residual_band);
+  EXPECT_EQ(*find(c, "theorem5.residual_band", 2).value, own.sub[1].residual_band);
+  sim::Study half = s;
+  half.simulation.control_period /= 2;
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g at half", sim::simulate(half).sub[1].residual_band);
+  EXPECT_NE(find(c, "theorem5.residual_band", 2).detail.find(b), std::string::npos)
+      << find(c, "theorem5.residual_band", 2).detail;
 }
 
 }  // namespace

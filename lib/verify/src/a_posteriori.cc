@@ -194,13 +194,17 @@ std::vector<Check> a_posteriori_checks(const sim::Study& study, const std::vecto
                " runs where both settled had subsystem 2 settle after subsystem 1 (the proof's order)";
     out.push_back(c);
   }
-  // Residual band: does it shrink with the period, as sampling chatter does?
-  sim::Study half = runs.front().study;
+  // Residual band of `study` itself: does it shrink with the period, as sampling chatter does?
+  // (Its run at the period is the one labelled nominal when the runs hold it.)
+  const auto nominal = std::find_if(runs.begin(), runs.end(),
+                                    [](const LabelledRun& r) { return r.label == "nominal"; });
+  const sim::RunSummary coarse = nominal != runs.end() ? nominal->summary : sim::simulate(study);
+  sim::Study half = study;
   half.simulation.control_period = theta / 2.0;
   const sim::RunSummary fine = sim::simulate(half);
   for (int i = 1; i <= 2; ++i) {
     const std::size_t si = static_cast<std::size_t>(i - 1);
-    const double band = runs.front().summary.sub[si].residual_band;
+    const double band = coarse.sub[si].residual_band;
     const double band_half = fine.sub[si].residual_band;
     Check c{"theorem5.residual_band", Kind::kAPosteriori, i, "MODEL.md section 9"};
     c.value = band;
@@ -208,7 +212,9 @@ std::vector<Check> a_posteriori_checks(const sim::Study& study, const std::vecto
     c.relation = "<=";
     const bool inside = band <= study.metrics.tolerance;
     const bool shrinks = band_half > 0.0 ? band / band_half >= kBandShrinkFactor : band == 0.0;
-    c.status = inside || shrinks ? Status::kPass : Status::kWarn;
+    // Cannot fail: a band that neither fits nor shrinks is a warning (the settling checks
+    // above decide the verdict), so the explained cases are information.
+    c.status = inside || shrinks ? Status::kInfo : Status::kWarn;
     c.detail = fmt("residual band %.3g at the period, %.3g at half of it", band, band_half) +
                (inside ? ": inside the tolerance"
                        : shrinks ? ": shrinks with the period, as sampled switching does"

@@ -184,7 +184,7 @@ std::vector<Check> a_priori_checks(const sim::Study& s) {
   }
   {
     Check c{"assumption2.derivatives_available", Kind::kAPriori, std::nullopt, "Assumption 2"};
-    c.status = Status::kPass;
+    c.status = Status::kInfo;  // cannot fail: every target type provides f' and f
     c.detail = "f', f'' come from the " + std::string(s.target.type_name()) + " target model" +
                (s.target.type_name() == "csv" ? " (quintic spline: f'' continuous)" : " (exact)");
     add(c);

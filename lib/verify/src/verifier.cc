@@ -146,9 +146,27 @@ Verification verify(const sim::Study& study, const Options& options, const Progr
   Verification v;
   auto& checks = v.report.checks;
   checks = a_priori_checks(study);
-  v.runs = posterior_runs(study, options, progress);
-  for (auto& c : a_posteriori_checks(study, v.runs)) checks.push_back(std::move(c));
-  for (auto& c : evidence_checks(study, options, progress)) checks.push_back(std::move(c));
+  // A study that fails an a priori condition may be one that cannot be simulated (a weight
+  // r_i <= 0, a chain of the wrong length): its report still lists the a priori failures,
+  // then says which runs could not be made and why.
+  try {
+    v.runs = posterior_runs(study, options, progress);
+    for (auto& c : a_posteriori_checks(study, v.runs)) checks.push_back(std::move(c));
+  } catch (const InputError& e) {
+    v.runs.clear();
+    Check c{"verify.runs_not_made", Kind::kAPosteriori, std::nullopt, "the study"};
+    c.status = Status::kFail;
+    c.detail = std::string("the a posteriori runs could not be made: ") + e.what();
+    checks.push_back(std::move(c));
+  }
+  try {
+    for (auto& c : evidence_checks(study, options, progress)) checks.push_back(std::move(c));
+  } catch (const InputError& e) {
+    Check c{"verify.evidence_not_made", Kind::kEvidence, std::nullopt, "the study"};
+    c.status = Status::kWarn;
+    c.detail = std::string("the nominal-chain probes could not be made: ") + e.what();
+    checks.push_back(std::move(c));
+  }
   for (auto& c : printed_checks(study, options.printed)) checks.push_back(std::move(c));
   return v;
 }
