@@ -73,14 +73,26 @@ TEST(Lemma4Chain, LinearLimitTrajectoryMatchesMatrixExponential) {
   a(0, 1) = a(1, 2) = 1.0;
   for (int i = 0; i < 3; ++i) a(2, i) = -c[i];
   const Eigen::Vector3d z0(1.0, -0.5, 0.25);
-  const double horizon = 3.0, h = 1e-3;
-  sim::ChainRunOptions o;
-  o.step = h;
-  o.horizon = horizon;
-  const auto run = sim::simulate_chain(chain, std::vector<double>{z0[0], z0[1], z0[2]}, o);
+  const double horizon = 3.0;
   const Eigen::Vector3d exact = (a * horizon).exp() * z0;
-  // RK4 global error ~ C h^4 with C of order |A|^5 T ~ 1e4 here: 1e4 * 1e-12 = 1e-8.
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(run.z_end[i], exact[i], 1e-8);
+  // RK4 is fourth order: halving the step divides the global error by 2^4 = 16 (asymptotically;
+  // [12, 20] allows for the next term at these steps). Steps large enough that the error,
+  // not rounding (1e-15), is measured.
+  std::vector<double> errors;
+  for (double h : {4e-2, 2e-2, 1e-2}) {
+    sim::ChainRunOptions o;
+    o.step = h;
+    o.horizon = horizon;
+    const auto run = sim::simulate_chain(chain, std::vector<double>{z0[0], z0[1], z0[2]}, o);
+    double e = 0.0;
+    for (int i = 0; i < 3; ++i) e = std::max(e, std::fabs(run.z_end[i] - exact[i]));
+    errors.push_back(e);
+  }
+  for (std::size_t i = 1; i < errors.size(); ++i) {
+    EXPECT_GT(errors[i - 1] / errors[i], 12.0) << "halving " << i;
+    EXPECT_LT(errors[i - 1] / errors[i], 20.0) << "halving " << i;
+  }
+  EXPECT_GT(errors.back(), 1e-12);  // still above rounding, so the ratios measured the method
 }
 
 TEST(Lemma4Chain, FastControlEqualsTheStagewiseLaw) {

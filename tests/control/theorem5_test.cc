@@ -7,6 +7,8 @@
 
 #include <cmath>
 
+#include "chaintune/sim/simulator.h"
+
 namespace chaintune::control {
 namespace {
 
@@ -20,21 +22,78 @@ ControlInput make_input(double d1, double d2) {
   return in;
 }
 
-TEST(Theorem5Controller, TorquesCancelTheTargetTermsOf14) {
+TEST(Theorem5Controller, NominalPartsAreTheLemma4LawsOnTheSubsystemStates) {
   Theorem5Controller c(Theorem5Gains::paper(), {});
-  const double d1 = 0.07, d2 = -0.12;
-  const ControlInput in = make_input(d1, d2);
+  const ControlInput in = make_input(0.07, -0.12);
   auto run = c.clone();
   const ControlOutput out = run->sample(in);
-  const auto& r = in.ref;
-  // (11): ut1' = tau1 - f1' + d1 must equal v_2 + tau1r + d1 (20).
-  EXPECT_NEAR(out.tau1 - r.df1 + d1, out.tau1h + out.tau1r + d1, 1e-14);
-  // (14): ut2' = (tau2 + d2) f1 + 2 u2 f1' + x3 f1'' - f2'' must equal v_3 + tau2r + f1 d2 (29).
-  const double ut2_dot = (out.tau2 + d2) * r.f1 + 2 * in.x.u2() * r.df1 + in.x.x3() * r.ddf1 - r.ddf2;
-  EXPECT_NEAR(ut2_dot, out.tau2h + out.tau2r + r.f1 * d2, 1e-14);
-  // The nominal parts are the Lemma 4 laws on the subsystem states.
   EXPECT_DOUBLE_EQ(out.tau1h, c.chain1().control(in.z.sub1()));
   EXPECT_DOUBLE_EQ(out.tau2h, c.chain2().control(in.z.sub2()));
+}
+
+// Largest residual of the error dynamics (11) and (14) along a simulated closed loop, from
+// finite differences of error coordinates formed here from the plant state and the target
+// (MODEL.md 3), not by the library: over [t_k, t_{k+1}] the applied torque is held, so
+// (x(t_{k+1}) - x(t_k)) / theta must equal the trapezoid mean of the right-hand side with the
+// held torque, up to the trapezoid rule's O(theta^2).
+std::array<double, 3> error_dynamics_residual(double theta) {
+  sim::Study s;
+  model::SinusoidTarget t;
+  t.c = {1.0, 0.2};
+  t.amplitude = {0.2, 0.5};
+  t.omega = {0.5, 0.3};
+  s.target = model::Target(t);
+  s.d1 = model::Disturbance(model::SineDisturbance{0.0, 0.1, 2.0, 0.3});
+  s.d2 = model::Disturbance(model::SineDisturbance{0.05, 0.3, 1.0, 0.0});
+  s.gains.sub2.l = {1.0, 2.0, 3.0};
+  s.simulation.horizon = 4.0;
+  s.simulation.control_period = theta;
+  s.simulation.substeps = 8;
+  s.simulation.log_decimation = 1;
+  sim::TrajectoryLog log;
+  (void)sim::simulate(s, &log);
+  struct Coordinates {
+    double e2, ut1, ut2;
+  };
+  auto coordinates = [](const sim::TrajectoryRow& r) {
+    const auto& f = r.ref;
+    const double x3 = r.x.x3(), u1 = r.x.u1(), u2 = r.x.u2();
+    return Coordinates{r.x.x2() - f.x2r, u1 - f.f1, u2 * f.f1 + x3 * f.df1 - f.df2};
+  };
+  std::array<double, 3> worst{};
+  for (std::size_t k = 0; k + 2 < log.rows.size(); ++k) {
+    const auto& a = log.rows[k];
+    const auto& b = log.rows[k + 1];
+    const Coordinates ca = coordinates(a), cb = coordinates(b);
+    // (11): ut1' = tau1 - f1' + d1, with tau1 = a.tau1 held.
+    const double rhs11 = a.tau1 + 0.5 * (-a.ref.df1 + a.d1 - b.ref.df1 + b.d1);
+    // (14): ut2' = (tau2 + d2) f1 + 2 u2 f1' + x3 f1'' - f2'', with tau2 = a.tau2 held.
+    auto g14 = [&](const sim::TrajectoryRow& r) {
+      return (a.tau2 + r.d2) * r.ref.f1 + 2 * r.x.u2() * r.ref.df1 + r.x.x3() * r.ref.ddf1 -
+             r.ref.ddf2;
+    };
+    // e2' = xt3 + x3 ut1 (the coupling term), with xt3 = x3 f1 - f2.
+    auto g_e2 = [&](const sim::TrajectoryRow& r, const Coordinates& c) {
+      return (r.x.x3() * r.ref.f1 - r.ref.f2) + r.x.x3() * c.ut1;
+    };
+    worst[0] = std::max(worst[0], std::fabs((cb.ut1 - ca.ut1) / theta - rhs11));
+    worst[1] = std::max(worst[1], std::fabs((cb.ut2 - ca.ut2) / theta - 0.5 * (g14(a) + g14(b))));
+    worst[2] = std::max(worst[2], std::fabs((cb.e2 - ca.e2) / theta - 0.5 * (g_e2(a, ca) + g_e2(b, cb))));
+  }
+  return worst;
+}
+
+TEST(Theorem5Controller, ErrorDynamics11And14HoldAlongTheClosedLoop) {
+  // The residual is the trapezoid rule's error, O(theta^2): halving the period divides it by
+  // about 4. A wrong term in (11), (14) or in the error coordinates would leave an O(1)
+  // residual that does not shrink.
+  const auto coarse = error_dynamics_residual(2e-3);
+  const auto fine = error_dynamics_residual(1e-3);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(fine[i], 1e-3) << "equation " << i;
+    EXPECT_GT(coarse[i] / fine[i], 3.0) << "equation " << i << ": " << coarse[i] << " vs " << fine[i];
+    EXPECT_LT(coarse[i] / fine[i], 5.0) << "equation " << i << ": " << coarse[i] << " vs " << fine[i];
+  }
 }
 
 TEST(Theorem5Controller, FilterFollowsClosedForm26UnderConstantSign) {

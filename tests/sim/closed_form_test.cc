@@ -95,6 +95,24 @@ TEST(ClosedForm, SaturatedFractionOfASineAtHalfItsAmplitude) {
   EXPECT_NEAR(r.sub[0].energy, clipped, 4.0 * A * A * T / M);
 }
 
+TEST(ClosedForm, ReachingMarginOfADisturbanceBeyondTheFilter) {
+  // d1 = 2 > K1/b1: eps1 = tau1r + 2 > 0 throughout, so the sign is +1 and the sampled filter
+  // is exact at the samples, tau1r(t_k) = -(K/b)(1 - e^{-b t_k}) (26). The margin
+  // |eps(0)| - delta t - |eps(t)| first rises (while K e^{-bt} > delta) and then falls, so its
+  // minimum is at the end: 2 - delta T - (2 - (K/b)(1 - e^{-bT})). The final sample carries the
+  // last period's tau1r, one filter step (at most K theta) from tau1r(T).
+  Study s = still_scenario();
+  s.simulation.horizon = 10.0;
+  s.d1 = model::Disturbance(model::ConstantDisturbance{2.0});
+  const RunSummary r = simulate(s);
+  const auto& g = s.gains.sub1;
+  const double T = s.simulation.horizon, theta = s.simulation.control_period;
+  ASSERT_FALSE(r.sub[0].reaching_time.has_value());
+  const double expected = 2.0 - g.delta * T - (2.0 - (g.K() / g.b) * (1.0 - std::exp(-g.b * T)));
+  EXPECT_NEAR(r.sub[0].reaching_margin, expected, g.K() * theta + 1e-9);
+  EXPECT_NEAR(r.sub[0].eps0, 2.0, 1e-15);
+}
+
 TEST(Metrics, ComeFromTheControllerThatRanNotTheStudy) {
   Study s = still_scenario();
   s.simulation.horizon = 2.0;

@@ -179,13 +179,73 @@ TEST(Simulator, ShortHorizonIsCensoredNotTheHorizon) {
   EXPECT_FALSE(r.settled);
 }
 
-TEST(Simulator, SaturationCapsTheAppliedTorque) {
+TEST(Diagnose, ATolerancejustBelowTheResidualBandIsExplained) {
+  // Under a constant disturbance the explicit sign leaves a stationary chatter band; it does
+  // not depend on the tolerance, so with the tolerance at a third of it the subsystem cannot
+  // settle, and the warning must say why.
   Study s = paper_like();
-  s.tau_max = {1.0, 1.5};
+  s.d1 = model::Disturbance(model::ConstantDisturbance{0.1});
+  const double band = simulate(s).sub[0].residual_band;
+  ASSERT_GT(band, 0.0);
+  s.metrics.tolerance = band / 3;
   const RunSummary r = simulate(s);
-  EXPECT_LE(r.sub[0].peak_torque, 1.0);
-  EXPECT_LE(r.sub[1].peak_torque, 1.5);
-  EXPECT_GT(r.sub[0].saturated_fraction, 0.0);
+  EXPECT_FALSE(r.sub[0].settling_time.has_value());
+  const auto w = diagnose(s, r);
+  ASSERT_FALSE(w.empty());
+  EXPECT_NE(w[0].find("subsystem 1 did not settle, but its residual band"), std::string::npos) << w[0];
+}
+
+TEST(Diagnose, SaturationIsReportedWithItsShare) {
+  Study s = paper_like();
+  s.tau_max = {0.5, 1e9};
+  const RunSummary r = simulate(s);
+  const auto w = diagnose(s, r);
+  ASSERT_GE(w.size(), 1u);
+  EXPECT_NE(w[0].find("tau1 was at its limit 0.5 on"), std::string::npos) << w[0];
+}
+
+TEST(Diagnose, AnAdaptiveIntegratorOutOfItsStepBudgetEndsTheRunAsFailed) {
+  // max_step = period / 200000 needs 2e5 steps per period, beyond the budget of 1e5: the run
+  // ends in its first period, reported, not hung (10 periods x 2e5 is within the total bound).
+  Study s = paper_like();
+  s.simulation.integrator = Integrator::kDopri5;
+  s.simulation.horizon = 0.01;
+  s.simulation.max_step = s.simulation.control_period / 200000;
+  const RunSummary r = simulate(s);
+  EXPECT_TRUE(r.integration_failed);
+  EXPECT_FALSE(r.diverged);
+  EXPECT_FALSE(r.sub[0].settling_time.has_value());
+  EXPECT_EQ(r.t_end, 0.0);
+  const auto w = diagnose(s, r);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("adaptive integrator needed more than 100000 steps"), std::string::npos);
+}
+
+TEST(Diagnose, ARunStoppedByItsProgressCallbackSaysSo) {
+  Study s = paper_like();
+  int calls = 0;
+  const RunSummary r = simulate(s, nullptr, [&calls](double) { return ++calls < 2; });
+  EXPECT_TRUE(r.stopped);
+  EXPECT_EQ(calls, 2);
+  EXPECT_DOUBLE_EQ(r.t_end, 2 * kProgressStride * s.simulation.control_period);
+  EXPECT_FALSE(r.settled);
+  EXPECT_NE(diagnose(s, r).at(0).find("stopped at t ="), std::string::npos);
+}
+
+TEST(Study, CountsThatWouldOverflowAreRefusedBeforeTheyAreMade) {
+  Study s;
+  s.simulation.horizon = 1e19 * s.simulation.control_period;  // > 9.2e18 periods
+  EXPECT_THROW(validate(s), InputError);
+  s = Study{};
+  s.simulation.substeps = 100000;  // 4e4 periods x 1e5 = 4e9 steps > 1e9
+  EXPECT_THROW(validate(s), InputError);
+  s = Study{};
+  s.simulation.integrator = Integrator::kRk78;
+  s.simulation.max_step = 1e-300;
+  EXPECT_THROW(validate(s), InputError);
+  s = Study{};
+  s.simulation.abs_tol = 1e-300;
+  EXPECT_THROW(validate(s), InputError);
 }
 
 TEST(Simulator, SummaryOnlyAndLoggedRunsGiveIdenticalMetrics) {
