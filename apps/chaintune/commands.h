@@ -11,13 +11,15 @@ namespace chaintune::app {
 
 struct CommonOptions {
   std::string study;                // STUDY file
-  std::string out;                  // --out DIR ("" = write nothing, print only)
+  std::string out;                  // --out DIR
+  bool out_given = false;           // --out was given (an empty DIR is then an error)
   std::vector<std::string> sets;    // --set key.path=value
   bool force = false;               // --force: reuse a non-empty DIR
   bool quiet = false;               // -q
 };
 
-void add_common_options(CLI::App& cmd, CommonOptions& o, bool out_required);
+// Adds STUDY, --out, --set, --force, -q; returns the --out option (to tell "not given" from "").
+CLI::Option* add_common_options(CLI::App& cmd, CommonOptions& o, bool out_required);
 
 // Each returns the process exit code and throws InputError for bad input.
 int run_simulate(const CommonOptions& o);

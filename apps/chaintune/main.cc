@@ -1,6 +1,7 @@
 // chaintune: simulate, verify and tune the finite-time switching tracking controller.
 // Exit codes: 0 success, 2 bad input (file, key, value, command line), 1 any other failure.
 
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <functional>
@@ -10,13 +11,16 @@
 
 namespace chaintune::app {
 
-void add_common_options(CLI::App& cmd, CommonOptions& o, bool out_required) {
+CLI::Option* add_common_options(CLI::App& cmd, CommonOptions& o, bool out_required) {
   cmd.add_option("STUDY", o.study, "study file (TOML), see docs/study-file.md")->required();
   auto* out = cmd.add_option("--out", o.out, "output folder (created if missing)");
   if (out_required) out->required();
-  cmd.add_option("--set", o.sets, "override a study key: key.path=value (repeatable)");
+  // One value per --set, so that `--set k=v STUDY` leaves STUDY to the positional argument.
+  cmd.add_option("--set", o.sets, "override a study key: key.path=value (repeatable)")
+      ->allow_extra_args(false);
   cmd.add_flag("--force", o.force, "write into an existing non-empty output folder");
   cmd.add_flag("-q,--quiet", o.quiet, "no progress or notes on stderr");
+  return out;
 }
 
 namespace {
@@ -30,16 +34,22 @@ int do_main(int argc, char** argv) {
   CommonOptions sim_opts;
   auto* sim = app.add_subcommand(
       "simulate", "one closed-loop run: summary.json, trajectory.csv, study.resolved.toml");
-  add_common_options(*sim, sim_opts, false);
+  auto* sim_out = add_common_options(*sim, sim_opts, false);
   std::function<int()> action;
-  sim->callback([&] { action = [&] { return run_simulate(sim_opts); }; });
+  sim->callback([&] {
+    sim_opts.out_given = sim_out->count() > 0;
+    action = [&] { return run_simulate(sim_opts); };
+  });
 
   VerifyOptions ver_opts;
   auto* ver = app.add_subcommand(
       "verify", "Theorem 5 / Lemma 4 conditions, a priori and on simulated runs: verify.json, verify.md");
-  add_common_options(*ver, ver_opts.common, false);
+  auto* ver_out = add_common_options(*ver, ver_opts.common, false);
   ver->add_flag("--strict", ver_opts.strict, "exit with code 3 when the verdict fails");
-  ver->callback([&] { action = [&] { return run_verify(ver_opts); }; });
+  ver->callback([&] {
+    ver_opts.common.out_given = ver_out->count() > 0;
+    action = [&] { return run_verify(ver_opts); };
+  });
 
   try {
     app.parse(argc, argv);
@@ -50,7 +60,7 @@ int do_main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "chaintune: %s (see --help)\n", e.what());
+    std::fprintf(stderr, "chaintune: %s (see --help)\n", chaintune::escape_control(e.what()).c_str());
     return 2;
   }
   return action();
@@ -60,13 +70,16 @@ int do_main(int argc, char** argv) {
 }  // namespace chaintune::app
 
 int main(int argc, char** argv) {
+  // A file-size limit (ulimit -f) then fails the write with EFBIG, which is reported and
+  // cleaned up, instead of killing the process with SIGXFSZ mid-file.
+  std::signal(SIGXFSZ, SIG_IGN);
   try {
     return chaintune::app::do_main(argc, argv);
   } catch (const chaintune::InputError& e) {
     std::fprintf(stderr, "chaintune: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "chaintune: error: %s\n", e.what());
+    std::fprintf(stderr, "chaintune: error: %s\n", chaintune::escape_control(e.what()).c_str());
     return 1;
   }
 }

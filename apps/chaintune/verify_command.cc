@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "chaintune/core/error.h"
 #include "chaintune/io/outputs.h"
 #include "chaintune/io/study_file.h"
 #include "chaintune/io/verify_report.h"
@@ -12,7 +13,7 @@ namespace chaintune::app {
 
 int run_verify(const VerifyOptions& o) {
   const io::StudyFile file = io::load_study_file(o.common.study, o.common.sets);
-  if (!o.common.out.empty()) io::OutputDir::check(o.common.out, o.common.force);
+  if (o.common.out_given) io::OutputSet::check(o.common.out, o.common.force);
 
   const bool tty = ::isatty(STDERR_FILENO) != 0;
   verify::Progress progress;
@@ -29,11 +30,13 @@ int run_verify(const VerifyOptions& o) {
   const verify::Verification v = verify::verify(file.study, file.verify, progress);
 
   std::fputs(io::verify_text(v).c_str(), stdout);
-  if (!o.common.out.empty()) {
-    const io::OutputDir dir(o.common.out);
-    dir.write("verify.json", io::verify_json(v, o.common.study).dump(2) + "\n");
-    dir.write("verify.md", io::verify_markdown(v, o.common.study));
-    if (!o.common.quiet) std::fprintf(stderr, "wrote %s/{verify.json,verify.md}\n", o.common.out.c_str());
+  if (o.common.out_given) {
+    io::OutputSet out(o.common.out);
+    out.write("verify.md", io::verify_markdown(v, o.common.study));
+    out.write("verify.json", io::verify_json(v, o.common.study).dump(2) + "\n");  // last: the marker
+    out.commit();
+    if (!o.common.quiet)
+      std::fprintf(stderr, "wrote %s/{verify.json,verify.md}\n", escape_control(out.path()).c_str());
   }
   return o.strict && !v.report.passed() ? kExitVerdictFailed : 0;
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -113,6 +114,71 @@ TEST(Cli, BadInputExitsTwoWithOneLineAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
   EXPECT_EQ(run("simulate").code, 2);
   EXPECT_EQ(run("frobnicate x").code, 2);
+}
+
+TEST(Cli, WhatIsReadAndWhereItIsWrittenIsChecked) {
+  const fs::path dir = temp_dir("read");
+  fs::create_directories(dir);
+  Result r = run("simulate " + dir.string());  // a folder is not a study file
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("STUDY: expected a study file (TOML), got a folder"), std::string::npos) << r.err;
+  r = run("simulate " + kPaper + " --out ''");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--out: expected a folder path, got an empty string"), std::string::npos) << r.err;
+  // --set takes one value per occurrence, so STUDY may follow it.
+  r = run("simulate --set simulation.horizon=2 " + kPaper + " -q");
+  EXPECT_EQ(r.code, 0) << r.err;
+  // A value that smuggles a newline is refused on one line, the newline escaped.
+  r = run("simulate " + kPaper + " --set \"$(printf 'simulation.horizon=2\\n[controller]\\nk=-0.1')\"");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("--set:1: simulation.horizon: expected one TOML value, got '2\\n[controller]"),
+            std::string::npos) << r.err;
+  fs::remove_all(dir);
+}
+
+// The names in `dir` (files and folders), sorted.
+std::vector<std::string> listing(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(Cli, AWriteErrorLeavesNothingThatLooksWhole) {
+  // A file-size limit of 64 KiB (ulimit -f counts 512-byte blocks) fails trajectory.csv
+  // (about 2 MB) midway: exit 1, no output folder, no temporary folder left beside it.
+  const fs::path parent = temp_dir("fsize");
+  fs::create_directories(parent);
+  const fs::path out = parent / "run";
+  const std::string sim = kBinary + " simulate " + kPaper + " --set simulation.horizon=10 -q";
+  int status = std::system(("bash -c 'ulimit -f 128; " + sim + " --out " + out.string() +
+                            "' >/dev/null 2>&1").c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_TRUE(listing(parent).empty()) << listing(parent).size();
+  // Over an earlier complete run (--force): the earlier files stay as they were.
+  ASSERT_EQ(std::system((sim + " --set simulation.horizon=4 --out " + out.string()).c_str()), 0);
+  const std::string before = read_file(out / "summary.json");
+  const auto files = listing(out);
+  status = std::system(("bash -c 'ulimit -f 128; " + sim + " --out " + out.string() +
+                        " --force' >/dev/null 2>&1").c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  EXPECT_EQ(listing(out), files);
+  EXPECT_EQ(read_file(out / "summary.json"), before);
+  EXPECT_EQ(listing(parent), std::vector<std::string>{"run"});
+  // --force with a good run replaces every file of the set.
+  ASSERT_EQ(std::system((sim + " --out " + out.string() + " --force").c_str()), 0);
+  EXPECT_NE(read_file(out / "summary.json"), before);
+  EXPECT_EQ(listing(out), files);
+  fs::remove_all(parent);
 }
 
 // One bad study file per class of error: exit code 2, the one-line message, nothing written.

@@ -17,6 +17,18 @@ namespace {
 
 const std::string kPaper = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/paper/study.toml";
 
+// Expects InputError from loading `path` whose message contains every fragment.
+void expect_error_in_file(const std::string& path, const std::vector<std::string>& fragments) {
+  try {
+    (void)load_study(path);
+    FAIL() << "accepted: " << path;
+  } catch (const InputError& e) {
+    for (const auto& f : fragments)
+      EXPECT_NE(std::string(e.what()).find(f), std::string::npos)
+          << "message: " << e.what() << "\nmissing: " << f;
+  }
+}
+
 // Expects InputError whose message contains every fragment.
 void expect_error(const std::string& text, std::vector<std::string> fragments,
                   const std::vector<std::string>& sets = {}) {
@@ -145,6 +157,111 @@ TEST(StudyFile, UnknownKeyIsAnError) {
   // A key of another target type is unknown for this one.
   expect_error("[target]\ntype = \"constant_velocity\"\namplitude = [1, 1]\n",
                {"s.toml:3: target.amplitude"});
+}
+
+TEST(StudyFile, EveryDisturbanceAndTargetTypeRoundTripsWithItsDefaults) {
+  // The resolved file of each type, with nothing but the type given, must load again and give
+  // the same resolved text (and so the same study).
+  const std::vector<std::string> disturbances = {"none", "constant", "sine", "slope_limited",
+                                                 "noise"};
+  for (const auto& type : disturbances) {
+    for (const char* slot : {"d1", "d2"}) {
+      const std::string text = std::string("[disturbance.") + slot + "]\ntype = \"" + type + "\"\n";
+      const sim::Study a = parse_study(text, "s.toml");
+      std::string resolved;
+      ASSERT_NO_THROW(resolved = resolved_study_toml(a)) << type;
+      sim::Study b;
+      ASSERT_NO_THROW(b = parse_study(resolved, "resolved.toml")) << type << "\n" << resolved;
+      EXPECT_EQ(resolved_study_toml(b), resolved) << type;
+    }
+  }
+  // multisine has no default amplitudes; give the one required key.
+  const sim::Study m = parse_study("[disturbance.d1]\ntype = \"multisine\"\namplitude = [0.1]\n", "s.toml");
+  EXPECT_EQ(resolved_study_toml(parse_study(resolved_study_toml(m), "r.toml")), resolved_study_toml(m));
+  for (const char* type : {"constant_velocity", "sinusoid", "lane_change"}) {
+    const sim::Study a = parse_study(std::string("[target]\ntype = \"") + type + "\"\n", "s.toml");
+    const std::string resolved = resolved_study_toml(a);
+    sim::Study b;
+    ASSERT_NO_THROW(b = parse_study(resolved, "resolved.toml")) << type;
+    EXPECT_EQ(resolved_study_toml(b), resolved) << type;
+  }
+}
+
+TEST(StudyFile, NoiseOnD1AndD2WithTheDefaultSeedIsTwoSignals) {
+  const sim::Study s = parse_study(
+      "[disturbance.d1]\ntype = \"noise\"\n[disturbance.d2]\ntype = \"noise\"\n", "s.toml");
+  EXPECT_NE(s.d1.value(1.234), s.d2.value(1.234));
+  EXPECT_EQ(s.d1.sup_abs(), s.d2.sup_abs());
+}
+
+TEST(StudyFile, CountsThatWouldOverflowAndRunsThatNeverEndAreRefused) {
+  expect_error("[simulation]\nhorizon = 1e16\n",
+               {"s.toml:2: simulation.horizon: expected at most 1e+08 control periods"});
+  expect_error("[simulation]\nintegrator = \"dopri5\"\nabs_tol = 1e-300\n",
+               {"s.toml:3: simulation.abs_tol: expected a finite number >= 1e-14, got 1e-300"});
+  expect_error("[simulation]\nintegrator = \"rk78\"\nmax_step = 1e-300\n",
+               {"simulation.max_step: expected at most 1e+09 integrator steps"});
+  expect_error("[simulation]\nsubsteps = 10000\nhorizon = 400\n",
+               {"simulation.substeps: expected at most 1e+09 integrator steps"});
+  expect_error("[verify]\ndilations = [1, 2, 1]\n",
+               {"s.toml:2: verify.dilations: expected distinct dilations", "1 twice"});
+  expect_error("[verify]\nprobe_step = 1e-12\n", {"verify.probe_step: expected at most"});
+}
+
+TEST(StudyFile, AFloatWhereAnIntegerBelongsIsCalledAFloat) {
+  expect_error("[simulation]\nsubsteps = 1.0\n",
+               {"s.toml:2: simulation.substeps: expected an integer in [1, 10000], got the float 1.0"});
+}
+
+TEST(StudyFile, SetTakesOneValueAndBlamesItselfForWhatItBrings) {
+  // A newline and a table header ride along with the value: refused, not silently dropped.
+  expect_error("", {"--set:1: simulation.horizon: expected one TOML value"},
+               {"simulation.horizon=2\n[controller]\nk = -0.1"});
+  expect_error("", {"--set:1: simulation.horizon: expected one TOML value"},
+               {"simulation.horizon=2\nfoo = 3"});
+  // An unknown key inside a table that --set created is the override's, with its line.
+  expect_error("", {"--set:1: nosuch:", "unknown key 'nosuch'"}, {"nosuch.key=1"});
+  expect_error("", {"--set:1: simulation.nosuch", "unknown key"}, {"simulation.nosuch=1"});
+  expect_error("", {"--set:1: horizon: expected key.path=value"}, {"horizon"});
+  expect_error("", {"--set:1: expected a dotted key path", "got ''"}, {"=3"});
+  expect_error("", {"--set:1: simulation..horizon: expected a dotted key path"},
+               {"simulation..horizon=3"});
+  // A bare word is a string; anything else that is not one TOML value is refused.
+  EXPECT_EQ(load_study(kPaper, {"simulation.integrator=dopri5"}).simulation.integrator,
+            sim::Integrator::kDopri5);
+  expect_error("", {"--set:1: simulation.integrator: expected one TOML value"},
+               {"simulation.integrator=rk4\" x"});
+}
+
+TEST(StudyFile, MessagesStayOnOneLine) {
+  try {
+    (void)load_study(kPaper, {"simulation.mode=\"fast\\n\\u001b[31m\""});
+    FAIL();
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    EXPECT_EQ(m.find('\x1b'), std::string::npos) << m;
+    EXPECT_NE(m.find("\\n"), std::string::npos) << m;
+    EXPECT_NE(m.find("\\u001b"), std::string::npos) << m;
+  }
+}
+
+TEST(StudyFile, AFolderIsNotAStudyAndCsvFilesMayStartWithAByteOrderMark) {
+  const auto dir = std::filesystem::temp_directory_path() / "chaintune_io_folder";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "traj.csv");
+  expect_error_in_file(dir.string(), {": STUDY: expected a study file (TOML), got a folder"});
+  std::ofstream(dir / "s.toml") << "[target]\ntype = \"csv\"\nfile = \"traj.csv\"\n";
+  expect_error_in_file((dir / "s.toml").string(), {"traj.csv: target.file: expected a readable CSV", "got a folder"});
+  std::filesystem::remove_all(dir / "traj.csv");
+  {
+    std::ofstream csv(dir / "traj.csv");
+    csv << "\xEF\xBB\xBFt,x1r,x2r\n";
+    for (int i = 0; i <= 100; ++i) csv << i * 0.5 << "," << i * 0.5 << ",0\n";
+  }
+  std::ofstream(dir / "s.toml") << "[simulation]\nhorizon = 40\n[target]\ntype = \"csv\"\nfile = \"traj.csv\"\n";
+  EXPECT_NO_THROW((void)load_study((dir / "s.toml").string()));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(StudyFile, WrongTypeIsAnError) {

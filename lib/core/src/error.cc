@@ -19,11 +19,34 @@ std::string format_location(const SourceLocation& w) {
 
 }  // namespace
 
+std::string escape_control(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    switch (c) {
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (c < 0x20 || c == 0x7f) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          out += buf;
+        } else {
+          out += ch;
+        }
+    }
+  }
+  return out;
+}
+
 InputError::InputError(SourceLocation where, const std::string& expected, const std::string& got)
-    : std::runtime_error(format_location(where) + "expected " + expected + ", got " + got),
+    : std::runtime_error(
+          escape_control(format_location(where) + "expected " + expected + ", got " + got)),
       where_(std::move(where)) {}
 
-InputError::InputError(const std::string& message) : std::runtime_error(message) {}
+InputError::InputError(const std::string& message) : std::runtime_error(escape_control(message)) {}
 
 std::string format_number(double x) {
   if (std::isnan(x)) return "nan";

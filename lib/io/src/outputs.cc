@@ -2,8 +2,15 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <functional>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -14,7 +21,8 @@ namespace chaintune::io {
 
 namespace fs = std::filesystem;
 
-void OutputDir::check(const std::string& dir, bool force) {
+void OutputSet::check(const std::string& dir, bool force) {
+  if (dir.empty()) throw InputError({"--out", 0, "--out"}, "a folder path", "an empty string");
   std::error_code ec;
   if (!fs::exists(dir, ec)) return;
   if (!fs::is_directory(dir, ec))
@@ -24,27 +32,104 @@ void OutputDir::check(const std::string& dir, bool force) {
                      "a folder that is not empty");
 }
 
-OutputDir::OutputDir(std::string dir) : dir_(std::move(dir)) {
-  std::error_code ec;
-  fs::create_directories(dir_, ec);
-  if (ec) throw std::runtime_error(dir_ + ": cannot create the output folder: " + ec.message());
+namespace {
+
+// <parent>/.<name>.partial-<pid>-<thread>-<n>: unique per process, thread and object.
+fs::path staging_folder(const fs::path& dir) {
+  static std::atomic<unsigned long> counter{0};
+  const auto thread = std::hash<std::thread::id>{}(std::this_thread::get_id());
+  const fs::path name = dir.filename().empty() ? dir.parent_path().filename() : dir.filename();
+  const fs::path parent = fs::absolute(dir).parent_path();
+  std::string leaf = ".";
+  leaf.append(name.string()).append(".partial-").append(std::to_string(::getpid()));
+  leaf.append("-").append(std::to_string(thread % 1000000007UL));
+  leaf.append("-").append(std::to_string(counter++));
+  return parent / leaf;
 }
 
-void OutputDir::write(const std::string& name, const std::string& content) const {
-  const fs::path final_path = fs::path(dir_) / name;
-  const fs::path tmp = fs::path(dir_) / ("." + name + ".tmp." + std::to_string(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << content;
-    out.flush();
-    if (!out) throw std::runtime_error(tmp.string() + ": write failed");
-  }
+}  // namespace
+
+OutputSet::OutputSet(std::string dir) : dir_(std::move(dir)) {
+  fs::path d = fs::absolute(fs::path(dir_)).lexically_normal();
+  if (d.filename().empty()) d = d.parent_path();  // "out/" names the folder out
+  dir_ = d.string();
   std::error_code ec;
-  fs::rename(tmp, final_path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error(final_path.string() + ": cannot rename into place");
+  fs::create_directories(d.parent_path(), ec);
+  if (ec) throw std::runtime_error(d.parent_path().string() + ": cannot create the folder: " + ec.message());
+  staging_ = staging_folder(d).string();
+  fs::create_directory(staging_, ec);
+  if (ec) throw std::runtime_error(staging_ + ": cannot create a temporary folder: " + ec.message());
+}
+
+OutputSet::~OutputSet() {
+  std::error_code ec;
+  if (!staging_.empty()) fs::remove_all(staging_, ec);  // nothing when committed whole
+}
+
+std::string OutputSet::staging_path(const std::string& name) const {
+  return (fs::path(staging_) / name).string();
+}
+
+void OutputSet::add(const std::string& name) {
+  if (std::find(files_.begin(), files_.end(), name) == files_.end()) files_.push_back(name);
+}
+
+void OutputSet::write(const std::string& name, const std::string& content) {
+  BufferedFile f(staging_path(name));
+  f.buffer() = content;
+  f.close();
+  add(name);
+}
+
+void OutputSet::commit(const std::vector<std::string>& replaces) {
+  std::error_code ec;
+  if (!fs::exists(dir_, ec)) {
+    fs::rename(staging_, dir_, ec);
+    if (ec) throw std::runtime_error(dir_ + ": cannot move the outputs into place: " + ec.message());
+    staging_.clear();
+    committed_ = true;
+    return;
   }
+  // Old outputs go first, so that no old file sits beside new ones.
+  for (const auto& name : replaces) fs::remove(fs::path(dir_) / name, ec);
+  for (const auto& name : files_) fs::remove(fs::path(dir_) / name, ec);
+  for (const auto& name : files_) {
+    fs::rename(fs::path(staging_) / name, fs::path(dir_) / name, ec);
+    if (ec) throw std::runtime_error((fs::path(dir_) / name).string() + ": cannot move into place: " + ec.message());
+  }
+  committed_ = true;
+}
+
+// Flush threshold of BufferedFile.
+constexpr std::size_t kFlushBytes = 1 << 20;
+
+BufferedFile::BufferedFile(const std::string& path) : path_(path) {
+  file_ = std::fopen(path.c_str(), "wb");
+  if (file_ == nullptr) throw std::runtime_error(path + ": cannot create: " + std::strerror(errno));
+  buffer_.reserve(kFlushBytes + 4096);
+}
+
+BufferedFile::~BufferedFile() {
+  if (file_ != nullptr) std::fclose(file_);
+}
+
+void BufferedFile::flush() {
+  if (!buffer_.empty() && std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size())
+    failed_ = true;
+  buffer_.clear();
+}
+
+void BufferedFile::written() {
+  if (buffer_.size() >= kFlushBytes) flush();
+}
+
+void BufferedFile::close() {
+  flush();
+  if (std::fflush(file_) != 0) failed_ = true;
+  const int err = errno;
+  if (std::fclose(file_) != 0) failed_ = true;
+  file_ = nullptr;
+  if (failed_) throw std::runtime_error(path_ + ": write failed: " + std::strerror(err));
 }
 
 namespace {
@@ -91,25 +176,31 @@ nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run)
   return j;
 }
 
-std::string trajectory_csv(const sim::TrajectoryLog& log) {
-  std::string out =
-      "t,e1,ut1,e2,xt3,ut2,tau1,tau2,tau1r,tau2r,eps1,eps2,x1,x2,x3,u1,u2,x1r,x2r,"
-      "tau1h,tau2h,tau1_cmd,tau2_cmd,eps1_hat,eps2_hat,d1,d2,f1,f2,x,y,theta,v,w\n";
-  out.reserve(out.size() + log.rows.size() * 420);
-  char buf[64];
+std::string_view trajectory_csv_header() {
+  return "t,e1,ut1,e2,xt3,ut2,tau1,tau2,tau1r,tau2r,eps1,eps2,x1,x2,x3,u1,u2,x1r,x2r,"
+         "tau1h,tau2h,tau1_cmd,tau2_cmd,eps1_hat,eps2_hat,d1,d2,f1,f2,x,y,theta,v,w\n";
+}
+
+void append_trajectory_row(std::string& out, const sim::TrajectoryRow& r) {
+  const model::UnicycleState q = model::unicycle_from_chained(r.x);
+  char buf[40];
   auto put = [&](double v, char sep) {
-    const int n = std::snprintf(buf, sizeof buf, "%.12g%c", v, sep);
-    out.append(buf, static_cast<std::size_t>(n));
+    const auto res = std::to_chars(buf, buf + sizeof buf - 1, v);  // shortest round trip
+    *res.ptr = sep;
+    out.append(buf, static_cast<std::size_t>(res.ptr - buf + 1));
   };
-  for (const sim::TrajectoryRow& r : log.rows) {
-    const model::UnicycleState q = model::unicycle_from_chained(r.x);
-    for (double v : {r.t, r.z.e1, r.z.ut1, r.z.e2, r.z.xt3, r.z.ut2, r.tau1, r.tau2, r.u.tau1r,
-                     r.u.tau2r, r.eps1, r.eps2, r.x.x1(), r.x.x2(), r.x.x3(), r.x.u1(), r.x.u2(),
-                     r.ref.x1r, r.ref.x2r, r.u.tau1h, r.u.tau2h, r.u.tau1, r.u.tau2, r.u.eps1,
-                     r.u.eps2, r.d1, r.d2, r.ref.f1, r.ref.f2, q.x, q.y, q.theta, q.v})
-      put(v, ',');
-    put(q.w, '\n');
-  }
+  for (double v : {r.t, r.z.e1, r.z.ut1, r.z.e2, r.z.xt3, r.z.ut2, r.tau1, r.tau2, r.u.tau1r,
+                   r.u.tau2r, r.eps1, r.eps2, r.x.x1(), r.x.x2(), r.x.x3(), r.x.u1(), r.x.u2(),
+                   r.ref.x1r, r.ref.x2r, r.u.tau1h, r.u.tau2h, r.u.tau1, r.u.tau2, r.u.eps1,
+                   r.u.eps2, r.d1, r.d2, r.ref.f1, r.ref.f2, q.x, q.y, q.theta, q.v})
+    put(v, ',');
+  put(q.w, '\n');
+}
+
+std::string trajectory_csv(const sim::TrajectoryLog& log) {
+  std::string out(trajectory_csv_header());
+  out.reserve(out.size() + log.rows.size() * 420);
+  for (const sim::TrajectoryRow& r : log.rows) append_trajectory_row(out, r);
   return out;
 }
 

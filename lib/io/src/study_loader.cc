@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -20,40 +22,73 @@ constexpr double kWholePeriodsTolerance = 1e-9;
 
 // ---- --set overrides ------------------------------------------------------------------------
 
+bool is_bare_key(std::string_view k) {
+  return !k.empty() && std::all_of(k.begin(), k.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+  });
+}
+
+// Merges `from` into `into`: tables merge key by key, anything else replaces. Nodes that are
+// new keep their source (file "--set", line 1), so later errors about them name the override.
+void merge(toml::table& into, toml::table&& from) {
+  for (auto&& [key, node] : from) {
+    toml::node* existing = into.get(key);
+    if (existing != nullptr && existing->is_table() && node.is_table()) {
+      merge(*existing->as_table(), std::move(*node.as_table()));
+    } else {
+      into.insert_or_assign(key, std::move(node));
+    }
+  }
+}
+
+// --set key.path=value: the value is exactly one TOML value (a bare word is a string), so
+// nothing else (a newline and a table header, a second key) can ride along.
 void apply_override(toml::table& root, const std::string& text) {
   const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw InputError({"--set", 0, text}, "key.path=value", "'" + text + "'");
+  if (eq == std::string::npos)
+    throw InputError({"--set", 1, text}, "key.path=value", "'" + text + "' (no '=')");
   const std::string path = text.substr(0, eq);
   const std::string value = text.substr(eq + 1);
-  toml::table snippet;
-  try {
-    snippet = toml::parse("v = " + value, std::string_view("--set"));
-  } catch (const toml::parse_error&) {
-    // A bare word is taken as a string, so that --set simulation.mode=continuous works.
-    try {
-      snippet = toml::parse("v = \"" + value + "\"", std::string_view("--set"));
-    } catch (const toml::parse_error&) {
-      throw InputError({"--set", 1, path}, "a TOML value", "'" + value + "'");
-    }
-  }
-  toml::table* t = &root;
   std::string_view rest = path;
+  toml::node* at = &root;  // where the path leads in the study so far (null once it leaves)
   while (true) {
     const auto dot = rest.find('.');
-    const std::string key(rest.substr(0, dot));
-    if (key.empty()) throw InputError({"--set", 1, path}, "a dotted key path", "'" + path + "'");
-    if (dot == std::string_view::npos) {
-      t->insert_or_assign(key, std::move(*snippet.get("v")));
-      return;
+    const std::string_view key = rest.substr(0, dot);
+    if (!is_bare_key(key))
+      throw InputError({"--set", 1, path}, "a dotted key path of bare keys (letters, digits, _ and -)",
+                       "'" + path + "'");
+    if (at != nullptr) {
+      if (!at->is_table())
+        throw InputError({"--set", 1, path}, "a table on the way to the key", describe_node(*at));
+      at = at->as_table()->get(key);
     }
+    if (dot == std::string_view::npos) break;
     rest = rest.substr(dot + 1);
-    if (!t->contains(key)) t->insert(key, toml::table{});
-    toml::node* next = t->get(key);
-    if (!next->is_table())
-      throw InputError({"--set", 1, path}, "'" + key + "' to be a table", describe_node(*next));
-    t = next->as_table();
   }
+  if (at != nullptr && at->is_table())
+    throw InputError({"--set", 1, path}, "a key that holds a value, not a table", "a table");
+  auto parse_one = [&path](const std::string& literal) -> std::optional<toml::table> {
+    try {
+      toml::table t = toml::parse(path + " = " + literal, std::string_view("--set"));
+      return t;
+    } catch (const toml::parse_error&) {
+      return std::nullopt;
+    }
+  };
+  // The value alone must parse as "v = value" into exactly one key: one value, nothing else.
+  std::optional<toml::table> single;
+  try {
+    single = toml::parse("v = " + value, std::string_view("--set"));
+  } catch (const toml::parse_error&) {
+  }
+  std::optional<toml::table> snippet;
+  if (single && single->size() == 1) {
+    snippet = parse_one(value);
+  } else if (!single && is_bare_key(value)) {
+    snippet = parse_one("\"" + value + "\"");  // a bare word: --set simulation.mode=continuous
+  }
+  if (!snippet) throw InputError({"--set", 1, path}, "one TOML value", "'" + value + "'");
+  merge(root, std::move(*snippet));
 }
 
 // ---- sections -------------------------------------------------------------------------------
@@ -378,10 +413,14 @@ StudyFile parse_study_file(std::string_view text, const std::string& name,
 }
 
 StudyFile load_study_file(const std::string& path, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec))
+    throw InputError({path, 0, "STUDY"}, "a study file (TOML)", "a folder");
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot read the study file (no such file or not readable)");
   std::stringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": cannot read the study file (read error)");
   const fs::path parent = fs::path(path).parent_path();
   return parse_study_file(ss.str(), path, overrides, parent.empty() ? "." : parent.string());
 }

@@ -84,7 +84,8 @@ toml::table disturbance_table(const model::Disturbance& d) {
           t.insert("bound", x.bound);
           t.insert("initial", x.initial);
           t.insert("initial_direction", x.initial_direction);
-          t.insert("switch_times", to_array(x.switch_times));
+          // No switch times is the absent key (the loader wants a non-empty array when given).
+          if (!x.switch_times.empty()) t.insert("switch_times", to_array(x.switch_times));
         } else if constexpr (std::is_same_v<T, model::NoiseDisturbance>) {
           t.insert("bound", x.bound);
           t.insert("bandwidth", x.bandwidth);

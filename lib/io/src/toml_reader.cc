@@ -22,6 +22,12 @@ std::string Range::describe() const {
          (hi_open ? ")" : "]");
 }
 
+std::string describe_float(double x) {
+  std::string s = format_number(x);
+  if (std::isfinite(x) && s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
+}
+
 std::string describe_node(const toml::node& n) {
   if (auto v = n.as_floating_point()) return format_number(v->get());
   if (auto v = n.as_integer()) return std::to_string(v->get());
@@ -96,6 +102,8 @@ std::optional<long> TableReader::optional_integer(std::string_view key, long lo,
   const std::string expected =
       "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
   auto i = n->as_integer();
+  if (!i && n->is_floating_point())  // 1.0 is a float in TOML: say so, not "got 1"
+    throw InputError(where_node(*n, key), expected, "the float " + describe_float(n->as_floating_point()->get()));
   if (!i) throw InputError(where_node(*n, key), expected, describe_node(*n));
   if (i->get() < lo || i->get() > hi)
     throw InputError(where_node(*n, key), expected, std::to_string(i->get()));

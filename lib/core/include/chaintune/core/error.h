@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace chaintune {
 
@@ -16,6 +17,7 @@ struct SourceLocation {
 
 // Thrown for bad user input: the message reads
 //   FILE:LINE: key.path: expected <expected>, got <got>
+// on one line (control characters escaped).
 class InputError : public std::runtime_error {
  public:
   InputError(SourceLocation where, const std::string& expected, const std::string& got);
@@ -27,6 +29,10 @@ class InputError : public std::runtime_error {
  private:
   SourceLocation where_;
 };
+
+// Control characters (newline, escape, ...) written as JSON writes them (\n, \u001b), so that
+// a message echoing a key, a value or a path stays one line and sends nothing to a terminal.
+[[nodiscard]] std::string escape_control(std::string_view text);
 
 // Formats a number for messages: shortest form that round-trips.
 [[nodiscard]] std::string format_number(double x);

@@ -1,36 +1,84 @@
 #pragma once
-// Results on disk: an output folder whose files are written atomically, summary.json and
+// Results on disk: a command's output files written as one set (OutputSet), summary.json and
 // trajectory.csv (INTERFACE.md).
 
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "chaintune/sim/simulator.h"
 
 namespace chaintune::io {
 
-class OutputDir {
+// One command's output files, written into a fresh temporary folder beside the output folder
+// and moved into it only when all of them are complete, so that an interrupted or failed run
+// never leaves a set that looks whole: without a commit (an exception, a write error, a full
+// disk) the temporary folder is removed and an earlier run's outputs are untouched. Temporary
+// names are unique per process, thread and object, so concurrent writers never collide.
+class OutputSet {
  public:
-  // Refuses (InputError) an existing non-empty folder unless `force`, or a path that is a file.
-  // Creates nothing: call it before the work so that bad input leaves nothing behind.
+  // Refuses (InputError) an empty path, a path that is a file, or an existing non-empty
+  // folder unless `force`. Creates nothing: call it before the work so that bad input leaves
+  // nothing behind.
   static void check(const std::string& dir, bool force);
 
-  // Creates the folder (and parents) if missing.
-  explicit OutputDir(std::string dir);
+  // Creates the temporary folder (and the output folder's parents, if missing).
+  explicit OutputSet(std::string dir);
+  ~OutputSet();
+  OutputSet(const OutputSet&) = delete;
+  OutputSet& operator=(const OutputSet&) = delete;
 
-  // Writes `name` atomically: a temporary file in the folder, then a rename.
-  void write(const std::string& name, const std::string& content) const;
+  // Writes `name` into the temporary folder; throws std::runtime_error on a write error.
+  void write(const std::string& name, const std::string& content);
+  // The temporary path of `name`, for a file the caller streams (trajectory.csv); the caller
+  // checks its own stream and calls add() once the file is complete.
+  [[nodiscard]] std::string staging_path(const std::string& name) const;
+  void add(const std::string& name);
+
+  // Moves the files into the folder. A new folder is renamed into place whole (atomic). Into
+  // an existing one (--force), the old copies of every name in `replaces` (and of the files
+  // written) are removed first, then the new files moved in in the order written, so the
+  // last one written (summary.json, verify.json) is the marker that the set is complete.
+  void commit(const std::vector<std::string>& replaces = {});
   [[nodiscard]] const std::string& path() const { return dir_; }
 
  private:
-  std::string dir_;
+  std::string dir_, staging_;
+  std::vector<std::string> files_;  // in the order written
+  bool committed_ = false;
+};
+
+// A file written in pieces through a buffer (trajectory.csv as the run makes its rows).
+class BufferedFile {
+ public:
+  explicit BufferedFile(const std::string& path);  // throws std::runtime_error if not created
+  ~BufferedFile();
+  BufferedFile(const BufferedFile&) = delete;
+  BufferedFile& operator=(const BufferedFile&) = delete;
+  // Append to buffer(), then call written(): it flushes once the buffer is large.
+  [[nodiscard]] std::string& buffer() { return buffer_; }
+  void written();
+  // Flushes and closes; throws std::runtime_error naming the file if any write failed.
+  void close();
+
+ private:
+  void flush();
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  std::string buffer_;
+  bool failed_ = false;
 };
 
 // summary.json of `simulate`.
 [[nodiscard]] nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run);
 
-// trajectory.csv: header row, then one row per logged sample.
+// trajectory.csv: header row, then one row per logged sample (numbers as std::to_chars
+// writes them: the shortest text that reads back to the same double).
 [[nodiscard]] std::string trajectory_csv(const sim::TrajectoryLog& log);
+[[nodiscard]] std::string_view trajectory_csv_header();
+void append_trajectory_row(std::string& out, const sim::TrajectoryRow& row);
 
 // A few lines for a person (what `chaintune simulate` prints).
 [[nodiscard]] std::string summary_text(const sim::Study& study, const sim::RunSummary& run);

@@ -93,6 +93,9 @@ class TableReader {
   std::set<std::string, std::less<>> used_;
 };
 
+// A float as TOML writes it (1.0, not 1), for messages that must tell it from an integer.
+[[nodiscard]] std::string describe_float(double x);
+
 // Describes a node for "got ..." in messages: a value, or its type.
 [[nodiscard]] std::string describe_node(const toml::node& n);
 
