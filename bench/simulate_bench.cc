@@ -3,6 +3,11 @@
 // set by the powers in sig().
 
 #include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
 
 #include "chaintune/control/theorem5.h"
 #include "chaintune/io/study_file.h"
@@ -83,6 +88,22 @@ void BM_ControlLawsOnly(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * 40000);
 }
 BENCHMARK(BM_ControlLawsOnly)->Unit(benchmark::kMillisecond);
+
+// The whole `chaintune simulate` process on the paper study, summary-only (arg 0) and with
+// --out (arg 1: summary.json, the 2.7 MB trajectory.csv and study.resolved.toml), so that
+// writing the outputs is measured against the run itself.
+void BM_SimulateProcess(benchmark::State& state) {
+  const std::string out = "/tmp/chaintune_bench_out_" + std::to_string(::getpid());
+  const std::string cmd = std::string(CHAINTUNE_BINARY) + " simulate " + CHAINTUNE_SOURCE_DIR +
+                          "/studies/paper/study.toml -q" +
+                          (state.range(0) ? " --force --out " + out : std::string()) +
+                          " >/dev/null";
+  for (auto _ : state) {
+    if (std::system(cmd.c_str()) != 0) state.SkipWithError("chaintune simulate failed");
+  }
+  std::filesystem::remove_all(out);
+}
+BENCHMARK(BM_SimulateProcess)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
