@@ -191,5 +191,21 @@ TEST(Lemma4Chain, RejectsUndefinedExponents) {
   EXPECT_THROW(Lemma4Chain(-0.2, {1.0, 1.0}, {1.0}), chaintune::InputError);
 }
 
+TEST(ChainRunOptions, DefaultsAreValidAndAZeroStepIsRefused) {
+  EXPECT_NO_THROW(sim::ChainRunOptions{}.validate());
+  const Lemma4Chain chain(-0.2, {1.0, 1.0}, Lemma4Chain::beta_from_relation(2, -0.2));
+  sim::ChainRunOptions o;
+  o.step = 0.0;  // horizon / step = inf steps
+  try {
+    (void)sim::simulate_chain(chain, std::vector<double>{1.0, 0.0}, o);
+    FAIL();
+  } catch (const chaintune::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("chain.step"), std::string::npos) << e.what();
+  }
+  o = sim::ChainRunOptions{};
+  o.step = 1e-12;  // 5e13 steps
+  EXPECT_THROW((void)sim::simulate_chain(chain, std::vector<double>{1.0, 0.0}, o), chaintune::InputError);
+}
+
 }  // namespace
 }  // namespace chaintune::control

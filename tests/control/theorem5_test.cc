@@ -112,6 +112,26 @@ TEST(Theorem5Controller, FilterFollowsClosedForm26UnderConstantSign) {
   }
 }
 
+TEST(Theorem5Controller, FilterIsExactForANegativeOrZeroPole) {
+  // Theorem 5 needs b > 0 (the verifier checks it), but a study built in code may run any b:
+  // under a constant sign tau_r(t) = -(K/b)(1 - e^{-bt}) for b != 0 (growing for b < 0) and
+  // -K t for b = 0, exactly at the samples.
+  const double theta = 1e-3;
+  for (double b : {-0.5, 0.0, 1e-14}) {
+    Theorem5Gains g = Theorem5Gains::paper();
+    g.sub1.b = b;
+    Theorem5Controller proto(g, {theta, SignEstimate::kOracle, FilterSign::kExplicit});
+    auto c = proto.clone();
+    const ControlInput in = make_input(1e6, 0.0);  // eps1 > 0 throughout
+    for (int k = 0; k <= 2000; ++k) {
+      const double t = k * theta;
+      const double expected = b == 0.0 ? -g.sub1.K() * t : -(g.sub1.K() / b) * -std::expm1(-b * t);
+      const ControlOutput out = c->sample(in);
+      ASSERT_NEAR(out.tau1r, expected, 1e-11 * (1.0 + std::fabs(expected))) << "b = " << b << ", k = " << k;
+    }
+  }
+}
+
 TEST(Theorem5Controller, ImplicitSignHoldsEpsOnTheSurfaceExplicitChatters) {
   // Constant d1: once reached, the implicit update makes eps1_{k+1} = 0 exactly (to rounding),
   // while the explicit one chatters: per period eps changes by -(1 - e^{-b theta}) tau_r - gain s

@@ -31,9 +31,9 @@ void expect_error_in_file(const std::string& path, const std::vector<std::string
 
 // Expects InputError whose message contains every fragment.
 void expect_error(const std::string& text, std::vector<std::string> fragments,
-                  const std::vector<std::string>& sets = {}) {
+                  const std::vector<std::string>& sets = {}, const std::string& base_dir = ".") {
   try {
-    (void)parse_study(text, "s.toml", sets);
+    (void)parse_study(text, "s.toml", sets, base_dir);
     FAIL() << "accepted:\n" << text;
   } catch (const InputError& e) {
     for (const auto& f : fragments)
@@ -206,6 +206,18 @@ TEST(StudyFile, CountsThatWouldOverflowAndRunsThatNeverEndAreRefused) {
   expect_error("[verify]\ndilations = [1, 2, 1]\n",
                {"s.toml:2: verify.dilations: expected distinct dilations", "1 twice"});
   expect_error("[verify]\nprobe_step = 1e-12\n", {"verify.probe_step: expected at most"});
+  // A knot spacing so small that the span count would overflow is refused as a float.
+  const auto dir = std::filesystem::temp_directory_path() / "chaintune_io_knots";
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream csv(dir / "t.csv");
+    csv << "t,x1r,x2r\n";
+    for (int i = 0; i <= 100; ++i) csv << i * 0.5 << "," << i * 0.5 << ",0\n";
+  }
+  expect_error("[target]\ntype = \"csv\"\nfile = \"t.csv\"\nknot_spacing = 1e-300\n",
+               {"target.file / target.knot_spacing: expected no more spline coefficients than samples"},
+               {}, dir.string());
+  std::filesystem::remove_all(dir);
 }
 
 TEST(StudyFile, AFloatWhereAnIntegerBelongsIsCalledAFloat) {
