@@ -26,6 +26,9 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Ceres 2 REQUIRED)
+find_package(TBB REQUIRED)                       # oneTBB: batches of runs across cores
+# The tuner's searches: NLopt's C++ build (libnlopt-cxx-dev) installs its config under nlopt_cxx/.
+find_package(NLopt REQUIRED CONFIG PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx NO_DEFAULT_PATH)
 
 # Helper: one library target per module, with a namespaced alias (chaintune::<name>).
 function(chaintune_module name)

@@ -1,7 +1,8 @@
-# Module dependencies point one way: core -> model -> control -> sim -> verify; io at the side.
+# Module dependencies point one way: core -> model -> control -> sim -> verify -> tune; io at the side.
 add_subdirectory(core)
 add_subdirectory(model)
 add_subdirectory(control)
 add_subdirectory(sim)
 add_subdirectory(verify)
+add_subdirectory(tune)
 add_subdirectory(io)

@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(cmake ninja-build g++ pkg-config
           libeigen3-dev libboost-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
-          librandom123-dev libceres-dev libnlopt-cxx-dev
+          librandom123-dev libceres-dev libnlopt-cxx-dev libtbb-dev
           libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox)
 missing=()
 for p in "${packages[@]}"; do

@@ -8,6 +8,7 @@
 
 #include "chaintune/core/error.h"
 #include "commands.h"
+#include "interrupt.h"
 
 namespace chaintune::app {
 
@@ -75,6 +76,9 @@ int main(int argc, char** argv) {
   std::signal(SIGXFSZ, SIG_IGN);
   try {
     return chaintune::app::do_main(argc, argv);
+  } catch (const chaintune::app::Interrupted&) {
+    std::fprintf(stderr, "chaintune: interrupted; nothing written\n");
+    return chaintune::app::kExitInterrupted;
   } catch (const chaintune::InputError& e) {
     std::fprintf(stderr, "chaintune: %s\n", e.what());
     return 2;

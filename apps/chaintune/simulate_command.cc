@@ -6,6 +6,7 @@
 #include "chaintune/io/study_file.h"
 #include "chaintune/sim/simulator.h"
 #include "commands.h"
+#include "interrupt.h"
 #include "progress.h"
 
 namespace chaintune::app {
@@ -16,15 +17,19 @@ int run_simulate(const CommonOptions& o) {
   if (o.out_given) io::OutputSet::check(o.out, o.force);
 
   ProgressLine line("simulate", o.quiet);
+  const InterruptGuard guard;  // Ctrl-C stops the run at its next progress check
   const double horizon = study.simulation.horizon;
   const sim::RunProgress progress = [&](double t) {
-    line.update("t = " + format_number(t) + " of " + format_number(horizon) + " s", t / horizon);
-    return true;
+    char what[96];
+    std::snprintf(what, sizeof what, "t = %.1f of %g s", t, horizon);
+    line.update(what, t / horizon);
+    return !InterruptGuard::interrupted();
   };
 
   if (!o.out_given) {
     const sim::RunSummary run = sim::simulate(study, nullptr, progress);
     line.done();
+    if (InterruptGuard::interrupted()) throw Interrupted();
     std::fputs(io::summary_text(study, run).c_str(), stdout);
     return 0;
   }
@@ -40,6 +45,7 @@ int run_simulate(const CommonOptions& o) {
   };
   const sim::RunSummary run = sim::simulate(study, &log, progress);
   line.done();
+  if (InterruptGuard::interrupted()) throw Interrupted();  // the staging folder is removed
   csv.close();
   out.add("trajectory.csv");
   out.write("study.resolved.toml", io::resolved_study_toml(study));

@@ -1,5 +1,3 @@
-#include <unistd.h>
-
 #include <cstdio>
 
 #include "chaintune/core/error.h"
@@ -8,6 +6,7 @@
 #include "chaintune/io/verify_report.h"
 #include "chaintune/verify/verifier.h"
 #include "commands.h"
+#include "progress.h"
 
 namespace chaintune::app {
 
@@ -15,19 +14,13 @@ int run_verify(const VerifyOptions& o) {
   const io::StudyFile file = io::load_study_file(o.common.study, o.common.sets);
   if (o.common.out_given) io::OutputSet::check(o.common.out, o.common.force);
 
-  const bool tty = ::isatty(STDERR_FILENO) != 0;
-  verify::Progress progress;
-  if (!o.common.quiet) {
-    progress = [tty](const std::string& stage, int done, int total) {
-      if (tty) {
-        std::fprintf(stderr, "\rverify: %s %d/%d", stage.c_str(), done, total);
-        if (done == total) std::fputc('\n', stderr);
-      } else if (done == total) {
-        std::fprintf(stderr, "verify: %s done (%d)\n", stage.c_str(), total);
-      }
-    };
-  }
+  ProgressLine line("verify", o.common.quiet);
+  const verify::Progress progress = [&line](const std::string& stage, int done, int total) {
+    line.update(stage + " " + std::to_string(done) + "/" + std::to_string(total),
+                static_cast<double>(done) / total);
+  };
   const verify::Verification v = verify::verify(file.study, file.verify, progress);
+  line.done();
 
   std::fputs(io::verify_text(v).c_str(), stdout);
   if (o.common.out_given) {

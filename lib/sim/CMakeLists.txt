@@ -1,3 +1,3 @@
 chaintune_module(sim
-  SOURCES src/metrics.cc src/simulator.cc src/study.cc src/nominal_chain.cc
-  DEPS chaintune::control Boost::headers)
+  SOURCES src/batch.cc src/metrics.cc src/simulator.cc src/study.cc src/nominal_chain.cc
+  DEPS chaintune::control Boost::headers TBB::tbb)

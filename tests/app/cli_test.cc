@@ -105,7 +105,8 @@ TEST(Cli, BadInputExitsTwoWithOneLineAndWritesNothing) {
   const fs::path out = temp_dir("bad");
   const Result r = run("simulate " + kPaper + " --set controller.k=0.5 --out " + out.string());
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("controller.k: expected either k or p, q"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--set:1: controller.k: expected a finite number in (-1, 0], got 0.5"),
+            std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_FALSE(fs::exists(out));
 
@@ -178,6 +179,24 @@ TEST(Cli, AWriteErrorLeavesNothingThatLooksWhole) {
   ASSERT_EQ(std::system((sim + " --out " + out.string() + " --force").c_str()), 0);
   EXPECT_NE(read_file(out / "summary.json"), before);
   EXPECT_EQ(listing(out), files);
+  fs::remove_all(parent);
+}
+
+TEST(Cli, ASignalMidRunStopsItAndRemovesItsTemporaryOutputs) {
+  // SIGTERM a run that would take several seconds: it stops at its next progress check,
+  // exits 130 and leaves neither the output folder nor its staging folder.
+  const fs::path parent = temp_dir("signal");
+  fs::create_directories(parent);
+  const fs::path out = parent / "run";
+  const fs::path code = parent / "code";
+  const std::string cmd = "bash -c '" + kBinary + " simulate " + kPaper +
+                          " --set simulation.horizon=2000 --set simulation.log_decimation=1 -q --out " +
+                          out.string() + " 2>/dev/null & pid=$!; sleep 1; kill -TERM $pid; wait $pid; echo $? > " +
+                          code.string() + "'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(read_file(code), "130\n");
+  fs::remove(code);
+  EXPECT_TRUE(listing(parent).empty()) << listing(parent).front();
   fs::remove_all(parent);
 }
 

@@ -142,6 +142,17 @@ TEST(StudyFile, SetOverridesAValueWithTheSameValidation) {
   }
 }
 
+TEST(StudyFile, SettingKReplacesPAndQAndTheOtherWayRound) {
+  // The paper study gives p = 5, q = 7; --set controller.k replaces them (one quantity).
+  const sim::Study s = load_study(kPaper, {"controller.k=-0.2"});
+  EXPECT_EQ(s.gains.k(), -0.2);
+  EXPECT_FALSE(s.gains.has_pq());
+  const sim::Study t = parse_study("[controller]\nk = -0.2\n", "s.toml", {"controller.p=3", "controller.q=5"});
+  EXPECT_DOUBLE_EQ(t.gains.k(), -0.4);
+  EXPECT_EQ(t.gains.p(), 3);
+  expect_error("[controller]\nk = -0.2\np = 5\nq = 7\n", {"either k or p, q"});  // in one file: an error
+}
+
 TEST(StudyFile, ScalarTauMaxAppliesToBothChannels) {
   const sim::Study s = parse_study("[actuator]\ntau_max = 2.5\n", "s.toml");
   EXPECT_EQ(s.tau_max[0], 2.5);
@@ -304,7 +315,7 @@ TEST(StudyFile, KOutsideItsRangeIsAnError) {
 
 TEST(StudyFile, NonPositiveGainIsAnError) {
   expect_error("[controller.sub2]\nl = [1, 0, 1]\n",
-               {"s.toml:2: controller.sub2.l: expected an array of 3 of a finite number > 0s",
+               {"s.toml:2: controller.sub2.l: expected an array of 3 of finite numbers > 0",
                 "entry 1 = 0"});
   expect_error("[controller.sub1]\ndelta = -0.5\n", {"controller.sub1.delta", "got -0.5"});
   expect_error("[controller.sub1]\nbeta = [1, 0]\n", {"controller.sub1.beta"});

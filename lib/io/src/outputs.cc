@@ -22,7 +22,7 @@ namespace chaintune::io {
 namespace fs = std::filesystem;
 
 void OutputSet::check(const std::string& dir, bool force) {
-  if (dir.empty()) throw InputError({"--out", 0, "--out"}, "a folder path", "an empty string");
+  if (dir.empty()) throw InputError("--out: expected a folder path, got an empty string");
   std::error_code ec;
   if (!fs::exists(dir, ec)) return;
   if (!fs::is_directory(dir, ec))

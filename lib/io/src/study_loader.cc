@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "chaintune/control/gains.h"
 #include "chaintune/control/lemma4.h"
 #include "chaintune/io/study_file.h"
 #include "chaintune/sim/nominal_chain.h"
@@ -88,6 +89,15 @@ void apply_override(toml::table& root, const std::string& text) {
     snippet = parse_one("\"" + value + "\"");  // a bare word: --set simulation.mode=continuous
   }
   if (!snippet) throw InputError({"--set", 1, path}, "one TOML value", "'" + value + "'");
+  // k and p, q are one quantity: overriding one form replaces the other the file may give.
+  if (toml::table* c = root["controller"].as_table()) {
+    if (path == "controller.k") {
+      c->erase("p");
+      c->erase("q");
+    } else if (path == "controller.p" || path == "controller.q") {
+      c->erase("k");
+    }
+  }
   merge(root, std::move(*snippet));
 }
 
@@ -129,6 +139,12 @@ sim::SimulationOptions read_simulation(TableReader r) {
     throw InputError(r.where(adaptive ? "max_step" : "substeps"),
                      "at most " + format_number(sim::kMaxSteps) + " integrator steps in the run",
                      format_number(steps));
+  const double scan = o.horizon / std::min(sim::kTargetScanStep, o.control_period);
+  if (!(scan <= model::kMaxScanSamples))
+    throw InputError(r.where("horizon"),
+                     "at most " + format_number(model::kMaxScanSamples) +
+                         " target scan samples (horizon / min(1 ms, control_period))",
+                     format_number(scan));
   if (std::fabs(periods - std::round(periods)) > kWholePeriodsTolerance * periods)
     throw InputError(r.where("horizon"),
                      "a whole number of control periods (" + format_number(o.control_period) +
@@ -355,6 +371,86 @@ verify::Options read_verify(TableReader r) {
   return o;
 }
 
+// [tune.free]: gain names (nested by their dots: sub2.l1 = [lo, hi] is tune.free.sub2.l1) with
+// bounds inside the gain's domain.
+void read_free(TableReader& r, const std::string& prefix,
+               const std::vector<control::GainParameter>& domain, std::vector<tune::FreeParameter>& out) {
+  for (const std::string& key : r.keys()) {
+    const std::string name = prefix.empty() ? key : prefix + "." + key;
+    if (r.is_table(key)) {
+      TableReader sub = r.table(key);
+      read_free(sub, name, domain, out);
+      sub.finish();
+      continue;
+    }
+    const auto it = std::find_if(domain.begin(), domain.end(),
+                                 [&name](const control::GainParameter& g) { return g.name == name; });
+    if (it == domain.end())
+      throw InputError(r.where(key),
+                       "a gain of the study (k, sub1.l1, sub2.l3, sub1.b, sub2.a_c, ...; beta only when "
+                       "given explicitly)",
+                       "unknown gain '" + name + "'");
+    const std::vector<double> b = r.numbers(key, {}, 2, Range::any());
+    if (!(b[0] < b[1]) || !(b[0] > it->lo) || !(b[1] <= it->hi))
+      throw InputError(r.where(key),
+                       "bounds [lo, hi] with lo < hi inside the gain's domain (" + format_number(it->lo) +
+                           ", " + format_number(it->hi) + "]",
+                       "[" + format_number(b[0]) + ", " + format_number(b[1]) + "]");
+    out.push_back({name, b[0], b[1], it->log_scale});
+  }
+}
+
+tune::Options read_tune(TableReader r, const sim::Study& s) {
+  tune::Options o;
+  TableReader free = r.table("free");
+  read_free(free, "", control::gain_parameters(s.gains), o.free);
+  free.finish();
+  if (o.free.empty())
+    throw InputError(r.where("free"), "at least one free gain in [tune.free] (e.g. sub2.l1 = [0.2, 20])",
+                     "none");
+  TableReader adv = r.table("adversary");
+  o.adversary.bound = adv.pair_or_array("bound", o.adversary.bound, Range::non_negative());
+  o.adversary.rate = adv.pair_or_array("rate", o.adversary.rate, Range::non_negative());
+  o.adversary.initial_half_width =
+      adv.pair_or_array("initial_half_width", o.adversary.initial_half_width, Range::non_negative());
+  adv.finish();
+  o.tie_break = r.choice("tie_break", "itae", {"itae", "energy"}) == "itae" ? tune::TieBreak::kItae
+                                                                          : tune::TieBreak::kEnergy;
+  o.tie_break_weight = r.number("tie_break_weight", o.tie_break_weight, Range::non_negative());
+  o.effort = r.choice("effort", "peak", {"peak", "saturate"}) == "peak" ? tune::Effort::kPeak
+                                                                        : tune::Effort::kSaturate;
+  o.max_saturated_fraction =
+      r.number("max_saturated_fraction", o.max_saturated_fraction, Range::closed(0.0, 1.0));
+  Range rate = Range::positive();
+  rate.allow_infinite = true;
+  o.max_torque_variation_rate = r.number("max_torque_variation_rate", o.max_torque_variation_rate, rate);
+  o.theorem_constraints = r.boolean("theorem_constraints", o.theorem_constraints);
+  const std::string g = r.choice("global_algorithm", "direct_l", {"direct_l", "crs2", "isres", "esch"});
+  o.global = g == "direct_l" ? tune::GlobalAlgorithm::kDirectL
+             : g == "crs2"   ? tune::GlobalAlgorithm::kCrs2
+             : g == "isres"  ? tune::GlobalAlgorithm::kIsres
+                             : tune::GlobalAlgorithm::kEsch;
+  o.global_evaluations = static_cast<int>(r.integer("global_evaluations", o.global_evaluations, 0, 1000000));
+  const std::string l = r.choice("local_algorithm", "sbplx", {"none", "sbplx", "neldermead", "bobyqa", "cobyla"});
+  o.local = l == "none"         ? tune::LocalAlgorithm::kNone
+            : l == "sbplx"      ? tune::LocalAlgorithm::kSbplx
+            : l == "neldermead" ? tune::LocalAlgorithm::kNelderMead
+            : l == "bobyqa"     ? tune::LocalAlgorithm::kBobyqa
+                                : tune::LocalAlgorithm::kCobyla;
+  o.local_evaluations = static_cast<int>(r.integer("local_evaluations", o.local_evaluations, 0, 1000000));
+  o.rounds = static_cast<int>(r.integer("rounds", o.rounds, 1, 1000));
+  o.adversary_evaluations =
+      static_cast<int>(r.integer("adversary_evaluations", o.adversary_evaluations, 0, 1000000));
+  o.adversary_tolerance = r.number("adversary_tolerance", o.adversary_tolerance, Range::non_negative());
+  o.adversary_switches = static_cast<int>(r.integer("adversary_switches", o.adversary_switches, 1, 64));
+  o.adversary_components =
+      static_cast<int>(r.integer("adversary_components", o.adversary_components, 1, 16));
+  o.seed = static_cast<unsigned long>(r.integer("seed", static_cast<long>(o.seed), 0, std::numeric_limits<long>::max()));
+  r.finish();
+  o.validate();
+  return o;
+}
+
 StudyFile read_study(const toml::table& root_table, const std::string& name,
                      const std::string& base_dir) {
   TableReader root(&root_table, "", name);
@@ -389,6 +485,7 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
       met.number("sliding_band_periods", s.metrics.sliding_band_periods, Range::positive());
   met.finish();
   file.verify = read_verify(root.table("verify"));
+  if (root.has("tune")) file.tune = read_tune(root.table("tune"), s);
   root.finish();
 
   check_target(s, target);

@@ -133,7 +133,11 @@ toml::table verify_table(const verify::Options& v) {
 
 }  // namespace
 
-std::string resolved_study_toml(const sim::Study& s) { return resolved_study_toml(StudyFile{s, {}}); }
+std::string resolved_study_toml(const sim::Study& s) {
+  StudyFile f;
+  f.study = s;
+  return resolved_study_toml(f);
+}
 
 std::string resolved_study_toml(const StudyFile& file) {
   const sim::Study& s = file.study;

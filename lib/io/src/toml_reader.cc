@@ -66,6 +66,12 @@ bool TableReader::is_number(std::string_view key) const {
   return n != nullptr && (n->is_floating_point() || n->is_integer());
 }
 
+bool TableReader::is_table(std::string_view key) const {
+  if (table_ == nullptr) return false;
+  const toml::node* n = table_->get(key);
+  return n != nullptr && n->is_table();
+}
+
 bool TableReader::has(std::string_view key) const {
   return table_ != nullptr && table_->contains(key);
 }
@@ -148,7 +154,11 @@ std::optional<std::vector<double>> TableReader::optional_numbers(std::string_vie
   const toml::node* n = get(key);
   if (n == nullptr) return std::nullopt;
   const std::string count = size < 0 ? "an array" : "an array of " + std::to_string(size);
-  const std::string expected = count + " of " + range.describe() + "s";
+  // "a finite number > 0" -> "finite numbers > 0"
+  std::string each = range.describe();
+  if (each.rfind("a ", 0) == 0) each.erase(0, 2);
+  if (const auto at = each.find("number"); at != std::string::npos) each.insert(at + 6, "s");
+  const std::string expected = count + " of " + each;
   auto a = n->as_array();
   if (!a) throw InputError(where_node(*n, key), expected, describe_node(*n));
   if ((size >= 0 && a->size() != static_cast<std::size_t>(size)) || a->empty())
@@ -185,6 +195,13 @@ TableReader TableReader::table(std::string_view key) {
   auto t = n->as_table();
   if (!t) throw InputError(where_node(*n, key), "a table", describe_node(*n));
   return TableReader(t, child_path(key), file_);
+}
+
+std::vector<std::string> TableReader::keys() const {
+  std::vector<std::string> out;
+  if (table_ == nullptr) return out;
+  for (const auto& [k, node] : *table_) out.emplace_back(k.str());
+  return out;
 }
 
 void TableReader::finish() const {

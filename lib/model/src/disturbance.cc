@@ -192,4 +192,21 @@ std::string_view Disturbance::type_name() const {
   return std::visit(Names{}, spec_);
 }
 
+Disturbance triangle_wave(double bound, double rate, double horizon) {
+  require(finite_positive(bound) && finite_positive(rate), "triangle.bound",
+          "a finite bound and rate > 0", format_number(bound) + " and " + format_number(rate));
+  require(finite_positive(horizon), "triangle.horizon", "a finite horizon > 0", format_number(horizon));
+  SlopeLimitedDisturbance sl;
+  sl.rate = rate;
+  sl.bound = bound;
+  const double half_period = std::max(2.0 * bound / rate, horizon / kMaxTriangleSwitches);
+  const double first = half_period / 2.0;
+  const auto count = static_cast<std::size_t>(std::ceil((horizon - first) / half_period));
+  for (std::size_t j = 0; j < count; ++j) {
+    const double t = first + static_cast<double>(j) * half_period;
+    if (t < horizon) sl.switch_times.push_back(t);
+  }
+  return Disturbance(sl);
+}
+
 }  // namespace chaintune::model

@@ -23,7 +23,7 @@ double norm_inf(std::initializer_list<double> v) {
 }
 
 // How a run ended.
-enum class Ending { kCompleted, kDiverged, kIntegrationFailed, kStopped };
+enum class Ending { kCompleted, kDiverged, kIntegrationFailed, kStopped, kGaveUp };
 
 // Accumulates the metrics of one run online: nothing is stored per sample.
 class MetricsAccumulator {
@@ -75,11 +75,15 @@ class MetricsAccumulator {
     first_ = false;
   }
 
+  // Both subsystems inside their bands at the last sample added.
+  [[nodiscard]] bool both_inside() const { return settle_[0].inside() && settle_[1].inside(); }
+
   RunSummary finish(double t_end, Ending ending) {
     summary_.t_end = t_end;
     summary_.diverged = ending == Ending::kDiverged;
     summary_.integration_failed = ending == Ending::kIntegrationFailed;
     summary_.stopped = ending == Ending::kStopped;
+    summary_.gave_up = ending == Ending::kGaveUp;
     if (summary_.diverged) summary_.diverged_at = t_end;
     const bool whole = ending == Ending::kCompleted;  // a run cut short has not settled
     for (std::size_t i = 0; i < 2; ++i) {
@@ -230,8 +234,10 @@ bool stop_requested(const RunProgress& progress, long k, double t) {
   return progress && k > 0 && k % kProgressStride == 0 && !progress(t);
 }
 
-RunSummary run_sampled(const Study& s, const control::Controller& prototype, TrajectoryLog* log,
-                       const RunProgress& progress) {
+RunSummary run_sampled(const Study& s, const control::Controller& prototype,
+                       const RunControl& control) {
+  TrajectoryLog* log = control.log;
+  const RunProgress& progress = control.progress;
   const SimulationOptions& o = s.simulation;
   const double period = o.control_period;
   const long n = std::lround(o.horizon / period);
@@ -253,6 +259,7 @@ RunSummary run_sampled(const Study& s, const control::Controller& prototype, Tra
     if (!finite_and_bounded(tau.data(), 2, INFINITY)) return metrics.finish(t, Ending::kDiverged);
     metrics.add(t, in.z, u, tau, eps, period);
     if (k % o.log_decimation == 0) log_row(log, in, u, tau, eps);
+    if (t > control.give_up_after && !metrics.both_inside()) return metrics.finish(t, Ending::kGaveUp);
     sys.tau1 = tau[0];
     sys.tau2 = tau[1];
     if (!advance_plant(s, sys, x.v, t, period)) return metrics.finish(t, Ending::kIntegrationFailed);
@@ -295,7 +302,9 @@ struct ContinuousLoop {
 };
 
 RunSummary run_continuous(const Study& s, const control::Controller& prototype,
-                          TrajectoryLog* log, const RunProgress& progress) {
+                          const RunControl& control) {
+  TrajectoryLog* log = control.log;
+  const RunProgress& progress = control.progress;
   const SimulationOptions& o = s.simulation;
   const long n = std::lround(o.horizon / o.control_period) * o.substeps;
   const double h = o.control_period / o.substeps;
@@ -319,6 +328,7 @@ RunSummary run_continuous(const Study& s, const control::Controller& prototype,
     metrics.add(t, in.z, u, tau, eps, last ? 0.0 : h);
     if (last || k % decimation == 0) log_row(log, in, u, tau, eps);
     if (last) return metrics.finish(t, Ending::kCompleted);
+    if (t > control.give_up_after && !metrics.both_inside()) return metrics.finish(t, Ending::kGaveUp);
     stepper.do_step(loop, x, t, h);
     if (!finite_and_bounded(x.data(), 5 + loop.nc, o.divergence_limit))
       return metrics.finish(t + h, Ending::kDiverged);
@@ -327,18 +337,26 @@ RunSummary run_continuous(const Study& s, const control::Controller& prototype,
 
 }  // namespace
 
+RunSummary simulate(const Study& study, const control::Controller& controller,
+                    const RunControl& control) {
+  validate(study);
+  if (study.simulation.mode == Mode::kContinuous) return run_continuous(study, controller, control);
+  return run_sampled(study, controller, control);
+}
+
+RunSummary simulate(const Study& study, const RunControl& control) {
+  validate(study);  // before the controller is built from the gains
+  const control::Theorem5Controller controller(study.gains, study.controller_options());
+  return simulate(study, controller, control);
+}
+
 RunSummary simulate(const Study& study, const control::Controller& controller, TrajectoryLog* log,
                     const RunProgress& progress) {
-  validate(study);
-  if (study.simulation.mode == Mode::kContinuous)
-    return run_continuous(study, controller, log, progress);
-  return run_sampled(study, controller, log, progress);
+  return simulate(study, controller, RunControl{log, progress});
 }
 
 RunSummary simulate(const Study& study, TrajectoryLog* log, const RunProgress& progress) {
-  validate(study);  // before the controller is built from the gains
-  const control::Theorem5Controller controller(study.gains, study.controller_options());
-  return simulate(study, controller, log, progress);
+  return simulate(study, RunControl{log, progress});
 }
 
 }  // namespace chaintune::sim
@@ -366,6 +384,14 @@ std::vector<std::string> diagnose(const Study& study, const RunSummary& run) {
                   "(tolerances abs %.3g, rel %.3g): the run ended there, unsettled",
                   kMaxAdaptiveStepsPerPeriod, run.t_end, study.simulation.abs_tol,
                   study.simulation.rel_tol);
+    w.emplace_back(b);
+    return w;
+  }
+  if (run.gave_up) {
+    std::snprintf(b, sizeof b,
+                  "the run was given up at t = %.6g s with a subsystem still outside its band "
+                  "(it cannot settle before then)",
+                  run.t_end);
     w.emplace_back(b);
     return w;
   }

@@ -10,9 +10,6 @@ namespace chaintune::sim {
 
 namespace {
 
-// Target scan step for target_bounds(): at most this, and at most one control period.
-constexpr double kTargetScanStep = 1e-3;  // s
-
 void require(bool ok, const char* field, const std::string& expected, double got) {
   if (!ok) throw InputError({"<study>", 0, field}, expected, format_number(got));
 }
@@ -41,6 +38,11 @@ void validate(const Study& s) {
   // Counts are range-checked as floats first: beyond these they would overflow or never end.
   require(periods <= kMaxControlPeriods, "simulation.horizon",
           "at most " + format_number(kMaxControlPeriods) + " control periods", periods);
+  require(o.horizon / std::min(kTargetScanStep, o.control_period) <= model::kMaxScanSamples,
+          "simulation.horizon",
+          "at most " + format_number(model::kMaxScanSamples) +
+              " target scan samples (horizon / min(1 ms, control_period))",
+          o.horizon / std::min(kTargetScanStep, o.control_period));
   require(std::fabs(periods - std::round(periods)) <= 1e-9 * periods, "simulation.horizon",
           "a whole number of control periods", o.horizon);
   require(o.substeps >= 1, "simulation.substeps", ">= 1", o.substeps);

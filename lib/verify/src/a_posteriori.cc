@@ -56,13 +56,8 @@ std::vector<LabelledRun> posterior_runs(const sim::Study& study, const Options& 
     for (int i = 0; i < 2; ++i) {
       const model::Disturbance& d = i == 0 ? study.d1 : study.d2;
       if (!(d.sup_abs() > 0.0 && d.sup_rate() > 0.0)) continue;
-      model::SlopeLimitedDisturbance sl;
-      sl.rate = d.sup_rate();
-      sl.bound = d.sup_abs();
-      const double half_period = 2.0 * sl.bound / sl.rate;
-      for (double t = sl.bound / sl.rate; t < study.simulation.horizon; t += half_period)
-        sl.switch_times.push_back(t);
-      (i == 0 ? s.d1 : s.d2) = model::Disturbance(sl);
+      (i == 0 ? s.d1 : s.d2) =
+          model::triangle_wave(d.sup_abs(), d.sup_rate(), study.simulation.horizon);
       any = true;
     }
     if (any) plan.emplace_back("d slope-limited at the stated bounds", s);

@@ -47,7 +47,10 @@ std::vector<Check> a_priori_checks(const sim::Study& s) {
       c.status = pass_if(odd && p < q);
       c.value = static_cast<double>(p) / static_cast<double>(q);
       c.detail = "p = " + std::to_string(p) + ", q = " + std::to_string(q) +
-                 (odd ? " are odd" : ": Lemma 4 needs odd p, q") + ", k = p/q - 1";
+                 (!odd      ? ": Lemma 4 needs odd p, q"
+                  : p >= q  ? " are odd, but Lemma 4 needs p < q (p = q gives k = 0)"
+                            : " are odd") +
+                 ", k = p/q - 1";
     } else {
       c.status = Status::kInfo;
       c.detail = "k given directly (not as odd p/q); sig(x)^a makes any real exponent valid";

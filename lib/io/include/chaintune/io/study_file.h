@@ -6,7 +6,10 @@
 #include <string_view>
 #include <vector>
 
+#include <optional>
+
 #include "chaintune/sim/study.h"
+#include "chaintune/tune/options.h"
 #include "chaintune/verify/verifier.h"
 
 namespace chaintune::io {
@@ -15,6 +18,7 @@ namespace chaintune::io {
 struct StudyFile {
   sim::Study study;
   verify::Options verify;  // [verify]
+  std::optional<tune::Options> tune;  // [tune], when the file has one
 };
 
 [[nodiscard]] StudyFile load_study_file(const std::string& path,

@@ -71,9 +71,14 @@ class TableReader {
     return pair_or_array(key, fb, range);
   }
   [[nodiscard]] bool is_number(std::string_view key) const;
+  [[nodiscard]] bool is_table(std::string_view key) const;
 
   // A sub-table (null reader if absent). A non-table value there is an error.
   [[nodiscard]] TableReader table(std::string_view key);
+
+  // The keys of this table, in file order (none for an absent table); reading them is up to
+  // the caller (number(), table(), ...).
+  [[nodiscard]] std::vector<std::string> keys() const;
 
   // Throws InputError for the first key that was never read.
   void finish() const;

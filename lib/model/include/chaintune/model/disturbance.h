@@ -82,4 +82,11 @@ class Disturbance {
   double sup_abs_ = 0.0, sup_rate_ = 0.0;
 };
 
+// A triangle wave sweeping +-bound at +-rate over [0, horizon]: the slope-limited signal at the
+// stated bounds (bound, rate > 0). Its half period is 2 bound / rate; when that would make
+// more than kMaxTriangleSwitches switches, the half period is stretched to horizon /
+// kMaxTriangleSwitches (a slower wave, still inside the class), so the count stays bounded.
+inline constexpr double kMaxTriangleSwitches = 1e5;
+[[nodiscard]] Disturbance triangle_wave(double bound, double rate, double horizon);
+
 }  // namespace chaintune::model

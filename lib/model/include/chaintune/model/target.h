@@ -91,6 +91,6 @@ struct TargetBounds {
 };
 // Throws InputError when horizon / dt exceeds kMaxScanSamples (or either is not finite and > 0).
 [[nodiscard]] TargetBounds scan_target(const Target& target, double horizon, double dt);
-inline constexpr double kMaxScanSamples = 1e9;
+inline constexpr double kMaxScanSamples = 1e8;
 
 }  // namespace chaintune::model

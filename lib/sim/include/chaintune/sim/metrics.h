@@ -18,6 +18,8 @@ class SettlingTracker {
   [[nodiscard]] std::optional<double> settling_time() const {
     return inside_ ? std::optional<double>(entered_) : std::nullopt;
   }
+  // Inside the band at the last sample added.
+  [[nodiscard]] bool inside() const { return inside_; }
 
  private:
   double tol_;

@@ -3,6 +3,7 @@
 // sampled-data loop (default) or in continuous time.
 
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,10 +48,25 @@ struct RunSummary {
   // (a stiff or unreachable tolerance): the run ended there, at t_end.
   bool integration_failed = false;
   bool stopped = false;  // the progress callback asked to stop; the run ended at t_end
+  // Given up at t_end > RunControl::give_up_after with a subsystem still outside its band:
+  // its settling time is known to exceed t_end (reported as not settled).
+  bool gave_up = false;
   double t_end = 0.0;                 // s, time the run reached
   long samples = 0;                   // control samples (or fixed steps in continuous mode)
   double tolerance = 0.0;
 };
+
+// What a caller may attach to a run: a log, a progress callback (which can stop it), and a time
+// after which a run still outside its band is given up (BatchOptions::give_up_after).
+struct RunControl {
+  TrajectoryLog* log = nullptr;
+  RunProgress progress;
+  double give_up_after = std::numeric_limits<double>::infinity();
+};
+
+[[nodiscard]] RunSummary simulate(const Study& study, const control::Controller& controller,
+                                  const RunControl& control);
+[[nodiscard]] RunSummary simulate(const Study& study, const RunControl& control);
 
 // Runs one closed loop. `controller` is a prototype: it is cloned, never changed, so one
 // prototype may serve many concurrent runs. With `log` null the run is summary-only and

@@ -27,6 +27,10 @@ enum class Integrator { kRk4, kDopri5, kRk78 };
 inline constexpr double kMaxControlPeriods = 1e8;
 inline constexpr double kMaxSteps = 1e9;
 inline constexpr long kMaxAdaptiveStepsPerPeriod = 100000;
+// Target scan step for Study::target_bounds(): at most this, and at most one control period;
+// the scan (horizon / step samples) must stay within model::kMaxScanSamples.
+inline constexpr double kTargetScanStep = 1e-3;  // s
+
 // dopri5 / rk78 tolerances below this ask for more than double precision can give.
 inline constexpr double kMinTolerance = 1e-14;
 

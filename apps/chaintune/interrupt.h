@@ -1,0 +1,25 @@
+#pragma once
+// While an InterruptGuard lives, SIGINT and SIGTERM set a flag instead of ending the process:
+// a long computation asks interrupted() at its progress checks, stops, and its temporary
+// outputs are removed on the way out (exit 130). A second signal ends the process at once.
+
+#include <stdexcept>
+
+namespace chaintune::app {
+
+class InterruptGuard {
+ public:
+  InterruptGuard();
+  ~InterruptGuard();
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+  [[nodiscard]] static bool interrupted();
+};
+
+// Thrown by a command that stopped on a signal; main() maps it to exit code 130.
+struct Interrupted : std::runtime_error {
+  Interrupted() : std::runtime_error("interrupted") {}
+};
+constexpr int kExitInterrupted = 130;
+
+}  // namespace chaintune::app

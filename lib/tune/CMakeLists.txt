@@ -1,0 +1,4 @@
+chaintune_module(tune
+  SOURCES src/lower_bound.cc src/objective.cc src/options.cc src/scenario.cc src/search.cc
+          src/tuner.cc
+  DEPS chaintune::verify NLopt::nlopt_cxx)

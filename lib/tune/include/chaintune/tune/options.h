@@ -1,0 +1,77 @@
+#pragma once
+// The tuning problem of a [tune] section: which gains are free and within which bounds, the
+// disturbance class the worst case is sought in, the objective, the effort and theorem
+// constraints, and the budgets of the outer (gains) and inner (adversary) searches.
+
+#include <array>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace chaintune::tune {
+
+// One free gain: a name of the flat view (control::gain_parameters) and its search bounds.
+struct FreeParameter {
+  std::string name;  // "k", "sub1.l1", "sub2.a_b", ...
+  double lo = 0.0, hi = 0.0;
+  bool log_scale = false;  // from the flat view: positive gains are searched in log scale
+};
+
+// The class W is drawn from, stated by its bounds (Assumption 1).
+struct DisturbanceClass {
+  std::array<double, 2> bound{0.1, 0.1};  // sup|d1|, sup|d2| (>= 0)
+  std::array<double, 2> rate{0.1, 0.1};   // sup|d1'|, sup|d2'| (>= 0)
+  std::array<double, 5> initial_half_width{0.5, 0.5, 0.5, 0.5, 0.5};  // box around [initial]
+};
+
+enum class TieBreak { kItae, kEnergy };
+enum class Effort {
+  kPeak,      // no saturation in the loop; peak |tau_i| <= tau_max_i on every scenario
+  kSaturate,  // saturation at tau_max in the loop; saturated fraction <= max_saturated_fraction
+};
+enum class GlobalAlgorithm { kDirectL, kCrs2, kIsres, kEsch };
+enum class LocalAlgorithm { kNone, kSbplx, kNelderMead, kBobyqa, kCobyla };
+
+struct Options {
+  std::vector<FreeParameter> free;  // at least one
+  DisturbanceClass adversary;
+
+  // Objective: worst cost over W (settling time, or a graded penalty when not settled) plus
+  // tie_break_weight times the mean tie-break metric over W (ITAE in m s^2 or energy).
+  TieBreak tie_break = TieBreak::kItae;
+  double tie_break_weight = 1e-4;  // >= 0
+
+  Effort effort = Effort::kPeak;
+  double max_saturated_fraction = 0.05;  // in [0, 1], with effort = saturate
+  // Cap on the torque's total variation per second, sum |tau_i(t_k) - tau_i(t_{k-1})| / T
+  // (chattering); infinity = no cap.
+  double max_torque_variation_rate = std::numeric_limits<double>::infinity();
+  // Theorem 5's and Lemma 4's conditions as constraints: a priori for the class, and
+  // b_i max|tau_ir| <= a_ib on W. Off: the search may leave the theorem (the outputs say so).
+  bool theorem_constraints = true;
+
+  GlobalAlgorithm global = GlobalAlgorithm::kDirectL;
+  int global_evaluations = 120;  // >= 0 per round
+  LocalAlgorithm local = LocalAlgorithm::kSbplx;
+  int local_evaluations = 60;  // >= 0 per round
+
+  int rounds = 3;                   // outer-approximation rounds (>= 1)
+  int adversary_evaluations = 60;   // inner search budget per round and family (>= 0)
+  double adversary_tolerance = 0.05;  // s: stop when the inner search raises the worst case less
+  int adversary_switches = 4;       // free switching times per channel (slope-limited family)
+  int adversary_components = 2;     // sinusoids per channel (multisine family)
+
+  unsigned long seed = 1;  // NLopt's random algorithms and nothing else
+  int threads = 0;         // 0 = every core; results do not depend on it
+  double max_time = 0.0;   // s of wall time; 0 = no limit
+
+  // Throws InputError naming the key (tune.free, tune.adversary.bound, ...).
+  void validate() const;
+};
+
+[[nodiscard]] const char* to_string(GlobalAlgorithm a);
+[[nodiscard]] const char* to_string(LocalAlgorithm a);
+[[nodiscard]] const char* to_string(TieBreak t);
+[[nodiscard]] const char* to_string(Effort e);
+
+}  // namespace chaintune::tune

@@ -1,0 +1,81 @@
+#pragma once
+// Min-max gain search (outer approximation): minimise the worst cost over a scenario set W,
+// then let an adversarial search look for a worse scenario inside the disturbance class; add
+// it to W and search again, until the adversary no longer raises the worst case by more than
+// a tolerance, the rounds are used, the time limit passes or the caller stops it. The best
+// point found is kept throughout and always returned.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "chaintune/sim/study.h"
+#include "chaintune/tune/lower_bound.h"
+#include "chaintune/tune/objective.h"
+#include "chaintune/tune/options.h"
+#include "chaintune/tune/scenario.h"
+
+namespace chaintune::tune {
+
+// One row of history.csv: an evaluation of gains on W, or of a scenario by the adversary.
+struct HistoryRow {
+  int evaluation = 0;
+  int round = 0;
+  std::string phase;               // "start", "search", "adversary <family>", "final"
+  std::vector<double> parameters;  // the free gains (search) or empty (adversary)
+  double objective = 0.0;          // search: penalised objective; adversary: scenario cost
+  double worst_cost = 0.0;
+  bool feasible = false;
+  double violation = 0.0;
+  double best_worst_cost = 0.0;  // the incumbent's worst cost after this evaluation
+  std::size_t w_size = 0;
+  double elapsed = 0.0;  // s
+};
+
+struct Progress {
+  std::string stage;  // "search", "adversary", ...
+  int round = 0;
+  int evaluations = 0;
+  double best_worst_cost = 0.0;
+  bool best_feasible = false;
+  std::size_t w_size = 0;
+  double elapsed = 0.0;
+};
+
+struct Callbacks {
+  std::function<void(const Progress&)> progress;
+  std::function<bool()> stop;  // true = stop now (the best point so far is returned)
+};
+
+struct TuneResult {
+  std::vector<std::string> names;          // the free gains, in [tune.free] order
+  std::vector<double> best_values, start_values;
+  control::Theorem5Gains best, start;
+  Evaluation best_eval, start_eval;  // both on the final W, every run to the horizon
+  std::vector<Scenario> w;           // the final W (deterministic start, then adversaries)
+  LowerBound lower_bound;
+  std::vector<HistoryRow> history;
+  std::vector<double> adversary_gain;  // per round: how much the adversary raised the worst cost
+  int evaluations = 0;                 // simulated candidate and adversary evaluations
+  int rounds = 0;
+  double wall_time = 0.0;  // s
+  std::string termination;  // "converged", "rounds", "time limit", "stopped"
+  std::string message;      // a sentence for a person
+  bool theorem_constraints = true;
+};
+
+// Throws InputError for a problem that cannot be posed: an infinite tau_max, a free name that
+// is not a gain of the study, bounds outside the gain's domain, the study's own disturbance
+// outside the class. Expected outcomes (no feasible point, budget used) are in the result.
+[[nodiscard]] TuneResult tune(const sim::Study& study, const Options& options,
+                              const Callbacks& callbacks = {});
+
+// The gains with the free parameters set from values (not the search's log scale).
+[[nodiscard]] control::Theorem5Gains with_values(const control::Theorem5Gains& gains,
+                                                 const std::vector<FreeParameter>& free,
+                                                 const std::vector<double>& values);
+
+// Checks what tune() needs of the study and the options together (see tune()).
+void validate_problem(const sim::Study& study, const Options& options);
+
+}  // namespace chaintune::tune

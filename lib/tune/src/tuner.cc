@@ -1,0 +1,227 @@
+#include "chaintune/tune/tuner.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "chaintune/control/gains.h"
+#include "chaintune/core/error.h"
+#include "chaintune/tune/search.h"
+
+namespace chaintune::tune {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Share of the adversary's budget for its global phase (random population); the rest polishes
+// the best scenario locally.
+constexpr double kAdversaryGlobalShare = 2.0 / 3.0;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Search coordinates: log(value) for log-scale gains, the value otherwise.
+double to_x(const FreeParameter& p, double value) { return p.log_scale ? std::log(value) : value; }
+double from_x(const FreeParameter& p, double x) { return p.log_scale ? std::exp(x) : x; }
+
+// A candidate and its evaluation; feasible beats infeasible, then the lower objective.
+struct Incumbent {
+  control::Theorem5Gains gains;
+  std::vector<double> values;
+  Evaluation eval;
+  [[nodiscard]] bool beaten_by(const Evaluation& e) const {
+    if (!e.complete && e.simulated) return false;  // given up: it cannot beat this
+    if (e.feasible() != eval.feasible()) return e.feasible();
+    return e.objective < eval.objective;
+  }
+  // Runs of a candidate may be given up once they pass this (only against a feasible one).
+  [[nodiscard]] double give_up_after() const { return eval.feasible() ? eval.worst_cost : kInf; }
+};
+
+}  // namespace
+
+control::Theorem5Gains with_values(const control::Theorem5Gains& gains,
+                                   const std::vector<FreeParameter>& free,
+                                   const std::vector<double>& values) {
+  control::Theorem5Gains g = gains;
+  for (std::size_t i = 0; i < free.size(); ++i) control::set_gain(g, free[i].name, values[i]);
+  return g;
+}
+
+void validate_problem(const sim::Study& study, const Options& o) {
+  o.validate();
+  sim::validate(study);
+  for (int i = 0; i < 2; ++i)
+    if (!std::isfinite(study.tau_max[i]))
+      throw InputError({"", 0, "actuator.tau_max"},
+                       "finite torque limits for tune (without one, larger gains are always faster)",
+                       format_number(study.tau_max[i]));
+  const auto domain = control::gain_parameters(study.gains);
+  for (const FreeParameter& p : o.free) {
+    const auto it = std::find_if(domain.begin(), domain.end(),
+                                 [&p](const control::GainParameter& g) { return g.name == p.name; });
+    if (it == domain.end())
+      throw InputError({"", 0, "tune.free." + p.name},
+                       "a gain of the study (k, sub1.l1, sub2.l3, sub1.b, sub2.a_c, ...; beta only "
+                       "when given explicitly)",
+                       "unknown gain '" + p.name + "'");
+    if (!(p.lo > it->lo && p.hi <= it->hi))
+      throw InputError({"", 0, "tune.free." + p.name},
+                       "bounds inside the gain's domain (" + format_number(it->lo) + ", " +
+                           format_number(it->hi) + "]",
+                       "[" + format_number(p.lo) + ", " + format_number(p.hi) + "]");
+    if (std::count_if(o.free.begin(), o.free.end(), [&p](const FreeParameter& q) { return q.name == p.name; }) > 1)
+      throw InputError({"", 0, "tune.free." + p.name}, "each gain once", "twice");
+  }
+  require_inside(study, o.adversary);
+}
+
+TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb) {
+  validate_problem(study, o);
+  const Clock::time_point t0 = Clock::now();
+  TuneResult result;
+  result.theorem_constraints = o.theorem_constraints;
+  result.start = study.gains;
+  for (const FreeParameter& p : o.free) {
+    result.names.push_back(p.name);
+    result.start_values.push_back(control::get_gain(study.gains, p.name));
+  }
+  result.w = deterministic_scenarios(study, o.adversary);
+  std::vector<Scenario>& w = result.w;
+
+  std::vector<double> lo, hi, x_start;
+  for (std::size_t i = 0; i < o.free.size(); ++i) {
+    const FreeParameter& p = o.free[i];
+    lo.push_back(to_x(p, p.lo));
+    hi.push_back(to_x(p, p.hi));
+    x_start.push_back(std::clamp(to_x(p, result.start_values[i]), lo.back(), hi.back()));
+  }
+  auto values_of = [&](std::span<const double> x) {
+    std::vector<double> v(x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) v[i] = from_x(o.free[i], x[i]);
+    return v;
+  };
+
+  SearchOptions search;
+  search.global = o.global;
+  search.global_evaluations = o.global_evaluations;
+  search.local = o.local;
+  search.local_evaluations = o.local_evaluations;
+  search.seed = o.seed;
+  if (o.max_time > 0.0)
+    search.deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.max_time));
+
+  auto report = [&](const std::string& stage, int round, const Incumbent& inc) {
+    if (!cb.progress) return;
+    cb.progress({stage, round, result.evaluations, inc.eval.worst_cost, inc.eval.feasible(), w.size(),
+                 seconds_since(t0)});
+  };
+  auto record = [&](const std::string& phase, int round, std::vector<double> params, const Evaluation& e,
+                    const Incumbent& inc) {
+    result.history.push_back({result.evaluations, round, phase, std::move(params), e.objective,
+                              e.worst_cost, e.feasible(), e.violation(), inc.eval.worst_cost, w.size(),
+                              seconds_since(t0)});
+  };
+
+  // The start (clamped into the bounds) is the first incumbent.
+  Incumbent inc;
+  inc.values = values_of(x_start);
+  inc.gains = with_values(study.gains, o.free, inc.values);
+  inc.eval = evaluate(study, inc.gains, w, o, kInf);
+  ++result.evaluations;
+  record("start", 0, inc.values, inc.eval, inc);
+  std::string termination = "rounds";
+  std::string why;
+
+  for (int round = 1; round <= o.rounds; ++round) {
+    result.rounds = round;
+    // Outer search on the current W.
+    const SearchObjective f = [&](std::span<const double> x) {
+      const std::vector<double> v = values_of(x);
+      const control::Theorem5Gains g = with_values(study.gains, o.free, v);
+      const Evaluation e = evaluate(study, g, w, o, inc.give_up_after());
+      ++result.evaluations;
+      if (inc.beaten_by(e)) inc = {g, v, e};
+      record("search", round, v, e, inc);
+      report("search", round, inc);
+      return e.objective;
+    };
+    std::vector<double> x0(o.free.size());
+    for (std::size_t i = 0; i < x0.size(); ++i) x0[i] = to_x(o.free[i], inc.values[i]);
+    const SearchSummary outer = minimize(f, x0, lo, hi, search, cb.stop);
+    if (outer.termination != Termination::kBudget) {
+      termination = to_string(outer.termination);
+      break;
+    }
+    // Inner search: a worse scenario for the incumbent, inside the class.
+    double worst_found = -kInf;
+    Scenario worst_scenario;
+    bool stopped = false;
+    for (Family family : {Family::kSlopeLimited, Family::kMultisine}) {
+      AdversarySpace space;
+      space.family = family;
+      space.cls = o.adversary;
+      space.center = study.initial;
+      space.horizon = study.simulation.horizon;
+      space.switches = o.adversary_switches;
+      space.components = o.adversary_components;
+      const sim::Study base = simulated_study(study, inc.gains, o);
+      const std::string label = "adversary " + std::to_string(round) + " (" + to_string(family) + ")";
+      const SearchObjective g = [&](std::span<const double> theta) {
+        const Scenario sc = space.scenario(theta, label);
+        const sim::RunSummary run = sim::simulate(apply(base, sc));
+        const double cost = scenario_cost(run, study.simulation.horizon);
+        ++result.evaluations;
+        Evaluation e;
+        e.objective = e.worst_cost = cost;
+        record(std::string("adversary ") + to_string(family), round, {}, e, inc);
+        report("adversary", round, inc);
+        return -cost;  // maximise the cost
+      };
+      SearchOptions adv = search;
+      adv.global = GlobalAlgorithm::kCrs2;
+      adv.global_evaluations = static_cast<int>(kAdversaryGlobalShare * o.adversary_evaluations);
+      adv.local = LocalAlgorithm::kSbplx;
+      adv.local_evaluations = o.adversary_evaluations - adv.global_evaluations;
+      const std::vector<double> unit_lo(space.dimension(), 0.0), unit_hi(space.dimension(), 1.0);
+      std::vector<double> center(space.dimension(), 0.5);
+      const SearchSummary inner = minimize(g, center, unit_lo, unit_hi, adv, cb.stop);
+      if (-inner.best_value > worst_found) {
+        worst_found = -inner.best_value;
+        worst_scenario = space.scenario(inner.best_x, label);
+      }
+      if (inner.termination != Termination::kBudget) {
+        termination = to_string(inner.termination);
+        stopped = true;
+        break;
+      }
+    }
+    if (stopped) break;
+    const double gain = worst_found - inc.eval.worst_cost;
+    result.adversary_gain.push_back(gain);
+    if (gain <= o.adversary_tolerance) {
+      termination = "converged";
+      why = "the adversary raised the worst case by " + format_number(gain) + " s, within " +
+            format_number(o.adversary_tolerance) + " s";
+      break;
+    }
+    w.push_back(worst_scenario);
+    inc.eval = evaluate(study, inc.gains, w, o, kInf);  // the incumbent on the grown W
+    ++result.evaluations;
+    record("search", round, inc.values, inc.eval, inc);
+  }
+
+  // Both designs on the final W, every run to the horizon.
+  result.best = inc.gains;
+  result.best_values = inc.values;
+  result.best_eval = evaluate(study, inc.gains, w, o, kInf);
+  result.start_eval = evaluate(study, study.gains, w, o, kInf);
+  result.lower_bound = subsystem1_lower_bound(study, w, o.adversary);
+  result.termination = termination;
+  result.wall_time = seconds_since(t0);
+  result.message = why.empty() ? "search ended: " + termination : why;
+  if (!result.best_eval.feasible()) result.message += "; no candidate met every constraint";
+  return result;
+}
+
+}  // namespace chaintune::tune
