@@ -2,6 +2,7 @@
 // Subcommands of the chaintune executable: each parses into an options struct and calls one
 // library entry point (the apps are thin).
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,5 +32,13 @@ struct VerifyOptions {
 // Exit code 3 of `verify --strict` when the verdict fails.
 constexpr int kExitVerdictFailed = 3;
 int run_verify(const VerifyOptions& o);
+
+struct TuneOptions {
+  CommonOptions common;              // --out is required
+  std::optional<unsigned long> seed;  // --seed S
+  std::optional<int> threads;         // --threads T
+  std::optional<double> max_time;     // --max-time SEC
+};
+int run_tune(const TuneOptions& o);
 
 }  // namespace chaintune::app

@@ -28,7 +28,7 @@ namespace {
 
 int do_main(int argc, char** argv) {
   CLI::App app{"chaintune: finite-time switching tracking control of extended chained-form "
-               "systems (simulate, verify)"};
+               "systems (simulate, verify, tune)"};
   app.set_version_flag("--version", CHAINTUNE_VERSION);
   app.require_subcommand(1);
 
@@ -50,6 +50,21 @@ int do_main(int argc, char** argv) {
   ver->callback([&] {
     ver_opts.common.out_given = ver_out->count() > 0;
     action = [&] { return run_verify(ver_opts); };
+  });
+
+  TuneOptions tune_opts;
+  auto* tun = app.add_subcommand(
+      "tune", "min-max gain search under the worst bounded disturbance within the actuator limit: "
+              "tune.json, tuned.toml, history.csv, worst/, figures");
+  (void)add_common_options(*tun, tune_opts.common, true);
+  tun->add_option("--seed", tune_opts.seed, "seed of the random search algorithms (default: tune.seed)");
+  tun->add_option("--threads", tune_opts.threads, "worker threads, 0 = every core (results do not depend on it)")
+      ->check(CLI::NonNegativeNumber);
+  tun->add_option("--max-time", tune_opts.max_time, "wall-time limit in seconds (the best point so far is kept)")
+      ->check(CLI::NonNegativeNumber);
+  tun->callback([&] {
+    tune_opts.common.out_given = true;
+    action = [&] { return run_tune(tune_opts); };
   });
 
   try {

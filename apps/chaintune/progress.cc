@@ -30,9 +30,14 @@ void ProgressLine::update(const std::string& what, double fraction) {
   if (shown_ && now - last_ < (tty_ ? kTerminalInterval : kLogInterval)) return;
   last_ = now;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
-  const double left = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
-  std::fprintf(stderr, "%s%s: %s (%.0f%%, %.0f s elapsed, about %.0f s left)%s", tty_ ? "\r" : "",
-               label_.c_str(), what.c_str(), 100.0 * fraction, elapsed, left, tty_ ? "\033[K" : "\n");
+  if (fraction > 0.0) {
+    const double left = elapsed * (1.0 - fraction) / fraction;
+    std::fprintf(stderr, "%s%s: %s (%.0f%%, %.0f s elapsed, about %.0f s left)%s", tty_ ? "\r" : "",
+                 label_.c_str(), what.c_str(), 100.0 * fraction, elapsed, left, tty_ ? "\033[K" : "\n");
+  } else {
+    std::fprintf(stderr, "%s%s: %s (%.0f s elapsed)%s", tty_ ? "\r" : "", label_.c_str(), what.c_str(),
+                 elapsed, tty_ ? "\033[K" : "\n");
+  }
   std::fflush(stderr);
   shown_ = true;
 }

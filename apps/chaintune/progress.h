@@ -12,7 +12,8 @@ class ProgressLine {
   // `label` starts each line ("simulate"); quiet = never print.
   ProgressLine(std::string label, bool quiet);
   ~ProgressLine();
-  // `what` describes how far the work is ("t = 12.5 of 2000 s"); `fraction` in [0, 1].
+  // `what` describes how far the work is ("t = 12.5 of 2000 s"); `fraction` in [0, 1], or 0
+  // when unknown (then no estimate of the time left is shown).
   void update(const std::string& what, double fraction);
   // Ends the line, if one was started.
   void done();

@@ -75,7 +75,10 @@ void OutputSet::add(const std::string& name) {
 }
 
 void OutputSet::write(const std::string& name, const std::string& content) {
-  BufferedFile f(staging_path(name));
+  const fs::path p = staging_path(name);
+  std::error_code ec;
+  fs::create_directories(p.parent_path(), ec);  // names may hold a folder: worst/1.toml
+  BufferedFile f(p.string());
   f.buffer() = content;
   f.close();
   add(name);
@@ -91,9 +94,10 @@ void OutputSet::commit(const std::vector<std::string>& replaces) {
     return;
   }
   // Old outputs go first, so that no old file sits beside new ones.
-  for (const auto& name : replaces) fs::remove(fs::path(dir_) / name, ec);
+  for (const auto& name : replaces) fs::remove_all(fs::path(dir_) / name, ec);
   for (const auto& name : files_) fs::remove(fs::path(dir_) / name, ec);
   for (const auto& name : files_) {
+    fs::create_directories((fs::path(dir_) / name).parent_path(), ec);
     fs::rename(fs::path(staging_) / name, fs::path(dir_) / name, ec);
     if (ec) throw std::runtime_error((fs::path(dir_) / name).string() + ": cannot move into place: " + ec.message());
   }

@@ -131,6 +131,43 @@ toml::table verify_table(const verify::Options& v) {
   return t;
 }
 
+// [tune.free] nests by the names' dots (sub2.l1 = [lo, hi] -> free.sub2.l1), as the loader reads it.
+toml::table tune_table(const tune::Options& o) {
+  toml::table free;
+  for (const tune::FreeParameter& p : o.free) {
+    toml::table* at = &free;
+    std::string_view rest = p.name;
+    for (auto dot = rest.find('.'); dot != std::string_view::npos; dot = rest.find('.')) {
+      const std::string key(rest.substr(0, dot));
+      if (!at->contains(key)) at->insert(key, toml::table{});
+      at = at->get(key)->as_table();
+      rest = rest.substr(dot + 1);
+    }
+    at->insert(std::string(rest), toml::array{p.lo, p.hi});
+  }
+  toml::table t{{"tie_break", tune::to_string(o.tie_break)},
+                {"tie_break_weight", o.tie_break_weight},
+                {"effort", tune::to_string(o.effort)},
+                {"max_saturated_fraction", o.max_saturated_fraction},
+                {"max_torque_variation_rate", o.max_torque_variation_rate},
+                {"theorem_constraints", o.theorem_constraints},
+                {"global_algorithm", tune::to_string(o.global)},
+                {"global_evaluations", o.global_evaluations},
+                {"local_algorithm", tune::to_string(o.local)},
+                {"local_evaluations", o.local_evaluations},
+                {"rounds", o.rounds},
+                {"adversary_evaluations", o.adversary_evaluations},
+                {"adversary_tolerance", o.adversary_tolerance},
+                {"adversary_switches", o.adversary_switches},
+                {"adversary_components", o.adversary_components},
+                {"seed", static_cast<std::int64_t>(o.seed)}};
+  t.insert("free", std::move(free));
+  t.insert("adversary", toml::table{{"bound", to_array(o.adversary.bound)},
+                                    {"rate", to_array(o.adversary.rate)},
+                                    {"initial_half_width", to_array(o.adversary.initial_half_width)}});
+  return t;
+}
+
 }  // namespace
 
 std::string resolved_study_toml(const sim::Study& s) {
@@ -181,6 +218,7 @@ std::string resolved_study_toml(const StudyFile& file) {
                                      {"residual_window", s.metrics.residual_window},
                                      {"sliding_band_periods", s.metrics.sliding_band_periods}});
   root.insert("verify", verify_table(file.verify));
+  if (file.tune) root.insert("tune", tune_table(*file.tune));
   std::ostringstream out;
   out << "# Resolved study: every key with its value, defaults filled in (chaintune).\n"
       << "# Beta not listed means beta from relation (7).\n\n"

@@ -1,0 +1,70 @@
+#include "figures.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+namespace chaintune::app {
+
+namespace {
+
+bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+
+std::string quoted(const std::string& path) { return "\"" + path + "\""; }
+
+}  // namespace
+
+std::string draw_tune_figures(io::OutputSet& out, const tune::TuneResult& r) {
+  if (!have_gnuplot()) return "no figures: gnuplot is not installed";
+  const std::string history = out.staging_path("history.csv");
+  const std::string runs = out.staging_path("worst_runs.csv");
+  const std::string worst = r.w.empty() ? "" : r.w[r.best_eval.worst].label;
+  const double tol = r.best_eval.runs.empty() ? 0.01 : r.best_eval.runs.front().tolerance;
+  std::string gp =
+      "set datafile separator ','\n"
+      "set terminal pngcairo size 1000,600 font ',10'\n"
+      "set grid\nset key outside right\n";
+  // Convergence: every candidate's worst cost (search phase) and the incumbent's.
+  gp += "set output " + quoted(out.staging_path("convergence.png")) + "\n";
+  gp += "set title 'Search: worst-case cost over W per evaluation (s; above the horizon = not settled)'\n"
+        "set xlabel 'evaluation'\nset ylabel 'worst-case cost (s)'\nset logscale y\n"
+        "plot " + quoted(history) +
+        " using 1:(strcol(3) eq 'search' && $6 == 1 ? $5 : 1/0) every ::1 with points pt 7 ps 0.5 lc 'gray40' title 'candidate (feasible)', "
+        "'' using 1:(strcol(3) eq 'search' && $6 == 0 ? $5 : 1/0) every ::1 with points pt 2 ps 0.5 lc 'red' title 'candidate (violates a constraint)', "
+        "'' using 1:(strcol(3) ne 'search' && strcol(3) ne 'start' ? $5 : 1/0) every ::1 with points pt 9 ps 0.5 lc 'orange' title 'adversary scenario', "
+        "'' using 1:(strcol(3) eq 'search' || strcol(3) eq 'start' ? $8 : 1/0) every ::1 with steps lw 2 lc 'blue' title 'best (feasible first)'\n"
+        "unset logscale y\n";
+  // The worst disturbance found (of the tuned design's worst scenario).
+  gp += "set output " + quoted(out.staging_path("worst_disturbance.png")) + "\n";
+  gp += "set title " + quoted("Worst scenario for the tuned gains: " + worst) +
+        "\nset xlabel 't (s)'\nset ylabel 'd'\n"
+        "plot " + quoted(runs) + " using 1:6 every ::1 with lines title 'd1', '' using 1:7 every ::1 with lines title 'd2'\n";
+  // Errors of both designs on it.
+  gp += "set output " + quoted(out.staging_path("worst_errors.png")) + "\n";
+  gp += "set terminal pngcairo size 1000,700 font ',10'\nset multiplot layout 2,1\nset logscale y\n"
+        "set ylabel '|z|_inf'\nset format y '10^{%L}'\n";
+  char band[64];
+  std::snprintf(band, sizeof band, "%g", tol);
+  gp += std::string("set title 'Subsystem 1 on the worst scenario (band ") + band + ")'\n"
+        "plot " + quoted(runs) + " using 1:2 every ::1 with lines lc 'red' title 'start gains', '' using 1:4 every ::1 with lines lc 'blue' title 'tuned gains', " +
+        band + " with lines dt 2 lc 'gray' title 'band'\n";
+  gp += "set title 'Subsystem 2 on the worst scenario'\n"
+        "plot " + quoted(runs) + " using 1:3 every ::1 with lines lc 'red' title 'start gains', '' using 1:5 every ::1 with lines lc 'blue' title 'tuned gains', " +
+        band + " with lines dt 2 lc 'gray' title 'band'\n"
+        "unset multiplot\n";
+  // The script names staging paths, so it is run and removed, not kept with the outputs.
+  const std::string script = out.staging_path("figures.gp");
+  {
+    io::BufferedFile f(script);
+    f.buffer() = gp;
+    f.close();
+  }
+  const int status = std::system(("gnuplot " + quoted(script) + " 2>/dev/null").c_str());
+  std::error_code ec;
+  std::filesystem::remove(script, ec);
+  if (status != 0) return "no figures: gnuplot failed";
+  for (const char* f : {"convergence.png", "worst_disturbance.png", "worst_errors.png"}) out.add(f);
+  return "convergence.png,worst_disturbance.png,worst_errors.png";
+}
+
+}  // namespace chaintune::app

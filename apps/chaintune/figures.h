@@ -1,0 +1,20 @@
+#pragma once
+// Figures of `chaintune tune`, drawn by gnuplot (as errors.png of a run is) from the CSV files
+// already in the staging folder: the search's convergence, the worst disturbance, and the
+// errors of the starting and the tuned gains on the worst scenario.
+
+#include <string>
+
+#include "chaintune/io/outputs.h"
+#include "chaintune/tune/tuner.h"
+
+namespace chaintune::app {
+
+// The worst scenarios written as studies into worst/.
+constexpr std::size_t kWorstScenarios = 5;
+
+// Draws the figures into `out` and adds them to it; returns their names for a message, or
+// why there are none (gnuplot missing).
+std::string draw_tune_figures(io::OutputSet& out, const tune::TuneResult& r);
+
+}  // namespace chaintune::app

@@ -1,0 +1,40 @@
+#pragma once
+// What `chaintune tune` writes: tune.json (INTERFACE.md), history.csv, the worst scenarios as
+// study files, the data of its figures, and a few lines for the terminal.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "chaintune/io/study_file.h"
+#include "chaintune/tune/tuner.h"
+
+namespace chaintune::io {
+
+[[nodiscard]] nlohmann::json tune_json(const tune::TuneResult& r, const sim::Study& study,
+                                       const tune::Options& options, const std::string& study_path);
+// One row per evaluation: the search's candidates and the adversary's scenarios.
+[[nodiscard]] std::string history_csv(const tune::TuneResult& r);
+
+// The scenarios of W ordered by the tuned design's cost, worst first (indices into r.w).
+[[nodiscard]] std::vector<std::size_t> worst_first(const tune::TuneResult& r);
+
+// Scenario j of W as a study that `chaintune simulate` replays exactly: the tuned gains, as
+// the tuner ran it (with effort = peak the actuator limit is lifted, so the peak torque is the
+// law's own).
+[[nodiscard]] StudyFile scenario_study(const tune::TuneResult& r, const StudyFile& file,
+                                       const tune::Options& options, std::size_t j);
+
+// tuned.toml: the study with the tuned gains, its [tune] section, and [verify] over the
+// adversary's initial box.
+[[nodiscard]] StudyFile tuned_study(const tune::TuneResult& r, const StudyFile& file,
+                                    const tune::Options& options);
+
+// worst_runs.csv: the starting and the tuned gains on scenario j, every 10th sample: t, the
+// infinity norms of both subsystems' errors for each design, d1, d2.
+[[nodiscard]] std::string worst_runs_csv(const tune::TuneResult& r, const sim::Study& study,
+                                         const tune::Options& options, std::size_t j);
+
+[[nodiscard]] std::string tune_text(const tune::TuneResult& r);
+
+}  // namespace chaintune::io

@@ -1,0 +1,247 @@
+#include "chaintune/io/tune_report.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <sstream>
+
+#include "chaintune/core/error.h"
+#include "chaintune/sim/simulator.h"
+
+namespace chaintune::io {
+
+namespace {
+
+using nlohmann::json;
+
+json optional_json(const std::optional<double>& x) { return x ? json(*x) : json(nullptr); }
+
+// Worst over W of each settling time; null when any run of W did not settle.
+json settling_json(const tune::Evaluation& e) {
+  std::array<std::optional<double>, 3> worst{0.0, 0.0, 0.0};  // overall, 1, 2
+  for (const sim::RunSummary& r : e.runs) {
+    const std::array<std::optional<double>, 3> t = {r.overall_settling_time, r.sub[0].settling_time,
+                                                    r.sub[1].settling_time};
+    for (std::size_t i = 0; i < 3; ++i)
+      worst[i] = worst[i] && t[i] ? std::optional<double>(std::max(*worst[i], *t[i])) : std::nullopt;
+  }
+  if (e.runs.empty()) worst = {std::nullopt, std::nullopt, std::nullopt};
+  return {{"overall", optional_json(worst[0])}, {"subsystem1", optional_json(worst[1])},
+          {"subsystem2", optional_json(worst[2])}};
+}
+
+json design_json(const tune::Evaluation& e, const std::vector<std::string>& names,
+                 const std::vector<double>& values, const std::vector<tune::Scenario>& w) {
+  std::array<double, 2> peak{}, variation{}, band{};
+  for (const sim::RunSummary& r : e.runs)
+    for (std::size_t i = 0; i < 2; ++i) {
+      peak[i] = std::max(peak[i], r.sub[i].peak_torque);
+      variation[i] = std::max(variation[i], r.sub[i].total_variation / std::max(r.t_end, 1e-12));
+      band[i] = std::max(band[i], r.sub[i].residual_band);
+    }
+  json params = json::object();
+  for (std::size_t i = 0; i < names.size(); ++i) params[names[i]] = values[i];
+  json violations = json::array();
+  for (const auto& v : e.violations) violations.push_back({{"constraint", v.constraint}, {"amount", v.amount}});
+  return {{"parameters", params},
+          {"settling_time", settling_json(e)},
+          {"peak_torque", {peak[0], peak[1]}},
+          {"torque_variation_per_second", {variation[0], variation[1]}},
+          {"residual_band", {band[0], band[1]}},
+          {"worst_cost", e.worst_cost},
+          {"worst_scenario", e.runs.empty() ? json(nullptr) : json(w[e.worst].label)},
+          {"objective", e.objective},
+          {"feasible", e.feasible()},
+          {"violations", violations}};
+}
+
+json run_json(const sim::RunSummary& r, double horizon) {
+  return {{"settling_time", {{"overall", optional_json(r.overall_settling_time)},
+                             {"subsystem1", optional_json(r.sub[0].settling_time)},
+                             {"subsystem2", optional_json(r.sub[1].settling_time)}}},
+          {"status", r.diverged ? "diverged" : r.settled ? "settled" : "not_settled"},
+          {"cost", tune::scenario_cost(r, horizon)},
+          {"peak_torque", {r.sub[0].peak_torque, r.sub[1].peak_torque}},
+          {"total_variation", {r.sub[0].total_variation, r.sub[1].total_variation}},
+          {"itae", {r.sub[0].itae, r.sub[1].itae}}};
+}
+
+json disturbance_json(const model::Disturbance& d) {
+  return {{"type", d.type_name()}, {"sup_abs", d.sup_abs()}, {"sup_rate", d.sup_rate()}};
+}
+
+void put(std::string& out, double v, char sep) {
+  char buf[40];
+  const auto res = std::to_chars(buf, buf + sizeof buf - 1, v);
+  *res.ptr = sep;
+  out.append(buf, static_cast<std::size_t>(res.ptr - buf + 1));
+}
+
+}  // namespace
+
+std::vector<std::size_t> worst_first(const tune::TuneResult& r) {
+  std::vector<std::size_t> order(r.w.size());
+  std::iota(order.begin(), order.end(), 0);
+  if (r.best_eval.runs.size() != r.w.size()) return order;
+  const double h = r.best_eval.runs.empty() ? 0.0 : r.best_eval.runs.front().t_end;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return tune::scenario_cost(r.best_eval.runs[a], h) > tune::scenario_cost(r.best_eval.runs[b], h);
+  });
+  return order;
+}
+
+json tune_json(const tune::TuneResult& r, const sim::Study& study, const tune::Options& o,
+               const std::string& study_path) {
+  json j;
+  j["study"] = study_path;
+  json best = json::object();
+  for (std::size_t i = 0; i < r.names.size(); ++i) best[r.names[i]] = r.best_values[i];
+  j["best"] = best;
+  j["worst_case"] = design_json(r.best_eval, r.names, r.best_values, r.w);
+  j["start"] = design_json(r.start_eval, r.names, r.start_values, r.w);
+  const auto& tuned1 = j["worst_case"]["settling_time"]["subsystem1"];
+  j["lower_bound"] = {{"subsystem1", r.lower_bound.subsystem1},
+                      {"method", r.lower_bound.method},
+                      {"u_max", r.lower_bound.u_max},
+                      {"scenario", r.lower_bound.scenario},
+                      {"subsystem2", nullptr},
+                      {"ratio_tuned_subsystem1",
+                       tuned1.is_number() && r.lower_bound.subsystem1 > 0.0
+                           ? json(tuned1.get<double>() / r.lower_bound.subsystem1)
+                           : json(nullptr)}};
+  const double horizon = study.simulation.horizon;
+  json scenarios = json::array();
+  for (std::size_t k = 0; k < r.w.size(); ++k) {
+    const tune::Scenario& sc = r.w[k];
+    json s = {{"index", k},
+              {"label", sc.label},
+              {"initial", {sc.initial.e1, sc.initial.ut1, sc.initial.e2, sc.initial.xt3, sc.initial.ut2}},
+              {"d1", disturbance_json(sc.d1)},
+              {"d2", disturbance_json(sc.d2)}};
+    if (k < r.best_eval.runs.size()) s["tuned"] = run_json(r.best_eval.runs[k], horizon);
+    if (k < r.start_eval.runs.size()) s["start"] = run_json(r.start_eval.runs[k], horizon);
+    scenarios.push_back(std::move(s));
+  }
+  j["scenarios"] = scenarios;
+  j["adversary_gain"] = r.adversary_gain;
+  j["evaluations"] = r.evaluations;
+  j["rounds"] = r.rounds;
+  j["wall_time_s"] = r.wall_time;
+  j["termination"] = r.termination;
+  j["message"] = r.message;
+  j["theorem_constraints"] = r.theorem_constraints;
+  j["effort"] = tune::to_string(o.effort);
+  j["tau_max"] = {study.tau_max[0], study.tau_max[1]};
+  j["adversary"] = {{"bound", o.adversary.bound},
+                    {"rate", o.adversary.rate},
+                    {"initial_half_width", o.adversary.initial_half_width}};
+  j["seed"] = o.seed;
+  j["tolerance"] = study.metrics.tolerance;
+  return j;
+}
+
+std::string history_csv(const tune::TuneResult& r) {
+  std::string out = "evaluation,round,phase,objective,worst_cost,feasible,violation,best_worst_cost,w_size,elapsed_s";
+  for (const auto& n : r.names) out += "," + n;
+  out += "\n";
+  for (const tune::HistoryRow& h : r.history) {
+    out += std::to_string(h.evaluation) + "," + std::to_string(h.round) + "," + h.phase + ",";
+    put(out, h.objective, ',');
+    put(out, h.worst_cost, ',');
+    out += h.feasible ? "1," : "0,";
+    put(out, h.violation, ',');
+    put(out, h.best_worst_cost, ',');
+    out += std::to_string(h.w_size) + ",";
+    put(out, h.elapsed, r.names.empty() ? '\n' : ',');
+    for (std::size_t i = 0; i < r.names.size(); ++i) {
+      if (i < h.parameters.size()) {
+        put(out, h.parameters[i], i + 1 < r.names.size() ? ',' : '\n');
+      } else {
+        out += i + 1 < r.names.size() ? "," : "\n";
+      }
+    }
+  }
+  return out;
+}
+
+StudyFile scenario_study(const tune::TuneResult& r, const StudyFile& file, const tune::Options& o,
+                         std::size_t j) {
+  StudyFile f;
+  f.study = tune::apply(tune::simulated_study(file.study, r.best, o), r.w[j]);
+  f.verify = file.verify;
+  return f;
+}
+
+StudyFile tuned_study(const tune::TuneResult& r, const StudyFile& file, const tune::Options& o) {
+  StudyFile f = file;
+  f.study.gains = r.best;
+  f.verify.initial_half_width = o.adversary.initial_half_width;
+  f.tune = o;
+  return f;
+}
+
+std::string worst_runs_csv(const tune::TuneResult& r, const sim::Study& study, const tune::Options& o,
+                           std::size_t j) {
+  std::array<sim::TrajectoryLog, 2> logs;
+  const std::array<const control::Theorem5Gains*, 2> gains = {&r.start, &r.best};
+  for (std::size_t i = 0; i < 2; ++i) {
+    sim::Study s = tune::apply(tune::simulated_study(study, *gains[i], o), r.w[j]);
+    s.simulation.log_decimation = 10;
+    (void)sim::simulate(s, &logs[i]);
+  }
+  std::string out = "t,start_z1,start_z2,tuned_z1,tuned_z2,d1,d2,start_tau1,start_tau2,tuned_tau1,tuned_tau2\n";
+  const std::size_t n = std::min(logs[0].rows.size(), logs[1].rows.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& a = logs[0].rows[k];
+    const auto& b = logs[1].rows[k];
+    auto z1 = [](const sim::TrajectoryRow& x) { return std::max(std::fabs(x.z.e1), std::fabs(x.z.ut1)); };
+    auto z2 = [](const sim::TrajectoryRow& x) {
+      return std::max({std::fabs(x.z.e2), std::fabs(x.z.xt3), std::fabs(x.z.ut2)});
+    };
+    put(out, a.t, ',');
+    put(out, z1(a), ',');
+    put(out, z2(a), ',');
+    put(out, z1(b), ',');
+    put(out, z2(b), ',');
+    put(out, b.d1, ',');
+    put(out, b.d2, ',');
+    put(out, a.tau1, ',');
+    put(out, a.tau2, ',');
+    put(out, b.tau1, ',');
+    put(out, b.tau2, '\n');
+  }
+  return out;
+}
+
+std::string tune_text(const tune::TuneResult& r) {
+  auto t = [](const nlohmann::json& x) {
+    if (x.is_null()) return std::string("not settled");
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3f s", x.get<double>());
+    return std::string(b);
+  };
+  const json tuned = settling_json(r.best_eval), start = settling_json(r.start_eval);
+  std::ostringstream s;
+  s << "worst case over W (" << r.w.size() << " scenarios):\n"
+    << "  start: overall " << t(start["overall"]) << " (subsystem 1 " << t(start["subsystem1"])
+    << ", subsystem 2 " << t(start["subsystem2"]) << ")" << (r.start_eval.feasible() ? "" : ", infeasible")
+    << "\n"
+    << "  tuned: overall " << t(tuned["overall"]) << " (subsystem 1 " << t(tuned["subsystem1"])
+    << ", subsystem 2 " << t(tuned["subsystem2"]) << ")" << (r.best_eval.feasible() ? "" : ", infeasible")
+    << "\n";
+  char b[200];
+  std::snprintf(b, sizeof b, "  lower bound, subsystem 1: %.3f s (no controller within tau_max1 beats it)\n",
+                r.lower_bound.subsystem1);
+  s << b;
+  s << "  tuned:";
+  for (std::size_t i = 0; i < r.names.size(); ++i) s << " " << r.names[i] << " = " << format_number(r.best_values[i]);
+  s << "\n";
+  for (const auto& v : r.best_eval.violations) s << "  violated: " << v.constraint << "\n";
+  std::snprintf(b, sizeof b, "%d evaluations, %d rounds, %.1f s; ", r.evaluations, r.rounds, r.wall_time);
+  s << b << r.message << "\n";
+  return s.str();
+}
+
+}  // namespace chaintune::io
