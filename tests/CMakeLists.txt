@@ -24,5 +24,5 @@ chaintune_test(app_tests SOURCES app/cli_test.cc DEPS chaintune::io)
 add_dependencies(app_tests chaintune)
 chaintune_test(verify_tests SOURCES verify/routh_test.cc verify/probes_test.cc verify/verifier_test.cc
                DEPS chaintune::verify)
-chaintune_test(tune_tests SOURCES tune/lower_bound_test.cc tune/search_test.cc
+chaintune_test(tune_tests SOURCES tune/lower_bound_test.cc tune/search_test.cc tune/tuner_test.cc
                DEPS chaintune::tune)

@@ -200,6 +200,65 @@ TEST(Cli, ASignalMidRunStopsItAndRemovesItsTemporaryOutputs) {
   fs::remove_all(parent);
 }
 
+TEST(Cli, TuneWritesItsOutputsAndTheTunedStudyVerifies) {
+  // A tiny budget on a short horizon: the outputs exist, parse and agree with each other.
+  const fs::path out = temp_dir("tune");
+  const std::string tuning = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/tuning/study.toml";
+  const std::string small =
+      " --set simulation.horizon=30 --set tune.global_evaluations=40 --set tune.local_evaluations=10"
+      " --set tune.rounds=1 --set tune.adversary_evaluations=6 --set tune.adversary.initial_half_width=[0,0,0,0,0]";
+  Result r = run("tune " + tuning + small + " --out " + out.string() + " -q --threads 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream js(out / "tune.json");
+  const auto j = nlohmann::json::parse(js);
+  for (const char* key : {"best", "worst_case", "start", "lower_bound", "scenarios", "evaluations", "wall_time_s",
+                          "termination"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["best"].size(), 6u);
+  EXPECT_TRUE(j["worst_case"]["settling_time"].contains("overall"));
+  EXPECT_GT(j["lower_bound"]["subsystem1"].get<double>(), 0.0);
+  for (const char* f : {"tuned.toml", "history.csv", "worst/1.toml"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+  // The tuned study is accepted by simulate and verify; with the theorem's constraints on and a
+  // feasible result, verify passes on it.
+  EXPECT_EQ(run("simulate " + (out / "tuned.toml").string() + " -q").code, 0);
+  ASSERT_TRUE(j["worst_case"]["feasible"].get<bool>());
+  ASSERT_FALSE(j["worst_case"]["settling_time"]["overall"].is_null());
+  EXPECT_EQ(run("verify " + (out / "tuned.toml").string() +
+                " --set verify.sphere_points=4 --set verify.initial_half_width=[0,0,0,0,0] --strict -q")
+                .code,
+            0);
+  // worst/1.toml replays the tuned design's worst scenario exactly: the same settling times.
+  const fs::path replay = temp_dir("tune_replay");
+  ASSERT_EQ(run("simulate " + (out / "worst/1.toml").string() + " -q --out " + replay.string()).code, 0);
+  std::ifstream rs(replay / "summary.json");
+  const auto summary = nlohmann::json::parse(rs);
+  const std::string label = j["worst_case"]["worst_scenario"];
+  bool found = false;
+  for (const auto& sc : j["scenarios"])
+    if (sc["label"] == label) {
+      found = true;
+      EXPECT_EQ(sc["tuned"]["settling_time"]["overall"], summary["settling_time"]["overall"]);
+      EXPECT_EQ(sc["tuned"]["peak_torque"], summary["peak_torque"]);
+    }
+  EXPECT_TRUE(found);
+  fs::remove_all(out);
+  fs::remove_all(replay);
+}
+
+TEST(Cli, TuneRefusesAnInfiniteTorqueLimitAndAStudyWithoutTune) {
+  const fs::path out = temp_dir("tune_bad");
+  const std::string tuning = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/tuning/study.toml";
+  Result r = run("tune " + tuning + " --set actuator.tau_max=inf --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("actuator.tau_max: expected finite torque limits"), std::string::npos) << r.err;
+  r = run("tune " + kPaper + " --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("tune: expected a [tune] section"), std::string::npos) << r.err;
+  r = run("tune " + tuning);  // --out is required
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(fs::exists(out));
+}
+
 // One bad study file per class of error: exit code 2, the one-line message, nothing written.
 struct BadStudy {
   const char* name;

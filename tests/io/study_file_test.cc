@@ -287,6 +287,37 @@ TEST(StudyFile, AFolderIsNotAStudyAndCsvFilesMayStartWithAByteOrderMark) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(StudyFile, TuneSectionLoadsStrictlyAndRoundTrips) {
+  const std::string tuning = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/tuning/study.toml";
+  const StudyFile f = load_study_file(tuning);
+  ASSERT_TRUE(f.tune.has_value());
+  EXPECT_EQ(f.tune->free.size(), 6u);
+  EXPECT_EQ(f.tune->free[1].name, "sub1.l1");
+  EXPECT_TRUE(f.tune->free[1].log_scale);
+  EXPECT_FALSE(f.tune->free[0].log_scale);  // k
+  EXPECT_EQ(f.tune->adversary.bound[1], 0.3);
+  const StudyFile g = parse_study_file(resolved_study_toml(f), "resolved.toml");
+  ASSERT_TRUE(g.tune.has_value());
+  EXPECT_EQ(resolved_study_toml(g), resolved_study_toml(f));
+  EXPECT_FALSE(load_study_file(kPaper).tune.has_value());
+}
+
+TEST(StudyFile, BadTuneSectionsNameTheKey) {
+  expect_error("[tune]\nrounds = 2\n", {"s.toml:1: tune.free: expected at least one free gain"});
+  expect_error("[tune.free]\nsub2.l4 = [1, 2]\n",
+               {"s.toml:2: tune.free.sub2.l4: expected a gain of the study", "unknown gain 'sub2.l4'"});
+  expect_error("[tune.free]\nsub1.beta0 = [0.5, 1]\n", {"tune.free.sub1.beta0", "beta only when given explicitly"});
+  expect_error("[tune.free]\nsub2.l1 = [3, 1]\n",
+               {"s.toml:2: tune.free.sub2.l1: expected bounds [lo, hi] with lo < hi", "got [3, 1]"});
+  expect_error("[tune.free]\nsub2.l1 = [0, 1]\n", {"tune.free.sub2.l1: expected bounds", "domain (0, inf]"});
+  expect_error("[tune.free]\nk = [-0.6, -0.1]\n", {"tune.free.k: expected bounds"});
+  expect_error("[tune]\nglobal_algorithm = \"annealing\"\n[tune.free]\nk = [-0.3, -0.1]\n",
+               {"tune.global_algorithm: expected one of \"direct_l\""});
+  expect_error("[tune.free]\nk = [-0.3, -0.1]\n[tune.adversary]\nbound = [0.1, -1]\n",
+               {"tune.adversary.bound", "entry 1 = -1"});
+  expect_error("[tune.free]\nk = [-0.3, -0.1]\nsub1 = 3\n", {"tune.free.sub1"});
+}
+
 TEST(StudyFile, WrongTypeIsAnError) {
   expect_error("[simulation]\nhorizon = \"long\"\n",
                {"s.toml:2: simulation.horizon: expected a finite number > 0, got \"long\""});

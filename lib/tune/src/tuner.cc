@@ -40,6 +40,39 @@ struct Incumbent {
 
 }  // namespace
 
+AdversaryResult search_adversary(const sim::Study& study, const control::Theorem5Gains& gains,
+                                 const Options& o, Family family, const std::string& label,
+                                 const SearchOptions& search, const StopRequested& stop,
+                                 const std::function<void(double cost)>& on_evaluation) {
+  AdversarySpace space;
+  space.family = family;
+  space.cls = o.adversary;
+  space.center = study.initial;
+  space.horizon = study.simulation.horizon;
+  space.switches = o.adversary_switches;
+  space.components = o.adversary_components;
+  const sim::Study base = simulated_study(study, gains, o);
+  AdversaryResult result;
+  const SearchObjective g = [&](std::span<const double> theta) {
+    const sim::RunSummary run = sim::simulate(apply(base, space.scenario(theta, label)));
+    const double cost = scenario_cost(run, study.simulation.horizon);
+    ++result.evaluations;
+    if (on_evaluation) on_evaluation(cost);
+    return -cost;  // maximise the cost
+  };
+  SearchOptions adv = search;
+  adv.global = GlobalAlgorithm::kCrs2;
+  adv.global_evaluations = static_cast<int>(kAdversaryGlobalShare * o.adversary_evaluations);
+  adv.local = LocalAlgorithm::kSbplx;
+  adv.local_evaluations = o.adversary_evaluations - adv.global_evaluations;
+  const std::vector<double> lo(space.dimension(), 0.0), hi(space.dimension(), 1.0);
+  const SearchSummary inner = minimize(g, std::vector<double>(space.dimension(), 0.5), lo, hi, adv, stop);
+  result.cost = -inner.best_value;
+  result.scenario = space.scenario(inner.best_x, label);
+  result.termination = inner.termination;
+  return result;
+}
+
 control::Theorem5Gains with_values(const control::Theorem5Gains& gains,
                                    const std::vector<FreeParameter>& free,
                                    const std::vector<double>& values) {
@@ -158,40 +191,21 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb) 
     Scenario worst_scenario;
     bool stopped = false;
     for (Family family : {Family::kSlopeLimited, Family::kMultisine}) {
-      AdversarySpace space;
-      space.family = family;
-      space.cls = o.adversary;
-      space.center = study.initial;
-      space.horizon = study.simulation.horizon;
-      space.switches = o.adversary_switches;
-      space.components = o.adversary_components;
-      const sim::Study base = simulated_study(study, inc.gains, o);
       const std::string label = "adversary " + std::to_string(round) + " (" + to_string(family) + ")";
-      const SearchObjective g = [&](std::span<const double> theta) {
-        const Scenario sc = space.scenario(theta, label);
-        const sim::RunSummary run = sim::simulate(apply(base, sc));
-        const double cost = scenario_cost(run, study.simulation.horizon);
-        ++result.evaluations;
-        Evaluation e;
-        e.objective = e.worst_cost = cost;
-        record(std::string("adversary ") + to_string(family), round, {}, e, inc);
-        report("adversary", round, inc);
-        return -cost;  // maximise the cost
-      };
-      SearchOptions adv = search;
-      adv.global = GlobalAlgorithm::kCrs2;
-      adv.global_evaluations = static_cast<int>(kAdversaryGlobalShare * o.adversary_evaluations);
-      adv.local = LocalAlgorithm::kSbplx;
-      adv.local_evaluations = o.adversary_evaluations - adv.global_evaluations;
-      const std::vector<double> unit_lo(space.dimension(), 0.0), unit_hi(space.dimension(), 1.0);
-      std::vector<double> center(space.dimension(), 0.5);
-      const SearchSummary inner = minimize(g, center, unit_lo, unit_hi, adv, cb.stop);
-      if (-inner.best_value > worst_found) {
-        worst_found = -inner.best_value;
-        worst_scenario = space.scenario(inner.best_x, label);
+      const AdversaryResult a = search_adversary(
+          study, inc.gains, o, family, label, search, cb.stop, [&](double cost) {
+            ++result.evaluations;
+            Evaluation e;
+            e.objective = e.worst_cost = cost;
+            record(std::string("adversary ") + to_string(family), round, {}, e, inc);
+            report("adversary", round, inc);
+          });
+      if (a.cost > worst_found) {
+        worst_found = a.cost;
+        worst_scenario = a.scenario;
       }
-      if (inner.termination != Termination::kBudget) {
-        termination = to_string(inner.termination);
+      if (a.termination != Termination::kBudget) {
+        termination = to_string(a.termination);
         stopped = true;
         break;
       }

@@ -14,6 +14,7 @@
 #include "chaintune/tune/objective.h"
 #include "chaintune/tune/options.h"
 #include "chaintune/tune/scenario.h"
+#include "chaintune/tune/search.h"
 
 namespace chaintune::tune {
 
@@ -63,6 +64,21 @@ struct TuneResult {
   std::string message;      // a sentence for a person
   bool theorem_constraints = true;
 };
+
+// The inner search of one round: the scenario of `family` that maximises scenario_cost for
+// `gains`, found by NLopt (CRS2's random population, then a Sbplx polish, within
+// options.adversary_evaluations). `on_evaluation` is called with each scenario's cost.
+struct AdversaryResult {
+  Scenario scenario;
+  double cost = 0.0;
+  int evaluations = 0;
+  Termination termination = Termination::kBudget;
+};
+[[nodiscard]] AdversaryResult search_adversary(const sim::Study& study, const control::Theorem5Gains& gains,
+                                               const Options& options, Family family,
+                                               const std::string& label, const SearchOptions& search,
+                                               const StopRequested& stop,
+                                               const std::function<void(double cost)>& on_evaluation = {});
 
 // Throws InputError for a problem that cannot be posed: an infinite tau_max, a free name that
 // is not a gain of the study, bounds outside the gain's domain, the study's own disturbance
