@@ -23,7 +23,7 @@ std::string draw_tune_figures(io::OutputSet& out, const tune::TuneResult& r) {
   std::string gp =
       "set datafile separator ','\n"
       "set terminal pngcairo size 1000,600 font ',10'\n"
-      "set grid\nset key outside right\n";
+      "set grid\nset key inside top right opaque box\n";
   // Convergence: every candidate's worst cost (search phase) and the incumbent's.
   gp += "set output " + quoted(out.staging_path("convergence.png")) + "\n";
   gp += "set title 'Search: worst-case cost over W per evaluation (s; above the horizon = not settled)'\n"

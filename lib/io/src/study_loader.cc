@@ -438,6 +438,7 @@ tune::Options read_tune(TableReader r, const sim::Study& s) {
             : l == "bobyqa"     ? tune::LocalAlgorithm::kBobyqa
                                 : tune::LocalAlgorithm::kCobyla;
   o.local_evaluations = static_cast<int>(r.integer("local_evaluations", o.local_evaluations, 0, 1000000));
+  o.local_starts = static_cast<int>(r.integer("local_starts", o.local_starts, 1, 100));
   o.rounds = static_cast<int>(r.integer("rounds", o.rounds, 1, 1000));
   o.adversary_evaluations =
       static_cast<int>(r.integer("adversary_evaluations", o.adversary_evaluations, 0, 1000000));

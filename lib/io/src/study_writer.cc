@@ -155,6 +155,7 @@ toml::table tune_table(const tune::Options& o) {
                 {"global_evaluations", o.global_evaluations},
                 {"local_algorithm", tune::to_string(o.local)},
                 {"local_evaluations", o.local_evaluations},
+                {"local_starts", o.local_starts},
                 {"rounds", o.rounds},
                 {"adversary_evaluations", o.adversary_evaluations},
                 {"adversary_tolerance", o.adversary_tolerance},

@@ -43,6 +43,8 @@ void Options::validate() const {
           std::to_string(global_evaluations));
   require(local_evaluations >= 0, "tune.local_evaluations", "an integer >= 0",
           std::to_string(local_evaluations));
+  require(local_starts >= 1 && local_starts <= 100, "tune.local_starts", "an integer in [1, 100]",
+          std::to_string(local_starts));
   require(rounds >= 1, "tune.rounds", "an integer >= 1", std::to_string(rounds));
   require(adversary_evaluations >= 0, "tune.adversary_evaluations", "an integer >= 0",
           std::to_string(adversary_evaluations));

@@ -12,6 +12,10 @@ namespace chaintune::tune {
 
 namespace {
 
+// Local starts closer than this (in the largest coordinate, as a fraction of the box) to an
+// earlier one are skipped: they would polish into the same basin.
+constexpr double kLocalStartSeparation = 0.1;
+
 nlopt::algorithm nlopt_global(GlobalAlgorithm a) {
   switch (a) {
     case GlobalAlgorithm::kDirectL: return nlopt::GN_DIRECT_L;
@@ -39,6 +43,7 @@ struct Phase {
   const StopRequested* stop;
   const SearchOptions* options;
   SearchSummary* summary;
+  std::vector<std::pair<double, std::vector<double>>>* seen;  // (value, x) of the global phase
   nlopt::opt* opt;
   std::exception_ptr error;  // the objective's exception, rethrown after optimize()
   std::optional<Termination> ended;
@@ -59,6 +64,7 @@ double trampoline(unsigned n, const double* x, double* /*grad*/, void* data) {
     }
     const double v = (*p->f)(std::span<const double>(x, n));
     ++p->summary->evaluations;
+    if (p->seen != nullptr) p->seen->emplace_back(v, std::vector<double>(x, x + n));
     if (v < p->summary->best_value) {
       p->summary->best_value = v;
       p->summary->best_x.assign(x, x + n);
@@ -148,7 +154,8 @@ SearchSummary minimize(const SearchObjective& f, std::vector<double> x0, const s
   SearchSummary summary;
   summary.best_x = x0;
   summary.best_value = HUGE_VAL;
-  Phase phase{&f, &stop, &options, &summary, nullptr, nullptr, std::nullopt};
+  std::vector<std::pair<double, std::vector<double>>> seen;
+  Phase phase{&f, &stop, &options, &summary, &seen, nullptr, nullptr, std::nullopt};
 
   // The start first: the result is never worse than it.
   if (stop && stop()) {
@@ -157,11 +164,29 @@ SearchSummary minimize(const SearchObjective& f, std::vector<double> x0, const s
   }
   summary.best_value = f(x0);
   ++summary.evaluations;
-  const bool go_on = run_phase(nlopt_global(options.global), options.global_evaluations, lo, hi,
-                               x0, phase, "global");
-  if (go_on && options.local != LocalAlgorithm::kNone)
-    (void)run_phase(nlopt_local(options.local), options.local_evaluations, lo, hi,
-                    summary.best_x, phase, "local");
+  seen.emplace_back(summary.best_value, x0);
+  bool go_on = run_phase(nlopt_global(options.global), options.global_evaluations, lo, hi, x0,
+                         phase, "global");
+  phase.seen = nullptr;
+  if (go_on && options.local != LocalAlgorithm::kNone) {
+    // Local starts: the best points of the global phase, pairwise a tenth of the box apart.
+    std::stable_sort(seen.begin(), seen.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::vector<std::vector<double>> starts;
+    for (const auto& [value, x] : seen) {
+      if (static_cast<int>(starts.size()) >= std::max(1, options.local_starts)) break;
+      const bool apart = std::all_of(starts.begin(), starts.end(), [&](const std::vector<double>& y) {
+        double d = 0.0;
+        for (std::size_t i = 0; i < x.size(); ++i) d = std::max(d, std::fabs(x[i] - y[i]) / (hi[i] - lo[i]));
+        return d >= kLocalStartSeparation;
+      });
+      if (apart) starts.push_back(x);
+    }
+    for (const auto& x : starts) {
+      go_on = run_phase(nlopt_local(options.local), options.local_evaluations, lo, hi, x, phase, "local");
+      if (!go_on) break;
+    }
+  }
   summary.termination = phase.ended.value_or(Termination::kBudget);
   return summary;
 }

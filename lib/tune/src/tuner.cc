@@ -65,6 +65,7 @@ AdversaryResult search_adversary(const sim::Study& study, const control::Theorem
   adv.global_evaluations = static_cast<int>(kAdversaryGlobalShare * o.adversary_evaluations);
   adv.local = LocalAlgorithm::kSbplx;
   adv.local_evaluations = o.adversary_evaluations - adv.global_evaluations;
+  adv.local_starts = 1;
   const std::vector<double> lo(space.dimension(), 0.0), hi(space.dimension(), 1.0);
   const SearchSummary inner = minimize(g, std::vector<double>(space.dimension(), 0.5), lo, hi, adv, stop);
   result.cost = -inner.best_value;
@@ -140,6 +141,7 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb) 
   search.global_evaluations = o.global_evaluations;
   search.local = o.local;
   search.local_evaluations = o.local_evaluations;
+  search.local_starts = o.local_starts;
   search.seed = o.seed;
   if (o.max_time > 0.0)
     search.deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.max_time));

@@ -53,7 +53,8 @@ struct Options {
   GlobalAlgorithm global = GlobalAlgorithm::kDirectL;
   int global_evaluations = 120;  // >= 0 per round
   LocalAlgorithm local = LocalAlgorithm::kSbplx;
-  int local_evaluations = 60;  // >= 0 per round
+  int local_evaluations = 60;  // >= 0 per round and local start
+  int local_starts = 3;        // >= 1: polish from this many distinct best global points
 
   int rounds = 3;                   // outer-approximation rounds (>= 1)
   int adversary_evaluations = 60;   // inner search budget per round and family (>= 0)

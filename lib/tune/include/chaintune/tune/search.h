@@ -21,7 +21,10 @@ struct SearchOptions {
   GlobalAlgorithm global = GlobalAlgorithm::kDirectL;
   int global_evaluations = 100;
   LocalAlgorithm local = LocalAlgorithm::kSbplx;
-  int local_evaluations = 50;
+  int local_evaluations = 50;  // per local start
+  // The local polish starts from this many of the global phase's best points, each at least
+  // a tenth of the box away from the others (a rugged objective has several basins).
+  int local_starts = 1;
   unsigned long seed = 1;
   std::optional<Clock::time_point> deadline;  // none = no time limit
 };
