@@ -5,6 +5,7 @@ function(chaintune_test name)
   cmake_parse_arguments(T "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_DEPS} GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     CHAINTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CHAINTUNE_BINARY="$<TARGET_FILE:chaintune>")
@@ -16,7 +17,7 @@ chaintune_test(control_tests SOURCES control/gains_test.cc control/lemma4_test.c
 chaintune_test(model_tests SOURCES model/target_test.cc model/disturbance_test.cc model/plant_test.cc
                DEPS chaintune::model)
 chaintune_test(sim_tests SOURCES sim/simulator_test.cc sim/metrics_test.cc sim/remark7_test.cc
-               sim/closed_form_test.cc DEPS chaintune::sim)
+               sim/closed_form_test.cc sim/imperfections_test.cc DEPS chaintune::sim)
 # Separate binary: it replaces the global operator new to count allocations.
 chaintune_test(alloc_tests SOURCES sim/alloc_test.cc DEPS chaintune::sim)
 chaintune_test(io_tests SOURCES io/study_file_test.cc DEPS chaintune::io)
@@ -26,3 +27,5 @@ chaintune_test(verify_tests SOURCES verify/routh_test.cc verify/probes_test.cc v
                DEPS chaintune::verify)
 chaintune_test(tune_tests SOURCES tune/lower_bound_test.cc tune/search_test.cc tune/tuner_test.cc
                DEPS chaintune::tune)
+chaintune_test(montecarlo_tests SOURCES montecarlo/statistics_test.cc montecarlo/engine_test.cc
+               DEPS chaintune::montecarlo)

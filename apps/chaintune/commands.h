@@ -2,6 +2,7 @@
 // Subcommands of the chaintune executable: each parses into an options struct and calls one
 // library entry point (the apps are thin).
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,5 +41,14 @@ struct TuneOptions {
   std::optional<double> max_time;     // --max-time SEC
 };
 int run_tune(const TuneOptions& o);
+
+struct MonteCarloOptions {
+  CommonOptions common;              // --out is required
+  std::optional<long> samples;        // --samples N
+  std::optional<int> threads;         // --threads T
+  std::optional<std::uint64_t> seed;  // --seed S
+  bool resume = false;                // --resume: continue an interrupted run in --out
+};
+int run_montecarlo(const MonteCarloOptions& o);
 
 }  // namespace chaintune::app

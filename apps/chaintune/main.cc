@@ -28,7 +28,7 @@ namespace {
 
 int do_main(int argc, char** argv) {
   CLI::App app{"chaintune: finite-time switching tracking control of extended chained-form "
-               "systems (simulate, verify, tune)"};
+               "systems (simulate, verify, tune, montecarlo)"};
   app.set_version_flag("--version", CHAINTUNE_VERSION);
   app.require_subcommand(1);
 
@@ -65,6 +65,21 @@ int do_main(int argc, char** argv) {
   tun->callback([&] {
     tune_opts.common.out_given = true;
     action = [&] { return run_tune(tune_opts); };
+  });
+
+  MonteCarloOptions mc_opts;
+  auto* mc = app.add_subcommand(
+      "montecarlo", "robustness study of a [montecarlo] section: samples.csv, summary.json, report.md, worst/");
+  (void)add_common_options(*mc, mc_opts.common, true);
+  mc->add_option("--samples", mc_opts.samples, "number of samples (default: montecarlo.samples)")
+      ->check(CLI::PositiveNumber);
+  mc->add_option("--threads", mc_opts.threads, "worker threads, 0 = every core (results do not depend on it)")
+      ->check(CLI::NonNegativeNumber);
+  mc->add_option("--seed", mc_opts.seed, "seed of the sample streams (default: montecarlo.seed)");
+  mc->add_flag("--resume", mc_opts.resume, "continue an interrupted run in --out");
+  mc->callback([&] {
+    mc_opts.common.out_given = true;
+    action = [&] { return run_montecarlo(mc_opts); };
   });
 
   try {

@@ -259,6 +259,103 @@ TEST(Cli, TuneRefusesAnInfiniteTorqueLimitAndAStudyWithoutTune) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// A small Monte Carlo study on a short horizon, written next to the test's output.
+fs::path small_montecarlo_study(const fs::path& dir) {
+  fs::create_directories(dir);
+  const fs::path study = dir / "mc.toml";
+  std::ofstream(study) << "[simulation]\nhorizon = 4\ncontrol_period = 0.002\n"
+                          "[controller.sub2]\nl = [1, 2, 3]\n"
+                          "[disturbance.d1]\ntype = \"sine\"\namplitude = 0.1\nomega = 1\n"
+                          "[montecarlo]\nsamples = 60\nchunk = 7\nworst = 3\n"
+                          "[montecarlo.vary]\n\"initial.e1\" = { dist = \"uniform\", lo = 0.5, hi = 3.0 }\n"
+                          "\"disturbance.d1.amplitude\" = { dist = \"uniform\", lo = -0.1, hi = 0.1 }\n";
+  return study;
+}
+
+TEST(Cli, MonteCarloIsTheSameOnOneAndTwoThreadsAndAfterAKillAndResume) {
+  const fs::path dir = temp_dir("mc");
+  const fs::path study = small_montecarlo_study(dir);
+  ASSERT_EQ(run("montecarlo " + study.string() + " --out " + (dir / "one").string() + " --threads 1 -q").code, 0);
+  ASSERT_EQ(run("montecarlo " + study.string() + " --out " + (dir / "two").string() + " --threads 2 -q").code, 0);
+  for (const char* f : {"samples.csv", "summary.json", "report.md", "worst/1.toml"})
+    EXPECT_EQ(read_file(dir / "one" / f), read_file(dir / "two" / f)) << f;
+  // Killed midway (SIGKILL: no cleanup at all), then resumed: byte-identical outputs. The
+  // larger run makes sure the kill lands while samples are being made.
+  const std::string big = study.string() + " --samples 12000 --threads 2 -q";
+  ASSERT_EQ(run("montecarlo " + big + " --out " + (dir / "full").string()).code, 0);
+  const std::string kill = "bash -c '" + kBinary + " montecarlo " + big + " --out " + (dir / "killed").string() +
+                           " & pid=$!; sleep 1; kill -KILL $pid; wait $pid; true'";
+  ASSERT_EQ(std::system(kill.c_str()), 0);
+  ASSERT_TRUE(fs::exists(dir / "killed" / ".montecarlo.partial" / "samples.csv")) << "the kill came too late";
+  EXPECT_FALSE(fs::exists(dir / "killed" / "summary.json"));
+  const Result resumed = run("montecarlo " + big + " --out " + (dir / "killed").string() + " --resume");
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  for (const char* f : {"samples.csv", "summary.json", "report.md", "worst/1.toml", "worst/3.toml"})
+    EXPECT_EQ(read_file(dir / "full" / f), read_file(dir / "killed" / f)) << f;
+  EXPECT_FALSE(fs::exists(dir / "killed" / ".montecarlo.partial"));
+  fs::remove_all(dir);
+}
+
+TEST(Cli, AReplayedWorstMonteCarloSampleReproducesItsRow) {
+  const fs::path dir = temp_dir("mc_replay");
+  const fs::path study = small_montecarlo_study(dir);
+  ASSERT_EQ(run("montecarlo " + study.string() + " --out " + (dir / "out").string() + " -q").code, 0);
+  std::ifstream js(dir / "out" / "summary.json");
+  const auto summary = nlohmann::json::parse(js);
+  const long index = summary["worst"][0]["index"];
+  ASSERT_EQ(run("simulate " + (dir / "out" / "worst" / "1.toml").string() + " -q --out " + (dir / "replay").string()).code, 0);
+  std::ifstream rs(dir / "replay" / "summary.json");
+  const auto replay = nlohmann::json::parse(rs);
+  // The row of that sample in samples.csv: settling_time_1 is column 1 + 2 varied keys.
+  std::ifstream csv(dir / "out" / "samples.csv");
+  std::string line;
+  std::getline(csv, line);
+  bool found = false;
+  while (std::getline(csv, line)) {
+    if (line.rfind(std::to_string(index) + ",", 0) != 0) continue;
+    found = true;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    const auto& t1 = replay["settling_time"]["subsystem1"];
+    if (t1.is_null()) {
+      EXPECT_EQ(cells[3], "");
+    } else {
+      EXPECT_EQ(std::stod(cells[3]), t1.get<double>());
+    }
+    EXPECT_EQ(std::stod(cells[6]), replay["peak_torque"][0].get<double>());
+  }
+  EXPECT_TRUE(found);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, BadMonteCarloSectionsExitTwoNamingTheKey) {
+  const fs::path dir = temp_dir("mc_bad");
+  fs::create_directories(dir);
+  auto attempt = [&](const std::string& text) {
+    std::ofstream(dir / "s.toml") << text;
+    return run("montecarlo " + (dir / "s.toml").string() + " --out " + (dir / "out").string());
+  };
+  Result r = attempt("[montecarlo.vary]\n\"initial.e1\" = { dist = \"cauchy\" }\n");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("montecarlo.vary.initial.e1.dist: expected one of \"uniform\""), std::string::npos) << r.err;
+  r = attempt("[montecarlo.vary]\n\"initial.e1\" = { dist = \"uniform\", lo = 2, hi = 1 }\n");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("expected lo < hi"), std::string::npos) << r.err;
+  r = attempt("[montecarlo]\nsamples = -3\n");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("montecarlo.samples: expected an integer in [1,"), std::string::npos) << r.err;
+  r = attempt("[montecarlo.vary]\n\"initial.e9\" = { dist = \"uniform\", lo = 1, hi = 2 }\n");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("unknown key 'e9'"), std::string::npos) << r.err;
+  r = attempt("[montecarlo.vary]\n\"disturbance.d1.value\" = { dist = \"uniform\", lo = 1, hi = 2 }\n"
+              "[disturbance.d1]\ntype = \"constant\"\nvalue = 0.5\n");
+  EXPECT_EQ(r.code, 2);  // draws beyond the stated bound 0.5 of the study's own d1
+  EXPECT_NE(r.err.find("montecarlo.disturbance_bound"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "summary.json"));
+  fs::remove_all(dir);
+}
+
 // One bad study file per class of error: exit code 2, the one-line message, nothing written.
 struct BadStudy {
   const char* name;

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/studies.h"
+
 #include <cmath>
 
 #include "chaintune/sim/simulator.h"
@@ -37,15 +39,9 @@ TEST(Theorem5Controller, NominalPartsAreTheLemma4LawsOnTheSubsystemStates) {
 // (x(t_{k+1}) - x(t_k)) / theta must equal the trapezoid mean of the right-hand side with the
 // held torque, up to the trapezoid rule's O(theta^2).
 std::array<double, 3> error_dynamics_residual(double theta) {
-  sim::Study s;
-  model::SinusoidTarget t;
-  t.c = {1.0, 0.2};
-  t.amplitude = {0.2, 0.5};
-  t.omega = {0.5, 0.3};
-  s.target = model::Target(t);
-  s.d1 = model::Disturbance(model::SineDisturbance{0.0, 0.1, 2.0, 0.3});
+  sim::Study s = testing::paper_like();
+  s.target = testing::paper_target(0.2);  // f2 with a mean, so xt3 = x3 f1 - f2 moves
   s.d2 = model::Disturbance(model::SineDisturbance{0.05, 0.3, 1.0, 0.0});
-  s.gains.sub2.l = {1.0, 2.0, 3.0};
   s.simulation.horizon = 4.0;
   s.simulation.control_period = theta;
   s.simulation.substeps = 8;

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/studies.h"
+
 #include <cmath>
 
 #include "chaintune/core/error.h"
@@ -13,19 +15,7 @@
 namespace chaintune::sim {
 namespace {
 
-Study paper_like() {
-  Study s;
-  model::SinusoidTarget t;
-  t.c = {1.0, 0.0};
-  t.amplitude = {0.2, 0.5};
-  t.omega = {0.5, 0.3};
-  s.target = model::Target(t);
-  s.d1 = model::Disturbance(model::SineDisturbance{0.0, 0.1, 2.0, 0.3});
-  s.d2 = model::Disturbance(model::SineDisturbance{0.0, 0.3, 1.0, 0.0});
-  // Gains whose subsystem 2 settles well inside the horizon (the paper's l = 1 do not).
-  s.gains.sub2.l = {1.0, 2.0, 3.0};
-  return s;
-}
+using testing::paper_like;
 
 TEST(Study, DefaultsAreValidAndABadFieldIsNamed) {
   EXPECT_NO_THROW(validate(Study{}));

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/studies.h"
+
 #include <random>
 
 #include "chaintune/core/error.h"
@@ -18,14 +20,8 @@ namespace {
 
 // The paper's gains on a 15 s horizon; the sinusoidal target keeps f1' != 0.
 sim::Study small_study() {
-  sim::Study s;
-  model::SinusoidTarget t;
-  t.c = {1.0, 0.0};
-  t.amplitude = {0.2, 0.5};
-  t.omega = {0.5, 0.3};
-  s.target = model::Target(t);
-  s.d1 = model::Disturbance(model::SineDisturbance{0.0, 0.05, 2.0, 0.0});
-  s.d2 = model::Disturbance(model::SineDisturbance{0.0, 0.1, 1.0, 0.0});
+  sim::Study s = testing::paper_like(0.05, 0.1, 0.0);
+  s.gains.sub2.l = {1.0, 1.0, 1.0};  // the paper's: the tuner starts from them
   s.initial = {1.0, 1.0, 0.5, -0.5, 0.0};
   s.simulation.horizon = 15.0;
   s.simulation.control_period = 2e-3;
@@ -79,6 +75,28 @@ TEST(Tuner, ReturnedGainsMeetEveryConstraintCheckedFromScratch) {
   for (std::size_t i = 0; i < o.free.size(); ++i) {
     EXPECT_GE(r.best_values[i], o.free[i].lo);
     EXPECT_LE(r.best_values[i], o.free[i].hi);
+  }
+}
+
+TEST(Tuner, SaturationAndChatteringCapsHoldOnTheReturnedGains) {
+  // effort = saturate: saturation acts in the loop and the saturated fraction is capped; a cap
+  // on the torque's total variation per second as well. Both re-measured from scratch.
+  sim::Study s = small_study();
+  s.tau_max = {3.0, 3.0};
+  Options o = small_options();
+  o.effort = Effort::kSaturate;
+  o.max_saturated_fraction = 0.02;
+  o.max_torque_variation_rate = 300.0;
+  const TuneResult r = tune(s, o);
+  ASSERT_TRUE(r.best_eval.feasible());
+  for (const Scenario& sc : r.w) {
+    sim::Study run = apply(s, sc);
+    run.gains = r.best;  // tau_max stays: saturation in the loop
+    const sim::RunSummary x = sim::simulate(run);
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_LE(x.sub[i].saturated_fraction, 0.02) << sc.label;
+      EXPECT_LE(x.sub[i].total_variation / x.t_end, 300.0) << sc.label;
+    }
   }
 }
 
@@ -144,13 +162,7 @@ TEST(Adversary, FindsAScenarioAtLeastAsBadAsTheWorstOfARandomSample) {
     const AdversaryResult a = search_adversary(s, g, o, family, "adversary", SearchOptions{}, {});
     EXPECT_EQ(a.evaluations, 1 + o.adversary_evaluations);
     // 60 scenarios drawn uniformly from the same parameterisation of the class.
-    AdversarySpace space;
-    space.family = family;
-    space.cls = o.adversary;
-    space.center = s.initial;
-    space.horizon = s.simulation.horizon;
-    space.switches = o.adversary_switches;
-    space.components = o.adversary_components;
+    const AdversarySpace space = adversary_space(s, o, family);
     std::mt19937 rng(12345);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     double worst_random = 0.0;

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/studies.h"
+
 #include <cmath>
 #include <cstdio>
 
@@ -12,18 +14,8 @@
 namespace chaintune::verify {
 namespace {
 
-sim::Study base_study() {
-  sim::Study s;
-  model::SinusoidTarget t;
-  t.c = {1.0, 0.0};
-  t.amplitude = {0.2, 0.5};
-  t.omega = {0.5, 0.3};
-  s.target = model::Target(t);  // sup|f1| = 1.2, inf|f1| = 0.8, sup|f1'| = 0.1
-  s.d1 = model::Disturbance(model::SineDisturbance{0.0, 0.1, 2.0, 0.0});
-  s.d2 = model::Disturbance(model::SineDisturbance{0.0, 0.3, 1.0, 0.0});
-  s.gains.sub2.l = {1.0, 2.0, 3.0};
-  return s;
-}
+// sup|f1| = 1.2, inf|f1| = 0.8, sup|f1'| = 0.1 (testing::paper_target).
+sim::Study base_study() { return testing::paper_like(0.1, 0.3, 0.0); }
 
 Options fast_options() {
   Options o;

@@ -452,6 +452,69 @@ tune::Options read_tune(TableReader r, const sim::Study& s) {
   return o;
 }
 
+montecarlo::Distribution read_distribution(TableReader r) {
+  montecarlo::Distribution d;
+  const std::string kind =
+      r.choice("dist", "uniform", {"uniform", "normal", "truncated_normal", "log_uniform", "choice"});
+  const Range any = Range::any();
+  if (kind == "uniform" || kind == "log_uniform") {
+    d.kind = kind == "uniform" ? montecarlo::Kind::kUniform : montecarlo::Kind::kLogUniform;
+    d.a = r.number("lo", 0.0, any);
+    d.b = r.number("hi", 1.0, any);
+  } else if (kind == "normal" || kind == "truncated_normal") {
+    d.kind = kind == "normal" ? montecarlo::Kind::kNormal : montecarlo::Kind::kTruncatedNormal;
+    d.a = r.number("mean", 0.0, any);
+    d.b = r.number("std", 1.0, Range::positive());
+    if (d.kind == montecarlo::Kind::kTruncatedNormal) {
+      d.lo = r.number("lo", -1.0, any);
+      d.hi = r.number("hi", 1.0, any);
+    }
+  } else {
+    d.kind = montecarlo::Kind::kChoice;
+    d.values = r.numbers("values", {}, -1, any);
+  }
+  r.finish();
+  try {
+    d.validate(r.key_path());
+  } catch (const InputError& e) {
+    throw InputError(r.where("dist"), "a valid distribution", std::string(e.what()));
+  }
+  return d;
+}
+
+// [montecarlo.vary]: study key paths (quoted, "initial.e1", or nested) to distributions.
+void read_vary(TableReader& r, const std::string& prefix, std::vector<montecarlo::Varied>& out) {
+  for (const std::string& key : r.keys()) {
+    const std::string path = prefix.empty() ? key : prefix + "." + key;
+    TableReader sub = r.table(key);
+    if (sub.has("dist")) {
+      out.push_back({path, read_distribution(sub)});
+    } else {
+      read_vary(sub, path, out);
+      sub.finish();
+    }
+  }
+}
+
+montecarlo::Options read_montecarlo(TableReader r, const sim::Study& s) {
+  montecarlo::Options o;
+  o.samples = r.integer("samples", o.samples, 1, 100000000);
+  o.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, std::numeric_limits<long>::max()));
+  o.worst = static_cast<int>(r.integer("worst", o.worst, 0, 1000));
+  o.chunk = r.integer("chunk", o.chunk, 1, 1000000);
+  TableReader vary = r.table("vary");
+  read_vary(vary, "", o.vary);
+  vary.finish();
+  // The stated bounds default to those of the study's own disturbances.
+  o.disturbance_bound =
+      r.pair_or_array("disturbance_bound", std::array<double, 2>{s.d1.sup_abs(), s.d2.sup_abs()}, Range::non_negative());
+  o.disturbance_rate =
+      r.pair_or_array("disturbance_rate", std::array<double, 2>{s.d1.sup_rate(), s.d2.sup_rate()}, Range::non_negative());
+  o.exceed_bounds = r.boolean("exceed_bounds", false);
+  r.finish();
+  return o;
+}
+
 StudyFile read_study(const toml::table& root_table, const std::string& name,
                      const std::string& base_dir) {
   TableReader root(&root_table, "", name);
@@ -485,8 +548,22 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
   s.metrics.sliding_band_periods =
       met.number("sliding_band_periods", s.metrics.sliding_band_periods, Range::positive());
   met.finish();
+  {
+    TableReader imp = root.table("imperfections");
+    sim::Imperfections& m = s.imperfections;
+    m.input_gain = imp.array_or_scalar("input_gain", m.input_gain, Range::positive());
+    m.noise = imp.array_or_scalar("noise", m.noise, Range::non_negative());
+    m.jitter = imp.number("jitter", m.jitter, Range{0.0, 0.5, false, true});
+    m.delay_periods = static_cast<int>(imp.integer("delay_periods", m.delay_periods, 0, 1000));
+    m.seed = static_cast<std::uint64_t>(imp.integer("seed", 1, 0, std::numeric_limits<long>::max()));
+    if (m.active() && s.simulation.mode != sim::Mode::kSampled)
+      throw InputError(imp.where("jitter"), "no imperfections with mode = \"continuous\"",
+                       "imperfections of the sampled implementation");
+    imp.finish();
+  }
   file.verify = read_verify(root.table("verify"));
   if (root.has("tune")) file.tune = read_tune(root.table("tune"), s);
+  if (root.has("montecarlo")) file.montecarlo = read_montecarlo(root.table("montecarlo"), s);
   root.finish();
 
   check_target(s, target);
@@ -496,8 +573,10 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
 
 }  // namespace
 
-StudyFile parse_study_file(std::string_view text, const std::string& name,
-                           const std::vector<std::string>& overrides, const std::string& base_dir) {
+namespace {
+
+toml::table parse_root(std::string_view text, const std::string& name,
+                       const std::vector<std::string>& overrides) {
   toml::table root;
   try {
     root = toml::parse(text, std::string_view(name));
@@ -507,10 +586,10 @@ StudyFile parse_study_file(std::string_view text, const std::string& name,
                      std::string(e.description()));
   }
   for (const auto& o : overrides) apply_override(root, o);
-  return read_study(root, name, base_dir);
+  return root;
 }
 
-StudyFile load_study_file(const std::string& path, const std::vector<std::string>& overrides) {
+std::string read_text(const std::string& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec))
     throw InputError({path, 0, "STUDY"}, "a study file (TOML)", "a folder");
@@ -519,8 +598,77 @@ StudyFile load_study_file(const std::string& path, const std::vector<std::string
   std::stringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw InputError(path + ": cannot read the study file (read error)");
+  return ss.str();
+}
+
+std::string parent_of(const std::string& path) {
   const fs::path parent = fs::path(path).parent_path();
-  return parse_study_file(ss.str(), path, overrides, parent.empty() ? "." : parent.string());
+  return parent.empty() ? "." : parent.string();
+}
+
+// Sets root[path] (dotted, with an optional [i] at the end) to x, creating tables as needed.
+void set_number(toml::table& root, const std::string& path, double x) {
+  std::string keys = path;
+  std::optional<std::size_t> index;
+  if (const auto open = keys.find('['); open != std::string::npos && keys.back() == ']') {
+    index = std::stoul(keys.substr(open + 1, keys.size() - open - 2));
+    keys = keys.substr(0, open);
+  }
+  toml::table* t = &root;
+  std::string_view rest = keys;
+  while (true) {
+    const auto dot = rest.find('.');
+    const std::string key(rest.substr(0, dot));
+    if (dot == std::string_view::npos) {
+      toml::node* existing = t->get(key);
+      const bool integer = existing != nullptr && existing->is_integer() && x == std::floor(x);
+      if (!index) {
+        if (integer)
+          t->insert_or_assign(key, static_cast<std::int64_t>(x));
+        else
+          t->insert_or_assign(key, x);
+        return;
+      }
+      if (existing == nullptr || !existing->is_array())
+        throw InputError({"", 0, path}, "an array in the study to index", existing ? describe_node(*existing) : "nothing");
+      toml::array& a = *existing->as_array();
+      if (*index >= a.size()) throw InputError({"", 0, path}, "an index below " + std::to_string(a.size()), std::to_string(*index));
+      a.replace(a.begin() + static_cast<std::ptrdiff_t>(*index), x);
+      return;
+    }
+    rest = rest.substr(dot + 1);
+    if (!t->contains(key)) t->insert(key, toml::table{});
+    toml::node* next = t->get(key);
+    if (!next->is_table()) throw InputError({"", 0, path}, "'" + key + "' to be a table", describe_node(*next));
+    t = next->as_table();
+  }
+}
+
+}  // namespace
+
+StudyFile parse_study_file(std::string_view text, const std::string& name,
+                           const std::vector<std::string>& overrides, const std::string& base_dir) {
+  return read_study(parse_root(text, name, overrides), name, base_dir);
+}
+
+StudyTemplate StudyTemplate::load(const std::string& path, const std::vector<std::string>& overrides) {
+  StudyTemplate t;
+  auto root = std::make_shared<toml::table>(parse_root(read_text(path), path, overrides));
+  t.name_ = path;
+  t.base_dir_ = parent_of(path);
+  t.nominal_ = read_study(*root, t.name_, t.base_dir_);
+  t.root_ = root;
+  return t;
+}
+
+StudyFile StudyTemplate::with(const std::vector<std::string>& keys, const std::vector<double>& values) const {
+  toml::table root = *static_cast<const toml::table*>(root_.get());
+  for (std::size_t j = 0; j < keys.size(); ++j) set_number(root, keys[j], values[j]);
+  return read_study(root, name_, base_dir_);
+}
+
+StudyFile load_study_file(const std::string& path, const std::vector<std::string>& overrides) {
+  return parse_study_file(read_text(path), path, overrides, parent_of(path));
 }
 
 sim::Study parse_study(std::string_view text, const std::string& name,

@@ -218,6 +218,12 @@ std::string resolved_study_toml(const StudyFile& file) {
   root.insert("metrics", toml::table{{"tolerance", s.metrics.tolerance},
                                      {"residual_window", s.metrics.residual_window},
                                      {"sliding_band_periods", s.metrics.sliding_band_periods}});
+  const sim::Imperfections& imp = s.imperfections;
+  root.insert("imperfections", toml::table{{"input_gain", to_array(imp.input_gain)},
+                                           {"noise", to_array(imp.noise)},
+                                           {"jitter", imp.jitter},
+                                           {"delay_periods", imp.delay_periods},
+                                           {"seed", static_cast<std::int64_t>(imp.seed)}});
   root.insert("verify", verify_table(file.verify));
   if (file.tune) root.insert("tune", tune_table(*file.tune));
   std::ostringstream out;

@@ -1,6 +1,8 @@
 #include "chaintune/sim/simulator.h"
 
 #include <algorithm>
+#include <Random123/philox.h>
+#include <Random123/uniform.hpp>
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 
@@ -168,7 +170,8 @@ void log_row(TrajectoryLog* log, const control::ControlInput& in, const control:
   }
 }
 
-// Plant (1) with held torques; the disturbances act in continuous time.
+// Plant (1) with held torques; the disturbances act in continuous time. The torques are what
+// reaches the plant (times the input gain g_i of Imperfections).
 struct HeldTorquePlant {
   DisturbanceCache* d;
   double tau1, tau2;
@@ -177,6 +180,24 @@ struct HeldTorquePlant {
     model::plant_rhs(x, dx, tau1, tau2, dt[0], dt[1]);
   }
 };
+
+// Streams of the imperfections: uniform draws in [-1, 1], keyed by (seed, stream) and counted
+// by (sample, component), so a run's noise and jitter depend on nothing but the study.
+class ImperfectionStream {
+ public:
+  ImperfectionStream(std::uint64_t seed, std::uint64_t stream) : key_{{seed, stream}} {}
+  double symmetric(std::uint64_t sample, std::uint64_t component) const {
+    const r123::Philox4x64::ctr_type ctr = {{sample, component, 0, 0}};
+    const auto r = rng_(ctr, key_);
+    return 2.0 * r123::u01<double>(r[0]) - 1.0;
+  }
+
+ private:
+  r123::Philox4x64 rng_;
+  r123::Philox4x64::key_type key_;
+};
+constexpr std::uint64_t kNoiseStream = 0x6d6561737572ULL;  // "measur"
+constexpr std::uint64_t kJitterStream = 0x6a6974746572ULL;  // "jitter"
 
 // odeint's rk78 stepper copies its uninitialised scratch arrays on construction; GCC 12 warns
 // (-Wmaybe-uninitialized) inside Boost's header. The scratch is written before it is read.
@@ -249,22 +270,53 @@ RunSummary run_sampled(const Study& s, const control::Controller& prototype,
   HeldTorquePlant sys{&dist, 0.0, 0.0};
   control::ControlOutput u;
   std::array<double, 2> tau{};
-  for (long k = 0; k < n; ++k) {
+  const Imperfections& imp = s.imperfections;
+  const bool noisy = std::any_of(imp.noise.begin(), imp.noise.end(), [](double a) { return a > 0.0; });
+  const ImperfectionStream noise(imp.seed, kNoiseStream), jitter(imp.seed, kJitterStream);
+  // Sampling instant k: exact without jitter (and always at k = 0 and k = n).
+  auto instant = [&](long k) {
     const double t = static_cast<double>(k) * period;
+    if (imp.jitter == 0.0 || k == 0 || k == n) return t;
+    return t + imp.jitter * period * jitter.symmetric(static_cast<std::uint64_t>(k), 0);
+  };
+  // Measurements the controller has seen, for the delay (allocated once, before the loop).
+  std::vector<control::ControlInput> seen(static_cast<std::size_t>(imp.delay_periods) + 1);
+  double t = instant(0);
+  for (long k = 0; k < n; ++k) {
+    const double t_next = instant(k + 1);
+    // Without jitter the hold is the period itself (not t_next - t, which rounds differently).
+    const double hold = imp.jitter == 0.0 ? period : t_next - t;
     if (stop_requested(progress, k, t)) return metrics.finish(t, Ending::kStopped);
     const control::ControlInput in = make_input(s, t, x, dist.at(t));
-    u = controller->sample(in);
+    // What the controller acts on: the measurement (noisy) of D samples ago.
+    const control::ControlInput* acted = &in;
+    if (noisy || imp.delay_periods > 0) {
+      model::PlantState measured = x;
+      if (noisy)
+        for (std::size_t j = 0; j < 5; ++j)
+          if (imp.noise[j] > 0.0)
+            measured.v[j] += imp.noise[j] * noise.symmetric(static_cast<std::uint64_t>(k), j);
+      control::ControlInput m = in;
+      m.x = measured;
+      m.z = model::to_error(measured, in.ref);
+      const auto slot = static_cast<std::size_t>(k % static_cast<long>(seen.size()));
+      seen[slot] = m;
+      const long from = std::max(0L, k - imp.delay_periods);
+      acted = &seen[static_cast<std::size_t>(from % static_cast<long>(seen.size()))];
+    }
+    u = controller->sample(*acted);
     tau = saturate(s, u);
     const auto eps = exact_eps(in, u);
     if (!finite_and_bounded(tau.data(), 2, INFINITY)) return metrics.finish(t, Ending::kDiverged);
-    metrics.add(t, in.z, u, tau, eps, period);
+    metrics.add(t, in.z, u, tau, eps, hold);
     if (k % o.log_decimation == 0) log_row(log, in, u, tau, eps);
     if (t > control.give_up_after && !metrics.both_inside()) return metrics.finish(t, Ending::kGaveUp);
-    sys.tau1 = tau[0];
-    sys.tau2 = tau[1];
-    if (!advance_plant(s, sys, x.v, t, period)) return metrics.finish(t, Ending::kIntegrationFailed);
+    sys.tau1 = imp.input_gain[0] * tau[0];  // u_i' = g_i tau_i + d_i
+    sys.tau2 = imp.input_gain[1] * tau[1];
+    if (!advance_plant(s, sys, x.v, t, hold)) return metrics.finish(t, Ending::kIntegrationFailed);
     if (!finite_and_bounded(x.v.data(), x.v.size(), o.divergence_limit))
-      return metrics.finish(t + period, Ending::kDiverged);
+      return metrics.finish(t_next, Ending::kDiverged);
+    t = t_next;
   }
   // Final sample at T_end: the state reached, with the last held torque.
   const double t_end = static_cast<double>(n) * period;

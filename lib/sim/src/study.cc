@@ -21,6 +21,21 @@ model::TargetBounds Study::target_bounds() const {
                             std::min(kTargetScanStep, simulation.control_period));
 }
 
+bool Imperfections::active() const {
+  return input_gain != std::array<double, 2>{1.0, 1.0} ||
+         std::any_of(noise.begin(), noise.end(), [](double a) { return a != 0.0; }) || jitter != 0.0 ||
+         delay_periods != 0;
+}
+
+void Imperfections::validate() const {
+  for (double g : input_gain)
+    require(g > 0.0 && std::isfinite(g), "imperfections.input_gain", "finite numbers > 0", g);
+  for (double a : noise) require(a >= 0.0 && std::isfinite(a), "imperfections.noise", "finite numbers >= 0", a);
+  require(jitter >= 0.0 && jitter < 0.5, "imperfections.jitter", "a fraction of the period in [0, 0.5)", jitter);
+  require(delay_periods >= 0 && delay_periods <= 1000, "imperfections.delay_periods", "an integer in [0, 1000]",
+          delay_periods);
+}
+
 void MetricsOptions::validate() const {
   require(tolerance > 0 && std::isfinite(tolerance), "metrics.tolerance", "> 0", tolerance);
   require(residual_window > 0 && residual_window <= 1, "metrics.residual_window", "in (0, 1]",
@@ -60,6 +75,9 @@ void validate(const Study& s) {
   require(o.max_step >= 0 && std::isfinite(o.max_step), "simulation.max_step", ">= 0", o.max_step);
   require(o.divergence_limit > 0, "simulation.divergence_limit", "> 0", o.divergence_limit);
   s.metrics.validate();
+  s.imperfections.validate();
+  require(o.mode == Mode::kSampled || !s.imperfections.active(), "imperfections",
+          "none in continuous mode (they model the sampled implementation)", 1.0);
   require(o.mode == Mode::kSampled || o.sign_estimate == control::SignEstimate::kOracle,
           "simulation.sign_estimate", "oracle with mode = continuous", 1.0);
   s.gains.validate();

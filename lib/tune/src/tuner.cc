@@ -40,10 +40,7 @@ struct Incumbent {
 
 }  // namespace
 
-AdversaryResult search_adversary(const sim::Study& study, const control::Theorem5Gains& gains,
-                                 const Options& o, Family family, const std::string& label,
-                                 const SearchOptions& search, const StopRequested& stop,
-                                 const std::function<void(double cost)>& on_evaluation) {
+AdversarySpace adversary_space(const sim::Study& study, const Options& o, Family family) {
   AdversarySpace space;
   space.family = family;
   space.cls = o.adversary;
@@ -51,6 +48,14 @@ AdversaryResult search_adversary(const sim::Study& study, const control::Theorem
   space.horizon = study.simulation.horizon;
   space.switches = o.adversary_switches;
   space.components = o.adversary_components;
+  return space;
+}
+
+AdversaryResult search_adversary(const sim::Study& study, const control::Theorem5Gains& gains,
+                                 const Options& o, Family family, const std::string& label,
+                                 const SearchOptions& search, const StopRequested& stop,
+                                 const std::function<void(double cost)>& on_evaluation) {
+  const AdversarySpace space = adversary_space(study, o, family);
   const sim::Study base = simulated_study(study, gains, o);
   AdversaryResult result;
   const SearchObjective g = [&](std::span<const double> theta) {

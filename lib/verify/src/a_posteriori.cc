@@ -72,7 +72,8 @@ std::vector<LabelledRun> posterior_runs(const sim::Study& study, const Options& 
   return runs;
 }
 
-std::vector<Check> a_posteriori_checks(const sim::Study& study, const std::vector<LabelledRun>& runs) {
+std::vector<Check> a_posteriori_checks(const sim::Study& study, const std::vector<LabelledRun>& runs,
+                                       bool residual_band) {
   std::vector<Check> out;
   if (runs.empty()) return out;
   const double theta = study.simulation.control_period;
@@ -189,6 +190,7 @@ std::vector<Check> a_posteriori_checks(const sim::Study& study, const std::vecto
                " runs where both settled had subsystem 2 settle after subsystem 1 (the proof's order)";
     out.push_back(c);
   }
+  if (!residual_band) return out;
   // Residual band of `study` itself: does it shrink with the period, as sampling chatter does?
   // (Its run at the period is the one labelled nominal when the runs hold it.)
   const auto nominal = std::find_if(runs.begin(), runs.end(),

@@ -8,6 +8,9 @@
 
 #include <optional>
 
+#include <memory>
+
+#include "chaintune/montecarlo/engine.h"
 #include "chaintune/sim/study.h"
 #include "chaintune/tune/options.h"
 #include "chaintune/verify/verifier.h"
@@ -19,6 +22,24 @@ struct StudyFile {
   sim::Study study;
   verify::Options verify;  // [verify]
   std::optional<tune::Options> tune;  // [tune], when the file has one
+  std::optional<montecarlo::Options> montecarlo;  // [montecarlo], when the file has one
+};
+
+// A study file kept as its TOML, so that samples can be made from it: each is the file with
+// some keys set to drawn values, loaded (and so validated) exactly as a file would be.
+class StudyTemplate {
+ public:
+  [[nodiscard]] static StudyTemplate load(const std::string& path,
+                                          const std::vector<std::string>& overrides = {});
+  [[nodiscard]] const StudyFile& nominal() const { return nominal_; }
+  // keys: "initial.e1", "actuator.tau_max[1]", ... Throws InputError when the values make a
+  // study the loader refuses (a draw outside a key's domain, an unknown key).
+  [[nodiscard]] StudyFile with(const std::vector<std::string>& keys, const std::vector<double>& values) const;
+
+ private:
+  std::shared_ptr<const void> root_;  // the parsed TOML (toml::table), shared between copies
+  std::string name_, base_dir_;
+  StudyFile nominal_;
 };
 
 [[nodiscard]] StudyFile load_study_file(const std::string& path,

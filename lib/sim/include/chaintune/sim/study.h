@@ -3,6 +3,7 @@
 // (a CSV target's spline is shared, immutable), so tuners and Monte Carlo vary copies.
 
 #include <array>
+#include <cstdint>
 #include <limits>
 #include <string>
 
@@ -49,6 +50,28 @@ struct SimulationOptions {
   double divergence_limit = 1e6;  // |state| beyond this ends the run as diverged (> 0)
 };
 
+// Departures of the implemented loop from the ideal one: an input-gain mismatch of the plant,
+// measurement noise, sampling jitter and a measurement delay (sampled mode only). All off by
+// default, and then a run is bit-identical to one without them.
+struct Imperfections {
+  // u_i' = g_i tau_i + d_i: an unknown mass or inertia (each > 0; 1 = the model).
+  std::array<double, 2> input_gain{1.0, 1.0};
+  // The controller measures x + n with n uniform in [-a_j, a_j] per component of
+  // (x1, x2, x3, u1, u2), drawn afresh at each sample (each a_j >= 0).
+  std::array<double, 5> noise{0.0, 0.0, 0.0, 0.0, 0.0};
+  // Sampling instants t_k = k theta + j_k theta with j_k uniform in [-jitter, jitter]
+  // (0 <= jitter < 0.5; the first and the last instant are exact). The controller still
+  // assumes theta.
+  double jitter = 0.0;
+  // The controller at t_k acts on the measurement (state, target and time) of t_{k-D}; before
+  // D samples exist, on the first one (0..1000).
+  int delay_periods = 0;
+  std::uint64_t seed = 1;  // the noise and jitter streams (Philox, keyed by seed and stream)
+  [[nodiscard]] bool active() const;
+  // Throws InputError naming the field (imperfections.input_gain, ...).
+  void validate() const;
+};
+
 struct Study {
   SimulationOptions simulation;
   model::ErrorState initial{2.5, 6.0, 2.0, -2.0, 0.0};  // MODEL.md 7, reading of the paper
@@ -59,6 +82,7 @@ struct Study {
   std::array<double, 2> tau_max{std::numeric_limits<double>::infinity(),
                                 std::numeric_limits<double>::infinity()};  // actuator limits
   MetricsOptions metrics;
+  Imperfections imperfections;
 
   [[nodiscard]] control::Theorem5Options controller_options() const {
     return {simulation.control_period, simulation.sign_estimate, simulation.filter_sign};

@@ -68,6 +68,9 @@ struct TuneResult {
 // The inner search of one round: the scenario of `family` that maximises scenario_cost for
 // `gains`, found by NLopt (CRS2's random population, then a Sbplx polish, within
 // options.adversary_evaluations). `on_evaluation` is called with each scenario's cost.
+// The adversary's search space of `family` for the study and options (class, box, horizon).
+[[nodiscard]] AdversarySpace adversary_space(const sim::Study& study, const Options& options, Family family);
+
 struct AdversaryResult {
   Scenario scenario;
   double cost = 0.0;

@@ -60,9 +60,10 @@ struct LabelledRun {
                                                       const Progress& progress = {});
 
 // On given runs (for Monte Carlo: one sample at a time). The residual-band check needs a
-// second nominal run at half the period, made here when `study` is given a nominal run.
+// second run of `study` at half the period, made here (skipped with residual_band = false).
 [[nodiscard]] std::vector<Check> a_posteriori_checks(const sim::Study& study,
-                                                     const std::vector<LabelledRun>& runs);
+                                                     const std::vector<LabelledRun>& runs,
+                                                     bool residual_band = true);
 
 // Linear limit (Routh-Hurwitz), homogeneous-sphere probe, homogeneity fit.
 [[nodiscard]] std::vector<Check> evidence_checks(const sim::Study& study, const Options& options,

@@ -1,0 +1,170 @@
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "chaintune/core/error.h"
+#include "chaintune/io/montecarlo_report.h"
+#include "chaintune/io/outputs.h"
+#include "chaintune/io/study_file.h"
+#include "commands.h"
+#include "interrupt.h"
+#include "progress.h"
+
+namespace chaintune::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Where a run keeps its rows until it completes; --resume continues from it.
+constexpr const char* kPartial = ".montecarlo.partial";
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// What a resumed run must match: the resolved study and the engine's options.
+std::string fingerprint(const io::StudyFile& file, const montecarlo::Options& o) {
+  io::StudyFile f = file;
+  f.montecarlo.reset();
+  std::string s = io::resolved_study_toml(f);
+  s += "# montecarlo: samples " + std::to_string(o.samples) + ", seed " + std::to_string(o.seed) + ", chunk " +
+       std::to_string(o.chunk) + "\n" + io::samples_header(o);
+  return s;
+}
+
+}  // namespace
+
+int run_montecarlo(const MonteCarloOptions& o) {
+  const io::StudyTemplate base = io::StudyTemplate::load(o.common.study, o.common.sets);
+  if (!base.nominal().montecarlo)
+    throw InputError({o.common.study, 0, "montecarlo"}, "a [montecarlo] section (see docs/study-file.md)", "none");
+  montecarlo::Options options = *base.nominal().montecarlo;
+  if (o.samples) options.samples = *o.samples;
+  if (o.threads) options.threads = *o.threads;
+  if (o.seed) options.seed = *o.seed;
+  try {
+    options.validate();
+  } catch (const InputError& e) {
+    throw InputError(o.common.study + ": " + e.what());
+  }
+  std::vector<std::string> keys;
+  for (const auto& v : options.vary) keys.push_back(v.key);
+  const auto make = [&](long index, const std::vector<double>& drawn) {
+    try {
+      return base.with(keys, drawn);
+    } catch (const InputError& e) {
+      throw InputError(o.common.study + ": montecarlo.vary: sample " + std::to_string(index) +
+                       " makes a study the loader refuses: " + e.what());
+    }
+  };
+  // Every sample's study must load: check the first one before anything is written.
+  (void)make(0, montecarlo::draws(options, 0));
+
+  const fs::path dir(o.common.out), partial = dir / kPartial;
+  const std::string print = fingerprint(base.nominal(), options);
+  long first = 0;
+  bool created_dir = false;
+  if (o.resume) {
+    if (!fs::exists(partial / "fingerprint"))
+      throw InputError({o.common.out, 0, "--resume"}, "a folder with an interrupted montecarlo run", "none there");
+    if (read_all(partial / "fingerprint") != print)
+      throw InputError({o.common.out, 0, "--resume"}, "the same study, samples, seed and chunk as the interrupted run",
+                       "a different one");
+    // Keep the whole rows; a row cut by the kill is dropped and made again.
+    std::string rows = read_all(partial / "samples.csv");
+    rows.resize(rows.rfind('\n') + 1);
+    {
+      std::ofstream(partial / "samples.csv", std::ios::binary | std::ios::trunc) << rows;
+    }
+    first = static_cast<long>(io::parse_samples(rows, options, (partial / "samples.csv").string()).size());
+  } else {
+    io::OutputSet::check(o.common.out, o.common.force);
+    created_dir = !fs::exists(dir);
+    std::error_code ec;
+    fs::remove_all(partial, ec);
+    fs::create_directories(partial);
+    std::ofstream(partial / "fingerprint", std::ios::binary) << print;
+    std::ofstream(partial / "samples.csv", std::ios::binary) << io::samples_header(options);
+  }
+
+  ProgressLine line("montecarlo", o.common.quiet);
+  const InterruptGuard guard;  // Ctrl-C: stop after the current chunk, keep the rows for --resume
+  std::FILE* rows = std::fopen((partial / "samples.csv").c_str(), "ab");
+  if (rows == nullptr) throw std::runtime_error((partial / "samples.csv").string() + ": cannot append");
+  montecarlo::Callbacks cb;
+  cb.stop = [] { return InterruptGuard::interrupted(); };
+  cb.progress = [&line](long done, long total) {
+    line.update(std::to_string(done) + " of " + std::to_string(total) + " samples",
+                static_cast<double>(done) / static_cast<double>(total));
+  };
+  long reached = 0;
+  try {
+    reached = montecarlo::run(
+        options, first, 0, [&](long i, const std::vector<double>& d) { return make(i, d).study; },
+        [&](const std::vector<montecarlo::SampleRecord>& chunk) {
+          std::string text;
+          for (const auto& r : chunk) io::append_sample_row(text, r);
+          // In sample order, whole chunks: a kill leaves complete rows and at most one cut row.
+          if (std::fwrite(text.data(), 1, text.size(), rows) != text.size() || std::fflush(rows) != 0)
+            throw std::runtime_error((partial / "samples.csv").string() + ": write failed");
+        },
+        cb);
+  } catch (const InputError&) {
+    // Bad input found by a later sample (a draw the loader or the stated bounds refuse): leave
+    // nothing behind, as for any bad input.
+    std::fclose(rows);
+    std::error_code ec;
+    if (!o.resume) {
+      fs::remove_all(partial, ec);
+      if (created_dir) fs::remove(dir, ec);
+    }
+    throw;
+  } catch (...) {
+    std::fclose(rows);
+    throw;
+  }
+  std::fclose(rows);
+  line.done();
+  if (reached < options.samples) {
+    std::fprintf(stderr, "chaintune: interrupted after %ld of %ld samples; continue with --resume\n", reached,
+                 options.samples);
+    return kExitInterrupted;
+  }
+
+  const std::string text = read_all(partial / "samples.csv");
+  const auto records = io::parse_samples(text, options, (partial / "samples.csv").string());
+  const nlohmann::json summary = io::montecarlo_summary_json(records, options, o.common.study);
+  io::OutputSet out(o.common.out);
+  {
+    io::BufferedFile f(out.staging_path("samples.csv"));
+    f.buffer() = text;
+    f.close();
+    out.add("samples.csv");
+  }
+  int k = 1;
+  for (std::size_t idx : io::worst_samples(records, static_cast<std::size_t>(options.worst))) {
+    io::StudyFile sample = make(records[idx].index, records[idx].drawn);
+    sample.montecarlo.reset();
+    out.write("worst/" + std::to_string(k++) + ".toml", io::resolved_study_toml(sample));
+  }
+  out.write("report.md", io::montecarlo_markdown(summary));
+  out.write("summary.json", summary.dump(2) + "\n");  // last: the marker
+  out.commit({"worst"});
+  std::error_code ec;
+  fs::remove_all(partial, ec);
+  if (!o.common.quiet)
+    std::fprintf(stderr, "wrote %s/{samples.csv,summary.json,report.md,worst/}\n", escape_control(out.path()).c_str());
+  const auto& st = summary["settling_time"]["overall"];
+  std::printf("%ld samples: overall settling p50 %s, p90 %s, max %s; not settled %ld, diverged %ld\n",
+              options.samples, st["p50"]["value"].dump().c_str(), st["p90"]["value"].dump().c_str(),
+              st["max"].dump().c_str(), summary["failure"]["not_settled"]["count"].get<long>(),
+              summary["failure"]["diverged"]["count"].get<long>());
+  return 0;
+}
+
+}  // namespace chaintune::app

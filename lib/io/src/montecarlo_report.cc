@@ -1,0 +1,249 @@
+#include "chaintune/io/montecarlo_report.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <sstream>
+
+#include "chaintune/core/error.h"
+#include "chaintune/montecarlo/statistics.h"
+
+namespace chaintune::io {
+
+namespace {
+
+using nlohmann::json;
+using montecarlo::SampleRecord;
+
+void put(std::string& out, double v) {
+  char buf[40];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, static_cast<std::size_t>(res.ptr - buf));
+}
+void put(std::string& out, const std::optional<double>& v) {
+  if (v) put(out, *v);
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  for (char c : line) {
+    if (c == ',') {
+      cells.push_back(cell);
+      cell.clear();
+    } else {
+      cell += c;
+    }
+  }
+  cells.push_back(cell);
+  return cells;
+}
+
+double number(const std::string& s, const std::string& file, int line) {
+  double v = 0.0;
+  const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (res.ec != std::errc() || res.ptr != s.data() + s.size())
+    throw InputError({file, line, "samples.csv"}, "a number", "'" + s + "'");
+  return v;
+}
+
+json optional_json(const std::optional<double>& x) { return x ? json(*x) : json(nullptr); }
+
+json quantile_json(const montecarlo::QuantileEstimate& q) {
+  return {{"value", optional_json(q.value)},
+          {"lo", optional_json(q.lo)},
+          {"hi", optional_json(q.hi)},
+          {"ranks", {q.rank_lo, q.rank_hi}},
+          {"coverage", q.coverage}};
+}
+
+json proportion_json(const montecarlo::Proportion& p) {
+  return {{"count", p.k}, {"samples", p.n}, {"probability", p.estimate}, {"lo", p.lo}, {"hi", p.hi}};
+}
+
+const char* const kChecks[] = {"theorem5.a_b_aposteriori", "theorem5.reaching_time", "theorem5.reaching_rate"};
+
+}  // namespace
+
+std::string samples_header(const montecarlo::Options& o) {
+  std::string h = "index";
+  for (const auto& v : o.vary) h += "," + v.key;
+  h += ",settling_time_1,settling_time_2,settling_time,peak_tau1,peak_tau2,variation_1,variation_2,"
+       "a_b_aposteriori_1,a_b_aposteriori_2,reaching_time_1,reaching_time_2,reaching_rate_1,reaching_rate_2,"
+       "outside_bounds,status\n";
+  return h;
+}
+
+void append_sample_row(std::string& out, const SampleRecord& r) {
+  out += std::to_string(r.index);
+  for (double v : r.drawn) {
+    out += ',';
+    put(out, v);
+  }
+  for (const auto& t : {r.settling1, r.settling2, r.settling}) {
+    out += ',';
+    put(out, t);
+  }
+  for (double v : {r.peak[0], r.peak[1], r.variation[0], r.variation[1]}) {
+    out += ',';
+    put(out, v);
+  }
+  for (const auto& pair : {r.a_b_ok, r.reaching_time_ok, r.reaching_rate_ok})
+    for (bool ok : pair) out += ok ? ",1" : ",0";
+  out += r.outside_bounds ? ",1," : ",0,";
+  out += r.status();
+  out += '\n';
+}
+
+std::vector<SampleRecord> parse_samples(const std::string& text, const montecarlo::Options& o,
+                                        const std::string& file) {
+  std::vector<SampleRecord> out;
+  std::istringstream in(text);
+  std::string line;
+  int lineno = 0;
+  const std::size_t width = 1 + o.vary.size() + 3 + 4 + 6 + 2;
+  while (std::getline(in, line)) {
+    if (++lineno == 1) continue;  // header
+    const auto c = split(line);
+    if (c.size() != width)
+      throw InputError({file, lineno, "samples.csv"}, std::to_string(width) + " columns",
+                       std::to_string(c.size()));
+    SampleRecord r;
+    std::size_t at = 0;
+    r.index = static_cast<long>(number(c[at++], file, lineno));
+    for (std::size_t j = 0; j < o.vary.size(); ++j) r.drawn.push_back(number(c[at++], file, lineno));
+    for (auto* t : {&r.settling1, &r.settling2, &r.settling}) {
+      const std::string& cell = c[at++];
+      if (!cell.empty()) *t = number(cell, file, lineno);
+    }
+    for (double* v : {&r.peak[0], &r.peak[1], &r.variation[0], &r.variation[1]}) *v = number(c[at++], file, lineno);
+    for (auto* pair : {&r.a_b_ok, &r.reaching_time_ok, &r.reaching_rate_ok})
+      for (bool& ok : *pair) ok = c[at++] == "1";
+    r.outside_bounds = c[at++] == "1";
+    r.diverged = c[at++] == "diverged";
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::vector<std::size_t> worst_samples(const std::vector<SampleRecord>& records, std::size_t count) {
+  std::vector<std::size_t> order(records.size());
+  std::iota(order.begin(), order.end(), 0);
+  auto badness = [&](std::size_t j) {
+    const SampleRecord& r = records[j];
+    if (r.diverged) return std::pair{2, 0.0};
+    if (!r.settling) return std::pair{1, 0.0};
+    return std::pair{0, *r.settling};
+  };
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return badness(a) > badness(b); });
+  order.resize(std::min(count, order.size()));
+  return order;
+}
+
+json montecarlo_summary_json(const std::vector<SampleRecord>& records, const montecarlo::Options& o,
+                             const std::string& study_path) {
+  json j;
+  j["study"] = study_path;
+  j["samples"] = records.size();
+  j["seed"] = o.seed;
+  json varied = json::array();
+  for (const auto& v : o.vary) {
+    json d = {{"key", v.key}, {"dist", montecarlo::to_string(v.dist.kind)}};
+    if (v.dist.kind == montecarlo::Kind::kChoice) {
+      d["values"] = v.dist.values;
+    } else {
+      d["a"] = v.dist.a;
+      d["b"] = v.dist.b;
+    }
+    varied.push_back(d);
+  }
+  j["varied"] = varied;
+  const long n = static_cast<long>(records.size());
+  json st;
+  const std::array<std::pair<const char*, std::optional<double> SampleRecord::*>, 3> which = {
+      std::pair{"subsystem1", &SampleRecord::settling1}, std::pair{"subsystem2", &SampleRecord::settling2},
+      std::pair{"overall", &SampleRecord::settling}};
+  for (const auto& [name, field] : which) {
+    std::vector<double> v;
+    for (const auto& r : records) v.push_back((r.*field).value_or(INFINITY));
+    json q;
+    for (double level : {0.5, 0.9, 0.99}) {
+      char key[32];
+      std::snprintf(key, sizeof key, "p%g", 100 * level);
+      q[key] = quantile_json(montecarlo::quantile(v, level));
+    }
+    const double mx = v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+    q["max"] = std::isfinite(mx) ? json(mx) : json(nullptr);
+    st[name] = q;
+  }
+  j["settling_time"] = st;
+  json failure;
+  auto count = [&](auto pred) {
+    return static_cast<long>(std::count_if(records.begin(), records.end(), pred));
+  };
+  if (n > 0) {
+    failure["not_settled"] = proportion_json(montecarlo::clopper_pearson(count([](const SampleRecord& r) { return !r.settling && !r.diverged; }), n));
+    failure["diverged"] = proportion_json(montecarlo::clopper_pearson(count([](const SampleRecord& r) { return r.diverged; }), n));
+    for (int i = 0; i < 2; ++i) {
+      const std::string s = " (subsystem " + std::to_string(i + 1) + ")";
+      failure[std::string(kChecks[0]) + s] = proportion_json(montecarlo::clopper_pearson(count([i](const SampleRecord& r) { return !r.a_b_ok[i]; }), n));
+      failure[std::string(kChecks[1]) + s] = proportion_json(montecarlo::clopper_pearson(count([i](const SampleRecord& r) { return !r.reaching_time_ok[i]; }), n));
+      failure[std::string(kChecks[2]) + s] = proportion_json(montecarlo::clopper_pearson(count([i](const SampleRecord& r) { return !r.reaching_rate_ok[i]; }), n));
+    }
+  }
+  j["failure"] = failure;
+  j["confidence"] = 0.95;
+  j["disturbance_bounds"] = {{"bound", o.disturbance_bound}, {"rate", o.disturbance_rate},
+                             {"exceed_bounds", o.exceed_bounds},
+                             {"samples_outside", count([](const SampleRecord& r) { return r.outside_bounds; })}};
+  json worst = json::array();
+  int k = 1;
+  for (std::size_t idx : worst_samples(records, static_cast<std::size_t>(o.worst))) {
+    const SampleRecord& r = records[idx];
+    worst.push_back({{"index", r.index}, {"status", r.status()}, {"settling_time", optional_json(r.settling)},
+                     {"study", "worst/" + std::to_string(k++) + ".toml"}});
+  }
+  j["worst"] = worst;
+  return j;
+}
+
+std::string montecarlo_markdown(const json& s) {
+  std::ostringstream md;
+  md << "# Monte Carlo robustness of " << s["study"].get<std::string>() << "\n\n";
+  md << s["samples"].get<long>() << " samples, seed " << s["seed"].get<unsigned long>()
+     << "; intervals at " << 100 * s["confidence"].get<double>() << "% (order statistics for quantiles, "
+     << "Clopper-Pearson for probabilities; `not settled` = beyond the horizon).\n\n";
+  auto t = [](const json& x) {
+    if (x.is_null()) return std::string("not settled");
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3f", x.get<double>());
+    return std::string(b);
+  };
+  md << "## Settling time (s)\n\n| | p50 [95% CI] | p90 [95% CI] | p99 [95% CI] | max |\n|---|---|---|---|---|\n";
+  for (const char* name : {"subsystem1", "subsystem2", "overall"}) {
+    const json& q = s["settling_time"][name];
+    md << "| " << name;
+    for (const char* level : {"p50", "p90", "p99"})
+      md << " | " << t(q[level]["value"]) << " [" << t(q[level]["lo"]) << ", " << t(q[level]["hi"]) << "]";
+    md << " | " << t(q["max"]) << " |\n";
+  }
+  md << "\n## Failure modes\n\n| mode | samples | probability [95% CI] |\n|---|---|---|\n";
+  for (const auto& [name, p] : s["failure"].items()) {
+    char b[96];
+    std::snprintf(b, sizeof b, "%.4f [%.4f, %.4f]", p["probability"].get<double>(), p["lo"].get<double>(),
+                  p["hi"].get<double>());
+    md << "| " << name << " | " << p["count"].get<long>() << " | " << b << " |\n";
+  }
+  const json& db = s["disturbance_bounds"];
+  md << "\n" << db["samples_outside"].get<long>() << " samples have disturbances beyond the stated bounds"
+     << (db["exceed_bounds"].get<bool>() ? " (allowed by exceed_bounds: failures there are not the design's)" : "")
+     << ".\n\n## Worst samples\n\n| index | status | settling time | replay |\n|---|---|---|---|\n";
+  for (const json& w : s["worst"])
+    md << "| " << w["index"].get<long>() << " | " << w["status"].get<std::string>() << " | " << t(w["settling_time"])
+       << " | `chaintune simulate " << w["study"].get<std::string>() << "` |\n";
+  return md.str();
+}
+
+}  // namespace chaintune::io

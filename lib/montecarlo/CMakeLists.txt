@@ -1,0 +1,3 @@
+chaintune_module(montecarlo
+  SOURCES src/engine.cc src/statistics.cc
+  DEPS chaintune::verify TBB::tbb)

@@ -1,0 +1,174 @@
+#include "chaintune/montecarlo/engine.h"
+
+#include <Random123/philox.h>
+#include <Random123/uniform.hpp>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <algorithm>
+#include <boost/math/special_functions/erf.hpp>
+#include <cmath>
+
+#include "chaintune/core/error.h"
+#include "chaintune/sim/batch.h"
+#include "chaintune/verify/verifier.h"
+
+namespace chaintune::montecarlo {
+
+namespace {
+
+constexpr std::uint64_t kMonteCarloStream = 0x6d6f6e7465ULL;  // "monte"
+
+// Standard normal quantile.
+double probit(double u) { return std::sqrt(2.0) * boost::math::erf_inv(2.0 * u - 1.0); }
+// Standard normal cdf.
+double phi(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+void require(bool ok, const std::string& key, const std::string& expected, const std::string& got) {
+  if (!ok) throw InputError({"", 0, key}, expected, got);
+}
+
+}  // namespace
+
+const char* to_string(Kind k) {
+  switch (k) {
+    case Kind::kUniform: return "uniform";
+    case Kind::kNormal: return "normal";
+    case Kind::kTruncatedNormal: return "truncated_normal";
+    case Kind::kLogUniform: return "log_uniform";
+    case Kind::kChoice: return "choice";
+  }
+  return "uniform";
+}
+
+double Distribution::draw(double u1, double /*u2*/) const {
+  switch (kind) {
+    case Kind::kUniform: return a + (b - a) * u1;
+    case Kind::kLogUniform: return std::exp(std::log(a) + (std::log(b) - std::log(a)) * u1);
+    case Kind::kNormal: return a + b * probit(u1);
+    case Kind::kTruncatedNormal: {
+      // Inverse cdf on the truncated support: exact, one uniform, no rejection.
+      const double fa = phi((lo - a) / b), fb = phi((hi - a) / b);
+      const double x = a + b * probit(fa + (fb - fa) * u1);
+      return std::clamp(x, lo, hi);
+    }
+    case Kind::kChoice: {
+      const auto j = std::min(values.size() - 1, static_cast<std::size_t>(u1 * static_cast<double>(values.size())));
+      return values[j];
+    }
+  }
+  return a;
+}
+
+void Distribution::validate(const std::string& key) const {
+  const std::string got = format_number(a) + " and " + format_number(b);
+  switch (kind) {
+    case Kind::kUniform:
+      require(std::isfinite(a) && std::isfinite(b) && a < b, key, "lo < hi", got);
+      break;
+    case Kind::kLogUniform:
+      require(std::isfinite(a) && std::isfinite(b) && a > 0.0 && a < b, key, "0 < lo < hi", got);
+      break;
+    case Kind::kNormal:
+      require(std::isfinite(a) && std::isfinite(b) && b > 0.0, key, "a finite mean and std > 0", got);
+      break;
+    case Kind::kTruncatedNormal:
+      require(std::isfinite(a) && std::isfinite(b) && b > 0.0, key, "a finite mean and std > 0", got);
+      require(lo < hi && std::isfinite(lo) && std::isfinite(hi), key, "truncation lo < hi",
+              format_number(lo) + " to " + format_number(hi));
+      break;
+    case Kind::kChoice:
+      require(!values.empty(), key, "a non-empty list of values", "none");
+      for (double v : values) require(std::isfinite(v), key, "finite values", format_number(v));
+      break;
+  }
+}
+
+void Options::validate() const {
+  require(samples >= 1, "montecarlo.samples", "an integer >= 1", std::to_string(samples));
+  require(threads >= 0, "--threads", "an integer >= 0 (0 = every core)", std::to_string(threads));
+  require(worst >= 0, "montecarlo.worst", "an integer >= 0", std::to_string(worst));
+  require(chunk >= 1, "montecarlo.chunk", "an integer >= 1", std::to_string(chunk));
+  for (const Varied& v : vary) v.dist.validate("montecarlo.vary." + v.key);
+}
+
+std::vector<double> draws(const Options& o, long index) {
+  using Rng = r123::Philox4x64;
+  Rng rng;
+  const Rng::key_type key = {{o.seed, kMonteCarloStream}};
+  std::vector<double> out;
+  out.reserve(o.vary.size());
+  for (std::size_t j = 0; j < o.vary.size(); ++j) {
+    const Rng::ctr_type ctr = {{static_cast<std::uint64_t>(index), j, 0, 0}};
+    const auto r = rng(ctr, key);
+    out.push_back(o.vary[j].dist.draw(r123::u01<double>(r[0]), r123::u01<double>(r[1])));
+  }
+  return out;
+}
+
+const char* SampleRecord::status() const {
+  if (diverged) return "diverged";
+  return settling ? "settled" : "not_settled";
+}
+
+SampleRecord make_record(long index, std::vector<double> drawn, const sim::Study& study,
+                         const sim::RunSummary& run, const Options& o) {
+  SampleRecord r;
+  for (int i = 0; i < 2; ++i) {
+    const model::Disturbance& d = i == 0 ? study.d1 : study.d2;
+    if (d.sup_abs() > o.disturbance_bound[i] * (1 + 1e-12) || d.sup_rate() > o.disturbance_rate[i] * (1 + 1e-12))
+      r.outside_bounds = true;
+  }
+  r.index = index;
+  r.drawn = std::move(drawn);
+  r.settling1 = run.sub[0].settling_time;
+  r.settling2 = run.sub[1].settling_time;
+  r.settling = run.overall_settling_time;
+  r.diverged = run.diverged;
+  for (std::size_t i = 0; i < 2; ++i) {
+    r.peak[i] = run.sub[i].peak_torque;
+    r.variation[i] = run.sub[i].total_variation / std::max(run.t_end, 1e-12);
+  }
+  const std::vector<verify::LabelledRun> runs = {{"sample", study, run}};
+  for (const verify::Check& c : verify::a_posteriori_checks(study, runs, /*residual_band=*/false)) {
+    if (!c.subsystem) continue;
+    const auto i = static_cast<std::size_t>(*c.subsystem - 1);
+    const bool ok = c.status != verify::Status::kFail;
+    if (c.id == "theorem5.a_b_aposteriori") r.a_b_ok[i] = ok;
+    if (c.id == "theorem5.reaching_time") r.reaching_time_ok[i] = ok;
+    if (c.id == "theorem5.reaching_rate") r.reaching_rate_ok[i] = ok;
+  }
+  return r;
+}
+
+long run(const Options& o, long first, long last, const MakeStudy& make, const ChunkSink& sink,
+         const Callbacks& cb) {
+  o.validate();
+  if (last <= 0) last = o.samples;
+  const int threads = o.threads > 0 ? o.threads : tbb::task_arena::automatic;
+  tbb::task_arena arena(threads);
+  for (long begin = first; begin < last; begin += o.chunk) {
+    if (cb.stop && cb.stop()) return begin;
+    const long end = std::min(last, begin + o.chunk);
+    const auto n = static_cast<std::size_t>(end - begin);
+    // Pre-sized by index: each slot is written by one task; which thread does it never matters.
+    std::vector<SampleRecord> chunk(n);
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t{0}, n, [&](std::size_t j) {
+        const long index = begin + static_cast<long>(j);
+        std::vector<double> drawn = draws(o, index);
+        const sim::Study study = make(index, drawn);
+        chunk[j] = make_record(index, std::move(drawn), study, sim::simulate(study), o);
+        if (chunk[j].outside_bounds && !o.exceed_bounds)
+          throw InputError({"", 0, "montecarlo.disturbance_bound"},
+                           "samples whose disturbances stay within the stated bounds (or exceed_bounds = true)",
+                           "sample " + std::to_string(index) + " beyond them");
+      });
+    });
+    sink(chunk);
+    if (cb.progress) cb.progress(end, last);
+  }
+  return last;
+}
+
+}  // namespace chaintune::montecarlo
