@@ -10,6 +10,8 @@
 #include "commands.h"
 #include "interrupt.h"
 #include "progress.h"
+#include "report_page.h"
+#include "chaintune/verify/verifier.h"
 
 namespace chaintune::app {
 
@@ -147,18 +149,33 @@ int run_montecarlo(const MonteCarloOptions& o) {
     out.add("samples.csv");
   }
   int k = 1;
+  std::optional<io::StudyFile> worst;
   for (std::size_t idx : io::worst_samples(records, static_cast<std::size_t>(options.worst))) {
     io::StudyFile sample = make(records[idx].index, records[idx].drawn);
     sample.montecarlo.reset();
     out.write("worst/" + std::to_string(k++) + ".toml", io::resolved_study_toml(sample));
+    if (!worst) worst = sample;
   }
-  out.write("report.md", io::montecarlo_markdown(summary));
+  // The nominal study's verification verdict, with the verifier's a priori checks only (the
+  // full report is `chaintune verify`).
+  std::string verdict;
+  {
+    int failing = 0;
+    for (const auto& c : verify::a_priori_checks(base.nominal().study))
+      if (c.status == verify::Status::kFail) ++failing;
+    verdict = failing == 0 ? "every a priori condition of Theorem 5 and Lemma 4 holds (chaintune verify gives the "
+                             "a posteriori checks)"
+                           : std::to_string(failing) + " a priori condition(s) of Theorem 5 / Lemma 4 fail; see chaintune verify";
+  }
+  write_montecarlo_report(out, summary, options, records, worst ? &*worst : nullptr, verdict);
   out.write("summary.json", summary.dump(2) + "\n");  // last: the marker
-  out.commit({"worst"});
+  out.commit({"worst", "report.html", "settling_hist.png", "settling_ecdf.png", "settling_vs_parameters.png",
+              "worst_run.png", "worst_path.png", "worst_trajectory.csv"});
   std::error_code ec;
   fs::remove_all(partial, ec);
   if (!o.common.quiet)
-    std::fprintf(stderr, "wrote %s/{samples.csv,summary.json,report.md,worst/}\n", escape_control(out.path()).c_str());
+    std::fprintf(stderr, "wrote %s/{samples.csv,summary.json,report.md,report.html,worst/,figures}\n",
+                 escape_control(out.path()).c_str());
   const auto& st = summary["settling_time"]["overall"];
   std::printf("%ld samples: overall settling p50 %s, p90 %s, max %s; not settled %ld, diverged %ld\n",
               options.samples, st["p50"]["value"].dump().c_str(), st["p90"]["value"].dump().c_str(),

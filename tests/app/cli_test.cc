@@ -306,7 +306,8 @@ TEST(Cli, AReplayedWorstMonteCarloSampleReproducesItsRow) {
   ASSERT_EQ(run("simulate " + (dir / "out" / "worst" / "1.toml").string() + " -q --out " + (dir / "replay").string()).code, 0);
   std::ifstream rs(dir / "replay" / "summary.json");
   const auto replay = nlohmann::json::parse(rs);
-  // The row of that sample in samples.csv: settling_time_1 is column 1 + 2 varied keys.
+  // The row of that sample in samples.csv: settling_time_1 is column 1 + 2 varied keys, then
+  // settling_time_2, settling_time, peak_tau1.
   std::ifstream csv(dir / "out" / "samples.csv");
   std::string line;
   std::getline(csv, line);
@@ -326,6 +327,26 @@ TEST(Cli, AReplayedWorstMonteCarloSampleReproducesItsRow) {
     EXPECT_EQ(std::stod(cells[6]), replay["peak_torque"][0].get<double>());
   }
   EXPECT_TRUE(found);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, TheMonteCarloReportLoadsInAHeadlessBrowserWithEveryFigure) {
+  if (std::system("command -v chromium >/dev/null 2>&1") != 0) GTEST_SKIP() << "chromium is not installed";
+  const fs::path dir = temp_dir("mc_html");
+  const fs::path study = small_montecarlo_study(dir);
+  // A horizon long enough that samples settle, so every figure has something to show.
+  ASSERT_EQ(run("montecarlo " + study.string() + " --set simulation.horizon=20 --out " + (dir / "out").string() + " -q").code, 0);
+  const fs::path dom = dir / "dom.html";
+  const std::string cmd = "chromium --headless --no-sandbox --disable-gpu --virtual-time-budget=5000 --dump-dom file://" +
+                          (dir / "out" / "report.html").string() + " > " + dom.string() + " 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string page = read_file(dom);
+  // The page's own script counts the images that did not load, once the page has loaded.
+  EXPECT_NE(page.find("data-broken-images=\"0\""), std::string::npos) << page.substr(0, 400);
+  EXPECT_NE(page.find("data-images=\"5\""), std::string::npos);
+  EXPECT_NE(page.find("<h2>Failure modes</h2>"), std::string::npos);
+  for (const char* f : {"settling_hist.png", "settling_ecdf.png", "settling_vs_parameters.png", "worst_run.png", "worst_path.png"})
+    EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
   fs::remove_all(dir);
 }
 

@@ -70,7 +70,7 @@ const char* const kChecks[] = {"theorem5.a_b_aposteriori", "theorem5.reaching_ti
 std::string samples_header(const montecarlo::Options& o) {
   std::string h = "index";
   for (const auto& v : o.vary) h += "," + v.key;
-  h += ",settling_time_1,settling_time_2,settling_time,peak_tau1,peak_tau2,variation_1,variation_2,"
+  h += ",settling_time_1,settling_time_2,settling_time,peak_tau1,peak_tau2,variation_1,variation_2,residual_band,"
        "a_b_aposteriori_1,a_b_aposteriori_2,reaching_time_1,reaching_time_2,reaching_rate_1,reaching_rate_2,"
        "outside_bounds,status\n";
   return h;
@@ -86,7 +86,7 @@ void append_sample_row(std::string& out, const SampleRecord& r) {
     out += ',';
     put(out, t);
   }
-  for (double v : {r.peak[0], r.peak[1], r.variation[0], r.variation[1]}) {
+  for (double v : {r.peak[0], r.peak[1], r.variation[0], r.variation[1], r.residual_band}) {
     out += ',';
     put(out, v);
   }
@@ -103,7 +103,7 @@ std::vector<SampleRecord> parse_samples(const std::string& text, const montecarl
   std::istringstream in(text);
   std::string line;
   int lineno = 0;
-  const std::size_t width = 1 + o.vary.size() + 3 + 4 + 6 + 2;
+  const std::size_t width = 1 + o.vary.size() + 3 + 5 + 6 + 2;
   while (std::getline(in, line)) {
     if (++lineno == 1) continue;  // header
     const auto c = split(line);
@@ -118,7 +118,8 @@ std::vector<SampleRecord> parse_samples(const std::string& text, const montecarl
       const std::string& cell = c[at++];
       if (!cell.empty()) *t = number(cell, file, lineno);
     }
-    for (double* v : {&r.peak[0], &r.peak[1], &r.variation[0], &r.variation[1]}) *v = number(c[at++], file, lineno);
+    for (double* v : {&r.peak[0], &r.peak[1], &r.variation[0], &r.variation[1], &r.residual_band})
+      *v = number(c[at++], file, lineno);
     for (auto* pair : {&r.a_b_ok, &r.reaching_time_ok, &r.reaching_rate_ok})
       for (bool& ok : *pair) ok = c[at++] == "1";
     r.outside_bounds = c[at++] == "1";
@@ -134,7 +135,7 @@ std::vector<std::size_t> worst_samples(const std::vector<SampleRecord>& records,
   auto badness = [&](std::size_t j) {
     const SampleRecord& r = records[j];
     if (r.diverged) return std::pair{2, 0.0};
-    if (!r.settling) return std::pair{1, 0.0};
+    if (!r.settling) return std::pair{1, r.residual_band};  // the farthest from settling first
     return std::pair{0, *r.settling};
   };
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return badness(a) > badness(b); });

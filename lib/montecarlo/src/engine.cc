@@ -125,6 +125,7 @@ SampleRecord make_record(long index, std::vector<double> drawn, const sim::Study
   r.settling2 = run.sub[1].settling_time;
   r.settling = run.overall_settling_time;
   r.diverged = run.diverged;
+  r.residual_band = std::max(run.sub[0].residual_band, run.sub[1].residual_band);
   for (std::size_t i = 0; i < 2; ++i) {
     r.peak[i] = run.sub[i].peak_torque;
     r.variation[i] = run.sub[i].total_variation / std::max(run.t_end, 1e-12);

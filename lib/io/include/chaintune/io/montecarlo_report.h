@@ -19,8 +19,8 @@ void append_sample_row(std::string& out, const montecarlo::SampleRecord& r);
                                                                   const montecarlo::Options& options,
                                                                   const std::string& file);
 
-// The worst samples: diverged first, then not settled, then by overall settling time, the
-// lower index first among equals.
+// The worst samples: diverged first, then not settled (the larger residual band first), then
+// by overall settling time; the lower index first among equals.
 [[nodiscard]] std::vector<std::size_t> worst_samples(const std::vector<montecarlo::SampleRecord>& records,
                                                      std::size_t count);
 

@@ -87,6 +87,7 @@ struct SampleRecord {
   std::optional<double> settling1, settling2, settling;  // none = not settled
   std::array<double, 2> peak{};                          // max |tau_i|
   std::array<double, 2> variation{};                     // total variation of tau_i per second
+  double residual_band = 0.0;  // the larger residual band: how far a run is from settling
   // Theorem 5's a posteriori conditions on this run (verify::a_posteriori_checks).
   std::array<bool, 2> a_b_ok{}, reaching_time_ok{}, reaching_rate_ok{};
   bool diverged = false;

@@ -1,0 +1,203 @@
+#include "report_page.h"
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "chaintune/io/montecarlo_report.h"
+#include "chaintune/sim/simulator.h"
+
+namespace chaintune::app {
+
+namespace {
+
+using nlohmann::json;
+
+std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '&': out += "&amp;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string seconds(const json& x) {
+  if (x.is_null()) return "not settled";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f", x.get<double>());
+  return b;
+}
+
+// The figures; returns their file names (empty when gnuplot is missing or failed).
+std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
+                              const std::vector<montecarlo::SampleRecord>& records, const io::StudyFile* worst) {
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return {};
+  const std::string samples = out.staging_path("samples.csv");
+  const int nv = static_cast<int>(o.vary.size());
+  const int c1 = 2 + nv, c2 = c1 + 1, call = c1 + 2;  // settling_time_1, _2, overall (1-based)
+  const double horizon = worst ? worst->study.simulation.horizon : 40.0;
+  // gnuplot stops at a plot without points: panels of subsystems nothing settled in are
+  // replaced by a note.
+  std::array<long, 3> settled{};
+  for (const auto& r : records) {
+    settled[0] += r.settling1.has_value();
+    settled[1] += r.settling2.has_value();
+    settled[2] += r.settling.has_value();
+  }
+  std::string gp = "set datafile separator ','\nset grid\nset key inside top right opaque box\n";
+  gp += "set terminal pngcairo size 1000,650 font ',10'\n";
+  // Histograms (settled samples; the not settled are counted in the title).
+  gp += "set output " + quoted(out.staging_path("settling_hist.png")) + "\nset multiplot layout 2,1\n"
+        "bin(x) = 0.25 * floor(x / 0.25)\nset boxwidth 0.25\nset style fill solid 0.5\nset xlabel 'settling time (s)'\n"
+        "set ylabel 'samples'\n";
+  for (int i = 0; i < 2; ++i) {
+    const std::string name = "subsystem " + std::to_string(i + 1);
+    if (settled[static_cast<std::size_t>(i)] == 0) {
+      gp += "set title 'Settling time of " + name + ": no sample settled'\nunset xtics\nunset ytics\n"
+            "plot [0:1][0:1] 1/0 notitle\nset xtics\nset ytics\n";
+      continue;
+    }
+    gp += "set title 'Settling time of " + name + " (settled samples; bins of 0.25 s)'\n"
+          "plot " + quoted(samples) + " using (bin($" + std::to_string(i == 0 ? c1 : c2) +
+          ")):(1.0) every ::1 smooth frequency with boxes title '" + name + "'\n";
+  }
+  gp += "unset multiplot\n";
+  // ECDF over all samples: the curve stops below 1 by the share that did not settle.
+  if (settled[0] + settled[1] > 0) gp += "set output " + quoted(out.staging_path("settling_ecdf.png")) + "\n"
+        "stats " + quoted(samples) + " using 1 every ::1 nooutput\nN = STATS_records\n"
+        "set title 'Empirical distribution of settling times (a curve below 1 = samples that did not settle)'\n"
+        "set xlabel 'settling time (s)'\nset ylabel 'fraction of samples'\nset yrange [0:1.05]\n"
+        "plot [0:" + std::to_string(horizon) + "] " + quoted(samples) + " using " + std::to_string(c1) + ":(1.0/N) every ::1 smooth cumulative with steps lw 2 title 'subsystem 1', "
+        "'' using " + std::to_string(c2) + ":(1.0/N) every ::1 smooth cumulative with steps lw 2 title 'subsystem 2', "
+        "'' using " + std::to_string(call) + ":(1.0/N) every ::1 smooth cumulative with steps lw 2 dt 2 title 'overall'\n"
+        "set autoscale y\n";
+  // Settling time against each varied parameter (not settled drawn at 1.05 T, in red).
+  if (nv > 0) {
+    const int cols = nv <= 4 ? nv : (nv <= 9 ? 3 : (nv <= 16 ? 4 : 5));
+    const int rows = (nv + cols - 1) / cols;
+    char size[64];
+    std::snprintf(size, sizeof size, "%d,%d", 260 * cols + 40, 210 * rows + 40);
+    gp += "set terminal pngcairo size " + std::string(size) + " font ',8'\n";
+    gp += "set output " + quoted(out.staging_path("settling_vs_parameters.png")) + "\n";
+    gp += "set multiplot layout " + std::to_string(rows) + "," + std::to_string(cols) +
+          " title 'Overall settling time against each varied quantity (red: not settled, drawn at 1.05 T)'\n"
+          "unset key\nset ylabel 's'\nset xtics rotate by 30 right font ',7'\nset format x '%.3g'\n";
+    char ceiling[32];
+    std::snprintf(ceiling, sizeof ceiling, "%g", 1.05 * horizon);
+    for (int j = 0; j < nv; ++j) {
+      const std::string c = std::to_string(2 + j), s = std::to_string(call);
+      gp += "set title " + quoted(o.vary[static_cast<std::size_t>(j)].key) + " noenhanced\nset xlabel ''\n"
+            "plot " + quoted(samples) + " using " + c + ":" + s + " every ::1 with points pt 7 ps 0.3 lc 'blue', "
+            "'' using " + c + ":(strcol(" + s + ") eq '' ? " + ceiling + " : 1/0) every ::1 with points pt 7 ps 0.3 lc 'red'\n";
+    }
+    gp += "unset multiplot\nset key inside top right opaque box\nset xtics norotate font ',10'\nset format x '%g'\n";
+  }
+  // The worst sample: errors, torques and the paths in the plane.
+  if (worst != nullptr) {
+    sim::Study s = worst->study;
+    // At most about 2000 rows: the figures need no more, and results stay small.
+    const auto periods = static_cast<int>(s.simulation.horizon / s.simulation.control_period);
+    s.simulation.log_decimation = std::max({1, s.simulation.log_decimation, periods / 2000});
+    sim::TrajectoryLog log;
+    (void)sim::simulate(s, &log);
+    out.write("worst_trajectory.csv", io::trajectory_csv(log));
+    const std::string traj = out.staging_path("worst_trajectory.csv");
+    gp += "set terminal pngcairo size 1000,800 font ',10'\nset output " + quoted(out.staging_path("worst_run.png")) + "\n"
+          "set multiplot layout 3,1 title 'The worst sample (worst/1.toml)'\nset xlabel 't (s)'\nset ylabel ''\n"
+          "set title 'Subsystem 1'\nplot " + quoted(traj) + " using 1:2 every ::1 with lines title 'e1', '' using 1:3 every ::1 with lines title 'ut1'\n"
+          "set title 'Subsystem 2'\nplot " + quoted(traj) + " using 1:4 every ::1 with lines title 'e2', '' using 1:5 every ::1 with lines title 'xt3', '' using 1:6 every ::1 with lines title 'ut2'\n"
+          "set title 'Applied torques'\nplot " + quoted(traj) + " using 1:7 every ::1 with lines title 'tau1', '' using 1:8 every ::1 with lines title 'tau2'\n"
+          "unset multiplot\n";
+    gp += "set terminal pngcairo size 1000,500 font ',10'\nset output " + quoted(out.staging_path("worst_path.png")) + "\n"
+          "set title 'The worst sample in the plane: robot (x, y) and target (x1r, x2r)'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
+          "plot " + quoted(traj) + " using 30:31 every ::1 with lines lw 2 title 'robot', '' using 18:19 every ::1 with lines dt 2 lw 2 title 'target'\n";
+  }
+  const std::string script = out.staging_path("report.gp");
+  {
+    io::BufferedFile f(script);
+    f.buffer() = gp;
+    f.close();
+  }
+  const int status = std::system(("gnuplot " + quoted(script) + " 2>/dev/null").c_str());
+  std::error_code ec;
+  std::filesystem::remove(script, ec);
+  if (status != 0) return {};
+  std::vector<std::string> figures = {"settling_hist.png"};
+  if (settled[0] + settled[1] > 0) figures.push_back("settling_ecdf.png");
+  if (nv > 0) figures.push_back("settling_vs_parameters.png");
+  if (worst != nullptr) {
+    figures.push_back("worst_run.png");
+    figures.push_back("worst_path.png");
+  }
+  for (const auto& f : figures) out.add(f);
+  return figures;
+}
+
+std::string html(const json& s, const std::vector<std::string>& figures, const std::string& verdict) {
+  std::string h =
+      "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Robustness report</title>\n"
+      "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
+      "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}"
+      "th{background:#eee}td:first-child{text-align:left}img{max-width:100%;display:block;margin:1em 0}"
+      ".note{color:#555}</style></head>\n<body>\n";
+  h += "<h1>Monte Carlo robustness of " + html_escape(s["study"].get<std::string>()) + "</h1>\n";
+  h += "<p>" + std::to_string(s["samples"].get<long>()) + " samples, seed " + std::to_string(s["seed"].get<unsigned long>()) +
+       ". Intervals at 95%: order statistics for quantiles, Clopper-Pearson for probabilities. "
+       "<em>not settled</em> = beyond the horizon (never a made-up number).</p>\n";
+  h += "<p><strong>Verification of the nominal study:</strong> " + html_escape(verdict) + "</p>\n";
+  h += "<h2>Settling time (s)</h2>\n<table><tr><th></th><th>p50 [95% CI]</th><th>p90 [95% CI]</th><th>p99 [95% CI]</th><th>max</th></tr>\n";
+  for (const char* name : {"subsystem1", "subsystem2", "overall"}) {
+    const json& q = s["settling_time"][name];
+    h += std::string("<tr><td>") + name + "</td>";
+    for (const char* level : {"p50", "p90", "p99"})
+      h += "<td>" + seconds(q[level]["value"]) + " [" + seconds(q[level]["lo"]) + ", " + seconds(q[level]["hi"]) + "]</td>";
+    h += "<td>" + seconds(q["max"]) + "</td></tr>\n";
+  }
+  h += "</table>\n<h2>Failure modes</h2>\n<table><tr><th>mode</th><th>samples</th><th>probability [95% CI]</th></tr>\n";
+  for (const auto& [name, p] : s["failure"].items()) {
+    char b[96];
+    std::snprintf(b, sizeof b, "%.4f [%.4f, %.4f]", p["probability"].get<double>(), p["lo"].get<double>(), p["hi"].get<double>());
+    h += "<tr><td>" + html_escape(name) + "</td><td>" + std::to_string(p["count"].get<long>()) + "</td><td>" + b + "</td></tr>\n";
+  }
+  const json& db = s["disturbance_bounds"];
+  h += "</table>\n<p class=\"note\">" + std::to_string(db["samples_outside"].get<long>()) +
+       " samples have disturbances beyond the stated bounds" +
+       (db["exceed_bounds"].get<bool>() ? " (allowed: failures there are not the design's)" : "") + ".</p>\n";
+  h += "<h2>Worst samples</h2>\n<table><tr><th>index</th><th>status</th><th>settling time</th><th>replay</th></tr>\n";
+  for (const json& w : s["worst"])
+    h += "<tr><td>" + std::to_string(w["index"].get<long>()) + "</td><td>" + w["status"].get<std::string>() + "</td><td>" +
+         seconds(w["settling_time"]) + "</td><td><code>chaintune simulate " + w["study"].get<std::string>() + "</code></td></tr>\n";
+  h += "</table>\n<h2>Figures</h2>\n";
+  if (figures.empty()) h += "<p class=\"note\">No figures: gnuplot is not installed here; the tables above are complete.</p>\n";
+  for (const auto& f : figures) h += "<img src=\"" + f + "\" alt=\"" + f + "\">\n";
+  // A marker a browser test reads: how many images failed to load once the page has loaded.
+  h += "<script>window.addEventListener('load',function(){var b=0;for(var i of document.images)"
+       "{if(!i.complete||i.naturalWidth===0)b++;}document.body.setAttribute('data-broken-images',b);"
+       "document.body.setAttribute('data-images',document.images.length);});</script>\n</body></html>\n";
+  return h;
+}
+
+}  // namespace
+
+void write_montecarlo_report(io::OutputSet& out, const json& summary, const montecarlo::Options& options,
+                             const std::vector<montecarlo::SampleRecord>& records, const io::StudyFile* worst,
+                             const std::string& verdict) {
+  const std::vector<std::string> figures = draw(out, options, records, worst);
+  std::string md = io::montecarlo_markdown(summary);
+  md += "\n**Verification of the nominal study:** " + verdict + "\n\n## Figures\n\n";
+  if (figures.empty()) md += "No figures: gnuplot is not installed here; the tables above are complete.\n";
+  for (const auto& f : figures) md += "![" + f + "](" + f + ")\n\n";
+  out.write("report.md", md);
+  out.write("report.html", html(summary, figures, verdict));
+}
+
+}  // namespace chaintune::app

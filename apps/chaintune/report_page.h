@@ -1,0 +1,23 @@
+#pragma once
+// The Monte Carlo report: figures drawn by gnuplot from samples.csv and the worst sample's
+// trajectory, then report.md and one self-contained report.html beside them.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "chaintune/io/outputs.h"
+#include "chaintune/io/study_file.h"
+#include "chaintune/montecarlo/engine.h"
+
+namespace chaintune::app {
+
+// Writes the figures, report.md and report.html into `out` (adding them). `worst` is the worst
+// sample's study (none when there are no samples); `verdict` a line on the nominal study's
+// verification. Where gnuplot is absent the report says so and keeps its tables.
+void write_montecarlo_report(io::OutputSet& out, const nlohmann::json& summary,
+                             const montecarlo::Options& options,
+                             const std::vector<montecarlo::SampleRecord>& records,
+                             const io::StudyFile* worst, const std::string& verdict);
+
+}  // namespace chaintune::app

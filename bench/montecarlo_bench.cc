@@ -1,0 +1,43 @@
+// The Monte Carlo engine on the paper scenario (40 s horizon, 1 kHz control): the aim
+// is 10,000 samples within 2 minutes on the 2-core machine, and a speed-up of at least 1.8
+// from 1 to 2 threads. Samples vary the initial state and the disturbances (studies built in
+// code, as the engine's callers do after loading).
+
+#include <benchmark/benchmark.h>
+
+#include "chaintune/io/study_file.h"
+#include "chaintune/montecarlo/engine.h"
+
+namespace {
+
+void BM_MonteCarloPaperScenario(benchmark::State& state) {
+  const chaintune::sim::Study base =
+      chaintune::io::load_study(std::string(CHAINTUNE_SOURCE_DIR) + "/studies/paper/study.toml");
+  chaintune::montecarlo::Options o;
+  o.samples = state.range(0);
+  o.threads = static_cast<int>(state.range(1));
+  o.vary = {{"initial.e1", chaintune::montecarlo::Distribution::uniform(2.0, 3.0)},
+            {"initial.ut1", chaintune::montecarlo::Distribution::uniform(5.5, 6.5)},
+            {"d2.amplitude", chaintune::montecarlo::Distribution::uniform(-0.3, 0.3)}};
+  const auto make = [&base](long, const std::vector<double>& d) {
+    chaintune::sim::Study s = base;
+    s.initial.e1 = d[0];
+    s.initial.ut1 = d[1];
+    s.d2 = chaintune::model::Disturbance(chaintune::model::SineDisturbance{0.0, d[2], 1.0, 0.0});
+    return s;
+  };
+  for (auto _ : state) {
+    long rows = 0;
+    (void)chaintune::montecarlo::run(o, 0, 0, make, [&rows](const auto& c) { rows += static_cast<long>(c.size()); });
+    benchmark::DoNotOptimize(rows);
+  }
+  state.counters["samples_per_s"] = benchmark::Counter(static_cast<double>(o.samples), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_MonteCarloPaperScenario)
+    ->Args({10000, 1})
+    ->Args({10000, 2})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
+
+}  // namespace
