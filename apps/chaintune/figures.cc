@@ -8,11 +8,25 @@ namespace chaintune::app {
 
 namespace {
 
-bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
-
 std::string quoted(const std::string& path) { return "\"" + path + "\""; }
 
 }  // namespace
+
+bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+
+bool run_gnuplot(io::OutputSet& out, const std::string& script_text) {
+  // The script names staging paths, so it is run and removed, not kept with the outputs.
+  const std::string script = out.staging_path("figures.gp");
+  {
+    io::BufferedFile f(script);
+    f.buffer() = script_text;
+    f.close();
+  }
+  const int status = std::system(("gnuplot " + quoted(script) + " 2>/dev/null").c_str());
+  std::error_code ec;
+  std::filesystem::remove(script, ec);
+  return status == 0;
+}
 
 std::string draw_tune_figures(io::OutputSet& out, const tune::TuneResult& r) {
   if (!have_gnuplot()) return "no figures: gnuplot is not installed";
@@ -52,17 +66,7 @@ std::string draw_tune_figures(io::OutputSet& out, const tune::TuneResult& r) {
         "plot " + quoted(runs) + " using 1:3 every ::1 with lines lc 'red' title 'start gains', '' using 1:5 every ::1 with lines lc 'blue' title 'tuned gains', " +
         band + " with lines dt 2 lc 'gray' title 'band'\n"
         "unset multiplot\n";
-  // The script names staging paths, so it is run and removed, not kept with the outputs.
-  const std::string script = out.staging_path("figures.gp");
-  {
-    io::BufferedFile f(script);
-    f.buffer() = gp;
-    f.close();
-  }
-  const int status = std::system(("gnuplot " + quoted(script) + " 2>/dev/null").c_str());
-  std::error_code ec;
-  std::filesystem::remove(script, ec);
-  if (status != 0) return "no figures: gnuplot failed";
+  if (!run_gnuplot(out, gp)) return "no figures: gnuplot failed";
   for (const char* f : {"convergence.png", "worst_disturbance.png", "worst_errors.png"}) out.add(f);
   return "convergence.png,worst_disturbance.png,worst_errors.png";
 }

@@ -13,6 +13,11 @@ namespace chaintune::app {
 // The worst scenarios written as studies into worst/.
 constexpr std::size_t kWorstScenarios = 5;
 
+// gnuplot is on the PATH.
+bool have_gnuplot();
+// Runs a gnuplot script (which writes into out's staging folder); false when gnuplot failed.
+bool run_gnuplot(io::OutputSet& out, const std::string& script_text);
+
 // Draws the figures into `out` and adds them to it; returns their names for a message, or
 // why there are none (gnuplot missing).
 std::string draw_tune_figures(io::OutputSet& out, const tune::TuneResult& r);

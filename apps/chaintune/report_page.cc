@@ -1,5 +1,7 @@
 #include "report_page.h"
 
+#include "figures.h"
+
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -40,7 +42,7 @@ std::string seconds(const json& x) {
 // The figures; returns their file names (empty when gnuplot is missing or failed).
 std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
                               const std::vector<montecarlo::SampleRecord>& records, const io::StudyFile* worst) {
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return {};
+  if (!have_gnuplot()) return {};
   const std::string samples = out.staging_path("samples.csv");
   const int nv = static_cast<int>(o.vary.size());
   const int c1 = 2 + nv, c2 = c1 + 1, call = c1 + 2;  // settling_time_1, _2, overall (1-based)
@@ -121,16 +123,7 @@ std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
           "set title 'The worst sample in the plane: robot (x, y) and target (x1r, x2r)'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
           "plot " + quoted(traj) + " using 30:31 every ::1 with lines lw 2 title 'robot', '' using 18:19 every ::1 with lines dt 2 lw 2 title 'target'\n";
   }
-  const std::string script = out.staging_path("report.gp");
-  {
-    io::BufferedFile f(script);
-    f.buffer() = gp;
-    f.close();
-  }
-  const int status = std::system(("gnuplot " + quoted(script) + " 2>/dev/null").c_str());
-  std::error_code ec;
-  std::filesystem::remove(script, ec);
-  if (status != 0) return {};
+  if (!run_gnuplot(out, gp)) return {};
   std::vector<std::string> figures = {"settling_hist.png"};
   if (settled[0] + settled[1] > 0) figures.push_back("settling_ecdf.png");
   if (nv > 0) figures.push_back("settling_vs_parameters.png");
