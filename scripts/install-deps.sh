@@ -6,7 +6,9 @@ packages=(cmake ninja-build g++ pkg-config
           libeigen3-dev libboost-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
           librandom123-dev libceres-dev libnlopt-cxx-dev libtbb-dev
           libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox
-          chromium)  # chromium: the report test opens report.html in a real (headless) browser
+          chromium libopenmpi-dev openmpi-bin)
+# chromium: the report test opens report.html in a real (headless) browser;
+# OpenMPI: the multi-process mode of montecarlo (mpirun -np R chaintune montecarlo ...).
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -51,4 +51,10 @@ struct MonteCarloOptions {
 };
 int run_montecarlo(const MonteCarloOptions& o);
 
+struct ReportOptions {
+  std::string dir;     // a results folder of montecarlo, tune or verify
+  bool quiet = false;
+};
+int run_report(const ReportOptions& o);
+
 }  // namespace chaintune::app

@@ -29,11 +29,14 @@ bool run_gnuplot(io::OutputSet& out, const std::string& script_text) {
 }
 
 std::string draw_tune_figures(io::OutputSet& out, const tune::TuneResult& r) {
+  return draw_tune_figures(out, out.staging_path("history.csv"), out.staging_path("worst_runs.csv"),
+                           r.w.empty() ? "" : r.w[r.best_eval.worst].label,
+                           r.best_eval.runs.empty() ? 0.01 : r.best_eval.runs.front().tolerance);
+}
+
+std::string draw_tune_figures(io::OutputSet& out, const std::string& history, const std::string& runs,
+                              const std::string& worst, double tol) {
   if (!have_gnuplot()) return "no figures: gnuplot is not installed";
-  const std::string history = out.staging_path("history.csv");
-  const std::string runs = out.staging_path("worst_runs.csv");
-  const std::string worst = r.w.empty() ? "" : r.w[r.best_eval.worst].label;
-  const double tol = r.best_eval.runs.empty() ? 0.01 : r.best_eval.runs.front().tolerance;
   std::string gp =
       "set datafile separator ','\n"
       "set terminal pngcairo size 1000,600 font ',10'\n"

@@ -21,5 +21,9 @@ bool run_gnuplot(io::OutputSet& out, const std::string& script_text);
 // Draws the figures into `out` and adds them to it; returns their names for a message, or
 // why there are none (gnuplot missing).
 std::string draw_tune_figures(io::OutputSet& out, const tune::TuneResult& r);
+// The same from the files of a tune folder (chaintune report): history.csv, worst_runs.csv,
+// the worst scenario's label and the settling tolerance.
+std::string draw_tune_figures(io::OutputSet& out, const std::string& history, const std::string& runs,
+                              const std::string& worst, double tol);
 
 }  // namespace chaintune::app

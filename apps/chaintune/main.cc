@@ -28,7 +28,7 @@ namespace {
 
 int do_main(int argc, char** argv) {
   CLI::App app{"chaintune: finite-time switching tracking control of extended chained-form "
-               "systems (simulate, verify, tune, montecarlo)"};
+               "systems (simulate, verify, tune, montecarlo, report)"};
   app.set_version_flag("--version", CHAINTUNE_VERSION);
   app.require_subcommand(1);
 
@@ -81,6 +81,13 @@ int do_main(int argc, char** argv) {
     mc_opts.common.out_given = true;
     action = [&] { return run_montecarlo(mc_opts); };
   });
+
+  ReportOptions rep_opts;
+  auto* rep = app.add_subcommand("report", "(re)draws report.md, report.html and the figures of a results folder "
+                                           "(montecarlo, tune or verify)");
+  rep->add_option("DIR", rep_opts.dir, "the results folder")->required();
+  rep->add_flag("-q,--quiet", rep_opts.quiet, "no notes on stderr");
+  rep->callback([&] { action = [&] { return run_report(rep_opts); }; });
 
   try {
     app.parse(argc, argv);

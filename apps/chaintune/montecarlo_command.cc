@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,7 @@
 #include "chaintune/io/study_file.h"
 #include "commands.h"
 #include "interrupt.h"
+#include "mpi_world.h"
 #include "progress.h"
 #include "report_page.h"
 #include "chaintune/verify/verifier.h"
@@ -41,7 +43,8 @@ std::string fingerprint(const io::StudyFile& file, const montecarlo::Options& o)
 
 }  // namespace
 
-int run_montecarlo(const MonteCarloOptions& o) {
+namespace {
+int montecarlo_on(const MpiWorld& world, const MonteCarloOptions& o) {
   const io::StudyTemplate base = io::StudyTemplate::load(o.common.study, o.common.sets);
   if (!base.nominal().montecarlo)
     throw InputError({o.common.study, 0, "montecarlo"}, "a [montecarlo] section (see docs/study-file.md)", "none");
@@ -66,12 +69,17 @@ int run_montecarlo(const MonteCarloOptions& o) {
   };
   // Every sample's study must load: check the first one before anything is written.
   (void)make(0, montecarlo::draws(options, 0));
+  options.rank = world.rank();
+  options.ranks = world.size();
+  const bool root = world.rank() == 0;
 
   const fs::path dir(o.common.out), partial = dir / kPartial;
   const std::string print = fingerprint(base.nominal(), options);
   long first = 0;
   bool created_dir = false;
-  if (o.resume) {
+  if (!root) {
+    // Rank 0 prepared the folder (or found the resume point); the others only make samples.
+  } else if (o.resume) {
     if (!fs::exists(partial / "fingerprint"))
       throw InputError({o.common.out, 0, "--resume"}, "a folder with an interrupted montecarlo run", "none there");
     if (read_all(partial / "fingerprint") != print)
@@ -94,12 +102,18 @@ int run_montecarlo(const MonteCarloOptions& o) {
     std::ofstream(partial / "samples.csv", std::ios::binary) << io::samples_header(options);
   }
 
-  ProgressLine line("montecarlo", o.common.quiet);
+  first = world.broadcast(first);
+
+  ProgressLine line("montecarlo", o.common.quiet || !root);
   const InterruptGuard guard;  // Ctrl-C: stop after the current chunk, keep the rows for --resume
-  std::FILE* rows = std::fopen((partial / "samples.csv").c_str(), "ab");
-  if (rows == nullptr) throw std::runtime_error((partial / "samples.csv").string() + ": cannot append");
+  std::FILE* rows = nullptr;
+  if (root) {
+    rows = std::fopen((partial / "samples.csv").c_str(), "ab");
+    if (rows == nullptr) throw std::runtime_error((partial / "samples.csv").string() + ": cannot append");
+  }
   montecarlo::Callbacks cb;
-  cb.stop = [] { return InterruptGuard::interrupted(); };
+  // A stop must be the same on every rank; across processes Ctrl-C goes to mpirun instead.
+  if (world.size() == 1) cb.stop = [] { return InterruptGuard::interrupted(); };
   cb.progress = [&line](long done, long total) {
     line.update(std::to_string(done) + " of " + std::to_string(total) + " samples",
                 static_cast<double>(done) / static_cast<double>(total));
@@ -109,14 +123,29 @@ int run_montecarlo(const MonteCarloOptions& o) {
     reached = montecarlo::run(
         options, first, 0, [&](long i, const std::vector<double>& d) { return make(i, d).study; },
         [&](const std::vector<montecarlo::SampleRecord>& chunk) {
+          std::string mine;
+          for (const auto& r : chunk)
+            if (r.index >= 0) io::append_sample_row(mine, r);
+          if (!root) {
+            (void)world.gather(mine);
+            return;
+          }
+          // The ranks' rows, merged back into sample order (each row starts with its index).
+          std::vector<std::pair<long, std::string>> lines;
+          for (const std::string& part : world.gather(mine)) {
+            std::stringstream ss(part);
+            for (std::string l; std::getline(ss, l);) lines.emplace_back(std::stol(l.substr(0, l.find(','))), l + "\n");
+          }
+          std::sort(lines.begin(), lines.end());
           std::string text;
-          for (const auto& r : chunk) io::append_sample_row(text, r);
+          for (const auto& [index, l] : lines) text += l;
           // In sample order, whole chunks: a kill leaves complete rows and at most one cut row.
           if (std::fwrite(text.data(), 1, text.size(), rows) != text.size() || std::fflush(rows) != 0)
             throw std::runtime_error((partial / "samples.csv").string() + ": write failed");
         },
         cb);
   } catch (const InputError&) {
+    if (rows == nullptr) throw;
     // Bad input found by a later sample (a draw the loader or the stated bounds refuse): leave
     // nothing behind, as for any bad input.
     std::fclose(rows);
@@ -127,9 +156,10 @@ int run_montecarlo(const MonteCarloOptions& o) {
     }
     throw;
   } catch (...) {
-    std::fclose(rows);
+    if (rows != nullptr) std::fclose(rows);
     throw;
   }
+  if (!root) return 0;  // rank 0 writes every output
   std::fclose(rows);
   line.done();
   if (reached < options.samples) {
@@ -140,7 +170,7 @@ int run_montecarlo(const MonteCarloOptions& o) {
 
   const std::string text = read_all(partial / "samples.csv");
   const auto records = io::parse_samples(text, options, (partial / "samples.csv").string());
-  const nlohmann::json summary = io::montecarlo_summary_json(records, options, o.common.study);
+  nlohmann::json summary = io::montecarlo_summary_json(records, options, o.common.study);
   io::OutputSet out(o.common.out);
   {
     io::BufferedFile f(out.staging_path("samples.csv"));
@@ -156,17 +186,21 @@ int run_montecarlo(const MonteCarloOptions& o) {
     out.write("worst/" + std::to_string(k++) + ".toml", io::resolved_study_toml(sample));
     if (!worst) worst = sample;
   }
-  // The nominal study's verification verdict, with the verifier's a priori checks only (the
-  // full report is `chaintune verify`).
+  // The nominal study's verification verdict (chaintune verify with the study's [verify]).
   std::string verdict;
   {
-    int failing = 0;
-    for (const auto& c : verify::a_priori_checks(base.nominal().study))
-      if (c.status == verify::Status::kFail) ++failing;
-    verdict = failing == 0 ? "every a priori condition of Theorem 5 and Lemma 4 holds (chaintune verify gives the "
-                             "a posteriori checks)"
-                           : std::to_string(failing) + " a priori condition(s) of Theorem 5 / Lemma 4 fail; see chaintune verify";
+    const verify::Verification v = verify::verify(base.nominal().study, base.nominal().verify);
+    verdict = v.report.passed() ? "pass" : "fail";
+    const auto failing = v.report.deciding_failures();
+    if (!failing.empty()) {
+      verdict += " (failing:";
+      for (const verify::Check* c : failing)
+        verdict += " " + c->id + (c->subsystem ? " [sub " + std::to_string(*c->subsystem) + "]" : "");
+      verdict += ")";
+    }
+    verdict += "; " + std::to_string(v.runs.size()) + " runs, see chaintune verify for the report";
   }
+  summary["nominal_verdict"] = verdict;
   write_montecarlo_report(out, summary, options, records, worst ? &*worst : nullptr, verdict);
   out.write("summary.json", summary.dump(2) + "\n");  // last: the marker
   out.commit({"worst", "report.html", "settling_hist.png", "settling_ecdf.png", "settling_vs_parameters.png",
@@ -182,6 +216,23 @@ int run_montecarlo(const MonteCarloOptions& o) {
               st["max"].dump().c_str(), summary["failure"]["not_settled"]["count"].get<long>(),
               summary["failure"]["diverged"]["count"].get<long>());
   return 0;
+}
+
+}  // namespace
+
+int run_montecarlo(const MonteCarloOptions& o) {
+  const MpiWorld world;
+  if (world.size() == 1) return montecarlo_on(world, o);
+  // Across processes a failure on one rank must end them all.
+  try {
+    return montecarlo_on(world, o);
+  } catch (const InputError& e) {
+    if (world.rank() == 0) std::fprintf(stderr, "chaintune: %s\n", e.what());
+    world.abort(2);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "chaintune: error (rank %d): %s\n", world.rank(), e.what());
+    world.abort(1);
+  }
 }
 
 }  // namespace chaintune::app

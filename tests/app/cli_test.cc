@@ -227,6 +227,9 @@ TEST(Cli, TuneWritesItsOutputsAndTheTunedStudyVerifies) {
                 " --set verify.sphere_points=4 --set verify.initial_half_width=[0,0,0,0,0] --strict -q")
                 .code,
             0);
+  // chaintune report draws the tune folder's page.
+  ASSERT_EQ(run("report " + out.string() + " -q").code, 0);
+  EXPECT_NE(read_file(out / "report.html").find("lower bound"), std::string::npos);
   // worst/1.toml replays the tuned design's worst scenario exactly: the same settling times.
   const fs::path replay = temp_dir("tune_replay");
   ASSERT_EQ(run("simulate " + (out / "worst/1.toml").string() + " -q --out " + replay.string()).code, 0);
@@ -296,6 +299,21 @@ TEST(Cli, MonteCarloIsTheSameOnOneAndTwoThreadsAndAfterAKillAndResume) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, MonteCarloAcrossTwoMpiProcessesWritesWhatOneProcessWrites) {
+  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun is not installed";
+  const fs::path dir = temp_dir("mc_mpi");
+  const fs::path study = small_montecarlo_study(dir);
+  ASSERT_EQ(run("montecarlo " + study.string() + " --out " + (dir / "one").string() + " -q").code, 0);
+  const std::string cmd = "mpirun -np 2 --allow-run-as-root --oversubscribe " + kBinary + " montecarlo " +
+                          study.string() + " --threads 1 -q --out " + (dir / "mpi").string() + " >/dev/null 2>" +
+                          (dir / "mpi.err").string();
+  const int status = std::system(cmd.c_str());
+  ASSERT_EQ(WEXITSTATUS(status), 0) << read_file(dir / "mpi.err");
+  for (const char* f : {"samples.csv", "summary.json", "report.md", "worst/1.toml"})
+    EXPECT_EQ(read_file(dir / "one" / f), read_file(dir / "mpi" / f)) << f;
+  fs::remove_all(dir);
+}
+
 TEST(Cli, AReplayedWorstMonteCarloSampleReproducesItsRow) {
   const fs::path dir = temp_dir("mc_replay");
   const fs::path study = small_montecarlo_study(dir);
@@ -347,7 +365,31 @@ TEST(Cli, TheMonteCarloReportLoadsInAHeadlessBrowserWithEveryFigure) {
   EXPECT_NE(page.find("<h2>Failure modes</h2>"), std::string::npos);
   for (const char* f : {"settling_hist.png", "settling_ecdf.png", "settling_vs_parameters.png", "worst_run.png", "worst_path.png"})
     EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+  // chaintune report redraws the same page from the folder.
+  const std::string before = read_file(dir / "out" / "report.html");
+  fs::remove(dir / "out" / "report.html");
+  fs::remove(dir / "out" / "settling_hist.png");
+  ASSERT_EQ(run("report " + (dir / "out").string() + " -q").code, 0);
+  EXPECT_EQ(read_file(dir / "out" / "report.html"), before);
+  EXPECT_TRUE(fs::exists(dir / "out" / "settling_hist.png"));
   fs::remove_all(dir);
+}
+
+TEST(Cli, ReportDrawsVerifyAndRefusesOtherFolders) {
+  const fs::path out = temp_dir("report_verify");
+  ASSERT_EQ(run("verify " + kPaper + " --set verify.initial_half_width=[0,0,0,0,0] --set verify.sphere_points=4 --out " +
+                out.string() + " -q")
+                .code,
+            0);
+  ASSERT_EQ(run("report " + out.string() + " -q").code, 0);
+  const std::string page = read_file(out / "report.html");
+  EXPECT_NE(page.find("theorem5.finite_time_settling"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "report.md"));
+  const Result r = run("report " + (out / "nothing").string());
+  EXPECT_EQ(r.code, 2);
+  fs::create_directories(out / "empty");
+  EXPECT_EQ(run("report " + (out / "empty").string()).code, 2);
+  fs::remove_all(out);
 }
 
 TEST(Cli, BadMonteCarloSectionsExitTwoNamingTheKey) {

@@ -89,6 +89,8 @@ void Options::validate() const {
   require(threads >= 0, "--threads", "an integer >= 0 (0 = every core)", std::to_string(threads));
   require(worst >= 0, "montecarlo.worst", "an integer >= 0", std::to_string(worst));
   require(chunk >= 1, "montecarlo.chunk", "an integer >= 1", std::to_string(chunk));
+  require(ranks >= 1 && rank >= 0 && rank < ranks, "ranks", "0 <= rank < ranks",
+          std::to_string(rank) + " of " + std::to_string(ranks));
   for (const Varied& v : vary) v.dist.validate("montecarlo.vary." + v.key);
 }
 
@@ -157,6 +159,10 @@ long run(const Options& o, long first, long last, const MakeStudy& make, const C
     arena.execute([&] {
       tbb::parallel_for(std::size_t{0}, n, [&](std::size_t j) {
         const long index = begin + static_cast<long>(j);
+        if (o.ranks > 1 && index % o.ranks != o.rank) {
+          chunk[j].index = -1;  // another process makes this one
+          return;
+        }
         std::vector<double> drawn = draws(o, index);
         const sim::Study study = make(index, drawn);
         chunk[j] = make_record(index, std::move(drawn), study, sim::simulate(study), o);

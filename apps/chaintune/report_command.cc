@@ -1,0 +1,158 @@
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "chaintune/core/error.h"
+#include "chaintune/io/montecarlo_report.h"
+#include "chaintune/io/outputs.h"
+#include "chaintune/io/study_file.h"
+#include "commands.h"
+#include "figures.h"
+#include "report_page.h"
+
+namespace chaintune::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+json read_json(const fs::path& p) {
+  try {
+    return json::parse(read_all(p));
+  } catch (const json::exception& e) {
+    throw InputError({p.string(), 0, "report"}, "a JSON file chaintune wrote", e.what());
+  }
+}
+
+// The varied keys are the columns between `index` and `settling_time_1` of samples.csv.
+montecarlo::Options options_from_samples(const std::string& text) {
+  montecarlo::Options o;
+  std::string header = text.substr(0, text.find('\n'));
+  std::stringstream ss(header);
+  std::string cell;
+  std::getline(ss, cell, ',');  // index
+  while (std::getline(ss, cell, ',') && cell != "settling_time_1") o.vary.push_back({cell, {}});
+  return o;
+}
+
+void montecarlo_report(const fs::path& dir) {
+  const json summary = read_json(dir / "summary.json");
+  const std::string text = read_all(dir / "samples.csv");
+  if (text.empty()) throw InputError({(dir / "samples.csv").string(), 0, "report"}, "the samples of the run", "none");
+  montecarlo::Options options = options_from_samples(text);
+  options.seed = summary.value("seed", 1UL);
+  const auto records = io::parse_samples(text, options, (dir / "samples.csv").string());
+  std::optional<io::StudyFile> worst;
+  if (fs::exists(dir / "worst" / "1.toml")) worst = io::load_study_file((dir / "worst" / "1.toml").string());
+  io::OutputSet out(dir.string());
+  // The figures read samples.csv from the staging folder, as a fresh run does.
+  out.write("samples.csv", text);
+  write_montecarlo_report(out, summary, options, records, worst ? &*worst : nullptr,
+                          summary.value("nominal_verdict", std::string("not recorded in this folder")));
+  out.commit();
+}
+
+std::string page(const std::string& title, const std::string& body) {
+  return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + title +
+         "</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
+         "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}"
+         "th{background:#eee}td:first-child{text-align:left}img{max-width:100%;display:block;margin:1em 0}</style>"
+         "</head>\n<body>\n" + body +
+         "<script>window.addEventListener('load',function(){var b=0;for(var i of document.images)"
+         "{if(!i.complete||i.naturalWidth===0)b++;}document.body.setAttribute('data-broken-images',b);"
+         "document.body.setAttribute('data-images',document.images.length);});</script>\n</body></html>\n";
+}
+
+std::string seconds(const json& x) {
+  if (x.is_null()) return "not settled";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f s", x.get<double>());
+  return b;
+}
+
+void tune_report(const fs::path& dir) {
+  const json t = read_json(dir / "tune.json");
+  io::OutputSet out(dir.string());
+  const std::string figures =
+      draw_tune_figures(out, (dir / "history.csv").string(), (dir / "worst_runs.csv").string(),
+                        t["worst_case"]["worst_scenario"].is_string() ? t["worst_case"]["worst_scenario"].get<std::string>() : "",
+                        t.value("tolerance", 0.01));
+  std::string md = "# Tuning of " + t["study"].get<std::string>() + "\n\n| design | worst-case overall | subsystem 1 | subsystem 2 | peak torque | feasible |\n|---|---|---|---|---|---|\n";
+  std::string rows;
+  for (const auto& [name, key] : {std::pair{"start", "start"}, std::pair{"tuned", "worst_case"}}) {
+    const json& d = t[key];
+    char peak[64];
+    std::snprintf(peak, sizeof peak, "%.3f, %.3f", d["peak_torque"][0].get<double>(), d["peak_torque"][1].get<double>());
+    md += std::string("| ") + name + " | " + seconds(d["settling_time"]["overall"]) + " | " +
+          seconds(d["settling_time"]["subsystem1"]) + " | " + seconds(d["settling_time"]["subsystem2"]) + " | " + peak +
+          " | " + (d["feasible"].get<bool>() ? "yes" : "no") + " |\n";
+    rows += std::string("<tr><td>") + name + "</td><td>" + seconds(d["settling_time"]["overall"]) + "</td><td>" +
+            seconds(d["settling_time"]["subsystem1"]) + "</td><td>" + seconds(d["settling_time"]["subsystem2"]) +
+            "</td><td>" + peak + "</td><td>" + (d["feasible"].get<bool>() ? "yes" : "no") + "</td></tr>\n";
+  }
+  md += "| lower bound | | " + seconds(t["lower_bound"]["subsystem1"]) + " | | | |\n\n";
+  std::string body = "<h1>Tuning of " + t["study"].get<std::string>() + "</h1>\n<table><tr><th>design</th><th>worst-case overall</th>"
+                     "<th>subsystem 1</th><th>subsystem 2</th><th>peak torque</th><th>feasible</th></tr>\n" + rows +
+                     "<tr><td>lower bound</td><td></td><td>" + seconds(t["lower_bound"]["subsystem1"]) +
+                     "</td><td></td><td></td><td></td></tr></table>\n<p>" + t["message"].get<std::string>() + "</p>\n";
+  if (figures.rfind("no figures", 0) == 0) {
+    md += figures + "\n";
+    body += "<p>" + figures + "</p>\n";
+  } else {
+    std::stringstream ss(figures);
+    for (std::string f; std::getline(ss, f, ',');) {
+      md += "![" + f + "](" + f + ")\n\n";
+      body += "<img src=\"" + f + "\" alt=\"" + f + "\">\n";
+    }
+  }
+  out.write("report.md", md);
+  out.write("report.html", page("Tuning report", body));
+  out.commit();
+}
+
+void verify_report(const fs::path& dir) {
+  const json v = read_json(dir / "verify.json");
+  std::string body = "<h1>Verification of " + v["study"].get<std::string>() + ": " + v["verdict"].get<std::string>() +
+                     "</h1>\n<table><tr><th>check</th><th>kind</th><th>subsystem</th><th>source</th><th>status</th><th>detail</th></tr>\n";
+  for (const json& c : v["checks"])
+    body += "<tr><td>" + c["id"].get<std::string>() + "</td><td>" + c.value("kind", std::string()) + "</td><td>" +
+            (c["subsystem"].is_null() ? std::string() : std::to_string(c["subsystem"].get<int>())) + "</td><td>" +
+            c["source"].get<std::string>() + "</td><td>" + c["status"].get<std::string>() +
+            "</td><td style=\"text-align:left\">" + c["detail"].get<std::string>() + "</td></tr>\n";
+  body += "</table>\n";
+  io::OutputSet out(dir.string());
+  out.write("report.html", page("Verification report", body));
+  out.write("report.md", read_all(dir / "verify.md"));
+  out.commit();
+}
+
+}  // namespace
+
+int run_report(const ReportOptions& o) {
+  const fs::path dir(o.dir);
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError({o.dir, 0, "DIR"}, "a results folder", "no such folder");
+  if (fs::exists(dir / "samples.csv") && fs::exists(dir / "summary.json")) {
+    montecarlo_report(dir);
+  } else if (fs::exists(dir / "tune.json")) {
+    tune_report(dir);
+  } else if (fs::exists(dir / "verify.json")) {
+    verify_report(dir);
+  } else {
+    throw InputError({o.dir, 0, "DIR"}, "a folder of chaintune montecarlo, tune or verify",
+                     "none of samples.csv, tune.json, verify.json");
+  }
+  if (!o.quiet) std::fprintf(stderr, "wrote %s/{report.md,report.html}\n", escape_control(o.dir).c_str());
+  return 0;
+}
+
+}  // namespace chaintune::app
