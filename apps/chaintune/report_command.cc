@@ -61,17 +61,6 @@ void montecarlo_report(const fs::path& dir) {
   out.commit();
 }
 
-std::string page(const std::string& title, const std::string& body) {
-  return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + title +
-         "</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
-         "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}"
-         "th{background:#eee}td:first-child{text-align:left}img{max-width:100%;display:block;margin:1em 0}</style>"
-         "</head>\n<body>\n" + body +
-         "<script>window.addEventListener('load',function(){var b=0;for(var i of document.images)"
-         "{if(!i.complete||i.naturalWidth===0)b++;}document.body.setAttribute('data-broken-images',b);"
-         "document.body.setAttribute('data-images',document.images.length);});</script>\n</body></html>\n";
-}
-
 std::string seconds(const json& x) {
   if (x.is_null()) return "not settled";
   char b[32];
@@ -100,10 +89,10 @@ void tune_report(const fs::path& dir) {
             "</td><td>" + peak + "</td><td>" + (d["feasible"].get<bool>() ? "yes" : "no") + "</td></tr>\n";
   }
   md += "| lower bound | | " + seconds(t["lower_bound"]["subsystem1"]) + " | | | |\n\n";
-  std::string body = "<h1>Tuning of " + t["study"].get<std::string>() + "</h1>\n<table><tr><th>design</th><th>worst-case overall</th>"
+  std::string body = "<h1>Tuning of " + html_escape(t["study"].get<std::string>()) + "</h1>\n<table><tr><th>design</th><th>worst-case overall</th>"
                      "<th>subsystem 1</th><th>subsystem 2</th><th>peak torque</th><th>feasible</th></tr>\n" + rows +
                      "<tr><td>lower bound</td><td></td><td>" + seconds(t["lower_bound"]["subsystem1"]) +
-                     "</td><td></td><td></td><td></td></tr></table>\n<p>" + t["message"].get<std::string>() + "</p>\n";
+                     "</td><td></td><td></td><td></td></tr></table>\n<p>" + html_escape(t["message"].get<std::string>()) + "</p>\n";
   if (figures.rfind("no figures", 0) == 0) {
     md += figures + "\n";
     body += "<p>" + figures + "</p>\n";
@@ -115,22 +104,22 @@ void tune_report(const fs::path& dir) {
     }
   }
   out.write("report.md", md);
-  out.write("report.html", page("Tuning report", body));
+  out.write("report.html", html_page("Tuning report", body));
   out.commit();
 }
 
 void verify_report(const fs::path& dir) {
   const json v = read_json(dir / "verify.json");
-  std::string body = "<h1>Verification of " + v["study"].get<std::string>() + ": " + v["verdict"].get<std::string>() +
+  std::string body = "<h1>Verification of " + html_escape(v["study"].get<std::string>()) + ": " + v["verdict"].get<std::string>() +
                      "</h1>\n<table><tr><th>check</th><th>kind</th><th>subsystem</th><th>source</th><th>status</th><th>detail</th></tr>\n";
   for (const json& c : v["checks"])
-    body += "<tr><td>" + c["id"].get<std::string>() + "</td><td>" + c.value("kind", std::string()) + "</td><td>" +
-            (c["subsystem"].is_null() ? std::string() : std::to_string(c["subsystem"].get<int>())) + "</td><td>" +
-            c["source"].get<std::string>() + "</td><td>" + c["status"].get<std::string>() +
-            "</td><td style=\"text-align:left\">" + c["detail"].get<std::string>() + "</td></tr>\n";
+    body += "<tr><td>" + html_escape(c["id"].get<std::string>()) + "</td><td>" + html_escape(c.value("kind", std::string())) +
+            "</td><td>" + (c["subsystem"].is_null() ? std::string() : std::to_string(c["subsystem"].get<int>())) +
+            "</td><td>" + html_escape(c["source"].get<std::string>()) + "</td><td>" + c["status"].get<std::string>() +
+            "</td><td style=\"text-align:left\">" + html_escape(c["detail"].get<std::string>()) + "</td></tr>\n";
   body += "</table>\n";
   io::OutputSet out(dir.string());
-  out.write("report.html", page("Verification report", body));
+  out.write("report.html", html_page("Verification report", body));
   out.write("report.md", read_all(dir / "verify.md"));
   out.commit();
 }

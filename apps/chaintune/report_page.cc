@@ -18,19 +18,6 @@ using nlohmann::json;
 
 std::string quoted(const std::string& s) { return "\"" + s + "\""; }
 
-std::string html_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 std::string seconds(const json& x) {
   if (x.is_null()) return "not settled";
@@ -136,13 +123,7 @@ std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
 }
 
 std::string html(const json& s, const std::vector<std::string>& figures, const std::string& verdict) {
-  std::string h =
-      "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Robustness report</title>\n"
-      "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
-      "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}"
-      "th{background:#eee}td:first-child{text-align:left}img{max-width:100%;display:block;margin:1em 0}"
-      ".note{color:#555}</style></head>\n<body>\n";
-  h += "<h1>Monte Carlo robustness of " + html_escape(s["study"].get<std::string>()) + "</h1>\n";
+  std::string h = "<h1>Monte Carlo robustness of " + html_escape(s["study"].get<std::string>()) + "</h1>\n";
   h += "<p>" + std::to_string(s["samples"].get<long>()) + " samples, seed " + std::to_string(s["seed"].get<unsigned long>()) +
        ". Intervals at 95%: order statistics for quantiles, Clopper-Pearson for probabilities. "
        "<em>not settled</em> = beyond the horizon (never a made-up number).</p>\n";
@@ -172,14 +153,37 @@ std::string html(const json& s, const std::vector<std::string>& figures, const s
   h += "</table>\n<h2>Figures</h2>\n";
   if (figures.empty()) h += "<p class=\"note\">No figures: gnuplot is not installed here; the tables above are complete.</p>\n";
   for (const auto& f : figures) h += "<img src=\"" + f + "\" alt=\"" + f + "\">\n";
-  // A marker a browser test reads: how many images failed to load once the page has loaded.
-  h += "<script>window.addEventListener('load',function(){var b=0;for(var i of document.images)"
-       "{if(!i.complete||i.naturalWidth===0)b++;}document.body.setAttribute('data-broken-images',b);"
-       "document.body.setAttribute('data-images',document.images.length);});</script>\n</body></html>\n";
-  return h;
+  return html_page("Robustness report", h);
 }
 
 }  // namespace
+
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '&': out += "&amp;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string html_page(const std::string& title, const std::string& body) {
+  return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + html_escape(title) +
+         "</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
+         "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}"
+         "th{background:#eee}td:first-child{text-align:left}img{max-width:100%;display:block;margin:1em 0}"
+         ".note{color:#555}</style></head>\n<body>\n" +
+         body +
+         // A marker a browser test reads: how many images failed to load once the page has loaded.
+         "<script>window.addEventListener('load',function(){var b=0;for(var i of document.images)"
+         "{if(!i.complete||i.naturalWidth===0)b++;}document.body.setAttribute('data-broken-images',b);"
+         "document.body.setAttribute('data-images',document.images.length);});</script>\n</body></html>\n";
+}
 
 void write_montecarlo_report(io::OutputSet& out, const json& summary, const montecarlo::Options& options,
                              const std::vector<montecarlo::SampleRecord>& records, const io::StudyFile* worst,

@@ -12,6 +12,12 @@
 
 namespace chaintune::app {
 
+// One page format for every report: the skeleton, the style, and a marker for browser tests
+// (data-broken-images, data-images on <body> once the page has loaded).
+[[nodiscard]] std::string html_page(const std::string& title, const std::string& body);
+// Text for HTML: <, >, & and " escaped.
+[[nodiscard]] std::string html_escape(const std::string& s);
+
 // Writes the figures, report.md and report.html into `out` (adding them). `worst` is the worst
 // sample's study (none when there are no samples); `verdict` a line on the nominal study's
 // verification. Where gnuplot is absent the report says so and keeps its tables.
