@@ -304,7 +304,10 @@ TEST(Cli, MonteCarloAcrossTwoMpiProcessesWritesWhatOneProcessWrites) {
   const fs::path dir = temp_dir("mc_mpi");
   const fs::path study = small_montecarlo_study(dir);
   ASSERT_EQ(run("montecarlo " + study.string() + " --out " + (dir / "one").string() + " -q").code, 0);
-  const std::string cmd = "mpirun -np 2 --allow-run-as-root --oversubscribe " + kBinary + " montecarlo " +
+  // OpenMPI's library keeps allocations until exit; under the sanitizer build LeakSanitizer
+  // would count them as ours, so leak detection is off in the ranks (and only there).
+  const std::string cmd = "mpirun -np 2 --allow-run-as-root --oversubscribe -x ASAN_OPTIONS=detect_leaks=0 " + kBinary +
+                          " montecarlo " +
                           study.string() + " --threads 1 -q --out " + (dir / "mpi").string() + " >/dev/null 2>" +
                           (dir / "mpi.err").string();
   const int status = std::system(cmd.c_str());
