@@ -100,10 +100,18 @@ std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
     (void)sim::simulate(s, &log);
     out.write("worst_trajectory.csv", io::trajectory_csv(log));
     const std::string traj = out.staging_path("worst_trajectory.csv");
+    // Errors on a log scale against the band: what keeps a run from settling is visible there.
+    char band[32];
+    std::snprintf(band, sizeof band, "%g", s.metrics.tolerance);
     gp += "set terminal pngcairo size 1000,800 font ',10'\nset output " + quoted(out.staging_path("worst_run.png")) + "\n"
-          "set multiplot layout 3,1 title 'The worst sample (worst/1.toml)'\nset xlabel 't (s)'\nset ylabel ''\n"
-          "set title 'Subsystem 1'\nplot " + quoted(traj) + " using 1:2 every ::1 with lines title 'e1', '' using 1:3 every ::1 with lines title 'ut1'\n"
-          "set title 'Subsystem 2'\nplot " + quoted(traj) + " using 1:4 every ::1 with lines title 'e2', '' using 1:5 every ::1 with lines title 'xt3', '' using 1:6 every ::1 with lines title 'ut2'\n"
+          "set multiplot layout 3,1 title 'The worst sample (worst/1.toml)'\nset xlabel 't (s)'\nset ylabel '|z|_{inf}'\n"
+          "set logscale y\nset format y '10^{%L}'\nmax2(a, b) = a > b ? a : b\n"
+          "set title 'Subsystem 1 against its band " + std::string(band) + "'\nplot " + quoted(traj) +
+          " using 1:(max2(abs($2), abs($3))) every ::1 with lines title '|(e1, ut1)|', " + band + " with lines dt 2 lc 'gray' title 'band'\n"
+          "set title 'Subsystem 2 against its band'\nplot " + quoted(traj) +
+          " using 1:(max2(abs($4), max2(abs($5), abs($6)))) every ::1 with lines title '|(e2, xt3, ut2)|', " + band +
+          " with lines dt 2 lc 'gray' title 'band'\n"
+          "unset logscale y\nset format y '%g'\nset ylabel ''\n"
           "set title 'Applied torques'\nplot " + quoted(traj) + " using 1:7 every ::1 with lines title 'tau1', '' using 1:8 every ::1 with lines title 'tau2'\n"
           "unset multiplot\n";
     gp += "set terminal pngcairo size 1000,500 font ',10'\nset output " + quoted(out.staging_path("worst_path.png")) + "\n"
