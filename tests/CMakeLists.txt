@@ -13,6 +13,7 @@ function(chaintune_test name)
 endfunction()
 
 chaintune_test(control_tests SOURCES control/gains_test.cc control/lemma4_test.cc control/theorem5_test.cc
+               control/ism_test.cc
                DEPS chaintune::sim Eigen3::Eigen)
 chaintune_test(model_tests SOURCES model/target_test.cc model/disturbance_test.cc model/plant_test.cc
                DEPS chaintune::model)

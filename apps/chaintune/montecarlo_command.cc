@@ -187,8 +187,9 @@ int montecarlo_on(const MpiWorld& world, const MonteCarloOptions& o) {
     if (!worst) worst = sample;
   }
   // The nominal study's verification verdict (chaintune verify with the study's [verify]).
-  std::string verdict;
-  {
+  std::string verdict = "not applicable (controller.law is a baseline; verify checks Theorem 5)";
+  if (base.nominal().study.law == control::Law::kTheorem5) {
+    verdict.clear();
     const verify::Verification v = verify::verify(base.nominal().study, base.nominal().verify);
     verdict = v.report.passed() ? "pass" : "fail";
     const auto failing = v.report.deciding_failures();

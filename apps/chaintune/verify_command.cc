@@ -12,6 +12,9 @@ namespace chaintune::app {
 
 int run_verify(const VerifyOptions& o) {
   const io::StudyFile file = io::load_study_file(o.common.study, o.common.sets);
+  if (file.study.law != control::Law::kTheorem5)
+    throw InputError({o.common.study, 0, "controller.law"},
+                     "\"theorem5\" (verify checks Theorem 5's conditions)", "\"ism\"");
   if (o.common.out_given) io::OutputSet::check(o.common.out, o.common.force);
 
   ProgressLine line("verify", o.common.quiet);

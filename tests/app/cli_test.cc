@@ -262,6 +262,18 @@ TEST(Cli, TuneRefusesAnInfiniteTorqueLimitAndAStudyWithoutTune) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST(Cli, VerifyAndTuneRefuseABaselineLaw) {
+  Result r = run("verify " + kPaper + " --set controller.law=ism");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("paper/study.toml: controller.law: expected \"theorem5\""), std::string::npos) << r.err;
+  const fs::path out = temp_dir("tune_ism");
+  r = run("tune " + std::string(CHAINTUNE_SOURCE_DIR) + "/studies/tuning/study.toml --set controller.law=ism --out " +
+          out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("controller.law: expected \"theorem5\""), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 // A small Monte Carlo study on a short horizon, written next to the test's output.
 fs::path small_montecarlo_study(const fs::path& dir) {
   fs::create_directories(dir);

@@ -79,7 +79,7 @@ TEST(StudyFile, EmptyFileGivesTheDocumentedDefaults) {
 TEST(StudyFile, ResolvedFormRoundTrips) {
   const std::string variant =
       "[simulation]\nmode = \"continuous\"\nhorizon = 20\n"
-      "[controller]\nk = -0.25\n[controller.sub2]\nbeta = [0.75, 1.4, 1.0]\n"
+      "[controller]\nlaw = \"ism\"\nk = -0.25\n[controller.sub2]\nbeta = [0.75, 1.4, 1.0]\n"
       "[disturbance.d1]\ntype = \"slope_limited\"\nswitch_times = [1.5, 3]\nrate = 0.4\n"
       "bound = 0.1\n[disturbance.d2]\ntype = \"noise\"\nseed = 9\n"
       "[target]\ntype = \"lane_change\"\n[actuator]\ntau_max = [5, inf]\n";
@@ -88,6 +88,7 @@ TEST(StudyFile, ResolvedFormRoundTrips) {
     const sim::Study b = parse_study(text, "resolved.toml");
     EXPECT_EQ(resolved_study_toml(b), text);
     EXPECT_EQ(b.gains.sub2.beta, a.gains.sub2.beta);
+    EXPECT_EQ(b.law, a.law);
     const sim::RunSummary ra = sim::simulate(a), rb = sim::simulate(b);
     EXPECT_EQ(ra.sub[0].itae, rb.sub[0].itae);
     EXPECT_EQ(ra.sub[1].itae, rb.sub[1].itae);
@@ -151,6 +152,12 @@ TEST(StudyFile, SettingKReplacesPAndQAndTheOtherWayRound) {
   EXPECT_DOUBLE_EQ(t.gains.k(), -0.4);
   EXPECT_EQ(t.gains.p(), 3);
   expect_error("[controller]\nk = -0.2\np = 5\nq = 7\n", {"either k or p, q"});  // in one file: an error
+}
+
+TEST(StudyFile, ControllerLawNamesTheTheorem5LawOrTheBaseline) {
+  EXPECT_EQ(parse_study("", "s.toml").law, control::Law::kTheorem5);
+  EXPECT_EQ(parse_study("[controller]\nlaw = \"ism\"\n", "s.toml").law, control::Law::kIntegralSlidingMode);
+  expect_error("[controller]\nlaw = \"pid\"\n", {"s.toml:2: controller.law", "\"theorem5\"", "\"ism\""});
 }
 
 TEST(StudyFile, ScalarTauMaxAppliesToBothChannels) {

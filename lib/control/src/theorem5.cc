@@ -67,7 +67,7 @@ void Theorem5Controller::nominal(const ControlInput& in, double& v2, double& v3)
   v3 = chain2_.control(z2);  // (17): tau2h = v_3 of Lemma 4 on (e2, xt3, ut2)
 }
 
-void Theorem5Controller::torques(const ControlInput& in, ControlOutput& out) {
+void torques_15(const ControlInput& in, ControlOutput& out) {
   const auto& r = in.ref;
   // (15): tau1 = tau1h + tau1r + f1'
   out.tau1 = out.tau1h + out.tau1r + r.df1;
@@ -116,7 +116,7 @@ ControlOutput Theorem5Controller::sample(const ControlInput& in) {
     f.v_prev = v[i];
   }
   switching_parts(out, tau_r, eps, sign);
-  torques(in, out);
+  torques_15(in, out);
   ++samples_;
   return out;
 }
@@ -133,7 +133,7 @@ ControlOutput Theorem5Controller::continuous(const ControlInput& in, std::span<c
     dxc[i] = -filter_[i].gains.b * xc[i] - filter_[i].gains.K * sign[i];  // (16), (17)
   }
   switching_parts(out, {xc[0], xc[1]}, eps, sign);
-  torques(in, out);
+  torques_15(in, out);
   return out;
 }
 

@@ -198,6 +198,7 @@ std::string resolved_study_toml(const StudyFile& file) {
                       {"xt3", s.initial.xt3},
                       {"ut2", s.initial.ut2}};
   toml::table controller;
+  controller.insert("law", s.law == control::Law::kIntegralSlidingMode ? "ism" : "theorem5");
   if (s.gains.has_pq()) {
     controller.insert("p", s.gains.p());
     controller.insert("q", s.gains.q());

@@ -1,11 +1,13 @@
 #include "chaintune/sim/simulator.h"
 
 #include <algorithm>
+#include <stdexcept>
 #include <Random123/philox.h>
 #include <Random123/uniform.hpp>
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 
+#include "chaintune/control/ism.h"
 #include "chaintune/core/math.h"
 
 namespace chaintune::sim {
@@ -396,10 +398,20 @@ RunSummary simulate(const Study& study, const control::Controller& controller,
   return run_sampled(study, controller, control);
 }
 
-RunSummary simulate(const Study& study, const RunControl& control) {
+std::unique_ptr<control::Controller> make_controller(const Study& study) {
   validate(study);  // before the controller is built from the gains
-  const control::Theorem5Controller controller(study.gains, study.controller_options());
-  return simulate(study, controller, control);
+  switch (study.law) {
+    case control::Law::kTheorem5:
+      return std::make_unique<control::Theorem5Controller>(study.gains, study.controller_options());
+    case control::Law::kIntegralSlidingMode:
+      return std::make_unique<control::IntegralSlidingModeController>(study.gains,
+                                                                      study.controller_options());
+  }
+  throw std::logic_error("make_controller: unknown law");
+}
+
+RunSummary simulate(const Study& study, const RunControl& control) {
+  return simulate(study, *make_controller(study), control);
 }
 
 RunSummary simulate(const Study& study, const control::Controller& controller, TrajectoryLog* log,

@@ -90,6 +90,9 @@ control::Theorem5Gains with_values(const control::Theorem5Gains& gains,
 void validate_problem(const sim::Study& study, const Options& o) {
   o.validate();
   sim::validate(study);
+  if (study.law != control::Law::kTheorem5)
+    throw InputError({"", 0, "controller.law"}, "\"theorem5\" (tune searches Theorem 5's gains)",
+                     "a baseline law");
   for (int i = 0; i < 2; ++i)
     if (!std::isfinite(study.tau_max[i]))
       throw InputError({"", 0, "actuator.tau_max"},

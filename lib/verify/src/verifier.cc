@@ -143,6 +143,9 @@ std::vector<Check> evidence_checks(const sim::Study& study, const Options& o, co
 
 Verification verify(const sim::Study& study, const Options& options, const Progress& progress) {
   validate(options);
+  if (study.law != control::Law::kTheorem5)
+    throw InputError({"", 0, "controller.law"}, "\"theorem5\" (verify checks Theorem 5's conditions)",
+                     "a baseline law");
   Verification v;
   auto& checks = v.report.checks;
   checks = a_priori_checks(study);

@@ -14,6 +14,13 @@
 
 namespace chaintune::control {
 
+// Which law a study runs (study key controller.law): the paper's Theorem 5 controller, or a
+// baseline built on the same gains (ism.h).
+enum class Law {
+  kTheorem5,             // "theorem5": (15)-(17) with the anti-disturbance filters
+  kIntegralSlidingMode,  // "ism": the same nominal parts, tau_ir = -K_i sgn(h_i), no filter
+};
+
 // What the controller sees at a sample.
 struct ControlInput {
   double t = 0.0;

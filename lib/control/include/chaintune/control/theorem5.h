@@ -22,6 +22,11 @@ enum class FilterSign {
   kImplicit,  // the value in [-1, 1] that makes the next eps consistent (Acary-Brogliato)
 };
 
+// (15): the applied torques from the nominal parts out.tau_ih and the switching parts out.tau_ir,
+// with the target's feed-forward: tau1 = tau1h + tau1r + f1',
+// tau2 = (tau2h + tau2r - 2 u2 f1' - x3 f1'' + f2'') / f1. Shared by every law built on (15).
+void torques_15(const ControlInput& in, ControlOutput& out);
+
 struct Theorem5Options {
   double period = 1e-3;  // s, control period theta (finite, > 0)
   SignEstimate sign_estimate = SignEstimate::kOracle;
@@ -66,8 +71,6 @@ class Theorem5Controller final : public Controller {
   // Per-channel switching values into the output's named fields.
   static void switching_parts(ControlOutput& out, const std::array<double, 2>& tau_r,
                               const std::array<double, 2>& eps, const std::array<double, 2>& sign);
-  // (15)-(17): torques from the nominal and switching parts.
-  static void torques(const ControlInput& in, ControlOutput& out);
 
   Theorem5Options options_;
   Lemma4Chain chain1_, chain2_;

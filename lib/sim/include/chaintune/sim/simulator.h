@@ -64,8 +64,12 @@ struct RunControl {
   double give_up_after = std::numeric_limits<double>::infinity();
 };
 
+// The controller a study names (study.law) on its gains and options. Validates the study.
+[[nodiscard]] std::unique_ptr<control::Controller> make_controller(const Study& study);
+
 [[nodiscard]] RunSummary simulate(const Study& study, const control::Controller& controller,
                                   const RunControl& control);
+// With make_controller(study).
 [[nodiscard]] RunSummary simulate(const Study& study, const RunControl& control);
 
 // Runs one closed loop. `controller` is a prototype: it is cloned, never changed, so one
@@ -74,7 +78,7 @@ struct RunControl {
 [[nodiscard]] RunSummary simulate(const Study& study, const control::Controller& controller,
                                   TrajectoryLog* log = nullptr, const RunProgress& progress = {});
 
-// The Theorem 5 controller of a study.
+// With make_controller(study): the Theorem 5 controller unless the study names a baseline.
 [[nodiscard]] RunSummary simulate(const Study& study, TrajectoryLog* log = nullptr,
                                   const RunProgress& progress = {});
 

@@ -79,6 +79,7 @@ struct Study {
   double f1_margin = 0.05;  // m/s: inf |f1| over the horizon must exceed this (Assumption 2)
   model::Disturbance d1, d2;
   control::Theorem5Gains gains = control::Theorem5Gains::paper();
+  control::Law law = control::Law::kTheorem5;  // the law that runs on these gains
   std::array<double, 2> tau_max{std::numeric_limits<double>::infinity(),
                                 std::numeric_limits<double>::infinity()};  // actuator limits
   MetricsOptions metrics;
