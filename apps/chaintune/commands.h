@@ -51,6 +51,12 @@ struct MonteCarloOptions {
 };
 int run_montecarlo(const MonteCarloOptions& o);
 
+struct SweepOptions {
+  CommonOptions common;       // STUDY is the sweep file; --set applies to every run
+  std::optional<int> threads;  // --threads T
+};
+int run_sweep(const SweepOptions& o);
+
 struct ReportOptions {
   std::string dir;     // a results folder of montecarlo, tune or verify
   bool quiet = false;

@@ -28,7 +28,7 @@ namespace {
 
 int do_main(int argc, char** argv) {
   CLI::App app{"chaintune: finite-time switching tracking control of extended chained-form "
-               "systems (simulate, verify, tune, montecarlo, report)"};
+               "systems (simulate, verify, tune, montecarlo, sweep, report)"};
   app.set_version_flag("--version", CHAINTUNE_VERSION);
   app.require_subcommand(1);
 
@@ -80,6 +80,18 @@ int do_main(int argc, char** argv) {
   mc->callback([&] {
     mc_opts.common.out_given = true;
     action = [&] { return run_montecarlo(mc_opts); };
+  });
+
+  SweepOptions sw_opts;
+  auto* sw = app.add_subcommand(
+      "sweep", "the runs of a sweep file (variants x one swept key) in parallel: runs.csv, summary.json, "
+               "report.md, report.html, figures");
+  auto* sw_out = add_common_options(*sw, sw_opts.common, false);
+  sw->add_option("--threads", sw_opts.threads, "worker threads, 0 = every core (results do not depend on it)")
+      ->check(CLI::NonNegativeNumber);
+  sw->callback([&] {
+    sw_opts.common.out_given = sw_out->count() > 0;
+    action = [&] { return run_sweep(sw_opts); };
   });
 
   ReportOptions rep_opts;

@@ -197,6 +197,37 @@ TableReader TableReader::table(std::string_view key) {
   return TableReader(t, child_path(key), file_);
 }
 
+std::vector<std::string> TableReader::strings(std::string_view key, std::vector<std::string> fallback,
+                                              bool allow_empty) {
+  const toml::node* n = get(key);
+  if (n == nullptr) return fallback;
+  const std::string expected = allow_empty ? "an array of strings" : "a non-empty array of strings";
+  auto a = n->as_array();
+  if (!a) throw InputError(where_node(*n, key), expected, describe_node(*n));
+  if (a->empty() && !allow_empty) throw InputError(where_node(*n, key), expected, "an empty array");
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    auto s = a->get(i)->as_string();
+    if (!s) throw InputError(where_node(*n, key), expected, "entry " + std::to_string(i) + " = " + describe_node(*a->get(i)));
+    out.push_back(s->get());
+  }
+  return out;
+}
+
+std::vector<TableReader> TableReader::tables(std::string_view key) {
+  std::vector<TableReader> out;
+  const toml::node* n = get(key);
+  if (n == nullptr) return out;
+  auto a = n->as_array();
+  if (!a || a->empty()) throw InputError(where_node(*n, key), "one or more [[" + child_path(key) + "]] tables", describe_node(*n));
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    auto t = a->get(i)->as_table();
+    if (!t) throw InputError(where_node(*n, key), "an array of tables", "entry " + std::to_string(i) + " = " + describe_node(*a->get(i)));
+    out.emplace_back(t, child_path(key) + "[" + std::to_string(i) + "]", file_);
+  }
+  return out;
+}
+
 std::vector<std::string> TableReader::keys() const {
   std::vector<std::string> out;
   if (table_ == nullptr) return out;

@@ -75,6 +75,13 @@ class TableReader {
 
   // A sub-table (null reader if absent). A non-table value there is an error.
   [[nodiscard]] TableReader table(std::string_view key);
+  // An array of strings (fallback if absent); `allow_empty` false makes [] an error.
+  [[nodiscard]] std::vector<std::string> strings(std::string_view key, std::vector<std::string> fallback,
+                                                 bool allow_empty);
+  // An array of tables ([[key]] in TOML), one reader each, path "key[i]" (none if absent).
+  [[nodiscard]] std::vector<TableReader> tables(std::string_view key);
+  // The raw node of a key, marked as read (null if absent): for values of more than one type.
+  [[nodiscard]] const toml::node* node(std::string_view key) { return get(key); }
 
   // The keys of this table, in file order (none for an absent table); reading them is up to
   // the caller (number(), table(), ...).

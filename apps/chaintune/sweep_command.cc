@@ -1,0 +1,335 @@
+// chaintune sweep: the runs of a sweep file in one process, in parallel (sim::simulate_batch
+// for the closed loops, oneTBB for the chains alone), then runs.csv, summary.json, report.md,
+// report.html and the figures.
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "chaintune/core/error.h"
+#include "chaintune/io/outputs.h"
+#include "chaintune/io/sweep.h"
+#include "chaintune/sim/batch.h"
+#include "commands.h"
+#include "figures.h"
+#include "interrupt.h"
+#include "progress.h"
+#include "report_page.h"
+
+namespace chaintune::app {
+
+namespace {
+
+constexpr std::size_t kBatch = 16;  // runs per batch between progress checks
+constexpr int kFigureRows = 1000;   // rows of a figure trajectory (at most about this many)
+
+std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+std::string num(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.17g", x);
+  return b;
+}
+// gnuplot's line colours, one per variant.
+std::string colour(std::size_t v) {
+  static const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b",
+                                   "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+  return kColours[v % 10];
+}
+// A gnuplot double-quoted string.
+std::string gp_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::vector<io::SweepResult> run_all(const io::SweepFile& s, const std::vector<io::SweepRun>& runs,
+                                     ProgressLine& line) {
+  std::vector<io::SweepResult> results(runs.size());
+  std::vector<std::size_t> loops, chains;
+  for (std::size_t j = 0; j < runs.size(); ++j)
+    (s.variants[runs[j].variant].model == io::SweepModel::kChains ? chains : loops).push_back(j);
+  sim::BatchOptions batch;
+  batch.threads = s.threads;
+  std::size_t done = 0;
+  const auto report = [&] {
+    line.update(std::to_string(done) + " of " + std::to_string(runs.size()) + " runs",
+                static_cast<double>(done) / static_cast<double>(runs.size()));
+    if (InterruptGuard::interrupted()) throw Interrupted();
+  };
+  for (std::size_t b = 0; b < loops.size(); b += kBatch) {
+    std::vector<sim::Study> studies;
+    for (std::size_t j = b; j < std::min(loops.size(), b + kBatch); ++j) studies.push_back(runs[loops[j]].study.study);
+    const auto summaries = sim::simulate_batch(studies, batch);
+    for (std::size_t j = 0; j < summaries.size(); ++j)
+      results[loops[b + j]] = io::sweep_result(studies[j], summaries[j]);
+    done += summaries.size();
+    report();
+  }
+  tbb::task_arena arena(s.threads > 0 ? s.threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, chains.size(), [&](std::size_t k) {
+      const sim::Study& study = runs[chains[k]].study.study;
+      results[chains[k]] = io::sweep_result(study, io::simulate_chains(study));
+    });
+  });
+  done += chains.size();
+  report();
+  return results;
+}
+
+// Without an axis: each closed-loop run's trajectory for the figures (about kFigureRows rows),
+// recomputed in parallel (a run depends only on its study, so it is the run of the table).
+std::vector<std::string> figure_trajectories(const io::SweepFile& s, const std::vector<io::SweepRun>& runs) {
+  std::vector<std::string> csv(runs.size());
+  tbb::task_arena arena(s.threads > 0 ? s.threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, runs.size(), [&](std::size_t j) {
+      if (s.variants[runs[j].variant].model == io::SweepModel::kChains) return;
+      sim::Study study = runs[j].study.study;
+      const auto periods = static_cast<int>(study.simulation.horizon / study.simulation.control_period);
+      study.simulation.log_decimation = std::max(1, periods / kFigureRows);
+      sim::TrajectoryLog log;
+      (void)sim::simulate(study, &log);
+      std::string text = "t,z1_inf,z2_inf,e1,ut1,e2,xt3,ut2,tau1,tau2\n";
+      for (const auto& r : log.rows) {
+        const double z1 = std::max(std::fabs(r.z.e1), std::fabs(r.z.ut1));
+        const double z2 = std::max({std::fabs(r.z.e2), std::fabs(r.z.xt3), std::fabs(r.z.ut2)});
+        for (double x : {r.t, z1, z2, r.z.e1, r.z.ut1, r.z.e2, r.z.xt3, r.z.ut2, r.tau1, r.tau2})
+          text += num(x) + ",";
+        text.back() = '\n';
+      }
+      csv[j] = std::move(text);
+    });
+  });
+  return csv;
+}
+
+// The figures; returns their names (none without gnuplot).
+std::vector<std::string> draw_sweep(io::OutputSet& out, const io::SweepFile& s, const std::vector<io::SweepRun>& runs,
+                                    const std::vector<io::SweepResult>& results) {
+  if (!have_gnuplot() || runs.empty()) return {};
+  const double tol = results.front().tolerance, horizon = results.front().horizon;
+  std::string gp = "set datafile separator ','\nset grid\nset key outside right top\nset terminal pngcairo size 1100,700 font ',10'\n";
+  std::vector<std::string> figures;
+  // Settling times per run as a bar chart (not settled: a hatched bar to the horizon).
+  const std::string bars = out.staging_path("settling.dat");
+  bool long_names = false;
+  for (const auto& v : s.variants) long_names = long_names || v.name.size() > 36;
+  {
+    io::BufferedFile f(bars);
+    for (std::size_t j = 0; j < runs.size(); ++j) {
+      const auto& r = results[j];
+      // Long names make the bars unreadable: then the run's number in the table (column #).
+      const std::string label = long_names ? std::to_string(j + 1) : s.variants[runs[j].variant].name;
+      // Tab-separated: names may hold commas.
+      f.buffer() += std::to_string(j) + "\t" + label + "\t" + num(r.settling[0].value_or(horizon)) + "\t" +
+                    (r.settling[0] ? "1" : "0") + "\t" + num(r.settling[1].value_or(horizon)) + "\t" +
+                    (r.settling[1] ? "1" : "0") + "\n";
+    }
+    f.close();
+  }
+  if (!s.axis) {
+    std::string claims;
+    for (int i = 0; i < 2; ++i)
+      if (const auto& c = s.claim[static_cast<std::size_t>(i)])
+        claims += "set arrow from graph 0, first " + num(*c) + " to graph 1, first " + num(*c) + " nohead dt 2 lw 2 lc '" +
+                  (i == 0 ? "#1f77b4" : "#d62728") + "' front\nset label 'claimed, subsystem " + std::to_string(i + 1) +
+                  "' at graph 0.99, first " + num(*c) + " right offset 0,0.6 tc '" + (i == 0 ? "#1f77b4" : "#d62728") + "' front\n";
+    const int height = 420 + 12 * static_cast<int>(runs.size());
+    gp += "set terminal pngcairo size 1100," + std::to_string(std::min(height, 900)) + " font ',10'\n";
+    gp += "set datafile separator \"\\t\"\nset output " + quoted(out.staging_path("settling.png")) + "\n" + claims +
+          "set title 'Settling time per subsystem (hatched, at the horizon = not settled within " + num(horizon) + " s)" +
+          (long_names ? "; runs numbered as in the table" : "") + "' noenhanced\n"
+          "set xlabel '" + (long_names ? "run (#)" : "") + "'\n"
+          "set style fill solid 0.7 border -1\nset boxwidth 0.38\nset ylabel 'settling time (s)'\nset yrange [0:" +
+          num(1.08 * horizon) + "]\nset xtics rotate by 30 right noenhanced font ',8'\nset key outside top center horizontal\n"
+          "set lmargin 16\nset rmargin 4\n" + (long_names ? "" : "set bmargin 11\n") +
+          "plot " + quoted(bars) + " using ($1-0.2):($4 == 1 ? $3 : 1/0):xtic(2) with boxes lc '#1f77b4' title 'subsystem 1', "
+          "'' using ($1-0.2):($4 == 0 ? $3 : 1/0) with boxes fs pattern 4 lc '#1f77b4' notitle, "
+          "'' using ($1+0.2):($6 == 1 ? $5 : 1/0) with boxes lc '#d62728' title 'subsystem 2', "
+          "'' using ($1+0.2):($6 == 0 ? $5 : 1/0) with boxes fs pattern 4 lc '#d62728' notitle\n"
+          "unset arrow\nunset label\nset xtics norotate font ',10'\nset autoscale y\nset key outside right top vertical\n"
+          "set datafile separator ','\nset ylabel ''\nset xlabel ''\nunset lmargin\nunset bmargin\nunset rmargin\n";
+    figures.push_back("settling.png");
+    // Errors over time against the band, one line per closed-loop variant.
+    std::string plot1, plot2, plot3, plot4;
+    for (std::size_t j = 0; j < runs.size(); ++j) {
+      if (s.variants[runs[j].variant].model == io::SweepModel::kChains) continue;
+      const std::string file = quoted(out.staging_path("trajectories/" + std::to_string(j) + ".csv"));
+      const std::string title = gp_string(s.variants[runs[j].variant].name);
+      const std::string style = " every ::1 with lines lw 1.5 lc '" + colour(j) + "' title " + title;
+      plot1 += (plot1.empty() ? "" : ", ") + file + " using 1:2" + style;
+      plot2 += (plot2.empty() ? "" : ", ") + file + " using 1:3" + style;
+      plot3 += (plot3.empty() ? "" : ", ") + file + " using 1:9" + style;
+      plot4 += (plot4.empty() ? "" : ", ") + file + " using 1:10" + style;
+    }
+    if (!plot1.empty()) {
+      const std::string band = num(tol) + " with lines dt 2 lc 'black' title 'tolerance'";
+      gp += "set terminal pngcairo size 1100,800 font ',10'\nset output " + quoted(out.staging_path("errors.png")) + "\n"
+            "set multiplot layout 2,1\nset logscale y\nset format y '10^{%L}'\nset xlabel 't (s)'\nset key noenhanced\n"
+            "set title 'Subsystem 1: |(e1, ut1)|_{inf}'\nplot " + plot1 + ", " + band + "\n"
+            "set title 'Subsystem 2: |(e2, xt3, ut2)|_{inf}'\nplot " + plot2 + ", " + band + "\n"
+            "unset multiplot\nunset logscale y\nset format y '%g'\n";
+      gp += "set output " + quoted(out.staging_path("torques.png")) + "\nset multiplot layout 2,1\n"
+            "set title 'Applied torque tau1'\nplot " + plot3 + "\nset title 'Applied torque tau2'\nplot " + plot4 + "\nunset multiplot\n";
+      figures.push_back("errors.png");
+      figures.push_back("torques.png");
+    }
+  } else {
+    // Metrics against the axis, one line per variant; not settled drawn at 1.05 T (open marks),
+    // and a dashed line where each variant first fails to settle.
+    const std::string pts = out.staging_path("axis.dat");
+    {
+      io::BufferedFile f(pts);
+      for (std::size_t j = 0; j < runs.size(); ++j) {
+        const auto& r = results[j];
+        const double x = s.axis->numbers.empty() ? static_cast<double>(*runs[j].point) : s.axis->numbers[*runs[j].point];
+        f.buffer() += std::to_string(runs[j].variant) + "," + num(x) + "," + (r.overall ? num(*r.overall) : "nan") + "," +
+                      (r.overall ? "1" : "0") + "," + num(std::max(r.residual[0], r.residual[1])) + "," +
+                      num(r.tv_rate[0]) + "," + num(r.tv_rate[1]) + "\n";
+      }
+      f.close();
+    }
+    const auto ranges = io::settling_ranges(s, runs, results);
+    std::string xrange;
+    if (!s.axis->numbers.empty()) {
+      const auto [lo, hi] = std::minmax_element(s.axis->numbers.begin(), s.axis->numbers.end());
+      const double pad = s.axis->log ? 1.15 : 1.0;
+      xrange = "set xrange [" + num(s.axis->log ? *lo / pad : *lo) + ":" + num(s.axis->log ? *hi * pad : *hi) + "]\n";
+    }
+    std::string arrows;
+    for (std::size_t v = 0; v < s.variants.size(); ++v)
+      if (ranges[v].lost_from && !s.axis->numbers.empty())
+        arrows += "set arrow from " + num(s.axis->numbers[*ranges[v].lost_from]) + ", graph 0 to " +
+                  num(s.axis->numbers[*ranges[v].lost_from]) + ", graph 1 nohead dt 3 lw 2 lc '" + colour(v) + "'\n";
+    const auto lines = [&](int column, bool ceiling) {
+      std::string p;
+      for (std::size_t v = 0; v < s.variants.size(); ++v) {
+        const std::string sel = "($1 == " + std::to_string(v) + " ? $" + std::to_string(column) + " : 1/0)";
+        p += (p.empty() ? "" : ", ") + quoted(pts) + " using 2:" + sel + " with linespoints pt 7 ps 0.7 lw 1.5 lc '" +
+             colour(v) + "' title " + gp_string(s.variants[v].name);
+        if (ceiling)
+          p += ", " + quoted(pts) + " using 2:($1 == " + std::to_string(v) + " && $4 == 0 ? " + num(1.05 * horizon) +
+               " : 1/0) with points pt 6 ps 1.2 lc '" + colour(v) + "' notitle";
+      }
+      return p;
+    };
+    gp += "set terminal pngcairo size 1100,1000 font ',10'\nset output " + quoted(out.staging_path("vs_axis.png")) + "\n" +
+          (s.axis->log ? "set logscale x\n" : "") + xrange + "set xlabel " + gp_string(s.axis->label) + " noenhanced\nset key noenhanced\n" +
+          "set format x '%g'\nset multiplot layout 3,1 title 'Dotted vertical lines: the first value at which the variant of that colour no longer settles inside the band'\n" + arrows +
+          "set title 'Overall settling time (open circles at 1.05 T = not settled within " + num(horizon) + " s)'\nset ylabel 's'\n"
+          "plot " + lines(3, true) + "\n"
+          "set title 'Residual band (max |z|_{inf} over the last 10% of the horizon) against the tolerance'\nset logscale y\n"
+          "set format y '10^{%L}'\nset ylabel ''\nplot " + lines(5, false) + ", " + num(tol) + " with lines dt 2 lc 'black' title 'tolerance'\n"
+          "set title 'Chattering: total variation of tau2 per second'\nplot " + lines(7, false) + "\n"
+          "unset multiplot\nunset logscale\nset format y '%g'\n";
+    figures.push_back("vs_axis.png");
+  }
+  const bool ok = run_gnuplot(out, gp);
+  std::error_code ec;
+  std::filesystem::remove(bars, ec);
+  std::filesystem::remove(out.staging_path("axis.dat"), ec);
+  if (!ok) return {};
+  for (const auto& f : figures) out.add(f);
+  return figures;
+}
+
+std::string html_table(const io::ReportTable& t) {
+  std::string h = t.caption.empty() ? "" : "<p>" + html_escape(t.caption) + "</p>\n";
+  h += "<table><tr>";
+  for (const auto& c : t.header) h += "<th>" + html_escape(c) + "</th>";
+  h += "</tr>\n";
+  for (const auto& r : t.rows) {
+    h += "<tr>";
+    for (const auto& c : r) h += "<td>" + html_escape(c) + "</td>";
+    h += "</tr>\n";
+  }
+  return h + "</table>\n";
+}
+
+}  // namespace
+
+int run_sweep(const SweepOptions& o) {
+  io::SweepFile s = io::load_sweep(o.common.study, o.common.sets);
+  if (o.threads) s.threads = *o.threads;
+  // Every run's study is loaded (and so validated) before anything runs or is written.
+  const std::vector<io::SweepRun> runs = io::sweep_runs(s);
+  if (o.common.out_given) io::OutputSet::check(o.common.out, o.common.force);
+
+  ProgressLine line("sweep", o.common.quiet);
+  const InterruptGuard guard;  // Ctrl-C: stop after the current batch, write nothing
+  const std::vector<io::SweepResult> results = run_all(s, runs, line);
+  line.done();
+  const auto tables = io::sweep_tables(s, runs, results);
+  std::fputs(io::markdown_table(tables.front()).c_str(), stdout);
+  if (!o.common.out_given) return 0;
+
+  io::OutputSet out(o.common.out);
+  out.write("runs.csv", io::sweep_csv(s, runs, results));
+  if (!s.axis) {
+    const auto csv = figure_trajectories(s, runs);
+    for (std::size_t j = 0; j < runs.size(); ++j)
+      if (!csv[j].empty()) out.write("trajectories/" + std::to_string(j) + ".csv", csv[j]);
+  }
+  const std::vector<std::string> figures = draw_sweep(out, s, runs, results);
+  std::string md = "# " + s.title + "\n\n";
+  std::string h = "<h1>" + html_escape(s.title) + "</h1>\n";
+  std::string intro = "Base study `" + s.study + "`, " + std::to_string(runs.size()) + " runs";
+  if (!s.set.empty()) {
+    intro += "; every run with";
+    for (const auto& x : s.set) intro += " `" + x + "`";
+  }
+  intro += ". Tolerance " + format_number(results.empty() ? 0.0 : results.front().tolerance) +
+           " on |z|_inf, horizon " + format_number(results.empty() ? 0.0 : results.front().horizon) +
+           " s. \"not settled\" = not within the horizon (never the horizon itself).";
+  md += intro + "\n\n";
+  h += "<p>" + html_escape(intro) + "</p>\n";
+  if (!s.note.empty()) {
+    md += s.note + "\n\n";
+    h += "<p>" + html_escape(s.note) + "</p>\n";
+  }
+  md += "Variants:\n\n";
+  h += "<ul>\n";
+  for (const auto& v : s.variants) {
+    std::string d = v.name + ":" + (v.model == io::SweepModel::kChains ? " the Lemma 4 chains alone (no coupling, d = 0)" : "");
+    for (const auto& x : v.set) d += " `" + x + "`";
+    if (v.set.empty() && v.model != io::SweepModel::kChains) d += " the base study";
+    md += "- " + d + "\n";
+    h += "<li>" + html_escape(d) + "</li>\n";
+  }
+  md += "\n";
+  h += "</ul>\n";
+  for (const auto& t : tables) {
+    md += io::markdown_table(t);
+    h += html_table(t);
+  }
+  md += "## Figures\n\n";
+  h += "<h2>Figures</h2>\n";
+  if (figures.empty()) {
+    md += "No figures: gnuplot is not installed here; the tables above are complete.\n";
+    h += "<p class=\"note\">No figures: gnuplot is not installed here; the tables above are complete.</p>\n";
+  }
+  for (const auto& f : figures) {
+    md += "![" + f + "](" + f + ")\n\n";
+    h += "<img src=\"" + f + "\" alt=\"" + f + "\">\n";
+  }
+  out.write("report.md", md);
+  out.write("report.html", html_page(s.title, h));
+  out.write("summary.json", io::sweep_json(s, runs, results).dump(2) + "\n");  // last: the marker
+  out.commit({"trajectories", "settling.png", "errors.png", "torques.png", "vs_axis.png"});
+  if (!o.common.quiet)
+    std::fprintf(stderr, "wrote %s/{summary.json,runs.csv,report.md,report.html,figures}\n",
+                 escape_control(out.path()).c_str());
+  return 0;
+}
+
+}  // namespace chaintune::app

@@ -1,0 +1,109 @@
+#pragma once
+// Sweep files: many closed-loop runs of one base study in one process, each a named variant
+// (a list of `key=value` overrides, exactly as `--set` takes them) at each value of at most
+// one swept key. Studies like `baselines` (laws and gains on identical scenarios), `sampling`
+// (the control period) and the paper's readings are sweep files. Keys: docs/study-file.md.
+
+#include <array>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "chaintune/io/study_file.h"
+#include "chaintune/sim/nominal_chain.h"
+#include "chaintune/sim/simulator.h"
+
+namespace chaintune::io {
+
+enum class SweepModel {
+  kClosedLoop,  // the study's closed loop (plant (1), target, disturbances, the study's law)
+  kChains,      // each subsystem's Lemma 4 chain alone, z' = chain, u = v_n (no coupling, d = 0)
+};
+
+struct SweepVariant {
+  std::string name;
+  std::vector<std::string> set;  // key=value overrides
+  SweepModel model = SweepModel::kClosedLoop;
+};
+
+struct SweepAxis {
+  std::string key;                  // a study key, e.g. simulation.control_period
+  std::vector<std::string> values;  // each as a TOML value (what `key=` takes)
+  std::vector<double> numbers;      // the same values when they are numbers (else empty)
+  bool log = false;                 // draw the axis on a log scale
+  std::string label;                // axis label for figures (default: the key)
+};
+
+struct SweepFile {
+  std::string path;   // the sweep file
+  std::string study;  // the base study, resolved against the sweep file's folder
+  std::string title, note;
+  std::vector<std::string> set;  // overrides of every run (the file's, then the command line's)
+  std::vector<SweepVariant> variants;
+  std::optional<SweepAxis> axis;
+  // Settling times a publication claims per subsystem (s), compared in the report.
+  std::array<std::optional<double>, 2> claim;
+  int threads = 0;  // 0 = every core; results do not depend on it
+};
+
+// Loads a sweep file strictly (unknown keys, wrong types and empty lists are errors naming file,
+// line and key). `overrides` (--set) apply to every run, after the file's own.
+[[nodiscard]] SweepFile load_sweep(const std::string& path, const std::vector<std::string>& overrides = {});
+
+// One run of the sweep: a variant at one axis value (none without an axis).
+struct SweepRun {
+  std::size_t variant = 0;
+  std::optional<std::size_t> point;
+  StudyFile study;  // loaded and validated as a study file would be
+};
+
+// Every run's study, variant-major, in the order of the file. Throws InputError naming the
+// sweep file, the variant and the key when a run's overrides make a study the loader refuses.
+[[nodiscard]] std::vector<SweepRun> sweep_runs(const SweepFile& sweep);
+
+// What a run measured. Chain runs fill settling, peak (max |u| of the chain) and status only.
+struct SweepResult {
+  std::string status;  // "settled", "not_settled", "diverged"
+  std::array<std::optional<double>, 2> settling;
+  std::optional<double> overall;
+  std::array<double, 2> peak{}, tv_rate{}, residual{}, energy{}, itae{};  // NaN = not measured
+  std::optional<double> diverged_at;
+  double tolerance = 0.0, horizon = 0.0;
+};
+
+[[nodiscard]] SweepResult sweep_result(const sim::Study& study, const sim::RunSummary& run);
+[[nodiscard]] SweepResult sweep_result(const sim::Study& study, const std::array<sim::ChainRun, 2>& chains);
+// The chain runs of a kChains variant: each subsystem's Lemma 4 chain from the study's initial
+// error state, RK4 at the control period, over the horizon, to the study's tolerance.
+[[nodiscard]] std::array<sim::ChainRun, 2> simulate_chains(const sim::Study& study);
+
+// Per variant of an axis sweep: the last axis value up to which every run settles with its
+// residual band inside the tolerance, and the first value (in axis order) at which one does not.
+struct SettlingRange {
+  std::optional<std::size_t> settles_up_to;  // index into the axis values
+  std::optional<std::size_t> lost_from;
+};
+[[nodiscard]] std::vector<SettlingRange> settling_ranges(const SweepFile& sweep,
+                                                         const std::vector<SweepRun>& runs,
+                                                         const std::vector<SweepResult>& results);
+
+// runs.csv: one row per run (index, variant, the axis value, status, settling times, peak
+// torques, torque variation per second, residual bands, energies, ITAE; empty = not settled or
+// not measured).
+[[nodiscard]] std::string sweep_csv(const SweepFile& sweep, const std::vector<SweepRun>& runs,
+                                    const std::vector<SweepResult>& results);
+[[nodiscard]] nlohmann::json sweep_json(const SweepFile& sweep, const std::vector<SweepRun>& runs,
+                                        const std::vector<SweepResult>& results);
+
+// The report's tables, once, for report.md and report.html alike.
+struct ReportTable {
+  std::string caption;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+[[nodiscard]] std::vector<ReportTable> sweep_tables(const SweepFile& sweep, const std::vector<SweepRun>& runs,
+                                                    const std::vector<SweepResult>& results);
+[[nodiscard]] std::string markdown_table(const ReportTable& t);
+
+}  // namespace chaintune::io

@@ -1,0 +1,425 @@
+#include "chaintune/io/sweep.h"
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "chaintune/control/theorem5.h"
+#include "chaintune/io/toml_reader.h"
+
+namespace chaintune::io {
+
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// A number as a TOML value that reads back to the same double (a float stays a float).
+std::string toml_float(double x) {
+  char b[64];
+  const auto r = std::to_chars(b, b + sizeof b, x);
+  std::string s(b, r.ptr);
+  if (s.find_first_of(".eEni") == std::string::npos) s += ".0";  // "1" would be an integer
+  return s;
+}
+
+// An axis value as the text `key=` takes, from its node in the sweep file.
+std::string toml_text(const toml::node& n, const TableReader& r, const std::string& key) {
+  if (auto i = n.as_integer()) return std::to_string(i->get());
+  if (auto f = n.as_floating_point()) return toml_float(f->get());
+  if (auto s = n.as_string()) {
+    for (char c : s->get())
+      if (c == '"' || c == '\\' || static_cast<unsigned char>(c) < 0x20)
+        throw InputError(r.where(key), "strings without quotes, backslashes or control characters",
+                         describe_node(n));
+    return "\"" + s->get() + "\"";
+  }
+  if (auto b = n.as_boolean()) return b->get() ? "true" : "false";
+  throw InputError(r.where(key), "numbers, strings or booleans", describe_node(n));
+}
+
+SweepAxis read_axis(TableReader r) {
+  SweepAxis a;
+  a.key = r.string("key", "");
+  if (a.key.empty()) throw InputError(r.where("key"), "the study key to sweep (e.g. simulation.control_period)", "none");
+  const toml::node* v = r.node("values");
+  const toml::array* values = v != nullptr ? v->as_array() : nullptr;
+  if (values == nullptr || values->empty())
+    throw InputError(r.where("values"), "a non-empty array of values for " + a.key, v ? describe_node(*v) : "none");
+  for (std::size_t i = 0; i < values->size(); ++i) {
+    const toml::node& e = *values->get(i);
+    a.values.push_back(toml_text(e, r, "values"));
+    if (e.is_number()) a.numbers.push_back(e.is_integer() ? static_cast<double>(e.as_integer()->get())
+                                                          : e.as_floating_point()->get());
+  }
+  if (!a.numbers.empty() && a.numbers.size() != a.values.size())
+    throw InputError(r.where("values"), "values of one kind (all numbers or none)", "a mixed array");
+  a.log = r.boolean("log", false);
+  if (a.log)
+    for (double x : a.numbers)
+      if (!(x > 0.0)) throw InputError(r.where("log"), "positive values for a log axis", format_number(x));
+  a.label = r.string("label", a.key);
+  r.finish();
+  return a;
+}
+
+SweepVariant read_variant(TableReader r) {
+  SweepVariant v;
+  v.name = r.string("name", "");
+  if (v.name.empty()) throw InputError(r.where("name"), "a name for the variant", "none");
+  if (v.name.find_first_of("\"\n\r") != std::string::npos)
+    throw InputError(r.where("name"), "a name without double quotes or line breaks", "\"" + escape_control(v.name) + "\"");
+  v.set = r.strings("set", {}, true);
+  v.model = r.choice("model", "closed_loop", {"closed_loop", "chains"}) == "chains" ? SweepModel::kChains
+                                                                                   : SweepModel::kClosedLoop;
+  r.finish();
+  return v;
+}
+
+std::string read_text(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InputError({path, 0, "SWEEP"}, "a sweep file (TOML)", "a folder");
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot read the sweep file (no such file or not readable)");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string cell(double x) {
+  if (std::isnan(x)) return "";
+  char b[64];
+  const auto r = std::to_chars(b, b + sizeof b, x);
+  return std::string(b, r.ptr);
+}
+std::string cell(const std::optional<double>& x) { return x ? cell(*x) : ""; }
+
+// Fixed-point text for tables: "not settled" for a missing settling time.
+std::string fixed(double x, int digits) {
+  if (std::isnan(x)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", digits, x);
+  return b;
+}
+std::string general(double x) {
+  if (std::isnan(x)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.3g", x);
+  return b;
+}
+std::string seconds(const std::optional<double>& x) { return x ? fixed(*x, 2) + " s" : "not settled"; }
+
+std::string axis_value(const SweepFile& s, const SweepRun& run) {
+  if (!s.axis || !run.point) return "";
+  const std::string& v = s.axis->values[*run.point];
+  return v.front() == '"' ? v.substr(1, v.size() - 2) : v;
+}
+
+// Why a run does or does not reproduce a claimed settling time, in words.
+std::string against_claim(const SweepResult& r, int i, double claim) {
+  const auto& t = r.settling[static_cast<std::size_t>(i)];
+  char b[200];
+  if (r.status == "diverged") {
+    std::snprintf(b, sizeof b, "diverged at %.2f s", r.diverged_at.value_or(kNaN));
+  } else if (!t) {
+    if (std::isnan(r.residual[static_cast<std::size_t>(i)]))
+      std::snprintf(b, sizeof b, "subsystem %d does not settle within %.0f s", i + 1, r.horizon);
+    else
+      std::snprintf(b, sizeof b, "subsystem %d does not settle within %.0f s (residual band %.3g against %.3g)", i + 1,
+                    r.horizon, r.residual[static_cast<std::size_t>(i)], r.tolerance);
+  } else if (*t <= claim) {
+    std::snprintf(b, sizeof b, "subsystem %d settles at %.2f s <= %.0f s", i + 1, *t, claim);
+  } else {
+    std::snprintf(b, sizeof b, "subsystem %d settles at %.2f s, %.2f s after the claimed %.0f s", i + 1, *t,
+                  *t - claim, claim);
+  }
+  return b;
+}
+
+}  // namespace
+
+SweepFile load_sweep(const std::string& path, const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(read_text(path), std::string_view(path));
+  } catch (const toml::parse_error& e) {
+    throw InputError(path + ":" + std::to_string(e.source().begin.line) + ": invalid TOML: " +
+                     std::string(e.description()));
+  }
+  TableReader top(&root, "", path);
+  TableReader r = top.table("sweep");
+  if (!top.has("sweep")) throw InputError({path, 0, "sweep"}, "a [sweep] section (see docs/study-file.md)", "none");
+  top.finish();
+  SweepFile s;
+  s.path = path;
+  const std::string study = r.string("study", "");
+  if (study.empty()) throw InputError(r.where("study"), "the base study file, relative to the sweep file", "none");
+  const fs::path base = fs::path(path).parent_path();
+  s.study = fs::path(study).is_absolute() || base.empty() ? study : (base / study).string();
+  s.title = r.string("title", fs::path(path).parent_path().filename().string());
+  s.note = r.string("note", "");
+  s.set = r.strings("set", {}, true);
+  for (const auto& o : overrides) s.set.push_back(o);
+  for (TableReader& v : r.tables("variant")) s.variants.push_back(read_variant(std::move(v)));
+  if (s.variants.empty()) s.variants.push_back({"study", {}, SweepModel::kClosedLoop});
+  if (r.has("axis")) s.axis = read_axis(r.table("axis"));
+  if (auto c = r.optional_numbers("claim", 2, Range::positive())) s.claim = {(*c)[0], (*c)[1]};
+  s.threads = static_cast<int>(r.integer("threads", 0, 0, 4096));
+  r.finish();
+  return s;
+}
+
+std::vector<SweepRun> sweep_runs(const SweepFile& s) {
+  std::vector<SweepRun> runs;
+  const std::size_t points = s.axis ? s.axis->values.size() : 1;
+  for (std::size_t v = 0; v < s.variants.size(); ++v) {
+    for (std::size_t p = 0; p < points; ++p) {
+      SweepRun run;
+      run.variant = v;
+      if (s.axis) run.point = p;
+      // The file's overrides, then the variant's, then the axis value.
+      std::vector<std::string> set;
+      const auto& variant = s.variants[v];
+      set.insert(set.end(), variant.set.begin(), variant.set.end());
+      if (s.axis) set.push_back(s.axis->key + "=" + s.axis->values[p]);
+      set.insert(set.end(), s.set.begin(), s.set.end());
+      try {
+        run.study = load_study_file(s.study, set);
+      } catch (const InputError& e) {
+        std::string what = s.path + ": variant \"" + variant.name + "\"";
+        if (s.axis) what += " at " + s.axis->key + " = " + s.axis->values[p];
+        throw InputError(what + ": " + e.what());
+      }
+      runs.push_back(std::move(run));
+    }
+  }
+  return runs;
+}
+
+std::array<sim::ChainRun, 2> simulate_chains(const sim::Study& study) {
+  const control::Theorem5Controller c(study.gains, study.controller_options());
+  sim::ChainRunOptions o;
+  o.step = study.simulation.control_period;
+  o.horizon = study.simulation.horizon;
+  o.tolerance = study.metrics.tolerance;
+  o.divergence_limit = study.simulation.divergence_limit;
+  const auto z1 = study.initial.sub1();
+  const auto z2 = study.initial.sub2();
+  return {sim::simulate_chain(c.chain1(), z1, o), sim::simulate_chain(c.chain2(), z2, o)};
+}
+
+SweepResult sweep_result(const sim::Study& study, const sim::RunSummary& run) {
+  SweepResult r;
+  r.tolerance = run.tolerance;
+  r.horizon = study.simulation.horizon;
+  r.status = run.diverged ? "diverged" : (run.settled ? "settled" : "not_settled");
+  r.diverged_at = run.diverged_at;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto& m = run.sub[i];
+    r.settling[i] = m.settling_time;
+    r.peak[i] = m.peak_torque;
+    r.tv_rate[i] = m.total_variation / std::max(run.t_end, study.simulation.control_period);
+    r.residual[i] = m.residual_band;
+    r.energy[i] = m.energy;
+    r.itae[i] = m.itae;
+  }
+  r.overall = run.overall_settling_time;
+  return r;
+}
+
+SweepResult sweep_result(const sim::Study& study, const std::array<sim::ChainRun, 2>& chains) {
+  SweepResult r;
+  r.tolerance = study.metrics.tolerance;
+  r.horizon = study.simulation.horizon;
+  const bool diverged = chains[0].diverged || chains[1].diverged;
+  for (std::size_t i = 0; i < 2; ++i) {
+    r.settling[i] = chains[i].settling_time;
+    r.peak[i] = chains[i].peak_abs_u;
+    r.tv_rate[i] = r.residual[i] = r.energy[i] = r.itae[i] = kNaN;
+  }
+  if (r.settling[0] && r.settling[1]) r.overall = std::max(*r.settling[0], *r.settling[1]);
+  r.status = diverged ? "diverged" : (r.overall ? "settled" : "not_settled");
+  return r;
+}
+
+std::vector<SettlingRange> settling_ranges(const SweepFile& s, const std::vector<SweepRun>& runs,
+                                           const std::vector<SweepResult>& results) {
+  std::vector<SettlingRange> out(s.variants.size());
+  if (!s.axis) return out;
+  std::vector<bool> lost(s.variants.size(), false);
+  for (std::size_t j = 0; j < runs.size(); ++j) {
+    SettlingRange& range = out[runs[j].variant];
+    if (lost[runs[j].variant]) continue;
+    // Settled, and inside the band over the whole residual window: a run that enters the band
+    // only in the last part of the horizon, by a dip of its chattering, has not settled in the
+    // sense a designer needs.
+    const SweepResult& r = results[j];
+    const bool holds = r.status == "settled" && !(std::max(r.residual[0], r.residual[1]) > r.tolerance);
+    if (holds) {
+      range.settles_up_to = runs[j].point;
+    } else {
+      range.lost_from = runs[j].point;
+      lost[runs[j].variant] = true;
+    }
+  }
+  return out;
+}
+
+std::string sweep_csv(const SweepFile& s, const std::vector<SweepRun>& runs, const std::vector<SweepResult>& results) {
+  std::string out = "index,variant";
+  if (s.axis) out += "," + s.axis->key;
+  out += ",status,settling_time_1,settling_time_2,settling_time,peak_tau1,peak_tau2,tv_per_s_1,tv_per_s_2,"
+         "residual_band_1,residual_band_2,energy_1,energy_2,itae_1,itae_2\n";
+  for (std::size_t j = 0; j < runs.size(); ++j) {
+    const SweepResult& r = results[j];
+    out += std::to_string(j) + ",\"" + s.variants[runs[j].variant].name + "\"";
+    if (s.axis) out += "," + axis_value(s, runs[j]);
+    out += "," + r.status + "," + cell(r.settling[0]) + "," + cell(r.settling[1]) + "," + cell(r.overall);
+    for (const auto* a : {&r.peak, &r.tv_rate, &r.residual, &r.energy, &r.itae})
+      for (double x : *a) out.append(",").append(cell(x));
+    out += "\n";
+  }
+  return out;
+}
+
+nlohmann::json sweep_json(const SweepFile& s, const std::vector<SweepRun>& runs, const std::vector<SweepResult>& results) {
+  using nlohmann::json;
+  const auto num = [](double x) { return std::isnan(x) ? json(nullptr) : json(x); };
+  const auto opt = [](const std::optional<double>& x) { return x ? json(*x) : json(nullptr); };
+  json j;
+  j["sweep"] = s.path;
+  j["study"] = s.study;
+  j["title"] = s.title;
+  j["set"] = s.set;
+  j["claim"] = {opt(s.claim[0]), opt(s.claim[1])};
+  if (!runs.empty()) {
+    j["tolerance"] = results.front().tolerance;
+    j["horizon"] = results.front().horizon;
+  }
+  json variants = json::array();
+  for (const auto& v : s.variants)
+    variants.push_back({{"name", v.name}, {"set", v.set}, {"model", v.model == SweepModel::kChains ? "chains" : "closed_loop"}});
+  j["variants"] = variants;
+  if (s.axis) {
+    j["axis"] = {{"key", s.axis->key}, {"values", s.axis->values}, {"log", s.axis->log}};
+    json ranges = json::array();
+    for (const auto& r : settling_ranges(s, runs, results))
+      ranges.push_back({{"settles_up_to", r.settles_up_to ? json(s.axis->values[*r.settles_up_to]) : json(nullptr)},
+                        {"lost_from", r.lost_from ? json(s.axis->values[*r.lost_from]) : json(nullptr)}});
+    j["settling_range"] = ranges;
+  }
+  json rows = json::array();
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const SweepResult& r = results[k];
+    json row = {{"index", k}, {"variant", s.variants[runs[k].variant].name}, {"status", r.status},
+                {"settling_time", {{"subsystem1", opt(r.settling[0])}, {"subsystem2", opt(r.settling[1])}, {"overall", opt(r.overall)}}},
+                {"peak_torque", {num(r.peak[0]), num(r.peak[1])}},
+                {"torque_variation_per_s", {num(r.tv_rate[0]), num(r.tv_rate[1])}},
+                {"residual_band", {num(r.residual[0]), num(r.residual[1])}},
+                {"energy", {num(r.energy[0]), num(r.energy[1])}},
+                {"itae", {num(r.itae[0]), num(r.itae[1])}},
+                {"diverged_at", opt(r.diverged_at)}};
+    if (s.axis) row["value"] = s.axis->values[*runs[k].point];
+    rows.push_back(std::move(row));
+  }
+  j["runs"] = rows;
+  return j;
+}
+
+std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<SweepRun>& runs,
+                                      const std::vector<SweepResult>& results) {
+  std::vector<ReportTable> out;
+  const std::vector<std::string> metrics = {"status", "subsystem 1", "subsystem 2", "overall", "peak |tau1|, |tau2|",
+                                            "torque variation per s (tau1, tau2)", "residual band (1, 2)",
+                                            "energy (1, 2)"};
+  const auto metric_cells = [](const SweepResult& r) {
+    return std::vector<std::string>{
+        r.status == "not_settled" ? "not settled" : r.status, seconds(r.settling[0]), seconds(r.settling[1]),
+        seconds(r.overall), general(r.peak[0]) + ", " + general(r.peak[1]),
+        general(r.tv_rate[0]) + ", " + general(r.tv_rate[1]), general(r.residual[0]) + ", " + general(r.residual[1]),
+        general(r.energy[0]) + ", " + general(r.energy[1])};
+  };
+  if (!s.axis) {
+    ReportTable t;
+    t.caption = "Settling times to |z|_inf <= tolerance, peak torques, chattering (total variation of the applied "
+                "torque per second), residual band (max |z|_inf over the last 10% of the horizon) and energy "
+                "(int tau^2 dt). \"-\" = not measured (the chains alone have no torque history).";
+    t.header = {"#", "variant"};
+    t.header.insert(t.header.end(), metrics.begin(), metrics.end());
+    const bool claims = s.claim[0] || s.claim[1];
+    if (claims)
+      for (int i = 0; i < 2; ++i)
+        if (s.claim[static_cast<std::size_t>(i)])
+          t.header.push_back("subsystem " + std::to_string(i + 1) + " by " + fixed(*s.claim[static_cast<std::size_t>(i)], 0) + " s?");
+    if (claims) t.header.push_back("why");
+    for (std::size_t j = 0; j < runs.size(); ++j) {
+      const SweepResult& r = results[j];
+      std::vector<std::string> row = {std::to_string(j + 1), s.variants[runs[j].variant].name};
+      for (auto& c : metric_cells(r)) row.push_back(std::move(c));
+      std::string why;
+      for (int i = 0; i < 2; ++i) {
+        const auto& c = s.claim[static_cast<std::size_t>(i)];
+        if (!c) continue;
+        const auto& t_i = r.settling[static_cast<std::size_t>(i)];
+        row.push_back(t_i && *t_i <= *c ? "yes" : "no");
+        why += (why.empty() ? "" : "; ") + against_claim(r, i, *c);
+      }
+      if (claims) row.push_back(why);
+      t.rows.push_back(std::move(row));
+    }
+    out.push_back(std::move(t));
+    return out;
+  }
+  // An axis: where settling is lost per variant, then one table per variant over the axis.
+  const auto ranges = settling_ranges(s, runs, results);
+  ReportTable lost;
+  lost.caption = "Where finite-time settling to the study's tolerance holds along " + s.axis->key +
+                 ": the last value up to which every run of the variant settles and stays inside the band over the "
+                 "residual window (the last 10% of the horizon), and the first at which one does not (in the order of "
+                 "the axis). A run whose chattering only dips into the band near the end counts as lost there.";
+  lost.header = {"variant", "settles at every value up to", "first value that does not settle"};
+  for (std::size_t v = 0; v < s.variants.size(); ++v)
+    lost.rows.push_back({s.variants[v].name,
+                         ranges[v].settles_up_to ? s.axis->values[*ranges[v].settles_up_to] : "none",
+                         ranges[v].lost_from ? s.axis->values[*ranges[v].lost_from] : "none (settles everywhere)"});
+  out.push_back(std::move(lost));
+  for (std::size_t v = 0; v < s.variants.size(); ++v) {
+    ReportTable t;
+    t.caption = s.variants[v].name;
+    t.header = {s.axis->key};
+    t.header.insert(t.header.end(), metrics.begin(), metrics.end());
+    for (std::size_t j = 0; j < runs.size(); ++j) {
+      if (runs[j].variant != v) continue;
+      std::vector<std::string> row = {axis_value(s, runs[j])};
+      for (auto& c : metric_cells(results[j])) row.push_back(std::move(c));
+      t.rows.push_back(std::move(row));
+    }
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
+std::string markdown_table(const ReportTable& t) {
+  std::string md;
+  if (!t.caption.empty()) md += t.caption + "\n\n";
+  const auto line = [](const std::vector<std::string>& cells) {
+    std::string l = "|";
+    for (const auto& c : cells) {
+      std::string e;
+      for (char ch : c) e += ch == '|' ? std::string("\\|") : std::string(1, ch);
+      l += " " + e + " |";
+    }
+    return l + "\n";
+  };
+  md += line(t.header);
+  md += "|";
+  for (std::size_t i = 0; i < t.header.size(); ++i) md += "---|";
+  md += "\n";
+  for (const auto& r : t.rows) md += line(r);
+  return md + "\n";
+}
+
+}  // namespace chaintune::io
