@@ -2,7 +2,7 @@ add_executable(chaintune chaintune/main.cc chaintune/simulate_command.cc chaintu
                chaintune/progress.cc chaintune/interrupt.cc
                chaintune/tune_command.cc chaintune/figures.cc chaintune/montecarlo_command.cc
                chaintune/report_page.cc chaintune/report_command.cc
-               chaintune/mpi_world.cc chaintune/sweep_command.cc)
+               chaintune/mpi_world.cc chaintune/sweep_command.cc chaintune/pipeline_command.cc)
 target_link_libraries(chaintune PRIVATE chaintune::io CLI11::CLI11)
 target_compile_definitions(chaintune PRIVATE CHAINTUNE_VERSION="${PROJECT_VERSION}")
 

@@ -57,6 +57,16 @@ struct SweepOptions {
 };
 int run_sweep(const SweepOptions& o);
 
+struct PipelineOptions {
+  std::string file;                   // PIPELINE file
+  std::string out;                    // --out DIR
+  bool force = false, quiet = false;
+  std::optional<double> tune_max_time;  // --tune-max-time SEC
+  std::optional<long> samples;          // --samples N (per design)
+  std::optional<int> threads;           // --threads T
+};
+int run_pipeline(const PipelineOptions& o);
+
 struct ReportOptions {
   std::string dir;     // a results folder of montecarlo, tune or verify
   bool quiet = false;

@@ -5,6 +5,7 @@
 namespace chaintune::app {
 
 namespace {
+int g_depth = 0;
 volatile std::sig_atomic_t g_interrupted = 0;
 
 extern "C" void on_signal(int signal) {
@@ -17,13 +18,18 @@ extern "C" void on_signal(int signal) {
 }
 }  // namespace
 
+// Guards nest (the pipeline holds one around the commands it runs): only the outermost
+// installs the handlers, clears the flag and restores the defaults.
+
 InterruptGuard::InterruptGuard() {
+  if (g_depth++ > 0) return;
   g_interrupted = 0;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 }
 
 InterruptGuard::~InterruptGuard() {
+  if (--g_depth > 0) return;
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
 }

@@ -2,6 +2,7 @@
 // While an InterruptGuard lives, SIGINT and SIGTERM set a flag instead of ending the process:
 // a long computation asks interrupted() at its progress checks, stops, and its temporary
 // outputs are removed on the way out (exit 130). A second signal ends the process at once.
+// Guards nest: an inner one (a command run by the pipeline) leaves the outer one in charge.
 
 #include <stdexcept>
 

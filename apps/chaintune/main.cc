@@ -28,7 +28,7 @@ namespace {
 
 int do_main(int argc, char** argv) {
   CLI::App app{"chaintune: finite-time switching tracking control of extended chained-form "
-               "systems (simulate, verify, tune, montecarlo, sweep, report)"};
+               "systems (simulate, verify, tune, montecarlo, sweep, pipeline, report)"};
   app.set_version_flag("--version", CHAINTUNE_VERSION);
   app.require_subcommand(1);
 
@@ -93,6 +93,21 @@ int do_main(int argc, char** argv) {
     sw_opts.common.out_given = sw_out->count() > 0;
     action = [&] { return run_sweep(sw_opts); };
   });
+
+  PipelineOptions pipe_opts;
+  auto* pipe = app.add_subcommand(
+      "pipeline", "the flagship run of a pipeline file: verify -> tune -> verify the tuned gains -> montecarlo of "
+                  "both designs -> report.html");
+  pipe->add_option("PIPELINE", pipe_opts.file, "pipeline file (TOML), e.g. studies/flagship/pipeline.toml")->required();
+  pipe->add_option("--out", pipe_opts.out, "output folder (replaced whole once every stage has finished)")->required();
+  pipe->add_flag("--force", pipe_opts.force, "replace an existing non-empty output folder");
+  pipe->add_flag("-q,--quiet", pipe_opts.quiet, "no progress or notes on stderr");
+  pipe->add_option("--tune-max-time", pipe_opts.tune_max_time, "the tune stage's wall-time limit in seconds")
+      ->check(CLI::PositiveNumber);
+  pipe->add_option("--samples", pipe_opts.samples, "Monte Carlo samples per design")->check(CLI::PositiveNumber);
+  pipe->add_option("--threads", pipe_opts.threads, "worker threads, 0 = every core (results do not depend on it)")
+      ->check(CLI::NonNegativeNumber);
+  pipe->callback([&] { action = [&] { return run_pipeline(pipe_opts); }; });
 
   ReportOptions rep_opts;
   auto* rep = app.add_subcommand("report", "(re)draws report.md, report.html and the figures of a results folder "

@@ -180,6 +180,19 @@ std::string html_escape(const std::string& s) {
   return out;
 }
 
+std::string html_table(const io::ReportTable& t) {
+  std::string h = t.caption.empty() ? "" : "<p>" + html_escape(t.caption) + "</p>\n";
+  h += "<table><tr>";
+  for (const auto& c : t.header) h += "<th>" + html_escape(c) + "</th>";
+  h += "</tr>\n";
+  for (const auto& r : t.rows) {
+    h += "<tr>";
+    for (const auto& c : r) h += "<td>" + html_escape(c) + "</td>";
+    h += "</tr>\n";
+  }
+  return h + "</table>\n";
+}
+
 std::string html_page(const std::string& title, const std::string& body) {
   return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + html_escape(title) +
          "</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"

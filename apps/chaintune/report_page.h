@@ -8,6 +8,7 @@
 
 #include "chaintune/io/outputs.h"
 #include "chaintune/io/study_file.h"
+#include "chaintune/io/sweep.h"
 #include "chaintune/montecarlo/engine.h"
 
 namespace chaintune::app {
@@ -17,6 +18,8 @@ namespace chaintune::app {
 [[nodiscard]] std::string html_page(const std::string& title, const std::string& body);
 // Text for HTML: <, >, & and " escaped.
 [[nodiscard]] std::string html_escape(const std::string& s);
+// A report table (caption, header, rows) as HTML, the same one report.md shows.
+[[nodiscard]] std::string html_table(const io::ReportTable& t);
 
 // Writes the figures, report.md and report.html into `out` (adding them). `worst` is the worst
 // sample's study (none when there are no samples); `verdict` a line on the nominal study's

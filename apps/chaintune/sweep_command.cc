@@ -243,19 +243,6 @@ std::vector<std::string> draw_sweep(io::OutputSet& out, const io::SweepFile& s, 
   return figures;
 }
 
-std::string html_table(const io::ReportTable& t) {
-  std::string h = t.caption.empty() ? "" : "<p>" + html_escape(t.caption) + "</p>\n";
-  h += "<table><tr>";
-  for (const auto& c : t.header) h += "<th>" + html_escape(c) + "</th>";
-  h += "</tr>\n";
-  for (const auto& r : t.rows) {
-    h += "<tr>";
-    for (const auto& c : r) h += "<td>" + html_escape(c) + "</td>";
-    h += "</tr>\n";
-  }
-  return h + "</table>\n";
-}
-
 }  // namespace
 
 int run_sweep(const SweepOptions& o) {

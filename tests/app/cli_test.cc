@@ -12,33 +12,12 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "app/cli_support.h"
+
 namespace {
 
-namespace fs = std::filesystem;
-const std::string kBinary = CHAINTUNE_BINARY;
-const std::string kPaper = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/paper/study.toml";
+using namespace chaintune::testing;
 
-struct Result {
-  int code;
-  std::string err;
-};
-
-Result run(const std::string& args) {
-  const fs::path err = fs::temp_directory_path() / ("chaintune_cli_err_" + std::to_string(::getpid()));
-  const std::string cmd = kBinary + " " + args + " >/dev/null 2>" + err.string();
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(err);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  fs::remove(err);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
-}
-
-fs::path temp_dir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("chaintune_cli_" + name + std::to_string(::getpid()));
-  fs::remove_all(p);
-  return p;
-}
 
 TEST(Cli, SimulateWritesSummaryTrajectoryAndResolvedStudy) {
   const fs::path out = temp_dir("ok");
@@ -146,12 +125,6 @@ std::vector<std::string> listing(const fs::path& dir) {
   return names;
 }
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 TEST(Cli, AWriteErrorLeavesNothingThatLooksWhole) {
   // A file-size limit of 64 KiB (ulimit -f counts 512-byte blocks) fails trajectory.csv

@@ -1,6 +1,7 @@
 #include <sstream>
 
 #include "chaintune/io/study_file.h"
+#include "chaintune/core/error.h"
 #include <toml++/toml.h>
 
 namespace chaintune::io {
@@ -106,6 +107,12 @@ toml::table subsystem_table(const control::SubsystemGains& g) {
   t.insert("a_c", g.a_c);
   t.insert("delta", g.delta);
   return t;
+}
+
+std::string number_list(const std::vector<double>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + format_number(v[i]);
+  return s + "]";
 }
 
 toml::table verify_table(const verify::Options& v) {
@@ -232,6 +239,27 @@ std::string resolved_study_toml(const StudyFile& file) {
       << "# Beta not listed means beta from relation (7).\n\n"
       << root << "\n";
   return out.str();
+}
+
+std::vector<std::string> gain_overrides(const control::Theorem5Gains& g) {
+  std::vector<std::string> out;
+  if (g.has_pq()) {
+    out.push_back("controller.p=" + std::to_string(g.p()));
+    out.push_back("controller.q=" + std::to_string(g.q()));
+  } else {
+    out.push_back("controller.k=" + format_number(g.k()));
+  }
+  for (int i = 1; i <= 2; ++i) {
+    const control::SubsystemGains& s = g.subsystem(i);
+    const std::string at = "controller.sub" + std::to_string(i) + ".";
+    out.push_back(at + "l=" + number_list(s.l));
+    if (s.beta) out.push_back(at + "beta=" + number_list(*s.beta));
+    out.push_back(at + "b=" + format_number(s.b));
+    out.push_back(at + "a_b=" + format_number(s.a_b));
+    out.push_back(at + "a_c=" + format_number(s.a_c));
+    out.push_back(at + "delta=" + format_number(s.delta));
+  }
+  return out;
 }
 
 }  // namespace chaintune::io

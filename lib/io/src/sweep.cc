@@ -158,7 +158,7 @@ SweepFile load_sweep(const std::string& path, const std::vector<std::string>& ov
   const std::string study = r.string("study", "");
   if (study.empty()) throw InputError(r.where("study"), "the base study file, relative to the sweep file", "none");
   const fs::path base = fs::path(path).parent_path();
-  s.study = fs::path(study).is_absolute() || base.empty() ? study : (base / study).string();
+  s.study = fs::path(study).is_absolute() || base.empty() ? study : (base / study).lexically_normal().string();
   s.title = r.string("title", fs::path(path).parent_path().filename().string());
   s.note = r.string("note", "");
   s.set = r.strings("set", {}, true);

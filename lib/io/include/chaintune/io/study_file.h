@@ -59,6 +59,11 @@ class StudyTemplate {
                                      const std::vector<std::string>& overrides = {},
                                      const std::string& base_dir = ".");
 
+// The gains as `--set` overrides (controller.k or p, q, and every key of controller.sub1/sub2),
+// which give any study exactly these gains: how a design found on one study (the tuner's) is
+// run on another (a Monte Carlo study of the same scenario).
+[[nodiscard]] std::vector<std::string> gain_overrides(const control::Theorem5Gains& gains);
+
 // The study as TOML with every key written out; load_study of it gives the same study.
 [[nodiscard]] std::string resolved_study_toml(const StudyFile& file);
 [[nodiscard]] std::string resolved_study_toml(const sim::Study& study);

@@ -1,0 +1,288 @@
+// chaintune pipeline: the flagship run. verify -> tune -> verify the tuned gains -> montecarlo
+// of both designs -> one report, each stage the command a user would run, into one folder that
+// moves into place only when every stage has finished.
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "chaintune/core/error.h"
+#include "chaintune/io/outputs.h"
+#include "chaintune/io/pipeline.h"
+#include "chaintune/io/study_file.h"
+#include "chaintune/io/sweep.h"
+#include "commands.h"
+#include "interrupt.h"
+#include "report_page.h"
+
+namespace chaintune::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+constexpr int kStages = 6;
+
+json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw std::runtime_error(p.string() + ": missing (a stage did not write it)");
+  return json::parse(in);
+}
+
+std::string seconds(const json& x) {
+  if (x.is_null()) return "not settled";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f s", x.get<double>());
+  return b;
+}
+std::string two(const json& a) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.3g, %.3g", a[0].get<double>(), a[1].get<double>());
+  return b;
+}
+std::string percent(const json& p) {
+  char b[96];
+  std::snprintf(b, sizeof b, "%.2f%% [%.2f, %.2f]", 100 * p["probability"].get<double>(), 100 * p["lo"].get<double>(),
+                100 * p["hi"].get<double>());
+  return b;
+}
+std::string quantile(const json& q) {
+  return seconds(q["value"]) + " [" + seconds(q["lo"]) + ", " + seconds(q["hi"]) + "]";
+}
+
+// The verdict and the checks that decide it (a priori, a posteriori) of a verify.json, in one line.
+std::string verdict_line(const json& v) {
+  std::string s = v["verdict"].get<std::string>();
+  std::string failing;
+  for (const json& c : v["checks"])
+    if (c["status"] == "fail" && (c["kind"] == "a priori" || c["kind"] == "a posteriori")) {  // what decides
+      failing += (failing.empty() ? "" : ", ") + c["id"].get<std::string>();
+      if (!c["subsystem"].is_null()) failing += " [sub " + std::to_string(c["subsystem"].get<int>()) + "]";
+    }
+  return failing.empty() ? s : s + " (failing: " + failing + ")";
+}
+
+// The headline tables from the stages' outputs.
+std::vector<io::ReportTable> tables(const fs::path& dir, json& headline) {
+  const json tune = read_json(dir / "tune" / "tune.json");
+  const json v_paper = read_json(dir / "verify" / "verify.json");
+  const json v_tuned = read_json(dir / "verify_tuned" / "verify.json");
+  const json mc_paper = read_json(dir / "montecarlo" / "paper" / "summary.json");
+  const json mc_tuned = read_json(dir / "montecarlo" / "tuned" / "summary.json");
+  std::vector<io::ReportTable> out;
+
+  io::ReportTable design;
+  design.caption = "Worst case over the tuner's scenarios W (" + std::to_string(tune["scenarios"].size()) +
+                   " scenarios: the paper's, the corners of the initial box, disturbances at their bounds, and what "
+                   "the adversary found), within |tau_i| <= the study's limit; the lower bound is the minimum-time "
+                   "transfer of subsystem 1 with any controller under the same torque budget.";
+  design.header = {"design", "verify verdict", "worst-case settling, overall", "subsystem 1", "subsystem 2",
+                   "peak |tau1|, |tau2|", "torque variation per s", "Theorem 5 constraints"};
+  const auto row = [&](const std::string& name, const json& w, const json& v) {
+    design.rows.push_back({name, verdict_line(v), seconds(w["settling_time"]["overall"]),
+                           seconds(w["settling_time"]["subsystem1"]), seconds(w["settling_time"]["subsystem2"]),
+                           two(w["peak_torque"]), two(w["torque_variation_per_second"]),
+                           w["violations"].empty() ? "hold" : "violated"});
+  };
+  row("paper's gains", tune["start"], v_paper);
+  row("tuned gains", tune["worst_case"], v_tuned);
+  design.rows.push_back({"lower bound (any controller)", "", "", seconds(tune["lower_bound"]["subsystem1"]), "", "", "", ""});
+  out.push_back(design);
+
+  io::ReportTable robust;
+  robust.caption = "Monte Carlo on the same " + std::to_string(mc_paper["samples"].get<long>()) +
+                   " samples for both designs (seed " + std::to_string(mc_paper["seed"].get<unsigned long>()) +
+                   "): quantiles with distribution-free 95% intervals, probabilities with Clopper-Pearson 95% intervals.";
+  robust.header = {"design", "settling p50, subsystem 1", "p50, subsystem 2", "p90, subsystem 2", "not settled",
+                   "diverged"};
+  for (const auto& [name, mc] : {std::pair<std::string, const json*>{"paper's gains", &mc_paper}, {"tuned gains", &mc_tuned}}) {
+    const json& st = (*mc)["settling_time"];
+    robust.rows.push_back({name, quantile(st["subsystem1"]["p50"]), quantile(st["subsystem2"]["p50"]),
+                           quantile(st["subsystem2"]["p90"]), percent((*mc)["failure"]["not_settled"]),
+                           percent((*mc)["failure"]["diverged"])});
+  }
+  out.push_back(robust);
+
+  headline = {{"paper", {{"verdict", v_paper["verdict"]}, {"worst_case", tune["start"]["settling_time"]},
+                         {"montecarlo", {{"settling_time", mc_paper["settling_time"]}, {"failure", mc_paper["failure"]}}}}},
+              {"tuned", {{"verdict", v_tuned["verdict"]}, {"gains", tune["best"]}, {"worst_case", tune["worst_case"]["settling_time"]},
+                         {"montecarlo", {{"settling_time", mc_tuned["settling_time"]}, {"failure", mc_tuned["failure"]}}}}},
+              {"lower_bound", {{"subsystem1", tune["lower_bound"]["subsystem1"]}}},
+              {"tune", {{"evaluations", tune["evaluations"]}, {"termination", tune["termination"]},
+                        {"wall_time_s", tune["wall_time_s"]}}}};
+  return out;
+}
+
+// A stage: a banner on stderr, the command, its time; a non-zero exit or a signal ends the
+// pipeline (the caller removes the unfinished folder).
+class Stages {
+ public:
+  explicit Stages(bool quiet) : quiet_(quiet) {}
+  template <typename F>
+  void run(const std::string& what, F&& f) {
+    ++n_;
+    if (!quiet_) std::fprintf(stderr, "pipeline: stage %d of %d: %s\n", n_, kStages, what.c_str());
+    const auto start = std::chrono::steady_clock::now();
+    const int code = f();
+    if (code != 0) throw StageFailed{code};
+    if (InterruptGuard::interrupted()) throw Interrupted();
+    times_.push_back({what, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
+  }
+  struct StageFailed {
+    int code;
+  };
+  [[nodiscard]] const std::vector<std::pair<std::string, double>>& times() const { return times_; }
+
+ private:
+  bool quiet_;
+  int n_ = 0;
+  std::vector<std::pair<std::string, double>> times_;
+};
+
+}  // namespace
+
+int run_pipeline(const PipelineOptions& o) {
+  io::PipelineFile p = io::load_pipeline(o.file);
+  if (o.tune_max_time) p.tune_max_time = *o.tune_max_time;
+  if (o.samples) p.samples = *o.samples;
+  if (o.threads) p.threads = *o.threads;
+  if (!(p.tune_max_time > 0.0))
+    throw InputError({"--tune-max-time", 0, "pipeline.tune_max_time"}, "a time > 0 s", format_number(p.tune_max_time));
+  // Every study loads, with the sections its stage needs, before anything runs or is written.
+  (void)io::load_study_file(p.verify);
+  const io::StudyFile tuning = io::load_study_file(p.tune);
+  if (!tuning.tune) throw InputError({p.tune, 0, "tune"}, "a [tune] section (the pipeline's tune stage)", "none");
+  const io::StudyFile mc = io::load_study_file(p.montecarlo);
+  if (!mc.montecarlo)
+    throw InputError({p.montecarlo, 0, "montecarlo"}, "a [montecarlo] section (the pipeline's montecarlo stage)", "none");
+  io::OutputSet::check(o.out, o.force);
+
+  // The stages write into a folder beside the output, which replaces it only once all are done.
+  const fs::path out(o.out);
+  const fs::path stage = out.parent_path() / ("." + out.filename().string() + ".pipeline-" + std::to_string(::getpid()));
+  std::error_code ec;
+  fs::remove_all(stage, ec);
+  fs::create_directories(stage);
+  const InterruptGuard guard;  // outermost: the stages' own guards nest inside it
+  const auto total_start = std::chrono::steady_clock::now();
+  Stages stages(o.quiet);
+  try {
+    const auto common = [&](const std::string& study, const std::string& sub, std::vector<std::string> sets = {}) {
+      CommonOptions c;
+      c.study = study;
+      c.out = (stage / sub).string();
+      c.out_given = true;
+      c.sets = std::move(sets);
+      c.quiet = o.quiet;
+      return c;
+    };
+    stages.run("verify the study's gains (" + p.verify + ")", [&] {
+      VerifyOptions v;
+      v.common = common(p.verify, "verify");
+      return run_verify(v);
+    });
+    char budget[64];
+    std::snprintf(budget, sizeof budget, ", at most %g s", p.tune_max_time);
+    stages.run("tune (" + p.tune + budget + ")", [&] {
+      TuneOptions t;
+      t.common = common(p.tune, "tune");
+      t.threads = p.threads;
+      t.max_time = p.tune_max_time;
+      return run_tune(t);
+    });
+    const io::StudyFile tuned = io::load_study_file((stage / "tune" / "tuned.toml").string());
+    stages.run("verify the tuned gains (tune/tuned.toml)", [&] {
+      VerifyOptions v;
+      v.common = common((stage / "tune" / "tuned.toml").string(), "verify_tuned");
+      return run_verify(v);
+    });
+    const auto montecarlo = [&](const std::string& sub, std::vector<std::string> sets) {
+      MonteCarloOptions m;
+      m.common = common(p.montecarlo, sub, std::move(sets));
+      m.samples = p.samples;
+      m.threads = p.threads;
+      return run_montecarlo(m);
+    };
+    stages.run("montecarlo, the study's gains (" + p.montecarlo + ", " + std::to_string(p.samples) + " samples)",
+               [&] { return montecarlo("montecarlo/paper", {}); });
+    stages.run("montecarlo, the tuned gains (the same samples)",
+               [&] { return montecarlo("montecarlo/tuned", io::gain_overrides(tuned.study.gains)); });
+    stages.run("report", [&] {
+      json headline;
+      const auto t = tables(stage, headline);
+      std::string md = "# " + p.title + "\n\n", h = "<h1>" + html_escape(p.title) + "</h1>\n";
+      const std::string intro = "The pipeline " + p.path + " ran verify, tune, verify of the tuned gains and Monte Carlo of "
+                                "both designs; each stage's full report is in its folder. \"not settled\" = not within the horizon.";
+      md += intro + "\n\n";
+      h += "<p>" + html_escape(intro) + "</p>\n";
+      const std::vector<std::pair<std::string, std::string>> sections = {
+          {"What the tuner found, and what verify says", ""}, {"How robust both designs are", ""}};
+      for (std::size_t i = 0; i < t.size(); ++i) {
+        md += "## " + sections[i].first + "\n\n" + io::markdown_table(t[i]);
+        h += "<h2>" + html_escape(sections[i].first) + "</h2>\n" + html_table(t[i]);
+      }
+      md += "Stage reports: [verify](verify/verify.md), [tune](tune/tune.json), [verify of the tuned gains](verify_tuned/verify.md), "
+            "[Monte Carlo, paper's gains](montecarlo/paper/report.html), [Monte Carlo, tuned gains](montecarlo/tuned/report.html).\n\n";
+      h += "<p>Stage reports: <a href=\"verify/verify.md\">verify</a>, <a href=\"tune/tune.json\">tune</a>, "
+           "<a href=\"verify_tuned/verify.md\">verify of the tuned gains</a>, <a href=\"montecarlo/paper/report.html\">Monte "
+           "Carlo, paper's gains</a>, <a href=\"montecarlo/tuned/report.html\">Monte Carlo, tuned gains</a>.</p>\n";
+      md += "## Figures\n\n";
+      h += "<h2>Figures</h2>\n";
+      const std::vector<std::pair<std::string, std::string>> figures = {
+          {"tune/worst_errors.png", "The paper's and the tuned gains on the tuned design's worst scenario"},
+          {"tune/convergence.png", "The search"},
+          {"montecarlo/paper/settling_ecdf.png", "Monte Carlo, paper's gains: distribution of settling times"},
+          {"montecarlo/tuned/settling_ecdf.png", "Monte Carlo, tuned gains: distribution of settling times"},
+          {"montecarlo/tuned/settling_vs_parameters.png", "Monte Carlo, tuned gains: settling time against each varied quantity"}};
+      json present = json::array();
+      for (const auto& [f, caption] : figures) {
+        if (!fs::exists(stage / f)) continue;  // no gnuplot: the tables are complete
+        md += "**" + caption + "**\n\n![" + caption + "](" + f + ")\n\n";
+        h += "<h3>" + html_escape(caption) + "</h3>\n<img src=\"" + f + "\" alt=\"" + html_escape(caption) + "\">\n";
+        present.push_back(f);
+      }
+      std::string timing = "Stage times:";
+      json times = json::array();
+      for (const auto& [what, s] : stages.times()) {
+        char b[32];
+        std::snprintf(b, sizeof b, " %.1f s", s);
+        timing += std::string(times.empty() ? "" : ";") + " " + what + b;
+        times.push_back({{"stage", what}, {"seconds", s}});
+      }
+      md += timing + ".\n";
+      h += "<p class=\"note\">" + html_escape(timing) + ".</p>\n";
+      headline["figures"] = present;
+      headline["stages"] = times;
+      headline["pipeline"] = p.path;
+      headline["samples"] = p.samples;
+      headline["tune_max_time"] = p.tune_max_time;
+      std::ofstream(stage / "report.md") << md;
+      std::ofstream(stage / "report.html") << html_page(p.title, h);
+      std::ofstream summary(stage / "summary.json");
+      summary << headline.dump(2) << "\n";  // last: the marker
+      return summary ? 0 : 1;
+    });
+  } catch (...) {
+    fs::remove_all(stage, ec);
+    try {
+      throw;
+    } catch (const Stages::StageFailed& f) {
+      return f.code;
+    }
+  }
+  if (fs::exists(out)) fs::remove_all(out);
+  fs::rename(stage, out);
+  if (!o.quiet) {
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - total_start).count();
+    std::fprintf(stderr, "pipeline: done in %.0f s; wrote %s/report.html\n", total, escape_control(out.string()).c_str());
+  }
+  return 0;
+}
+
+}  // namespace chaintune::app

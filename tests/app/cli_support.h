@@ -1,0 +1,58 @@
+#pragma once
+// What the tests of the chaintune executable share: running it, temporary folders, files.
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace chaintune::testing {
+
+namespace fs = std::filesystem;
+inline const std::string kBinary = CHAINTUNE_BINARY;
+inline const std::string kPaper = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/paper/study.toml";
+
+struct Result {
+  int code;
+  std::string err;
+};
+
+inline Result run(const std::string& args) {
+  const fs::path err = fs::temp_directory_path() / ("chaintune_cli_err_" + std::to_string(::getpid()));
+  const std::string cmd = kBinary + " " + args + " >/dev/null 2>" + err.string();
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(err);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  fs::remove(err);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
+
+inline fs::path temp_dir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("chaintune_cli_" + name + std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p;
+}
+
+inline std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Opens an HTML page in headless Chromium and returns the DOM once loaded (empty when Chromium
+// is missing). html_page() marks <body> with data-images and data-broken-images on load.
+inline std::string browser_dom(const fs::path& page, const fs::path& dump) {
+  if (std::system("command -v chromium >/dev/null 2>&1") != 0) return "";
+  const std::string cmd = "chromium --headless --no-sandbox --disable-gpu --virtual-time-budget=5000 --dump-dom file://" +
+                          fs::absolute(page).string() + " > " + dump.string() + " 2>/dev/null";
+  if (std::system(cmd.c_str()) != 0) return "";
+  return read_file(dump);
+}
+
+}  // namespace chaintune::testing

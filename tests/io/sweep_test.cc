@@ -1,0 +1,194 @@
+// Sweep and pipeline files: strict loading, the runs they make (variant-major, each override
+// applied), where settling is lost along an axis, the chains-alone model against the closed
+// loop where the two must agree, and gains carried from one study to another by overrides.
+
+#include "chaintune/io/sweep.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "chaintune/core/error.h"
+#include "chaintune/io/pipeline.h"
+#include "chaintune/sim/simulator.h"
+
+namespace chaintune::io {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kSource = CHAINTUNE_SOURCE_DIR;
+
+// A sweep file in a temporary folder whose base study is the paper study.
+std::string write_sweep(const std::string& name, const std::string& body) {
+  const fs::path dir = fs::temp_directory_path() / ("chaintune_sweep_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path p = dir / (name + ".toml");
+  std::ofstream(p) << "[sweep]\nstudy = \"" << kSource << "/studies/paper/study.toml\"\n" << body;
+  return p.string();
+}
+
+void expect_sweep_error(const std::string& body, const std::vector<std::string>& fragments) {
+  const std::string path = write_sweep("bad", body);
+  try {
+    (void)sweep_runs(load_sweep(path));
+    FAIL() << "accepted:\n" << body;
+  } catch (const InputError& e) {
+    for (const auto& f : fragments)
+      EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << "message: " << e.what() << "\nmissing: " << f;
+  }
+}
+
+TEST(SweepFile, BadSweepsAreRefusedNamingFileLineAndKey) {
+  expect_sweep_error("titel = \"x\"\n", {"bad.toml:3: sweep.titel", "unknown key"});
+  expect_sweep_error("[[sweep.variant]]\nname = \"a\"\nsett = []\n", {"sweep.variant[0].sett", "unknown key"});
+  expect_sweep_error("[[sweep.variant]]\nset = []\n", {"sweep.variant[0].name", "a name"});
+  expect_sweep_error("[sweep.axis]\nkey = \"simulation.control_period\"\nvalues = []\n", {"sweep.axis.values", "non-empty"});
+  expect_sweep_error("[sweep.axis]\nkey = \"simulation.control_period\"\nvalues = [0.001, \"x\"]\n", {"one kind"});
+  expect_sweep_error("[sweep.axis]\nkey = \"simulation.control_period\"\nlog = true\nvalues = [0.0, 0.001]\n",
+                     {"sweep.axis.log", "positive values"});
+  expect_sweep_error("claim = [7.0]\n", {"sweep.claim", "an array of 2"});
+  // A variant whose overrides the loader refuses: the sweep file, the variant and the key.
+  expect_sweep_error("[[sweep.variant]]\nname = \"fast\"\nset = ['controller.law=\"pid\"']\n",
+                     {"bad.toml: variant \"fast\"", "controller.law", "\"theorem5\""});
+  // An axis value the loader refuses names the value.
+  expect_sweep_error("[sweep.axis]\nkey = \"simulation.control_period\"\nvalues = [0.001, -1.0]\n",
+                     {"at simulation.control_period = -1.0", "expected a finite number > 0"});
+  try {
+    (void)load_sweep(kSource + "/studies/paper/study.toml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sweep: expected a [sweep] section"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SweepFile, RunsAreVariantMajorWithEveryOverrideApplied) {
+  const std::string path = write_sweep(
+      "grid",
+      "set = ['metrics.tolerance=0.02']\n"
+      "[sweep.axis]\nkey = \"simulation.control_period\"\nvalues = [0.001, 0.002, 0.004]\n"
+      "[[sweep.variant]]\nname = \"filter\"\n"
+      "[[sweep.variant]]\nname = \"relay\"\nset = ['controller.law=\"ism\"', 'metrics.tolerance=0.5']\n");
+  const SweepFile s = load_sweep(path, {"simulation.horizon=8"});
+  const auto runs = sweep_runs(s);
+  ASSERT_EQ(runs.size(), 6u);
+  for (std::size_t j = 0; j < runs.size(); ++j) {
+    EXPECT_EQ(runs[j].variant, j / 3);
+    EXPECT_EQ(*runs[j].point, j % 3);
+    const sim::Study& st = runs[j].study.study;
+    EXPECT_EQ(st.simulation.control_period, s.axis->numbers[j % 3]);
+    EXPECT_EQ(st.simulation.horizon, 8.0);  // the command line's override reaches every run
+    // The file's overrides come after the variant's: the file's tolerance wins.
+    EXPECT_EQ(st.metrics.tolerance, 0.02);
+    EXPECT_EQ(st.law, j < 3 ? control::Law::kTheorem5 : control::Law::kIntegralSlidingMode);
+  }
+}
+
+SweepResult result(const std::string& status, double residual, double tol = 0.01) {
+  SweepResult r;
+  r.status = status;
+  r.residual = {0.0, residual};
+  r.tolerance = tol;
+  return r;
+}
+
+TEST(SweepFile, SettlingIsLostAtTheFirstRunOutsideTheBand) {
+  SweepFile s;
+  s.variants = {{"a", {}, SweepModel::kClosedLoop}, {"b", {}, SweepModel::kClosedLoop}};
+  s.axis = SweepAxis{"simulation.control_period", {"1", "2", "3", "4"}, {1, 2, 3, 4}, false, ""};
+  std::vector<SweepRun> runs(8);
+  for (std::size_t j = 0; j < 8; ++j) {
+    runs[j].variant = j / 4;
+    runs[j].point = j % 4;
+  }
+  // a: settles at 1 and 2, not at 3, settles again at 4. b: "settles" at 2 only by a dip of a
+  // residual band above the tolerance.
+  const std::vector<SweepResult> results = {result("settled", 0.001), result("settled", 0.005),
+                                            result("not_settled", 0.02), result("settled", 0.001),
+                                            result("settled", 0.001), result("settled", 0.03),
+                                            result("settled", 0.001), result("settled", 0.001)};
+  const auto r = settling_ranges(s, runs, results);
+  EXPECT_EQ(r[0].settles_up_to, 1u);
+  EXPECT_EQ(r[0].lost_from, 2u);
+  EXPECT_EQ(r[1].settles_up_to, 0u);
+  EXPECT_EQ(r[1].lost_from, 1u);
+  // The CSV has a row per run, the axis value in its own column.
+  const std::string csv = sweep_csv(s, runs, results);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 9);
+  EXPECT_NE(csv.find("index,variant,simulation.control_period,status"), std::string::npos);
+  EXPECT_NE(csv.find("\n6,\"b\",3,settled"), std::string::npos) << csv;
+}
+
+TEST(SweepFile, ChainsAloneAgreeWithTheClosedLoopWhereTheyMust) {
+  // Without disturbances and on a straight target at constant speed (f1' = 0), subsystem 1 of
+  // the closed loop is exactly the Lemma 4 chain on (e1, ut1): eps1 = 0, so the filter stays
+  // at 0 and tau1 = v_2. The closed loop holds tau1 over each period, the chain is RK4 of the
+  // continuous law: their settling times agree to about a period. Subsystem 2 differs by the
+  // coupling x3 ut1, which the chains drop.
+  sim::Study s;
+  model::ConstantVelocityTarget t;
+  t.velocity = {1.0, 0.0};
+  s.target = model::Target(t);
+  s.gains.sub2.l = {1.0, 2.0, 3.0};
+  const auto chains = simulate_chains(s);
+  const sim::RunSummary loop = sim::simulate(s);
+  ASSERT_TRUE(chains[0].settling_time && loop.sub[0].settling_time);
+  EXPECT_NEAR(*chains[0].settling_time, *loop.sub[0].settling_time, 2.0 * s.simulation.control_period);
+  const SweepResult r = sweep_result(s, chains);
+  EXPECT_TRUE(std::isnan(r.tv_rate[0]));  // not measured for chains
+  EXPECT_EQ(r.settling[0], chains[0].settling_time);
+}
+
+TEST(GainOverrides, CarryTheGainsOfOneStudyToAnotherExactly) {
+  control::Theorem5Gains g = control::Theorem5Gains::paper();
+  g.set_k(-0.2345678901234567);
+  g.sub1.l = {2.1, 0.3333333333333333};
+  g.sub2.l = {0.1, 1.0 / 3.0, 7.25};
+  g.sub2.beta = std::vector<double>{0.75, 1.3, 2.9};
+  g.sub1.b = 1.7;
+  g.sub2.delta = 0.45;
+  const sim::Study moved = load_study(kSource + "/studies/robustness/study.toml", gain_overrides(g));
+  sim::Study same = load_study(kSource + "/studies/robustness/study.toml");
+  same.gains = g;
+  EXPECT_EQ(resolved_study_toml(moved), resolved_study_toml(same));
+  control::Theorem5Gains pq = control::Theorem5Gains::paper();
+  pq.set_pq(3, 5);
+  EXPECT_EQ(load_study(kSource + "/studies/tuning/study.toml", gain_overrides(pq)).gains.q(), 5);
+}
+
+TEST(PipelineFile, LoadsTheFlagshipAndRefusesBadBudgets) {
+  const PipelineFile p = load_pipeline(kSource + "/studies/flagship/pipeline.toml");
+  EXPECT_EQ(p.tune, kSource + "/studies/tuning/study.toml");
+  EXPECT_GT(p.samples, 0);
+  const fs::path dir = fs::temp_directory_path() / ("chaintune_pipeline_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const auto expect = [&](const std::string& body, const std::string& fragment) {
+    std::ofstream(dir / "p.toml") << "[pipeline]\nverify = \"" << kSource << "/studies/paper/study.toml\"\ntune = \""
+                                  << kSource << "/studies/tuning/study.toml\"\nmontecarlo = \"" << kSource
+                                  << "/studies/robustness/study.toml\"\n"
+                                  << body;
+    try {
+      (void)load_pipeline((dir / "p.toml").string());
+      FAIL() << body;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  expect("samples = 0\n", "p.toml:5: pipeline.samples: expected an integer in [1,");
+  expect("tune_max_time = -1.0\n", "pipeline.tune_max_time: expected a finite number > 0");
+  expect("budget = 3\n", "pipeline.budget");
+  std::ofstream(dir / "q.toml") << "[pipeline]\nverify = \"nowhere.toml\"\n";
+  try {
+    (void)load_pipeline((dir / "q.toml").string());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("q.toml:2: pipeline.verify: expected an existing study file"), std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace chaintune::io
