@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 namespace chaintune::app {
 
@@ -16,12 +17,17 @@ struct CommonOptions {
   std::string out;                  // --out DIR
   bool out_given = false;           // --out was given (an empty DIR is then an error)
   std::vector<std::string> sets;    // --set key.path=value
+  std::string gains_from;           // --gains-from STUDY: that study's gains, before the --set values
   bool force = false;               // --force: reuse a non-empty DIR
   bool quiet = false;               // -q
 };
 
-// Adds STUDY, --out, --set, --force, -q; returns the --out option (to tell "not given" from "").
+// Adds STUDY, --out, --set, --gains-from, --force, -q; returns the --out option (to tell "not
+// given" from "").
 CLI::Option* add_common_options(CLI::App& cmd, CommonOptions& o, bool out_required);
+
+// The overrides of a command: the gains of --gains-from (every controller key), then --set.
+[[nodiscard]] std::vector<std::string> overrides(const CommonOptions& o);
 
 // Each returns the process exit code and throws InputError for bad input.
 int run_simulate(const CommonOptions& o);
@@ -66,6 +72,9 @@ struct PipelineOptions {
   std::optional<int> threads;           // --threads T
 };
 int run_pipeline(const PipelineOptions& o);
+// report.md, report.html and summary.json of a pipeline folder from its stages' outputs; `meta`
+// holds title, pipeline, samples, tune_max_time and stages ([{stage, seconds}]).
+void write_pipeline_report(const std::string& dir, const nlohmann::json& meta);
 
 struct ReportOptions {
   std::string dir;     // a results folder of montecarlo, tune or verify

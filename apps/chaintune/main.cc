@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "chaintune/core/error.h"
+#include "chaintune/io/study_file.h"
 #include "commands.h"
 #include "interrupt.h"
 
@@ -19,8 +20,17 @@ CLI::Option* add_common_options(CLI::App& cmd, CommonOptions& o, bool out_requir
   // One value per --set, so that `--set k=v STUDY` leaves STUDY to the positional argument.
   cmd.add_option("--set", o.sets, "override a study key: key.path=value (repeatable)")
       ->allow_extra_args(false);
+  cmd.add_option("--gains-from", o.gains_from,
+                 "run the gains of another study (e.g. a tuned.toml) on this one; --set values come after");
   cmd.add_flag("--force", o.force, "write into an existing non-empty output folder");
   cmd.add_flag("-q,--quiet", o.quiet, "no progress or notes on stderr");
+  return out;
+}
+
+std::vector<std::string> overrides(const CommonOptions& o) {
+  std::vector<std::string> out;
+  if (!o.gains_from.empty()) out = io::gain_overrides(io::load_study(o.gains_from).gains);
+  out.insert(out.end(), o.sets.begin(), o.sets.end());
   return out;
 }
 

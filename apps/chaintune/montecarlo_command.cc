@@ -45,7 +45,7 @@ std::string fingerprint(const io::StudyFile& file, const montecarlo::Options& o)
 
 namespace {
 int montecarlo_on(const MpiWorld& world, const MonteCarloOptions& o) {
-  const io::StudyTemplate base = io::StudyTemplate::load(o.common.study, o.common.sets);
+  const io::StudyTemplate base = io::StudyTemplate::load(o.common.study, overrides(o.common));
   if (!base.nominal().montecarlo)
     throw InputError({o.common.study, 0, "montecarlo"}, "a [montecarlo] section (see docs/study-file.md)", "none");
   montecarlo::Options options = *base.nominal().montecarlo;

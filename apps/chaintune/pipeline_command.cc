@@ -53,6 +53,7 @@ std::string percent(const json& p) {
   return b;
 }
 std::string quantile(const json& q) {
+  if (q["value"].is_null()) return "not settled";
   return seconds(q["value"]) + " [" + seconds(q["lo"]) + ", " + seconds(q["hi"]) + "]";
 }
 
@@ -147,6 +148,60 @@ class Stages {
 
 }  // namespace
 
+void write_pipeline_report(const std::string& folder, const json& meta) {
+  const fs::path dir(folder);
+  json headline;
+  const auto t = tables(dir, headline);
+  const std::string title = meta.value("title", std::string("chaintune flagship"));
+  std::string md = "# " + title + "\n\n", h = "<h1>" + html_escape(title) + "</h1>\n";
+  const std::string intro = "The pipeline " + meta["pipeline"].get<std::string>() +
+                            " ran verify, tune, verify of the tuned gains and Monte Carlo of both designs; each stage's "
+                            "full report is in its folder. \"not settled\" = not within the horizon.";
+  md += intro + "\n\n";
+  h += "<p>" + html_escape(intro) + "</p>\n";
+  const std::vector<std::string> sections = {"What the tuner found, and what verify says", "How robust both designs are"};
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    md += "## " + sections[i] + "\n\n" + io::markdown_table(t[i]);
+    h += "<h2>" + html_escape(sections[i]) + "</h2>\n" + html_table(t[i]);
+  }
+  md += "Stage reports: [verify](verify/verify.md), [tune](tune/tune.json), [verify of the tuned gains](verify_tuned/verify.md), "
+        "[Monte Carlo, paper's gains](montecarlo/paper/report.html), [Monte Carlo, tuned gains](montecarlo/tuned/report.html).\n\n";
+  h += "<p>Stage reports: <a href=\"verify/verify.md\">verify</a>, <a href=\"tune/tune.json\">tune</a>, "
+       "<a href=\"verify_tuned/verify.md\">verify of the tuned gains</a>, <a href=\"montecarlo/paper/report.html\">Monte "
+       "Carlo, paper's gains</a>, <a href=\"montecarlo/tuned/report.html\">Monte Carlo, tuned gains</a>.</p>\n";
+  md += "## Figures\n\n";
+  h += "<h2>Figures</h2>\n";
+  const std::vector<std::pair<std::string, std::string>> figures = {
+      {"tune/worst_errors.png", "The paper's and the tuned gains on the tuned design's worst scenario"},
+      {"tune/convergence.png", "The search"},
+      {"montecarlo/paper/settling_ecdf.png", "Monte Carlo, paper's gains: distribution of settling times"},
+      {"montecarlo/tuned/settling_ecdf.png", "Monte Carlo, tuned gains: distribution of settling times"},
+      {"montecarlo/tuned/settling_vs_parameters.png", "Monte Carlo, tuned gains: settling time against each varied quantity"}};
+  json present = json::array();
+  for (const auto& [f, caption] : figures) {
+    if (!fs::exists(dir / f)) continue;  // no gnuplot: the tables are complete
+    md += "**" + caption + "**\n\n![" + caption + "](" + f + ")\n\n";
+    h += "<h3>" + html_escape(caption) + "</h3>\n<img src=\"" + f + "\" alt=\"" + html_escape(caption) + "\">\n";
+    present.push_back(f);
+  }
+  std::string timing = "Stage times:";
+  for (const json& s : meta["stages"]) {
+    char b[32];
+    std::snprintf(b, sizeof b, " %.1f s", s["seconds"].get<double>());
+    timing += std::string(timing.size() > 12 ? ";" : "") + " " + s["stage"].get<std::string>() + b;
+  }
+  md += timing + ".\n";
+  h += "<p class=\"note\">" + html_escape(timing) + ".</p>\n";
+  headline["figures"] = present;
+  headline["title"] = title;
+  for (const char* key : {"pipeline", "samples", "tune_max_time", "stages"}) headline[key] = meta[key];
+  io::OutputSet out(folder);
+  out.write("report.md", md);
+  out.write("report.html", html_page(title, h));
+  out.write("summary.json", headline.dump(2) + "\n");  // last: the marker
+  out.commit();
+}
+
 int run_pipeline(const PipelineOptions& o) {
   io::PipelineFile p = io::load_pipeline(o.file);
   if (o.tune_max_time) p.tune_max_time = *o.tune_max_time;
@@ -212,61 +267,14 @@ int run_pipeline(const PipelineOptions& o) {
     stages.run("montecarlo, the study's gains (" + p.montecarlo + ", " + std::to_string(p.samples) + " samples)",
                [&] { return montecarlo("montecarlo/paper", {}); });
     stages.run("montecarlo, the tuned gains (the same samples)",
-               [&] { return montecarlo("montecarlo/tuned", io::gain_overrides(tuned.study.gains)); });
+               [&] { return montecarlo("montecarlo/tuned", io::gain_overrides(tuned.study.gains)); });  // --gains-from
     stages.run("report", [&] {
-      json headline;
-      const auto t = tables(stage, headline);
-      std::string md = "# " + p.title + "\n\n", h = "<h1>" + html_escape(p.title) + "</h1>\n";
-      const std::string intro = "The pipeline " + p.path + " ran verify, tune, verify of the tuned gains and Monte Carlo of "
-                                "both designs; each stage's full report is in its folder. \"not settled\" = not within the horizon.";
-      md += intro + "\n\n";
-      h += "<p>" + html_escape(intro) + "</p>\n";
-      const std::vector<std::pair<std::string, std::string>> sections = {
-          {"What the tuner found, and what verify says", ""}, {"How robust both designs are", ""}};
-      for (std::size_t i = 0; i < t.size(); ++i) {
-        md += "## " + sections[i].first + "\n\n" + io::markdown_table(t[i]);
-        h += "<h2>" + html_escape(sections[i].first) + "</h2>\n" + html_table(t[i]);
-      }
-      md += "Stage reports: [verify](verify/verify.md), [tune](tune/tune.json), [verify of the tuned gains](verify_tuned/verify.md), "
-            "[Monte Carlo, paper's gains](montecarlo/paper/report.html), [Monte Carlo, tuned gains](montecarlo/tuned/report.html).\n\n";
-      h += "<p>Stage reports: <a href=\"verify/verify.md\">verify</a>, <a href=\"tune/tune.json\">tune</a>, "
-           "<a href=\"verify_tuned/verify.md\">verify of the tuned gains</a>, <a href=\"montecarlo/paper/report.html\">Monte "
-           "Carlo, paper's gains</a>, <a href=\"montecarlo/tuned/report.html\">Monte Carlo, tuned gains</a>.</p>\n";
-      md += "## Figures\n\n";
-      h += "<h2>Figures</h2>\n";
-      const std::vector<std::pair<std::string, std::string>> figures = {
-          {"tune/worst_errors.png", "The paper's and the tuned gains on the tuned design's worst scenario"},
-          {"tune/convergence.png", "The search"},
-          {"montecarlo/paper/settling_ecdf.png", "Monte Carlo, paper's gains: distribution of settling times"},
-          {"montecarlo/tuned/settling_ecdf.png", "Monte Carlo, tuned gains: distribution of settling times"},
-          {"montecarlo/tuned/settling_vs_parameters.png", "Monte Carlo, tuned gains: settling time against each varied quantity"}};
-      json present = json::array();
-      for (const auto& [f, caption] : figures) {
-        if (!fs::exists(stage / f)) continue;  // no gnuplot: the tables are complete
-        md += "**" + caption + "**\n\n![" + caption + "](" + f + ")\n\n";
-        h += "<h3>" + html_escape(caption) + "</h3>\n<img src=\"" + f + "\" alt=\"" + html_escape(caption) + "\">\n";
-        present.push_back(f);
-      }
-      std::string timing = "Stage times:";
+      json meta = {{"title", p.title}, {"pipeline", p.path}, {"samples", p.samples}, {"tune_max_time", p.tune_max_time}};
       json times = json::array();
-      for (const auto& [what, s] : stages.times()) {
-        char b[32];
-        std::snprintf(b, sizeof b, " %.1f s", s);
-        timing += std::string(times.empty() ? "" : ";") + " " + what + b;
-        times.push_back({{"stage", what}, {"seconds", s}});
-      }
-      md += timing + ".\n";
-      h += "<p class=\"note\">" + html_escape(timing) + ".</p>\n";
-      headline["figures"] = present;
-      headline["stages"] = times;
-      headline["pipeline"] = p.path;
-      headline["samples"] = p.samples;
-      headline["tune_max_time"] = p.tune_max_time;
-      std::ofstream(stage / "report.md") << md;
-      std::ofstream(stage / "report.html") << html_page(p.title, h);
-      std::ofstream summary(stage / "summary.json");
-      summary << headline.dump(2) << "\n";  // last: the marker
-      return summary ? 0 : 1;
+      for (const auto& [what, s] : stages.times()) times.push_back({{"stage", what}, {"seconds", s}});
+      meta["stages"] = times;
+      write_pipeline_report(stage.string(), meta);
+      return 0;
     });
   } catch (...) {
     fs::remove_all(stage, ec);

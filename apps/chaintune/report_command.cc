@@ -136,9 +136,11 @@ int run_report(const ReportOptions& o) {
     tune_report(dir);
   } else if (fs::exists(dir / "verify.json")) {
     verify_report(dir);
+  } else if (fs::exists(dir / "summary.json") && read_json(dir / "summary.json").contains("pipeline")) {
+    write_pipeline_report(o.dir, read_json(dir / "summary.json"));
   } else {
-    throw InputError({o.dir, 0, "DIR"}, "a folder of chaintune montecarlo, tune or verify",
-                     "none of samples.csv, tune.json, verify.json");
+    throw InputError({o.dir, 0, "DIR"}, "a folder of chaintune montecarlo, tune, verify or pipeline",
+                     "none of samples.csv, tune.json, verify.json, a pipeline's summary.json");
   }
   if (!o.quiet) std::fprintf(stderr, "wrote %s/{report.md,report.html}\n", escape_control(o.dir).c_str());
   return 0;

@@ -13,7 +13,7 @@ namespace chaintune::app {
 
 int run_simulate(const CommonOptions& o) {
   // Everything that can be wrong with the input is found before anything is written.
-  const sim::Study study = io::load_study(o.study, o.sets);
+  const sim::Study study = io::load_study(o.study, overrides(o));
   if (o.out_given) io::OutputSet::check(o.out, o.force);
 
   ProgressLine line("simulate", o.quiet);

@@ -246,7 +246,7 @@ std::vector<std::string> draw_sweep(io::OutputSet& out, const io::SweepFile& s, 
 }  // namespace
 
 int run_sweep(const SweepOptions& o) {
-  io::SweepFile s = io::load_sweep(o.common.study, o.common.sets);
+  io::SweepFile s = io::load_sweep(o.common.study, overrides(o.common));
   if (o.threads) s.threads = *o.threads;
   // Every run's study is loaded (and so validated) before anything runs or is written.
   const std::vector<io::SweepRun> runs = io::sweep_runs(s);

@@ -15,7 +15,7 @@
 namespace chaintune::app {
 
 int run_tune(const TuneOptions& o) {
-  const io::StudyFile file = io::load_study_file(o.common.study, o.common.sets);
+  const io::StudyFile file = io::load_study_file(o.common.study, overrides(o.common));
   if (!file.tune)
     throw InputError({o.common.study, 0, "tune"}, "a [tune] section (see docs/study-file.md)", "none");
   for (int i = 0; i < 2; ++i)

@@ -11,7 +11,7 @@
 namespace chaintune::app {
 
 int run_verify(const VerifyOptions& o) {
-  const io::StudyFile file = io::load_study_file(o.common.study, o.common.sets);
+  const io::StudyFile file = io::load_study_file(o.common.study, overrides(o.common));
   if (file.study.law != control::Law::kTheorem5)
     throw InputError({o.common.study, 0, "controller.law"},
                      "\"theorem5\" (verify checks Theorem 5's conditions)", "\"ism\"");

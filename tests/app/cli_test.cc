@@ -453,3 +453,29 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<BadStudy>& i) { return std::string(i.param.name); });
 
 }  // namespace
+
+namespace {
+using namespace chaintune::testing;
+
+TEST(Cli, GainsFromAnotherStudyAreThatStudysGainsExactly) {
+  // The committed tuned study's gains, carried to the paper study, against the same gains
+  // written out as --set values: the same run, bit for bit.
+  const fs::path dir = temp_dir("gains_from");
+  const std::string tuned = std::string(CHAINTUNE_SOURCE_DIR) + "/results/tuning/tuned.toml";
+  ASSERT_EQ(run("simulate " + kPaper + " --gains-from " + tuned + " -q --out " + (dir / "a").string()).code, 0);
+  ASSERT_EQ(run("simulate " + kPaper +
+                " --set controller.k=-0.265 --set 'controller.sub1.l=[2.184185113250845, 1.4142135623730954]'"
+                " --set 'controller.sub2.l=[0.44372763597990217, 0.8297960109465883, 1.2714655185265824]'"
+                " -q --out " + (dir / "b").string()).code, 0);
+  EXPECT_EQ(read_file(dir / "a" / "summary.json"), read_file(dir / "b" / "summary.json"));
+  // --set after --gains-from wins; a missing file is bad input.
+  ASSERT_EQ(run("simulate " + kPaper + " --gains-from " + tuned + " --set controller.k=-0.2 -q --out " +
+                (dir / "c").string()).code, 0);
+  EXPECT_NE(read_file(dir / "c" / "summary.json"), read_file(dir / "a" / "summary.json"));
+  const Result r = run("simulate " + kPaper + " --gains-from " + (dir / "none.toml").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("none.toml: cannot read the study file"), std::string::npos) << r.err;
+  fs::remove_all(dir);
+}
+
+}  // namespace

@@ -146,6 +146,11 @@ TEST(Studies, ThePipelineAtATinyBudgetWritesAReportWhoseStagesAgree) {
   // Every figure of the report exists and loads.
   expect_page_loads(out / "report.html", summary["figures"].size());
   EXPECT_EQ(summary["figures"].size(), 5u);
+  // chaintune report redraws the same page from the folder.
+  const std::string page = read_file(out / "report.html");
+  fs::remove(out / "report.html");
+  ASSERT_EQ(run("report " + out.string() + " -q").code, 0);
+  EXPECT_EQ(read_file(out / "report.html"), page);
   // Nothing of the stages' working folder is left beside the output.
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().filename().string().find(".flagship.pipeline"), std::string::npos);

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Regenerates every committed result in results/ from the studies (about 5 minutes on 2 cores).
+# Each command is the one the study's README documents.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/build.sh >&2
+ct=build/apps/chaintune
+step() { echo "== $*" >&2; }
+
+step "paper: one run, its figures, the verification report, the readings of the paper"
+$ct simulate studies/paper/study.toml --out results/paper/simulate --force -q
+scripts/plot-run.sh results/paper/simulate
+scripts/plot-paper-figures.sh results/paper/simulate
+$ct verify studies/paper/study.toml --out results/paper --force -q >/dev/null
+$ct sweep studies/paper/readings.toml --out results/paper/readings --force -q >/dev/null
+
+step "baselines and sampling (sweeps)"
+$ct sweep studies/baselines/sweep.toml --out results/baselines --force -q >/dev/null
+$ct sweep studies/sampling/sweep.toml --out results/sampling --force -q >/dev/null
+
+step "tuning (about a minute)"
+$ct tune studies/tuning/study.toml --out results/tuning --force -q >/dev/null
+
+step "robustness of the paper's and the tuned gains (same samples)"
+$ct montecarlo studies/robustness/study.toml --out results/robustness/paper --force -q >/dev/null
+$ct montecarlo studies/robustness/study.toml --gains-from results/tuning/tuned.toml \
+  --out results/robustness/tuned --force -q >/dev/null
+
+step "flagship pipeline (about 2 minutes)"
+$ct pipeline studies/flagship/pipeline.toml --out results/flagship --force -q
+
+step "done: results/"
