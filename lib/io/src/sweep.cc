@@ -335,10 +335,16 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
   const std::vector<std::string> metrics = {"status", "subsystem 1", "subsystem 2", "overall", "peak |tau1|, |tau2|",
                                             "torque variation per s (tau1, tau2)", "residual band (1, 2)",
                                             "energy (1, 2)"};
-  const auto metric_cells = [](const SweepResult& r) {
+  // A settling time whose run ends with a residual band above the tolerance was reached by a
+  // dip of the chattering into the band near the end: marked, not hidden.
+  const auto settled = [](const SweepResult& r, std::size_t i) {
+    return seconds(r.settling[i]) + (r.settling[i] && r.residual[i] > r.tolerance ? " (*)" : "");
+  };
+  const auto metric_cells = [&settled](const SweepResult& r) {
     return std::vector<std::string>{
-        r.status == "not_settled" ? "not settled" : r.status, seconds(r.settling[0]), seconds(r.settling[1]),
-        seconds(r.overall), general(r.peak[0]) + ", " + general(r.peak[1]),
+        r.status == "not_settled" ? "not settled" : r.status, settled(r, 0), settled(r, 1),
+        seconds(r.overall) + (r.overall && std::max(r.residual[0], r.residual[1]) > r.tolerance ? " (*)" : ""),
+        general(r.peak[0]) + ", " + general(r.peak[1]),
         general(r.tv_rate[0]) + ", " + general(r.tv_rate[1]), general(r.residual[0]) + ", " + general(r.residual[1]),
         general(r.energy[0]) + ", " + general(r.energy[1])};
   };
@@ -346,7 +352,8 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
     ReportTable t;
     t.caption = "Settling times to |z|_inf <= tolerance, peak torques, chattering (total variation of the applied "
                 "torque per second), residual band (max |z|_inf over the last 10% of the horizon) and energy "
-                "(int tau^2 dt). \"-\" = not measured (the chains alone have no torque history).";
+                "(int tau^2 dt). \"-\" = not measured (the chains alone have no torque history). (*) = entered the band "
+                "only near the end, by a dip of its chattering: the residual band exceeds the tolerance.";
     t.header = {"#", "variant"};
     t.header.insert(t.header.end(), metrics.begin(), metrics.end());
     const bool claims = s.claim[0] || s.claim[1];
@@ -388,7 +395,7 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
   out.push_back(std::move(lost));
   for (std::size_t v = 0; v < s.variants.size(); ++v) {
     ReportTable t;
-    t.caption = s.variants[v].name;
+    t.caption = s.variants[v].name + " ((*) = entered the band only near the end: residual band above the tolerance)";
     t.header = {s.axis->key};
     t.header.insert(t.header.end(), metrics.begin(), metrics.end());
     for (std::size_t j = 0; j < runs.size(); ++j) {
