@@ -36,12 +36,7 @@ ControlOutput IntegralSlidingModeController::sample(const ControlInput& in) {
     tau_r[i] = -K_[i] * s[i];
     v_prev_[i] = v[i];
   }
-  out.tau1r = tau_r[0];
-  out.tau2r = tau_r[1];
-  out.eps1 = h[0];  // the sliding variable this law switches on
-  out.eps2 = h[1];
-  out.s1 = s[0];
-  out.s2 = s[1];
+  set_switching_parts(out, tau_r, h, s);  // h: the sliding variable this law switches on
   torques_15(in, out);
   ++samples_;
   return out;
@@ -60,12 +55,7 @@ ControlOutput IntegralSlidingModeController::continuous(const ControlInput& in,
     tau_r[i] = -K_[i] * s[i];
     dxc[i] = tau_r[i] + d[i];  // h_i' = eps_i
   }
-  out.tau1r = tau_r[0];
-  out.tau2r = tau_r[1];
-  out.eps1 = xc[0];
-  out.eps2 = xc[1];
-  out.s1 = s[0];
-  out.s2 = s[1];
+  set_switching_parts(out, tau_r, {xc[0], xc[1]}, s);
   torques_15(in, out);
   return out;
 }

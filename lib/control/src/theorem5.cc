@@ -45,9 +45,8 @@ std::unique_ptr<Controller> Theorem5Controller::clone() const {
   return c;
 }
 
-void Theorem5Controller::switching_parts(ControlOutput& out, const std::array<double, 2>& tau_r,
-                                         const std::array<double, 2>& eps,
-                                         const std::array<double, 2>& sign) {
+void set_switching_parts(ControlOutput& out, const std::array<double, 2>& tau_r, const std::array<double, 2>& eps,
+                         const std::array<double, 2>& sign) {
   out.tau1r = tau_r[0];
   out.tau2r = tau_r[1];
   out.eps1 = eps[0];
@@ -115,7 +114,7 @@ ControlOutput Theorem5Controller::sample(const ControlInput& in) {
     f.ut_prev = ut[i];
     f.v_prev = v[i];
   }
-  switching_parts(out, tau_r, eps, sign);
+  set_switching_parts(out, tau_r, eps, sign);
   torques_15(in, out);
   ++samples_;
   return out;
@@ -132,7 +131,7 @@ ControlOutput Theorem5Controller::continuous(const ControlInput& in, std::span<c
     sign[i] = sgn(eps[i]);
     dxc[i] = -filter_[i].gains.b * xc[i] - filter_[i].gains.K * sign[i];  // (16), (17)
   }
-  switching_parts(out, {xc[0], xc[1]}, eps, sign);
+  set_switching_parts(out, {xc[0], xc[1]}, eps, sign);
   torques_15(in, out);
   return out;
 }

@@ -11,19 +11,7 @@ namespace chaintune::io {
 namespace fs = std::filesystem;
 
 PipelineFile load_pipeline(const std::string& path) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InputError({path, 0, "PIPELINE"}, "a pipeline file (TOML)", "a folder");
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read the pipeline file (no such file or not readable)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  toml::table root;
-  try {
-    root = toml::parse(ss.str(), std::string_view(path));
-  } catch (const toml::parse_error& e) {
-    throw InputError(path + ":" + std::to_string(e.source().begin.line) + ": invalid TOML: " +
-                     std::string(e.description()));
-  }
+  const toml::table root = parse_toml(read_input_file(path, "pipeline file", "PIPELINE"), path);
   TableReader top(&root, "", path);
   if (!top.has("pipeline")) throw InputError({path, 0, "pipeline"}, "a [pipeline] section (see docs/study-file.md)", "none");
   TableReader r = top.table("pipeline");
@@ -35,6 +23,7 @@ PipelineFile load_pipeline(const std::string& path) {
     const std::string s = r.string(key, "");
     if (s.empty()) throw InputError(r.where(key), "a study file, relative to the pipeline file", "none");
     const std::string resolved = fs::path(s).is_absolute() || base.empty() ? s : (base / s).lexically_normal().string();
+    std::error_code ec;
     if (!fs::is_regular_file(resolved, ec))
       throw InputError(r.where(key), "an existing study file", "'" + escape_control(resolved) + "'");
     return resolved;

@@ -579,29 +579,12 @@ namespace {
 
 toml::table parse_root(std::string_view text, const std::string& name,
                        const std::vector<std::string>& overrides) {
-  toml::table root;
-  try {
-    root = toml::parse(text, std::string_view(name));
-  } catch (const toml::parse_error& e) {
-    const auto line = static_cast<int>(e.source().begin.line);
-    throw InputError(name + ":" + std::to_string(line) + ": invalid TOML: " +
-                     std::string(e.description()));
-  }
+  toml::table root = parse_toml(text, name);
   for (const auto& o : overrides) apply_override(root, o);
   return root;
 }
 
-std::string read_text(const std::string& path) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec))
-    throw InputError({path, 0, "STUDY"}, "a study file (TOML)", "a folder");
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read the study file (no such file or not readable)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": cannot read the study file (read error)");
-  return ss.str();
-}
+std::string read_text(const std::string& path) { return read_input_file(path, "study file", "STUDY"); }
 
 std::string parent_of(const std::string& path) {
   const fs::path parent = fs::path(path).parent_path();

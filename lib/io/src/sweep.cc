@@ -79,16 +79,6 @@ SweepVariant read_variant(TableReader r) {
   return v;
 }
 
-std::string read_text(const std::string& path) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InputError({path, 0, "SWEEP"}, "a sweep file (TOML)", "a folder");
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read the sweep file (no such file or not readable)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::string cell(double x) {
   if (std::isnan(x)) return "";
   char b[64];
@@ -142,13 +132,7 @@ std::string against_claim(const SweepResult& r, int i, double claim) {
 }  // namespace
 
 SweepFile load_sweep(const std::string& path, const std::vector<std::string>& overrides) {
-  toml::table root;
-  try {
-    root = toml::parse(read_text(path), std::string_view(path));
-  } catch (const toml::parse_error& e) {
-    throw InputError(path + ":" + std::to_string(e.source().begin.line) + ": invalid TOML: " +
-                     std::string(e.description()));
-  }
+  const toml::table root = parse_toml(read_input_file(path, "sweep file", "SWEEP"), path);
   TableReader top(&root, "", path);
   TableReader r = top.table("sweep");
   if (!top.has("sweep")) throw InputError({path, 0, "sweep"}, "a [sweep] section (see docs/study-file.md)", "none");

@@ -1,6 +1,9 @@
 #include "chaintune/io/toml_reader.h"
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 namespace chaintune::io {
 
@@ -20,6 +23,26 @@ std::string Range::describe() const {
   if (!has_lo) return what + (hi_open ? " < " : " <= ") + format_number(hi);
   return what + " in " + (lo_open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) +
          (hi_open ? ")" : "]");
+}
+
+std::string read_input_file(const std::string& path, const std::string& what, const std::string& key) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError({path, 0, key}, "a " + what + " (TOML)", "a folder");
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot read the " + what + " (no such file or not readable)");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": cannot read the " + what + " (read error)");
+  return ss.str();
+}
+
+toml::table parse_toml(std::string_view text, const std::string& name) {
+  try {
+    return toml::parse(text, std::string_view(name));
+  } catch (const toml::parse_error& e) {
+    throw InputError(name + ":" + std::to_string(e.source().begin.line) + ": invalid TOML: " +
+                     std::string(e.description()));
+  }
 }
 
 std::string describe_float(double x) {

@@ -26,6 +26,10 @@ enum class FilterSign {
 // with the target's feed-forward: tau1 = tau1h + tau1r + f1',
 // tau2 = (tau2h + tau2r - 2 u2 f1' - x3 f1'' + f2'') / f1. Shared by every law built on (15).
 void torques_15(const ControlInput& in, ControlOutput& out);
+// Per-channel switching values (tau_ir, the sliding variable the law used, its sign) into the
+// output's named fields.
+void set_switching_parts(ControlOutput& out, const std::array<double, 2>& tau_r, const std::array<double, 2>& eps,
+                         const std::array<double, 2>& sign);
 
 struct Theorem5Options {
   double period = 1e-3;  // s, control period theta (finite, > 0)
@@ -68,9 +72,6 @@ class Theorem5Controller final : public Controller {
   void nominal(const ControlInput& in, double& v2, double& v3) const;
   // The disturbance each sliding variable contains: d1 (22) and f1 d2 (31).
   [[nodiscard]] static std::array<double, 2> seen_disturbance(const ControlInput& in);
-  // Per-channel switching values into the output's named fields.
-  static void switching_parts(ControlOutput& out, const std::array<double, 2>& tau_r,
-                              const std::array<double, 2>& eps, const std::array<double, 2>& sign);
 
   Theorem5Options options_;
   Lemma4Chain chain1_, chain2_;

@@ -105,6 +105,12 @@ class TableReader {
   std::set<std::string, std::less<>> used_;
 };
 
+// The text of an input file; `what` names it in messages ("study file"), `key` is the command
+// line's name for it (STUDY). A folder, a missing or an unreadable file is an InputError.
+[[nodiscard]] std::string read_input_file(const std::string& path, const std::string& what, const std::string& key);
+// Parses TOML; a syntax error is an InputError "NAME:LINE: invalid TOML: ...".
+[[nodiscard]] toml::table parse_toml(std::string_view text, const std::string& name);
+
 // A float as TOML writes it (1.0, not 1), for messages that must tell it from an integer.
 [[nodiscard]] std::string describe_float(double x);
 
