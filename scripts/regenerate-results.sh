@@ -14,6 +14,12 @@ scripts/plot-paper-figures.sh results/paper/simulate
 $ct verify studies/paper/study.toml --out results/paper --force -q >/dev/null
 $ct sweep studies/paper/readings.toml --out results/paper/readings --force -q >/dev/null
 
+step "lane_change and recorded: one run each, with its figure"
+for s in lane_change recorded; do
+  $ct simulate studies/$s/study.toml --out results/$s --force -q
+  scripts/plot-run.sh results/$s
+done
+
 step "baselines and sampling (sweeps)"
 $ct sweep studies/baselines/sweep.toml --out results/baselines --force -q >/dev/null
 $ct sweep studies/sampling/sweep.toml --out results/sampling --force -q >/dev/null

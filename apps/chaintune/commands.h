@@ -54,6 +54,7 @@ struct MonteCarloOptions {
   std::optional<int> threads;         // --threads T
   std::optional<std::uint64_t> seed;  // --seed S
   bool resume = false;                // --resume: continue an interrupted run in --out
+  bool resumable = true;              // an interruption may be resumed (not inside the pipeline)
 };
 int run_montecarlo(const MonteCarloOptions& o);
 

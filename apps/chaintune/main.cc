@@ -29,7 +29,7 @@ CLI::Option* add_common_options(CLI::App& cmd, CommonOptions& o, bool out_requir
 
 std::vector<std::string> overrides(const CommonOptions& o) {
   std::vector<std::string> out;
-  if (!o.gains_from.empty()) out = io::gain_overrides(io::load_study(o.gains_from).gains);
+  if (!o.gains_from.empty()) out = io::gain_overrides_from(o.gains_from);
   out.insert(out.end(), o.sets.begin(), o.sets.end());
   return out;
 }
@@ -82,7 +82,7 @@ int do_main(int argc, char** argv) {
       "montecarlo", "robustness study of a [montecarlo] section: samples.csv, summary.json, report.md, worst/");
   (void)add_common_options(*mc, mc_opts.common, true);
   mc->add_option("--samples", mc_opts.samples, "number of samples (default: montecarlo.samples)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1L, 100000000L));
   mc->add_option("--threads", mc_opts.threads, "worker threads, 0 = every core (results do not depend on it)")
       ->check(CLI::NonNegativeNumber);
   mc->add_option("--seed", mc_opts.seed, "seed of the sample streams (default: montecarlo.seed)");
@@ -114,7 +114,7 @@ int do_main(int argc, char** argv) {
   pipe->add_flag("-q,--quiet", pipe_opts.quiet, "no progress or notes on stderr");
   pipe->add_option("--tune-max-time", pipe_opts.tune_max_time, "the tune stage's wall-time limit in seconds")
       ->check(CLI::PositiveNumber);
-  pipe->add_option("--samples", pipe_opts.samples, "Monte Carlo samples per design")->check(CLI::PositiveNumber);
+  pipe->add_option("--samples", pipe_opts.samples, "Monte Carlo samples per design")->check(CLI::Range(1L, 100000000L));
   pipe->add_option("--threads", pipe_opts.threads, "worker threads, 0 = every core (results do not depend on it)")
       ->check(CLI::NonNegativeNumber);
   pipe->callback([&] { action = [&] { return run_pipeline(pipe_opts); }; });

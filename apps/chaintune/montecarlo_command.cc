@@ -48,6 +48,10 @@ int montecarlo_on(const MpiWorld& world, const MonteCarloOptions& o) {
   const io::StudyTemplate base = io::StudyTemplate::load(o.common.study, overrides(o.common));
   if (!base.nominal().montecarlo)
     throw InputError({o.common.study, 0, "montecarlo"}, "a [montecarlo] section (see docs/study-file.md)", "none");
+  // The samples' a posteriori columns are Theorem 5's conditions on its filter.
+  if (base.nominal().study.law != control::Law::kTheorem5)
+    throw InputError({o.common.study, 0, "controller.law"},
+                     "\"theorem5\" (montecarlo checks Theorem 5's conditions on every sample)", "\"ism\"");
   montecarlo::Options options = *base.nominal().montecarlo;
   if (o.samples) options.samples = *o.samples;
   if (o.threads) options.threads = *o.threads;
@@ -163,8 +167,9 @@ int montecarlo_on(const MpiWorld& world, const MonteCarloOptions& o) {
   std::fclose(rows);
   line.done();
   if (reached < options.samples) {
-    std::fprintf(stderr, "chaintune: interrupted after %ld of %ld samples; continue with --resume\n", reached,
-                 options.samples);
+    if (o.resumable)
+      std::fprintf(stderr, "chaintune: interrupted after %ld of %ld samples; continue with --resume\n", reached,
+                   options.samples);
     return kExitInterrupted;
   }
 
@@ -187,9 +192,8 @@ int montecarlo_on(const MpiWorld& world, const MonteCarloOptions& o) {
     if (!worst) worst = sample;
   }
   // The nominal study's verification verdict (chaintune verify with the study's [verify]).
-  std::string verdict = "not applicable (controller.law is a baseline; verify checks Theorem 5)";
-  if (base.nominal().study.law == control::Law::kTheorem5) {
-    verdict.clear();
+  std::string verdict;
+  {
     const verify::Verification v = verify::verify(base.nominal().study, base.nominal().verify);
     verdict = v.report.passed() ? "pass" : "fail";
     const auto failing = v.report.deciding_failures();

@@ -17,6 +17,7 @@
 #include "chaintune/io/pipeline.h"
 #include "chaintune/io/study_file.h"
 #include "chaintune/io/sweep.h"
+#include "chaintune/tune/tuner.h"
 #include "commands.h"
 #include "interrupt.h"
 #include "report_page.h"
@@ -31,8 +32,12 @@ constexpr int kStages = 6;
 
 json read_json(const fs::path& p) {
   std::ifstream in(p);
-  if (!in) throw std::runtime_error(p.string() + ": missing (a stage did not write it)");
-  return json::parse(in);
+  if (!in) throw InputError({p.string(), 0, "report"}, "the output of a pipeline stage", "no such file");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw InputError({p.string(), 0, "report"}, "a JSON file chaintune wrote", e.what());
+  }
 }
 
 std::string seconds(const json& x) {
@@ -131,8 +136,8 @@ class Stages {
     if (!quiet_) std::fprintf(stderr, "pipeline: stage %d of %d: %s\n", n_, kStages, what.c_str());
     const auto start = std::chrono::steady_clock::now();
     const int code = f();
+    if (code == kExitInterrupted || InterruptGuard::interrupted()) throw Interrupted();
     if (code != 0) throw StageFailed{code};
-    if (InterruptGuard::interrupted()) throw Interrupted();
     times_.push_back({what, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
   }
   struct StageFailed {
@@ -209,18 +214,36 @@ int run_pipeline(const PipelineOptions& o) {
   if (o.threads) p.threads = *o.threads;
   if (!(p.tune_max_time > 0.0))
     throw InputError({"--tune-max-time", 0, "pipeline.tune_max_time"}, "a time > 0 s", format_number(p.tune_max_time));
-  // Every study loads, with the sections its stage needs, before anything runs or is written.
-  (void)io::load_study_file(p.verify);
+  // Every study loads, with what its stage needs, before anything runs or is written.
+  const auto theorem5 = [](const io::StudyFile& f, const std::string& path) {
+    if (f.study.law != control::Law::kTheorem5)
+      throw InputError({path, 0, "controller.law"}, "\"theorem5\" (the pipeline verifies and tunes Theorem 5)",
+                       "\"ism\"");
+  };
+  theorem5(io::load_study_file(p.verify), p.verify);
   const io::StudyFile tuning = io::load_study_file(p.tune);
   if (!tuning.tune) throw InputError({p.tune, 0, "tune"}, "a [tune] section (the pipeline's tune stage)", "none");
+  try {
+    tune::validate_problem(tuning.study, *tuning.tune);
+  } catch (const InputError& e) {
+    throw InputError(p.tune + ": " + e.what());
+  }
   const io::StudyFile mc = io::load_study_file(p.montecarlo);
   if (!mc.montecarlo)
     throw InputError({p.montecarlo, 0, "montecarlo"}, "a [montecarlo] section (the pipeline's montecarlo stage)", "none");
-  io::OutputSet::check(o.out, o.force);
+  theorem5(mc, p.montecarlo);
+  // The folder the pipeline owns: "out/" is out; ".", ".." and "/" are refused (--force would
+  // replace them whole).
+  fs::path out = fs::path(o.out).lexically_normal();
+  if (out.filename().empty()) out = out.parent_path();
+  if (o.out.empty() || out.empty() || out == "." || out == ".." || out.filename() == ".." || out == out.root_path())
+    throw InputError({o.out, 0, "--out"}, "a folder of its own for the pipeline (it replaces it whole)", "'" + o.out + "'");
+  io::OutputSet::check(out.string(), o.force);
 
   // The stages write into a folder beside the output, which replaces it only once all are done.
-  const fs::path out(o.out);
-  const fs::path stage = out.parent_path() / ("." + out.filename().string() + ".pipeline-" + std::to_string(::getpid()));
+  const fs::path parent = fs::absolute(out).parent_path();
+  const std::string tag = "." + out.filename().string() + ".pipeline-" + std::to_string(::getpid());
+  const fs::path stage = parent / tag, old = parent / (tag + ".old");
   std::error_code ec;
   fs::remove_all(stage, ec);
   fs::create_directories(stage);
@@ -260,6 +283,7 @@ int run_pipeline(const PipelineOptions& o) {
     const auto montecarlo = [&](const std::string& sub, std::vector<std::string> sets) {
       MonteCarloOptions m;
       m.common = common(p.montecarlo, sub, std::move(sets));
+      m.resumable = false;  // an interrupted pipeline is run again, not resumed
       m.samples = p.samples;
       m.threads = p.threads;
       return run_montecarlo(m);
@@ -267,7 +291,7 @@ int run_pipeline(const PipelineOptions& o) {
     stages.run("montecarlo, the study's gains (" + p.montecarlo + ", " + std::to_string(p.samples) + " samples)",
                [&] { return montecarlo("montecarlo/paper", {}); });
     stages.run("montecarlo, the tuned gains (the same samples)",
-               [&] { return montecarlo("montecarlo/tuned", io::gain_overrides(tuned.study.gains)); });  // --gains-from
+               [&] { return montecarlo("montecarlo/tuned", io::gain_overrides(tuned.study.gains, tuned.study.law)); });
     stages.run("report", [&] {
       json meta = {{"title", p.title}, {"pipeline", p.path}, {"samples", p.samples}, {"tune_max_time", p.tune_max_time}};
       json times = json::array();
@@ -284,8 +308,10 @@ int run_pipeline(const PipelineOptions& o) {
       return f.code;
     }
   }
-  if (fs::exists(out)) fs::remove_all(out);
+  // The earlier folder steps aside, the new one moves in, then the earlier one goes.
+  if (fs::exists(out)) fs::rename(out, old);
   fs::rename(stage, out);
+  fs::remove_all(old, ec);
   if (!o.quiet) {
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - total_start).count();
     std::fprintf(stderr, "pipeline: done in %.0f s; wrote %s/report.html\n", total, escape_control(out.string()).c_str());

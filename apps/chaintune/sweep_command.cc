@@ -93,7 +93,7 @@ std::vector<std::string> figure_trajectories(const io::SweepFile& s, const std::
   tbb::task_arena arena(s.threads > 0 ? s.threads : tbb::task_arena::automatic);
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, runs.size(), [&](std::size_t j) {
-      if (s.variants[runs[j].variant].model == io::SweepModel::kChains) return;
+      if (s.variants[runs[j].variant].model == io::SweepModel::kChains || InterruptGuard::interrupted()) return;
       sim::Study study = runs[j].study.study;
       const auto periods = static_cast<int>(study.simulation.horizon / study.simulation.control_period);
       study.simulation.log_decimation = std::max(1, periods / kFigureRows);
@@ -267,7 +267,9 @@ int run_sweep(const SweepOptions& o) {
     for (std::size_t j = 0; j < runs.size(); ++j)
       if (!csv[j].empty()) out.write("trajectories/" + std::to_string(j) + ".csv", csv[j]);
   }
+  if (InterruptGuard::interrupted()) throw Interrupted();  // the staging folder is removed
   const std::vector<std::string> figures = draw_sweep(out, s, runs, results);
+  if (InterruptGuard::interrupted()) throw Interrupted();
   std::string md = "# " + s.title + "\n\n";
   std::string h = "<h1>" + html_escape(s.title) + "</h1>\n";
   std::string intro = "Base study `" + s.study + "`, " + std::to_string(runs.size()) + " runs";

@@ -57,45 +57,60 @@ void expect_page_loads(const fs::path& page, std::size_t images) {
 TEST(Studies, EverySweepRunsAndItsRowsAreWhatSimulateGives) {
   const fs::path dir = temp_dir("studies_sweeps");
   struct Case {
-    std::string file;
+    std::string file, set;
     std::size_t runs, images;
   };
-  // Horizon 4 s: a whole number of every swept period, and short.
-  for (const Case& c : {Case{"baselines/sweep.toml", 8, 3}, Case{"sampling/sweep.toml", 96, 1},
-                        Case{"paper/readings.toml", 14, 3}}) {
+  // The baselines and the readings at their full horizon (under a second each); the sampling
+  // sweep at 4 s (a whole number of every swept period).
+  for (const Case& c : {Case{"baselines/sweep.toml", "", 6, 3}, Case{"paper/readings.toml", "", 14, 3},
+                        Case{"sampling/sweep.toml", " --set simulation.horizon=4.0", 96, 1}}) {
     const fs::path out = dir / fs::path(c.file).parent_path().filename();
-    const Result r = run("sweep " + kStudies + c.file + " --set simulation.horizon=4.0 -q --out " + out.string());
+    const Result r = run("sweep " + kStudies + c.file + c.set + " -q --out " + out.string());
     ASSERT_EQ(r.code, 0) << c.file << ": " << r.err;
     const json summary = read_json(out / "summary.json");
-    EXPECT_EQ(summary["runs"].size(), c.runs) << c.file;
+    ASSERT_EQ(summary["runs"].size(), c.runs) << c.file;
     const auto csv = read_csv(out / "runs.csv");
     ASSERT_EQ(csv.size(), c.runs + 1) << c.file;
-    for (std::size_t j = 0; j < c.runs; ++j) {
-      EXPECT_EQ(csv[j + 1][1], summary["runs"][j]["variant"].get<std::string>());
-      EXPECT_EQ(csv[j + 1][summary.contains("axis") ? 3 : 2], summary["runs"][j]["status"].get<std::string>());
-    }
     expect_page_loads(out / "report.html", c.images);
+    if (summary.contains("axis")) continue;
+    // Every closed-loop row is what `chaintune simulate` of the base study with that variant's
+    // overrides gives, number for number.
+    for (std::size_t j = 0; j < c.runs; ++j) {
+      const json& row = summary["runs"][j];
+      const json& variant = summary["variants"][j];
+      if (variant["model"] != "closed_loop") continue;
+      std::string args = "simulate " + summary["study"].get<std::string>();
+      for (const auto& s : summary["set"]) args += " --set '" + s.get<std::string>() + "'";
+      if (!variant["gains_from"].get<std::string>().empty()) args += " --gains-from " + variant["gains_from"].get<std::string>();
+      for (const auto& s : variant["set"]) args += " --set '" + s.get<std::string>() + "'";
+      const fs::path one = dir / (out.filename().string() + "_run" + std::to_string(j));
+      ASSERT_EQ(run(args + " -q --out " + one.string()).code, 0) << args;
+      const json sim = read_json(one / "summary.json");
+      for (const char* k : {"subsystem1", "subsystem2", "overall"})
+        EXPECT_EQ(row["settling_time"][k], sim["settling_time"][k]) << c.file << " row " << j << " " << k;
+      EXPECT_EQ(row["peak_torque"], sim["peak_torque"]) << c.file << " row " << j;
+      EXPECT_EQ(row["itae"][1].get<double>(), sim["subsystems"][1]["itae"].get<double>());
+      // A settling time reached only by a dip is the one whose residual band exceeds the tolerance.
+      for (int i = 0; i < 2; ++i)
+        EXPECT_EQ(row["settled_by_dip"][i].get<bool>(),
+                  !sim["settling_time"][i == 0 ? "subsystem1" : "subsystem2"].is_null() &&
+                      sim["subsystems"][i]["residual_band"].get<double>() > sim["settling_time"]["tolerance"].get<double>());
+    }
   }
-  // The baselines' integral sliding mode row against `simulate` of the same overrides.
-  const fs::path replay = dir / "ism";
-  ASSERT_EQ(run("simulate " + kPaper + " --set 'controller.sub2.l=[1, 2, 3]' --set controller.law=ism "
-                "--set simulation.horizon=4.0 -q --out " + replay.string()).code, 0);
-  const json one = read_json(replay / "summary.json");
-  const json row = read_json(dir / "baselines" / "summary.json")["runs"][3];
-  ASSERT_EQ(row["variant"], "ISM without filter, l2 = (1, 2, 3)");
-  EXPECT_EQ(row["peak_torque"][0].get<double>(), one["peak_torque"][0].get<double>());
-  EXPECT_EQ(row["peak_torque"][1].get<double>(), one["peak_torque"][1].get<double>());
-  EXPECT_EQ(row["itae"][1].get<double>(), one["subsystems"][1]["itae"].get<double>());
+  // The readings' claim columns follow the settling times: reading B's subsystem 1 (5.45 s) meets
+  // the 7 s claim, reading A's (10.66 s) does not.
+  const std::string report = read_file(dir / "paper" / "report.md");
+  EXPECT_NE(report.find("subsystem 1 settles at 5.45 s <= 7 s"), std::string::npos);
+  EXPECT_NE(report.find("subsystem 1 settles at 10.66 s, 3.66 s after the claimed 7 s"), std::string::npos);
   // The sampling sweep says where settling is lost for each of its four variants.
   EXPECT_EQ(read_json(dir / "sampling" / "summary.json")["settling_range"].size(), 4u);
   fs::remove_all(dir);
 }
 
-TEST(Studies, ThePipelineAtATinyBudgetWritesAReportWhoseStagesAgree) {
-  const fs::path dir = temp_dir("studies_pipeline");
+// A pipeline file in `dir` whose tuning study searches a fixed number of evaluations (not a
+// time limit, so the result does not depend on the machine's speed).
+fs::path tiny_pipeline(const fs::path& dir) {
   fs::create_directories(dir);
-  // The tuning study with a search of a fixed number of evaluations (not a time limit, so the
-  // result does not depend on the machine's speed).
   std::string tuning = read_file(kStudies + "tuning/study.toml");
   tuning = std::regex_replace(tuning, std::regex("global_evaluations = [0-9]+"), "global_evaluations = 14");
   tuning = std::regex_replace(tuning, std::regex("local_algorithm = \"[a-z_]+\""), "local_algorithm = \"none\"");
@@ -105,9 +120,19 @@ TEST(Studies, ThePipelineAtATinyBudgetWritesAReportWhoseStagesAgree) {
   std::ofstream(dir / "pipeline.toml") << "[pipeline]\nverify = \"" << kPaper << "\"\ntune = \"tuning.toml\"\n"
                                        << "montecarlo = \"" << kStudies << "robustness/study.toml\"\n"
                                        << "tune_max_time = 600.0\nsamples = 12\n";
+  return dir / "pipeline.toml";
+}
+
+TEST(Studies, ThePipelineAtATinyBudgetWritesAReportWhoseStagesAgree) {
+  const fs::path dir = temp_dir("studies_pipeline");
+  const fs::path pipeline = tiny_pipeline(dir);
   const fs::path out = dir / "flagship";
-  const Result r = run("pipeline " + (dir / "pipeline.toml").string() + " --out " + out.string());
+  // Over an earlier folder (--force), named with a trailing slash.
+  fs::create_directories(out);
+  std::ofstream(out / "earlier.txt") << "x";
+  const Result r = run("pipeline " + pipeline.string() + " --force --out " + out.string() + "/");
   ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(out / "earlier.txt"));  // the pipeline's folder is replaced whole
   for (int stage = 1; stage <= 6; ++stage)  // progress names each stage
     EXPECT_NE(r.err.find("stage " + std::to_string(stage) + " of 6"), std::string::npos) << r.err;
   const json summary = read_json(out / "summary.json");
@@ -157,15 +182,47 @@ TEST(Studies, ThePipelineAtATinyBudgetWritesAReportWhoseStagesAgree) {
   fs::remove_all(dir);
 }
 
+TEST(Studies, AnInterruptedPipelineLeavesTheEarlierFolderAsItWas) {
+  const fs::path dir = temp_dir("studies_pipeline_int");
+  const fs::path pipeline = tiny_pipeline(dir);
+  const fs::path out = dir / "flagship";
+  fs::create_directories(out);
+  std::ofstream(out / "earlier.txt") << "x";
+  const fs::path code = dir / "code";
+  // SIGINT two seconds in (during verify or tune): exit 130, nothing of the run left.
+  const std::string cmd = "bash -c '" + kBinary + " pipeline " + pipeline.string() + " --force -q --out " + out.string() +
+                          " >/dev/null 2>&1 & pid=$!; sleep 2; kill -INT $pid; wait $pid; echo $? > " + code.string() + "'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(read_file(code), "130\n");
+  EXPECT_EQ(read_file(out / "earlier.txt"), "x");
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(out)) names.push_back(e.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"earlier.txt"});
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".pipeline"), std::string::npos) << e.path();
+  // "." is not a folder the pipeline may replace.
+  const Result r = run("pipeline " + pipeline.string() + " --force --out .");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--out: expected a folder of its own"), std::string::npos) << r.err;
+  fs::remove_all(dir);
+}
+
 TEST(Studies, ThePipelineRefusesBadInputBeforeWritingAnything) {
   const fs::path dir = temp_dir("studies_pipeline_bad");
   fs::create_directories(dir);
   std::ofstream(dir / "p.toml") << "[pipeline]\nverify = \"" << kPaper << "\"\ntune = \"" << kPaper
                                 << "\"\nmontecarlo = \"" << kStudies << "robustness/study.toml\"\n";
-  const Result r = run("pipeline " + (dir / "p.toml").string() + " --out " + (dir / "out").string());
+  Result r = run("pipeline " + (dir / "p.toml").string() + " --out " + (dir / "out").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("tune: expected a [tune] section"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out"));
+  // An --out below a file is refused before any stage runs.
+  std::ofstream(dir / "p.toml") << "[pipeline]\nverify = \"" << kPaper << "\"\ntune = \"" << kStudies
+                                << "tuning/study.toml\"\nmontecarlo = \"" << kStudies << "robustness/study.toml\"\n";
+  std::ofstream(dir / "file") << "x";
+  r = run("pipeline " + (dir / "p.toml").string() + " --out " + (dir / "file" / "sub").string());
+  EXPECT_EQ(r.code, 2);  // an --out below a file
+  EXPECT_NE(r.err.find("--out: expected a folder that can be created"), std::string::npos) << r.err;
   fs::remove_all(dir);
 }
 

@@ -36,8 +36,18 @@ TEST(IntegralSlidingMode, SlidesOnTheIntegralSurfaceFromTheStart) {
   ASSERT_FALSE(r.diverged);
   const double theta = s.simulation.control_period;
   const double bound1 = theta * (s.gains.sub1.K() + 0.3) + theta * theta * 0.05 / 2.0;
-  double max_h1 = 0.0;
-  for (const auto& row : log.rows) max_h1 = std::max(max_h1, std::fabs(row.u.eps1));
+  double max_h1 = 0.0, integral_v = 0.0;
+  for (const auto& row : log.rows) {
+    max_h1 = std::max(max_h1, std::fabs(row.u.eps1));
+    // h_1 rebuilt from the logged states: ut1(t_k) - ut1(0) - sum of theta v_2 over the periods
+    // before, with v_2 = tau1h the nominal part the controller held.
+    // (The final row repeats the last held output: no sample is taken at T.)
+    const double h = row.z.ut1 - log.rows.front().z.ut1 - integral_v;
+    if (row.t < s.simulation.horizon) {
+      EXPECT_NEAR(row.u.eps1, h, 1e-9) << "t = " << row.t;
+    }
+    integral_v += theta * row.u.tau1h;
+  }
   EXPECT_LE(max_h1, bound1 * (1.0 + 1e-9));
   EXPECT_GT(max_h1, 0.25 * bound1);  // it does switch at the sampling rate
 }

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "chaintune/core/error.h"
 #include "chaintune/io/pipeline.h"
@@ -56,6 +57,21 @@ TEST(SweepFile, BadSweepsAreRefusedNamingFileLineAndKey) {
   // An axis value the loader refuses names the value.
   expect_sweep_error("[sweep.axis]\nkey = \"simulation.control_period\"\nvalues = [0.001, -1.0]\n",
                      {"at simulation.control_period = -1.0", "expected a finite number > 0"});
+  expect_sweep_error("[[sweep.variant]]\nname = \"a\"\n[[sweep.variant]]\nname = \"a\"\n",
+                     {"bad.toml:6: sweep.variant[1].name", "a name no other variant has"});
+  expect_sweep_error("[[sweep.variant]]\nname = \"a\"\ngains_from = \"nowhere.toml\"\n",
+                     {"sweep.variant[0].name: expected gains_from: an existing study file"});
+  {
+    const std::string path = write_sweep("nostudy", "");
+    std::ofstream(path) << "[sweep]\nstudy = \"missing.toml\"\n";
+    try {
+      (void)load_sweep(path);
+      FAIL();
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("nostudy.toml:2: sweep.study: expected an existing study file"), std::string::npos)
+          << e.what();
+    }
+  }
   try {
     (void)load_sweep(kSource + "/studies/paper/study.toml");
     FAIL();
@@ -80,23 +96,24 @@ TEST(SweepFile, RunsAreVariantMajorWithEveryOverrideApplied) {
     const sim::Study& st = runs[j].study.study;
     EXPECT_EQ(st.simulation.control_period, s.axis->numbers[j % 3]);
     EXPECT_EQ(st.simulation.horizon, 8.0);  // the command line's override reaches every run
-    // The file's overrides come after the variant's: the file's tolerance wins.
-    EXPECT_EQ(st.metrics.tolerance, 0.02);
+    // The sweep's set is every run's default; a variant's own value wins.
+    EXPECT_EQ(st.metrics.tolerance, j < 3 ? 0.02 : 0.5);
     EXPECT_EQ(st.law, j < 3 ? control::Law::kTheorem5 : control::Law::kIntegralSlidingMode);
   }
 }
 
-SweepResult result(const std::string& status, double residual, double tol = 0.01) {
+SweepResult result(const std::string& status, double residual, double settling = 10.0) {
   SweepResult r;
   r.status = status;
   r.residual = {0.0, residual};
-  r.tolerance = tol;
+  r.tolerance = 0.01;
+  if (status == "settled") r.settling = {1.0, settling}, r.overall = settling;
   return r;
 }
 
 TEST(SweepFile, SettlingIsLostAtTheFirstRunOutsideTheBand) {
   SweepFile s;
-  s.variants = {{"a", {}, SweepModel::kClosedLoop}, {"b", {}, SweepModel::kClosedLoop}};
+  s.variants = {{"a", "", {}, SweepModel::kClosedLoop}, {"b", "", {}, SweepModel::kClosedLoop}};
   s.axis = SweepAxis{"simulation.control_period", {"1", "2", "3", "4"}, {1, 2, 3, 4}, false, ""};
   std::vector<SweepRun> runs(8);
   for (std::size_t j = 0; j < 8; ++j) {
@@ -110,10 +127,20 @@ TEST(SweepFile, SettlingIsLostAtTheFirstRunOutsideTheBand) {
                                             result("settled", 0.001), result("settled", 0.03),
                                             result("settled", 0.001), result("settled", 0.001)};
   const auto r = settling_ranges(s, runs, results);
+  EXPECT_TRUE(results[5].by_dip(1));
   EXPECT_EQ(r[0].settles_up_to, 1u);
   EXPECT_EQ(r[0].lost_from, 2u);
   EXPECT_EQ(r[1].settles_up_to, 0u);
   EXPECT_EQ(r[1].lost_from, 1u);
+  // Settling within 10% of the first value's: a up to 1 (lost at 2), b only at 0 (a dip at 1).
+  EXPECT_EQ(r[0].unchanged_up_to, 1u);
+  EXPECT_EQ(r[1].unchanged_up_to, 0u);
+  // A run that settles, inside the band, but three times slower ends the unchanged range.
+  std::vector<SweepResult> slower = results;
+  slower[1] = result("settled", 0.001, 30.0);
+  const auto q = settling_ranges(s, runs, slower);
+  EXPECT_EQ(q[0].unchanged_up_to, 0u);
+  EXPECT_EQ(q[0].settles_up_to, 1u);
   // The CSV has a row per run, the axis value in its own column.
   const std::string csv = sweep_csv(s, runs, results);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 9);
@@ -156,6 +183,27 @@ TEST(GainOverrides, CarryTheGainsOfOneStudyToAnotherExactly) {
   control::Theorem5Gains pq = control::Theorem5Gains::paper();
   pq.set_pq(3, 5);
   EXPECT_EQ(load_study(kSource + "/studies/tuning/study.toml", gain_overrides(pq)).gains.q(), 5);
+}
+
+TEST(SweepFile, AVariantRunsTheGainsOfAnotherStudy) {
+  // gains_from = the committed tuned study: the run has its gains and law, and the variant's
+  // own set still comes after.
+  const std::string tuned = kSource + "/results/tuning/tuned.toml";
+  const std::string path = write_sweep("gains", "[[sweep.variant]]\nname = \"tuned\"\ngains_from = \"" + tuned +
+                                                    "\"\n[[sweep.variant]]\nname = \"tuned, ism\"\ngains_from = \"" +
+                                                    tuned + "\"\nset = ['controller.law=\"ism\"']\n");
+  const auto runs = sweep_runs(load_sweep(path));
+  const sim::Study t = load_study(tuned);
+  ASSERT_EQ(runs.size(), 2u);
+  for (const auto& r : runs) {
+    EXPECT_EQ(r.study.study.gains.k(), t.gains.k());
+    EXPECT_EQ(r.study.study.gains.sub2.l, t.gains.sub2.l);
+  }
+  EXPECT_EQ(runs[0].study.study.law, control::Law::kTheorem5);
+  EXPECT_EQ(runs[1].study.study.law, control::Law::kIntegralSlidingMode);
+  // The law travels with the gains.
+  const auto o = gain_overrides(t.gains, control::Law::kIntegralSlidingMode);
+  EXPECT_EQ(o.front(), "controller.law=\"ism\"");
 }
 
 TEST(PipelineFile, LoadsTheFlagshipAndRefusesBadBudgets) {

@@ -24,7 +24,20 @@ namespace fs = std::filesystem;
 void OutputSet::check(const std::string& dir, bool force) {
   if (dir.empty()) throw InputError("--out: expected a folder path, got an empty string");
   std::error_code ec;
-  if (!fs::exists(dir, ec)) return;
+  if (!fs::exists(dir, ec)) {
+    // The folder will be created: its nearest existing ancestor must be a folder.
+    for (fs::path up = fs::absolute(fs::path(dir)).lexically_normal().parent_path(); !up.empty();
+         up = up.parent_path()) {
+      if (!fs::exists(up, ec)) {
+        if (up == up.parent_path()) break;
+        continue;
+      }
+      if (!fs::is_directory(up, ec))
+        throw InputError({dir, 0, "--out"}, "a folder that can be created", "'" + up.string() + "' is a file");
+      break;
+    }
+    return;
+  }
   if (!fs::is_directory(dir, ec))
     throw InputError({dir, 0, "--out"}, "a folder", "an existing file");
   if (!force && !fs::is_empty(dir, ec))

@@ -661,6 +661,11 @@ sim::Study parse_study(std::string_view text, const std::string& name,
   return parse_study_file(text, name, overrides, base_dir).study;
 }
 
+std::vector<std::string> gain_overrides_from(const std::string& study_path) {
+  const sim::Study s = load_study(study_path);
+  return gain_overrides(s.gains, s.law);
+}
+
 sim::Study load_study(const std::string& path, const std::vector<std::string>& overrides) {
   return load_study_file(path, overrides).study;
 }

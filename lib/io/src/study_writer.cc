@@ -241,8 +241,9 @@ std::string resolved_study_toml(const StudyFile& file) {
   return out.str();
 }
 
-std::vector<std::string> gain_overrides(const control::Theorem5Gains& g) {
-  std::vector<std::string> out;
+std::vector<std::string> gain_overrides(const control::Theorem5Gains& g, control::Law law) {
+  std::vector<std::string> out = {std::string("controller.law=") +
+                                   (law == control::Law::kIntegralSlidingMode ? "\"ism\"" : "\"theorem5\"")};
   if (g.has_pq()) {
     out.push_back("controller.p=" + std::to_string(g.p()));
     out.push_back("controller.q=" + std::to_string(g.q()));

@@ -72,6 +72,7 @@ SweepVariant read_variant(TableReader r) {
   if (v.name.empty()) throw InputError(r.where("name"), "a name for the variant", "none");
   if (v.name.find_first_of("\"\n\r") != std::string::npos)
     throw InputError(r.where("name"), "a name without double quotes or line breaks", "\"" + escape_control(v.name) + "\"");
+  v.gains_from = r.string("gains_from", "");
   v.set = r.strings("set", {}, true);
   v.model = r.choice("model", "closed_loop", {"closed_loop", "chains"}) == "chains" ? SweepModel::kChains
                                                                                    : SweepModel::kClosedLoop;
@@ -145,10 +146,25 @@ SweepFile load_sweep(const std::string& path, const std::vector<std::string>& ov
   s.study = fs::path(study).is_absolute() || base.empty() ? study : (base / study).lexically_normal().string();
   s.title = r.string("title", fs::path(path).parent_path().filename().string());
   s.note = r.string("note", "");
+  std::error_code ec;
+  if (!fs::is_regular_file(s.study, ec))
+    throw InputError(r.where("study"), "an existing study file", "'" + escape_control(s.study) + "'");
   s.set = r.strings("set", {}, true);
-  for (const auto& o : overrides) s.set.push_back(o);
-  for (TableReader& v : r.tables("variant")) s.variants.push_back(read_variant(std::move(v)));
-  if (s.variants.empty()) s.variants.push_back({"study", {}, SweepModel::kClosedLoop});
+  s.command_set = overrides;
+  for (TableReader& v : r.tables("variant")) {
+    const SourceLocation at = v.where("name");
+    SweepVariant variant = read_variant(std::move(v));
+    for (const auto& other : s.variants)
+      if (other.name == variant.name) throw InputError(at, "a name no other variant has", "\"" + variant.name + "\" twice");
+    if (!variant.gains_from.empty()) {
+      const fs::path g(variant.gains_from);
+      variant.gains_from = g.is_absolute() || base.empty() ? g.string() : (base / g).lexically_normal().string();
+      if (!fs::is_regular_file(variant.gains_from, ec))
+        throw InputError(at, "gains_from: an existing study file", "'" + escape_control(variant.gains_from) + "'");
+    }
+    s.variants.push_back(std::move(variant));
+  }
+  if (s.variants.empty()) s.variants.push_back({"study", "", {}, SweepModel::kClosedLoop});
   if (r.has("axis")) s.axis = read_axis(r.table("axis"));
   if (auto c = r.optional_numbers("claim", 2, Range::positive())) s.claim = {(*c)[0], (*c)[1]};
   s.threads = static_cast<int>(r.integer("threads", 0, 0, 4096));
@@ -164,12 +180,14 @@ std::vector<SweepRun> sweep_runs(const SweepFile& s) {
       SweepRun run;
       run.variant = v;
       if (s.axis) run.point = p;
-      // The file's overrides, then the variant's, then the axis value.
-      std::vector<std::string> set;
+      // The sweep's defaults, the variant's gains and overrides, the axis value, the command line.
       const auto& variant = s.variants[v];
+      std::vector<std::string> set = s.set;
+      if (!variant.gains_from.empty())
+        for (auto& o : gain_overrides_from(variant.gains_from)) set.push_back(std::move(o));
       set.insert(set.end(), variant.set.begin(), variant.set.end());
       if (s.axis) set.push_back(s.axis->key + "=" + s.axis->values[p]);
-      set.insert(set.end(), s.set.begin(), s.set.end());
+      set.insert(set.end(), s.command_set.begin(), s.command_set.end());
       try {
         run.study = load_study_file(s.study, set);
       } catch (const InputError& e) {
@@ -233,7 +251,19 @@ std::vector<SettlingRange> settling_ranges(const SweepFile& s, const std::vector
                                            const std::vector<SweepResult>& results) {
   std::vector<SettlingRange> out(s.variants.size());
   if (!s.axis) return out;
-  std::vector<bool> lost(s.variants.size(), false);
+  std::vector<bool> lost(s.variants.size(), false), slowed(s.variants.size(), false);
+  std::vector<std::optional<double>> first(s.variants.size());
+  for (std::size_t j = 0; j < runs.size(); ++j) {
+    const std::size_t v = runs[j].variant;
+    const auto& t = results[j].overall;
+    if (*runs[j].point == 0) first[v] = t;
+    if (slowed[v]) continue;
+    if (t && first[v] && *t <= 1.1 * *first[v] && !results[j].by_dip(0) && !results[j].by_dip(1)) {
+      out[v].unchanged_up_to = runs[j].point;
+    } else {
+      slowed[v] = true;
+    }
+  }
   for (std::size_t j = 0; j < runs.size(); ++j) {
     SettlingRange& range = out[runs[j].variant];
     if (lost[runs[j].variant]) continue;
@@ -241,7 +271,7 @@ std::vector<SettlingRange> settling_ranges(const SweepFile& s, const std::vector
     // only in the last part of the horizon, by a dip of its chattering, has not settled in the
     // sense a designer needs.
     const SweepResult& r = results[j];
-    const bool holds = r.status == "settled" && !(std::max(r.residual[0], r.residual[1]) > r.tolerance);
+    const bool holds = r.status == "settled" && !r.by_dip(0) && !r.by_dip(1);
     if (holds) {
       range.settles_up_to = runs[j].point;
     } else {
@@ -255,13 +285,14 @@ std::vector<SettlingRange> settling_ranges(const SweepFile& s, const std::vector
 std::string sweep_csv(const SweepFile& s, const std::vector<SweepRun>& runs, const std::vector<SweepResult>& results) {
   std::string out = "index,variant";
   if (s.axis) out += "," + s.axis->key;
-  out += ",status,settling_time_1,settling_time_2,settling_time,peak_tau1,peak_tau2,tv_per_s_1,tv_per_s_2,"
-         "residual_band_1,residual_band_2,energy_1,energy_2,itae_1,itae_2\n";
+  out += ",status,tolerance,settling_time_1,settling_time_2,settling_time,by_dip_1,by_dip_2,peak_tau1,peak_tau2,"
+         "tv_per_s_1,tv_per_s_2,residual_band_1,residual_band_2,energy_1,energy_2,itae_1,itae_2\n";
   for (std::size_t j = 0; j < runs.size(); ++j) {
     const SweepResult& r = results[j];
     out += std::to_string(j) + ",\"" + s.variants[runs[j].variant].name + "\"";
     if (s.axis) out += "," + axis_value(s, runs[j]);
-    out += "," + r.status + "," + cell(r.settling[0]) + "," + cell(r.settling[1]) + "," + cell(r.overall);
+    out += "," + r.status + "," + cell(r.tolerance) + "," + cell(r.settling[0]) + "," + cell(r.settling[1]) + "," +
+           cell(r.overall) + (r.by_dip(0) ? ",1" : ",0") + (r.by_dip(1) ? ",1" : ",0");
     for (const auto* a : {&r.peak, &r.tv_rate, &r.residual, &r.energy, &r.itae})
       for (double x : *a) out.append(",").append(cell(x));
     out += "\n";
@@ -278,6 +309,7 @@ nlohmann::json sweep_json(const SweepFile& s, const std::vector<SweepRun>& runs,
   j["study"] = s.study;
   j["title"] = s.title;
   j["set"] = s.set;
+  j["command_set"] = s.command_set;
   j["claim"] = {opt(s.claim[0]), opt(s.claim[1])};
   if (!runs.empty()) {
     j["tolerance"] = results.front().tolerance;
@@ -285,20 +317,23 @@ nlohmann::json sweep_json(const SweepFile& s, const std::vector<SweepRun>& runs,
   }
   json variants = json::array();
   for (const auto& v : s.variants)
-    variants.push_back({{"name", v.name}, {"set", v.set}, {"model", v.model == SweepModel::kChains ? "chains" : "closed_loop"}});
+    variants.push_back({{"name", v.name}, {"gains_from", v.gains_from}, {"set", v.set},
+                        {"model", v.model == SweepModel::kChains ? "chains" : "closed_loop"}});
   j["variants"] = variants;
   if (s.axis) {
     j["axis"] = {{"key", s.axis->key}, {"values", s.axis->values}, {"log", s.axis->log}};
     json ranges = json::array();
     for (const auto& r : settling_ranges(s, runs, results))
       ranges.push_back({{"settles_up_to", r.settles_up_to ? json(s.axis->values[*r.settles_up_to]) : json(nullptr)},
-                        {"lost_from", r.lost_from ? json(s.axis->values[*r.lost_from]) : json(nullptr)}});
+                        {"lost_from", r.lost_from ? json(s.axis->values[*r.lost_from]) : json(nullptr)},
+                        {"unchanged_up_to", r.unchanged_up_to ? json(s.axis->values[*r.unchanged_up_to]) : json(nullptr)}});
     j["settling_range"] = ranges;
   }
   json rows = json::array();
   for (std::size_t k = 0; k < runs.size(); ++k) {
     const SweepResult& r = results[k];
     json row = {{"index", k}, {"variant", s.variants[runs[k].variant].name}, {"status", r.status},
+                {"tolerance", r.tolerance}, {"settled_by_dip", {r.by_dip(0), r.by_dip(1)}},
                 {"settling_time", {{"subsystem1", opt(r.settling[0])}, {"subsystem2", opt(r.settling[1])}, {"overall", opt(r.overall)}}},
                 {"peak_torque", {num(r.peak[0]), num(r.peak[1])}},
                 {"torque_variation_per_s", {num(r.tv_rate[0]), num(r.tv_rate[1])}},
@@ -322,12 +357,12 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
   // A settling time whose run ends with a residual band above the tolerance was reached by a
   // dip of the chattering into the band near the end: marked, not hidden.
   const auto settled = [](const SweepResult& r, std::size_t i) {
-    return seconds(r.settling[i]) + (r.settling[i] && r.residual[i] > r.tolerance ? " (*)" : "");
+    return seconds(r.settling[i]) + (r.by_dip(i) ? " (*)" : "");
   };
   const auto metric_cells = [&settled](const SweepResult& r) {
     return std::vector<std::string>{
         r.status == "not_settled" ? "not settled" : r.status, settled(r, 0), settled(r, 1),
-        seconds(r.overall) + (r.overall && std::max(r.residual[0], r.residual[1]) > r.tolerance ? " (*)" : ""),
+        seconds(r.overall) + (r.by_dip(0) || r.by_dip(1) ? " (*)" : ""),
         general(r.peak[0]) + ", " + general(r.peak[1]),
         general(r.tv_rate[0]) + ", " + general(r.tv_rate[1]), general(r.residual[0]) + ", " + general(r.residual[1]),
         general(r.energy[0]) + ", " + general(r.energy[1])};
@@ -336,7 +371,8 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
     ReportTable t;
     t.caption = "Settling times to |z|_inf <= tolerance, peak torques, chattering (total variation of the applied "
                 "torque per second), residual band (max |z|_inf over the last 10% of the horizon) and energy "
-                "(int tau^2 dt). \"-\" = not measured (the chains alone have no torque history). (*) = entered the band "
+                "(int tau^2 dt). \"-\" = not measured: the chains alone (the continuous law by RK4 at the control period, no "
+                "sampling, no filter) have no torque history, and their peak is max |u| of the chain. (*) = entered the band "
                 "only near the end, by a dip of its chattering: the residual band exceeds the tolerance.";
     t.header = {"#", "variant"};
     t.header.insert(t.header.end(), metrics.begin(), metrics.end());
@@ -371,9 +407,11 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
                  ": the last value up to which every run of the variant settles and stays inside the band over the "
                  "residual window (the last 10% of the horizon), and the first at which one does not (in the order of "
                  "the axis). A run whose chattering only dips into the band near the end counts as lost there.";
-  lost.header = {"variant", "settles at every value up to", "first value that does not settle"};
+  lost.header = {"variant", "settling time within 10% of the first value's, up to", "settles inside the band up to",
+                 "first value that does not"};
   for (std::size_t v = 0; v < s.variants.size(); ++v)
     lost.rows.push_back({s.variants[v].name,
+                         ranges[v].unchanged_up_to ? s.axis->values[*ranges[v].unchanged_up_to] : "none",
                          ranges[v].settles_up_to ? s.axis->values[*ranges[v].settles_up_to] : "none",
                          ranges[v].lost_from ? s.axis->values[*ranges[v].lost_from] : "none (settles everywhere)"});
   out.push_back(std::move(lost));

@@ -59,10 +59,15 @@ class StudyTemplate {
                                      const std::vector<std::string>& overrides = {},
                                      const std::string& base_dir = ".");
 
-// The gains as `--set` overrides (controller.k or p, q, and every key of controller.sub1/sub2),
-// which give any study exactly these gains: how a design found on one study (the tuner's) is
-// run on another (a Monte Carlo study of the same scenario).
-[[nodiscard]] std::vector<std::string> gain_overrides(const control::Theorem5Gains& gains);
+// The gains and the law as `--set` overrides (controller.law, controller.k or p, q, and every key
+// of controller.sub1/sub2), which give a study these gains: how a design found on one study (the
+// tuner's) is run on another (a Monte Carlo study of the same scenario). Beta is written when the
+// gains give it explicitly; a beta the other study gives explicitly stays (there is no override
+// that removes a key), so carry gains between studies whose beta follows (7), or give it.
+[[nodiscard]] std::vector<std::string> gain_overrides(const control::Theorem5Gains& gains,
+                                                      control::Law law = control::Law::kTheorem5);
+// The same from a study file: its gains and law.
+[[nodiscard]] std::vector<std::string> gain_overrides_from(const std::string& study_path);
 
 // The study as TOML with every key written out; load_study of it gives the same study.
 [[nodiscard]] std::string resolved_study_toml(const StudyFile& file);

@@ -23,6 +23,7 @@ enum class SweepModel {
 
 struct SweepVariant {
   std::string name;
+  std::string gains_from;        // a study whose gains and law the variant runs (before `set`)
   std::vector<std::string> set;  // key=value overrides
   SweepModel model = SweepModel::kClosedLoop;
 };
@@ -39,7 +40,8 @@ struct SweepFile {
   std::string path;   // the sweep file
   std::string study;  // the base study, resolved against the sweep file's folder
   std::string title, note;
-  std::vector<std::string> set;  // overrides of every run (the file's, then the command line's)
+  std::vector<std::string> set;          // the file's overrides of every run (defaults)
+  std::vector<std::string> command_set;  // the command line's (--gains-from, --set): applied last
   std::vector<SweepVariant> variants;
   std::optional<SweepAxis> axis;
   // Settling times a publication claims per subsystem (s), compared in the report.
@@ -58,7 +60,9 @@ struct SweepRun {
   StudyFile study;  // loaded and validated as a study file would be
 };
 
-// Every run's study, variant-major, in the order of the file. Throws InputError naming the
+// Every run's study, variant-major, in the order of the file. A run's overrides, later ones
+// winning: the sweep's `set` (defaults of every run), the variant's `gains_from` and `set`, the
+// axis value, then the command line's (which apply to every run). Throws InputError naming the
 // sweep file, the variant and the key when a run's overrides make a study the loader refuses.
 [[nodiscard]] std::vector<SweepRun> sweep_runs(const SweepFile& sweep);
 
@@ -70,6 +74,9 @@ struct SweepResult {
   std::array<double, 2> peak{}, tv_rate{}, residual{}, energy{}, itae{};  // NaN = not measured
   std::optional<double> diverged_at;
   double tolerance = 0.0, horizon = 0.0;
+  // Per subsystem: settled, but the residual band exceeds the tolerance (the band was entered
+  // only near the end, by a dip of the chattering). Always false for the chains alone.
+  [[nodiscard]] bool by_dip(std::size_t i) const { return settling[i] && residual[i] > tolerance; }
 };
 
 [[nodiscard]] SweepResult sweep_result(const sim::Study& study, const sim::RunSummary& run);
@@ -83,6 +90,9 @@ struct SweepResult {
 struct SettlingRange {
   std::optional<std::size_t> settles_up_to;  // index into the axis values
   std::optional<std::size_t> lost_from;
+  // The last value up to which every run settles within 10% of the first value's settling time
+  // (the practical range: beyond it settling is much slower, or lost).
+  std::optional<std::size_t> unchanged_up_to;
 };
 [[nodiscard]] std::vector<SettlingRange> settling_ranges(const SweepFile& sweep,
                                                          const std::vector<SweepRun>& runs,
