@@ -35,6 +35,7 @@ int run_simulate(const CommonOptions& o);
 struct VerifyOptions {
   CommonOptions common;
   bool strict = false;  // --strict: exit 3 when the verdict fails
+  std::string name;     // the study's name in the reports (default: the STUDY path)
 };
 // Exit code 3 of `verify --strict` when the verdict fails.
 constexpr int kExitVerdictFailed = 3;

@@ -278,6 +278,7 @@ int run_pipeline(const PipelineOptions& o) {
     stages.run("verify the tuned gains (tune/tuned.toml)", [&] {
       VerifyOptions v;
       v.common = common((stage / "tune" / "tuned.toml").string(), "verify_tuned");
+      v.name = (out / "tune" / "tuned.toml").string();  // where it will be, not the working folder
       return run_verify(v);
     });
     const auto montecarlo = [&](const std::string& sub, std::vector<std::string> sets) {

@@ -28,8 +28,9 @@ int run_verify(const VerifyOptions& o) {
   std::fputs(io::verify_text(v).c_str(), stdout);
   if (o.common.out_given) {
     io::OutputSet out(o.common.out);
-    out.write("verify.md", io::verify_markdown(v, o.common.study));
-    out.write("verify.json", io::verify_json(v, o.common.study).dump(2) + "\n");  // last: the marker
+    const std::string& name = o.name.empty() ? o.common.study : o.name;
+    out.write("verify.md", io::verify_markdown(v, name));
+    out.write("verify.json", io::verify_json(v, name).dump(2) + "\n");  // last: the marker
     out.commit();
     if (!o.common.quiet)
       std::fprintf(stderr, "wrote %s/{verify.json,verify.md}\n", escape_control(out.path()).c_str());
