@@ -131,9 +131,10 @@ std::vector<std::string> draw_sweep(io::OutputSet& out, const io::SweepFile& s, 
       // Long names make the bars unreadable: then the run's number in the table (column #).
       const std::string label = long_names ? std::to_string(j + 1) : s.variants[runs[j].variant].name;
       // Tab-separated: names may hold commas.
-      f.buffer() += std::to_string(j) + "\t" + label + "\t" + num(r.settling[0].value_or(horizon)) + "\t" +
-                    (r.settling[0] ? "1" : "0") + "\t" + num(r.settling[1].value_or(horizon)) + "\t" +
-                    (r.settling[1] ? "1" : "0") + "\n";
+      // State per subsystem: 0 not settled, 1 settled, 2 settled only by a dip into the band.
+      const auto state = [&r](std::size_t i) { return !r.settling[i] ? "0" : (r.by_dip(i) ? "2" : "1"); };
+      f.buffer() += std::to_string(j) + "\t" + label + "\t" + num(r.settling[0].value_or(horizon)) + "\t" + state(0) +
+                    "\t" + num(r.settling[1].value_or(horizon)) + "\t" + state(1) + "\n";
     }
     f.close();
   }
@@ -147,16 +148,18 @@ std::vector<std::string> draw_sweep(io::OutputSet& out, const io::SweepFile& s, 
     const int height = 420 + 12 * static_cast<int>(runs.size());
     gp += "set terminal pngcairo size 1100," + std::to_string(std::min(height, 900)) + " font ',10'\n";
     gp += "set datafile separator \"\\t\"\nset output " + quoted(out.staging_path("settling.png")) + "\n" + claims +
-          "set title 'Settling time per subsystem (hatched, at the horizon = not settled within " + num(horizon) + " s)" +
-          (long_names ? "; runs numbered as in the table" : "") + "' noenhanced\n"
-          "set xlabel '" + (long_names ? "run (#)" : "") + "'\n"
+          "set title 'Settling time per subsystem. Hatched, at the horizon: not settled within " + num(horizon) +
+          " s. Pale: entered the band only near the end, by a dip' noenhanced font ',9'\n"
+          "set xlabel '" + (long_names ? "run (# in the table)" : "") + "'\n"
           "set style fill solid 0.7 border -1\nset boxwidth 0.38\nset ylabel 'settling time (s)'\nset yrange [0:" +
           num(1.08 * horizon) + "]\nset xtics rotate by 30 right noenhanced font ',8'\nset key outside top center horizontal\n"
           "set lmargin 16\nset rmargin 4\n" + (long_names ? "" : "set bmargin 11\n") +
           "plot " + quoted(bars) + " using ($1-0.2):($4 == 1 ? $3 : 1/0):xtic(2) with boxes lc '#1f77b4' title 'subsystem 1', "
           "'' using ($1-0.2):($4 == 0 ? $3 : 1/0) with boxes fs pattern 4 lc '#1f77b4' notitle, "
+          "'' using ($1-0.2):($4 == 2 ? $3 : 1/0) with boxes fs transparent solid 0.25 lc '#1f77b4' notitle, "
           "'' using ($1+0.2):($6 == 1 ? $5 : 1/0) with boxes lc '#d62728' title 'subsystem 2', "
-          "'' using ($1+0.2):($6 == 0 ? $5 : 1/0) with boxes fs pattern 4 lc '#d62728' notitle\n"
+          "'' using ($1+0.2):($6 == 0 ? $5 : 1/0) with boxes fs pattern 4 lc '#d62728' notitle, "
+          "'' using ($1+0.2):($6 == 2 ? $5 : 1/0) with boxes fs transparent solid 0.25 lc '#d62728' notitle\n"
           "unset arrow\nunset label\nset xtics norotate font ',10'\nset autoscale y\nset key outside right top vertical\n"
           "set datafile separator ','\nset ylabel ''\nset xlabel ''\nunset lmargin\nunset bmargin\nunset rmargin\n";
     figures.push_back("settling.png");
@@ -272,28 +275,44 @@ int run_sweep(const SweepOptions& o) {
   if (InterruptGuard::interrupted()) throw Interrupted();
   std::string md = "# " + s.title + "\n\n";
   std::string h = "<h1>" + html_escape(s.title) + "</h1>\n";
+  // Text with `code` spans, for report.md as written and for report.html with <code>.
+  const auto to_html = [](const std::string& text) {
+    std::string out;
+    bool open = false;
+    for (char ch : html_escape(text)) {
+      if (ch == '`') {
+        out += open ? "</code>" : "<code>";
+        open = !open;
+      } else {
+        out += ch;
+      }
+    }
+    return open ? out + "</code>" : out;
+  };
   std::string intro = "Base study `" + s.study + "`, " + std::to_string(runs.size()) + " runs";
   if (!s.set.empty()) {
     intro += "; every run with";
     for (const auto& x : s.set) intro += " `" + x + "`";
   }
   intro += ". Tolerance " + format_number(results.empty() ? 0.0 : results.front().tolerance) +
-           " on |z|_inf, horizon " + format_number(results.empty() ? 0.0 : results.front().horizon) +
+           " on |z|_inf (unless a variant sets another), horizon " +
+           format_number(results.empty() ? 0.0 : results.front().horizon) +
            " s. \"not settled\" = not within the horizon (never the horizon itself).";
   md += intro + "\n\n";
-  h += "<p>" + html_escape(intro) + "</p>\n";
+  h += "<p>" + to_html(intro) + "</p>\n";
   if (!s.note.empty()) {
     md += s.note + "\n\n";
-    h += "<p>" + html_escape(s.note) + "</p>\n";
+    h += "<p>" + to_html(s.note) + "</p>\n";
   }
   md += "Variants:\n\n";
   h += "<ul>\n";
   for (const auto& v : s.variants) {
     std::string d = v.name + ":" + (v.model == io::SweepModel::kChains ? " the Lemma 4 chains alone (no coupling, d = 0)" : "");
+    if (!v.gains_from.empty()) d += " the gains and law of `" + v.gains_from + "`";
     for (const auto& x : v.set) d += " `" + x + "`";
-    if (v.set.empty() && v.model != io::SweepModel::kChains) d += " the base study";
+    if (v.set.empty() && v.gains_from.empty() && v.model != io::SweepModel::kChains) d += " the base study";
     md += "- " + d + "\n";
-    h += "<li>" + html_escape(d) + "</li>\n";
+    h += "<li>" + to_html(d) + "</li>\n";
   }
   md += "\n";
   h += "</ul>\n";
