@@ -156,22 +156,42 @@ long run(const Options& o, long first, long last, const MakeStudy& make, const C
     const auto n = static_cast<std::size_t>(end - begin);
     // Pre-sized by index: each slot is written by one task; which thread does it never matters.
     std::vector<SampleRecord> chunk(n);
+    std::vector<std::size_t> mine;  // the chunk's samples this process makes
+    for (std::size_t j = 0; j < n; ++j) {
+      const long index = begin + static_cast<long>(j);
+      if (o.ranks > 1 && index % o.ranks != o.rank) {
+        chunk[j].index = -1;  // another process makes this one
+      } else {
+        mine.push_back(j);
+      }
+    }
+    // The samples' studies (in parallel: each is a study file loaded and validated), then their
+    // runs as one batch of sim::simulate_batch, then the records.
+    std::vector<std::vector<double>> drawn(mine.size());
+    std::vector<sim::Study> studies(mine.size());
     arena.execute([&] {
-      tbb::parallel_for(std::size_t{0}, n, [&](std::size_t j) {
-        const long index = begin + static_cast<long>(j);
-        if (o.ranks > 1 && index % o.ranks != o.rank) {
-          chunk[j].index = -1;  // another process makes this one
-          return;
-        }
-        std::vector<double> drawn = draws(o, index);
-        const sim::Study study = make(index, drawn);
-        chunk[j] = make_record(index, std::move(drawn), study, sim::simulate(study), o);
-        if (chunk[j].outside_bounds && !o.exceed_bounds)
-          throw InputError({"", 0, "montecarlo.disturbance_bound"},
-                           "samples whose disturbances stay within the stated bounds (or exceed_bounds = true)",
-                           "sample " + std::to_string(index) + " beyond them");
+      tbb::parallel_for(std::size_t{0}, mine.size(), [&](std::size_t m) {
+        const long index = begin + static_cast<long>(mine[m]);
+        drawn[m] = draws(o, index);
+        studies[m] = make(index, drawn[m]);
       });
     });
+    sim::BatchOptions batch;
+    batch.threads = o.threads;
+    const std::vector<sim::RunSummary> runs = sim::simulate_batch(studies, batch);
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t{0}, mine.size(), [&](std::size_t m) {
+        const long index = begin + static_cast<long>(mine[m]);
+        chunk[mine[m]] = make_record(index, std::move(drawn[m]), studies[m], runs[m], o);
+      });
+    });
+    for (std::size_t m = 0; m < mine.size(); ++m) {
+      const SampleRecord& r = chunk[mine[m]];
+      if (r.outside_bounds && !o.exceed_bounds)
+        throw InputError({"", 0, "montecarlo.disturbance_bound"},
+                         "samples whose disturbances stay within the stated bounds (or exceed_bounds = true)",
+                         "sample " + std::to_string(r.index) + " beyond them");
+    }
     sink(chunk);
     if (cb.progress) cb.progress(end, last);
   }

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "chaintune/sim/batch.h"
 #include "chaintune/verify/verifier.h"
 #include "format.h"
 
@@ -63,11 +64,17 @@ std::vector<LabelledRun> posterior_runs(const sim::Study& study, const Options& 
     if (any) plan.emplace_back("d slope-limited at the stated bounds", s);
   }
 
+  // The runs in batches of sim::simulate_batch (across cores), with progress after each batch.
+  constexpr std::size_t kBatch = 8;
   std::vector<LabelledRun> runs;
   const int total = static_cast<int>(plan.size());
-  for (int j = 0; j < total; ++j) {
-    runs.push_back({plan[j].first, plan[j].second, sim::simulate(plan[j].second)});
-    if (progress) progress("a posteriori runs", j + 1, total);
+  for (std::size_t b = 0; b < plan.size(); b += kBatch) {
+    std::vector<sim::Study> studies;
+    for (std::size_t j = b; j < std::min(plan.size(), b + kBatch); ++j) studies.push_back(plan[j].second);
+    const std::vector<sim::RunSummary> summaries = sim::simulate_batch(studies);
+    for (std::size_t j = 0; j < summaries.size(); ++j)
+      runs.push_back({plan[b + j].first, plan[b + j].second, summaries[j]});
+    if (progress) progress("a posteriori runs", static_cast<int>(runs.size()), total);
   }
   return runs;
 }
