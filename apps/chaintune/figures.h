@@ -13,6 +13,9 @@ namespace chaintune::app {
 // The worst scenarios written as studies into worst/.
 constexpr std::size_t kWorstScenarios = 5;
 
+// A gnuplot double-quoted string (a path or a title), with " and \ escaped.
+[[nodiscard]] std::string gp_string(const std::string& s);
+
 // gnuplot is on the PATH.
 bool have_gnuplot();
 // Runs a gnuplot script (which writes into out's staging folder); false when gnuplot failed.

@@ -30,22 +30,8 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 constexpr int kStages = 6;
 
-json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  if (!in) throw InputError({p.string(), 0, "report"}, "the output of a pipeline stage", "no such file");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw InputError({p.string(), 0, "report"}, "a JSON file chaintune wrote", e.what());
-  }
-}
-
-std::string seconds(const json& x) {
-  if (x.is_null()) return "not settled";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.2f s", x.get<double>());
-  return b;
-}
+json read_json(const fs::path& p) { return read_results_json(p.string()); }
+std::string seconds(const json& x) { return settling_text(x, 2); }
 std::string two(const json& a) {
   char b[64];
   std::snprintf(b, sizeof b, "%.3g, %.3g", a[0].get<double>(), a[1].get<double>());

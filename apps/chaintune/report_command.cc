@@ -25,13 +25,7 @@ std::string read_all(const fs::path& p) {
   return ss.str();
 }
 
-json read_json(const fs::path& p) {
-  try {
-    return json::parse(read_all(p));
-  } catch (const json::exception& e) {
-    throw InputError({p.string(), 0, "report"}, "a JSON file chaintune wrote", e.what());
-  }
-}
+json read_json(const fs::path& p) { return read_results_json(p.string()); }
 
 // The varied keys are the columns between `index` and `settling_time_1` of samples.csv.
 montecarlo::Options options_from_samples(const std::string& text) {
@@ -61,12 +55,7 @@ void montecarlo_report(const fs::path& dir) {
   out.commit();
 }
 
-std::string seconds(const json& x) {
-  if (x.is_null()) return "not settled";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3f s", x.get<double>());
-  return b;
-}
+std::string seconds(const json& x) { return settling_text(x); }
 
 void tune_report(const fs::path& dir) {
   const json t = read_json(dir / "tune.json");

@@ -6,6 +6,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+
+#include "chaintune/core/error.h"
 
 #include "chaintune/io/montecarlo_report.h"
 #include "chaintune/sim/simulator.h"
@@ -166,6 +169,23 @@ std::string html(const json& s, const std::vector<std::string>& figures, const s
 
 }  // namespace
 
+json read_results_json(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError({path, 0, "report"}, "a JSON file chaintune wrote", "no such file");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw InputError({path, 0, "report"}, "a JSON file chaintune wrote", e.what());
+  }
+}
+
+std::string settling_text(const json& x, int digits) {
+  if (x.is_null()) return "not settled";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f s", digits, x.get<double>());
+  return b;
+}
+
 std::string html_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
@@ -187,7 +207,14 @@ std::string html_table(const io::ReportTable& t) {
   h += "</tr>\n";
   for (const auto& r : t.rows) {
     h += "<tr>";
-    for (const auto& c : r) h += "<td>" + html_escape(c) + "</td>";
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      // Prose columns read left to right, with room: names and explanations.
+      const bool prose = i < t.header.size() && (t.header[i] == "variant" || t.header[i] == "why" ||
+                                                 t.header[i] == "design" || t.header[i] == "verify verdict");
+      const bool why = i < t.header.size() && t.header[i] == "why";
+      h += (why ? "<td style=\"text-align:left;min-width:14em\">" : prose ? "<td style=\"text-align:left\">" : "<td>") +
+           html_escape(r[i]) + "</td>";
+    }
     h += "</tr>\n";
   }
   return h + "</table>\n";
@@ -195,7 +222,7 @@ std::string html_table(const io::ReportTable& t) {
 
 std::string html_page(const std::string& title, const std::string& body) {
   return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + html_escape(title) +
-         "</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
+         "</title>\n<style>body{font-family:sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;color:#222}"
          "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}"
          "th{background:#eee}td:first-child{text-align:left}img{max-width:100%;display:block;margin:1em 0}"
          ".note{color:#555}</style></head>\n<body>\n" +

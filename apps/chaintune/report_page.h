@@ -18,6 +18,11 @@ namespace chaintune::app {
 [[nodiscard]] std::string html_page(const std::string& title, const std::string& body);
 // Text for HTML: <, >, & and " escaped.
 [[nodiscard]] std::string html_escape(const std::string& s);
+// A JSON file of a results folder; a missing or malformed one is an InputError naming it.
+[[nodiscard]] nlohmann::json read_results_json(const std::string& path);
+// A settling time from a results file: "12.345 s" (digits after the point), or "not settled" for null.
+[[nodiscard]] std::string settling_text(const nlohmann::json& x, int digits = 3);
+
 // A report table (caption, header, rows) as HTML, the same one report.md shows.
 [[nodiscard]] std::string html_table(const io::ReportTable& t);
 

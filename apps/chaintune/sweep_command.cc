@@ -29,28 +29,14 @@ namespace {
 constexpr std::size_t kBatch = 16;  // runs per batch between progress checks
 constexpr int kFigureRows = 1000;   // rows of a figure trajectory (at most about this many)
 
-std::string quoted(const std::string& s) { return "\"" + s + "\""; }
-std::string num(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.17g", x);
-  return b;
-}
+std::string quoted(const std::string& s) { return gp_string(s); }
+std::string num(double x) { return format_number(x); }  // shortest round trip; "nan" for NaN
 // gnuplot's line colours, one per variant.
 std::string colour(std::size_t v) {
   static const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b",
                                    "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
   return kColours[v % 10];
 }
-// A gnuplot double-quoted string.
-std::string gp_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
 std::vector<io::SweepResult> run_all(const io::SweepFile& s, const std::vector<io::SweepRun>& runs,
                                      ProgressLine& line) {
   std::vector<io::SweepResult> results(runs.size());
@@ -99,15 +85,7 @@ std::vector<std::string> figure_trajectories(const io::SweepFile& s, const std::
       study.simulation.log_decimation = std::max(1, periods / kFigureRows);
       sim::TrajectoryLog log;
       (void)sim::simulate(study, &log);
-      std::string text = "t,z1_inf,z2_inf,e1,ut1,e2,xt3,ut2,tau1,tau2\n";
-      for (const auto& r : log.rows) {
-        const double z1 = std::max(std::fabs(r.z.e1), std::fabs(r.z.ut1));
-        const double z2 = std::max({std::fabs(r.z.e2), std::fabs(r.z.xt3), std::fabs(r.z.ut2)});
-        for (double x : {r.t, z1, z2, r.z.e1, r.z.ut1, r.z.e2, r.z.xt3, r.z.ut2, r.tau1, r.tau2})
-          text += num(x) + ",";
-        text.back() = '\n';
-      }
-      csv[j] = std::move(text);
+      csv[j] = io::trajectory_csv(log);  // the columns of simulate's trajectory.csv
     });
   });
   return csv;
@@ -120,25 +98,25 @@ std::vector<std::string> draw_sweep(io::OutputSet& out, const io::SweepFile& s, 
   const double tol = results.front().tolerance, horizon = results.front().horizon;
   std::string gp = "set datafile separator ','\nset grid\nset key outside right top\nset terminal pngcairo size 1100,700 font ',10'\n";
   std::vector<std::string> figures;
-  // Settling times per run as a bar chart (not settled: a hatched bar to the horizon).
   const std::string bars = out.staging_path("settling.dat");
-  bool long_names = false;
-  for (const auto& v : s.variants) long_names = long_names || v.name.size() > 36;
-  {
-    io::BufferedFile f(bars);
-    for (std::size_t j = 0; j < runs.size(); ++j) {
-      const auto& r = results[j];
-      // Long names make the bars unreadable: then the run's number in the table (column #).
-      const std::string label = long_names ? std::to_string(j + 1) : s.variants[runs[j].variant].name;
-      // Tab-separated: names may hold commas.
-      // State per subsystem: 0 not settled, 1 settled, 2 settled only by a dip into the band.
-      const auto state = [&r](std::size_t i) { return !r.settling[i] ? "0" : (r.by_dip(i) ? "2" : "1"); };
-      f.buffer() += std::to_string(j) + "\t" + label + "\t" + num(r.settling[0].value_or(horizon)) + "\t" + state(0) +
-                    "\t" + num(r.settling[1].value_or(horizon)) + "\t" + state(1) + "\n";
-    }
-    f.close();
-  }
   if (!s.axis) {
+    // Settling times per run as a bar chart (not settled: a hatched bar to the horizon).
+    bool long_names = false;
+    for (const auto& v : s.variants) long_names = long_names || v.name.size() > 36;
+    {
+      io::BufferedFile f(bars);
+      for (std::size_t j = 0; j < runs.size(); ++j) {
+        const auto& r = results[j];
+        // Long names make the bars unreadable: then the run's number in the table (column #).
+        const std::string label = long_names ? std::to_string(j + 1) : s.variants[runs[j].variant].name;
+        // Tab-separated: names may hold commas.
+        // State per subsystem: 0 not settled, 1 settled, 2 settled only by a dip into the band.
+        const auto state = [&r](std::size_t i) { return !r.settling[i] ? "0" : (r.by_dip(i) ? "2" : "1"); };
+        f.buffer() += std::to_string(j) + "\t" + label + "\t" + num(r.settling[0].value_or(horizon)) + "\t" + state(0) +
+                      "\t" + num(r.settling[1].value_or(horizon)) + "\t" + state(1) + "\n";
+      }
+      f.close();
+    }
     std::string claims;
     for (int i = 0; i < 2; ++i)
       if (const auto& c = s.claim[static_cast<std::size_t>(i)])
@@ -168,17 +146,19 @@ std::vector<std::string> draw_sweep(io::OutputSet& out, const io::SweepFile& s, 
     for (std::size_t j = 0; j < runs.size(); ++j) {
       if (s.variants[runs[j].variant].model == io::SweepModel::kChains) continue;
       const std::string file = quoted(out.staging_path("trajectories/" + std::to_string(j) + ".csv"));
-      const std::string title = gp_string(s.variants[runs[j].variant].name);
+      // Long names would squeeze the plots: then the run's number in the table.
+      const std::string title = gp_string(long_names ? "#" + std::to_string(j + 1) : s.variants[runs[j].variant].name);
       const std::string style = " every ::1 with lines lw 1.5 lc '" + colour(j) + "' title " + title;
-      plot1 += (plot1.empty() ? "" : ", ") + file + " using 1:2" + style;
-      plot2 += (plot2.empty() ? "" : ", ") + file + " using 1:3" + style;
-      plot3 += (plot3.empty() ? "" : ", ") + file + " using 1:9" + style;
-      plot4 += (plot4.empty() ? "" : ", ") + file + " using 1:10" + style;
+      // trajectory.csv columns: t, e1, ut1, e2, xt3, ut2, tau1, tau2, ...
+      plot1 += (plot1.empty() ? "" : ", ") + file + " using 1:(max2(abs($2), abs($3)))" + style;
+      plot2 += (plot2.empty() ? "" : ", ") + file + " using 1:(max2(abs($4), max2(abs($5), abs($6))))" + style;
+      plot3 += (plot3.empty() ? "" : ", ") + file + " using 1:7" + style;
+      plot4 += (plot4.empty() ? "" : ", ") + file + " using 1:8" + style;
     }
     if (!plot1.empty()) {
       const std::string band = num(tol) + " with lines dt 2 lc 'black' title 'tolerance'";
       gp += "set terminal pngcairo size 1100,800 font ',10'\nset output " + quoted(out.staging_path("errors.png")) + "\n"
-            "set multiplot layout 2,1\nset logscale y\nset format y '10^{%L}'\nset xlabel 't (s)'\nset key noenhanced\n"
+            "max2(a, b) = a > b ? a : b\nset multiplot layout 2,1\nset logscale y\nset format y '10^{%L}'\nset xlabel 't (s)'\nset key noenhanced\n"
             "set title 'Subsystem 1: |(e1, ut1)|_{inf}'\nplot " + plot1 + ", " + band + "\n"
             "set title 'Subsystem 2: |(e2, xt3, ut2)|_{inf}'\nplot " + plot2 + ", " + band + "\n"
             "unset multiplot\nunset logscale y\nset format y '%g'\n";

@@ -49,9 +49,16 @@ inline std::string read_file(const fs::path& p) {
 // is missing). html_page() marks <body> with data-images and data-broken-images on load.
 inline std::string browser_dom(const fs::path& page, const fs::path& dump) {
   if (std::system("command -v chromium >/dev/null 2>&1") != 0) return "";
-  const std::string cmd = "chromium --headless --no-sandbox --disable-gpu --virtual-time-budget=5000 --dump-dom file://" +
-                          fs::absolute(page).string() + " > " + dump.string() + " 2>/dev/null";
-  if (std::system(cmd.c_str()) != 0) return "";
+  // A profile of its own: two Chromiums on one profile (tests run in parallel) hand the page to
+  // each other instead of loading it.
+  const fs::path profile = dump.string() + ".profile";
+  const std::string cmd = "chromium --headless --no-sandbox --disable-gpu --user-data-dir=" + profile.string() +
+                          " --virtual-time-budget=5000 --dump-dom file://" + fs::absolute(page).string() + " > " +
+                          dump.string() + " 2>/dev/null";
+  const int status = std::system(cmd.c_str());
+  std::error_code ec;
+  fs::remove_all(profile, ec);
+  if (status != 0) return "";
   return read_file(dump);
 }
 

@@ -343,10 +343,8 @@ TEST(Cli, TheMonteCarloReportLoadsInAHeadlessBrowserWithEveryFigure) {
   // A horizon long enough that samples settle, so every figure has something to show.
   ASSERT_EQ(run("montecarlo " + study.string() + " --set simulation.horizon=20 --out " + (dir / "out").string() + " -q").code, 0);
   const fs::path dom = dir / "dom.html";
-  const std::string cmd = "chromium --headless --no-sandbox --disable-gpu --virtual-time-budget=5000 --dump-dom file://" +
-                          (dir / "out" / "report.html").string() + " > " + dom.string() + " 2>/dev/null";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
-  const std::string page = read_file(dom);
+  const std::string page = browser_dom(dir / "out" / "report.html", dom);
+  ASSERT_FALSE(page.empty());
   // The page's own script counts the images that did not load, once the page has loaded.
   EXPECT_NE(page.find("data-broken-images=\"0\""), std::string::npos) << page.substr(0, 400);
   EXPECT_NE(page.find("data-images=\"5\""), std::string::npos);
@@ -463,9 +461,15 @@ TEST(Cli, GainsFromAnotherStudyAreThatStudysGainsExactly) {
   const fs::path dir = temp_dir("gains_from");
   const std::string tuned = std::string(CHAINTUNE_SOURCE_DIR) + "/results/tuning/tuned.toml";
   ASSERT_EQ(run("simulate " + kPaper + " --gains-from " + tuned + " -q --out " + (dir / "a").string()).code, 0);
-  ASSERT_EQ(run("simulate " + kPaper +
-                " --set controller.k=-0.265 --set 'controller.sub1.l=[2.184185113250845, 1.4142135623730954]'"
-                " --set 'controller.sub2.l=[0.44372763597990217, 0.8297960109465883, 1.2714655185265824]'"
+  // The same gains written out by hand from the tuned study's TOML.
+  const std::string text = read_file(tuned);
+  const auto value = [&text](const std::string& table, const std::string& key) {
+    const std::size_t at = text.find(key + " = ", text.find(table));
+    return text.substr(at + key.size() + 3, text.find('\n', at) - at - key.size() - 3);
+  };
+  ASSERT_EQ(run("simulate " + kPaper + " --set controller.k=" + value("[controller]", "k") +
+                " --set 'controller.sub1.l=" + value("[controller.sub1]", "l") + "'" +
+                " --set 'controller.sub2.l=" + value("[controller.sub2]", "l") + "'" +
                 " -q --out " + (dir / "b").string()).code, 0);
   EXPECT_EQ(read_file(dir / "a" / "summary.json"), read_file(dir / "b" / "summary.json"));
   // --set after --gains-from wins; a missing file is bad input.

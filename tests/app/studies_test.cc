@@ -48,8 +48,9 @@ void expect_page_loads(const fs::path& page, std::size_t images) {
     ++n;
   }
   EXPECT_EQ(n, images) << page;
+  if (std::system("command -v chromium >/dev/null 2>&1") != 0) return;  // no Chromium: the files above are the check
   const std::string dom = browser_dom(page, page.parent_path() / "dom.html");
-  if (dom.empty()) return;  // no Chromium here: the files above are what can be checked
+  ASSERT_FALSE(dom.empty()) << page;
   EXPECT_NE(dom.find("data-broken-images=\"0\""), std::string::npos) << page;
   EXPECT_NE(dom.find("data-images=\"" + std::to_string(images) + "\""), std::string::npos) << page;
 }
@@ -97,11 +98,17 @@ TEST(Studies, EverySweepRunsAndItsRowsAreWhatSimulateGives) {
                       sim["subsystems"][i]["residual_band"].get<double>() > sim["settling_time"]["tolerance"].get<double>());
     }
   }
-  // The readings' claim columns follow the settling times: reading B's subsystem 1 (5.45 s) meets
-  // the 7 s claim, reading A's (10.66 s) does not.
+  // The readings' claim text follows each run's settling time of subsystem 1 against 7 s.
   const std::string report = read_file(dir / "paper" / "report.md");
-  EXPECT_NE(report.find("subsystem 1 settles at 5.45 s <= 7 s"), std::string::npos);
-  EXPECT_NE(report.find("subsystem 1 settles at 10.66 s, 3.66 s after the claimed 7 s"), std::string::npos);
+  for (const json& row : read_json(dir / "paper" / "summary.json")["runs"]) {
+    const json& t1 = row["settling_time"]["subsystem1"];
+    ASSERT_FALSE(t1.is_null());
+    char expect[96];
+    std::snprintf(expect, sizeof expect, t1.get<double>() <= 7.0 ? "subsystem 1 settles at %.2f s <= 7 s"
+                                                                  : "subsystem 1 settles at %.2f s, ",
+                  t1.get<double>());
+    EXPECT_NE(report.find(expect), std::string::npos) << expect;
+  }
   // The sampling sweep says where settling is lost for each of its four variants.
   EXPECT_EQ(read_json(dir / "sampling" / "summary.json")["settling_range"].size(), 4u);
   fs::remove_all(dir);

@@ -7,7 +7,7 @@
 #include <limits>
 #include <sstream>
 
-#include "chaintune/control/theorem5.h"
+#include "chaintune/control/lemma4.h"
 #include "chaintune/io/toml_reader.h"
 
 namespace chaintune::io {
@@ -202,7 +202,8 @@ std::vector<SweepRun> sweep_runs(const SweepFile& s) {
 }
 
 std::array<sim::ChainRun, 2> simulate_chains(const sim::Study& study) {
-  const control::Theorem5Controller c(study.gains, study.controller_options());
+  const control::Lemma4Chain chain1(study.gains.k(), study.gains.sub1.l, study.gains.beta(1));
+  const control::Lemma4Chain chain2(study.gains.k(), study.gains.sub2.l, study.gains.beta(2));
   sim::ChainRunOptions o;
   o.step = study.simulation.control_period;
   o.horizon = study.simulation.horizon;
@@ -210,7 +211,7 @@ std::array<sim::ChainRun, 2> simulate_chains(const sim::Study& study) {
   o.divergence_limit = study.simulation.divergence_limit;
   const auto z1 = study.initial.sub1();
   const auto z2 = study.initial.sub2();
-  return {sim::simulate_chain(c.chain1(), z1, o), sim::simulate_chain(c.chain2(), z2, o)};
+  return {sim::simulate_chain(chain1, z1, o), sim::simulate_chain(chain2, z2, o)};
 }
 
 SweepResult sweep_result(const sim::Study& study, const sim::RunSummary& run) {
