@@ -100,7 +100,8 @@ TEST(Studies, EverySweepRunsAndItsRowsAreWhatSimulateGives) {
   }
   // The readings' claim text follows each run's settling time of subsystem 1 against 7 s.
   const std::string report = read_file(dir / "paper" / "report.md");
-  for (const json& row : read_json(dir / "paper" / "summary.json")["runs"]) {
+  const json readings = read_json(dir / "paper" / "summary.json");  // kept: the loop runs over its member
+  for (const json& row : readings["runs"]) {
     const json& t1 = row["settling_time"]["subsystem1"];
     ASSERT_FALSE(t1.is_null());
     char expect[96];
