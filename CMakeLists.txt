@@ -14,6 +14,10 @@ option(CHAINTUNE_BUILD_BENCH "Build the benchmarks" ON)
 option(CHAINTUNE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# No fused multiply-adds the source does not write: the lanes engine (compiled for FMA targets)
+# and the scalar path (baseline x86-64) then round every operation alike, so with the same
+# elementary functions they are bit-identical (tests/sim/lanes_test.cc).
+add_compile_options(-ffp-contract=off)
 if(CHAINTUNE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

@@ -1,5 +1,6 @@
-# Module dependencies point one way: core -> model -> control -> sim -> verify -> tune; io at the side.
+# Module dependencies point one way: core -> kernel (header-only) -> model -> control -> sim -> verify -> tune; io at the side.
 add_subdirectory(core)
+add_subdirectory(kernel)
 add_subdirectory(model)
 add_subdirectory(control)
 add_subdirectory(sim)

@@ -5,9 +5,10 @@ set -euo pipefail
 packages=(cmake ninja-build g++ pkg-config
           libeigen3-dev libboost-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
           librandom123-dev libceres-dev libnlopt-cxx-dev libtbb-dev
-          libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox
+          libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox libhwy-dev
           chromium libopenmpi-dev openmpi-bin)
 # chromium: the report test opens report.html in a real (headless) browser;
+# libhwy-dev: Google Highway, the vector maths of the lanes engine (runtime dispatch);
 # OpenMPI: the multi-process mode of montecarlo (mpirun -np R chaintune montecarlo ...).
 missing=()
 for p in "${packages[@]}"; do

@@ -1,3 +1,3 @@
 chaintune_module(model
   SOURCES src/target.cc src/disturbance.cc src/plant.cc
-  DEPS chaintune::core Eigen3::Eigen)
+  DEPS chaintune::kernel Eigen3::Eigen)

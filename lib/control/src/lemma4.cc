@@ -5,6 +5,7 @@
 
 #include "chaintune/core/error.h"
 #include "chaintune/core/math.h"
+#include "chaintune/kernel/kernel.h"
 
 namespace chaintune::control {
 
@@ -69,14 +70,8 @@ void Lemma4Chain::virtual_controls(std::span<const double> z, std::span<double> 
 }
 
 double Lemma4Chain::control(std::span<const double> z) const {
-  const std::size_t last = l_.size() - 1;
-  double sv = 0.0;  // sig(v_{i-1})^beta_{i-1}; v_0 = 0
-  for (std::size_t i = 0; i < last; ++i) {
-    const double w = sig(z[i], beta_[i]) - sv;    // (8): w_i
-    sv = next_gain_[i] * sig(w, next_exponent_[i]);  // sig(v_i)^beta_i
-  }
-  const double w = sig(z[last], beta_[last]) - sv;
-  return -l_[last] * sig(w, exponent_[last]);  // (8): u = v_n
+  return kernel::lemma4_control(l_.size(), z.data(), beta_.data(), exponent_.data(), l_.data(),
+                                next_exponent_.data(), next_gain_.data());
 }
 
 }  // namespace chaintune::control

@@ -34,13 +34,14 @@ Theorem5Controller::Theorem5Controller(const Theorem5Gains& gains, const Theorem
     const SubsystemGains& g = gains.subsystem(i);
     Filter& f = filter_[static_cast<std::size_t>(i - 1)];
     f.gains = {g.b, g.a_b, g.delta, g.K()};
-    init_filter(g.b, g.K(), options_.period, f.decay, f.gain);
+    init_filter(g.b, g.K(), options_.period, f.state.decay, f.state.gain);
   }
 }
 
 std::unique_ptr<Controller> Theorem5Controller::clone() const {
   auto c = std::make_unique<Theorem5Controller>(*this);
-  for (Filter& f : c->filter_) f.tau_r = f.last_step = f.ut_prev = f.v_prev = 0.0;  // tau_ir(0) = 0 (16), (17)
+  for (Filter& f : c->filter_)  // tau_ir(0) = 0 (16), (17)
+    f.state.tau_r = f.state.last_step = f.state.ut_prev = f.state.v_prev = 0.0;
   c->samples_ = 0;
   return c;
 }
@@ -67,19 +68,14 @@ void Theorem5Controller::nominal(const ControlInput& in, double& v2, double& v3)
 }
 
 void torques_15(const ControlInput& in, ControlOutput& out) {
-  const auto& r = in.ref;
-  // (15): tau1 = tau1h + tau1r + f1'
-  out.tau1 = out.tau1h + out.tau1r + r.df1;
-  // (15): tau2 = (tau2h + tau2r - 2 u2 f1' - x3 f1'' + f2'') / f1
-  out.tau2 = (out.tau2h + out.tau2r - 2.0 * in.x.u2() * r.df1 - in.x.x3() * r.ddf1 + r.ddf2) / r.f1;
-}
-
-double Theorem5Controller::filter_sign(const Filter& f, double eps_now) const {
-  if (options_.filter_sign == FilterSign::kExplicit) return sgn(eps_now);
-  // Implicit: over one period with d held, eps_{k+1} = eps_k - (1 - e^{-b theta}) tau_r - gain*s.
-  // Choose s in Sgn(eps_{k+1}): s = sign(pred) if |pred| > gain, else pred/gain (eps_{k+1} = 0).
-  const double pred = eps_now - (1.0 - f.decay) * f.tau_r;
-  return sat1(pred / f.gain);
+  kernel::Output<double> k{};
+  k.tau1h = out.tau1h;
+  k.tau2h = out.tau2h;
+  k.tau1r = out.tau1r;
+  k.tau2r = out.tau2r;
+  kernel::torques_15(in.x.v, model::to_kernel(in.ref), k);  // (15)
+  out.tau1 = k.tau1;
+  out.tau2 = k.tau2;
 }
 
 ControlOutput Theorem5Controller::sample(const ControlInput& in) {
@@ -89,31 +85,18 @@ ControlOutput Theorem5Controller::sample(const ControlInput& in) {
   const std::array<double, 2> ut = {in.z.ut1, in.z.ut2};
   const std::array<double, 2> d = seen_disturbance(in);
   std::array<double, 2> eps{}, sign{}, tau_r{};
-  for (std::size_t i = 0; i < 2; ++i) {
-    Filter& f = filter_[i];
-    tau_r[i] = f.tau_r;
-    if (options_.sign_estimate == SignEstimate::kOracle) {
-      eps[i] = f.tau_r + d[i];  // (22), (31)
-    } else if (samples_ > 0) {
-      // Remark 7: h_i = ut_i - ut_i(0) - int v ds, so (h_i(t_k) - h_i(t_{k-1})) / theta is the
-      // mean of eps_i over the last period; v was held there at v_prev.
-      eps[i] = (ut[i] - f.ut_prev) / options_.period - f.v_prev;
-    }  // first sample of Remark 7: no history yet, eps = 0 (no switching)
-    // The implicit sign predicts eps at t_{k+1} from eps at t_k. Remark 7's estimate is the mean
-    // over [t_{k-1}, t_k], formed with tau_r(t_{k-1}); with d held, eps(t_k) exceeds it by the
-    // filter's last step tau_r(t_k) - tau_r(t_{k-1}). Without this the prediction lags one
-    // period and the loop oscillates (e_{k+1} = e_k - e_{k-1}). The explicit sign is Remark 7's
-    // sgn(h_i(t_k) - h_i(t_{k-1})) as printed.
-    const bool delayed = options_.sign_estimate == SignEstimate::kRemark7 &&
-                         options_.filter_sign == FilterSign::kImplicit;
-    sign[i] = filter_sign(f, delayed ? eps[i] + f.last_step : eps[i]);
-    // Exact update of tau_r' = -b tau_r - K s over the period, s held.
-    const double next = f.decay * f.tau_r - f.gain * sign[i];
-    f.last_step = next - f.tau_r;
-    f.tau_r = next;
-    f.ut_prev = ut[i];
-    f.v_prev = v[i];
-  }
+  // Implicit filter sign: over one period with d held, eps_{k+1} = eps_k - (1 - e^{-b theta})
+  // tau_r - gain s; s in Sgn(eps_{k+1}) is sign(pred) if |pred| > gain, else pred / gain. Remark
+  // 7's estimate is the mean over [t_{k-1}, t_k], formed with tau_r(t_{k-1}); with d held,
+  // eps(t_k) exceeds it by the filter's last step tau_r(t_k) - tau_r(t_{k-1}), which the
+  // implicit sign adds back: without it the prediction lags one period and the loop oscillates
+  // (e_{k+1} = e_k - e_{k-1}). The explicit sign is Remark 7's sgn(h_i(t_k) - h_i(t_{k-1})) as
+  // printed.
+  const kernel::SwitchingMode mode{options_.sign_estimate == SignEstimate::kOracle,
+                                   options_.filter_sign == FilterSign::kImplicit};
+  for (std::size_t i = 0; i < 2; ++i)
+    kernel::switching_step(filter_[i].state, mode, samples_ > 0, options_.period, ut[i], v[i], d[i],
+                           eps[i], sign[i], tau_r[i]);
   set_switching_parts(out, tau_r, eps, sign);
   torques_15(in, out);
   ++samples_;

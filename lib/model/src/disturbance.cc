@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "chaintune/core/error.h"
+#include "chaintune/kernel/kernel.h"
 
 namespace chaintune::model {
 
@@ -164,9 +165,7 @@ double Disturbance::value(double t) const {
     const Segment& s = (it == segments_.begin()) ? segments_.front() : *(it - 1);
     return s.value + s.slope * (t - s.t);
   }
-  double d = offset_;
-  for (std::size_t j = 0; j < a_.size(); ++j) d += a_[j] * std::sin(w_[j] * t + phi_[j]);
-  return d;
+  return kernel::sine_sum(offset_, a_.size(), a_.data(), w_.data(), phi_.data(), t);
 }
 
 double Disturbance::rate(double t) const {

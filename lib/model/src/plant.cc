@@ -5,13 +5,8 @@
 namespace chaintune::model {
 
 ErrorState to_error(const PlantState& x, const TargetSample& r) {
-  ErrorState z;
-  z.e1 = x.x1() - r.x1r;
-  z.ut1 = x.u1() - r.f1;
-  z.e2 = x.x2() - r.x2r;
-  z.xt3 = x.x3() * r.f1 - r.f2;
-  z.ut2 = x.u2() * r.f1 + x.x3() * r.df1 - r.df2;
-  return z;
+  const kernel::Error<double> e = kernel::to_error(x.v, to_kernel(r));
+  return {e.e1, e.ut1, e.e2, e.xt3, e.ut2};
 }
 
 PlantState from_error(const ErrorState& z, const TargetSample& r) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "chaintune/core/error.h"
+#include "chaintune/kernel/kernel.h"
 
 namespace chaintune::model {
 
@@ -33,14 +34,9 @@ struct Coordinate {
 
 // f = c + A sin(w t + phi); the position is its integral from x0.
 Coordinate sinusoid_coordinate(double x0, double c, double a, double w, double phi, double t) {
-  const double s = std::sin(w * t + phi);
-  const double co = std::cos(w * t + phi);
   Coordinate r{};
-  r.f = c + a * s;
-  r.df = a * w * co;
-  r.ddf = -a * w * w * s;
-  r.pos = (w == 0.0) ? x0 + (c + a * std::sin(phi)) * t
-                     : x0 + c * t + (a / w) * (std::cos(phi) - co);
+  const double sin_phi = w == 0.0 ? std::sin(phi) : 0.0;  // read only where w = 0
+  kernel::sinusoid_coordinate(x0, c, a, w, phi, sin_phi, std::cos(phi), t, r.pos, r.f, r.df, r.ddf);
   return r;
 }
 }  // namespace

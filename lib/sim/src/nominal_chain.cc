@@ -1,10 +1,10 @@
 #include "chaintune/sim/nominal_chain.h"
 
 #include <algorithm>
-#include <boost/numeric/odeint.hpp>
 #include <cmath>
 
 #include "chaintune/core/error.h"
+#include "chaintune/kernel/kernel.h"
 #include "chaintune/sim/metrics.h"
 #include "chaintune/sim/study.h"
 
@@ -51,7 +51,6 @@ ChainRun simulate_chain(const control::Lemma4Chain& chain, std::span<const doubl
   ChainVector z{};
   std::copy_n(z0.begin(), n, z.begin());
   const ChainSystem sys{&chain};
-  boost::numeric::odeint::runge_kutta4_classic<ChainVector> stepper;
   SettlingTracker settle(o.tolerance);
   ChainRun run;
   const long steps = std::lround(o.horizon / o.step);
@@ -67,7 +66,7 @@ ChainRun simulate_chain(const control::Lemma4Chain& chain, std::span<const doubl
     settle.add(t, norm);
     run.peak_abs_u = std::max(run.peak_abs_u, std::fabs(chain.control(zs)));
     if (k == steps) break;
-    stepper.do_step(sys, z, t, o.step);
+    kernel::rk4_step(sys, z, t, o.step);
     for (std::size_t i = 0; i < n; ++i) {
       if (!std::isfinite(z[i]) || std::fabs(z[i]) > o.divergence_limit) {
         run.diverged = true;

@@ -9,6 +9,8 @@
 
 #include "chaintune/control/ism.h"
 #include "chaintune/core/math.h"
+#include "chaintune/kernel/kernel.h"
+#include "run_metrics.h"
 
 namespace chaintune::sim {
 
@@ -20,99 +22,49 @@ using PlantVector = std::array<double, 5>;
 constexpr std::size_t kContinuousSize = 5 + control::Controller::kMaxContinuousStates;
 using ContinuousVector = std::array<double, kContinuousSize>;
 
-double norm_inf(std::initializer_list<double> v) {
-  double m = 0.0;
-  for (double x : v) m = std::max(m, std::fabs(x));
-  return m;
-}
+using detail::Ending;
 
-// How a run ended.
-enum class Ending { kCompleted, kDiverged, kIntegrationFailed, kStopped, kGaveUp };
-
-// Accumulates the metrics of one run online: nothing is stored per sample.
+// Accumulates the metrics of one run online (kernel::metrics_add): nothing is stored per sample.
 class MetricsAccumulator {
  public:
   // The sliding band and the reaching rate come from the controller that runs.
-  MetricsAccumulator(const Study& s, const control::Controller& c, double period) : study_(s) {
-    const double tol = s.metrics.tolerance;
-    settle_ = {SettlingTracker(tol), SettlingTracker(tol)};
-    window_start_ = (1.0 - s.metrics.residual_window) * s.simulation.horizon;
-    const double band_scale = s.metrics.sliding_band_periods * period;
-    const auto switching = c.switching_gains();
+  MetricsAccumulator(const Study& s, const control::Controller& c)
+      : study_(s), switching_(c.switching_gains()) {
     for (std::size_t i = 0; i < 2; ++i) {
-      SubsystemMetrics& m = summary_.sub[i];
-      m.switching = switching[i];
-      reaching_[i] = switching[i].has_value();
-      m.sliding_band = reaching_[i] ? band_scale * switching[i]->K : 0.0;
-      delta_[i] = reaching_[i] ? switching[i]->delta : 0.0;
+      limits_[i] = detail::metrics_limits(s, switching_, i);
+      state_[i] = kernel::metrics_start<double>();
     }
-    summary_.tolerance = tol;
   }
 
   // A sample at t whose torques are held for dt (dt = 0 for the final sample).
   void add(double t, const model::ErrorState& z, const control::ControlOutput& u,
            std::array<double, 2> tau, std::array<double, 2> eps, double dt) {
-    const std::array<double, 2> norm = {norm_inf({z.e1, z.ut1}), norm_inf({z.e2, z.xt3, z.ut2})};
-    const std::array<double, 2> l1 = {std::fabs(z.e1) + std::fabs(z.ut1),
-                                      std::fabs(z.e2) + std::fabs(z.xt3) + std::fabs(z.ut2)};
+    std::array<double, 2> norm, l1;
+    kernel::error_norms(kernel::Error<double>{z.e1, z.ut1, z.e2, z.xt3, z.ut2}, norm, l1);
     const std::array<double, 2> tau_r = {u.tau1r, u.tau2r};
-    for (std::size_t i = 0; i < 2; ++i) {
-      SubsystemMetrics& m = summary_.sub[i];
-      settle_[i].add(t, norm[i]);
-      if (t >= window_start_) m.residual_band = std::max(m.residual_band, norm[i]);
-      if (first_) m.eps0 = std::fabs(eps[i]);
-      if (reaching_[i] && !m.reaching_time && std::fabs(eps[i]) <= m.sliding_band)
-        m.reaching_time = t;
-      if (reaching_[i] && !m.reaching_time)
-        m.reaching_margin = std::min(m.reaching_margin, m.eps0 - delta_[i] * t - std::fabs(eps[i]));
-      m.max_abs_tau_r = std::max(m.max_abs_tau_r, std::fabs(tau_r[i]));
-      if (dt > 0.0) {
-        m.itae += t * l1[i] * dt;
-        m.energy += tau[i] * tau[i] * dt;
-        m.peak_torque = std::max(m.peak_torque, std::fabs(tau[i]));
-        if (!first_) m.total_variation += std::fabs(tau[i] - tau_prev_[i]);
-        if (std::fabs(tau[i]) >= study_.tau_max[i]) saturated_[i] += 1.0;
-        tau_prev_[i] = tau[i];
-      }
-    }
-    if (dt > 0.0) ++summary_.samples;
+    const kernel::SampleClock clock{t, t_prev_, dt, first_};
+    for (std::size_t i = 0; i < 2; ++i)
+      kernel::metrics_add(state_[i], limits_[i], clock, norm[i], l1[i], tau_r[i], tau[i], eps[i]);
+    if (dt > 0.0) ++samples_;
     first_ = false;
+    t_prev_ = t;
   }
 
   // Both subsystems inside their bands at the last sample added.
-  [[nodiscard]] bool both_inside() const { return settle_[0].inside() && settle_[1].inside(); }
+  [[nodiscard]] bool both_inside() const { return state_[0].inside && state_[1].inside; }
 
-  RunSummary finish(double t_end, Ending ending) {
-    summary_.t_end = t_end;
-    summary_.diverged = ending == Ending::kDiverged;
-    summary_.integration_failed = ending == Ending::kIntegrationFailed;
-    summary_.stopped = ending == Ending::kStopped;
-    summary_.gave_up = ending == Ending::kGaveUp;
-    if (summary_.diverged) summary_.diverged_at = t_end;
-    const bool whole = ending == Ending::kCompleted;  // a run cut short has not settled
-    for (std::size_t i = 0; i < 2; ++i) {
-      SubsystemMetrics& m = summary_.sub[i];
-      m.settling_time = whole ? settle_[i].settling_time() : std::nullopt;
-      m.saturated_fraction =
-          summary_.samples > 0 ? saturated_[i] / static_cast<double>(summary_.samples) : 0.0;
-    }
-    const auto& t1 = summary_.sub[0].settling_time;
-    const auto& t2 = summary_.sub[1].settling_time;
-    summary_.settled = t1.has_value() && t2.has_value();
-    if (summary_.settled) summary_.overall_settling_time = std::max(*t1, *t2);
-    return summary_;
+  RunSummary finish(double t_end, Ending ending) const {
+    return detail::finish_run(study_, switching_, state_, samples_, t_end, ending);
   }
 
  private:
   const Study& study_;
-  RunSummary summary_;
-  std::array<SettlingTracker, 2> settle_;
-  double window_start_ = 0.0;
+  detail::SwitchingOfLaw switching_;
+  std::array<kernel::MetricsLimits<double>, 2> limits_;
+  detail::MetricsStates state_;
+  long samples_ = 0;
   bool first_ = true;
-  std::array<double, 2> tau_prev_{};
-  std::array<double, 2> saturated_{};
-  std::array<double, 2> delta_{};
-  std::array<bool, 2> reaching_{};  // the controller has a switching part to reach with
+  double t_prev_ = 0.0;
 };
 
 // d1(t), d2(t) remembered at the last two times asked: RK4 asks at t, t + h/2 (twice) and
@@ -234,9 +186,8 @@ bool advance_plant(const Study& s, const HeldTorquePlant& sys, PlantVector& x, d
   const SimulationOptions& o = s.simulation;
   switch (o.integrator) {
     case Integrator::kRk4: {
-      odeint::runge_kutta4_classic<PlantVector> stepper;
       const double h = period / o.substeps;
-      for (int i = 0; i < o.substeps; ++i) stepper.do_step(sys, x, t0 + i * h, h);
+      for (int i = 0; i < o.substeps; ++i) kernel::rk4_step(sys, x, t0 + i * h, h);
       return true;
     }
     case Integrator::kDopri5:
@@ -265,7 +216,7 @@ RunSummary run_sampled(const Study& s, const control::Controller& prototype,
   const double period = o.control_period;
   const long n = std::lround(o.horizon / period);
   auto controller = prototype.clone();
-  MetricsAccumulator metrics(s, prototype, period);
+  MetricsAccumulator metrics(s, prototype);
 
   model::PlantState x = model::from_error(s.initial, s.target.eval(0.0));
   DisturbanceCache dist(s.d1, s.d2);
@@ -362,7 +313,7 @@ RunSummary run_continuous(const Study& s, const control::Controller& prototype,
   const SimulationOptions& o = s.simulation;
   const long n = std::lround(o.horizon / o.control_period) * o.substeps;
   const double h = o.control_period / o.substeps;
-  MetricsAccumulator metrics(s, prototype, o.control_period);
+  MetricsAccumulator metrics(s, prototype);
 
   ContinuousVector x{};
   const model::PlantState x0 = model::from_error(s.initial, s.target.eval(0.0));

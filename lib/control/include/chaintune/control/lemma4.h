@@ -28,6 +28,10 @@ class Lemma4Chain {
   [[nodiscard]] const std::vector<double>& l() const { return l_; }
   [[nodiscard]] const std::vector<double>& beta() const { return beta_; }
   [[nodiscard]] const std::vector<double>& r() const { return r_; }
+  // The per-stage constants control() evaluates with (kernel::lemma4_control).
+  [[nodiscard]] const std::vector<double>& exponent() const { return exponent_; }
+  [[nodiscard]] const std::vector<double>& next_exponent() const { return next_exponent_; }
+  [[nodiscard]] const std::vector<double>& next_gain() const { return next_gain_; }
 
   // (8): u = v_n(z); z.size() must equal size(). Allocates nothing. Only sig(v_{i-1})^beta_{i-1}
   // of the intermediate stages enters w_i, so it is formed in one power:

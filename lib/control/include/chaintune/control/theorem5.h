@@ -9,6 +9,7 @@
 #include "chaintune/control/controller.h"
 #include "chaintune/control/gains.h"
 #include "chaintune/control/lemma4.h"
+#include "chaintune/kernel/kernel.h"
 
 namespace chaintune::control {
 
@@ -56,19 +57,18 @@ class Theorem5Controller final : public Controller {
 
   [[nodiscard]] const Lemma4Chain& chain1() const { return chain1_; }
   [[nodiscard]] const Lemma4Chain& chain2() const { return chain2_; }
+  [[nodiscard]] const Theorem5Options& options() const { return options_; }
+  // Channel i's (0, 1) filter constants over one period: e^{-b theta} and (1 - e^{-b theta}) K / b.
+  [[nodiscard]] double filter_decay(std::size_t i) const { return filter_[i].state.decay; }
+  [[nodiscard]] double filter_gain(std::size_t i) const { return filter_[i].state.gain; }
 
  private:
-  // Per-channel sampled filter: the exact zero-order-hold update over one period.
+  // Per-channel sampled filter: the exact zero-order-hold update over one period
+  // (kernel::switching_step).
   struct Filter {
     SwitchingGains gains;
-    double decay = 0;  // e^{-b theta}
-    double gain = 0;   // (1 - e^{-b theta}) K / b: the change of tau_r a unit sign causes
-    double tau_r = 0;  // tau_ir(t_k)
-    double last_step = 0;  // tau_ir(t_k) - tau_ir(t_{k-1}): the filter step of the last period
-    double ut_prev = 0, v_prev = 0;  // Remark 7 history
+    kernel::Filter<double> state{};
   };
-  // The sign fed to the filter from the controller's value of eps at t_k.
-  [[nodiscard]] double filter_sign(const Filter& f, double eps_now) const;
   void nominal(const ControlInput& in, double& v2, double& v3) const;
   // The disturbance each sliding variable contains: d1 (22) and f1 d2 (31).
   [[nodiscard]] static std::array<double, 2> seen_disturbance(const ControlInput& in);

@@ -68,6 +68,13 @@ class Disturbance {
   [[nodiscard]] double sup_abs() const { return sup_abs_; }    // stated bound on |d|
   [[nodiscard]] double sup_rate() const { return sup_rate_; }  // stated bound on |d'|
   [[nodiscard]] const DisturbanceVariant& spec() const { return spec_; }
+  // Whether the signal is d = offset + sum_j a_j sin(w_j t + phi_j) (none, constant, sine,
+  // multisine, noise), and its terms; a slope-limited signal is piecewise linear instead.
+  [[nodiscard]] bool is_sine_sum() const { return segments_.empty(); }
+  [[nodiscard]] double offset() const { return offset_; }
+  [[nodiscard]] const std::vector<double>& amplitudes() const { return a_; }
+  [[nodiscard]] const std::vector<double>& frequencies() const { return w_; }
+  [[nodiscard]] const std::vector<double>& phases() const { return phi_; }
   [[nodiscard]] std::string_view type_name() const;
 
  private:

@@ -3,6 +3,7 @@
 
 #include <array>
 
+#include "chaintune/kernel/kernel.h"
 #include "chaintune/model/target.h"
 
 namespace chaintune::model {
@@ -22,11 +23,12 @@ struct PlantState {
 //   x1' = u1, x2' = x3 u1, x3' = u2, u1' = tau1 + d1, u2' = tau2 + d2.
 inline void plant_rhs(const std::array<double, 5>& x, std::array<double, 5>& dx, double tau1,
                       double tau2, double d1, double d2) {
-  dx[0] = x[3];
-  dx[1] = x[2] * x[3];
-  dx[2] = x[4];
-  dx[3] = tau1 + d1;
-  dx[4] = tau2 + d2;
+  kernel::plant_rhs(x, dx, tau1, tau2, d1, d2);
+}
+
+// The kernel's form of a target sample.
+[[nodiscard]] inline kernel::Sample<double> to_kernel(const TargetSample& r) {
+  return {r.x1r, r.x2r, r.f1, r.f2, r.df1, r.df2, r.ddf1, r.ddf2};
 }
 
 // Error coordinates of the two subsystems (MODEL.md section 3):

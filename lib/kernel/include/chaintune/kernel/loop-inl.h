@@ -1,0 +1,274 @@
+// The closed loop's arithmetic, written once over a number type T: a double (the scalar
+// simulator, through kernel.h) or a vector of doubles, one run per lane (the lanes engine,
+// lib/sim/src/lanes.cc, which includes this file once per SIMD target). T provides the
+// operations listed in number.h; M is its mask type (bool for double).
+//
+// No include guard and no includes: the includer opens the namespace and has included <array>,
+// <cstddef> and number.h (or its vector counterpart). Nothing here branches on a value of T, so
+// each lane computes exactly what the scalar code computes on that lane's numbers; the
+// operations are in the scalar code's order, so with the same elementary functions the two are
+// bit-identical (tests/sim/lanes_test.cc).
+
+template <class T>
+using MaskOf = decltype(std::declval<T>() < std::declval<T>());
+
+// ---- target sample and error coordinates, MODEL.md section 3 ---------------------------------
+
+template <class T>
+struct Sample {  // model::TargetSample
+  T x1r, x2r, f1, f2, df1, df2, ddf1, ddf2;
+};
+
+template <class T>
+struct Error {  // model::ErrorState
+  T e1, ut1, e2, xt3, ut2;
+};
+
+// (3), (10)-(14): ut1 = u1 - f1, xt3 = x3 f1 - f2, ut2 = u2 f1 + x3 f1' - f2'.
+template <class T>
+Error<T> to_error(const std::array<T, 5>& x, const Sample<T>& r) {
+  Error<T> z;
+  z.e1 = x[0] - r.x1r;
+  z.ut1 = x[3] - r.f1;
+  z.e2 = x[1] - r.x2r;
+  z.xt3 = x[2] * r.f1 - r.f2;
+  z.ut2 = x[4] * r.f1 + x[2] * r.df1 - r.df2;
+  return z;
+}
+
+// (1): x1' = u1, x2' = x3 u1, x3' = u2, u1' = tau1 + d1, u2' = tau2 + d2.
+template <class T>
+void plant_rhs(const std::array<T, 5>& x, std::array<T, 5>& dx, const T& tau1, const T& tau2,
+               const T& d1, const T& d2) {
+  dx[0] = x[3];
+  dx[1] = x[2] * x[3];
+  dx[2] = x[4];
+  dx[3] = tau1 + d1;
+  dx[4] = tau2 + d2;
+}
+
+// One classical Runge-Kutta step of x' = rhs(x, t) from t to t + dt, in the arithmetic of
+// odeint's runge_kutta4_classic (a double instantiation is bit-identical with it).
+template <class T, std::size_t N, class Rhs>
+void rk4_step(const Rhs& rhs, std::array<T, N>& x, double t, double dt) {
+  std::array<T, N> dxdt, dxt, dxm, dxh, tmp;
+  rhs(x, dxdt, t);
+  const double dh = dt / 2.0;
+  const double th = t + dh;
+  for (std::size_t i = 0; i < N; ++i) tmp[i] = x[i] + dh * dxdt[i];
+  rhs(tmp, dxt, th);
+  for (std::size_t i = 0; i < N; ++i) tmp[i] = x[i] + dh * dxt[i];
+  rhs(tmp, dxm, th);
+  for (std::size_t i = 0; i < N; ++i) tmp[i] = x[i] + dt * dxm[i];
+  rhs(tmp, dxh, t + dt);
+  const double dt6 = dt / 6.0;
+  const double dt3 = dt / 3.0;
+  for (std::size_t i = 0; i < N; ++i)
+    x[i] = x[i] + dt6 * dxdt[i] + dt3 * dxt[i] + dt3 * dxm[i] + dt6 * dxh[i];
+}
+
+// ---- targets and disturbances ------------------------------------------------------------------
+
+// One coordinate of a sinusoid target, f = c + A sin(w t + phi), with its position the integral
+// from x0; sin_phi and cos_phi are sin(phi) and cos(phi) (sin_phi is read only where w = 0).
+template <class T>
+void sinusoid_coordinate(const T& x0, const T& c, const T& a, const T& w, const T& phi,
+                         const T& sin_phi, const T& cos_phi, double t, T& pos, T& f, T& df,
+                         T& ddf) {
+  const T s = sin_of(w * t + phi);
+  const T co = cos_of(w * t + phi);
+  f = c + a * s;
+  df = a * w * co;
+  ddf = -a * w * w * s;
+  pos = select(w == 0.0, x0 + (c + a * sin_phi) * t, x0 + c * t + (a / w) * (cos_phi - co));
+}
+
+// d(t) = offset + sum_j a_j sin(w_j t + phi_j): the sine, multisine and noise disturbances.
+template <class T>
+T sine_sum(const T& offset, std::size_t n, const T* a, const T* w, const T* phi, double t) {
+  T d = offset;
+  for (std::size_t j = 0; j < n; ++j) d = d + a[j] * sin_of(w[j] * t + phi[j]);
+  return d;
+}
+
+// ---- Lemma 4, (8) ------------------------------------------------------------------------------
+
+// u = v_n(z) of an n-stage chain with per-stage constants: beta_{i-1}, the exponent e_i =
+// (r_i + k) / (r_i beta_{i-1}), l_i, and for i < n the folded next_exponent_i = e_i beta_i and
+// next_gain_i = -sgn(l_i) |l_i|^beta_i, so that sig(v_i)^beta_i is one power.
+template <class T>
+T lemma4_control(std::size_t n, const T* z, const T* beta, const T* exponent, const T* l,
+                 const T* next_exponent, const T* next_gain) {
+  const std::size_t last = n - 1;
+  T sv = T(0.0);  // sig(v_{i-1})^beta_{i-1}; v_0 = 0
+  for (std::size_t i = 0; i < last; ++i) {
+    const T w = sig(z[i], beta[i]) - sv;              // (8): w_i
+    sv = next_gain[i] * sig(w, next_exponent[i]);     // sig(v_i)^beta_i
+  }
+  const T w = sig(z[last], beta[last]) - sv;
+  return -l[last] * sig(w, exponent[last]);  // (8): u = v_n
+}
+
+// ---- Theorem 5, (15)-(17) ----------------------------------------------------------------------
+
+// One channel's sampled filter tau_r' = -b tau_r - K s, exact over a period with s held.
+template <class T>
+struct Filter {
+  T decay, gain;          // e^{-b theta}; (1 - e^{-b theta}) K / b
+  T tau_r, last_step;     // tau_ir(t_k); tau_ir(t_k) - tau_ir(t_{k-1})
+  T ut_prev, v_prev;      // Remark 7 history
+};
+
+struct SwitchingMode {
+  bool oracle;     // SignEstimate::kOracle (else Remark 7)
+  bool implicit;   // FilterSign::kImplicit (else explicit)
+};
+
+// The switching part of one channel at t_k: eps as the controller sees it, the sign fed to the
+// filter, tau_r(t_k); advances the filter to t_{k+1}. `d` is the disturbance the sliding
+// variable contains (d1 (22), f1 d2 (31)); `ut`, `v` are ut_i and the nominal part held now;
+// `history` is false at the first sample (Remark 7 then has no increment: eps = 0).
+template <class T>
+void switching_step(Filter<T>& f, SwitchingMode mode, bool history, double period, const T& ut,
+                    const T& v, const T& d, T& eps, T& sign, T& tau_r) {
+  tau_r = f.tau_r;
+  if (mode.oracle) {
+    eps = f.tau_r + d;  // (22), (31)
+  } else if (history) {
+    // Remark 7: (h_i(t_k) - h_i(t_{k-1})) / theta, the mean of eps_i over the last period.
+    eps = (ut - f.ut_prev) / period - f.v_prev;
+  } else {
+    eps = T(0.0);
+  }
+  // Remark 7's mean lags eps(t_k) by the filter's last step; the implicit sign predicts from
+  // eps(t_k) (see theorem5.cc).
+  const T seen = (!mode.oracle && mode.implicit) ? eps + f.last_step : eps;
+  if (mode.implicit) {
+    // s in Sgn(eps_{k+1}) with eps_{k+1} = eps_k - (1 - e^{-b theta}) tau_r - gain s.
+    sign = sat1((seen - (1.0 - f.decay) * f.tau_r) / f.gain);
+  } else {
+    sign = sgn(seen);
+  }
+  const T next = f.decay * f.tau_r - f.gain * sign;
+  f.last_step = next - f.tau_r;
+  f.tau_r = next;
+  f.ut_prev = ut;
+  f.v_prev = v;
+}
+
+template <class T>
+struct Output {  // control::ControlOutput
+  T tau1, tau2, tau1h, tau2h, tau1r, tau2r, eps1, eps2, s1, s2;
+};
+
+// (15): tau1 = tau1h + tau1r + f1', tau2 = (tau2h + tau2r - 2 u2 f1' - x3 f1'' + f2'') / f1.
+template <class T>
+void torques_15(const std::array<T, 5>& x, const Sample<T>& r, Output<T>& out) {
+  out.tau1 = out.tau1h + out.tau1r + r.df1;
+  out.tau2 = (out.tau2h + out.tau2r - 2.0 * x[4] * r.df1 - x[2] * r.ddf1 + r.ddf2) / r.f1;
+}
+
+// ---- metrics, MODEL.md section 9 ---------------------------------------------------------------
+
+// What the metrics of one subsystem are measured against.
+template <class T>
+struct MetricsLimits {
+  T tolerance, window_start, sliding_band, delta, tau_max;
+  MaskOf<T> reaching;  // the law has a switching part to reach with
+};
+
+// The running metrics of one subsystem; SubsystemMetrics is made from them when the run ends.
+template <class T>
+struct MetricsState {
+  // Settling: inside the band at the last sample, its norm there, and when it last entered.
+  MaskOf<T> inside, reached;
+  T norm_prev, entered;
+  T residual_band, eps0, reaching_time, reaching_margin, max_abs_tau_r;
+  T itae, energy, peak_torque, total_variation, tau_prev, saturated;
+};
+
+template <class T>
+MetricsState<T> metrics_start() {
+  const MaskOf<T> no = T(0.0) < T(0.0);
+  const T zero = T(0.0);
+  return {no, no, zero, zero, zero, zero, zero, zero, zero,
+          zero, zero, zero, zero, zero, zero};
+}
+
+// Calls f(a_field, b_field) for every field of two states (lane extraction).
+template <class A, class B, class F>
+void zip_fields(A& a, B& b, F&& f) {
+  f(a.inside, b.inside);
+  f(a.reached, b.reached);
+  f(a.norm_prev, b.norm_prev);
+  f(a.entered, b.entered);
+  f(a.residual_band, b.residual_band);
+  f(a.eps0, b.eps0);
+  f(a.reaching_time, b.reaching_time);
+  f(a.reaching_margin, b.reaching_margin);
+  f(a.max_abs_tau_r, b.max_abs_tau_r);
+  f(a.itae, b.itae);
+  f(a.energy, b.energy);
+  f(a.peak_torque, b.peak_torque);
+  f(a.total_variation, b.total_variation);
+  f(a.tau_prev, b.tau_prev);
+  f(a.saturated, b.saturated);
+}
+
+// Shared by both subsystems' updates of one sample.
+struct SampleClock {
+  double t;       // this sample's time
+  double t_prev;  // the previous sample's (read when !first)
+  double dt;      // how long its torques are held (0 for the final sample)
+  bool first;     // the run's first sample
+};
+
+// Settling time T_s = inf{t : |z|_inf <= tol on [t, T_end]}: adds the sample's norm; `inside`
+// is whether it is in the band, `entered` when it last entered, the crossing interpolated
+// linearly between samples (`norm_prev` is the previous sample's norm).
+template <class T>
+void settle_add(MaskOf<T>& inside, T& norm_prev, T& entered, const T& tolerance,
+                const SampleClock& c, const T& norm) {
+  const MaskOf<T> in = norm <= tolerance;
+  const T crossing =
+      c.first ? T(c.t) : c.t_prev + (c.t - c.t_prev) * (norm_prev - tolerance) / (norm_prev - norm);
+  entered = select(in && !inside, crossing, entered);
+  inside = in;
+  norm_prev = norm;
+}
+
+// Adds one sample of subsystem i: its error norms |z_i|_inf and |z_i|_1, tau_ir, the applied
+// torque and the exact sliding variable eps_i.
+template <class T>
+void metrics_add(MetricsState<T>& m, const MetricsLimits<T>& lim, const SampleClock& c,
+                 const T& norm, const T& l1, const T& tau_r, const T& tau, const T& eps) {
+  settle_add(m.inside, m.norm_prev, m.entered, lim.tolerance, c, norm);
+  m.residual_band = select(lim.window_start <= c.t, max_of(m.residual_band, norm), m.residual_band);
+  const T abs_eps = abs_of(eps);
+  if (c.first) m.eps0 = abs_eps;
+  const MaskOf<T> now = lim.reaching && !m.reached && abs_eps <= lim.sliding_band;
+  m.reaching_time = select(now, T(c.t), m.reaching_time);
+  m.reached = m.reached || now;
+  m.reaching_margin = select(lim.reaching && !m.reached,
+                             min_of(m.reaching_margin, m.eps0 - lim.delta * c.t - abs_eps),
+                             m.reaching_margin);
+  m.max_abs_tau_r = max_of(m.max_abs_tau_r, abs_of(tau_r));
+  if (c.dt > 0.0) {
+    m.itae = m.itae + c.t * l1 * c.dt;
+    m.energy = m.energy + tau * tau * c.dt;
+    const T abs_tau = abs_of(tau);
+    m.peak_torque = max_of(m.peak_torque, abs_tau);
+    if (!c.first) m.total_variation = m.total_variation + abs_of(tau - m.tau_prev);
+    m.saturated = select(abs_tau >= lim.tau_max, m.saturated + 1.0, m.saturated);
+    m.tau_prev = tau;
+  }
+}
+
+// |z|_inf and |z|_1 of both subsystems.
+template <class T>
+void error_norms(const Error<T>& z, std::array<T, 2>& norm, std::array<T, 2>& l1) {
+  norm[0] = max_of(max_of(T(0.0), abs_of(z.e1)), abs_of(z.ut1));
+  norm[1] = max_of(max_of(max_of(T(0.0), abs_of(z.e2)), abs_of(z.xt3)), abs_of(z.ut2));
+  l1[0] = abs_of(z.e1) + abs_of(z.ut1);
+  l1[1] = abs_of(z.e2) + abs_of(z.xt3) + abs_of(z.ut2);
+}

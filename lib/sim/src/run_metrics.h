@@ -1,0 +1,29 @@
+#pragma once
+// The metrics of a run as both engines keep them: kernel::MetricsState per subsystem while it
+// runs, a RunSummary when it ends (simulator.cc, lanes.cc).
+
+#include <array>
+#include <optional>
+
+#include "chaintune/kernel/kernel.h"
+#include "chaintune/sim/simulator.h"
+
+namespace chaintune::sim::detail {
+
+// How a run ended.
+enum class Ending { kCompleted, kDiverged, kIntegrationFailed, kStopped, kGaveUp };
+
+using SwitchingOfLaw = std::array<std::optional<control::SwitchingGains>, 2>;
+using MetricsStates = std::array<kernel::MetricsState<double>, 2>;
+
+// What subsystem i's metrics are measured against: the study's band and window, and the
+// sliding band and reaching rate of the law's switching part (none: no reaching metrics).
+[[nodiscard]] kernel::MetricsLimits<double> metrics_limits(const Study& s, const SwitchingOfLaw& sw,
+                                                          std::size_t i);
+
+// The summary of a run that ended at t_end after `samples` held samples.
+[[nodiscard]] RunSummary finish_run(const Study& s, const SwitchingOfLaw& sw,
+                                    const MetricsStates& m, long samples, double t_end,
+                                    Ending ending);
+
+}  // namespace chaintune::sim::detail
