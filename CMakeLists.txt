@@ -31,6 +31,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Ceres 2 REQUIRED)
 find_package(TBB REQUIRED)                       # oneTBB: batches of runs across cores
+find_package(hwy REQUIRED)                       # Google Highway: the lanes engine's SIMD
 # The tuner's searches: NLopt's C++ build (libnlopt-cxx-dev) installs its config under nlopt_cxx/.
 find_package(NLopt REQUIRED CONFIG PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx NO_DEFAULT_PATH)
 

@@ -18,7 +18,8 @@ chaintune_test(control_tests SOURCES control/gains_test.cc control/lemma4_test.c
 chaintune_test(model_tests SOURCES model/target_test.cc model/disturbance_test.cc model/plant_test.cc
                DEPS chaintune::model)
 chaintune_test(sim_tests SOURCES sim/simulator_test.cc sim/metrics_test.cc sim/remark7_test.cc
-               sim/closed_form_test.cc sim/imperfections_test.cc DEPS chaintune::sim)
+               sim/closed_form_test.cc sim/imperfections_test.cc sim/lanes_test.cc sim/kernel_test.cc
+               DEPS chaintune::sim)
 # Separate binary: it replaces the global operator new to count allocations.
 chaintune_test(alloc_tests SOURCES sim/alloc_test.cc DEPS chaintune::sim)
 chaintune_test(io_tests SOURCES io/study_file_test.cc io/sweep_test.cc DEPS chaintune::io)

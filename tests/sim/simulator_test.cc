@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "chaintune/core/error.h"
+#include "chaintune/sim/batch.h"
 
 namespace chaintune::sim {
 namespace {
@@ -111,6 +112,21 @@ TEST(Simulator, SampledLoopConvergesToContinuousAtOrderOne) {
   }
 }
 
+// Subsystem 2 chatters at the edge of its band as it enters it, so its settling time moves by
+// milliseconds when the initial state moves by 1e-13 (on either engine): the tests that compare
+// such times use the mean over an ensemble of 16 such starts.
+std::vector<Study> ensemble(const Study& s) {
+  std::vector<Study> out(16, s);
+  for (std::size_t k = 0; k < out.size(); ++k) out[k].initial.e2 += static_cast<double>(k) * 1e-13;
+  return out;
+}
+
+double mean_of(const std::vector<RunSummary>& runs, double (*f)(const RunSummary&)) {
+  double m = 0.0;
+  for (const RunSummary& r : runs) m += f(r) / static_cast<double>(runs.size());
+  return m;
+}
+
 TEST(Simulator, SettlingTimesConvergeAsThePeriodHalves) {
   Study s = paper_like();
   s.d1 = s.d2 = model::Disturbance();
@@ -118,10 +134,10 @@ TEST(Simulator, SettlingTimesConvergeAsThePeriodHalves) {
   std::vector<double> t1, t2;
   for (double theta : {4e-3, 2e-3, 1e-3, 5e-4}) {
     s.simulation.control_period = theta;
-    const RunSummary r = simulate(s);
-    ASSERT_TRUE(r.settled) << theta;
-    t1.push_back(*r.sub[0].settling_time);
-    t2.push_back(*r.sub[1].settling_time);
+    const std::vector<RunSummary> runs = simulate_batch(ensemble(s));
+    for (const RunSummary& r : runs) ASSERT_TRUE(r.settled) << theta;
+    t1.push_back(mean_of(runs, [](const RunSummary& r) { return *r.sub[0].settling_time; }));
+    t2.push_back(mean_of(runs, [](const RunSummary& r) { return *r.sub[1].settling_time; }));
   }
   for (std::size_t i = 2; i < t1.size(); ++i) {
     EXPECT_LT(std::fabs(t1[i] - t1[i - 1]), 0.75 * std::fabs(t1[i - 1] - t1[i - 2]) + 1e-6);
@@ -250,12 +266,16 @@ TEST(Simulator, SummaryOnlyAndLoggedRunsGiveIdenticalMetrics) {
 
 TEST(Simulator, ImplicitFilterSignReducesChattering) {
   Study s = paper_like();
-  const RunSummary ex = simulate(s);
+  const std::vector<RunSummary> ex = simulate_batch(ensemble(s));
   s.simulation.filter_sign = control::FilterSign::kImplicit;
-  const RunSummary im = simulate(s);
-  ASSERT_TRUE(im.settled);
-  EXPECT_LT(im.sub[0].total_variation, ex.sub[0].total_variation);
-  EXPECT_LT(im.sub[1].total_variation, ex.sub[1].total_variation);
+  const std::vector<RunSummary> im = simulate_batch(ensemble(s));
+  for (const RunSummary& r : im) ASSERT_TRUE(r.settled);
+  // Subsystem 1 seven-fold in every run; subsystem 2 by about 6% on average (its total
+  // variation spreads over 10% between runs 1e-13 apart).
+  for (std::size_t k = 0; k < im.size(); ++k)
+    EXPECT_LT(7.0 * im[k].sub[0].total_variation, ex[k].sub[0].total_variation) << k;
+  const auto tv2 = [](const RunSummary& r) { return r.sub[1].total_variation; };
+  EXPECT_LT(mean_of(im, tv2), 0.97 * mean_of(ex, tv2));
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include "chaintune/control/gains.h"
 #include "chaintune/control/lemma4.h"
 #include "chaintune/io/study_file.h"
+#include "chaintune/sim/lanes.h"
 #include "chaintune/sim/nominal_chain.h"
 #include "chaintune/io/toml_reader.h"
 
@@ -103,7 +104,7 @@ void apply_override(toml::table& root, const std::string& text) {
 
 // ---- sections -------------------------------------------------------------------------------
 
-sim::SimulationOptions read_simulation(TableReader r) {
+sim::SimulationOptions read_simulation(TableReader r, SourceLocation& engine_where) {
   sim::SimulationOptions o;
   o.horizon = r.number("horizon", o.horizon, Range::positive());
   o.control_period = r.number("control_period", o.control_period, Range::positive());
@@ -124,6 +125,9 @@ sim::SimulationOptions read_simulation(TableReader r) {
   o.filter_sign = fs_ == "explicit" ? control::FilterSign::kExplicit : control::FilterSign::kImplicit;
   o.log_decimation = static_cast<int>(r.integer("log_decimation", o.log_decimation, 1, 1000000));
   o.divergence_limit = r.number("divergence_limit", o.divergence_limit, Range::positive());
+  const std::string engine = r.choice("engine", "auto", {"auto", "scalar", "lanes"});
+  o.engine = engine == "auto" ? sim::Engine::kAuto : engine == "scalar" ? sim::Engine::kScalar : sim::Engine::kLanes;
+  engine_where = r.where("engine");
 
   const double periods = o.horizon / o.control_period;
   // Counts derived from floats are range-checked before anything becomes an integer.
@@ -522,7 +526,8 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
   TableReader root(&root_table, "", name);
   StudyFile file;
   sim::Study& s = file.study;
-  s.simulation = read_simulation(root.table("simulation"));
+  SourceLocation engine_where;
+  s.simulation = read_simulation(root.table("simulation"), engine_where);
   s.initial = read_initial(root.table("initial"), s.initial);
 
   TableReader target = root.table("target");
@@ -570,6 +575,10 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
 
   check_target(s, target);
   sim::validate(s);  // what the simulator relies on, for anything the reads above let through
+  if (s.simulation.engine == sim::Engine::kLanes)
+    if (const auto why = sim::lanes_unsupported(s))
+      throw InputError(engine_where, "\"auto\" or \"scalar\" for this study (the lanes engine cannot run " + *why + ")",
+                       "\"lanes\"");
   return file;
 }
 

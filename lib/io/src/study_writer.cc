@@ -24,6 +24,14 @@ const char* name(sim::Integrator i) {
   }
   return "rk4";
 }
+const char* name(sim::Engine e) {
+  switch (e) {
+    case sim::Engine::kAuto: return "auto";
+    case sim::Engine::kScalar: return "scalar";
+    case sim::Engine::kLanes: return "lanes";
+  }
+  return "auto";
+}
 const char* name(control::SignEstimate s) {
   return s == control::SignEstimate::kOracle ? "oracle" : "remark7";
 }
@@ -198,6 +206,7 @@ std::string resolved_study_toml(const StudyFile& file) {
                          {"sign_estimate", name(o.sign_estimate)},
                          {"filter_sign", name(o.filter_sign)},
                          {"log_decimation", o.log_decimation},
+                         {"engine", name(o.engine)},
                          {"divergence_limit", o.divergence_limit}};
   toml::table initial{{"e1", s.initial.e1},
                       {"ut1", s.initial.ut1},

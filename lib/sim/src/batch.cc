@@ -4,7 +4,11 @@
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/task_arena.h>
 
+#include <map>
+#include <string>
+
 #include "chaintune/core/error.h"
+#include "chaintune/sim/lanes.h"
 
 namespace chaintune::sim {
 
@@ -15,20 +19,56 @@ void BatchOptions::validate() const {
     throw InputError({"", 0, "give_up_after"}, "a time >= 0 (or infinity)", format_number(give_up_after));
 }
 
+BatchPlan plan_batch(std::span<const Study> studies) {
+  BatchPlan plan;
+  const std::size_t lanes = lanes_target().lanes;
+  // Runs of one structure in index order, cut into groups of `lanes`: which runs share a group
+  // depends on the studies and their order only, never on the threads.
+  std::map<std::string, std::vector<std::size_t>> by_structure;
+  for (std::size_t i = 0; i < studies.size(); ++i) {
+    const Study& s = studies[i];
+    if (s.simulation.engine != Engine::kScalar && !lanes_unsupported(s)) {
+      by_structure[lanes_structure(s)].push_back(i);
+    } else {
+      plan.scalar.push_back(i);
+    }
+  }
+  for (const auto& [structure, runs] : by_structure)
+    for (std::size_t first = 0; first < runs.size(); first += lanes)
+      plan.groups.emplace_back(runs.begin() + static_cast<std::ptrdiff_t>(first),
+                               runs.begin() + static_cast<std::ptrdiff_t>(std::min(first + lanes, runs.size())));
+  return plan;
+}
+
 std::vector<RunSummary> simulate_batch(std::span<const Study> studies, const BatchOptions& options) {
   options.validate();
   for (const Study& s : studies) validate(s);  // bad input fails before any run starts
+  const BatchPlan plan = plan_batch(studies);
   // Pre-sized by index: each slot is written by exactly one task (no push_back from threads).
   std::vector<RunSummary> out(studies.size());
   RunControl control;
   control.give_up_after = options.give_up_after;
+  // Work items: the lane groups first (the longest), then the scalar runs.
+  const std::size_t items = plan.groups.size() + plan.scalar.size();
+  auto run_item = [&](std::size_t item) {
+    if (item < plan.groups.size()) {
+      const std::vector<std::size_t>& group = plan.groups[item];
+      std::vector<const Study*> members;
+      for (const std::size_t i : group) members.push_back(&studies[i]);
+      std::vector<RunSummary> summaries(group.size());
+      simulate_lane_group(members, summaries, control, options.lane_maths);
+      for (std::size_t m = 0; m < group.size(); ++m) out[group[m]] = std::move(summaries[m]);
+    } else {
+      const std::size_t i = plan.scalar[item - plan.groups.size()];
+      out[i] = simulate(studies[i], control);
+    }
+  };
   const int threads = options.threads > 0 ? options.threads : tbb::task_arena::automatic;
   tbb::task_arena arena(threads);
   arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, studies.size()),
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, items, 1),
                       [&](const tbb::blocked_range<std::size_t>& r) {
-                        for (std::size_t i = r.begin(); i != r.end(); ++i)
-                          out[i] = simulate(studies[i], control);
+                        for (std::size_t item = r.begin(); item != r.end(); ++item) run_item(item);
                       });
   });
   return out;

@@ -10,6 +10,7 @@
 #include "chaintune/control/ism.h"
 #include "chaintune/core/math.h"
 #include "chaintune/kernel/kernel.h"
+#include "chaintune/sim/lanes.h"
 #include "run_metrics.h"
 
 namespace chaintune::sim {
@@ -362,6 +363,15 @@ std::unique_ptr<control::Controller> make_controller(const Study& study) {
 }
 
 RunSummary simulate(const Study& study, const RunControl& control) {
+  // A run the lanes engine can take runs there (a group of one) unless the study asks for the
+  // scalar path, so that a run alone and the same run in a batch give the same numbers.
+  validate(study);
+  if (study.simulation.engine != Engine::kScalar && !lanes_unsupported(study)) {
+    const Study* one[] = {&study};
+    RunSummary out[1];
+    simulate_lane_group(one, out, control);
+    return out[0];
+  }
   return simulate(study, *make_controller(study), control);
 }
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "chaintune/core/error.h"
+#include "chaintune/sim/lanes.h"
 
 namespace chaintune::sim {
 
@@ -89,6 +90,11 @@ void validate(const Study& s) {
                        std::to_string(noise->channel));
   }
   for (int i = 0; i < 2; ++i) require(s.tau_max[i] > 0, "actuator.tau_max", "> 0", s.tau_max[i]);
+  if (o.engine == Engine::kLanes)
+    if (const auto why = lanes_unsupported(s))
+      throw InputError({"<study>", 0, "simulation.engine"},
+                       "\"auto\" or \"scalar\" for this study (the lanes engine cannot run " + *why + ")",
+                       "\"lanes\"");
 }
 
 }  // namespace chaintune::sim

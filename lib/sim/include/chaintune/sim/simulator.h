@@ -54,6 +54,7 @@ struct RunSummary {
   double t_end = 0.0;                 // s, time the run reached
   long samples = 0;                   // control samples (or fixed steps in continuous mode)
   double tolerance = 0.0;
+  bool lanes = false;  // the lanes engine ran it (lanes.h), else the scalar path
 };
 
 // What a caller may attach to a run: a log, a progress callback (which can stop it), and a time

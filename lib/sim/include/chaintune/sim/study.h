@@ -20,6 +20,9 @@ enum class Mode {
   kContinuous,  // the idealised continuous-time law inside the right-hand side, fixed step
 };
 enum class Integrator { kRk4, kDopri5, kRk78 };
+// Which engine runs the study (simulation.engine): the lanes engine (lanes.h) for the runs of a
+// batch it can take (auto), always (lanes: a study it cannot take is an input error), or never.
+enum class Engine { kAuto, kScalar, kLanes };
 
 // Work bounds, so that every count derived from a float fits and every run ends: a run is at
 // most kMaxControlPeriods periods and kMaxSteps integrator steps (periods x substeps, or
@@ -48,6 +51,7 @@ struct SimulationOptions {
   control::FilterSign filter_sign = control::FilterSign::kExplicit;
   int log_decimation = 10;        // trajectory row every this many samples (>= 1)
   double divergence_limit = 1e6;  // |state| beyond this ends the run as diverged (> 0)
+  Engine engine = Engine::kAuto;
 };
 
 // Departures of the implemented loop from the ideal one: an input-gain mismatch of the plant,

@@ -1,0 +1,62 @@
+#pragma once
+// The lanes engine: closed-loop runs advanced in lock-step, one per SIMD lane of double. It
+// runs the same kernel as the scalar path (chaintune/kernel/loop-inl.h), compiled once per
+// SIMD target with Google Highway and chosen at run time for the CPU (AVX-512, AVX2, SSE4, ...).
+// simulate_batch() packs the runs it can into lane groups and runs the rest on the scalar path.
+
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "chaintune/sim/simulator.h"
+
+namespace chaintune::sim {
+
+// The SIMD target runtime dispatch chose, and how many runs a lane group holds on it.
+struct LanesTarget {
+  std::string name;  // Highway's name: "AVX3" (AVX-512), "AVX2", "SSE4", "EMU128", ...
+  std::size_t lanes = 1;
+};
+[[nodiscard]] LanesTarget lanes_target();
+
+// Restricts dispatch to the target named (as LanesTarget::name) for comparisons and tests; ""
+// restores every target the CPU has. False (and nothing changes) when the CPU or this build
+// lacks it. Not thread-safe: call it while no batch runs.
+bool restrict_lanes_target(std::string_view name);
+// The targets this build can dispatch to on this CPU, best first.
+[[nodiscard]] std::vector<std::string> available_lanes_targets();
+
+// Why a study's run cannot go in a lane, in words for an error message ("an adaptive integrator
+// (lanes integrate with rk4)"); nullopt when it can. Lanes run the Theorem 5 law in sampled
+// mode with RK4, without measurement noise, jitter or delay.
+[[nodiscard]] std::optional<std::string> lanes_unsupported(const Study& study);
+
+// Runs whose studies have equal structures may share a lane group: the same target and
+// disturbance kinds (and number of sine terms), mode, integrator, substeps, period, horizon,
+// sign estimate and filter sign. They may differ in any number: gains, initial state, target and
+// disturbance parameters, torque limits, input gains, metrics options.
+[[nodiscard]] std::string lanes_structure(const Study& study);
+
+// How the lanes evaluate pow, sin and cos: Highway's vector functions (pow as exp(a log|x|),
+// within a few ulp of the C library's), or the C library's lane by lane, which makes the lanes
+// bit-identical with the scalar path (the test of the lane logic itself), or that with every
+// power 1 ulp larger: the loop's own sensitivity to last-bit differences, which bounds how
+// close any other maths can come (tests/sim/lanes_test.cc, README "Lanes engine").
+enum class LaneMaths { kVector, kScalar, kScalarNudged };
+
+// The lanes' sig(x)^a = sign(x) |x|^a on the chosen target, element by element (for tests and
+// benchmarks of the maths on its own).
+void lanes_sig(std::span<const double> x, std::span<const double> a, std::span<double> out,
+               LaneMaths maths = LaneMaths::kVector);
+
+// Runs up to lanes_target().lanes studies in lock-step; out[i] is the summary of studies[i].
+// Each must be lanes-supported and all must share one structure (std::invalid_argument
+// otherwise). A lane that ends early (diverged, or given up after control.give_up_after) is
+// masked off and its summary taken there; the group ends when all its lanes have. control.log
+// receives the trajectory of studies[0]; control.progress may stop the whole group.
+void simulate_lane_group(std::span<const Study* const> studies, std::span<RunSummary> out,
+                         const RunControl& control = {}, LaneMaths maths = LaneMaths::kVector);
+
+}  // namespace chaintune::sim

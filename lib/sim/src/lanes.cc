@@ -1,0 +1,626 @@
+// The lanes engine (lanes.h): the kernel of loop-inl.h instantiated with a vector of doubles,
+// one closed-loop run per lane. Highway's foreach_target.h compiles this file once per SIMD
+// target (the part between HWY_BEFORE_NAMESPACE and HWY_AFTER_NAMESPACE), and
+// HWY_DYNAMIC_DISPATCH picks the best the CPU has at run time.
+
+// clang-format off
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "lanes.cc"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+// clang-format on
+
+#include <hwy/aligned_allocator.h>
+#include <hwy/contrib/math/math-inl.h>
+#include <hwy/highway.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <stdexcept>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "chaintune/control/theorem5.h"
+#include "chaintune/kernel/number.h"
+#include "chaintune/sim/lanes.h"
+#include "run_metrics.h"
+
+HWY_BEFORE_NAMESPACE();
+// pow from glibc's libmvec, the vector variants of the C library's functions (within 1 ulp of
+// std::pow, where exp(a log|x|) with Highway's Exp and Log is 4 ulp on average and up to 70:
+// enough to move a chattering loop beyond the agreed bounds, README "Lanes engine").
+#if HWY_TARGET == HWY_AVX3
+extern "C" __m512d _ZGVeN8vv_pow(__m512d, __m512d);
+#elif HWY_TARGET == HWY_AVX2
+extern "C" __m256d _ZGVdN4vv_pow(__m256d, __m256d);
+#elif HWY_TARGET == HWY_SSE4
+extern "C" __m128d _ZGVbN2vv_pow(__m128d, __m128d);
+#endif
+
+namespace chaintune::sim::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using D = hn::ScalableTag<double>;
+using VD = hn::Vec<D>;
+using MD = hn::Mask<D>;
+constexpr std::size_t kMaxLanes = 16;  // room for any x86 target's lanes of double
+
+// A mask of lanes: what comparisons of Num give; && || ! combine lane by lane.
+struct Mask {
+  MD m;
+  friend HWY_ATTR Mask operator&&(Mask a, Mask b) { return {hn::And(a.m, b.m)}; }
+  friend HWY_ATTR Mask operator||(Mask a, Mask b) { return {hn::Or(a.m, b.m)}; }
+  friend HWY_ATTR Mask operator!(Mask a) { return {hn::Not(a.m)}; }
+  [[nodiscard]] HWY_ATTR bool lane(std::size_t j) const {
+    return hn::ExtractLane(hn::VecFromMask(D(), m), j) != 0.0;  // all-ones bits: a NaN, != 0
+  }
+  [[nodiscard]] HWY_ATTR bool none() const { return hn::AllFalse(D(), m); }
+};
+
+// One double per lane, with the operations number.h lists for double (found by ADL from the
+// kernel). kMaths (a LaneMaths): Highway's vector Exp, Log, Sin and Cos, or pow, sin and cos lane
+// by lane with the C library (bit-identical with the scalar path), or that with every power made
+// 1 ulp larger (the loop's own sensitivity to a last-bit difference).
+template <int kMaths>
+struct Num {
+  static constexpr bool kScalarMaths = kMaths != static_cast<int>(LaneMaths::kVector);
+  static constexpr double kNudge = kMaths == static_cast<int>(LaneMaths::kScalarNudged) ? 0x1p-52 : 0.0;
+  VD v;
+  HWY_ATTR Num() : v(hn::Zero(D())) {}
+  HWY_ATTR Num(double x) : v(hn::Set(D(), x)) {}  // NOLINT: implicit, so that T op double reads as in the kernel
+  HWY_ATTR explicit Num(VD x) : v(x) {}
+
+  [[nodiscard]] HWY_ATTR double lane(std::size_t j) const { return hn::ExtractLane(v, j); }
+
+  friend HWY_ATTR Num operator+(Num a, Num b) { return Num(hn::Add(a.v, b.v)); }
+  friend HWY_ATTR Num operator-(Num a, Num b) { return Num(hn::Sub(a.v, b.v)); }
+  friend HWY_ATTR Num operator*(Num a, Num b) { return Num(hn::Mul(a.v, b.v)); }
+  friend HWY_ATTR Num operator/(Num a, Num b) { return Num(hn::Div(a.v, b.v)); }
+  friend HWY_ATTR Num operator-(Num a) { return Num(hn::Neg(a.v)); }
+  friend HWY_ATTR Mask operator<(Num a, Num b) { return {hn::Lt(a.v, b.v)}; }
+  friend HWY_ATTR Mask operator<=(Num a, Num b) { return {hn::Le(a.v, b.v)}; }
+  friend HWY_ATTR Mask operator>(Num a, Num b) { return {hn::Gt(a.v, b.v)}; }
+  friend HWY_ATTR Mask operator>=(Num a, Num b) { return {hn::Ge(a.v, b.v)}; }
+  friend HWY_ATTR Mask operator==(Num a, Num b) { return {hn::Eq(a.v, b.v)}; }
+
+  friend HWY_ATTR Num select(Mask m, Num a, Num b) { return Num(hn::IfThenElse(m.m, a.v, b.v)); }
+  friend HWY_ATTR Num abs_of(Num a) { return Num(hn::Abs(a.v)); }
+  // std::max and std::min lane by lane ((a < b) ? b : a), NaN included.
+  friend HWY_ATTR Num max_of(Num a, Num b) { return select(a < b, b, a); }
+  friend HWY_ATTR Num min_of(Num a, Num b) { return select(b < a, b, a); }
+  friend HWY_ATTR Mask is_finite(Num a) { return {hn::IsFinite(a.v)}; }
+  // math.h's sgn, sat1 and clamp_abs, with masks for its branches.
+  friend HWY_ATTR Num sgn(Num x) { return select(x > 0.0, Num(1.0), Num(0.0)) - select(x < 0.0, Num(1.0), Num(0.0)); }
+  friend HWY_ATTR Num sat1(Num x) { return select(x > 1.0, Num(1.0), select(x < -1.0, Num(-1.0), x)); }
+  friend HWY_ATTR Num clamp_abs(Num x, Num limit) {
+    return select(x > limit, limit, select(x < -limit, -limit, x));
+  }
+  // sig(x)^a = sign(x) |x|^a: exactly 0 at x = 0 and odd (the sign copied from x), x itself for
+  // a = 1, as math.h's sig; |x|^a = exp(a log|x|) with vector maths.
+  friend HWY_ATTR Num sig(Num x, Num a) {
+    if constexpr (kScalarMaths) {
+      return lanewise(x, a, [](double xj, double aj) {
+        return aj == 1.0 ? xj : chaintune::sig(xj, aj) * (1.0 + kNudge);
+      });
+    } else {
+      const D d;
+      const VD ax = hn::Abs(x.v);
+      const VD power = pow_of(ax, a.v);
+      const VD odd = hn::CopySign(hn::IfThenZeroElse(hn::Eq(ax, hn::Zero(d)), power), x.v);
+      return Num(hn::IfThenElse(hn::Eq(a.v, hn::Set(d, 1.0)), x.v, odd));
+    }
+  }
+  friend HWY_ATTR Num sin_of(Num x) {
+    if constexpr (kScalarMaths) {
+      return lanewise(x, x, [](double xj, double) { return std::sin(xj); });
+    } else {
+      return Num(hn::Sin(D(), x.v));
+    }
+  }
+  friend HWY_ATTR Num cos_of(Num x) {
+    if constexpr (kScalarMaths) {
+      return lanewise(x, x, [](double xj, double) { return std::cos(xj); });
+    } else {
+      return Num(hn::Cos(D(), x.v));
+    }
+  }
+
+ private:
+  // |x|^a for x >= 0: libmvec's pow on the x86 targets, std::pow lane by lane elsewhere.
+  static HWY_ATTR VD pow_of(VD x, VD a) {
+#if HWY_TARGET == HWY_AVX3
+    return VD{_ZGVeN8vv_pow(x.raw, a.raw)};
+#elif HWY_TARGET == HWY_AVX2
+    return VD{_ZGVdN4vv_pow(x.raw, a.raw)};
+#elif HWY_TARGET == HWY_SSE4
+    return VD{_ZGVbN2vv_pow(x.raw, a.raw)};
+#else
+    return lanewise(Num(x), Num(a), [](double xj, double aj) { return std::pow(xj, aj); }).v;
+#endif
+  }
+
+  template <class F>
+  static HWY_ATTR Num lanewise(Num a, Num b, F f) {
+    const D d;
+    HWY_ALIGN double pa[kMaxLanes], pb[kMaxLanes];
+    hn::Store(a.v, d, pa);
+    hn::Store(b.v, d, pb);
+    for (std::size_t j = 0; j < hn::Lanes(d); ++j) pa[j] = f(pa[j], pb[j]);
+    return Num(hn::Load(d, pa));
+  }
+};
+
+namespace k {
+#include "chaintune/kernel/loop-inl.h"
+}  // namespace k
+
+// A group of runs, one per lane: lane j runs studies[j]; lanes past the last study repeat the
+// first one and are discarded.
+template <int kMaths>
+class Group {
+ public:
+  using T = Num<kMaths>;
+
+  Group(const Study* const* studies, std::size_t count) : studies_(studies), count_(count) {
+    lanes_ = hn::Lanes(D());
+    for (std::size_t j = 0; j < lanes_; ++j) {
+      const Study& s = study(j);
+      controllers_.emplace_back(s.gains, s.controller_options());
+      switching_.push_back(controllers_.back().switching_gains());
+    }
+  }
+
+  // `log` receives lane 0's trajectory; `progress` may stop the group (every lane still running
+  // ends as stopped).
+  void run(RunSummary* out, double give_up_after, TrajectoryLog* log, const RunProgress& progress) {
+    const Study& s0 = study(0);
+    const SimulationOptions& o = s0.simulation;
+    const double period = o.control_period;
+    const long n = std::lround(o.horizon / period);
+    const k::SwitchingMode mode{o.sign_estimate == control::SignEstimate::kOracle,
+                                o.filter_sign == control::FilterSign::kImplicit};
+    setup_constants();
+
+    std::array<T, 5> x;
+    for (std::size_t c = 0; c < 5; ++c)
+      x[c] = gather([c](const Study& s) {
+        return model::from_error(s.initial, s.target.eval(0.0)).v[c];
+      });
+    std::array<k::Filter<T>, 2> filter;
+    for (std::size_t i = 0; i < 2; ++i) {
+      filter[i] = {gather_lane([&](std::size_t j) { return controllers_[j].filter_decay(i); }),
+                   gather_lane([&](std::size_t j) { return controllers_[j].filter_gain(i); }),
+                   T(0.0), T(0.0), T(0.0), T(0.0)};  // tau_ir(0) = 0 (16), (17)
+    }
+    std::array<k::MetricsState<T>, 2> metrics = {k::metrics_start<T>(), k::metrics_start<T>()};
+    std::array<bool, kMaxLanes> done{};
+    for (std::size_t j = count_; j < lanes_; ++j) done[j] = true;
+    std::size_t running = count_;
+    auto end_lanes = [&](Mask ending, double t_end, detail::Ending how, long samples) {
+      if (ending.none()) return;
+      for (std::size_t j = 0; j < count_; ++j) {
+        if (done[j] || !ending.lane(j)) continue;
+        out[j] = finish_lane(metrics, j, samples, t_end, how);
+        done[j] = true;
+        --running;
+      }
+    };
+
+    k::Output<T> u{};
+    std::array<T, 2> tau{};
+    long samples = 0;
+    double t_prev = 0.0;
+    const Mask all = T(0.0) == T(0.0);
+    for (long step = 0; step < n; ++step) {
+      const double t = static_cast<double>(step) * period;
+      const double t_next = static_cast<double>(step + 1) * period;
+      if (progress && step > 0 && step % kProgressStride == 0 && !progress(t)) {
+        end_lanes(all, t, detail::Ending::kStopped, samples);
+        return;
+      }
+      const std::array<T, 2> d = disturbance(t);
+      const k::Sample<T> ref = target(t);
+      const k::Error<T> z = k::to_error(x, ref);
+      u = control(z, x, ref, d, mode, step > 0, period, filter);
+      tau = {clamp_abs(u.tau1, tau_max_[0]), clamp_abs(u.tau2, tau_max_[1])};
+      const std::array<T, 2> eps = {u.tau1r + d[0], u.tau2r + ref.f1 * d[1]};  // (22), (31)
+      end_lanes(!(is_finite(tau[0]) && is_finite(tau[1])), t, detail::Ending::kDiverged, samples);
+      add_metrics(metrics, z, u, tau, eps, {t, t_prev, period, step == 0});
+      ++samples;
+      t_prev = t;
+      if (log != nullptr && !done[0] && step % o.log_decimation == 0) log_lane0(log, t, z, x, ref, d, u, tau, eps);
+      if (t > give_up_after)
+        end_lanes(!(metrics[0].inside && metrics[1].inside), t, detail::Ending::kGaveUp, samples);
+      if (running == 0) return;
+      // The plant over the period with the held torques: u_i' = g_i tau_i + d_i.
+      const Plant plant{this, input_gain_[0] * tau[0], input_gain_[1] * tau[1]};
+      const double h = period / o.substeps;
+      for (int i = 0; i < o.substeps; ++i) k::rk4_step(plant, x, t + i * h, h);
+      Mask bad = !is_finite(x[0]) || abs_of(x[0]) > divergence_limit_;
+      for (std::size_t c = 1; c < 5; ++c)
+        bad = bad || !is_finite(x[c]) || abs_of(x[c]) > divergence_limit_;
+      end_lanes(bad, t_next, detail::Ending::kDiverged, samples);
+      if (running == 0) return;
+    }
+    // Final sample at T_end: the state reached, with the last held torque.
+    const double t_end = static_cast<double>(n) * period;
+    const std::array<T, 2> d = disturbance(t_end);
+    const k::Sample<T> ref = target(t_end);
+    const k::Error<T> z = k::to_error(x, ref);
+    const std::array<T, 2> eps = {u.tau1r + d[0], u.tau2r + ref.f1 * d[1]};
+    add_metrics(metrics, z, u, tau, eps, {t_end, t_prev, 0.0, n == 0});
+    if (log != nullptr && !done[0]) log_lane0(log, t_end, z, x, ref, d, u, tau, eps);
+    end_lanes(all, t_end, detail::Ending::kCompleted, samples);
+  }
+
+ private:
+  const Study& study(std::size_t j) const { return *studies_[j < count_ ? j : 0]; }
+
+  // One value per lane, from lane j's study or from its index.
+  template <class F>
+  T gather(F f) const {
+    return gather_lane([&](std::size_t j) { return f(study(j)); });
+  }
+  template <class F>
+  T gather_lane(F f) const {
+    HWY_ALIGN double v[kMaxLanes] = {};
+    for (std::size_t j = 0; j < lanes_; ++j) v[j] = f(j);
+    return T(hn::Load(D(), v));
+  }
+
+  // A sine-sum signal of every lane: offset and terms as vectors.
+  struct SineSum {
+    T offset;
+    std::size_t n = 0;
+    hwy::AlignedUniquePtr<T[]> a, w, phi;  // std::vector does not align to a 512-bit vector
+  };
+  // A sinusoid coordinate of every lane's target.
+  struct SinusoidCoordinate {
+    T x0, c, a, w, phi, sin_phi, cos_phi;
+  };
+
+  void setup_constants() {
+    for (int c = 0; c < 2; ++c) {
+      const auto ci = static_cast<std::size_t>(c);
+      const control::Lemma4Chain& chain0 = c == 0 ? controllers_[0].chain1() : controllers_[0].chain2();
+      const std::size_t stages = chain0.size();
+      Chain& ch = chain_[ci];
+      ch.n = stages;
+      for (std::size_t i = 0; i < stages; ++i) {
+        auto of = [&](auto member) {
+          return gather_lane([&](std::size_t j) {
+            const control::Lemma4Chain& cj = c == 0 ? controllers_[j].chain1() : controllers_[j].chain2();
+            return member(cj)[i];
+          });
+        };
+        ch.beta[i] = of([](const control::Lemma4Chain& l) -> const std::vector<double>& { return l.beta(); });
+        ch.exponent[i] = of([](const control::Lemma4Chain& l) -> const std::vector<double>& { return l.exponent(); });
+        ch.l[i] = of([](const control::Lemma4Chain& l) -> const std::vector<double>& { return l.l(); });
+        ch.next_exponent[i] =
+            of([](const control::Lemma4Chain& l) -> const std::vector<double>& { return l.next_exponent(); });
+        ch.next_gain[i] = of([](const control::Lemma4Chain& l) -> const std::vector<double>& { return l.next_gain(); });
+      }
+    }
+    for (std::size_t i = 0; i < 2; ++i) {
+      tau_max_[i] = gather([i](const Study& s) { return s.tau_max[i]; });
+      input_gain_[i] = gather([i](const Study& s) { return s.imperfections.input_gain[i]; });
+      const auto lim = [&](auto member) {
+        return gather_lane([&](std::size_t j) {
+          return member(detail::metrics_limits(study(j), switching_[j], i));
+        });
+      };
+      limits_[i].tolerance = lim([](const kernel::MetricsLimits<double>& m) { return m.tolerance; });
+      limits_[i].window_start = lim([](const kernel::MetricsLimits<double>& m) { return m.window_start; });
+      limits_[i].sliding_band = lim([](const kernel::MetricsLimits<double>& m) { return m.sliding_band; });
+      limits_[i].delta = lim([](const kernel::MetricsLimits<double>& m) { return m.delta; });
+      limits_[i].tau_max = tau_max_[i];
+      limits_[i].reaching =
+          lim([](const kernel::MetricsLimits<double>& m) { return m.reaching ? 1.0 : 0.0; }) == 1.0;
+    }
+    divergence_limit_ = gather([](const Study& s) { return s.simulation.divergence_limit; });
+    // Disturbances: vector sine sums where every lane's signal is one with the same number of
+    // terms (lanes_structure makes it so), else each lane's own value() lane by lane.
+    for (int c = 0; c < 2; ++c) {
+      const auto ci = static_cast<std::size_t>(c);
+      auto dist = [c](const Study& s) -> const model::Disturbance& { return c == 0 ? s.d1 : s.d2; };
+      const model::Disturbance& first = dist(study(0));
+      bool vector = first.is_sine_sum();
+      for (std::size_t j = 1; j < count_; ++j)
+        vector = vector && dist(study(j)).is_sine_sum() &&
+                 dist(study(j)).amplitudes().size() == first.amplitudes().size();
+      sine_sum_[ci].reset();
+      if (!vector) continue;
+      SineSum sum;
+      sum.offset = gather([&](const Study& s) { return dist(s).offset(); });
+      sum.n = first.amplitudes().size();
+      sum.a = hwy::MakeUniqueAlignedArray<T>(std::max<std::size_t>(sum.n, 1));
+      sum.w = hwy::MakeUniqueAlignedArray<T>(std::max<std::size_t>(sum.n, 1));
+      sum.phi = hwy::MakeUniqueAlignedArray<T>(std::max<std::size_t>(sum.n, 1));
+      for (std::size_t m = 0; m < sum.n; ++m) {
+        sum.a[m] = gather([&](const Study& s) { return dist(s).amplitudes()[m]; });
+        sum.w[m] = gather([&](const Study& s) { return dist(s).frequencies()[m]; });
+        sum.phi[m] = gather([&](const Study& s) { return dist(s).phases()[m]; });
+      }
+      sine_sum_[ci] = std::move(sum);
+    }
+    // Targets: constant velocity and sinusoid in vectors; the others lane by lane.
+    target_kind_ = study(0).target.variant().index();
+    const model::TargetVariant& v0 = study(0).target.variant();
+    if (std::holds_alternative<model::ConstantVelocityTarget>(v0)) {
+      for (std::size_t i = 0; i < 2; ++i) {
+        cv_x0_[i] = gather([i](const Study& s) {
+          return std::get<model::ConstantVelocityTarget>(s.target.variant()).x0[i];
+        });
+        cv_velocity_[i] = gather([i](const Study& s) {
+          return std::get<model::ConstantVelocityTarget>(s.target.variant()).velocity[i];
+        });
+      }
+    } else if (std::holds_alternative<model::SinusoidTarget>(v0)) {
+      for (std::size_t i = 0; i < 2; ++i) {
+        auto of = [&](auto member) {
+          return gather([&](const Study& s) { return member(std::get<model::SinusoidTarget>(s.target.variant())); });
+        };
+        SinusoidCoordinate& sc = sinusoid_[i];
+        sc.x0 = of([i](const model::SinusoidTarget& g) { return g.x0[i]; });
+        sc.c = of([i](const model::SinusoidTarget& g) { return g.c[i]; });
+        sc.a = of([i](const model::SinusoidTarget& g) { return g.amplitude[i]; });
+        sc.w = of([i](const model::SinusoidTarget& g) { return g.omega[i]; });
+        sc.phi = of([i](const model::SinusoidTarget& g) { return g.phase[i]; });
+        // As SinusoidTarget::eval: sin(phi) is read only where omega = 0.
+        sc.sin_phi = of([i](const model::SinusoidTarget& g) { return g.omega[i] == 0.0 ? std::sin(g.phase[i]) : 0.0; });
+        sc.cos_phi = of([i](const model::SinusoidTarget& g) { return std::cos(g.phase[i]); });
+      }
+    }
+  }
+
+  k::Sample<T> target(double t) const {
+    k::Sample<T> r;
+    const model::TargetVariant& v0 = study(0).target.variant();
+    if (std::holds_alternative<model::ConstantVelocityTarget>(v0)) {
+      r.x1r = cv_x0_[0] + cv_velocity_[0] * t;
+      r.x2r = cv_x0_[1] + cv_velocity_[1] * t;
+      r.f1 = cv_velocity_[0];
+      r.f2 = cv_velocity_[1];
+      r.df1 = r.df2 = r.ddf1 = r.ddf2 = T(0.0);
+    } else if (std::holds_alternative<model::SinusoidTarget>(v0)) {
+      const SinusoidCoordinate& a = sinusoid_[0];
+      const SinusoidCoordinate& b = sinusoid_[1];
+      k::sinusoid_coordinate(a.x0, a.c, a.a, a.w, a.phi, a.sin_phi, a.cos_phi, t, r.x1r, r.f1, r.df1, r.ddf1);
+      k::sinusoid_coordinate(b.x0, b.c, b.a, b.w, b.phi, b.sin_phi, b.cos_phi, t, r.x2r, r.f2, r.df2, r.ddf2);
+    } else {
+      std::array<model::TargetSample, kMaxLanes> s;
+      for (std::size_t j = 0; j < lanes_; ++j) s[j] = study(j).target.eval(t);
+      auto of = [&](double model::TargetSample::*field) {
+        return gather_lane([&](std::size_t j) { return s[j].*field; });
+      };
+      r = {of(&model::TargetSample::x1r), of(&model::TargetSample::x2r), of(&model::TargetSample::f1),
+           of(&model::TargetSample::f2),  of(&model::TargetSample::df1), of(&model::TargetSample::df2),
+           of(&model::TargetSample::ddf1), of(&model::TargetSample::ddf2)};
+    }
+    return r;
+  }
+
+  // d1(t), d2(t) remembered at the last two times asked, as the scalar path's DisturbanceCache.
+  std::array<T, 2> disturbance(double t) const {
+    for (int i = 0; i < 2; ++i)
+      if (cache_t_[i] == t) return cache_v_[i];
+    std::array<T, 2> v;
+    for (std::size_t c = 0; c < 2; ++c) {
+      if (sine_sum_[c]) {
+        const SineSum& s = *sine_sum_[c];
+        v[c] = k::sine_sum(s.offset, s.n, s.a.get(), s.w.get(), s.phi.get(), t);
+      } else {
+        v[c] = gather([c, t](const Study& s) { return (c == 0 ? s.d1 : s.d2).value(t); });
+      }
+    }
+    cache_t_[next_] = t;
+    cache_v_[next_] = v;
+    next_ ^= 1;
+    return v;
+  }
+
+  // The plant (1) with held torques (kernel::rk4_step's right-hand side).
+  struct Plant {
+    const Group* g;
+    T tau1, tau2;
+    void operator()(const std::array<T, 5>& x, std::array<T, 5>& dx, double t) const {
+      const std::array<T, 2> d = g->disturbance(t);
+      k::plant_rhs(x, dx, tau1, tau2, d[0], d[1]);
+    }
+  };
+
+  struct Chain {
+    std::size_t n = 0;
+    std::array<T, control::Lemma4Chain::kMaxLength> beta, exponent, l, next_exponent, next_gain;
+  };
+
+  // Theorem5Controller::sample, lane by lane: (16), (17) and (15).
+  k::Output<T> control(const k::Error<T>& z, const std::array<T, 5>& x, const k::Sample<T>& ref,
+                       const std::array<T, 2>& d, k::SwitchingMode mode, bool history,
+                       double period, std::array<k::Filter<T>, 2>& filter) const {
+    k::Output<T> out{};
+    const std::array<T, 2> z1 = {z.e1, z.ut1};
+    const std::array<T, 3> z2 = {z.e2, z.xt3, z.ut2};
+    const Chain& c1 = chain_[0];
+    const Chain& c2 = chain_[1];
+    out.tau1h = k::lemma4_control(c1.n, z1.data(), c1.beta.data(), c1.exponent.data(), c1.l.data(),
+                                  c1.next_exponent.data(), c1.next_gain.data());
+    out.tau2h = k::lemma4_control(c2.n, z2.data(), c2.beta.data(), c2.exponent.data(), c2.l.data(),
+                                  c2.next_exponent.data(), c2.next_gain.data());
+    const std::array<T, 2> seen = {d[0], ref.f1 * d[1]};  // d1 (22), f1 d2 (31)
+    k::switching_step(filter[0], mode, history, period, z.ut1, out.tau1h, seen[0], out.eps1, out.s1,
+                      out.tau1r);
+    k::switching_step(filter[1], mode, history, period, z.ut2, out.tau2h, seen[1], out.eps2, out.s2,
+                      out.tau2r);
+    k::torques_15(x, ref, out);
+    return out;
+  }
+
+  void add_metrics(std::array<k::MetricsState<T>, 2>& m, const k::Error<T>& z, const k::Output<T>& u,
+                   const std::array<T, 2>& tau, const std::array<T, 2>& eps,
+                   const k::SampleClock& clock) const {
+    std::array<T, 2> norm, l1;
+    k::error_norms(z, norm, l1);
+    k::metrics_add(m[0], limits_[0], clock, norm[0], l1[0], u.tau1r, tau[0], eps[0]);
+    k::metrics_add(m[1], limits_[1], clock, norm[1], l1[1], u.tau2r, tau[1], eps[1]);
+  }
+
+  // A trajectory row of lane 0, as the scalar path logs it.
+  static void log_lane0(TrajectoryLog* log, double t, const k::Error<T>& z, const std::array<T, 5>& x,
+                        const k::Sample<T>& ref, const std::array<T, 2>& d, const k::Output<T>& u,
+                        const std::array<T, 2>& tau, const std::array<T, 2>& eps) {
+    TrajectoryRow row{};
+    row.t = t;
+    row.z = {z.e1.lane(0), z.ut1.lane(0), z.e2.lane(0), z.xt3.lane(0), z.ut2.lane(0)};
+    for (std::size_t c = 0; c < 5; ++c) row.x.v[c] = x[c].lane(0);
+    row.ref = {ref.x1r.lane(0), ref.x2r.lane(0), ref.f1.lane(0),   ref.f2.lane(0),
+               ref.df1.lane(0), ref.df2.lane(0), ref.ddf1.lane(0), ref.ddf2.lane(0)};
+    row.d1 = d[0].lane(0);
+    row.d2 = d[1].lane(0);
+    row.u = {u.tau1.lane(0),  u.tau2.lane(0),  u.tau1h.lane(0), u.tau2h.lane(0), u.tau1r.lane(0),
+             u.tau2r.lane(0), u.eps1.lane(0),  u.eps2.lane(0),  u.s1.lane(0),    u.s2.lane(0)};
+    row.tau1 = tau[0].lane(0);
+    row.tau2 = tau[1].lane(0);
+    row.eps1 = eps[0].lane(0);
+    row.eps2 = eps[1].lane(0);
+    if (log->sink) {
+      log->sink(row);
+    } else {
+      log->rows.push_back(row);
+    }
+  }
+
+  // Lane j's metrics as the scalar path's, and its summary.
+  RunSummary finish_lane(const std::array<k::MetricsState<T>, 2>& m, std::size_t j, long samples,
+                         double t_end, detail::Ending how) const {
+    detail::MetricsStates lane;
+    for (std::size_t i = 0; i < 2; ++i) {
+      struct Take {
+        std::size_t j;
+        void operator()(const T& v, double& out) const { out = v.lane(j); }
+        void operator()(const Mask& v, bool& out) const { out = v.lane(j); }
+      };
+      k::zip_fields(m[i], lane[i], Take{j});
+    }
+    RunSummary s = detail::finish_run(study(j), switching_[j], lane, samples, t_end, how);
+    s.lanes = true;
+    return s;
+  }
+
+  const Study* const* studies_;
+  std::size_t count_, lanes_ = 1;
+  std::vector<control::Theorem5Controller> controllers_;  // per lane: its gains' constants
+  std::vector<detail::SwitchingOfLaw> switching_;
+  std::array<Chain, 2> chain_;
+  std::array<T, 2> tau_max_, input_gain_;
+  std::array<k::MetricsLimits<T>, 2> limits_;
+  T divergence_limit_;
+  std::array<std::optional<SineSum>, 2> sine_sum_;
+  std::size_t target_kind_ = 0;
+  std::array<T, 2> cv_x0_, cv_velocity_;
+  std::array<SinusoidCoordinate, 2> sinusoid_;
+  mutable std::array<double, 2> cache_t_{NAN, NAN};
+  mutable std::array<std::array<T, 2>, 2> cache_v_{};
+  mutable int next_ = 0;
+};
+
+template <int kMaths>
+void RunGroup(const Study* const* studies, std::size_t count, RunSummary* out, const RunControl& control) {
+  Group<kMaths>(studies, count).run(out, control.give_up_after, control.log, control.progress);
+}
+
+void RunLaneGroup(const Study* const* studies, std::size_t count, RunSummary* out,
+                  const RunControl& control, int maths) {
+  switch (static_cast<LaneMaths>(maths)) {
+    case LaneMaths::kVector: return RunGroup<static_cast<int>(LaneMaths::kVector)>(studies, count, out, control);
+    case LaneMaths::kScalar: return RunGroup<static_cast<int>(LaneMaths::kScalar)>(studies, count, out, control);
+    case LaneMaths::kScalarNudged:
+      return RunGroup<static_cast<int>(LaneMaths::kScalarNudged)>(studies, count, out, control);
+  }
+}
+
+// sig over arrays, a vector at a time (the tail padded with x = 0, a = 1).
+void EvaluateSig(const double* x, const double* a, double* out, std::size_t n, int maths) {
+  const D d;
+  const std::size_t lanes = hn::Lanes(d);
+  for (std::size_t i = 0; i < n; i += lanes) {
+    HWY_ALIGN double xs[kMaxLanes] = {}, as[kMaxLanes] = {}, r[kMaxLanes] = {};
+    for (std::size_t j = 0; j < lanes; ++j) {
+      xs[j] = i + j < n ? x[i + j] : 0.0;
+      as[j] = i + j < n ? a[i + j] : 1.0;
+    }
+    if (maths == static_cast<int>(LaneMaths::kVector)) {
+      using V = Num<static_cast<int>(LaneMaths::kVector)>;
+      hn::Store(sig(V(hn::Load(d, xs)), V(hn::Load(d, as))).v, d, r);
+    } else {
+      using S = Num<static_cast<int>(LaneMaths::kScalar)>;
+      hn::Store(sig(S(hn::Load(d, xs)), S(hn::Load(d, as))).v, d, r);
+    }
+    for (std::size_t j = 0; j < lanes && i + j < n; ++j) out[i + j] = r[j];
+  }
+}
+
+std::size_t LaneCount() { return hn::Lanes(D()); }
+const char* ChosenTargetName() { return hwy::TargetName(HWY_TARGET); }
+
+}  // namespace chaintune::sim::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace chaintune::sim {
+
+HWY_EXPORT(RunLaneGroup);
+HWY_EXPORT(LaneCount);
+HWY_EXPORT(EvaluateSig);
+HWY_EXPORT(ChosenTargetName);
+
+LanesTarget lanes_target() {
+  return {HWY_DYNAMIC_DISPATCH(ChosenTargetName)(), HWY_DYNAMIC_DISPATCH(LaneCount)()};
+}
+
+std::vector<std::string> available_lanes_targets() {
+  std::vector<std::string> names;
+  for (const std::int64_t t : hwy::SupportedAndGeneratedTargets()) names.emplace_back(hwy::TargetName(t));
+  return names;
+}
+
+bool restrict_lanes_target(std::string_view name) {
+  const std::int64_t before = hwy::SupportedTargets();
+  hwy::SetSupportedTargetsForTest(0);  // 0: the CPU's own set again, to look the name up in
+  std::int64_t chosen = name.empty() ? hwy::SupportedTargets() : 0;
+  for (const std::int64_t t : hwy::SupportedAndGeneratedTargets())
+    if (name == hwy::TargetName(t)) chosen = t;
+  const bool found = chosen != 0;
+  if (!found) chosen = before;  // unknown: leave the restriction as it was
+  if (!name.empty() || !found) hwy::SetSupportedTargetsForTest(chosen);
+  hwy::GetChosenTarget().Update(hwy::SupportedTargets());
+  return found;
+}
+
+void lanes_sig(std::span<const double> x, std::span<const double> a, std::span<double> out,
+               LaneMaths maths) {
+  if (a.size() != x.size() || out.size() != x.size())
+    throw std::invalid_argument("lanes_sig: x, a and out of different sizes");
+  HWY_DYNAMIC_DISPATCH(EvaluateSig)(x.data(), a.data(), out.data(), x.size(), static_cast<int>(maths));
+}
+
+void simulate_lane_group(std::span<const Study* const> studies, std::span<RunSummary> out,
+                         const RunControl& control, LaneMaths maths) {
+  const LanesTarget target = lanes_target();
+  if (studies.empty()) return;
+  if (studies.size() > target.lanes || out.size() != studies.size())
+    throw std::invalid_argument("simulate_lane_group: more studies than lanes, or a summary count that differs");
+  const std::string structure = lanes_structure(*studies[0]);
+  for (const Study* s : studies) {
+    if (const auto why = lanes_unsupported(*s)) throw std::invalid_argument("simulate_lane_group: " + *why);
+    if (lanes_structure(*s) != structure)
+      throw std::invalid_argument("simulate_lane_group: studies of different structures");
+  }
+  HWY_DYNAMIC_DISPATCH(RunLaneGroup)(studies.data(), studies.size(), out.data(), control,
+                                     static_cast<int>(maths));
+}
+
+}  // namespace chaintune::sim
+#endif  // HWY_ONCE

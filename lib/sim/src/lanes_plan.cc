@@ -1,0 +1,68 @@
+// Which runs the lanes engine takes, and which may share a group (lanes.h).
+
+#include <cmath>
+#include <string>
+#include <variant>
+
+#include "chaintune/core/error.h"
+#include "chaintune/sim/lanes.h"
+
+namespace chaintune::sim {
+
+namespace {
+// Highway's vector Sin and Cos hold their accuracy for |x| <= 39000; a run whose phases w t + phi
+// may leave a smaller range stays on the scalar path.
+constexpr double kMaxVectorPhase = 30000.0;
+
+bool phases_in_range(const model::Disturbance& d, double horizon) {
+  if (!d.is_sine_sum()) return true;
+  for (std::size_t j = 0; j < d.amplitudes().size(); ++j)
+    if (!(std::fabs(d.frequencies()[j]) * horizon + std::fabs(d.phases()[j]) <= kMaxVectorPhase))
+      return false;
+  return true;
+}
+
+bool phases_in_range(const model::Target& target, double horizon) {
+  const auto* s = std::get_if<model::SinusoidTarget>(&target.variant());
+  if (s == nullptr) return true;
+  for (std::size_t i = 0; i < 2; ++i)
+    if (!(std::fabs(s->omega[i]) * horizon + std::fabs(s->phase[i]) <= kMaxVectorPhase)) return false;
+  return true;
+}
+
+std::string disturbance_structure(const model::Disturbance& d) {
+  std::string out(d.type_name());
+  if (d.is_sine_sum()) out += "/" + std::to_string(d.amplitudes().size());
+  return out;
+}
+}  // namespace
+
+std::optional<std::string> lanes_unsupported(const Study& s) {
+  const SimulationOptions& o = s.simulation;
+  if (s.law != control::Law::kTheorem5) return "controller.law = \"ism\" (lanes run the Theorem 5 law)";
+  if (o.mode != Mode::kSampled) return "mode = \"continuous\" (lanes run the sampled loop)";
+  if (o.integrator != Integrator::kRk4) return "an adaptive integrator (lanes integrate with rk4)";
+  const Imperfections& imp = s.imperfections;
+  for (const double a : imp.noise)
+    if (a > 0.0) return "imperfections.noise (lanes measure the state exactly)";
+  if (imp.jitter != 0.0) return "imperfections.jitter (lanes sample on the period's grid)";
+  if (imp.delay_periods != 0) return "imperfections.delay_periods (lanes act on the current sample)";
+  if (!phases_in_range(s.d1, o.horizon) || !phases_in_range(s.d2, o.horizon) ||
+      !phases_in_range(s.target, o.horizon))
+    return "a sine whose phase w t + phi exceeds " + format_number(kMaxVectorPhase) +
+           " rad over the horizon (the vector sine's range)";
+  return std::nullopt;
+}
+
+std::string lanes_structure(const Study& s) {
+  const SimulationOptions& o = s.simulation;
+  std::string key(s.target.type_name());
+  key += "|" + disturbance_structure(s.d1) + "|" + disturbance_structure(s.d2);
+  key += "|" + std::to_string(s.gains.sub1.l.size()) + "," + std::to_string(s.gains.sub2.l.size());
+  char numbers[96];
+  std::snprintf(numbers, sizeof numbers, "|%a|%a|%d|%d|%d", o.control_period, o.horizon, o.substeps,
+                static_cast<int>(o.sign_estimate), static_cast<int>(o.filter_sign));
+  return key + numbers;
+}
+
+}  // namespace chaintune::sim

@@ -1,0 +1,345 @@
+// The lanes engine against the scalar path: with the C library's pow, sin and cos in the lanes
+// the two must be bit-identical (the lane logic: packing, masks, endings); with Highway's vector
+// maths, within what the loop's own sensitivity allows (same status, settling within 1e-3 s,
+// peaks and ITAE within 1e-6 relative).
+
+#include <gtest/gtest.h>
+
+#include <Random123/philox.h>
+#include <Random123/uniform.hpp>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "chaintune/core/error.h"
+#include "chaintune/sim/batch.h"
+#include "chaintune/sim/lanes.h"
+#include "sim/lanes_test_studies.h"
+
+namespace chaintune::sim {
+namespace {
+
+// Every number of two summaries, bit for bit (NaN-free fields; optionals compared by value).
+void expect_identical(const RunSummary& a, const RunSummary& b, const std::string& what) {
+  SCOPED_TRACE(what);
+  EXPECT_EQ(a.settled, b.settled);
+  EXPECT_EQ(a.diverged, b.diverged);
+  EXPECT_EQ(a.diverged_at, b.diverged_at);
+  EXPECT_EQ(a.gave_up, b.gave_up);
+  EXPECT_EQ(a.stopped, b.stopped);
+  EXPECT_EQ(a.overall_settling_time, b.overall_settling_time);
+  EXPECT_EQ(a.t_end, b.t_end);
+  EXPECT_EQ(a.samples, b.samples);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const SubsystemMetrics& x = a.sub[i];
+    const SubsystemMetrics& y = b.sub[i];
+    EXPECT_EQ(x.settling_time, y.settling_time);
+    EXPECT_EQ(x.itae, y.itae);
+    EXPECT_EQ(x.residual_band, y.residual_band);
+    EXPECT_EQ(x.peak_torque, y.peak_torque);
+    EXPECT_EQ(x.energy, y.energy);
+    EXPECT_EQ(x.total_variation, y.total_variation);
+    EXPECT_EQ(x.reaching_time, y.reaching_time);
+    EXPECT_EQ(x.eps0, y.eps0);
+    EXPECT_EQ(x.sliding_band, y.sliding_band);
+    EXPECT_EQ(x.max_abs_tau_r, y.max_abs_tau_r);
+    EXPECT_EQ(x.reaching_margin, y.reaching_margin);
+    EXPECT_EQ(x.saturated_fraction, y.saturated_fraction);
+  }
+}
+
+const char* status(const RunSummary& r) {
+  if (r.diverged) return "diverged";
+  return r.settled ? "settled" : "not settled";
+}
+
+double rel(double a, double b) { return std::fabs(a - b) / std::max(std::fabs(b), 1e-300); }
+
+// How far run a departs from run b in the terms: the largest of the settling-time
+// differences over 1e-3 s and the peak-torque and ITAE differences over 1e-6 relative (<= 1:
+// within the bounds). Infinity when the status or whether a subsystem settled differs.
+double departure(const RunSummary& a, const RunSummary& b) {
+  if (std::string(status(a)) != status(b)) return INFINITY;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const SubsystemMetrics& x = a.sub[i];
+    const SubsystemMetrics& y = b.sub[i];
+    if (x.settling_time.has_value() != y.settling_time.has_value()) return INFINITY;
+    if (x.settling_time) worst = std::max(worst, std::fabs(*x.settling_time - *y.settling_time) / 1e-3);
+    worst = std::max({worst, rel(x.peak_torque, y.peak_torque) / 1e-6, rel(x.itae, y.itae) / 1e-6});
+  }
+  return worst;
+}
+
+void expect_close(const RunSummary& lanes, const RunSummary& scalar, const std::string& what) {
+  SCOPED_TRACE(what);
+  EXPECT_STREQ(status(lanes), status(scalar));
+  EXPECT_LE(departure(lanes, scalar), 1.0);
+}
+
+// The run on the scalar path (simulate() would take the lanes for a run they can take).
+RunSummary scalar_run(Study s, const RunControl& control = {}) {
+  s.simulation.engine = Engine::kScalar;
+  return simulate(s, control);
+}
+
+std::vector<RunSummary> scalar_runs(const std::vector<Study>& studies) {
+  std::vector<RunSummary> out;
+  for (const Study& s : studies) out.push_back(scalar_run(s));
+  return out;
+}
+
+BatchOptions scalar_maths() {
+  BatchOptions o;
+  o.lane_maths = LaneMaths::kScalar;
+  return o;
+}
+
+TEST(Lanes, DispatchPicksATargetAndReportsIt) {
+  const LanesTarget t = lanes_target();
+  EXPECT_FALSE(t.name.empty());
+  EXPECT_GE(t.lanes, 1u);
+  const std::vector<std::string> available = available_lanes_targets();
+  ASSERT_FALSE(available.empty());
+  EXPECT_EQ(available.front(), t.name) << "dispatch picks the best target the CPU has";
+  EXPECT_FALSE(restrict_lanes_target("NO_SUCH_TARGET"));
+  EXPECT_EQ(lanes_target().name, t.name);
+}
+
+TEST(Lanes, SigIsExactAtZeroOddAndOneForAOfOne) {
+  const std::vector<double> x = {0.0, -0.0, 1e-300, -1e-300, 0.37, -0.37, 5.0, -5.0, 1e5, -1e5, 2.5, -2.5};
+  const std::vector<double> a = {0.7, 0.7, 0.71428, 0.71428, 0.71428, 0.71428, 1.4, 1.4, 0.6, 0.6, 1.0, 1.0};
+  for (const LaneMaths maths : {LaneMaths::kVector, LaneMaths::kScalar}) {
+    std::vector<double> out(x.size());
+    lanes_sig(x, a, out, maths);
+    EXPECT_EQ(out[0], 0.0);
+    EXPECT_FALSE(std::signbit(out[0]));
+    EXPECT_EQ(out[1], 0.0);
+    EXPECT_TRUE(std::signbit(out[1])) << "sig(-0) = -0, as copysign(pow(0, a), -0)";
+    for (std::size_t i = 2; i < x.size(); i += 2)
+      EXPECT_EQ(out[i + 1], -out[i]) << "odd at x = " << x[i];  // bit for bit
+    EXPECT_EQ(out[10], 2.5);
+    EXPECT_EQ(out[11], -2.5);
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const double ref = sig(x[i], a[i]);
+      if (maths == LaneMaths::kScalar) {
+        EXPECT_EQ(out[i], ref) << "x = " << x[i];
+      } else {
+        // exp(a log|x|) carries log's rounding times |a log|x||: a few ulp of that.
+        const double scale = 8.0 + 4.0 * std::fabs(a[i] * std::log(std::fabs(x[i]) + 1e-320));
+        EXPECT_LE(std::fabs(out[i] - ref), scale * 2.3e-16 * std::fabs(ref)) << "x = " << x[i];
+      }
+    }
+  }
+}
+
+TEST(Lanes, ScalarMathsMakeTheLanesBitIdenticalWithTheScalarPath) {
+  const std::vector<Study> studies = random_studies(30);
+  const std::vector<RunSummary> scalar = scalar_runs(studies);
+  const std::vector<RunSummary> lanes = simulate_batch(studies, scalar_maths());
+  ASSERT_EQ(lanes.size(), studies.size());
+  for (std::size_t i = 0; i < studies.size(); ++i) {
+    EXPECT_TRUE(lanes[i].lanes) << i;
+    EXPECT_FALSE(scalar[i].lanes) << i;
+    expect_identical(lanes[i], scalar[i], "study " + std::to_string(i));
+  }
+}
+
+TEST(Lanes, EveryTargetTheCpuHasIsBitIdenticalUnderScalarMaths) {
+  std::vector<Study> studies = random_studies(10);
+  studies.push_back(paper_study());
+  const std::vector<RunSummary> scalar = scalar_runs(studies);
+  for (const std::string& target : available_lanes_targets()) {
+    ASSERT_TRUE(restrict_lanes_target(target));
+    EXPECT_EQ(lanes_target().name, target);
+    const std::vector<RunSummary> lanes = simulate_batch(studies, scalar_maths());
+    for (std::size_t i = 0; i < studies.size(); ++i)
+      expect_identical(lanes[i], scalar[i], target + ", study " + std::to_string(i));
+  }
+  ASSERT_TRUE(restrict_lanes_target(""));
+}
+
+TEST(Lanes, VectorMathsAgreeWithTheScalarPathWithinTheLoopsSensitivity) {
+  // The paper's study, with both filter signs: within the bounds outright.
+  std::vector<Study> paper = {paper_study(), paper_study()};
+  paper[1].simulation.filter_sign = control::FilterSign::kImplicit;
+  const std::vector<RunSummary> paper_lanes = simulate_batch(paper);
+  for (std::size_t i = 0; i < paper.size(); ++i)
+    expect_close(paper_lanes[i], scalar_run(paper[i]), "paper study " + std::to_string(i));
+  // Its numbers: subsystem 1 settles at 10.66 s, subsystem 2 does not.
+  ASSERT_TRUE(paper_lanes[0].sub[0].settling_time.has_value());
+  EXPECT_NEAR(*paper_lanes[0].sub[0].settling_time, 10.66, 0.01);
+  EXPECT_FALSE(paper_lanes[0].sub[1].settling_time.has_value());
+
+  // Random studies: the same status always. The bounds hold except where the loop itself is
+  // that sensitive: where making every power of the scalar path 1 ulp larger moves the run
+  // beyond them too (a band crossing a sample earlier, Remark 7's difference quotient).
+  const std::vector<Study> studies = random_studies(120);
+  const std::vector<RunSummary> scalar = scalar_runs(studies);
+  const std::vector<RunSummary> lanes = simulate_batch(studies);
+  BatchOptions nudged;
+  nudged.lane_maths = LaneMaths::kScalarNudged;
+  const std::vector<RunSummary> ulp = simulate_batch(studies, nudged);
+  int sensitive = 0;
+  for (std::size_t i = 0; i < studies.size(); ++i) {
+    SCOPED_TRACE("study " + std::to_string(i));
+    EXPECT_STREQ(status(lanes[i]), status(scalar[i]));
+    const double d = departure(lanes[i], scalar[i]);
+    if (d <= 1.0) continue;
+    ++sensitive;
+    EXPECT_GT(departure(ulp[i], scalar[i]), 1.0) << "beyond the bounds (" << d
+                                                 << ") where 1 ulp of pow is not";
+    EXPECT_LE(d, 10.0 * std::max(1.0, departure(ulp[i], scalar[i])));
+  }
+  EXPECT_LE(sensitive, 6) << "of " << studies.size() << " random studies";
+}
+
+TEST(Lanes, LanesThatEndEarlyDoNotDisturbTheOthers) {
+  // One structure, so that all share a group: a normal run, one that diverges (a divergence
+  // limit below the initial speed), one whose torque overflows at once (no actuator limit), and
+  // runs given up at 2 s (the batch's give_up_after) while still outside their bands.
+  std::vector<Study> studies;
+  for (std::uint64_t i = 0; i < 8; ++i) studies.push_back(random_study(100 + i, 0));
+  studies[1].simulation.divergence_limit = 5.0;   // |ut1| ~ 6: beyond it at once
+  studies[2].simulation.divergence_limit = 10.0;  // reached later, as x1 grows
+  studies[3].gains.sub1.l = {1.0, 1e308};         // tau1 overflows: diverged before the first add
+  studies[3].tau_max = {INFINITY, INFINITY};
+  const BatchPlan plan = plan_batch(studies);
+  ASSERT_TRUE(plan.scalar.empty());
+  for (const double give_up : {std::numeric_limits<double>::infinity(), 2.0}) {
+    BatchOptions o = scalar_maths();
+    o.give_up_after = give_up;
+    const std::vector<RunSummary> lanes = simulate_batch(studies, o);
+    for (std::size_t i = 0; i < studies.size(); ++i) {
+      RunControl c;
+      c.give_up_after = give_up;
+      expect_identical(lanes[i], scalar_run(studies[i], c), "study " + std::to_string(i));
+    }
+    EXPECT_TRUE(lanes[1].diverged);
+    ASSERT_TRUE(lanes[1].diverged_at.has_value());
+    EXPECT_DOUBLE_EQ(*lanes[1].diverged_at, studies[1].simulation.control_period);
+    EXPECT_TRUE(lanes[3].diverged);
+    EXPECT_EQ(lanes[3].samples, 0);
+    if (std::isfinite(give_up)) {
+      EXPECT_TRUE(lanes[0].gave_up);
+      EXPECT_TRUE(lanes[2].gave_up) << "given up at 2 s, before it would diverge";
+      EXPECT_EQ(lanes[0].t_end, lanes[2].t_end);
+    } else {
+      EXPECT_FALSE(lanes[0].gave_up);
+      EXPECT_FALSE(lanes[0].diverged);
+      EXPECT_TRUE(lanes[2].diverged);
+      ASSERT_TRUE(lanes[2].diverged_at.has_value());
+      EXPECT_GT(*lanes[2].diverged_at, 2.0);
+    }
+  }
+}
+
+TEST(Lanes, PackingDependsOnIndicesNotThreads) {
+  const std::vector<Study> studies = random_studies(37);
+  BatchOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const std::vector<RunSummary> a = simulate_batch(studies, one);
+  const std::vector<RunSummary> b = simulate_batch(studies, two);
+  for (std::size_t i = 0; i < studies.size(); ++i) expect_identical(a[i], b[i], "study " + std::to_string(i));
+  const BatchPlan p = plan_batch(studies);
+  std::size_t packed = 0;
+  for (const auto& g : p.groups) {
+    EXPECT_LE(g.size(), lanes_target().lanes);
+    for (std::size_t m = 1; m < g.size(); ++m) {
+      EXPECT_LT(g[m - 1], g[m]) << "a group holds its runs in index order";
+      EXPECT_EQ(lanes_structure(studies[g[m]]), lanes_structure(studies[g[0]]));
+    }
+    packed += g.size();
+  }
+  EXPECT_EQ(packed, studies.size());
+}
+
+TEST(Lanes, AMixedBatchReturnsEverySummaryInOrder) {
+  std::vector<Study> studies = random_studies(12);
+  // Runs the lanes cannot take, between the others: the ISM baseline, an adaptive integrator,
+  // measurement noise, and one whose study asks for the scalar path.
+  studies[2].law = control::Law::kIntegralSlidingMode;
+  studies[5].simulation.integrator = Integrator::kDopri5;
+  studies[7].imperfections.noise = {1e-4, 0.0, 0.0, 0.0, 0.0};
+  studies[9].simulation.engine = Engine::kScalar;
+  const std::vector<RunSummary> lanes = simulate_batch(studies, scalar_maths());
+  const BatchPlan plan = plan_batch(studies);
+  EXPECT_EQ(plan.scalar, (std::vector<std::size_t>{2, 5, 7, 9}));
+  for (std::size_t i = 0; i < studies.size(); ++i) {
+    const bool scalar = i == 2 || i == 5 || i == 7 || i == 9;
+    EXPECT_EQ(lanes[i].lanes, !scalar) << i;
+    expect_identical(lanes[i], scalar_run(studies[i]), "study " + std::to_string(i));
+  }
+}
+
+TEST(Lanes, TheEngineKeyChoosesThePathAndLanesRefusesWhatItCannotRun) {
+  Study s = paper_study();
+  s.simulation.horizon = 5.0;
+  const RunSummary automatic = simulate(s);
+  EXPECT_TRUE(automatic.lanes) << "auto: a run alone goes in the lanes, as in a batch";
+  expect_identical(automatic, simulate_batch(std::vector<Study>{s, s})[1], "alone and in a batch");
+  s.simulation.engine = Engine::kLanes;
+  const RunSummary lanes = simulate(s);
+  EXPECT_TRUE(lanes.lanes);
+  s.simulation.engine = Engine::kScalar;
+  const RunSummary scalar = simulate(s);
+  EXPECT_FALSE(scalar.lanes);
+  expect_close(lanes, scalar, "engine lanes against scalar");
+  // auto leaves to the scalar path what the lanes cannot run; lanes refuses it.
+  s.simulation.engine = Engine::kAuto;
+  s.simulation.integrator = Integrator::kDopri5;
+  EXPECT_FALSE(simulate(s).lanes);
+  s.simulation.engine = Engine::kLanes;
+  try {
+    validate(s);
+    FAIL() << "lanes with dopri5 must be refused";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("simulation.engine"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("rk4"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((void)simulate_batch(std::vector<Study>{s}), InputError);
+}
+
+TEST(Lanes, ALoggedRunInTheLanesLogsWhatTheScalarPathLogs) {
+  Study s = paper_study();
+  s.simulation.horizon = 3.0;
+  TrajectoryLog lanes, scalar;
+  RunControl c;
+  c.log = &lanes;
+  s.simulation.engine = Engine::kLanes;
+  const RunSummary a = simulate(s, c);
+  c.log = &scalar;
+  s.simulation.engine = Engine::kScalar;
+  const RunSummary b = simulate(s, c);
+  expect_close(a, b, "logged");
+  ASSERT_EQ(lanes.rows.size(), scalar.rows.size());
+  ASSERT_EQ(lanes.rows.size(), 301u);  // every 10th of 3000 samples, and the final one
+  for (std::size_t r = 0; r < lanes.rows.size(); r += 50) {
+    const TrajectoryRow& x = lanes.rows[r];
+    const TrajectoryRow& y = scalar.rows[r];
+    EXPECT_EQ(x.t, y.t);
+    for (std::size_t c5 = 0; c5 < 5; ++c5) EXPECT_NEAR(x.x.v[c5], y.x.v[c5], 1e-9) << r;
+    EXPECT_NEAR(x.u.tau1, y.u.tau1, 1e-9) << r;
+    EXPECT_NEAR(x.u.tau2r, y.u.tau2r, 1e-9) << r;
+    EXPECT_NEAR(x.eps1, y.eps1, 1e-9) << r;
+    EXPECT_NEAR(x.ref.ddf2, y.ref.ddf2, 1e-12) << r;
+    EXPECT_NEAR(x.d2, y.d2, 1e-14) << r;
+  }
+  // A progress callback stops the lanes as it stops the scalar path.
+  s.simulation.engine = Engine::kLanes;
+  s.simulation.horizon = 40.0;
+  RunControl stop;
+  stop.progress = [](double t) { return t < 20.0; };
+  const RunSummary stopped = simulate(s, stop);
+  EXPECT_TRUE(stopped.stopped);
+  EXPECT_TRUE(stopped.lanes);
+  EXPECT_GE(stopped.t_end, 20.0);
+  EXPECT_LT(stopped.t_end, 20.0 + kProgressStride * s.simulation.control_period);
+  EXPECT_FALSE(stopped.settled);
+}
+
+}  // namespace
+}  // namespace chaintune::sim
