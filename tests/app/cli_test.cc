@@ -447,6 +447,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadStudy{"f1_zero", "[target]\ntype = \"sinusoid\"\nc = [0.2, 0]\namplitude = [0.5, 0]\n", ":2: target.type: expected |f1| > f1_margin"},
         BadStudy{"enum", "[simulation]\nintegrator = \"euler\"\n", "expected one of \"rk4\", \"dopri5\", \"rk78\", got \"euler\""},
         BadStudy{"toml", "[simulation\n", ":1: invalid TOML"},
+        BadStudy{"engine", "[simulation]\nengine = \"gpu\"\n", "simulation.engine: expected one of \"auto\", \"scalar\", \"lanes\", got \"gpu\""},
+        BadStudy{"engine_lanes", "[simulation]\nengine = \"lanes\"\nintegrator = \"dopri5\"\n",
+                 ":2: simulation.engine: expected \"auto\" or \"scalar\" for this study, which the lanes engine cannot run (an adaptive integrator; the lanes integrate with rk4), got \"lanes\""},
         BadStudy{"csv_time", "[target]\ntype = \"csv\"\nfile = \"t.csv\"\n", "t.csv:4: target.file: expected strictly increasing time"}),
     [](const ::testing::TestParamInfo<BadStudy>& i) { return std::string(i.param.name); });
 
@@ -454,6 +457,28 @@ INSTANTIATE_TEST_SUITE_P(
 
 namespace {
 using namespace chaintune::testing;
+
+TEST(Cli, SimulateNamesItsEngineAndBothEnginesAgree) {
+  // The paper study runs in the lanes by default; simulation.engine = "scalar" takes the
+  // scalar path. The two agree within the lanes engine's bounds, trajectory and summary.
+  const fs::path lanes = temp_dir("engine_lanes"), scalar = temp_dir("engine_scalar");
+  ASSERT_EQ(run("simulate " + kPaper + " -q --set simulation.horizon=12 --out " + lanes.string()).code, 0);
+  ASSERT_EQ(run("simulate " + kPaper + " -q --set simulation.horizon=12 --set simulation.engine=scalar --out " +
+                scalar.string()).code, 0);
+  const auto a = nlohmann::json::parse(read_file(lanes / "summary.json"));
+  const auto b = nlohmann::json::parse(read_file(scalar / "summary.json"));
+  EXPECT_EQ(a["engine"].get<std::string>().rfind("lanes (", 0), 0u) << a["engine"];
+  EXPECT_EQ(b["engine"], "scalar");
+  EXPECT_NEAR(a["settling_time"]["subsystem1"].get<double>(), b["settling_time"]["subsystem1"].get<double>(), 1e-3);
+  for (int i = 0; i < 2; ++i) EXPECT_NEAR(a["peak_torque"][i].get<double>(), b["peak_torque"][i].get<double>(), 1e-6);
+  // The resolved study records the engine, and the trajectories have the same rows.
+  EXPECT_NE(read_file(scalar / "study.resolved.toml").find("engine = 'scalar'"), std::string::npos);
+  const std::string ta = read_file(lanes / "trajectory.csv"), tb = read_file(scalar / "trajectory.csv");
+  EXPECT_EQ(std::count(ta.begin(), ta.end(), '\n'), std::count(tb.begin(), tb.end(), '\n'));
+  EXPECT_EQ(ta.substr(0, ta.find('\n')), tb.substr(0, tb.find('\n')));
+  fs::remove_all(lanes);
+  fs::remove_all(scalar);
+}
 
 TEST(Cli, GainsFromAnotherStudyAreThatStudysGainsExactly) {
   // The committed tuned study's gains, carried to the paper study, against the same gains

@@ -9,6 +9,7 @@
 
 #include "chaintune/core/error.h"
 #include "chaintune/montecarlo/statistics.h"
+#include "chaintune/sim/lanes.h"
 
 namespace chaintune::io {
 
@@ -149,6 +150,7 @@ json montecarlo_summary_json(const std::vector<SampleRecord>& records, const mon
   j["study"] = study_path;
   j["samples"] = records.size();
   j["seed"] = o.seed;
+  j["lanes_target"] = sim::lanes_label();
   json varied = json::array();
   for (const auto& v : o.vary) {
     json d = {{"key", v.key}, {"dist", montecarlo::to_string(v.dist.kind)}};
@@ -215,7 +217,8 @@ std::string montecarlo_markdown(const json& s) {
   md << "# Monte Carlo robustness of " << s["study"].get<std::string>() << "\n\n";
   md << s["samples"].get<long>() << " samples, seed " << s["seed"].get<unsigned long>()
      << "; intervals at " << 100 * s["confidence"].get<double>() << "% (order statistics for quantiles, "
-     << "Clopper-Pearson for probabilities; `not settled` = beyond the horizon).\n\n";
+     << "Clopper-Pearson for probabilities; `not settled` = beyond the horizon). Samples the lanes engine "
+     << "can take ran there (" << s.value("lanes_target", std::string("?")) << "), the others on the scalar path.\n\n";
   auto t = [](const json& x) {
     if (x.is_null()) return std::string("not settled");
     char b[32];

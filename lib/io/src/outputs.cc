@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "chaintune/core/error.h"
+#include "chaintune/sim/lanes.h"
 
 namespace chaintune::io {
 
@@ -169,6 +170,7 @@ nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run)
   j["diverged_at"] = optional_json(run.diverged_at);
   j["t_end"] = run.t_end;
   j["samples"] = run.samples;
+  j["engine"] = sim::engine_label(run);
   nlohmann::json subs = nlohmann::json::array();
   for (std::size_t i = 0; i < 2; ++i) {
     const sim::SubsystemMetrics& m = run.sub[i];

@@ -574,11 +574,8 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
   root.finish();
 
   check_target(s, target);
+  sim::check_engine(s, engine_where);
   sim::validate(s);  // what the simulator relies on, for anything the reads above let through
-  if (s.simulation.engine == sim::Engine::kLanes)
-    if (const auto why = sim::lanes_unsupported(s))
-      throw InputError(engine_where, "\"auto\" or \"scalar\" for this study (the lanes engine cannot run " + *why + ")",
-                       "\"lanes\"");
   return file;
 }
 

@@ -9,6 +9,7 @@
 
 #include "chaintune/control/lemma4.h"
 #include "chaintune/io/toml_reader.h"
+#include "chaintune/sim/lanes.h"
 
 namespace chaintune::io {
 
@@ -308,6 +309,7 @@ nlohmann::json sweep_json(const SweepFile& s, const std::vector<SweepRun>& runs,
   json j;
   j["sweep"] = s.path;
   j["study"] = s.study;
+  j["lanes_target"] = sim::lanes_label();
   j["title"] = s.title;
   j["set"] = s.set;
   j["command_set"] = s.command_set;

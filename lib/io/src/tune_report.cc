@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "chaintune/core/error.h"
+#include "chaintune/sim/lanes.h"
 #include "chaintune/sim/simulator.h"
 
 namespace chaintune::io {
@@ -127,6 +128,7 @@ json tune_json(const tune::TuneResult& r, const sim::Study& study, const tune::O
   j["scenarios"] = scenarios;
   j["adversary_gain"] = r.adversary_gain;
   j["evaluations"] = r.evaluations;
+  j["lanes_target"] = sim::lanes_label();
   j["rounds"] = r.rounds;
   j["wall_time_s"] = r.wall_time;
   j["termination"] = r.termination;

@@ -37,21 +37,35 @@ std::string disturbance_structure(const model::Disturbance& d) {
 }
 }  // namespace
 
+std::string lanes_label() {
+  const LanesTarget t = lanes_target();
+  return t.name + ", " + std::to_string(t.lanes) + (t.lanes == 1 ? " lane" : " lanes") + " of double";
+}
+
+std::string engine_label(const RunSummary& run) { return run.lanes ? "lanes (" + lanes_label() + ")" : "scalar"; }
+
 std::optional<std::string> lanes_unsupported(const Study& s) {
   const SimulationOptions& o = s.simulation;
-  if (s.law != control::Law::kTheorem5) return "controller.law = \"ism\" (lanes run the Theorem 5 law)";
-  if (o.mode != Mode::kSampled) return "mode = \"continuous\" (lanes run the sampled loop)";
-  if (o.integrator != Integrator::kRk4) return "an adaptive integrator (lanes integrate with rk4)";
+  if (s.law != control::Law::kTheorem5) return "controller.law = \"ism\"; the lanes run the Theorem 5 law";
+  if (o.mode != Mode::kSampled) return "mode = \"continuous\"; the lanes run the sampled loop";
+  if (o.integrator != Integrator::kRk4) return "an adaptive integrator; the lanes integrate with rk4";
   const Imperfections& imp = s.imperfections;
   for (const double a : imp.noise)
-    if (a > 0.0) return "imperfections.noise (lanes measure the state exactly)";
-  if (imp.jitter != 0.0) return "imperfections.jitter (lanes sample on the period's grid)";
-  if (imp.delay_periods != 0) return "imperfections.delay_periods (lanes act on the current sample)";
+    if (a > 0.0) return "imperfections.noise; the lanes measure the state exactly";
+  if (imp.jitter != 0.0) return "imperfections.jitter; the lanes sample on the period's grid";
+  if (imp.delay_periods != 0) return "imperfections.delay_periods; the lanes act on the current sample";
   if (!phases_in_range(s.d1, o.horizon) || !phases_in_range(s.d2, o.horizon) ||
       !phases_in_range(s.target, o.horizon))
     return "a sine whose phase w t + phi exceeds " + format_number(kMaxVectorPhase) +
-           " rad over the horizon (the vector sine's range)";
+           " rad over the horizon, beyond the vector sine's range";
   return std::nullopt;
+}
+
+void check_engine(const Study& s, const SourceLocation& where) {
+  if (s.simulation.engine != Engine::kLanes) return;
+  if (const auto why = lanes_unsupported(s))
+    throw InputError(where, "\"auto\" or \"scalar\" for this study, which the lanes engine cannot run (" + *why + ")",
+                     "\"lanes\"");
 }
 
 std::string lanes_structure(const Study& s) {

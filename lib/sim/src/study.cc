@@ -90,11 +90,7 @@ void validate(const Study& s) {
                        std::to_string(noise->channel));
   }
   for (int i = 0; i < 2; ++i) require(s.tau_max[i] > 0, "actuator.tau_max", "> 0", s.tau_max[i]);
-  if (o.engine == Engine::kLanes)
-    if (const auto why = lanes_unsupported(s))
-      throw InputError({"<study>", 0, "simulation.engine"},
-                       "\"auto\" or \"scalar\" for this study (the lanes engine cannot run " + *why + ")",
-                       "\"lanes\"");
+  check_engine(s, {"<study>", 0, "simulation.engine"});
 }
 
 }  // namespace chaintune::sim

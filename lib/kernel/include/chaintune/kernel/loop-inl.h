@@ -95,13 +95,19 @@ T sine_sum(const T& offset, std::size_t n, const T* a, const T* w, const T* phi,
 
 // u = v_n(z) of an n-stage chain with per-stage constants: beta_{i-1}, the exponent e_i =
 // (r_i + k) / (r_i beta_{i-1}), l_i, and for i < n the folded next_exponent_i = e_i beta_i and
-// next_gain_i = -sgn(l_i) |l_i|^beta_i, so that sig(v_i)^beta_i is one power.
+// next_gain_i = -sgn(l_i) |l_i|^beta_i, so that sig(v_i)^beta_i is one power (and the first
+// stage's two powers are one).
 template <class T>
 T lemma4_control(std::size_t n, const T* z, const T* beta, const T* exponent, const T* l,
                  const T* next_exponent, const T* next_gain) {
   const std::size_t last = n - 1;
   T sv = T(0.0);  // sig(v_{i-1})^beta_{i-1}; v_0 = 0
   for (std::size_t i = 0; i < last; ++i) {
+    if (i == 0) {
+      // v_0 = 0, so w_1 = sig(z_1)^beta_0, and sig(sig(z)^a)^b = sig(z)^(a b): one power.
+      sv = next_gain[0] * sig(z[0], beta[0] * next_exponent[0]);
+      continue;
+    }
     const T w = sig(z[i], beta[i]) - sv;              // (8): w_i
     sv = next_gain[i] * sig(w, next_exponent[i]);     // sig(v_i)^beta_i
   }

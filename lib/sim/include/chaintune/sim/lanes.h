@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "chaintune/core/error.h"
 #include "chaintune/sim/simulator.h"
 
 namespace chaintune::sim {
@@ -20,6 +21,10 @@ struct LanesTarget {
   std::size_t lanes = 1;
 };
 [[nodiscard]] LanesTarget lanes_target();
+// "AVX3, 8 lanes of double": the target, for reports.
+[[nodiscard]] std::string lanes_label();
+// Which engine ran a run: "lanes (AVX3, 8 lanes of double)" or "scalar".
+[[nodiscard]] std::string engine_label(const RunSummary& run);
 
 // Restricts dispatch to the target named (as LanesTarget::name) for comparisons and tests; ""
 // restores every target the CPU has. False (and nothing changes) when the CPU or this build
@@ -28,10 +33,14 @@ bool restrict_lanes_target(std::string_view name);
 // The targets this build can dispatch to on this CPU, best first.
 [[nodiscard]] std::vector<std::string> available_lanes_targets();
 
-// Why a study's run cannot go in a lane, in words for an error message ("an adaptive integrator
-// (lanes integrate with rk4)"); nullopt when it can. Lanes run the Theorem 5 law in sampled
+// Why a study's run cannot go in a lane, in words for an error message ("an adaptive
+// integrator; the lanes integrate with rk4"); nullopt when it can. Lanes run the Theorem 5 law in sampled
 // mode with RK4, without measurement noise, jitter or delay.
 [[nodiscard]] std::optional<std::string> lanes_unsupported(const Study& study);
+
+// Throws InputError at `where` when the study asks for the lanes engine (simulation.engine =
+// "lanes") and the lanes cannot run it.
+void check_engine(const Study& study, const SourceLocation& where);
 
 // Runs whose studies have equal structures may share a lane group: the same target and
 // disturbance kinds (and number of sine terms), mode, integrator, substeps, period, horizon,
