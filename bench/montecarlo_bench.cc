@@ -1,6 +1,6 @@
-// The Monte Carlo engine on the paper scenario (40 s horizon, 1 kHz control): the aim
-// is 10,000 samples within 2 minutes on the 2-core machine, and a speed-up of at least 1.8
-// from 1 to 2 threads. Samples vary the initial state and the disturbances (studies built in
+// The Monte Carlo engine on the paper scenario (40 s horizon, 1 kHz control): the aim is
+// 10,000 samples within 15 s on the 2-core machine with the lanes engine (args: samples,
+// threads, lanes 1 / scalar 0; the scalar path on 2000 samples for comparison). Samples vary the initial state and the disturbances (studies built in
 // code, as the engine's callers do after loading).
 
 #include <benchmark/benchmark.h>
@@ -16,11 +16,13 @@ void BM_MonteCarloPaperScenario(benchmark::State& state) {
   chaintune::montecarlo::Options o;
   o.samples = state.range(0);
   o.threads = static_cast<int>(state.range(1));
+  const auto engine = state.range(2) ? chaintune::sim::Engine::kAuto : chaintune::sim::Engine::kScalar;
   o.vary = {{"initial.e1", chaintune::montecarlo::Distribution::uniform(2.0, 3.0)},
             {"initial.ut1", chaintune::montecarlo::Distribution::uniform(5.5, 6.5)},
             {"d2.amplitude", chaintune::montecarlo::Distribution::uniform(-0.3, 0.3)}};
-  const auto make = [&base](long, const std::vector<double>& d) {
+  const auto make = [&base, engine](long, const std::vector<double>& d) {
     chaintune::sim::Study s = base;
+    s.simulation.engine = engine;
     s.initial.e1 = d[0];
     s.initial.ut1 = d[1];
     s.d2 = chaintune::model::Disturbance(chaintune::model::SineDisturbance{0.0, d[2], 1.0, 0.0});
@@ -34,8 +36,9 @@ void BM_MonteCarloPaperScenario(benchmark::State& state) {
   state.counters["samples_per_s"] = benchmark::Counter(static_cast<double>(o.samples), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_MonteCarloPaperScenario)
-    ->Args({10000, 1})
-    ->Args({10000, 2})
+    ->Args({10000, 1, 1})
+    ->Args({10000, 2, 1})
+    ->Args({2000, 2, 0})
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();

@@ -1,4 +1,5 @@
-// Cost of one 40 s run of the paper study at 1 kHz (summary-only, and with a full log), and,
+// Cost of one 40 s run of the paper study at 1 kHz on the scalar path (summary-only, and with a
+// full log), and,
 // for the same number of steps, of evaluating the two Lemma 4 control laws alone: the floor
 // set by the powers in sig().
 
@@ -15,9 +16,14 @@
 
 namespace {
 
+// The scalar path (simulation.engine = "scalar"): lanes_bench.cc measures the lanes.
 const chaintune::sim::Study& paper_study() {
-  static const chaintune::sim::Study s =
-      chaintune::io::load_study(std::string(CHAINTUNE_SOURCE_DIR) + "/studies/paper/study.toml");
+  static const chaintune::sim::Study s = [] {
+    chaintune::sim::Study p =
+        chaintune::io::load_study(std::string(CHAINTUNE_SOURCE_DIR) + "/studies/paper/study.toml");
+    p.simulation.engine = chaintune::sim::Engine::kScalar;
+    return p;
+  }();
   return s;
 }
 
@@ -89,9 +95,9 @@ void BM_ControlLawsOnly(benchmark::State& state) {
 }
 BENCHMARK(BM_ControlLawsOnly)->Unit(benchmark::kMillisecond);
 
-// The whole `chaintune simulate` process on the paper study, summary-only (arg 0) and with
-// --out (arg 1: summary.json, the 2.7 MB trajectory.csv and study.resolved.toml), so that
-// writing the outputs is measured against the run itself.
+// The whole `chaintune simulate` process on the paper study (its run in the lanes, alone),
+// summary-only (arg 0) and with --out (arg 1: summary.json, the 2.7 MB trajectory.csv and
+// study.resolved.toml), so that writing the outputs is measured against the run itself.
 void BM_SimulateProcess(benchmark::State& state) {
   const std::string out = "/tmp/chaintune_bench_out_" + std::to_string(::getpid());
   const std::string cmd = std::string(CHAINTUNE_BINARY) + " simulate " + CHAINTUNE_SOURCE_DIR +

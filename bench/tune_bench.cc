@@ -1,5 +1,5 @@
-// Wall time of the default tuning study (studies/tuning) end to end in the library: the
-// issue's aim is within 3 minutes on the 2-core machine. One iteration: it takes about a minute.
+// Wall time of the default tuning study (studies/tuning) end to end in the library: the aim is
+// within 60 s on the 2-core machine with the lanes engine (args: threads, lanes 1 / scalar 0). One iteration: it takes about a minute.
 
 #include <benchmark/benchmark.h>
 
@@ -13,12 +13,14 @@ void BM_TuneDefaultStudy(benchmark::State& state) {
       chaintune::io::load_study_file(std::string(CHAINTUNE_SOURCE_DIR) + "/studies/tuning/study.toml");
   chaintune::tune::Options o = *f.tune;
   o.threads = static_cast<int>(state.range(0));
+  chaintune::sim::Study study = f.study;  // arg 1: lanes (auto) or the scalar path
+  study.simulation.engine = state.range(1) ? chaintune::sim::Engine::kAuto : chaintune::sim::Engine::kScalar;
   for (auto _ : state) {
-    const auto r = chaintune::tune::tune(f.study, o);
+    const auto r = chaintune::tune::tune(study, o);
     state.counters["evaluations"] = r.evaluations;
     state.counters["worst_case_s"] = r.best_eval.worst_cost;
   }
 }
-BENCHMARK(BM_TuneDefaultStudy)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(BM_TuneDefaultStudy)->Args({1, 1})->Args({2, 1})->Args({2, 0})->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 }  // namespace
