@@ -3,3 +3,8 @@ target_link_libraries(chaintune_bench PRIVATE chaintune::io benchmark::benchmark
 target_compile_definitions(chaintune_bench PRIVATE CHAINTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            CHAINTUNE_BINARY="$<TARGET_FILE:chaintune>")
 add_dependencies(chaintune_bench chaintune)
+
+# The lanes engine's accuracy against the scalar path on random studies (README, "Lanes engine").
+add_executable(chaintune_lanes_accuracy lanes_accuracy.cc)
+target_link_libraries(chaintune_lanes_accuracy PRIVATE chaintune::sim)
+target_include_directories(chaintune_lanes_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests)

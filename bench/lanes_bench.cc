@@ -1,9 +1,11 @@
 // The lanes engine against the scalar path on the same runs: eight 40 s runs of the paper study
 // at 1 kHz (initial e1 spread by 1 mm), one thread, on every SIMD target this CPU has (runtime
-// dispatch restricted to each in turn), and the vector sig() against std::pow.
+// dispatch restricted to each in turn); a run alone in the lanes; the vector sig() against
+// std::pow.
 
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -15,7 +17,7 @@
 
 namespace {
 
-constexpr int kRuns = 8;
+constexpr int kRuns = 16;
 
 std::vector<chaintune::sim::Study> paper_runs(chaintune::sim::Engine engine) {
   const chaintune::sim::Study base =
@@ -28,32 +30,35 @@ std::vector<chaintune::sim::Study> paper_runs(chaintune::sim::Engine engine) {
   return runs;
 }
 
-// Seconds per run, as Google Benchmark's "per_run" counter.
-void count_runs(benchmark::State& state, int runs) {
-  state.counters["per_run"] = benchmark::Counter(runs, benchmark::Counter::kIsIterationInvariantRate |
-                                                           benchmark::Counter::kInvert);
-}
-
-void BM_PaperScalar(benchmark::State& state) {
-  const auto runs = paper_runs(chaintune::sim::Engine::kScalar);
-  chaintune::sim::BatchOptions one;
-  one.threads = 1;
-  for (auto _ : state) benchmark::DoNotOptimize(chaintune::sim::simulate_batch(runs, one));
-  count_runs(state, kRuns);
-}
-BENCHMARK(BM_PaperScalar)->Unit(benchmark::kMillisecond);
-
-void BM_PaperLanes(benchmark::State& state, const std::string& target) {
+// The same eight runs on the scalar path and in the lanes on one target, one thread, taken in
+// turn in every iteration so that a shared machine's drift hits both alike. Counters: the
+// milliseconds per run of each, and the speed-up (their ratio).
+void BM_Lanes(benchmark::State& state, const std::string& target) {
   if (!chaintune::sim::restrict_lanes_target(target)) {
     state.SkipWithError(("no target " + target).c_str());
     return;
   }
   state.SetLabel(chaintune::sim::lanes_label());
-  const auto runs = paper_runs(chaintune::sim::Engine::kLanes);
+  const auto scalar = paper_runs(chaintune::sim::Engine::kScalar);
+  const auto lanes = paper_runs(chaintune::sim::Engine::kLanes);
   chaintune::sim::BatchOptions one;
   one.threads = 1;
-  for (auto _ : state) benchmark::DoNotOptimize(chaintune::sim::simulate_batch(runs, one));
-  count_runs(state, kRuns);
+  using Clock = std::chrono::steady_clock;
+  double scalar_s = 0.0, lanes_s = 0.0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    benchmark::DoNotOptimize(chaintune::sim::simulate_batch(scalar, one));
+    const auto t1 = Clock::now();
+    benchmark::DoNotOptimize(chaintune::sim::simulate_batch(lanes, one));
+    const auto t2 = Clock::now();
+    scalar_s += std::chrono::duration<double>(t1 - t0).count();
+    lanes_s += std::chrono::duration<double>(t2 - t1).count();
+    state.SetIterationTime(std::chrono::duration<double>(t2 - t1).count());
+  }
+  const double runs = static_cast<double>(state.iterations()) * kRuns;
+  state.counters["scalar_ms"] = 1e3 * scalar_s / runs;
+  state.counters["lanes_ms"] = 1e3 * lanes_s / runs;
+  state.counters["speedup"] = scalar_s / lanes_s;
   chaintune::sim::restrict_lanes_target("");
 }
 
@@ -97,10 +102,13 @@ void BM_SigLanes(benchmark::State& state) {
 }
 BENCHMARK(BM_SigLanes);
 
-// One BM_PaperLanes per target the CPU has, best first.
+// One BM_Lanes per target the CPU has, best first (the time shown is the lanes' eight runs).
 const bool registered = [] {
   for (const std::string& t : chaintune::sim::available_lanes_targets())
-    benchmark::RegisterBenchmark(("BM_PaperLanes/" + t).c_str(), BM_PaperLanes, t)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("BM_Lanes/" + t).c_str(), BM_Lanes, t)
+        ->UseManualTime()
+        ->MinTime(2.0)
+        ->Unit(benchmark::kMillisecond);
   benchmark::AddCustomContext("lanes_target", chaintune::sim::lanes_label());
   return true;
 }();

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates every committed result in results/ from the studies (about 5 minutes on 2 cores).
+# Regenerates every committed result in results/ from the studies (about 3 minutes on 2 cores).
 # Each command is the one the study's README documents.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,12 +20,12 @@ for s in lane_change recorded; do
   scripts/plot-run.sh results/$s
 done
 
-step "baselines and sampling (sweeps)"
+step "tuning (about 20 s)"
+$ct tune studies/tuning/study.toml --out results/tuning --force -q >/dev/null
+
+step "baselines (with the tuned gains of results/tuning) and sampling (sweeps)"
 $ct sweep studies/baselines/sweep.toml --out results/baselines --force -q >/dev/null
 $ct sweep studies/sampling/sweep.toml --out results/sampling --force -q >/dev/null
-
-step "tuning (about a minute)"
-$ct tune studies/tuning/study.toml --out results/tuning --force -q >/dev/null
 
 step "robustness of the paper's and the tuned gains (same samples)"
 $ct montecarlo studies/robustness/study.toml --out results/robustness/paper --force -q >/dev/null

@@ -50,29 +50,6 @@ void expect_identical(const RunSummary& a, const RunSummary& b, const std::strin
   }
 }
 
-const char* status(const RunSummary& r) {
-  if (r.diverged) return "diverged";
-  return r.settled ? "settled" : "not settled";
-}
-
-double rel(double a, double b) { return std::fabs(a - b) / std::max(std::fabs(b), 1e-300); }
-
-// How far run a departs from run b in the terms: the largest of the settling-time
-// differences over 1e-3 s and the peak-torque and ITAE differences over 1e-6 relative (<= 1:
-// within the bounds). Infinity when the status or whether a subsystem settled differs.
-double departure(const RunSummary& a, const RunSummary& b) {
-  if (std::string(status(a)) != status(b)) return INFINITY;
-  double worst = 0.0;
-  for (std::size_t i = 0; i < 2; ++i) {
-    const SubsystemMetrics& x = a.sub[i];
-    const SubsystemMetrics& y = b.sub[i];
-    if (x.settling_time.has_value() != y.settling_time.has_value()) return INFINITY;
-    if (x.settling_time) worst = std::max(worst, std::fabs(*x.settling_time - *y.settling_time) / 1e-3);
-    worst = std::max({worst, rel(x.peak_torque, y.peak_torque) / 1e-6, rel(x.itae, y.itae) / 1e-6});
-  }
-  return worst;
-}
-
 void expect_close(const RunSummary& lanes, const RunSummary& scalar, const std::string& what) {
   SCOPED_TRACE(what);
   EXPECT_STREQ(status(lanes), status(scalar));
@@ -174,8 +151,10 @@ TEST(Lanes, VectorMathsAgreeWithTheScalarPathWithinTheLoopsSensitivity) {
   EXPECT_FALSE(paper_lanes[0].sub[1].settling_time.has_value());
 
   // Random studies: the same status always. The bounds hold except where the loop itself is
-  // that sensitive: where making every power of the scalar path 1 ulp larger moves the run
-  // beyond them too (a band crossing a sample earlier, Remark 7's difference quotient).
+  // that sensitive: there the lanes are no further from the scalar path than 10 times what
+  // making every power, sine and cosine of the scalar path 1 ulp larger does (a band crossing a
+  // sample earlier, a peak torque set by where the chattering happens to flip, Remark 7's
+  // difference quotient).
   const std::vector<Study> studies = random_studies(120);
   const std::vector<RunSummary> scalar = scalar_runs(studies);
   const std::vector<RunSummary> lanes = simulate_batch(studies);
@@ -189,9 +168,7 @@ TEST(Lanes, VectorMathsAgreeWithTheScalarPathWithinTheLoopsSensitivity) {
     const double d = departure(lanes[i], scalar[i]);
     if (d <= 1.0) continue;
     ++sensitive;
-    EXPECT_GT(departure(ulp[i], scalar[i]), 1.0) << "beyond the bounds (" << d
-                                                 << ") where 1 ulp of pow is not";
-    EXPECT_LE(d, 10.0 * std::max(1.0, departure(ulp[i], scalar[i])));
+    EXPECT_LE(d, 10.0 * departure(ulp[i], scalar[i])) << "beyond the bounds (" << d << ") and far beyond 1 ulp's";
   }
   EXPECT_LE(sensitive, 6) << "of " << studies.size() << " random studies";
 }

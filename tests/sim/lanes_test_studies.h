@@ -1,24 +1,25 @@
 #pragma once
-// Studies for the lanes tests: the paper's scenario and reproducible random ones.
+// Studies for the lanes tests and bench/lanes_accuracy.cc: the paper's scenario, reproducible
+// random ones, and how far two runs of one study depart in the lanes engine's terms.
 
 #include <Random123/philox.h>
 #include <Random123/uniform.hpp>
+#include <algorithm>
+#include <cmath>
+#include <string>
 #include <vector>
 
+#include "chaintune/sim/simulator.h"
 #include "chaintune/sim/study.h"
+#include "support/studies.h"
 
 namespace chaintune::sim {
 
-// The paper's scenario (studies/paper/study.toml).
+// The paper's scenario (studies/paper/study.toml): its target, sine disturbances and torque
+// limit, the paper's gains.
 inline Study paper_study() {
-  Study s;
-  model::SinusoidTarget t;
-  t.c = {1.0, 0.0};
-  t.amplitude = {0.2, 0.5};
-  t.omega = {0.5, 0.3};
-  s.target = model::Target(t);
-  s.d1 = model::Disturbance(model::SineDisturbance{0.0, 0.1, 2.0, 0.0});
-  s.d2 = model::Disturbance(model::SineDisturbance{0.0, 0.3, 1.0, 0.0});
+  Study s = testing::paper_like(0.1, 0.3, 0.0);
+  s.gains = control::Theorem5Gains::paper();
   s.tau_max = {6.0, 6.0};
   return s;
 }
@@ -106,6 +107,29 @@ inline std::vector<Study> random_studies(std::size_t n) {
   std::vector<Study> out;
   for (std::size_t i = 0; i < n; ++i) out.push_back(random_study(i, static_cast<int>(i)));
   return out;
+}
+
+inline const char* status(const RunSummary& r) {
+  if (r.diverged) return "diverged";
+  return r.settled ? "settled" : "not settled";
+}
+
+inline double rel(double a, double b) { return std::fabs(a - b) / std::max(std::fabs(b), 1e-300); }
+
+// How far run a departs from run b in the terms: the largest of the settling-time
+// differences over 1e-3 s and the peak-torque and ITAE differences over 1e-6 relative (<= 1:
+// within the bounds). Infinity when the status or whether a subsystem settled differs.
+inline double departure(const RunSummary& a, const RunSummary& b) {
+  if (std::string(status(a)) != status(b)) return INFINITY;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const SubsystemMetrics& x = a.sub[i];
+    const SubsystemMetrics& y = b.sub[i];
+    if (x.settling_time.has_value() != y.settling_time.has_value()) return INFINITY;
+    if (x.settling_time) worst = std::max(worst, std::fabs(*x.settling_time - *y.settling_time) / 1e-3);
+    worst = std::max({worst, rel(x.peak_torque, y.peak_torque) / 1e-6, rel(x.itae, y.itae) / 1e-6});
+  }
+  return worst;
 }
 
 }  // namespace chaintune::sim

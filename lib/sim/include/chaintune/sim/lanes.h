@@ -48,11 +48,11 @@ void check_engine(const Study& study, const SourceLocation& where);
 // disturbance parameters, torque limits, input gains, metrics options.
 [[nodiscard]] std::string lanes_structure(const Study& study);
 
-// How the lanes evaluate pow, sin and cos: Highway's vector functions (pow as exp(a log|x|),
-// within a few ulp of the C library's), or the C library's lane by lane, which makes the lanes
-// bit-identical with the scalar path (the test of the lane logic itself), or that with every
-// power 1 ulp larger: the loop's own sensitivity to last-bit differences, which bounds how
-// close any other maths can come (tests/sim/lanes_test.cc, README "Lanes engine").
+// How the lanes evaluate pow, sin and cos: vector functions (glibc's libmvec pow, within 1 ulp
+// of std::pow; Highway's Sin and Cos, within 3 ulp), or the C library's lane by lane, which
+// makes the lanes bit-identical with the scalar path (the test of the lane logic itself), or
+// that with every result 1 ulp larger: the loop's own sensitivity to last-bit differences,
+// against which the vector maths are judged (tests/sim/lanes_test.cc, README "Lanes engine").
 enum class LaneMaths { kVector, kScalar, kScalarNudged };
 
 // The lanes' sig(x)^a = sign(x) |x|^a on the chosen target, element by element (for tests and
