@@ -1,4 +1,4 @@
-// The lanes engine against the scalar path on the same runs: eight 40 s runs of the paper study
+// The lanes engine against the scalar path on the same runs: sixteen 40 s runs of the paper study
 // at 1 kHz (initial e1 spread by 1 mm), one thread, on every SIMD target this CPU has (runtime
 // dispatch restricted to each in turn); a run alone in the lanes; the vector sig() against
 // std::pow.
@@ -30,7 +30,7 @@ std::vector<chaintune::sim::Study> paper_runs(chaintune::sim::Engine engine) {
   return runs;
 }
 
-// The same eight runs on the scalar path and in the lanes on one target, one thread, taken in
+// The same sixteen runs on the scalar path and in the lanes on one target, one thread, taken in
 // turn in every iteration so that a shared machine's drift hits both alike. Counters: the
 // milliseconds per run of each, and the speed-up (their ratio).
 void BM_Lanes(benchmark::State& state, const std::string& target) {
@@ -102,7 +102,7 @@ void BM_SigLanes(benchmark::State& state) {
 }
 BENCHMARK(BM_SigLanes);
 
-// One BM_Lanes per target the CPU has, best first (the time shown is the lanes' eight runs).
+// One BM_Lanes per target the CPU has, best first (the time shown is the lanes' sixteen runs).
 const bool registered = [] {
   for (const std::string& t : chaintune::sim::available_lanes_targets())
     benchmark::RegisterBenchmark(("BM_Lanes/" + t).c_str(), BM_Lanes, t)

@@ -104,9 +104,7 @@ TEST(Lanes, SigIsExactAtZeroOddAndOneForAOfOne) {
       if (maths == LaneMaths::kScalar) {
         EXPECT_EQ(out[i], ref) << "x = " << x[i];
       } else {
-        // exp(a log|x|) carries log's rounding times |a log|x||: a few ulp of that.
-        const double scale = 8.0 + 4.0 * std::fabs(a[i] * std::log(std::fabs(x[i]) + 1e-320));
-        EXPECT_LE(std::fabs(out[i] - ref), scale * 2.3e-16 * std::fabs(ref)) << "x = " << x[i];
+        EXPECT_LE(std::fabs(out[i] - ref), 2.0 * 2.3e-16 * std::fabs(ref)) << "x = " << x[i];  // libmvec: 1 ulp
       }
     }
   }
@@ -124,18 +122,31 @@ TEST(Lanes, ScalarMathsMakeTheLanesBitIdenticalWithTheScalarPath) {
   }
 }
 
-TEST(Lanes, EveryTargetTheCpuHasIsBitIdenticalUnderScalarMaths) {
+// Restricts dispatch to one target for a scope, and restores every target however it ends.
+struct TargetRestriction {
+  explicit TargetRestriction(const std::string& target) : ok(restrict_lanes_target(target)) {}
+  ~TargetRestriction() { restrict_lanes_target(""); }
+  TargetRestriction(const TargetRestriction&) = delete;
+  TargetRestriction& operator=(const TargetRestriction&) = delete;
+  bool ok;
+};
+
+TEST(Lanes, EveryTargetTheCpuHasIsBitIdenticalUnderScalarMathsAndCloseUnderItsOwn) {
   std::vector<Study> studies = random_studies(10);
   studies.push_back(paper_study());
   const std::vector<RunSummary> scalar = scalar_runs(studies);
   for (const std::string& target : available_lanes_targets()) {
-    ASSERT_TRUE(restrict_lanes_target(target));
+    const TargetRestriction only(target);
+    ASSERT_TRUE(only.ok) << target;
     EXPECT_EQ(lanes_target().name, target);
     const std::vector<RunSummary> lanes = simulate_batch(studies, scalar_maths());
     for (std::size_t i = 0; i < studies.size(); ++i)
       expect_identical(lanes[i], scalar[i], target + ", study " + std::to_string(i));
+    // Each target's vector maths (libmvec's variant for it, Highway's Sin and Cos) on the paper
+    // study: within the bounds.
+    const std::vector<RunSummary> vector = simulate_batch(std::vector<Study>{paper_study()});
+    expect_close(vector[0], scalar.back(), target + ", vector maths, paper study");
   }
-  ASSERT_TRUE(restrict_lanes_target(""));
 }
 
 TEST(Lanes, VectorMathsAgreeWithTheScalarPathWithinTheLoopsSensitivity) {
@@ -166,6 +177,7 @@ TEST(Lanes, VectorMathsAgreeWithTheScalarPathWithinTheLoopsSensitivity) {
     SCOPED_TRACE("study " + std::to_string(i));
     EXPECT_STREQ(status(lanes[i]), status(scalar[i]));
     const double d = departure(lanes[i], scalar[i]);
+    ASSERT_TRUE(std::isfinite(d)) << "a subsystem settles on one path only";
     if (d <= 1.0) continue;
     ++sensitive;
     EXPECT_LE(d, 10.0 * departure(ulp[i], scalar[i])) << "beyond the bounds (" << d << ") and far beyond 1 ulp's";
@@ -177,11 +189,12 @@ TEST(Lanes, LanesThatEndEarlyDoNotDisturbTheOthers) {
   // One structure, so that all share a group: a normal run, one that diverges (a divergence
   // limit below the initial speed), one whose torque overflows at once (no actuator limit), and
   // runs given up at 2 s (the batch's give_up_after) while still outside their bands.
+  // Twelve runs, so that a second group (on targets of 8 lanes or fewer) has endings too.
   std::vector<Study> studies;
-  for (std::uint64_t i = 0; i < 8; ++i) studies.push_back(random_study(100 + i, 0));
-  studies[1].simulation.divergence_limit = 5.0;   // |ut1| ~ 6: beyond it at once
-  studies[2].simulation.divergence_limit = 10.0;  // reached later, as x1 grows
-  studies[3].gains.sub1.l = {1.0, 1e308};         // tau1 overflows: diverged before the first add
+  for (std::uint64_t i = 0; i < 12; ++i) studies.push_back(random_study(100 + i, 0));
+  for (const std::size_t j : {1, 9}) studies[j].simulation.divergence_limit = 5.0;  // |ut1| ~ 6: at once
+  for (const std::size_t j : {2, 10}) studies[j].simulation.divergence_limit = 10.0;  // later, as x1 grows
+  studies[3].gains.sub1.l = {1.0, 1e308};  // tau1 overflows: diverged before the first add
   studies[3].tau_max = {INFINITY, INFINITY};
   const BatchPlan plan = plan_batch(studies);
   ASSERT_TRUE(plan.scalar.empty());
@@ -194,9 +207,11 @@ TEST(Lanes, LanesThatEndEarlyDoNotDisturbTheOthers) {
       c.give_up_after = give_up;
       expect_identical(lanes[i], scalar_run(studies[i], c), "study " + std::to_string(i));
     }
-    EXPECT_TRUE(lanes[1].diverged);
-    ASSERT_TRUE(lanes[1].diverged_at.has_value());
-    EXPECT_DOUBLE_EQ(*lanes[1].diverged_at, studies[1].simulation.control_period);
+    for (const std::size_t j : {1, 9}) {
+      EXPECT_TRUE(lanes[j].diverged) << j;
+      ASSERT_TRUE(lanes[j].diverged_at.has_value()) << j;
+      EXPECT_DOUBLE_EQ(*lanes[j].diverged_at, studies[j].simulation.control_period) << j;
+    }
     EXPECT_TRUE(lanes[3].diverged);
     EXPECT_EQ(lanes[3].samples, 0);
     if (std::isfinite(give_up)) {
@@ -206,9 +221,11 @@ TEST(Lanes, LanesThatEndEarlyDoNotDisturbTheOthers) {
     } else {
       EXPECT_FALSE(lanes[0].gave_up);
       EXPECT_FALSE(lanes[0].diverged);
-      EXPECT_TRUE(lanes[2].diverged);
-      ASSERT_TRUE(lanes[2].diverged_at.has_value());
-      EXPECT_GT(*lanes[2].diverged_at, 2.0);
+      for (const std::size_t j : {2, 10}) {
+        EXPECT_TRUE(lanes[j].diverged) << j;
+        ASSERT_TRUE(lanes[j].diverged_at.has_value()) << j;
+        EXPECT_GT(*lanes[j].diverged_at, 2.0) << j;
+      }
     }
   }
 }

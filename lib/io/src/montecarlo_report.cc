@@ -217,8 +217,9 @@ std::string montecarlo_markdown(const json& s) {
   md << "# Monte Carlo robustness of " << s["study"].get<std::string>() << "\n\n";
   md << s["samples"].get<long>() << " samples, seed " << s["seed"].get<unsigned long>()
      << "; intervals at " << 100 * s["confidence"].get<double>() << "% (order statistics for quantiles, "
-     << "Clopper-Pearson for probabilities; `not settled` = beyond the horizon). Samples the lanes engine "
-     << "can take ran there (" << s.value("lanes_target", std::string("?")) << "), the others on the scalar path.\n\n";
+     << "Clopper-Pearson for probabilities; `not settled` = beyond the horizon). The lanes engine ("
+     << s.value("lanes_target", std::string("?")) << ") ran the samples it can take (Theorem 5, sampled, rk4, "
+     << "no measurement noise, jitter or delay), the scalar path the others.\n\n";
   auto t = [](const json& x) {
     if (x.is_null()) return std::string("not settled");
     char b[32];

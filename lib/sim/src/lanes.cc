@@ -31,11 +31,12 @@ HWY_BEFORE_NAMESPACE();
 // pow from glibc's libmvec, the vector variants of the C library's functions (within 1 ulp of
 // std::pow, where exp(a log|x|) with Highway's Exp and Log is 4 ulp on average and up to 70:
 // enough to move a chattering loop beyond the agreed bounds, README "Lanes engine").
-#if HWY_TARGET == HWY_AVX3
+// Highway numbers its x86 targets downwards, so <= HWY_AVX3 also takes the AVX-512 targets above it.
+#if HWY_TARGET <= HWY_AVX3
 extern "C" __m512d _ZGVeN8vv_pow(__m512d, __m512d);
-#elif HWY_TARGET == HWY_AVX2
+#elif HWY_TARGET <= HWY_AVX2
 extern "C" __m256d _ZGVdN4vv_pow(__m256d, __m256d);
-#elif HWY_TARGET == HWY_SSE4
+#elif HWY_TARGET <= HWY_SSE4
 extern "C" __m128d _ZGVbN2vv_pow(__m128d, __m128d);
 #endif
 
@@ -45,86 +46,52 @@ namespace hn = hwy::HWY_NAMESPACE;
 using D = hn::ScalableTag<double>;
 using VD = hn::Vec<D>;
 using MD = hn::Mask<D>;
-// Vectors per number, K: two on AVX-512 for a group of more than 8 runs, so that the
-// independent halves of every operation overlap in the core (its 32 registers hold both); one
-// otherwise (on AVX2 two would spill). A group holds K x Lanes(D) runs: up to 16 on AVX-512.
-#if HWY_TARGET == HWY_AVX3
-constexpr std::size_t kMaxVectors = 2;
-#else
-constexpr std::size_t kMaxVectors = 1;
-#endif
-constexpr std::size_t kMaxLanes = 32;  // room for any x86 target's group
-
-HWY_ATTR inline std::size_t group_lanes() { return kMaxVectors * hn::Lanes(D()); }
+constexpr std::size_t kMaxLanes = 16;  // room for any x86 target's lanes of double
 
 // A mask of lanes: what comparisons of Num give; && || ! combine lane by lane.
-template <std::size_t kVectors>
 struct Mask {
-  std::array<MD, kVectors> m;
-  template <class F>
-  static HWY_ATTR Mask each(F f) {
-    Mask r;
-    for (std::size_t q = 0; q < kVectors; ++q) r.m[q] = f(q);
-    return r;
-  }
-  friend HWY_ATTR Mask operator&&(Mask a, Mask b) { return each([&](std::size_t q) { return hn::And(a.m[q], b.m[q]); }); }
-  friend HWY_ATTR Mask operator||(Mask a, Mask b) { return each([&](std::size_t q) { return hn::Or(a.m[q], b.m[q]); }); }
-  friend HWY_ATTR Mask operator!(Mask a) { return each([&](std::size_t q) { return hn::Not(a.m[q]); }); }
+  MD m;
+  friend HWY_ATTR Mask operator&&(Mask a, Mask b) { return {hn::And(a.m, b.m)}; }
+  friend HWY_ATTR Mask operator||(Mask a, Mask b) { return {hn::Or(a.m, b.m)}; }
+  friend HWY_ATTR Mask operator!(Mask a) { return {hn::Not(a.m)}; }
   [[nodiscard]] HWY_ATTR bool lane(std::size_t j) const {
-    const std::size_t n = hn::Lanes(D());  // all-ones bits: a NaN, != 0
-    return hn::ExtractLane(hn::VecFromMask(D(), m[j / n]), j % n) != 0.0;
+    return hn::ExtractLane(hn::VecFromMask(D(), m), j) != 0.0;  // all-ones bits: a NaN, != 0
   }
-  [[nodiscard]] HWY_ATTR bool none() const {
-    for (const MD& q : m)
-      if (!hn::AllFalse(D(), q)) return false;
-    return true;
-  }
+  [[nodiscard]] HWY_ATTR bool none() const { return hn::AllFalse(D(), m); }
 };
 
 // One double per lane, with the operations number.h lists for double (found by ADL from the
 // kernel). kMaths (a LaneMaths): libmvec's pow and Highway's Sin and Cos; or pow, sin and cos
 // lane by lane with the C library (bit-identical with the scalar path); or that with every
 // result 1 ulp larger (the loop's own sensitivity to a last-bit difference).
-template <int kMaths, std::size_t kVectors>
+template <int kMaths>
 struct Num {
-  using M = Mask<kVectors>;
   static constexpr bool kScalarMaths = kMaths != static_cast<int>(LaneMaths::kVector);
   static constexpr double kNudge = kMaths == static_cast<int>(LaneMaths::kScalarNudged) ? 0x1p-52 : 0.0;
-  std::array<VD, kVectors> v;
-  HWY_ATTR Num() { v.fill(hn::Zero(D())); }
-  HWY_ATTR Num(double x) { v.fill(hn::Set(D(), x)); }  // NOLINT: implicit, so that T op double reads as in the kernel
+  VD v;
+  HWY_ATTR Num() : v(hn::Zero(D())) {}
+  HWY_ATTR Num(double x) : v(hn::Set(D(), x)) {}  // NOLINT: implicit, so that T op double reads as in the kernel
+  HWY_ATTR explicit Num(VD x) : v(x) {}
 
-  // Lanes from (into) kMaxLanes-aligned memory.
-  static HWY_ATTR Num load(const double* p) {
-    return each([&](std::size_t q) { return hn::Load(D(), p + q * hn::Lanes(D())); });
-  }
-  HWY_ATTR void store(double* p) const {
-    for (std::size_t q = 0; q < kVectors; ++q) hn::Store(v[q], D(), p + q * hn::Lanes(D()));
-  }
-  [[nodiscard]] HWY_ATTR double lane(std::size_t j) const {
-    const std::size_t n = hn::Lanes(D());
-    return hn::ExtractLane(v[j / n], j % n);
-  }
+  [[nodiscard]] HWY_ATTR double lane(std::size_t j) const { return hn::ExtractLane(v, j); }
 
-  friend HWY_ATTR Num operator+(Num a, Num b) { return each([&](std::size_t q) { return hn::Add(a.v[q], b.v[q]); }); }
-  friend HWY_ATTR Num operator-(Num a, Num b) { return each([&](std::size_t q) { return hn::Sub(a.v[q], b.v[q]); }); }
-  friend HWY_ATTR Num operator*(Num a, Num b) { return each([&](std::size_t q) { return hn::Mul(a.v[q], b.v[q]); }); }
-  friend HWY_ATTR Num operator/(Num a, Num b) { return each([&](std::size_t q) { return hn::Div(a.v[q], b.v[q]); }); }
-  friend HWY_ATTR Num operator-(Num a) { return each([&](std::size_t q) { return hn::Neg(a.v[q]); }); }
-  friend HWY_ATTR M operator<(Num a, Num b) { return M::each([&](std::size_t q) { return hn::Lt(a.v[q], b.v[q]); }); }
-  friend HWY_ATTR M operator<=(Num a, Num b) { return M::each([&](std::size_t q) { return hn::Le(a.v[q], b.v[q]); }); }
-  friend HWY_ATTR M operator>(Num a, Num b) { return M::each([&](std::size_t q) { return hn::Gt(a.v[q], b.v[q]); }); }
-  friend HWY_ATTR M operator>=(Num a, Num b) { return M::each([&](std::size_t q) { return hn::Ge(a.v[q], b.v[q]); }); }
-  friend HWY_ATTR M operator==(Num a, Num b) { return M::each([&](std::size_t q) { return hn::Eq(a.v[q], b.v[q]); }); }
+  friend HWY_ATTR Num operator+(Num a, Num b) { return Num(hn::Add(a.v, b.v)); }
+  friend HWY_ATTR Num operator-(Num a, Num b) { return Num(hn::Sub(a.v, b.v)); }
+  friend HWY_ATTR Num operator*(Num a, Num b) { return Num(hn::Mul(a.v, b.v)); }
+  friend HWY_ATTR Num operator/(Num a, Num b) { return Num(hn::Div(a.v, b.v)); }
+  friend HWY_ATTR Num operator-(Num a) { return Num(hn::Neg(a.v)); }
+  friend HWY_ATTR Mask operator<(Num a, Num b) { return {hn::Lt(a.v, b.v)}; }
+  friend HWY_ATTR Mask operator<=(Num a, Num b) { return {hn::Le(a.v, b.v)}; }
+  friend HWY_ATTR Mask operator>(Num a, Num b) { return {hn::Gt(a.v, b.v)}; }
+  friend HWY_ATTR Mask operator>=(Num a, Num b) { return {hn::Ge(a.v, b.v)}; }
+  friend HWY_ATTR Mask operator==(Num a, Num b) { return {hn::Eq(a.v, b.v)}; }
 
-  friend HWY_ATTR Num select(M m, Num a, Num b) {
-    return each([&](std::size_t q) { return hn::IfThenElse(m.m[q], a.v[q], b.v[q]); });
-  }
-  friend HWY_ATTR Num abs_of(Num a) { return each([&](std::size_t q) { return hn::Abs(a.v[q]); }); }
+  friend HWY_ATTR Num select(Mask m, Num a, Num b) { return Num(hn::IfThenElse(m.m, a.v, b.v)); }
+  friend HWY_ATTR Num abs_of(Num a) { return Num(hn::Abs(a.v)); }
   // std::max and std::min lane by lane ((a < b) ? b : a), NaN included.
   friend HWY_ATTR Num max_of(Num a, Num b) { return select(a < b, b, a); }
   friend HWY_ATTR Num min_of(Num a, Num b) { return select(b < a, b, a); }
-  friend HWY_ATTR M is_finite(Num a) { return M::each([&](std::size_t q) { return hn::IsFinite(a.v[q]); }); }
+  friend HWY_ATTR Mask is_finite(Num a) { return {hn::IsFinite(a.v)}; }
   // math.h's sgn, sat1 and clamp_abs, with masks for its branches.
   friend HWY_ATTR Num sgn(Num x) { return select(x > 0.0, Num(1.0), Num(0.0)) - select(x < 0.0, Num(1.0), Num(0.0)); }
   friend HWY_ATTR Num sat1(Num x) { return select(x > 1.0, Num(1.0), select(x < -1.0, Num(-1.0), x)); }
@@ -135,63 +102,54 @@ struct Num {
   // a = 1, as math.h's sig.
   friend HWY_ATTR Num sig(Num x, Num a) {
     if constexpr (kScalarMaths) {
-      return lanewise(x, a, [](double xj, double aj) { return aj == 1.0 ? xj : chaintune::sig(xj, aj) * (1.0 + kNudge); });
+      return lanewise(x, a, [](double xj, double aj) {
+        return aj == 1.0 ? xj : chaintune::sig(xj, aj) * (1.0 + kNudge);
+      });
     } else {
       const D d;
-      return each([&](std::size_t q) {
-        const VD ax = hn::Abs(x.v[q]);
-        const VD odd = hn::CopySign(hn::IfThenZeroElse(hn::Eq(ax, hn::Zero(d)), pow_of(ax, a.v[q])), x.v[q]);
-        return hn::IfThenElse(hn::Eq(a.v[q], hn::Set(d, 1.0)), x.v[q], odd);
-      });
+      const VD ax = hn::Abs(x.v);
+      const VD power = pow_of(ax, a.v);
+      const VD odd = hn::CopySign(hn::IfThenZeroElse(hn::Eq(ax, hn::Zero(d)), power), x.v);
+      return Num(hn::IfThenElse(hn::Eq(a.v, hn::Set(d, 1.0)), x.v, odd));
     }
   }
   friend HWY_ATTR Num sin_of(Num x) {
     if constexpr (kScalarMaths) {
       return lanewise(x, x, [](double xj, double) { return std::sin(xj) * (1.0 + kNudge); });
     } else {
-      return each([&](std::size_t q) { return hn::Sin(D(), x.v[q]); });
+      return Num(hn::Sin(D(), x.v));
     }
   }
   friend HWY_ATTR Num cos_of(Num x) {
     if constexpr (kScalarMaths) {
       return lanewise(x, x, [](double xj, double) { return std::cos(xj) * (1.0 + kNudge); });
     } else {
-      return each([&](std::size_t q) { return hn::Cos(D(), x.v[q]); });
+      return Num(hn::Cos(D(), x.v));
     }
   }
 
  private:
-  template <class F>
-  static HWY_ATTR Num each(F f) {
-    Num r;
-    for (std::size_t q = 0; q < kVectors; ++q) r.v[q] = f(q);
-    return r;
-  }
-
   // |x|^a for x >= 0: libmvec's pow on the x86 targets, std::pow lane by lane elsewhere.
   static HWY_ATTR VD pow_of(VD x, VD a) {
-#if HWY_TARGET == HWY_AVX3
+#if HWY_TARGET <= HWY_AVX3
     return VD{_ZGVeN8vv_pow(x.raw, a.raw)};
-#elif HWY_TARGET == HWY_AVX2
+#elif HWY_TARGET <= HWY_AVX2
     return VD{_ZGVdN4vv_pow(x.raw, a.raw)};
-#elif HWY_TARGET == HWY_SSE4
+#elif HWY_TARGET <= HWY_SSE4
     return VD{_ZGVbN2vv_pow(x.raw, a.raw)};
 #else
-    HWY_ALIGN double px[kMaxLanes], pa[kMaxLanes];
-    hn::Store(x, D(), px);
-    hn::Store(a, D(), pa);
-    for (std::size_t j = 0; j < hn::Lanes(D()); ++j) px[j] = std::pow(px[j], pa[j]);
-    return hn::Load(D(), px);
+    return lanewise(Num(x), Num(a), [](double xj, double aj) { return std::pow(xj, aj); }).v;
 #endif
   }
 
   template <class F>
   static HWY_ATTR Num lanewise(Num a, Num b, F f) {
+    const D d;
     HWY_ALIGN double pa[kMaxLanes], pb[kMaxLanes];
-    a.store(pa);
-    b.store(pb);
-    for (std::size_t j = 0; j < kVectors * hn::Lanes(D()); ++j) pa[j] = f(pa[j], pb[j]);
-    return load(pa);
+    hn::Store(a.v, d, pa);
+    hn::Store(b.v, d, pb);
+    for (std::size_t j = 0; j < hn::Lanes(d); ++j) pa[j] = f(pa[j], pb[j]);
+    return Num(hn::Load(d, pa));
   }
 };
 
@@ -201,14 +159,13 @@ namespace k {
 
 // A group of runs, one per lane: lane j runs studies[j]; lanes past the last study repeat the
 // first one and are discarded.
-template <int kMaths, std::size_t kVectors>
+template <int kMaths>
 class Group {
  public:
-  using T = Num<kMaths, kVectors>;
-  using Mask = typename T::M;
+  using T = Num<kMaths>;
 
   Group(const Study* const* studies, std::size_t count) : studies_(studies), count_(count) {
-    lanes_ = kVectors * hn::Lanes(D());
+    lanes_ = hn::Lanes(D());
     for (std::size_t j = 0; j < lanes_; ++j) {
       const Study& s = study(j);
       controllers_.emplace_back(s.gains, s.controller_options());
@@ -227,9 +184,9 @@ class Group {
                                 o.filter_sign == control::FilterSign::kImplicit};
     setup_constants();
 
-    std::array<T, 5> x;
+    std::array<T, 5> x, x0;
     for (std::size_t c = 0; c < 5; ++c)
-      x[c] = gather([c](const Study& s) {
+      x0[c] = x[c] = gather([c](const Study& s) {
         return model::from_error(s.initial, s.target.eval(0.0)).v[c];
       });
     std::array<k::Filter<T>, 2> filter;
@@ -250,6 +207,10 @@ class Group {
         done[j] = true;
         --running;
       }
+      // A lane that has ended restarts from its initial state, so that a diverged lane's NaN or
+      // huge numbers do not send every later pow of the group down libmvec's slow path.
+      const Mask ended = gather_lane([&](std::size_t j) { return done[j] ? 1.0 : 0.0; }) == 1.0;
+      for (std::size_t c = 0; c < 5; ++c) x[c] = select(ended, x0[c], x[c]);
     };
 
     k::Output<T> u{};
@@ -311,7 +272,7 @@ class Group {
   T gather_lane(F f) const {
     HWY_ALIGN double v[kMaxLanes] = {};
     for (std::size_t j = 0; j < lanes_; ++j) v[j] = f(j);
-    return T::load(v);
+    return T(hn::Load(D(), v));
   }
 
   // A sine-sum signal of every lane: offset and terms as vectors.
@@ -390,7 +351,6 @@ class Group {
       sine_sum_[ci] = std::move(sum);
     }
     // Targets: constant velocity and sinusoid in vectors; the others lane by lane.
-    target_kind_ = study(0).target.variant().index();
     const model::TargetVariant& v0 = study(0).target.variant();
     if (std::holds_alternative<model::ConstantVelocityTarget>(v0)) {
       for (std::size_t i = 0; i < 2; ++i) {
@@ -562,7 +522,6 @@ class Group {
   std::array<k::MetricsLimits<T>, 2> limits_;
   T divergence_limit_;
   std::array<std::optional<SineSum>, 2> sine_sum_;
-  std::size_t target_kind_ = 0;
   std::array<T, 2> cv_x0_, cv_velocity_;
   std::array<SinusoidCoordinate, 2> sinusoid_;
   mutable std::array<double, 2> cache_t_{NAN, NAN};
@@ -572,13 +531,8 @@ class Group {
 
 template <int kMaths>
 void RunGroup(const Study* const* studies, std::size_t count, RunSummary* out, const RunControl& control) {
-  if constexpr (kMaxVectors > 1) {
-    if (count > hn::Lanes(D())) {
-      Group<kMaths, kMaxVectors>(studies, count).run(out, control.give_up_after, control.log, control.progress);
-      return;
-    }
-  }
-  Group<kMaths, 1>(studies, count).run(out, control.give_up_after, control.log, control.progress);
+  if (count == 0 || count > hn::Lanes(D())) throw std::invalid_argument("simulate_lane_group: 1 to lanes studies");
+  Group<kMaths>(studies, count).run(out, control.give_up_after, control.log, control.progress);
 }
 
 void RunLaneGroup(const Study* const* studies, std::size_t count, RunSummary* out,
@@ -593,7 +547,8 @@ void RunLaneGroup(const Study* const* studies, std::size_t count, RunSummary* ou
 
 // sig over arrays, a vector at a time (the tail padded with x = 0, a = 1).
 void EvaluateSig(const double* x, const double* a, double* out, std::size_t n, int maths) {
-  const std::size_t lanes = group_lanes();
+  const D d;
+  const std::size_t lanes = hn::Lanes(d);
   for (std::size_t i = 0; i < n; i += lanes) {
     HWY_ALIGN double xs[kMaxLanes] = {}, as[kMaxLanes] = {}, r[kMaxLanes] = {};
     for (std::size_t j = 0; j < lanes; ++j) {
@@ -601,17 +556,17 @@ void EvaluateSig(const double* x, const double* a, double* out, std::size_t n, i
       as[j] = i + j < n ? a[i + j] : 1.0;
     }
     if (maths == static_cast<int>(LaneMaths::kVector)) {
-      using V = Num<static_cast<int>(LaneMaths::kVector), kMaxVectors>;
-      sig(V::load(xs), V::load(as)).store(r);
+      using V = Num<static_cast<int>(LaneMaths::kVector)>;
+      hn::Store(sig(V(hn::Load(d, xs)), V(hn::Load(d, as))).v, d, r);
     } else {
-      using S = Num<static_cast<int>(LaneMaths::kScalar), kMaxVectors>;
-      sig(S::load(xs), S::load(as)).store(r);
+      using S = Num<static_cast<int>(LaneMaths::kScalar)>;
+      hn::Store(sig(S(hn::Load(d, xs)), S(hn::Load(d, as))).v, d, r);
     }
     for (std::size_t j = 0; j < lanes && i + j < n; ++j) out[i + j] = r[j];
   }
 }
 
-std::size_t LaneCount() { return group_lanes(); }
+std::size_t LaneCount() { return hn::Lanes(D()); }
 const char* ChosenTargetName() { return hwy::TargetName(HWY_TARGET); }
 
 }  // namespace chaintune::sim::HWY_NAMESPACE
