@@ -32,16 +32,16 @@ Theorem5Controller::Theorem5Controller(const Theorem5Gains& gains, const Theorem
       chain2_(gains.k(), gains.sub2.l, gains.beta(2)) {
   for (int i = 1; i <= 2; ++i) {
     const SubsystemGains& g = gains.subsystem(i);
-    Filter& f = filter_[static_cast<std::size_t>(i - 1)];
-    f.gains = {g.b, g.a_b, g.delta, g.K()};
-    init_filter(g.b, g.K(), options_.period, f.state.decay, f.state.gain);
+    const auto c = static_cast<std::size_t>(i - 1);
+    gains_[c] = {g.b, g.a_b, g.delta, g.K()};
+    init_filter(g.b, g.K(), options_.period, filter_[c].decay, filter_[c].gain);
   }
 }
 
 std::unique_ptr<Controller> Theorem5Controller::clone() const {
   auto c = std::make_unique<Theorem5Controller>(*this);
-  for (Filter& f : c->filter_)  // tau_ir(0) = 0 (16), (17)
-    f.state.tau_r = f.state.last_step = f.state.ut_prev = f.state.v_prev = 0.0;
+  for (kernel::Filter<double>& f : c->filter_)  // tau_ir(0) = 0 (16), (17)
+    f.tau_r = f.last_step = f.ut_prev = f.v_prev = 0.0;
   c->samples_ = 0;
   return c;
 }
@@ -79,12 +79,8 @@ void torques_15(const ControlInput& in, ControlOutput& out) {
 }
 
 ControlOutput Theorem5Controller::sample(const ControlInput& in) {
-  ControlOutput out;
+  kernel::Output<double> out{};
   nominal(in, out.tau1h, out.tau2h);
-  const std::array<double, 2> v = {out.tau1h, out.tau2h};
-  const std::array<double, 2> ut = {in.z.ut1, in.z.ut2};
-  const std::array<double, 2> d = seen_disturbance(in);
-  std::array<double, 2> eps{}, sign{}, tau_r{};
   // Implicit filter sign: over one period with d held, eps_{k+1} = eps_k - (1 - e^{-b theta})
   // tau_r - gain s; s in Sgn(eps_{k+1}) is sign(pred) if |pred| > gain, else pred / gain. Remark
   // 7's estimate is the mean over [t_{k-1}, t_k], formed with tau_r(t_{k-1}); with d held,
@@ -94,13 +90,12 @@ ControlOutput Theorem5Controller::sample(const ControlInput& in) {
   // printed.
   const kernel::SwitchingMode mode{options_.sign_estimate == SignEstimate::kOracle,
                                    options_.filter_sign == FilterSign::kImplicit};
-  for (std::size_t i = 0; i < 2; ++i)
-    kernel::switching_step(filter_[i].state, mode, samples_ > 0, options_.period, ut[i], v[i], d[i],
-                           eps[i], sign[i], tau_r[i]);
-  set_switching_parts(out, tau_r, eps, sign);
-  torques_15(in, out);
+  const model::ErrorState& z = in.z;
+  kernel::theorem5_switching(filter_, mode, samples_ > 0, options_.period, in.x.v,
+                             {z.e1, z.ut1, z.e2, z.xt3, z.ut2}, model::to_kernel(in.ref), in.d1_true,
+                             in.d2_true, out);
   ++samples_;
-  return out;
+  return {out.tau1, out.tau2, out.tau1h, out.tau2h, out.tau1r, out.tau2r, out.eps1, out.eps2, out.s1, out.s2};
 }
 
 ControlOutput Theorem5Controller::continuous(const ControlInput& in, std::span<const double> xc,
@@ -112,7 +107,7 @@ ControlOutput Theorem5Controller::continuous(const ControlInput& in, std::span<c
   for (std::size_t i = 0; i < 2; ++i) {
     eps[i] = xc[i] + d[i];  // (22), (31)
     sign[i] = sgn(eps[i]);
-    dxc[i] = -filter_[i].gains.b * xc[i] - filter_[i].gains.K * sign[i];  // (16), (17)
+    dxc[i] = -gains_[i].b * xc[i] - gains_[i].K * sign[i];  // (16), (17)
   }
   set_switching_parts(out, {xc[0], xc[1]}, eps, sign);
   torques_15(in, out);

@@ -19,12 +19,8 @@ namespace chaintune::model {
 // ---- constant velocity and sinusoid -------------------------------------------------------
 
 TargetSample ConstantVelocityTarget::eval(double t) const {
-  TargetSample s;
-  s.x1r = x0[0] + velocity[0] * t;
-  s.x2r = x0[1] + velocity[1] * t;
-  s.f1 = velocity[0];
-  s.f2 = velocity[1];
-  return s;
+  const kernel::Sample<double> s = kernel::constant_velocity(x0, velocity, t);
+  return {s.x1r, s.x2r, s.f1, s.f2, s.df1, s.df2, s.ddf1, s.ddf2};
 }
 
 namespace {

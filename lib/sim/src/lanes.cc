@@ -230,7 +230,7 @@ class Group {
       const k::Error<T> z = k::to_error(x, ref);
       u = control(z, x, ref, d, mode, step > 0, period, filter);
       tau = {clamp_abs(u.tau1, tau_max_[0]), clamp_abs(u.tau2, tau_max_[1])};
-      const std::array<T, 2> eps = {u.tau1r + d[0], u.tau2r + ref.f1 * d[1]};  // (22), (31)
+      const std::array<T, 2> eps = k::exact_eps(u, ref, d[0], d[1]);
       end_lanes(!(is_finite(tau[0]) && is_finite(tau[1])), t, detail::Ending::kDiverged, samples);
       add_metrics(metrics, z, u, tau, eps, {t, t_prev, period, step == 0});
       ++samples;
@@ -254,7 +254,7 @@ class Group {
     const std::array<T, 2> d = disturbance(t_end);
     const k::Sample<T> ref = target(t_end);
     const k::Error<T> z = k::to_error(x, ref);
-    const std::array<T, 2> eps = {u.tau1r + d[0], u.tau2r + ref.f1 * d[1]};
+    const std::array<T, 2> eps = k::exact_eps(u, ref, d[0], d[1]);
     add_metrics(metrics, z, u, tau, eps, {t_end, t_prev, 0.0, n == 0});
     if (log != nullptr && !done[0]) log_lane0(log, t_end, z, x, ref, d, u, tau, eps);
     end_lanes(all, t_end, detail::Ending::kCompleted, samples);
@@ -293,36 +293,33 @@ class Group {
       const std::size_t stages = chain0.size();
       Chain& ch = chain_[ci];
       ch.n = stages;
+      using Constants = const std::vector<double>& (control::Lemma4Chain::*)() const;
       for (std::size_t i = 0; i < stages; ++i) {
-        auto of = [&](auto member) {
+        auto of = [&](Constants get) {
           return gather_lane([&](std::size_t j) {
             const control::Lemma4Chain& cj = c == 0 ? controllers_[j].chain1() : controllers_[j].chain2();
-            return member(cj)[i];
+            return (cj.*get)()[i];
           });
         };
-        ch.beta[i] = of([](const control::Lemma4Chain& l) -> const std::vector<double>& { return l.beta(); });
-        ch.exponent[i] = of([](const control::Lemma4Chain& l) -> const std::vector<double>& { return l.exponent(); });
-        ch.l[i] = of([](const control::Lemma4Chain& l) -> const std::vector<double>& { return l.l(); });
-        ch.next_exponent[i] =
-            of([](const control::Lemma4Chain& l) -> const std::vector<double>& { return l.next_exponent(); });
-        ch.next_gain[i] = of([](const control::Lemma4Chain& l) -> const std::vector<double>& { return l.next_gain(); });
+        ch.beta[i] = of(&control::Lemma4Chain::beta);
+        ch.exponent[i] = of(&control::Lemma4Chain::exponent);
+        ch.l[i] = of(&control::Lemma4Chain::l);
+        ch.next_exponent[i] = of(&control::Lemma4Chain::next_exponent);
+        ch.next_gain[i] = of(&control::Lemma4Chain::next_gain);
       }
     }
     for (std::size_t i = 0; i < 2; ++i) {
       tau_max_[i] = gather([i](const Study& s) { return s.tau_max[i]; });
       input_gain_[i] = gather([i](const Study& s) { return s.imperfections.input_gain[i]; });
-      const auto lim = [&](auto member) {
-        return gather_lane([&](std::size_t j) {
-          return member(detail::metrics_limits(study(j), switching_[j], i));
-        });
+      // Each lane's limits as the scalar path forms them, field by field.
+      std::array<kernel::MetricsLimits<double>, kMaxLanes> lane;
+      for (std::size_t j = 0; j < lanes_; ++j) lane[j] = detail::metrics_limits(study(j), switching_[j], i);
+      const auto lim = [&](double kernel::MetricsLimits<double>::*field) {
+        return gather_lane([&](std::size_t j) { return lane[j].*field; });
       };
-      limits_[i].tolerance = lim([](const kernel::MetricsLimits<double>& m) { return m.tolerance; });
-      limits_[i].window_start = lim([](const kernel::MetricsLimits<double>& m) { return m.window_start; });
-      limits_[i].sliding_band = lim([](const kernel::MetricsLimits<double>& m) { return m.sliding_band; });
-      limits_[i].delta = lim([](const kernel::MetricsLimits<double>& m) { return m.delta; });
-      limits_[i].tau_max = tau_max_[i];
-      limits_[i].reaching =
-          lim([](const kernel::MetricsLimits<double>& m) { return m.reaching ? 1.0 : 0.0; }) == 1.0;
+      limits_[i] = {lim(&kernel::MetricsLimits<double>::tolerance), lim(&kernel::MetricsLimits<double>::window_start),
+                    lim(&kernel::MetricsLimits<double>::sliding_band), lim(&kernel::MetricsLimits<double>::delta),
+                    tau_max_[i], gather_lane([&](std::size_t j) { return lane[j].reaching ? 1.0 : 0.0; }) == 1.0};
     }
     divergence_limit_ = gather([](const Study& s) { return s.simulation.divergence_limit; });
     // Disturbances: vector sine sums where every lane's signal is one with the same number of
@@ -353,13 +350,10 @@ class Group {
     // Targets: constant velocity and sinusoid in vectors; the others lane by lane.
     const model::TargetVariant& v0 = study(0).target.variant();
     if (std::holds_alternative<model::ConstantVelocityTarget>(v0)) {
+      const auto cv = [](const Study& s) { return std::get<model::ConstantVelocityTarget>(s.target.variant()); };
       for (std::size_t i = 0; i < 2; ++i) {
-        cv_x0_[i] = gather([i](const Study& s) {
-          return std::get<model::ConstantVelocityTarget>(s.target.variant()).x0[i];
-        });
-        cv_velocity_[i] = gather([i](const Study& s) {
-          return std::get<model::ConstantVelocityTarget>(s.target.variant()).velocity[i];
-        });
+        cv_x0_[i] = gather([&](const Study& s) { return cv(s).x0[i]; });
+        cv_velocity_[i] = gather([&](const Study& s) { return cv(s).velocity[i]; });
       }
     } else if (std::holds_alternative<model::SinusoidTarget>(v0)) {
       for (std::size_t i = 0; i < 2; ++i) {
@@ -383,11 +377,7 @@ class Group {
     k::Sample<T> r;
     const model::TargetVariant& v0 = study(0).target.variant();
     if (std::holds_alternative<model::ConstantVelocityTarget>(v0)) {
-      r.x1r = cv_x0_[0] + cv_velocity_[0] * t;
-      r.x2r = cv_x0_[1] + cv_velocity_[1] * t;
-      r.f1 = cv_velocity_[0];
-      r.f2 = cv_velocity_[1];
-      r.df1 = r.df2 = r.ddf1 = r.ddf2 = T(0.0);
+      r = k::constant_velocity(cv_x0_, cv_velocity_, t);
     } else if (std::holds_alternative<model::SinusoidTarget>(v0)) {
       const SinusoidCoordinate& a = sinusoid_[0];
       const SinusoidCoordinate& b = sinusoid_[1];
@@ -406,10 +396,11 @@ class Group {
     return r;
   }
 
-  // d1(t), d2(t) remembered at the last two times asked, as the scalar path's DisturbanceCache.
+  // d1(t), d2(t), remembered at the last two times asked (kernel::RecentValues).
   std::array<T, 2> disturbance(double t) const {
-    for (int i = 0; i < 2; ++i)
-      if (cache_t_[i] == t) return cache_v_[i];
+    return recent_.at(t, [this](double s) { return disturbances_at(s); });
+  }
+  std::array<T, 2> disturbances_at(double t) const {
     std::array<T, 2> v;
     for (std::size_t c = 0; c < 2; ++c) {
       if (sine_sum_[c]) {
@@ -419,9 +410,6 @@ class Group {
         v[c] = gather([c, t](const Study& s) { return (c == 0 ? s.d1 : s.d2).value(t); });
       }
     }
-    cache_t_[next_] = t;
-    cache_v_[next_] = v;
-    next_ ^= 1;
     return v;
   }
 
@@ -453,12 +441,7 @@ class Group {
                                   c1.next_exponent.data(), c1.next_gain.data());
     out.tau2h = k::lemma4_control(c2.n, z2.data(), c2.beta.data(), c2.exponent.data(), c2.l.data(),
                                   c2.next_exponent.data(), c2.next_gain.data());
-    const std::array<T, 2> seen = {d[0], ref.f1 * d[1]};  // d1 (22), f1 d2 (31)
-    k::switching_step(filter[0], mode, history, period, z.ut1, out.tau1h, seen[0], out.eps1, out.s1,
-                      out.tau1r);
-    k::switching_step(filter[1], mode, history, period, z.ut2, out.tau2h, seen[1], out.eps2, out.s2,
-                      out.tau2r);
-    k::torques_15(x, ref, out);
+    k::theorem5_switching(filter, mode, history, period, x, z, ref, d[0], d[1], out);
     return out;
   }
 
@@ -489,11 +472,7 @@ class Group {
     row.tau2 = tau[1].lane(0);
     row.eps1 = eps[0].lane(0);
     row.eps2 = eps[1].lane(0);
-    if (log->sink) {
-      log->sink(row);
-    } else {
-      log->rows.push_back(row);
-    }
+    detail::emit(*log, row);
   }
 
   // Lane j's metrics as the scalar path's, and its summary.
@@ -524,9 +503,7 @@ class Group {
   std::array<std::optional<SineSum>, 2> sine_sum_;
   std::array<T, 2> cv_x0_, cv_velocity_;
   std::array<SinusoidCoordinate, 2> sinusoid_;
-  mutable std::array<double, 2> cache_t_{NAN, NAN};
-  mutable std::array<std::array<T, 2>, 2> cache_v_{};
-  mutable int next_ = 0;
+  mutable k::RecentValues<std::array<T, 2>> recent_;
 };
 
 template <int kMaths>

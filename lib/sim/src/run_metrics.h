@@ -24,6 +24,15 @@ static_assert(sizeof(kernel::MetricsState<double>) == 14 * sizeof(double));
 [[nodiscard]] kernel::MetricsLimits<double> metrics_limits(const Study& s, const SwitchingOfLaw& sw,
                                                           std::size_t i);
 
+// Hands a trajectory row to the log's sink, or keeps it in its rows.
+inline void emit(TrajectoryLog& log, const TrajectoryRow& row) {
+  if (log.sink) {
+    log.sink(row);
+  } else {
+    log.rows.push_back(row);
+  }
+}
+
 // The summary of a run that ended at t_end after `samples` held samples.
 [[nodiscard]] RunSummary finish_run(const Study& s, const SwitchingOfLaw& sw,
                                     const MetricsStates& m, long samples, double t_end,

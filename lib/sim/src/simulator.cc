@@ -68,27 +68,18 @@ class MetricsAccumulator {
   double t_prev_ = 0.0;
 };
 
-// d1(t), d2(t) remembered at the last two times asked: RK4 asks at t, t + h/2 (twice) and
-// t + h, and the next sample asks at t + h again, so half of the evaluations are repeats.
+// d1(t), d2(t), remembered at the last two times asked (kernel::RecentValues).
 class DisturbanceCache {
  public:
   DisturbanceCache(const model::Disturbance& d1, const model::Disturbance& d2) : d1_(d1), d2_(d2) {}
   std::array<double, 2> at(double t) {
-    for (int i = 0; i < 2; ++i)
-      if (t_[i] == t) return v_[i];
-    t_[next_] = t;
-    v_[next_] = {d1_.value(t), d2_.value(t)};
-    const int filled = next_;
-    next_ ^= 1;
-    return v_[filled];
+    return recent_.at(t, [this](double s) { return std::array<double, 2>{d1_.value(s), d2_.value(s)}; });
   }
 
  private:
   const model::Disturbance& d1_;
   const model::Disturbance& d2_;
-  std::array<double, 2> t_{NAN, NAN};
-  std::array<std::array<double, 2>, 2> v_{};
-  int next_ = 0;
+  kernel::RecentValues<std::array<double, 2>> recent_;
 };
 
 control::ControlInput make_input(const Study& s, double t, const model::PlantState& x,
@@ -104,7 +95,10 @@ control::ControlInput make_input(const Study& s, double t, const model::PlantSta
 }
 
 std::array<double, 2> exact_eps(const control::ControlInput& in, const control::ControlOutput& u) {
-  return {u.tau1r + in.d1_true, u.tau2r + in.ref.f1 * in.d2_true};  // (22), (31)
+  kernel::Output<double> k{};
+  k.tau1r = u.tau1r;
+  k.tau2r = u.tau2r;
+  return kernel::exact_eps(k, model::to_kernel(in.ref), in.d1_true, in.d2_true);  // (22), (31)
 }
 
 bool finite_and_bounded(const double* v, std::size_t n, double limit) {
@@ -116,13 +110,7 @@ bool finite_and_bounded(const double* v, std::size_t n, double limit) {
 void log_row(TrajectoryLog* log, const control::ControlInput& in, const control::ControlOutput& u,
              std::array<double, 2> tau, std::array<double, 2> eps) {
   if (log == nullptr) return;
-  const TrajectoryRow row{in.t,     in.z,   in.x,   in.ref, in.d1_true, in.d2_true,
-                          u,        tau[0], tau[1], eps[0], eps[1]};
-  if (log->sink) {
-    log->sink(row);
-  } else {
-    log->rows.push_back(row);
-  }
+  detail::emit(*log, {in.t, in.z, in.x, in.ref, in.d1_true, in.d2_true, u, tau[0], tau[1], eps[0], eps[1]});
 }
 
 // Plant (1) with held torques; the disturbances act in continuous time. The torques are what

@@ -49,7 +49,7 @@ class Theorem5Controller final : public Controller {
   [[nodiscard]] std::unique_ptr<Controller> clone() const override;
   ControlOutput sample(const ControlInput& in) override;
   [[nodiscard]] std::array<std::optional<SwitchingGains>, 2> switching_gains() const override {
-    return {filter_[0].gains, filter_[1].gains};
+    return {gains_[0], gains_[1]};
   }
   [[nodiscard]] std::size_t continuous_states() const override { return 2; }
   ControlOutput continuous(const ControlInput& in, std::span<const double> xc,
@@ -59,23 +59,20 @@ class Theorem5Controller final : public Controller {
   [[nodiscard]] const Lemma4Chain& chain2() const { return chain2_; }
   [[nodiscard]] const Theorem5Options& options() const { return options_; }
   // Channel i's (0, 1) filter constants over one period: e^{-b theta} and (1 - e^{-b theta}) K / b.
-  [[nodiscard]] double filter_decay(std::size_t i) const { return filter_[i].state.decay; }
-  [[nodiscard]] double filter_gain(std::size_t i) const { return filter_[i].state.gain; }
+  [[nodiscard]] double filter_decay(std::size_t i) const { return filter_[i].decay; }
+  [[nodiscard]] double filter_gain(std::size_t i) const { return filter_[i].gain; }
 
  private:
-  // Per-channel sampled filter: the exact zero-order-hold update over one period
-  // (kernel::switching_step).
-  struct Filter {
-    SwitchingGains gains;
-    kernel::Filter<double> state{};
-  };
   void nominal(const ControlInput& in, double& v2, double& v3) const;
   // The disturbance each sliding variable contains: d1 (22) and f1 d2 (31).
   [[nodiscard]] static std::array<double, 2> seen_disturbance(const ControlInput& in);
 
   Theorem5Options options_;
   Lemma4Chain chain1_, chain2_;
-  std::array<Filter, 2> filter_;  // subsystem 1, subsystem 2
+  std::array<SwitchingGains, 2> gains_;  // subsystem 1, subsystem 2
+  // Each channel's sampled filter: the exact zero-order-hold update over one period
+  // (kernel::switching_step).
+  std::array<kernel::Filter<double>, 2> filter_{};
   long samples_ = 0;
 };
 

@@ -83,6 +83,12 @@ void sinusoid_coordinate(const T& x0, const T& c, const T& a, const T& w, const 
   pos = select(w == 0.0, x0 + (c + a * sin_phi) * t, x0 + c * t + (a / w) * (cos_phi - co));
 }
 
+// A constant-velocity target: x_r = x0 + v t, f = v, f' = f'' = 0.
+template <class T>
+Sample<T> constant_velocity(const std::array<T, 2>& x0, const std::array<T, 2>& v, double t) {
+  return {x0[0] + v[0] * t, x0[1] + v[1] * t, v[0], v[1], T(0.0), T(0.0), T(0.0), T(0.0)};
+}
+
 // d(t) = offset + sum_j a_j sin(w_j t + phi_j): the sine, multisine and noise disturbances.
 template <class T>
 T sine_sum(const T& offset, std::size_t n, const T* a, const T* w, const T* phi, double t) {
@@ -90,6 +96,30 @@ T sine_sum(const T& offset, std::size_t n, const T* a, const T* w, const T* phi,
   for (std::size_t j = 0; j < n; ++j) d = d + a[j] * sin_of(w[j] * t + phi[j]);
   return d;
 }
+
+// A value of t remembered at the last two times asked: RK4 asks for the disturbances at t,
+// t + h/2 (twice) and t + h, and the next sample asks at t + h again, so half the evaluations
+// are repeats.
+template <class V>
+class RecentValues {
+ public:
+  template <class F>
+  V at(double t, F&& eval) {
+    for (int i = 0; i < filled_; ++i)
+      if (t_[i] == t) return v_[i];
+    const int slot = next_;
+    t_[slot] = t;
+    v_[slot] = eval(t);
+    next_ ^= 1;
+    if (filled_ < 2) ++filled_;
+    return v_[slot];
+  }
+
+ private:
+  std::array<double, 2> t_{};
+  std::array<V, 2> v_{};
+  int next_ = 0, filled_ = 0;
+};
 
 // ---- Lemma 4, (8) ------------------------------------------------------------------------------
 
@@ -167,11 +197,29 @@ struct Output {  // control::ControlOutput
   T tau1, tau2, tau1h, tau2h, tau1r, tau2r, eps1, eps2, s1, s2;
 };
 
+// The exact sliding variables (22), (31): eps1 = tau1r + d1, eps2 = tau2r + f1 d2.
+template <class T>
+std::array<T, 2> exact_eps(const Output<T>& u, const Sample<T>& r, const T& d1, const T& d2) {
+  return {u.tau1r + d1, u.tau2r + r.f1 * d2};
+}
+
 // (15): tau1 = tau1h + tau1r + f1', tau2 = (tau2h + tau2r - 2 u2 f1' - x3 f1'' + f2'') / f1.
 template <class T>
 void torques_15(const std::array<T, 5>& x, const Sample<T>& r, Output<T>& out) {
   out.tau1 = out.tau1h + out.tau1r + r.df1;
   out.tau2 = (out.tau2h + out.tau2r - 2.0 * x[4] * r.df1 - x[2] * r.ddf1 + r.ddf2) / r.f1;
+}
+
+// Theorem 5 once its nominal parts are in out.tau1h, out.tau2h: the two channels' switching
+// parts (16), (17), each from the disturbance its sliding variable contains (d1 (22), f1 d2
+// (31)), then the torques (15).
+template <class T>
+void theorem5_switching(std::array<Filter<T>, 2>& f, SwitchingMode mode, bool history, double period,
+                        const std::array<T, 5>& x, const Error<T>& z, const Sample<T>& r, const T& d1,
+                        const T& d2, Output<T>& out) {
+  switching_step(f[0], mode, history, period, z.ut1, out.tau1h, d1, out.eps1, out.s1, out.tau1r);
+  switching_step(f[1], mode, history, period, z.ut2, out.tau2h, r.f1 * d2, out.eps2, out.s2, out.tau2r);
+  torques_15(x, r, out);
 }
 
 // ---- metrics, MODEL.md section 9 ---------------------------------------------------------------
