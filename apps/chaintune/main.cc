@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "chaintune/core/error.h"
+#include "chaintune/core/threads.h"
 #include "chaintune/io/study_file.h"
 #include "commands.h"
 #include "interrupt.h"
@@ -41,6 +42,8 @@ int do_main(int argc, char** argv) {
                "systems (simulate, verify, tune, montecarlo, sweep, pipeline, report)"};
   app.set_version_flag("--version", CHAINTUNE_VERSION);
   app.require_subcommand(1);
+  // Bounded before oneTBB sees it (chaintune/core/threads.h).
+  const CLI::Range threads_check(0, kMaxThreads);
 
   CommonOptions sim_opts;
   auto* sim = app.add_subcommand(
@@ -69,7 +72,7 @@ int do_main(int argc, char** argv) {
   (void)add_common_options(*tun, tune_opts.common, true);
   tun->add_option("--seed", tune_opts.seed, "seed of the random search algorithms (default: tune.seed)");
   tun->add_option("--threads", tune_opts.threads, "worker threads, 0 = every core (results do not depend on it)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(threads_check);
   tun->add_option("--max-time", tune_opts.max_time, "wall-time limit in seconds (the best point so far is kept)")
       ->check(CLI::NonNegativeNumber);
   tun->callback([&] {
@@ -84,7 +87,7 @@ int do_main(int argc, char** argv) {
   mc->add_option("--samples", mc_opts.samples, "number of samples (default: montecarlo.samples)")
       ->check(CLI::Range(1L, 100000000L));
   mc->add_option("--threads", mc_opts.threads, "worker threads, 0 = every core (results do not depend on it)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(threads_check);
   mc->add_option("--seed", mc_opts.seed, "seed of the sample streams (default: montecarlo.seed)");
   mc->add_flag("--resume", mc_opts.resume, "continue an interrupted run in --out");
   mc->callback([&] {
@@ -98,7 +101,7 @@ int do_main(int argc, char** argv) {
                "report.md, report.html, figures");
   auto* sw_out = add_common_options(*sw, sw_opts.common, false);
   sw->add_option("--threads", sw_opts.threads, "worker threads, 0 = every core (results do not depend on it)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(threads_check);
   sw->callback([&] {
     sw_opts.common.out_given = sw_out->count() > 0;
     action = [&] { return run_sweep(sw_opts); };
@@ -116,7 +119,7 @@ int do_main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   pipe->add_option("--samples", pipe_opts.samples, "Monte Carlo samples per design")->check(CLI::Range(1L, 100000000L));
   pipe->add_option("--threads", pipe_opts.threads, "worker threads, 0 = every core (results do not depend on it)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(threads_check);
   pipe->callback([&] { action = [&] { return run_pipeline(pipe_opts); }; });
 
   ReportOptions rep_opts;

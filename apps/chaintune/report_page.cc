@@ -19,8 +19,6 @@ namespace {
 
 using nlohmann::json;
 
-std::string quoted(const std::string& s) { return "\"" + s + "\""; }
-
 
 std::string seconds(const json& x) {
   if (x.is_null()) return "not settled";
@@ -48,7 +46,7 @@ std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
   std::string gp = "set datafile separator ','\nset grid\nset key inside top right opaque box\n";
   gp += "set terminal pngcairo size 1000,650 font ',10'\n";
   // Histograms (settled samples; the not settled are counted in the title).
-  gp += "set output " + quoted(out.staging_path("settling_hist.png")) + "\nset multiplot layout 2,1\n"
+  gp += "set output " + gp_string(out.staging_path("settling_hist.png")) + "\nset multiplot layout 2,1\n"
         "bin(x) = 0.25 * floor(x / 0.25)\nset boxwidth 0.25\nset style fill solid 0.5\nset xlabel 'settling time (s)'\n"
         "set ylabel 'samples'\n";
   for (int i = 0; i < 2; ++i) {
@@ -59,16 +57,16 @@ std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
       continue;
     }
     gp += "set title 'Settling time of " + name + " (settled samples; bins of 0.25 s)'\n"
-          "plot " + quoted(samples) + " using (bin($" + std::to_string(i == 0 ? c1 : c2) +
+          "plot " + gp_string(samples) + " using (bin($" + std::to_string(i == 0 ? c1 : c2) +
           ")):(1.0) every ::1 smooth frequency with boxes title '" + name + "'\n";
   }
   gp += "unset multiplot\n";
   // ECDF over all samples: the curve stops below 1 by the share that did not settle.
-  if (settled[0] + settled[1] > 0) gp += "set output " + quoted(out.staging_path("settling_ecdf.png")) + "\n"
-        "stats " + quoted(samples) + " using 1 every ::1 nooutput\nN = STATS_records\n"
+  if (settled[0] + settled[1] > 0) gp += "set output " + gp_string(out.staging_path("settling_ecdf.png")) + "\n"
+        "stats " + gp_string(samples) + " using 1 every ::1 nooutput\nN = STATS_records\n"
         "set title 'Empirical distribution of settling times (a curve below 1 = samples that did not settle)'\n"
         "set xlabel 'settling time (s)'\nset ylabel 'fraction of samples'\nset yrange [0:1.05]\n"
-        "plot [0:" + std::to_string(horizon) + "] " + quoted(samples) + " using " + std::to_string(c1) + ":(1.0/N) every ::1 smooth cumulative with steps lw 2 title 'subsystem 1', "
+        "plot [0:" + std::to_string(horizon) + "] " + gp_string(samples) + " using " + std::to_string(c1) + ":(1.0/N) every ::1 smooth cumulative with steps lw 2 title 'subsystem 1', "
         "'' using " + std::to_string(c2) + ":(1.0/N) every ::1 smooth cumulative with steps lw 2 title 'subsystem 2', "
         "'' using " + std::to_string(call) + ":(1.0/N) every ::1 smooth cumulative with steps lw 2 dt 2 title 'overall'\n"
         "set autoscale y\n";
@@ -79,7 +77,7 @@ std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
     char size[64];
     std::snprintf(size, sizeof size, "%d,%d", 260 * cols + 40, 210 * rows + 40);
     gp += "set terminal pngcairo size " + std::string(size) + " font ',8'\n";
-    gp += "set output " + quoted(out.staging_path("settling_vs_parameters.png")) + "\n";
+    gp += "set output " + gp_string(out.staging_path("settling_vs_parameters.png")) + "\n";
     gp += "set multiplot layout " + std::to_string(rows) + "," + std::to_string(cols) +
           " title 'Overall settling time against each varied quantity (red: not settled, drawn at 1.05 T)'\n"
           "unset key\nset ylabel 's'\nset xtics rotate by 30 right font ',7'\nset format x '%.3g'\n";
@@ -87,8 +85,8 @@ std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
     std::snprintf(ceiling, sizeof ceiling, "%g", 1.05 * horizon);
     for (int j = 0; j < nv; ++j) {
       const std::string c = std::to_string(2 + j), s = std::to_string(call);
-      gp += "set title " + quoted(o.vary[static_cast<std::size_t>(j)].key) + " noenhanced\nset xlabel ''\n"
-            "plot " + quoted(samples) + " using " + c + ":" + s + " every ::1 with points pt 7 ps 0.3 lc 'blue', "
+      gp += "set title " + gp_string(o.vary[static_cast<std::size_t>(j)].key) + " noenhanced\nset xlabel ''\n"
+            "plot " + gp_string(samples) + " using " + c + ":" + s + " every ::1 with points pt 7 ps 0.3 lc 'blue', "
             "'' using " + c + ":(strcol(" + s + ") eq '' ? " + ceiling + " : 1/0) every ::1 with points pt 7 ps 0.3 lc 'red'\n";
     }
     gp += "unset multiplot\nset key inside top right opaque box\nset xtics norotate font ',10'\nset format x '%g'\n";
@@ -106,20 +104,20 @@ std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
     // Errors on a log scale against the band: what keeps a run from settling is visible there.
     char band[32];
     std::snprintf(band, sizeof band, "%g", s.metrics.tolerance);
-    gp += "set terminal pngcairo size 1000,800 font ',10'\nset output " + quoted(out.staging_path("worst_run.png")) + "\n"
+    gp += "set terminal pngcairo size 1000,800 font ',10'\nset output " + gp_string(out.staging_path("worst_run.png")) + "\n"
           "set multiplot layout 3,1 title 'The worst sample (worst/1.toml)'\nset xlabel 't (s)'\nset ylabel '|z|_{inf}'\n"
           "set logscale y\nset format y '10^{%L}'\nmax2(a, b) = a > b ? a : b\n"
-          "set title 'Subsystem 1 against its band " + std::string(band) + "'\nplot " + quoted(traj) +
+          "set title 'Subsystem 1 against its band " + std::string(band) + "'\nplot " + gp_string(traj) +
           " using 1:(max2(abs($2), abs($3))) every ::1 with lines title '|(e1, ut1)|', " + band + " with lines dt 2 lc 'gray' title 'band'\n"
-          "set title 'Subsystem 2 against its band'\nplot " + quoted(traj) +
+          "set title 'Subsystem 2 against its band'\nplot " + gp_string(traj) +
           " using 1:(max2(abs($4), max2(abs($5), abs($6)))) every ::1 with lines title '|(e2, xt3, ut2)|', " + band +
           " with lines dt 2 lc 'gray' title 'band'\n"
           "unset logscale y\nset format y '%g'\nset ylabel ''\n"
-          "set title 'Applied torques'\nplot " + quoted(traj) + " using 1:7 every ::1 with lines title 'tau1', '' using 1:8 every ::1 with lines title 'tau2'\n"
+          "set title 'Applied torques'\nplot " + gp_string(traj) + " using 1:7 every ::1 with lines title 'tau1', '' using 1:8 every ::1 with lines title 'tau2'\n"
           "unset multiplot\n";
-    gp += "set terminal pngcairo size 1000,500 font ',10'\nset output " + quoted(out.staging_path("worst_path.png")) + "\n"
+    gp += "set terminal pngcairo size 1000,500 font ',10'\nset output " + gp_string(out.staging_path("worst_path.png")) + "\n"
           "set title 'The worst sample in the plane: robot (x, y) and target (x1r, x2r)'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
-          "plot " + quoted(traj) + " using 30:31 every ::1 with lines lw 2 title 'robot', '' using 18:19 every ::1 with lines dt 2 lw 2 title 'target'\n";
+          "plot " + gp_string(traj) + " using 30:31 every ::1 with lines lw 2 title 'robot', '' using 18:19 every ::1 with lines dt 2 lw 2 title 'target'\n";
   }
   if (!run_gnuplot(out, gp)) return {};
   std::vector<std::string> figures = {"settling_hist.png"};

@@ -29,7 +29,6 @@ namespace {
 constexpr std::size_t kBatch = 16;  // runs per batch between progress checks
 constexpr int kFigureRows = 1000;   // rows of a figure trajectory (at most about this many)
 
-std::string quoted(const std::string& s) { return gp_string(s); }
 std::string num(double x) { return format_number(x); }  // shortest round trip; "nan" for NaN
 // gnuplot's line colours, one per variant.
 std::string colour(std::size_t v) {
@@ -108,7 +107,9 @@ std::vector<std::string> draw_sweep(io::OutputSet& out, const io::SweepFile& s, 
       for (std::size_t j = 0; j < runs.size(); ++j) {
         const auto& r = results[j];
         // Long names make the bars unreadable: then the run's number in the table (column #).
-        const std::string label = long_names ? std::to_string(j + 1) : s.variants[runs[j].variant].name;
+        std::string label = long_names ? std::to_string(j + 1) : s.variants[runs[j].variant].name;
+        for (char& c : label)  // a tab or newline in a name would split its row
+          if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
         // Tab-separated: names may hold commas.
         // State per subsystem: 0 not settled, 1 settled, 2 settled only by a dip into the band.
         const auto state = [&r](std::size_t i) { return !r.settling[i] ? "0" : (r.by_dip(i) ? "2" : "1"); };
@@ -125,14 +126,14 @@ std::vector<std::string> draw_sweep(io::OutputSet& out, const io::SweepFile& s, 
                   "' at graph 0.99, first " + num(*c) + " right offset 0,0.6 tc '" + (i == 0 ? "#1f77b4" : "#d62728") + "' front\n";
     const int height = 420 + 12 * static_cast<int>(runs.size());
     gp += "set terminal pngcairo size 1100," + std::to_string(std::min(height, 900)) + " font ',10'\n";
-    gp += "set datafile separator \"\\t\"\nset output " + quoted(out.staging_path("settling.png")) + "\n" + claims +
+    gp += "set datafile separator \"\\t\"\nset output " + gp_string(out.staging_path("settling.png")) + "\n" + claims +
           "set title 'Settling time per subsystem. Hatched, at the horizon: not settled within " + num(horizon) +
           " s. Pale: entered the band only near the end, by a dip' noenhanced font ',9'\n"
           "set xlabel '" + (long_names ? "run (# in the table)" : "") + "'\n"
           "set style fill solid 0.7 border -1\nset boxwidth 0.38\nset ylabel 'settling time (s)'\nset yrange [0:" +
           num(1.08 * horizon) + "]\nset xtics rotate by 30 right noenhanced font ',8'\nset key outside top center horizontal\n"
           "set lmargin 16\nset rmargin 4\n" + (long_names ? "" : "set bmargin 11\n") +
-          "plot " + quoted(bars) + " using ($1-0.2):($4 == 1 ? $3 : 1/0):xtic(2) with boxes lc '#1f77b4' title 'subsystem 1', "
+          "plot " + gp_string(bars) + " using ($1-0.2):($4 == 1 ? $3 : 1/0):xtic(2) with boxes lc '#1f77b4' title 'subsystem 1', "
           "'' using ($1-0.2):($4 == 0 ? $3 : 1/0) with boxes fs pattern 4 lc '#1f77b4' notitle, "
           "'' using ($1-0.2):($4 == 2 ? $3 : 1/0) with boxes fs transparent solid 0.25 lc '#1f77b4' notitle, "
           "'' using ($1+0.2):($6 == 1 ? $5 : 1/0) with boxes lc '#d62728' title 'subsystem 2', "
@@ -145,7 +146,7 @@ std::vector<std::string> draw_sweep(io::OutputSet& out, const io::SweepFile& s, 
     std::string plot1, plot2, plot3, plot4;
     for (std::size_t j = 0; j < runs.size(); ++j) {
       if (s.variants[runs[j].variant].model == io::SweepModel::kChains) continue;
-      const std::string file = quoted(out.staging_path("trajectories/" + std::to_string(j) + ".csv"));
+      const std::string file = gp_string(out.staging_path("trajectories/" + std::to_string(j) + ".csv"));
       // Long names would squeeze the plots: then the run's number in the table.
       const std::string title = gp_string(long_names ? "#" + std::to_string(j + 1) : s.variants[runs[j].variant].name);
       const std::string style = " every ::1 with lines lw 1.5 lc '" + colour(j) + "' title " + title;
@@ -157,12 +158,12 @@ std::vector<std::string> draw_sweep(io::OutputSet& out, const io::SweepFile& s, 
     }
     if (!plot1.empty()) {
       const std::string band = num(tol) + " with lines dt 2 lc 'black' title 'tolerance'";
-      gp += "set terminal pngcairo size 1100,800 font ',10'\nset output " + quoted(out.staging_path("errors.png")) + "\n"
+      gp += "set terminal pngcairo size 1100,800 font ',10'\nset output " + gp_string(out.staging_path("errors.png")) + "\n"
             "max2(a, b) = a > b ? a : b\nset multiplot layout 2,1\nset logscale y\nset format y '10^{%L}'\nset xlabel 't (s)'\nset key noenhanced\n"
             "set title 'Subsystem 1: |(e1, ut1)|_{inf}'\nplot " + plot1 + ", " + band + "\n"
             "set title 'Subsystem 2: |(e2, xt3, ut2)|_{inf}'\nplot " + plot2 + ", " + band + "\n"
             "unset multiplot\nunset logscale y\nset format y '%g'\n";
-      gp += "set output " + quoted(out.staging_path("torques.png")) + "\nset multiplot layout 2,1\n"
+      gp += "set output " + gp_string(out.staging_path("torques.png")) + "\nset multiplot layout 2,1\n"
             "set title 'Applied torque tau1'\nplot " + plot3 + "\nset title 'Applied torque tau2'\nplot " + plot4 + "\nunset multiplot\n";
       figures.push_back("errors.png");
       figures.push_back("torques.png");
@@ -198,15 +199,15 @@ std::vector<std::string> draw_sweep(io::OutputSet& out, const io::SweepFile& s, 
       std::string p;
       for (std::size_t v = 0; v < s.variants.size(); ++v) {
         const std::string sel = "($1 == " + std::to_string(v) + " ? $" + std::to_string(column) + " : 1/0)";
-        p += (p.empty() ? "" : ", ") + quoted(pts) + " using 2:" + sel + " with linespoints pt 7 ps 0.7 lw 1.5 lc '" +
+        p += (p.empty() ? "" : ", ") + gp_string(pts) + " using 2:" + sel + " with linespoints pt 7 ps 0.7 lw 1.5 lc '" +
              colour(v) + "' title " + gp_string(s.variants[v].name);
         if (ceiling)
-          p += ", " + quoted(pts) + " using 2:($1 == " + std::to_string(v) + " && $4 == 0 ? " + num(1.05 * horizon) +
+          p += ", " + gp_string(pts) + " using 2:($1 == " + std::to_string(v) + " && $4 == 0 ? " + num(1.05 * horizon) +
                " : 1/0) with points pt 6 ps 1.2 lc '" + colour(v) + "' notitle";
       }
       return p;
     };
-    gp += "set terminal pngcairo size 1100,1000 font ',10'\nset output " + quoted(out.staging_path("vs_axis.png")) + "\n" +
+    gp += "set terminal pngcairo size 1100,1000 font ',10'\nset output " + gp_string(out.staging_path("vs_axis.png")) + "\n" +
           (s.axis->log ? "set logscale x\n" : "") + xrange + "set xlabel " + gp_string(s.axis->label) + " noenhanced\nset key noenhanced\n" +
           "set format x '%g'\nset multiplot layout 3,1 title 'Dotted vertical lines: the first value at which the variant of that colour no longer settles inside the band'\n" + arrows +
           "set title 'Overall settling time (open circles at 1.05 T = not settled within " + num(horizon) + " s)'\nset ylabel 's'\n"

@@ -21,9 +21,19 @@ struct Result {
   std::string err;
 };
 
-inline Result run(const std::string& args) {
+// A word for the test's own shell, single-quoted: whatever it holds ($(...), `...`, quotes) reaches
+// chaintune as it is written.
+inline std::string sh_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// Runs chaintune with `args` (words for a shell), in the folder `cwd` when one is given.
+inline Result run(const std::string& args, const fs::path& cwd = {}) {
   const fs::path err = fs::temp_directory_path() / ("chaintune_cli_err_" + std::to_string(::getpid()));
-  const std::string cmd = kBinary + " " + args + " >/dev/null 2>" + err.string();
+  const std::string cd = cwd.empty() ? "" : "cd " + sh_quote(cwd.string()) + " && ";
+  const std::string cmd = cd + kBinary + " " + args + " >/dev/null 2>" + err.string();
   const int status = std::system(cmd.c_str());
   std::ifstream in(err);
   std::stringstream ss;

@@ -1,3 +1,4 @@
+#include "chaintune/core/threads.h"
 #include "chaintune/io/pipeline.h"
 
 #include <filesystem>
@@ -34,7 +35,7 @@ PipelineFile load_pipeline(const std::string& path) {
   p.montecarlo = study("montecarlo");
   p.tune_max_time = r.number("tune_max_time", p.tune_max_time, Range::positive());
   p.samples = r.integer("samples", p.samples, 1, 100000000);
-  p.threads = static_cast<int>(r.integer("threads", 0, 0, 4096));
+  p.threads = static_cast<int>(r.integer("threads", 0, 0, kMaxThreads));
   r.finish();
   return p;
 }

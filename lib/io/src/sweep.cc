@@ -1,3 +1,4 @@
+#include "chaintune/core/threads.h"
 #include "chaintune/io/sweep.h"
 
 #include <charconv>
@@ -168,7 +169,7 @@ SweepFile load_sweep(const std::string& path, const std::vector<std::string>& ov
   if (s.variants.empty()) s.variants.push_back({"study", "", {}, SweepModel::kClosedLoop});
   if (r.has("axis")) s.axis = read_axis(r.table("axis"));
   if (auto c = r.optional_numbers("claim", 2, Range::positive())) s.claim = {(*c)[0], (*c)[1]};
-  s.threads = static_cast<int>(r.integer("threads", 0, 0, 4096));
+  s.threads = static_cast<int>(r.integer("threads", 0, 0, kMaxThreads));
   r.finish();
   return s;
 }

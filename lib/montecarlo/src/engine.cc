@@ -1,3 +1,4 @@
+#include "chaintune/core/threads.h"
 #include "chaintune/montecarlo/engine.h"
 
 #include <Random123/philox.h>
@@ -86,7 +87,7 @@ void Distribution::validate(const std::string& key) const {
 
 void Options::validate() const {
   require(samples >= 1, "montecarlo.samples", "an integer >= 1", std::to_string(samples));
-  require(threads >= 0, "--threads", "an integer >= 0 (0 = every core)", std::to_string(threads));
+  require(threads_in_range(threads), "--threads", kThreadsExpected, std::to_string(threads));
   require(worst >= 0, "montecarlo.worst", "an integer >= 0", std::to_string(worst));
   require(chunk >= 1, "montecarlo.chunk", "an integer >= 1", std::to_string(chunk));
   require(ranks >= 1 && rank >= 0 && rank < ranks, "ranks", "0 <= rank < ranks",

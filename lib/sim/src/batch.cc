@@ -8,13 +8,13 @@
 #include <string>
 
 #include "chaintune/core/error.h"
+#include "chaintune/core/threads.h"
 #include "chaintune/sim/lanes.h"
 
 namespace chaintune::sim {
 
 void BatchOptions::validate() const {
-  if (threads < 0)
-    throw InputError({"", 0, "threads"}, "an integer >= 0 (0 = every core)", std::to_string(threads));
+  if (!threads_in_range(threads)) throw InputError({"", 0, "--threads"}, kThreadsExpected, std::to_string(threads));
   if (!(give_up_after >= 0.0))
     throw InputError({"", 0, "give_up_after"}, "a time >= 0 (or infinity)", format_number(give_up_after));
 }

@@ -1,3 +1,4 @@
+#include "chaintune/core/threads.h"
 #include "chaintune/tune/options.h"
 
 #include <cmath>
@@ -54,7 +55,7 @@ void Options::validate() const {
           "an integer in [1, 64]", std::to_string(adversary_switches));
   require(adversary_components >= 1 && adversary_components <= 16, "tune.adversary_components",
           "an integer in [1, 16]", std::to_string(adversary_components));
-  require(threads >= 0, "--threads", "an integer >= 0 (0 = every core)", std::to_string(threads));
+  require(threads_in_range(threads), "--threads", kThreadsExpected, std::to_string(threads));
   require(max_time >= 0.0, "--max-time", "a number of seconds >= 0 (0 = no limit)", format_number(max_time));
 }
 
