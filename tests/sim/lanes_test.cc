@@ -131,6 +131,88 @@ struct TargetRestriction {
   bool ok;
 };
 
+TEST(Lanes, EveryImperfectionRunsInTheLanesBitIdenticalWithTheScalarPathOnEveryTarget) {
+  // Noise on some channels, jitter, delays of 0 to 2 periods and input gains, different in each
+  // lane of a group (each lane its own seed, so its own draws and instants).
+  std::vector<Study> studies;
+  for (std::uint64_t i = 0; i < 30; ++i) studies.push_back(with_imperfections(random_study(i, static_cast<int>(i)), i));
+  ASSERT_TRUE(plan_batch(studies).scalar.empty()) << "the lanes take every imperfection";
+  const std::vector<RunSummary> scalar = scalar_runs(studies);
+  for (const std::string& target : available_lanes_targets()) {
+    const TargetRestriction only(target);
+    ASSERT_TRUE(only.ok) << target;
+    const std::vector<RunSummary> lanes = simulate_batch(studies, scalar_maths());
+    for (std::size_t i = 0; i < studies.size(); ++i) {
+      EXPECT_TRUE(lanes[i].lanes);
+      expect_identical(lanes[i], scalar[i], target + ", study " + std::to_string(i));
+    }
+  }
+  // The imperfections act: without noise, jitter and delay every such run's ITAE is another.
+  for (std::size_t i = 0; i < studies.size(); ++i) {
+    const Imperfections& imp = studies[i].imperfections;
+    if (imp.jitter == 0.0 && imp.delay_periods == 0 && imp.noise == std::array<double, 5>{}) continue;
+    Study clean = studies[i];
+    clean.imperfections = Imperfections{};
+    clean.imperfections.input_gain = studies[i].imperfections.input_gain;
+    EXPECT_NE(scalar_run(clean).sub[0].itae, scalar[i].sub[0].itae) << i;
+  }
+}
+
+TEST(Lanes, JitteredLanesKeepTheirOwnInstantsAndLogThem) {
+  // One study, eight seeds: one group whose lanes sample at different instants.
+  std::vector<Study> studies;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    Study s = random_study(7, 0);
+    s.imperfections.jitter = 0.2;
+    s.imperfections.seed = seed;
+    studies.push_back(s);
+  }
+  const std::vector<RunSummary> lanes = simulate_batch(studies, scalar_maths());
+  for (std::size_t i = 0; i < studies.size(); ++i) expect_identical(lanes[i], scalar_run(studies[i]), "seed " + std::to_string(i + 1));
+  EXPECT_NE(lanes[0].sub[0].itae, lanes[1].sub[0].itae) << "other instants, another run";
+  // Lane 0's log holds its own instants: off the grid by at most 20% of the period, on it at 0
+  // and T_end, and the same rows as the scalar path's.
+  TrajectoryLog in_lanes, scalar;
+  RunControl c;
+  c.log = &in_lanes;
+  std::vector<const Study*> group;
+  for (const Study& s : studies) group.push_back(&s);
+  std::vector<RunSummary> out(group.size());
+  simulate_lane_group(std::span<const Study* const>(group.data(), std::min(group.size(), lanes_target().lanes)),
+                      std::span<RunSummary>(out.data(), std::min(group.size(), lanes_target().lanes)), c,
+                      LaneMaths::kScalar);
+  c.log = &scalar;
+  (void)scalar_run(studies[0], c);
+  ASSERT_EQ(in_lanes.rows.size(), scalar.rows.size());
+  const double theta = studies[0].simulation.control_period;
+  bool off_grid = false;
+  for (std::size_t r = 0; r < scalar.rows.size(); ++r) {
+    EXPECT_EQ(in_lanes.rows[r].t, scalar.rows[r].t);
+    EXPECT_EQ(in_lanes.rows[r].tau1, scalar.rows[r].tau1);
+    const double k = std::round(scalar.rows[r].t / theta);
+    EXPECT_LE(std::fabs(scalar.rows[r].t - k * theta), 0.2 * theta * (1 + 1e-9));
+    off_grid = off_grid || std::fabs(scalar.rows[r].t - k * theta) > 1e-3 * theta;
+  }
+  EXPECT_TRUE(off_grid);
+  EXPECT_EQ(scalar.rows.front().t, 0.0);
+  EXPECT_EQ(scalar.rows.back().t, studies[0].simulation.horizon);
+}
+
+TEST(Lanes, ADelayLongerThanTheRunActsOnTheFirstSampleThroughout) {
+  // 200 samples; delays of 300 and 1000 periods both hand the law sample 0 at every sample, so
+  // the two runs are one, in the lanes and on the scalar path.
+  std::vector<Study> studies(2, random_study(3, 0));
+  for (Study& s : studies) s.simulation.horizon = 200 * s.simulation.control_period;
+  studies[0].imperfections.delay_periods = 300;
+  studies[1].imperfections.delay_periods = 1000;
+  const std::vector<RunSummary> lanes = simulate_batch(studies, scalar_maths());
+  for (std::size_t i = 0; i < 2; ++i) expect_identical(lanes[i], scalar_run(studies[i]), "delay " + std::to_string(i));
+  expect_identical(lanes[0], lanes[1], "300 and 1000 periods");
+  Study shorter = studies[0];
+  shorter.imperfections.delay_periods = 100;  // within the run: another run
+  EXPECT_NE(scalar_run(shorter).sub[0].itae, lanes[0].sub[0].itae);
+}
+
 TEST(Lanes, EveryTargetTheCpuHasIsBitIdenticalUnderScalarMathsAndCloseUnderItsOwn) {
   std::vector<Study> studies = random_studies(10);
   studies.push_back(paper_study());
@@ -186,8 +268,12 @@ TEST(Lanes, LanesThatEndEarlyDoNotDisturbTheOthers) {
   // limit below the initial speed), one whose torque overflows at once (no actuator limit), and
   // runs given up at 2 s (the batch's give_up_after) while still outside their bands.
   // Twelve runs, so that a second group (on targets of 8 lanes or fewer) has endings too.
+  // The same with every imperfection on (lanes of different delays, jitters and noise).
+  for (const bool imperfect : {false, true}) {
+  SCOPED_TRACE(imperfect ? "with imperfections" : "without imperfections");
   std::vector<Study> studies;
-  for (std::uint64_t i = 0; i < 12; ++i) studies.push_back(random_study(100 + i, 0));
+  for (std::uint64_t i = 0; i < 12; ++i)
+    studies.push_back(imperfect ? with_imperfections(random_study(100 + i, 0), 100 + i) : random_study(100 + i, 0));
   for (const std::size_t j : {1, 9}) studies[j].simulation.divergence_limit = 5.0;  // |ut1| ~ 6: at once
   for (const std::size_t j : {2, 10}) studies[j].simulation.divergence_limit = 10.0;  // later, as x1 grows
   studies[3].gains.sub1.l = {1.0, 1e308};  // tau1 overflows: diverged before the first add
@@ -206,14 +292,21 @@ TEST(Lanes, LanesThatEndEarlyDoNotDisturbTheOthers) {
     for (const std::size_t j : {1, 9}) {
       EXPECT_TRUE(lanes[j].diverged) << j;
       ASSERT_TRUE(lanes[j].diverged_at.has_value()) << j;
-      EXPECT_DOUBLE_EQ(*lanes[j].diverged_at, studies[j].simulation.control_period) << j;
+      // at the first sampling instant after 0 (jitter moves it by at most its fraction)
+      EXPECT_NEAR(*lanes[j].diverged_at, studies[j].simulation.control_period,
+                  studies[j].imperfections.jitter * studies[j].simulation.control_period) << j;
     }
     EXPECT_TRUE(lanes[3].diverged);
     EXPECT_EQ(lanes[3].samples, 0);
     if (std::isfinite(give_up)) {
       EXPECT_TRUE(lanes[0].gave_up);
       EXPECT_TRUE(lanes[2].gave_up) << "given up at 2 s, before it would diverge";
-      EXPECT_EQ(lanes[0].t_end, lanes[2].t_end);
+      // the first instant past 2 s: the same one without jitter, within a period with it
+      if (imperfect) {
+        EXPECT_NEAR(lanes[0].t_end, lanes[2].t_end, studies[0].simulation.control_period);
+      } else {
+        EXPECT_EQ(lanes[0].t_end, lanes[2].t_end);
+      }
     } else {
       EXPECT_FALSE(lanes[0].gave_up);
       EXPECT_FALSE(lanes[0].diverged);
@@ -223,6 +316,7 @@ TEST(Lanes, LanesThatEndEarlyDoNotDisturbTheOthers) {
         EXPECT_GT(*lanes[j].diverged_at, 2.0) << j;
       }
     }
+  }
   }
 }
 
@@ -250,10 +344,12 @@ TEST(Lanes, PackingDependsOnIndicesNotThreads) {
 TEST(Lanes, AMixedBatchReturnsEverySummaryInOrder) {
   std::vector<Study> studies = random_studies(12);
   // Runs the lanes cannot take, between the others: the ISM baseline, an adaptive integrator,
-  // measurement noise, and one whose study asks for the scalar path.
+  // the continuous-time mode, and one whose study asks for the scalar path.
   studies[2].law = control::Law::kIntegralSlidingMode;
   studies[5].simulation.integrator = Integrator::kDopri5;
-  studies[7].imperfections.noise = {1e-4, 0.0, 0.0, 0.0, 0.0};
+  studies[7].simulation.mode = Mode::kContinuous;
+  studies[7].imperfections = Imperfections{};  // continuous mode models no implementation
+  studies[7].simulation.sign_estimate = control::SignEstimate::kOracle;
   studies[9].simulation.engine = Engine::kScalar;
   const std::vector<RunSummary> lanes = simulate_batch(studies, scalar_maths());
   const BatchPlan plan = plan_batch(studies);

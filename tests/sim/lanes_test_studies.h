@@ -103,6 +103,20 @@ inline Study random_study(std::uint64_t index, int structure) {
   return s;
 }
 
+// The study with the robustness class's imperfections drawn from (index): noise on each channel
+// up to 1 mm (or none), jitter up to 20% of the period (or none), a delay of 0 to 2 periods, an
+// input gain of +-20%, and its own seed.
+inline Study with_imperfections(Study s, std::uint64_t index) {
+  Draws r(1000 + index);
+  Imperfections& imp = s.imperfections;
+  for (double& a : imp.noise) a = r.u() < 0.3 ? 0.0 : r.in(0.0, 1e-3);
+  imp.jitter = r.u() < 0.3 ? 0.0 : r.in(0.0, 0.2);
+  imp.delay_periods = static_cast<int>(std::floor(r.in(0.0, 3.0)));
+  imp.input_gain = {r.in(0.8, 1.2), r.in(0.8, 1.2)};
+  imp.seed = index;
+  return s;
+}
+
 inline std::vector<Study> random_studies(std::size_t n) {
   std::vector<Study> out;
   for (std::size_t i = 0; i < n; ++i) out.push_back(random_study(i, static_cast<int>(i)));

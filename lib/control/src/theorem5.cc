@@ -68,18 +68,11 @@ void Theorem5Controller::nominal(const ControlInput& in, double& v2, double& v3)
 }
 
 void torques_15(const ControlInput& in, ControlOutput& out) {
-  kernel::Output<double> k{};
-  k.tau1h = out.tau1h;
-  k.tau2h = out.tau2h;
-  k.tau1r = out.tau1r;
-  k.tau2r = out.tau2r;
-  kernel::torques_15(in.x.v, model::to_kernel(in.ref), k);  // (15)
-  out.tau1 = k.tau1;
-  out.tau2 = k.tau2;
+  kernel::torques_15(in.x.v, in.ref, out);  // (15)
 }
 
 ControlOutput Theorem5Controller::sample(const ControlInput& in) {
-  kernel::Output<double> out{};
+  ControlOutput out{};
   nominal(in, out.tau1h, out.tau2h);
   // Implicit filter sign: over one period with d held, eps_{k+1} = eps_k - (1 - e^{-b theta})
   // tau_r - gain s; s in Sgn(eps_{k+1}) is sign(pred) if |pred| > gain, else pred / gain. Remark
@@ -90,12 +83,10 @@ ControlOutput Theorem5Controller::sample(const ControlInput& in) {
   // printed.
   const kernel::SwitchingMode mode{options_.sign_estimate == SignEstimate::kOracle,
                                    options_.filter_sign == FilterSign::kImplicit};
-  const model::ErrorState& z = in.z;
-  kernel::theorem5_switching(filter_, mode, samples_ > 0, options_.period, in.x.v,
-                             {z.e1, z.ut1, z.e2, z.xt3, z.ut2}, model::to_kernel(in.ref), in.d1_true,
+  kernel::theorem5_switching(filter_, mode, samples_ > 0, options_.period, in.x.v, in.z, in.ref, in.d1_true,
                              in.d2_true, out);
   ++samples_;
-  return {out.tau1, out.tau2, out.tau1h, out.tau2h, out.tau1r, out.tau2r, out.eps1, out.eps2, out.s1, out.s2};
+  return out;
 }
 
 ControlOutput Theorem5Controller::continuous(const ControlInput& in, std::span<const double> xc,

@@ -5,8 +5,7 @@
 namespace chaintune::model {
 
 ErrorState to_error(const PlantState& x, const TargetSample& r) {
-  const kernel::Error<double> e = kernel::to_error(x.v, to_kernel(r));
-  return {e.e1, e.ut1, e.e2, e.xt3, e.ut2};
+  return kernel::to_error(x.v, r);
 }
 
 PlantState from_error(const ErrorState& z, const TargetSample& r) {

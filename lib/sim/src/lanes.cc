@@ -25,6 +25,7 @@
 #include "chaintune/control/theorem5.h"
 #include "chaintune/kernel/number.h"
 #include "chaintune/sim/lanes.h"
+#include "imperfection_stream.h"
 #include "run_metrics.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -58,6 +59,7 @@ struct Mask {
     return hn::ExtractLane(hn::VecFromMask(D(), m), j) != 0.0;  // all-ones bits: a NaN, != 0
   }
   [[nodiscard]] HWY_ATTR bool none() const { return hn::AllFalse(D(), m); }
+  friend HWY_ATTR bool all_of(Mask a) { return hn::AllTrue(D(), a.m); }
 };
 
 // One double per lane, with the operations number.h lists for double (found by ADL from the
@@ -175,90 +177,157 @@ class Group {
 
   // `log` receives lane 0's trajectory; `progress` may stop the group (every lane still running
   // ends as stopped).
-  void run(RunSummary* out, double give_up_after, TrajectoryLog* log, const RunProgress& progress) {
+  void run(RunSummary* out, const RunControl& rc) {
+    out_ = out;
+    control_ = &rc;
     const Study& s0 = study(0);
     const SimulationOptions& o = s0.simulation;
-    const double period = o.control_period;
-    const long n = std::lround(o.horizon / period);
-    const k::SwitchingMode mode{o.sign_estimate == control::SignEstimate::kOracle,
-                                o.filter_sign == control::FilterSign::kImplicit};
+    period_ = o.control_period;
+    n_ = std::lround(o.horizon / period_);
+    mode_ = {o.sign_estimate == control::SignEstimate::kOracle, o.filter_sign == control::FilterSign::kImplicit};
     setup_constants();
-
-    std::array<T, 5> x, x0;
+    setup_imperfections();
     for (std::size_t c = 0; c < 5; ++c)
-      x0[c] = x[c] = gather([c](const Study& s) {
-        return model::from_error(s.initial, s.target.eval(0.0)).v[c];
-      });
-    std::array<k::Filter<T>, 2> filter;
+      x0_[c] = x_[c] = gather([c](const Study& s) { return model::from_error(s.initial, s.target.eval(0.0)).v[c]; });
     for (std::size_t i = 0; i < 2; ++i) {
-      filter[i] = {gather_lane([&](std::size_t j) { return controllers_[j].filter_decay(i); }),
-                   gather_lane([&](std::size_t j) { return controllers_[j].filter_gain(i); }),
-                   T(0.0), T(0.0), T(0.0), T(0.0)};  // tau_ir(0) = 0 (16), (17)
+      filter_[i] = {gather_lane([&](std::size_t j) { return controllers_[j].filter_decay(i); }),
+                    gather_lane([&](std::size_t j) { return controllers_[j].filter_gain(i); }),
+                    T(0.0), T(0.0), T(0.0), T(0.0)};  // tau_ir(0) = 0 (16), (17)
     }
-    std::array<k::MetricsState<T>, 2> metrics = {k::metrics_start<T>(), k::metrics_start<T>()};
-    std::array<bool, kMaxLanes> done{};
-    for (std::size_t j = count_; j < lanes_; ++j) done[j] = true;
-    std::size_t running = count_;
-    auto end_lanes = [&](Mask ending, double t_end, detail::Ending how, long samples) {
-      if (ending.none()) return;
-      for (std::size_t j = 0; j < count_; ++j) {
-        if (done[j] || !ending.lane(j)) continue;
-        out[j] = finish_lane(metrics, j, samples, t_end, how);
-        done[j] = true;
-        --running;
-      }
-      // A lane that has ended restarts from its initial state, so that a diverged lane's NaN or
-      // huge numbers do not send every later pow of the group down libmvec's slow path.
-      const Mask ended = gather_lane([&](std::size_t j) { return done[j] ? 1.0 : 0.0; }) == 1.0;
-      for (std::size_t c = 0; c < 5; ++c) x[c] = select(ended, x0[c], x[c]);
-    };
-
-    k::Output<T> u{};
-    std::array<T, 2> tau{};
-    long samples = 0;
-    double t_prev = 0.0;
-    const Mask all = T(0.0) == T(0.0);
-    for (long step = 0; step < n; ++step) {
-      const double t = static_cast<double>(step) * period;
-      const double t_next = static_cast<double>(step + 1) * period;
-      if (progress && step > 0 && step % kProgressStride == 0 && !progress(t)) {
-        end_lanes(all, t, detail::Ending::kStopped, samples);
-        return;
-      }
-      const std::array<T, 2> d = disturbance(t);
-      const k::Sample<T> ref = target(t);
-      const k::Error<T> z = k::to_error(x, ref);
-      u = control(z, x, ref, d, mode, step > 0, period, filter);
-      tau = {clamp_abs(u.tau1, tau_max_[0]), clamp_abs(u.tau2, tau_max_[1])};
-      const std::array<T, 2> eps = k::exact_eps(u, ref, d[0], d[1]);
-      end_lanes(!(is_finite(tau[0]) && is_finite(tau[1])), t, detail::Ending::kDiverged, samples);
-      add_metrics(metrics, z, u, tau, eps, {t, t_prev, period, step == 0});
-      ++samples;
-      t_prev = t;
-      if (log != nullptr && !done[0] && step % o.log_decimation == 0) log_lane0(log, t, z, x, ref, d, u, tau, eps);
-      if (t > give_up_after)
-        end_lanes(!(metrics[0].inside && metrics[1].inside), t, detail::Ending::kGaveUp, samples);
-      if (running == 0) return;
-      // The plant over the period with the held torques: u_i' = g_i tau_i + d_i.
-      const Plant plant{this, input_gain_[0] * tau[0], input_gain_[1] * tau[1]};
-      const double h = period / o.substeps;
-      for (int i = 0; i < o.substeps; ++i) k::rk4_step(plant, x, t + i * h, h);
-      Mask bad = !is_finite(x[0]) || abs_of(x[0]) > divergence_limit_;
-      for (std::size_t c = 1; c < 5; ++c)
-        bad = bad || !is_finite(x[c]) || abs_of(x[c]) > divergence_limit_;
-      end_lanes(bad, t_next, detail::Ending::kDiverged, samples);
-      if (running == 0) return;
-    }
-    // Final sample at T_end: the state reached, with the last held torque.
-    const double t_end = static_cast<double>(n) * period;
-    const std::array<T, 2> d = disturbance(t_end);
-    const k::Sample<T> ref = target(t_end);
-    const k::Error<T> z = k::to_error(x, ref);
-    const std::array<T, 2> eps = k::exact_eps(u, ref, d[0], d[1]);
-    add_metrics(metrics, z, u, tau, eps, {t_end, t_prev, 0.0, n == 0});
-    if (log != nullptr && !done[0]) log_lane0(log, t_end, z, x, ref, d, u, tau, eps);
-    end_lanes(all, t_end, detail::Ending::kCompleted, samples);
+    done_ = {};
+    for (std::size_t j = count_; j < lanes_; ++j) done_[j] = true;
+    running_ = count_;
+    k::LoopConstants<T> c;
+    c.n = n_;
+    c.period = period_;
+    c.limits = limits_;
+    c.tau_max = tau_max_;
+    c.input_gain = input_gain_;
+    c.divergence_limit = divergence_limit_;
+    c.exact_hold = gather([](const Study& s) { return s.imperfections.jitter == 0.0 ? 1.0 : 0.0; }) == 1.0;
+    c.give_up_after = rc.give_up_after;
+    k::sampled_loop(*this, c, x_);
   }
+
+  // ---- the hooks of k::sampled_loop --------------------------------------------------------------
+
+  T instant(long step) const {
+    if (!jitter_) return T(static_cast<double>(step) * period_);
+    return gather_lane([&](std::size_t j) {
+      return detail::sampling_instant(study(j).imperfections.jitter, jitter_streams_[j], step, n_, period_);
+    });
+  }
+
+  bool stop(long step, const T& t) const {
+    const RunProgress& progress = control_->progress;
+    return progress && step > 0 && step % kProgressStride == 0 && !progress(t.lane(0));
+  }
+
+  // d1(t), d2(t), remembered at the last two times asked (kernel::RecentValues).
+  std::array<T, 2> disturbance(const T& t) const {
+    return recent_.at(t, [this](const T& s) { return disturbances_at(s); });
+  }
+
+  k::Sample<T> target(const T& t) const {
+    k::Sample<T> r;
+    const model::TargetVariant& v0 = study(0).target.variant();
+    if (std::holds_alternative<model::ConstantVelocityTarget>(v0)) {
+      r = k::constant_velocity(cv_x0_, cv_velocity_, t);
+    } else if (std::holds_alternative<model::SinusoidTarget>(v0)) {
+      const SinusoidCoordinate& a = sinusoid_[0];
+      const SinusoidCoordinate& b = sinusoid_[1];
+      k::sinusoid_coordinate(a.x0, a.c, a.a, a.w, a.phi, a.sin_phi, a.cos_phi, t, r.x1r, r.f1, r.df1, r.ddf1);
+      k::sinusoid_coordinate(b.x0, b.c, b.a, b.w, b.phi, b.sin_phi, b.cos_phi, t, r.x2r, r.f2, r.df2, r.ddf2);
+    } else {
+      std::array<model::TargetSample, kMaxLanes> s;
+      for (std::size_t j = 0; j < lanes_; ++j) s[j] = study(j).target.eval(t.lane(j));
+      auto of = [&](double model::TargetSample::*field) {
+        return gather_lane([&](std::size_t j) { return s[j].*field; });
+      };
+      r = {of(&model::TargetSample::x1r), of(&model::TargetSample::x2r), of(&model::TargetSample::f1),
+           of(&model::TargetSample::f2),  of(&model::TargetSample::df1), of(&model::TargetSample::df2),
+           of(&model::TargetSample::ddf1), of(&model::TargetSample::ddf2)};
+    }
+    return r;
+  }
+
+  // What the law acts on: the state measured with each lane's noise, D_j samples ago (as the
+  // scalar path's ScalarEngine::control).
+  k::Output<T> control(long step, const T&, const std::array<T, 5>& x, const k::Sample<T>& ref,
+                       const k::Error<T>& z, const std::array<T, 2>& d) {
+    if (!measured_) return law(z, x, ref, d, step > 0);
+    Measurement m{x, z, ref, d};
+    for (std::size_t c = 0; c < 5; ++c) {
+      if (!noisy_[c]) continue;
+      const T draw = gather_lane([&](std::size_t j) {
+        return noise_streams_[j].symmetric(static_cast<std::uint64_t>(step), c);
+      });
+      m.x[c] = select(noise_[c] > 0.0, x[c] + noise_[c] * draw, x[c]);
+    }
+    m.z = k::to_error(m.x, ref);
+    const long size = static_cast<long>(ring_size_);
+    seen_[static_cast<std::size_t>(step % size)] = m;
+    if (same_delay_) {
+      const Measurement& a = seen_[static_cast<std::size_t>(std::max(0L, step - delay_[0]) % size)];
+      return law(a.z, a.x, a.ref, a.d, step > 0);
+    }
+    // Lanes with different delays: each lane's fields from its own slot.
+    std::array<const Measurement*, kMaxLanes> from{};
+    for (std::size_t j = 0; j < lanes_; ++j)
+      from[j] = &seen_[static_cast<std::size_t>(std::max(0L, step - delay_[j]) % size)];
+    Measurement a;
+    const auto take = [&](auto field) {
+      return gather_lane([&](std::size_t j) { return field(*from[j]).lane(j); });
+    };
+    for (std::size_t c = 0; c < 5; ++c) a.x[c] = take([c](const Measurement& v) -> const T& { return v.x[c]; });
+    a.z = {take([](const Measurement& v) -> const T& { return v.z.e1; }),
+           take([](const Measurement& v) -> const T& { return v.z.ut1; }),
+           take([](const Measurement& v) -> const T& { return v.z.e2; }),
+           take([](const Measurement& v) -> const T& { return v.z.xt3; }),
+           take([](const Measurement& v) -> const T& { return v.z.ut2; })};
+    a.ref = {take([](const Measurement& v) -> const T& { return v.ref.x1r; }),
+             take([](const Measurement& v) -> const T& { return v.ref.x2r; }),
+             take([](const Measurement& v) -> const T& { return v.ref.f1; }),
+             take([](const Measurement& v) -> const T& { return v.ref.f2; }),
+             take([](const Measurement& v) -> const T& { return v.ref.df1; }),
+             take([](const Measurement& v) -> const T& { return v.ref.df2; }),
+             take([](const Measurement& v) -> const T& { return v.ref.ddf1; }),
+             take([](const Measurement& v) -> const T& { return v.ref.ddf2; })};
+    for (std::size_t c = 0; c < 2; ++c) a.d[c] = take([c](const Measurement& v) -> const T& { return v.d[c]; });
+    return law(a.z, a.x, a.ref, a.d, step > 0);
+  }
+
+  // The plant (1) over the hold with the held torques; RK4 never fails.
+  Mask advance(std::array<T, 5>& x, const T& tau1, const T& tau2, const T& t, const T& hold) const {
+    const Plant plant{this, tau1, tau2};
+    const int substeps = study(0).simulation.substeps;
+    const T h = hold / static_cast<double>(substeps);
+    for (int i = 0; i < substeps; ++i) k::rk4_step(plant, x, t + static_cast<double>(i) * h, h);
+    return T(0.0) < T(0.0);
+  }
+
+  void log(long step, const T& t, const k::Error<T>& z, const std::array<T, 5>& x, const k::Sample<T>& ref,
+           const std::array<T, 2>& d, const k::Output<T>& u, const std::array<T, 2>& tau,
+           const std::array<T, 2>& eps) const {
+    TrajectoryLog* log = control_->log;
+    if (log == nullptr || done_[0] || (step % study(0).simulation.log_decimation != 0 && step != n_)) return;
+    log_lane0(log, t.lane(0), z, x, ref, d, u, tau, eps);
+  }
+
+  void end(Mask ending, const T& t_end, k::Ending how, const std::array<k::MetricsState<T>, 2>& m, long samples) {
+    if (ending.none()) return;
+    for (std::size_t j = 0; j < count_; ++j) {
+      if (done_[j] || !ending.lane(j)) continue;
+      out_[j] = finish_lane(m, j, samples, t_end.lane(j), static_cast<detail::Ending>(how));
+      done_[j] = true;
+      --running_;
+    }
+    // A lane that has ended restarts from its initial state, so that a diverged lane's NaN or
+    // huge numbers do not send every later pow of the group down libmvec's slow path.
+    const Mask ended = gather_lane([&](std::size_t j) { return done_[j] ? 1.0 : 0.0; }) == 1.0;
+    for (std::size_t c = 0; c < 5; ++c) x_[c] = select(ended, x0_[c], x_[c]);
+  }
+  [[nodiscard]] bool running() const { return running_ > 0; }
 
  private:
   const Study& study(std::size_t j) const { return *studies_[j < count_ ? j : 0]; }
@@ -285,6 +354,30 @@ class Group {
   struct SinusoidCoordinate {
     T x0, c, a, w, phi, sin_phi, cos_phi;
   };
+
+  void setup_imperfections() {
+    jitter_ = measured_ = false;
+    long max_delay = 0;
+    for (std::size_t j = 0; j < lanes_; ++j) {
+      const Imperfections& imp = study(j).imperfections;
+      noise_streams_.emplace_back(imp.seed, detail::kNoiseStream);
+      jitter_streams_.emplace_back(imp.seed, detail::kJitterStream);
+      jitter_ = jitter_ || imp.jitter != 0.0;
+      delay_[j] = std::min<long>(imp.delay_periods, n_);  // a delay past the run acts on sample 0
+      max_delay = std::max(max_delay, delay_[j]);
+    }
+    same_delay_ = true;
+    for (std::size_t j = 1; j < lanes_; ++j) same_delay_ = same_delay_ && delay_[j] == delay_[0];
+    for (std::size_t c = 0; c < 5; ++c) {
+      noise_[c] = gather([c](const Study& s) { return s.imperfections.noise[c]; });
+      noisy_[c] = false;
+      for (std::size_t j = 0; j < lanes_; ++j) noisy_[c] = noisy_[c] || study(j).imperfections.noise[c] > 0.0;
+      measured_ = measured_ || noisy_[c];
+    }
+    measured_ = measured_ || max_delay > 0;
+    ring_size_ = static_cast<std::size_t>(max_delay) + 1;
+    seen_ = hwy::MakeUniqueAlignedArray<Measurement>(ring_size_);
+  }
 
   void setup_constants() {
     for (int c = 0; c < 2; ++c) {
@@ -373,41 +466,14 @@ class Group {
     }
   }
 
-  k::Sample<T> target(double t) const {
-    k::Sample<T> r;
-    const model::TargetVariant& v0 = study(0).target.variant();
-    if (std::holds_alternative<model::ConstantVelocityTarget>(v0)) {
-      r = k::constant_velocity(cv_x0_, cv_velocity_, t);
-    } else if (std::holds_alternative<model::SinusoidTarget>(v0)) {
-      const SinusoidCoordinate& a = sinusoid_[0];
-      const SinusoidCoordinate& b = sinusoid_[1];
-      k::sinusoid_coordinate(a.x0, a.c, a.a, a.w, a.phi, a.sin_phi, a.cos_phi, t, r.x1r, r.f1, r.df1, r.ddf1);
-      k::sinusoid_coordinate(b.x0, b.c, b.a, b.w, b.phi, b.sin_phi, b.cos_phi, t, r.x2r, r.f2, r.df2, r.ddf2);
-    } else {
-      std::array<model::TargetSample, kMaxLanes> s;
-      for (std::size_t j = 0; j < lanes_; ++j) s[j] = study(j).target.eval(t);
-      auto of = [&](double model::TargetSample::*field) {
-        return gather_lane([&](std::size_t j) { return s[j].*field; });
-      };
-      r = {of(&model::TargetSample::x1r), of(&model::TargetSample::x2r), of(&model::TargetSample::f1),
-           of(&model::TargetSample::f2),  of(&model::TargetSample::df1), of(&model::TargetSample::df2),
-           of(&model::TargetSample::ddf1), of(&model::TargetSample::ddf2)};
-    }
-    return r;
-  }
-
-  // d1(t), d2(t), remembered at the last two times asked (kernel::RecentValues).
-  std::array<T, 2> disturbance(double t) const {
-    return recent_.at(t, [this](double s) { return disturbances_at(s); });
-  }
-  std::array<T, 2> disturbances_at(double t) const {
+  std::array<T, 2> disturbances_at(const T& t) const {
     std::array<T, 2> v;
     for (std::size_t c = 0; c < 2; ++c) {
       if (sine_sum_[c]) {
         const SineSum& s = *sine_sum_[c];
         v[c] = k::sine_sum(s.offset, s.n, s.a.get(), s.w.get(), s.phi.get(), t);
       } else {
-        v[c] = gather([c, t](const Study& s) { return (c == 0 ? s.d1 : s.d2).value(t); });
+        v[c] = gather_lane([&](std::size_t j) { return (c == 0 ? study(j).d1 : study(j).d2).value(t.lane(j)); });
       }
     }
     return v;
@@ -417,7 +483,7 @@ class Group {
   struct Plant {
     const Group* g;
     T tau1, tau2;
-    void operator()(const std::array<T, 5>& x, std::array<T, 5>& dx, double t) const {
+    void operator()(const std::array<T, 5>& x, std::array<T, 5>& dx, const T& t) const {
       const std::array<T, 2> d = g->disturbance(t);
       k::plant_rhs(x, dx, tau1, tau2, d[0], d[1]);
     }
@@ -429,9 +495,8 @@ class Group {
   };
 
   // Theorem5Controller::sample, lane by lane: (16), (17) and (15).
-  k::Output<T> control(const k::Error<T>& z, const std::array<T, 5>& x, const k::Sample<T>& ref,
-                       const std::array<T, 2>& d, k::SwitchingMode mode, bool history,
-                       double period, std::array<k::Filter<T>, 2>& filter) const {
+  k::Output<T> law(const k::Error<T>& z, const std::array<T, 5>& x, const k::Sample<T>& ref,
+                   const std::array<T, 2>& d, bool history) {
     k::Output<T> out{};
     const std::array<T, 2> z1 = {z.e1, z.ut1};
     const std::array<T, 3> z2 = {z.e2, z.xt3, z.ut2};
@@ -441,17 +506,8 @@ class Group {
                                   c1.next_exponent.data(), c1.next_gain.data());
     out.tau2h = k::lemma4_control(c2.n, z2.data(), c2.beta.data(), c2.exponent.data(), c2.l.data(),
                                   c2.next_exponent.data(), c2.next_gain.data());
-    k::theorem5_switching(filter, mode, history, period, x, z, ref, d[0], d[1], out);
+    k::theorem5_switching(filter_, mode_, history, period_, x, z, ref, d[0], d[1], out);
     return out;
-  }
-
-  void add_metrics(std::array<k::MetricsState<T>, 2>& m, const k::Error<T>& z, const k::Output<T>& u,
-                   const std::array<T, 2>& tau, const std::array<T, 2>& eps,
-                   const k::SampleClock& clock) const {
-    std::array<T, 2> norm, l1;
-    k::error_norms(z, norm, l1);
-    k::metrics_add(m[0], limits_[0], clock, norm[0], l1[0], u.tau1r, tau[0], eps[0]);
-    k::metrics_add(m[1], limits_[1], clock, norm[1], l1[1], u.tau2r, tau[1], eps[1]);
   }
 
   // A trajectory row of lane 0, as the scalar path logs it.
@@ -503,13 +559,38 @@ class Group {
   std::array<std::optional<SineSum>, 2> sine_sum_;
   std::array<T, 2> cv_x0_, cv_velocity_;
   std::array<SinusoidCoordinate, 2> sinusoid_;
-  mutable k::RecentValues<std::array<T, 2>> recent_;
+  mutable k::RecentValues<std::array<T, 2>, T> recent_;
+
+  // The run: its state, where it ends, the law's filters.
+  struct Measurement {  // what the controller is handed at a sample (ScalarEngine's ControlInput)
+    std::array<T, 5> x;
+    k::Error<T> z;
+    k::Sample<T> ref;
+    std::array<T, 2> d;
+  };
+  RunSummary* out_ = nullptr;
+  const RunControl* control_ = nullptr;
+  double period_ = 0.0;
+  long n_ = 0;
+  k::SwitchingMode mode_{};
+  std::array<T, 5> x_, x0_;
+  std::array<k::Filter<T>, 2> filter_;
+  std::array<bool, kMaxLanes> done_{};
+  std::size_t running_ = 0;
+  // Imperfections (setup_imperfections): per-lane streams, noise amplitudes, the delay's ring.
+  bool jitter_ = false, measured_ = false, same_delay_ = true;
+  std::array<bool, 5> noisy_{};
+  std::array<T, 5> noise_;
+  std::vector<detail::ImperfectionStream> noise_streams_, jitter_streams_;
+  std::array<long, kMaxLanes> delay_{};
+  std::size_t ring_size_ = 1;
+  hwy::AlignedUniquePtr<Measurement[]> seen_;
 };
 
 template <int kMaths>
 void RunGroup(const Study* const* studies, std::size_t count, RunSummary* out, const RunControl& control) {
   if (count == 0 || count > hn::Lanes(D())) throw std::invalid_argument("simulate_lane_group: 1 to lanes studies");
-  Group<kMaths>(studies, count).run(out, control.give_up_after, control.log, control.progress);
+  Group<kMaths>(studies, count).run(out, control);
 }
 
 void RunLaneGroup(const Study* const* studies, std::size_t count, RunSummary* out,

@@ -49,11 +49,6 @@ std::optional<std::string> lanes_unsupported(const Study& s) {
   if (s.law != control::Law::kTheorem5) return "controller.law = \"ism\"; the lanes run the Theorem 5 law";
   if (o.mode != Mode::kSampled) return "mode = \"continuous\"; the lanes run the sampled loop";
   if (o.integrator != Integrator::kRk4) return "an adaptive integrator; the lanes integrate with rk4";
-  const Imperfections& imp = s.imperfections;
-  for (const double a : imp.noise)
-    if (a > 0.0) return "imperfections.noise; the lanes measure the state exactly";
-  if (imp.jitter != 0.0) return "imperfections.jitter; the lanes sample on the period's grid";
-  if (imp.delay_periods != 0) return "imperfections.delay_periods; the lanes act on the current sample";
   if (!phases_in_range(s.d1, o.horizon) || !phases_in_range(s.d2, o.horizon) ||
       !phases_in_range(s.target, o.horizon))
     return "a sine whose phase w t + phi exceeds " + format_number(kMaxVectorPhase) +

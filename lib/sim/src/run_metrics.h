@@ -11,7 +11,7 @@
 namespace chaintune::sim::detail {
 
 // How a run ended.
-enum class Ending { kCompleted, kDiverged, kIntegrationFailed, kStopped, kGaveUp };
+using Ending = kernel::Ending;
 
 using SwitchingOfLaw = std::array<std::optional<control::SwitchingGains>, 2>;
 using MetricsStates = std::array<kernel::MetricsState<double>, 2>;

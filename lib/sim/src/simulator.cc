@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <stdexcept>
-#include <Random123/philox.h>
-#include <Random123/uniform.hpp>
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 
@@ -11,6 +9,7 @@
 #include "chaintune/core/math.h"
 #include "chaintune/kernel/kernel.h"
 #include "chaintune/sim/lanes.h"
+#include "imperfection_stream.h"
 #include "run_metrics.h"
 
 namespace chaintune::sim {
@@ -24,8 +23,12 @@ constexpr std::size_t kContinuousSize = 5 + control::Controller::kMaxContinuousS
 using ContinuousVector = std::array<double, kContinuousSize>;
 
 using detail::Ending;
+using detail::ImperfectionStream;
+using detail::kJitterStream;
+using detail::kNoiseStream;
 
-// Accumulates the metrics of one run online (kernel::metrics_add): nothing is stored per sample.
+// Accumulates the metrics of a continuous-time run online (kernel::metrics_add_sample, as the
+// sampled loop does): nothing is stored per sample.
 class MetricsAccumulator {
  public:
   // The sliding band and the reaching rate come from the controller that runs.
@@ -40,12 +43,7 @@ class MetricsAccumulator {
   // A sample at t whose torques are held for dt (dt = 0 for the final sample).
   void add(double t, const model::ErrorState& z, const control::ControlOutput& u,
            std::array<double, 2> tau, std::array<double, 2> eps, double dt) {
-    std::array<double, 2> norm, l1;
-    kernel::error_norms(kernel::Error<double>{z.e1, z.ut1, z.e2, z.xt3, z.ut2}, norm, l1);
-    const std::array<double, 2> tau_r = {u.tau1r, u.tau2r};
-    const kernel::SampleClock clock{t, t_prev_, dt, first_};
-    for (std::size_t i = 0; i < 2; ++i)
-      kernel::metrics_add(state_[i], limits_[i], clock, norm[i], l1[i], tau_r[i], tau[i], eps[i]);
+    kernel::metrics_add_sample(state_, limits_, {t, t_prev_, dt, dt > 0.0, first_}, z, u, tau, eps);
     if (dt > 0.0) ++samples_;
     first_ = false;
     t_prev_ = t;
@@ -95,10 +93,7 @@ control::ControlInput make_input(const Study& s, double t, const model::PlantSta
 }
 
 std::array<double, 2> exact_eps(const control::ControlInput& in, const control::ControlOutput& u) {
-  kernel::Output<double> k{};
-  k.tau1r = u.tau1r;
-  k.tau2r = u.tau2r;
-  return kernel::exact_eps(k, model::to_kernel(in.ref), in.d1_true, in.d2_true);  // (22), (31)
+  return kernel::exact_eps(u, in.ref, in.d1_true, in.d2_true);  // (22), (31)
 }
 
 bool finite_and_bounded(const double* v, std::size_t n, double limit) {
@@ -123,24 +118,6 @@ struct HeldTorquePlant {
     model::plant_rhs(x, dx, tau1, tau2, dt[0], dt[1]);
   }
 };
-
-// Streams of the imperfections: uniform draws in [-1, 1], keyed by (seed, stream) and counted
-// by (sample, component), so a run's noise and jitter depend on nothing but the study.
-class ImperfectionStream {
- public:
-  ImperfectionStream(std::uint64_t seed, std::uint64_t stream) : key_{{seed, stream}} {}
-  double symmetric(std::uint64_t sample, std::uint64_t component) const {
-    const r123::Philox4x64::ctr_type ctr = {{sample, component, 0, 0}};
-    const auto r = rng_(ctr, key_);
-    return 2.0 * r123::u01<double>(r[0]) - 1.0;
-  }
-
- private:
-  r123::Philox4x64 rng_;
-  r123::Philox4x64::key_type key_;
-};
-constexpr std::uint64_t kNoiseStream = 0x6d6561737572ULL;  // "measur"
-constexpr std::uint64_t kJitterStream = 0x6a6974746572ULL;  // "jitter"
 
 // odeint's rk78 stepper copies its uninitialised scratch arrays on construction; GCC 12 warns
 // (-Wmaybe-uninitialized) inside Boost's header. The scratch is written before it is read.
@@ -197,76 +174,100 @@ bool stop_requested(const RunProgress& progress, long k, double t) {
   return progress && k > 0 && k % kProgressStride == 0 && !progress(t);
 }
 
-RunSummary run_sampled(const Study& s, const control::Controller& prototype,
-                       const RunControl& control) {
-  TrajectoryLog* log = control.log;
-  const RunProgress& progress = control.progress;
-  const SimulationOptions& o = s.simulation;
-  const double period = o.control_period;
-  const long n = std::lround(o.horizon / period);
-  auto controller = prototype.clone();
-  MetricsAccumulator metrics(s, prototype);
-
-  model::PlantState x = model::from_error(s.initial, s.target.eval(0.0));
-  DisturbanceCache dist(s.d1, s.d2);
-  HeldTorquePlant sys{&dist, 0.0, 0.0};
-  control::ControlOutput u;
-  std::array<double, 2> tau{};
-  const Imperfections& imp = s.imperfections;
-  const bool noisy = std::any_of(imp.noise.begin(), imp.noise.end(), [](double a) { return a > 0.0; });
-  const ImperfectionStream noise(imp.seed, kNoiseStream), jitter(imp.seed, kJitterStream);
-  // Sampling instant k: exact without jitter (and always at k = 0 and k = n).
-  auto instant = [&](long k) {
-    const double t = static_cast<double>(k) * period;
-    if (imp.jitter == 0.0 || k == 0 || k == n) return t;
-    return t + imp.jitter * period * jitter.symmetric(static_cast<std::uint64_t>(k), 0);
-  };
-  // Measurements the controller has seen, for the delay (allocated once, before the loop).
-  std::vector<control::ControlInput> seen(static_cast<std::size_t>(imp.delay_periods) + 1);
-  double t = instant(0);
-  for (long k = 0; k < n; ++k) {
-    const double t_next = instant(k + 1);
-    // Without jitter the hold is the period itself (not t_next - t, which rounds differently).
-    const double hold = imp.jitter == 0.0 ? period : t_next - t;
-    if (stop_requested(progress, k, t)) return metrics.finish(t, Ending::kStopped);
-    const control::ControlInput in = make_input(s, t, x, dist.at(t));
-    // What the controller acts on: the measurement (noisy) of D samples ago.
-    const control::ControlInput* acted = &in;
-    if (noisy || imp.delay_periods > 0) {
-      model::PlantState measured = x;
-      if (noisy)
-        for (std::size_t j = 0; j < 5; ++j)
-          if (imp.noise[j] > 0.0)
-            measured.v[j] += imp.noise[j] * noise.symmetric(static_cast<std::uint64_t>(k), j);
-      control::ControlInput m = in;
-      m.x = measured;
-      m.z = model::to_error(measured, in.ref);
-      const auto slot = static_cast<std::size_t>(k % static_cast<long>(seen.size()));
-      seen[slot] = m;
-      const long from = std::max(0L, k - imp.delay_periods);
-      acted = &seen[static_cast<std::size_t>(from % static_cast<long>(seen.size()))];
+// The scalar engine of kernel::sampled_loop: one run, any law, any integrator, every imperfection.
+class ScalarEngine {
+ public:
+  ScalarEngine(const Study& s, const control::Controller& prototype, const RunControl& control)
+      : s_(s),
+        control_(control),
+        controller_(prototype.clone()),
+        switching_(prototype.switching_gains()),
+        dist_(s.d1, s.d2),
+        noise_(s.imperfections.seed, kNoiseStream),
+        jitter_(s.imperfections.seed, kJitterStream),
+        n_(std::lround(s.simulation.horizon / s.simulation.control_period)),
+        // a delay longer than the run acts on the first sample throughout: n + 1 slots suffice
+        seen_(static_cast<std::size_t>(std::min<long>(s.imperfections.delay_periods, n_)) + 1) {
+    const Imperfections& imp = s.imperfections;
+    noisy_ = std::any_of(imp.noise.begin(), imp.noise.end(), [](double a) { return a > 0.0; });
+    constants_.n = n_;
+    constants_.period = s.simulation.control_period;
+    for (std::size_t i = 0; i < 2; ++i) {
+      constants_.limits[i] = detail::metrics_limits(s, switching_, i);
+      constants_.tau_max[i] = s.tau_max[i];
+      constants_.input_gain[i] = imp.input_gain[i];
     }
-    u = controller->sample(*acted);
-    tau = saturate(s, u);
-    const auto eps = exact_eps(in, u);
-    if (!finite_and_bounded(tau.data(), 2, INFINITY)) return metrics.finish(t, Ending::kDiverged);
-    metrics.add(t, in.z, u, tau, eps, hold);
-    if (k % o.log_decimation == 0) log_row(log, in, u, tau, eps);
-    if (t > control.give_up_after && !metrics.both_inside()) return metrics.finish(t, Ending::kGaveUp);
-    sys.tau1 = imp.input_gain[0] * tau[0];  // u_i' = g_i tau_i + d_i
-    sys.tau2 = imp.input_gain[1] * tau[1];
-    if (!advance_plant(s, sys, x.v, t, hold)) return metrics.finish(t, Ending::kIntegrationFailed);
-    if (!finite_and_bounded(x.v.data(), x.v.size(), o.divergence_limit))
-      return metrics.finish(t_next, Ending::kDiverged);
-    t = t_next;
+    constants_.divergence_limit = s.simulation.divergence_limit;
+    constants_.exact_hold = imp.jitter == 0.0;
+    constants_.give_up_after = control.give_up_after;
   }
-  // Final sample at T_end: the state reached, with the last held torque.
-  const double t_end = static_cast<double>(n) * period;
-  const control::ControlInput in = make_input(s, t_end, x, dist.at(t_end));
-  const auto eps = exact_eps(in, u);
-  metrics.add(t_end, in.z, u, tau, eps, 0.0);
-  log_row(log, in, u, tau, eps);
-  return metrics.finish(t_end, Ending::kCompleted);
+
+  RunSummary run() {
+    std::array<double, 5> x = model::from_error(s_.initial, s_.target.eval(0.0)).v;
+    kernel::sampled_loop(*this, constants_, x);
+    return summary_;
+  }
+
+  double instant(long k) const {
+    return detail::sampling_instant(s_.imperfections.jitter, jitter_, k, n_, s_.simulation.control_period);
+  }
+  bool stop(long k, double t) const { return stop_requested(control_.progress, k, t); }
+  std::array<double, 2> disturbance(double t) { return dist_.at(t); }
+  model::TargetSample target(double t) const { return s_.target.eval(t); }
+
+  // What the controller acts on: the measurement (noisy) of D samples ago.
+  control::ControlOutput control(long k, double t, const std::array<double, 5>& x, const model::TargetSample& ref,
+                                 const model::ErrorState& z, const std::array<double, 2>& d) {
+    const Imperfections& imp = s_.imperfections;
+    control::ControlInput in{t, {x}, z, ref, d[0], d[1]};
+    if (!noisy_ && imp.delay_periods == 0) return controller_->sample(in);
+    if (noisy_)
+      for (std::size_t j = 0; j < 5; ++j)
+        if (imp.noise[j] > 0.0) in.x.v[j] += imp.noise[j] * noise_.symmetric(static_cast<std::uint64_t>(k), j);
+    in.z = model::to_error(in.x, ref);
+    const auto size = static_cast<long>(seen_.size());
+    seen_[static_cast<std::size_t>(k % size)] = in;
+    const long from = std::max(0L, k - imp.delay_periods);
+    return controller_->sample(seen_[static_cast<std::size_t>(from % size)]);
+  }
+
+  bool advance(std::array<double, 5>& x, double tau1, double tau2, double t, double hold) {
+    const HeldTorquePlant sys{&dist_, tau1, tau2};
+    return !advance_plant(s_, sys, x, t, hold);
+  }
+
+  void log(long k, double t, const model::ErrorState& z, const std::array<double, 5>& x,
+           const model::TargetSample& ref, const std::array<double, 2>& d, const control::ControlOutput& u,
+           const std::array<double, 2>& tau, const std::array<double, 2>& eps) const {
+    if (control_.log == nullptr || (k % s_.simulation.log_decimation != 0 && k != n_)) return;
+    detail::emit(*control_.log, {t, z, {x}, ref, d[0], d[1], u, tau[0], tau[1], eps[0], eps[1]});
+  }
+
+  void end(bool ending, double t_end, kernel::Ending how, const detail::MetricsStates& m, long samples) {
+    if (!ending || !running_) return;
+    summary_ = detail::finish_run(s_, switching_, m, samples, t_end, how);
+    running_ = false;
+  }
+  [[nodiscard]] bool running() const { return running_; }
+
+ private:
+  const Study& s_;
+  const RunControl& control_;
+  std::unique_ptr<control::Controller> controller_;
+  detail::SwitchingOfLaw switching_;
+  DisturbanceCache dist_;
+  ImperfectionStream noise_, jitter_;
+  long n_;
+  bool noisy_ = false;
+  // Measurements the controller has seen, for the delay (allocated once, before the loop).
+  std::vector<control::ControlInput> seen_;
+  kernel::LoopConstants<double> constants_;
+  RunSummary summary_;
+  bool running_ = true;
+};
+
+RunSummary run_sampled(const Study& s, const control::Controller& prototype, const RunControl& control) {
+  return ScalarEngine(s, prototype, control).run();
 }
 
 // The idealised continuous-time law inside the right-hand side.

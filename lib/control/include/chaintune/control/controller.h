@@ -33,13 +33,7 @@ struct ControlInput {
 };
 
 // What the controller commands, with the parts the metrics and the verifier look at.
-struct ControlOutput {
-  double tau1 = 0.0, tau2 = 0.0;    // commanded torques (before actuator saturation)
-  double tau1h = 0.0, tau2h = 0.0;  // nominal parts: v_2, v_3 of Lemma 4 (16), (17)
-  double tau1r = 0.0, tau2r = 0.0;  // switching parts: filter outputs (16), (17)
-  double eps1 = 0.0, eps2 = 0.0;    // sliding variables as the controller sees them
-  double s1 = 0.0, s2 = 0.0;        // the sign (or its implicit substitute) fed to the filters
-};
+using ControlOutput = kernel::Output<double>;
 
 // The gains of one channel's switching part tau_ir' + b_i tau_ir = -K_i sgn(eps_i): what the
 // metrics (sliding band, reaching rate) and the a posteriori checks need, taken from the

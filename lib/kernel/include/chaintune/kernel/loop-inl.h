@@ -14,14 +14,22 @@ using MaskOf = decltype(std::declval<T>() < std::declval<T>());
 
 // ---- target sample and error coordinates, MODEL.md section 3 ---------------------------------
 
+// The model's and the controller's types are these for T = double (model::TargetSample,
+// model::ErrorState, control::ControlOutput are aliases), so nothing is copied field by field.
 template <class T>
-struct Sample {  // model::TargetSample
-  T x1r, x2r, f1, f2, df1, df2, ddf1, ddf2;
+struct Sample {  // the target at t: position, f (2), f', f''
+  T x1r{}, x2r{};
+  T f1{}, f2{};
+  T df1{}, df2{};
+  T ddf1{}, ddf2{};
 };
 
 template <class T>
-struct Error {  // model::ErrorState
-  T e1, ut1, e2, xt3, ut2;
+struct Error {  // the error coordinates (10)-(14) of both subsystems
+  T e1{}, ut1{};
+  T e2{}, xt3{}, ut2{};
+  [[nodiscard]] std::array<T, 2> sub1() const { return {e1, ut1}; }
+  [[nodiscard]] std::array<T, 3> sub2() const { return {e2, xt3, ut2}; }
 };
 
 // (3), (10)-(14): ut1 = u1 - f1, xt3 = x3 f1 - f2, ut2 = u2 f1 + x3 f1' - f2'.
@@ -48,21 +56,22 @@ void plant_rhs(const std::array<T, 5>& x, std::array<T, 5>& dx, const T& tau1, c
 }
 
 // One classical Runge-Kutta step of x' = rhs(x, t) from t to t + dt, in the arithmetic of
-// odeint's runge_kutta4_classic (a double instantiation is bit-identical with it).
-template <class T, std::size_t N, class Rhs>
-void rk4_step(const Rhs& rhs, std::array<T, N>& x, double t, double dt) {
+// odeint's runge_kutta4_classic (a double instantiation is bit-identical with it). The time Tt
+// is a double, or a T when each lane keeps its own instants (sampling jitter).
+template <class T, std::size_t N, class Rhs, class Tt>
+void rk4_step(const Rhs& rhs, std::array<T, N>& x, Tt t, Tt dt) {
   std::array<T, N> dxdt, dxt, dxm, dxh, tmp;
   rhs(x, dxdt, t);
-  const double dh = dt / 2.0;
-  const double th = t + dh;
+  const Tt dh = dt / 2.0;
+  const Tt th = t + dh;
   for (std::size_t i = 0; i < N; ++i) tmp[i] = x[i] + dh * dxdt[i];
   rhs(tmp, dxt, th);
   for (std::size_t i = 0; i < N; ++i) tmp[i] = x[i] + dh * dxt[i];
   rhs(tmp, dxm, th);
   for (std::size_t i = 0; i < N; ++i) tmp[i] = x[i] + dt * dxm[i];
   rhs(tmp, dxh, t + dt);
-  const double dt6 = dt / 6.0;
-  const double dt3 = dt / 3.0;
+  const Tt dt6 = dt / 6.0;
+  const Tt dt3 = dt / 3.0;
   for (std::size_t i = 0; i < N; ++i)
     x[i] = x[i] + dt6 * dxdt[i] + dt3 * dxt[i] + dt3 * dxm[i] + dt6 * dxh[i];
 }
@@ -71,9 +80,9 @@ void rk4_step(const Rhs& rhs, std::array<T, N>& x, double t, double dt) {
 
 // One coordinate of a sinusoid target, f = c + A sin(w t + phi), with its position the integral
 // from x0; sin_phi and cos_phi are sin(phi) and cos(phi) (sin_phi is read only where w = 0).
-template <class T>
+template <class T, class Tt>
 void sinusoid_coordinate(const T& x0, const T& c, const T& a, const T& w, const T& phi,
-                         const T& sin_phi, const T& cos_phi, double t, T& pos, T& f, T& df,
+                         const T& sin_phi, const T& cos_phi, Tt t, T& pos, T& f, T& df,
                          T& ddf) {
   const T s = sin_of(w * t + phi);
   const T co = cos_of(w * t + phi);
@@ -84,14 +93,14 @@ void sinusoid_coordinate(const T& x0, const T& c, const T& a, const T& w, const 
 }
 
 // A constant-velocity target: x_r = x0 + v t, f = v, f' = f'' = 0.
-template <class T>
-Sample<T> constant_velocity(const std::array<T, 2>& x0, const std::array<T, 2>& v, double t) {
+template <class T, class Tt>
+Sample<T> constant_velocity(const std::array<T, 2>& x0, const std::array<T, 2>& v, Tt t) {
   return {x0[0] + v[0] * t, x0[1] + v[1] * t, v[0], v[1], T(0.0), T(0.0), T(0.0), T(0.0)};
 }
 
 // d(t) = offset + sum_j a_j sin(w_j t + phi_j): the sine, multisine and noise disturbances.
-template <class T>
-T sine_sum(const T& offset, std::size_t n, const T* a, const T* w, const T* phi, double t) {
+template <class T, class Tt>
+T sine_sum(const T& offset, std::size_t n, const T* a, const T* w, const T* phi, Tt t) {
   T d = offset;
   for (std::size_t j = 0; j < n; ++j) d = d + a[j] * sin_of(w[j] * t + phi[j]);
   return d;
@@ -99,14 +108,14 @@ T sine_sum(const T& offset, std::size_t n, const T* a, const T* w, const T* phi,
 
 // A value of t remembered at the last two times asked: RK4 asks for the disturbances at t,
 // t + h/2 (twice) and t + h, and the next sample asks at t + h again, so half the evaluations
-// are repeats.
-template <class V>
+// are repeats. K is the time: a double, or a T of per-lane instants (a hit needs every lane's).
+template <class V, class K = double>
 class RecentValues {
  public:
   template <class F>
-  V at(double t, F&& eval) {
+  V at(const K& t, F&& eval) {
     for (int i = 0; i < filled_; ++i)
-      if (t_[i] == t) return v_[i];
+      if (all_of(t_[i] == t)) return v_[i];
     const int slot = next_;
     t_[slot] = t;
     v_[slot] = eval(t);
@@ -116,7 +125,7 @@ class RecentValues {
   }
 
  private:
-  std::array<double, 2> t_{};
+  std::array<K, 2> t_{};
   std::array<V, 2> v_{};
   int next_ = 0, filled_ = 0;
 };
@@ -193,8 +202,12 @@ void switching_step(Filter<T>& f, SwitchingMode mode, bool history, double perio
 }
 
 template <class T>
-struct Output {  // control::ControlOutput
-  T tau1, tau2, tau1h, tau2h, tau1r, tau2r, eps1, eps2, s1, s2;
+struct Output {  // what the controller commands (control::ControlOutput), with its parts
+  T tau1{}, tau2{};    // commanded torques (before actuator saturation)
+  T tau1h{}, tau2h{};  // nominal parts: v_2, v_3 of Lemma 4 (16), (17)
+  T tau1r{}, tau2r{};  // switching parts: filter outputs (16), (17)
+  T eps1{}, eps2{};    // sliding variables as the controller sees them
+  T s1{}, s2{};        // the sign (or its implicit substitute) fed to the filters
 };
 
 // The exact sliding variables (22), (31): eps1 = tau1r + d1, eps2 = tau2r + f1 d2.
@@ -269,12 +282,14 @@ void zip_fields(A& a, B& b, F&& f) {
   f(a.saturated, b.saturated);
 }
 
-// Shared by both subsystems' updates of one sample.
+// Shared by both subsystems' updates of one sample (times per lane under jitter).
+template <class T>
 struct SampleClock {
-  double t;       // this sample's time
-  double t_prev;  // the previous sample's (read when !first)
-  double dt;      // how long its torques are held (0 for the final sample)
-  bool first;     // the run's first sample
+  T t;         // this sample's time
+  T t_prev;    // the previous sample's (read when !first)
+  T dt;        // how long its torques are held (read when held)
+  bool held;   // its torques are held for dt (false for the final sample at T_end)
+  bool first;  // the run's first sample
 };
 
 // Settling time T_s = inf{t : |z|_inf <= tol on [t, T_end]}: adds the sample's norm; `inside`
@@ -282,7 +297,7 @@ struct SampleClock {
 // linearly between samples (`norm_prev` is the previous sample's norm).
 template <class T>
 void settle_add(MaskOf<T>& inside, T& norm_prev, T& entered, const T& tolerance,
-                const SampleClock& c, const T& norm) {
+                const SampleClock<T>& c, const T& norm) {
   const MaskOf<T> in = norm <= tolerance;
   const T crossing =
       c.first ? T(c.t) : c.t_prev + (c.t - c.t_prev) * (norm_prev - tolerance) / (norm_prev - norm);
@@ -294,7 +309,7 @@ void settle_add(MaskOf<T>& inside, T& norm_prev, T& entered, const T& tolerance,
 // Adds one sample of subsystem i: its error norms |z_i|_inf and |z_i|_1, tau_ir, the applied
 // torque and the exact sliding variable eps_i.
 template <class T>
-void metrics_add(MetricsState<T>& m, const MetricsLimits<T>& lim, const SampleClock& c,
+void metrics_add(MetricsState<T>& m, const MetricsLimits<T>& lim, const SampleClock<T>& c,
                  const T& norm, const T& l1, const T& tau_r, const T& tau, const T& eps) {
   settle_add(m.inside, m.norm_prev, m.entered, lim.tolerance, c, norm);
   m.residual_band = select(lim.window_start <= c.t, max_of(m.residual_band, norm), m.residual_band);
@@ -307,7 +322,7 @@ void metrics_add(MetricsState<T>& m, const MetricsLimits<T>& lim, const SampleCl
                              min_of(m.reaching_margin, m.eps0 - lim.delta * c.t - abs_eps),
                              m.reaching_margin);
   m.max_abs_tau_r = max_of(m.max_abs_tau_r, abs_of(tau_r));
-  if (c.dt > 0.0) {
+  if (c.held) {
     m.itae = m.itae + c.t * l1 * c.dt;
     m.energy = m.energy + tau * tau * c.dt;
     const T abs_tau = abs_of(tau);
@@ -325,4 +340,101 @@ void error_norms(const Error<T>& z, std::array<T, 2>& norm, std::array<T, 2>& l1
   norm[1] = max_of(max_of(max_of(T(0.0), abs_of(z.e2)), abs_of(z.xt3)), abs_of(z.ut2));
   l1[0] = abs_of(z.e1) + abs_of(z.ut1);
   l1[1] = abs_of(z.e2) + abs_of(z.xt3) + abs_of(z.ut2);
+}
+
+// One sample of both subsystems: the error norms of z, tau_ir, the applied torques and the
+// exact sliding variables (the one accumulator of both engines and both modes).
+template <class T>
+void metrics_add_sample(std::array<MetricsState<T>, 2>& m, const std::array<MetricsLimits<T>, 2>& lim,
+                        const SampleClock<T>& c, const Error<T>& z, const Output<T>& u,
+                        const std::array<T, 2>& tau, const std::array<T, 2>& eps) {
+  std::array<T, 2> norm, l1;
+  error_norms(z, norm, l1);
+  metrics_add(m[0], lim[0], c, norm[0], l1[0], u.tau1r, tau[0], eps[0]);
+  metrics_add(m[1], lim[1], c, norm[1], l1[1], u.tau2r, tau[1], eps[1]);
+}
+
+// ---- the sampled loop, MODEL.md section 7 ------------------------------------------------------
+
+// How a run ended.
+enum class Ending { kCompleted, kDiverged, kIntegrationFailed, kStopped, kGaveUp };
+
+// What the sampled loop reads of its runs, per lane.
+template <class T>
+struct LoopConstants {
+  long n = 0;            // samples before the final one at T_end = n theta
+  double period = 0.0;   // theta
+  std::array<MetricsLimits<T>, 2> limits;
+  std::array<T, 2> tau_max, input_gain;  // actuator limit; g_i of u_i' = g_i tau_i + d_i
+  T divergence_limit;
+  MaskOf<T> exact_hold;  // no jitter: the torque is held for theta itself, not t_{k+1} - t_k
+  double give_up_after;  // a run still outside its band after this time is given up
+};
+
+// The sampled-data loop: at each instant t_k (k = 0..n-1) the controller acts on what it
+// measures, the torques are saturated and held, the plant is integrated to t_{k+1}; then a final
+// sample at T_end. Written once for both engines; E supplies what differs between them:
+//   T instant(long k)                          the sampling instant t_k (jitter; exact at 0, n)
+//   bool stop(long k, const T& t)              the progress callback asks to stop
+//   std::array<T, 2> disturbance(const T& t)   d1(t), d2(t)
+//   Sample<T> target(const T& t)
+//   Output<T> control(long k, const T& t, const std::array<T, 5>& x, const Sample<T>& ref,
+//                     const Error<T>& z, const std::array<T, 2>& d)
+//                                              measures (noise, delay) and runs the law
+//   MaskOf<T> advance(std::array<T, 5>& x, const T& tau1, const T& tau2, const T& t, const T& hold)
+//                                              the plant over the hold; the runs whose
+//                                              integration failed
+//   void log(long k, const T& t, ...)          a trajectory row (k = n for the final sample)
+//   void end(MaskOf<T> ending, const T& t_end, Ending, metrics, samples)   those runs end here
+//   bool running()                             a run has not ended
+// Each lane of a vector T ends on its own; the loop goes on while one runs.
+template <class T, class E>
+void sampled_loop(E& e, const LoopConstants<T>& c, std::array<T, 5>& x) {
+  using M = MaskOf<T>;
+  std::array<MetricsState<T>, 2> m = {metrics_start<T>(), metrics_start<T>()};
+  const M all = T(0.0) == T(0.0);
+  Output<T> u{};
+  std::array<T, 2> tau{};
+  long samples = 0;
+  T t = e.instant(0);
+  T t_prev = t;
+  for (long k = 0; k < c.n; ++k) {
+    const T t_next = e.instant(k + 1);
+    const T hold = select(c.exact_hold, T(c.period), t_next - t);
+    if (e.stop(k, t)) {
+      e.end(all, t, Ending::kStopped, m, samples);
+      return;
+    }
+    const std::array<T, 2> d = e.disturbance(t);
+    const Sample<T> ref = e.target(t);
+    const Error<T> z = to_error(x, ref);
+    u = e.control(k, t, x, ref, z, d);
+    tau = {clamp_abs(u.tau1, c.tau_max[0]), clamp_abs(u.tau2, c.tau_max[1])};
+    const std::array<T, 2> eps = exact_eps(u, ref, d[0], d[1]);
+    e.end(!(is_finite(tau[0]) && is_finite(tau[1])), t, Ending::kDiverged, m, samples);
+    if (!e.running()) return;
+    metrics_add_sample(m, c.limits, {t, t_prev, hold, true, k == 0}, z, u, tau, eps);
+    ++samples;
+    t_prev = t;
+    e.log(k, t, z, x, ref, d, u, tau, eps);
+    e.end((t > c.give_up_after) && !(m[0].inside && m[1].inside), t, Ending::kGaveUp, m, samples);
+    if (!e.running()) return;
+    // The plant over the hold with the held torques: u_i' = g_i tau_i + d_i.
+    const M failed = e.advance(x, c.input_gain[0] * tau[0], c.input_gain[1] * tau[1], t, hold);
+    e.end(failed, t, Ending::kIntegrationFailed, m, samples);
+    M bad = !is_finite(x[0]) || abs_of(x[0]) > c.divergence_limit;
+    for (std::size_t i = 1; i < 5; ++i) bad = bad || !is_finite(x[i]) || abs_of(x[i]) > c.divergence_limit;
+    e.end(bad, t_next, Ending::kDiverged, m, samples);
+    if (!e.running()) return;
+    t = t_next;
+  }
+  // Final sample at T_end: the state reached, with the last held torque.
+  const T t_end = T(static_cast<double>(c.n) * c.period);
+  const std::array<T, 2> d = e.disturbance(t_end);
+  const Sample<T> ref = e.target(t_end);
+  const Error<T> z = to_error(x, ref);
+  const std::array<T, 2> eps = exact_eps(u, ref, d[0], d[1]);
+  metrics_add_sample(m, c.limits, {t_end, t_prev, T(0.0), false, c.n == 0}, z, u, tau, eps);
+  e.log(c.n, t_end, z, x, ref, d, u, tau, eps);
+  e.end(all, t_end, Ending::kCompleted, m, samples);
 }

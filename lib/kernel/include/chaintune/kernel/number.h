@@ -7,6 +7,7 @@
 //   comparisons     < <= > >= == on T give a mask M (bool here); masks combine with && || !
 //   select(m, a, b) a where m holds, b elsewhere (no branch)
 //   abs_of, max_of, min_of, sin_of, cos_of, is_finite, and sig, sgn, sat1, clamp_abs (math.h)
+//   all_of(m)       every lane of a mask holds
 //
 // max_of and min_of are std::max and std::min ((a < b) ? b : a), so that a vector type can
 // reproduce them lane by lane, NaN included.
@@ -25,5 +26,7 @@ namespace chaintune {
 [[nodiscard]] inline double sin_of(double x) { return std::sin(x); }
 [[nodiscard]] inline double cos_of(double x) { return std::cos(x); }
 [[nodiscard]] inline bool is_finite(double x) { return std::isfinite(x); }
+// Every lane of a mask (a bool is one lane).
+[[nodiscard]] inline bool all_of(bool m) { return m; }
 
 }  // namespace chaintune

@@ -26,20 +26,11 @@ inline void plant_rhs(const std::array<double, 5>& x, std::array<double, 5>& dx,
   kernel::plant_rhs(x, dx, tau1, tau2, d1, d2);
 }
 
-// The kernel's form of a target sample.
-[[nodiscard]] inline kernel::Sample<double> to_kernel(const TargetSample& r) {
-  return {r.x1r, r.x2r, r.f1, r.f2, r.df1, r.df2, r.ddf1, r.ddf2};
-}
-
 // Error coordinates of the two subsystems (MODEL.md section 3):
 //   subsystem 1: (e1, ut1), ut1 = u1 - f1
 //   subsystem 2: (e2, xt3, ut2), xt3 = x3 f1 - f2, ut2 = u2 f1 + x3 f1' - f2'
-struct ErrorState {
-  double e1 = 0, ut1 = 0;
-  double e2 = 0, xt3 = 0, ut2 = 0;
-  [[nodiscard]] std::array<double, 2> sub1() const { return {e1, ut1}; }
-  [[nodiscard]] std::array<double, 3> sub2() const { return {e2, xt3, ut2}; }
-};
+// (the kernel's error coordinates for double).
+using ErrorState = kernel::Error<double>;
 
 [[nodiscard]] ErrorState to_error(const PlantState& x, const TargetSample& r);
 // Inverse of to_error; needs f1 != 0 (Assumption 2).

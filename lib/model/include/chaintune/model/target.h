@@ -8,14 +8,12 @@
 #include <string_view>
 #include <variant>
 
+#include "chaintune/kernel/kernel.h"
+
 namespace chaintune::model {
 
-struct TargetSample {
-  double x1r = 0, x2r = 0;  // position
-  double f1 = 0, f2 = 0;    // velocity (2)
-  double df1 = 0, df2 = 0;  // f'
-  double ddf1 = 0, ddf2 = 0;  // f''
-};
+// Position (x1r, x2r), velocity (f1, f2) (2), f' and f'': the kernel's sample for double.
+using TargetSample = kernel::Sample<double>;
 
 // x_r(t) = x0 + velocity * t.
 struct ConstantVelocityTarget {
