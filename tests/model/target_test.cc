@@ -150,5 +150,57 @@ TEST(Target, ScanFindsTheSmallestAbsF1) {
   EXPECT_NEAR(z.t_inf_abs_f1, 7.0 * M_PI / 6.0, 0.05);
 }
 
+TEST(Target, ClosedFormBoundsAreTheScansLimit) {
+  // Random sinusoids (negative amplitudes, phases anywhere, slow and fast, crossing zero or not)
+  // against a scan at 1e-5 s: the scan's extremes are within O(dt^2) of the closed form's, and
+  // never beyond them (it samples the same function); a crossing is found by both, at one time.
+  std::uint64_t state = 12345;
+  const auto u = [&](double lo, double hi) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return lo + (hi - lo) * static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  for (int i = 0; i < 40; ++i) {
+    SinusoidTarget s;
+    s.c = {u(0.2, 1.5), u(-0.5, 0.5)};
+    s.amplitude = {u(-1.0, 1.0), u(-1.0, 1.0)};
+    s.omega = {i % 7 == 0 ? 0.0 : u(0.01, 3.0), u(0.0, 3.0)};
+    s.phase = {u(-7.0, 7.0), u(-7.0, 7.0)};
+    const double horizon = u(0.5, 10.0);
+    const Target t(s);
+    const TargetBounds exact = target_bounds(t, horizon, 1e-3);
+    const TargetBounds scan = scan_target(t, horizon, 1e-5);
+    SCOPED_TRACE("sinusoid " + std::to_string(i));
+    const double tol = 1e-8;
+    EXPECT_NEAR(exact.inf_abs_f1, scan.inf_abs_f1, tol);
+    EXPECT_LE(exact.inf_abs_f1, scan.inf_abs_f1 + 1e-15);
+    EXPECT_NEAR(exact.sup_abs_f1, scan.sup_abs_f1, tol);
+    EXPECT_GE(exact.sup_abs_f1, scan.sup_abs_f1 - 1e-15);
+    EXPECT_NEAR(exact.sup_abs_df1, scan.sup_abs_df1, tol);
+    EXPECT_NEAR(exact.sup_abs_ddf1, scan.sup_abs_ddf1, tol);
+    EXPECT_NEAR(exact.inf_abs_f2, scan.inf_abs_f2, tol);
+    EXPECT_NEAR(exact.sup_abs_f2, scan.sup_abs_f2, tol);
+    // Where |f1| is smallest: the same instant, or (a periodic minimum) one where the closed
+    // form's value is the scan's.
+    const double at_scan = std::fabs(t.eval(scan.t_inf_abs_f1).f1);
+    const double at_exact = std::fabs(t.eval(exact.t_inf_abs_f1).f1);
+    if (exact.inf_abs_f1 == 0.0) {
+      EXPECT_EQ(scan.inf_abs_f1, 0.0);
+      EXPECT_NEAR(exact.t_inf_abs_f1, scan.t_inf_abs_f1, 1e-5);
+    } else {
+      EXPECT_NEAR(at_exact, at_scan, tol);
+    }
+    EXPECT_GE(exact.t_inf_abs_f1, 0.0);
+    EXPECT_LE(exact.t_inf_abs_f1, horizon);
+  }
+  // A constant velocity: its speed, everywhere.
+  ConstantVelocityTarget cv;
+  cv.velocity = {-0.7, 0.2};
+  const TargetBounds b = target_bounds(Target(cv), 5.0, 1e-3);
+  EXPECT_EQ(b.inf_abs_f1, 0.7);
+  EXPECT_EQ(b.sup_abs_f1, 0.7);
+  EXPECT_EQ(b.sup_abs_df1, 0.0);
+  EXPECT_EQ(b.inf_abs_f2, 0.2);
+}
+
 }  // namespace
 }  // namespace chaintune::model

@@ -341,6 +341,53 @@ TEST(Lanes, PackingDependsOnIndicesNotThreads) {
   EXPECT_EQ(packed, studies.size());
 }
 
+TEST(Lanes, ChainRunsInTheLanesAreSimulateChainsBitForBitUnderScalarMaths) {
+  // Chains of two and three stages (one with a negative gain, which diverges), initial states
+  // and options that differ per lane (horizons, tolerances, limits; both norms), more jobs than
+  // lanes; and under the vector maths, the same outcome within the loop's sensitivity.
+  const control::Lemma4Chain stable(-2.0 / 7.0, {1.2, 0.9, 1.1}, control::Lemma4Chain::beta_from_relation(3, -2.0 / 7.0));
+  const control::Lemma4Chain two(-0.2, {1.0, 1.5}, control::Lemma4Chain::beta_from_relation(2, -0.2));
+  const control::Lemma4Chain unstable(-2.0 / 7.0, {-0.5, 1.0, 1.0}, control::Lemma4Chain::beta_from_relation(3, -2.0 / 7.0));
+  for (const control::Lemma4Chain* chain : {&stable, &two, &unstable}) {
+    for (const bool homogeneous : {false, true}) {
+      std::vector<ChainJob> jobs;
+      for (std::uint64_t i = 0; i < 19; ++i) {
+        Draws r(500 + i);
+        ChainJob j;
+        for (std::size_t c = 0; c < chain->size(); ++c) j.z0.push_back(r.in(-2.0, 2.0));
+        j.options.step = 2e-3;
+        j.options.horizon = r.in(2.0, 12.0);
+        j.options.tolerance = r.in(1e-3, 1e-1);
+        j.options.divergence_limit = i % 5 == 0 ? 3.0 : 1e8;
+        j.options.homogeneous_norm = homogeneous;
+        jobs.push_back(j);
+      }
+      const std::size_t lanes = lanes_target().lanes;
+      for (std::size_t first = 0; first < jobs.size(); first += lanes) {
+        const std::size_t count = std::min(lanes, jobs.size() - first);
+        std::vector<ChainRun> out(count);
+        simulate_chain_group(*chain, std::span<const ChainJob>(jobs.data() + first, count), out, LaneMaths::kScalar);
+        for (std::size_t m = 0; m < count; ++m) {
+          const ChainJob& j = jobs[first + m];
+          const ChainRun want = simulate_chain(*chain, j.z0, j.options);
+          SCOPED_TRACE("job " + std::to_string(first + m));
+          EXPECT_EQ(out[m].settling_time, want.settling_time);
+          EXPECT_EQ(out[m].peak_abs_u, want.peak_abs_u);
+          EXPECT_EQ(out[m].diverged, want.diverged);
+          EXPECT_EQ(out[m].z_end, want.z_end);
+        }
+      }
+      const std::vector<ChainRun> vector = simulate_chains(*chain, jobs);
+      for (std::size_t i = 0; i < jobs.size(); ++i) {
+        const ChainRun want = simulate_chain(*chain, jobs[i].z0, jobs[i].options);
+        EXPECT_EQ(vector[i].diverged, want.diverged) << i;
+        EXPECT_EQ(vector[i].settling_time.has_value(), want.settling_time.has_value()) << i;
+        if (want.settling_time && vector[i].settling_time) EXPECT_NEAR(*vector[i].settling_time, *want.settling_time, 1e-3) << i;
+      }
+    }
+  }
+}
+
 TEST(Lanes, AMixedBatchReturnsEverySummaryInOrder) {
   std::vector<Study> studies = random_studies(12);
   // Runs the lanes cannot take, between the others: the ISM baseline, an adaptive integrator,

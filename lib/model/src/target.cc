@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <unsupported/Eigen/Splines>
 #include <vector>
@@ -273,6 +274,104 @@ struct ValidateTarget {
 }  // namespace
 
 Target::Target(TargetVariant v) : v_(std::move(v)) { std::visit(ValidateTarget{}, v_); }
+
+namespace {
+
+// The first theta >= lo of the form a + m period (m an integer), if it is <= hi.
+std::optional<double> first_of(double a, double period, double lo, double hi) {
+  const double m = std::ceil((lo - a) / period);
+  const double theta = a + m * period;
+  if (theta < lo) return std::nullopt;  // (cannot happen but for rounding)
+  if (theta > hi) return std::nullopt;
+  return theta;
+}
+
+// Extremes of f = c + A sin(theta) over theta in [th0, th1] (theta = w t + phi, w >= 0), with
+// where (in t) the smallest |f| is and whether f crosses zero there.
+struct SineRange {
+  double lo, hi;          // min f, max f
+  double sup_sin, sup_cos;  // sup |sin theta|, sup |cos theta|
+  double inf_abs, t_inf_abs;
+};
+
+SineRange sine_range(double c, double a, double w, double phi, double horizon) {
+  SineRange r{};
+  const double th0 = phi, th1 = phi + w * horizon;
+  const double f0 = c + a * std::sin(th0), f1 = c + a * std::sin(th1);
+  const auto t_of = [&](double theta) { return w > 0.0 ? (theta - phi) / w : 0.0; };
+  r.lo = std::min(f0, f1);
+  r.hi = std::max(f0, f1);
+  r.sup_sin = std::max(std::fabs(std::sin(th0)), std::fabs(std::sin(th1)));
+  r.sup_cos = std::max(std::fabs(std::cos(th0)), std::fabs(std::cos(th1)));
+  constexpr double kPi = 3.14159265358979323846;
+  if (w > 0.0) {
+    if (first_of(kPi / 2.0, kPi, th0, th1)) r.sup_sin = 1.0;
+    if (first_of(0.0, kPi, th0, th1)) r.sup_cos = 1.0;
+    // sin = +1 and sin = -1 inside: f reaches c + A and c - A.
+    if (first_of(kPi / 2.0, 2.0 * kPi, th0, th1)) {
+      r.lo = std::min(r.lo, c + a);
+      r.hi = std::max(r.hi, c + a);
+    }
+    if (first_of(-kPi / 2.0, 2.0 * kPi, th0, th1)) {
+      r.lo = std::min(r.lo, c - a);
+      r.hi = std::max(r.hi, c - a);
+    }
+  }
+  // The smallest |f|: 0 at the first zero crossing when f changes sign, else the extreme
+  // nearest zero, at its first instant.
+  if (r.lo <= 0.0 && r.hi >= 0.0 && !(r.lo == 0.0 && r.hi == 0.0 && a == 0.0)) {
+    r.inf_abs = 0.0;
+    if (f0 == 0.0 || w == 0.0 || a == 0.0) {
+      r.t_inf_abs = 0.0;
+    } else {
+      // sin theta = -c / A: theta = asin(-c/A) + 2 m pi or pi - asin(-c/A) + 2 m pi.
+      const double s = std::asin(std::clamp(-c / a, -1.0, 1.0));
+      double first = th1;
+      if (const auto x = first_of(s, 2.0 * kPi, th0, th1)) first = std::min(first, *x);
+      if (const auto x = first_of(kPi - s, 2.0 * kPi, th0, th1)) first = std::min(first, *x);
+      r.t_inf_abs = t_of(first);
+    }
+    return r;
+  }
+  const bool positive = r.lo > 0.0;
+  r.inf_abs = positive ? r.lo : -r.hi;
+  // Where: an end, or the first interior extreme (sin = -sgn(A) for a positive f, +sgn(A) for a
+  // negative one).
+  if (std::fabs(f0) == r.inf_abs) {
+    r.t_inf_abs = 0.0;
+  } else if (const auto x = first_of((positive == (a > 0.0)) ? -kPi / 2.0 : kPi / 2.0, 2.0 * kPi, th0, th1);
+             x && w > 0.0 && a != 0.0) {
+    r.t_inf_abs = t_of(*x);
+  } else {
+    r.t_inf_abs = horizon;
+  }
+  return r;
+}
+
+}  // namespace
+
+TargetBounds target_bounds(const Target& target, double horizon, double dt) {
+  TargetBounds b;
+  if (const auto* cv = std::get_if<ConstantVelocityTarget>(&target.variant())) {
+    b.inf_abs_f1 = b.sup_abs_f1 = std::fabs(cv->velocity[0]);
+    b.inf_abs_f2 = b.sup_abs_f2 = std::fabs(cv->velocity[1]);
+    return b;
+  }
+  if (const auto* s = std::get_if<SinusoidTarget>(&target.variant())) {
+    const SineRange r1 = sine_range(s->c[0], s->amplitude[0], s->omega[0], s->phase[0], horizon);
+    const SineRange r2 = sine_range(s->c[1], s->amplitude[1], s->omega[1], s->phase[1], horizon);
+    const double a1 = std::fabs(s->amplitude[0]), w1 = s->omega[0];
+    b.inf_abs_f1 = r1.inf_abs;
+    b.t_inf_abs_f1 = r1.t_inf_abs;
+    b.sup_abs_f1 = std::max(std::fabs(r1.lo), std::fabs(r1.hi));
+    b.sup_abs_df1 = a1 * w1 * r1.sup_cos;        // f1' = A w cos(theta)
+    b.sup_abs_ddf1 = a1 * w1 * w1 * r1.sup_sin;  // f1'' = -A w^2 sin(theta)
+    b.inf_abs_f2 = r2.inf_abs;
+    b.sup_abs_f2 = std::max(std::fabs(r2.lo), std::fabs(r2.hi));
+    return b;
+  }
+  return scan_target(target, horizon, dt);
+}
 
 TargetBounds scan_target(const Target& target, double horizon, double dt) {
   TargetBounds b;

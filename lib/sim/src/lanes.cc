@@ -271,29 +271,20 @@ class Group {
       const Measurement& a = seen_[static_cast<std::size_t>(std::max(0L, step - delay_[0]) % size)];
       return law(a.z, a.x, a.ref, a.d, step > 0);
     }
-    // Lanes with different delays: each lane's fields from its own slot.
-    std::array<const Measurement*, kMaxLanes> from{};
-    for (std::size_t j = 0; j < lanes_; ++j)
-      from[j] = &seen_[static_cast<std::size_t>(std::max(0L, step - delay_[j]) % size)];
-    Measurement a;
-    const auto take = [&](auto field) {
-      return gather_lane([&](std::size_t j) { return field(*from[j]).lane(j); });
-    };
-    for (std::size_t c = 0; c < 5; ++c) a.x[c] = take([c](const Measurement& v) -> const T& { return v.x[c]; });
-    a.z = {take([](const Measurement& v) -> const T& { return v.z.e1; }),
-           take([](const Measurement& v) -> const T& { return v.z.ut1; }),
-           take([](const Measurement& v) -> const T& { return v.z.e2; }),
-           take([](const Measurement& v) -> const T& { return v.z.xt3; }),
-           take([](const Measurement& v) -> const T& { return v.z.ut2; })};
-    a.ref = {take([](const Measurement& v) -> const T& { return v.ref.x1r; }),
-             take([](const Measurement& v) -> const T& { return v.ref.x2r; }),
-             take([](const Measurement& v) -> const T& { return v.ref.f1; }),
-             take([](const Measurement& v) -> const T& { return v.ref.f2; }),
-             take([](const Measurement& v) -> const T& { return v.ref.df1; }),
-             take([](const Measurement& v) -> const T& { return v.ref.df2; }),
-             take([](const Measurement& v) -> const T& { return v.ref.ddf1; }),
-             take([](const Measurement& v) -> const T& { return v.ref.ddf2; })};
-    for (std::size_t c = 0; c < 2; ++c) a.d[c] = take([c](const Measurement& v) -> const T& { return v.d[c]; });
+    // Lanes with different delays: for each delay the group holds, the slot it reads, blended
+    // into the lanes of that delay (a gather per field is slower on this machine's cores).
+    Measurement a = seen_[static_cast<std::size_t>(std::max(0L, step - delays_[0]) % size)];
+    for (std::size_t v = 1; v < distinct_delays_; ++v) {
+      const Measurement& b = seen_[static_cast<std::size_t>(std::max(0L, step - delays_[v]) % size)];
+      const Mask in = delay_lanes_[v];
+      for (std::size_t c = 0; c < 5; ++c) a.x[c] = select(in, b.x[c], a.x[c]);
+      a.z = {select(in, b.z.e1, a.z.e1), select(in, b.z.ut1, a.z.ut1), select(in, b.z.e2, a.z.e2),
+             select(in, b.z.xt3, a.z.xt3), select(in, b.z.ut2, a.z.ut2)};
+      a.ref = {select(in, b.ref.x1r, a.ref.x1r), select(in, b.ref.x2r, a.ref.x2r), select(in, b.ref.f1, a.ref.f1),
+               select(in, b.ref.f2, a.ref.f2), select(in, b.ref.df1, a.ref.df1), select(in, b.ref.df2, a.ref.df2),
+               select(in, b.ref.ddf1, a.ref.ddf1), select(in, b.ref.ddf2, a.ref.ddf2)};
+      for (std::size_t c = 0; c < 2; ++c) a.d[c] = select(in, b.d[c], a.d[c]);
+    }
     return law(a.z, a.x, a.ref, a.d, step > 0);
   }
 
@@ -368,6 +359,16 @@ class Group {
     }
     same_delay_ = true;
     for (std::size_t j = 1; j < lanes_; ++j) same_delay_ = same_delay_ && delay_[j] == delay_[0];
+    distinct_delays_ = 0;
+    for (std::size_t j = 0; j < lanes_; ++j) {
+      const long dj = delay_[j];
+      if (std::find(delays_.begin(), delays_.begin() + static_cast<std::ptrdiff_t>(distinct_delays_), dj) !=
+          delays_.begin() + static_cast<std::ptrdiff_t>(distinct_delays_))
+        continue;
+      delays_[distinct_delays_] = dj;
+      delay_lanes_[distinct_delays_] = gather_lane([&](std::size_t m) { return delay_[m] == dj ? 1.0 : 0.0; }) == 1.0;
+      ++distinct_delays_;
+    }
     for (std::size_t c = 0; c < 5; ++c) {
       noise_[c] = gather([c](const Study& s) { return s.imperfections.noise[c]; });
       noisy_[c] = false;
@@ -583,9 +584,118 @@ class Group {
   std::array<T, 5> noise_;
   std::vector<detail::ImperfectionStream> noise_streams_, jitter_streams_;
   std::array<long, kMaxLanes> delay_{};
+  // The distinct delays of the group (lane 0's first) and the lanes of each (fixed arrays: a
+  // std::vector of vectors need not be aligned to them).
+  std::array<long, kMaxLanes> delays_{};
+  std::array<Mask, kMaxLanes> delay_lanes_;
+  std::size_t distinct_delays_ = 0;
   std::size_t ring_size_ = 1;
   hwy::AlignedUniquePtr<Measurement[]> seen_;
 };
+
+// Runs of one Lemma 4 chain, one per lane (simulate_chain's loop in the lanes). N >= the chain's
+// length: the components past it stay 0, as in simulate_chain's ChainVector.
+template <int kMaths, std::size_t N>
+void RunChains(const control::Lemma4Chain& chain, const ChainJob* jobs, std::size_t count, ChainRun* out) {
+  using T = Num<kMaths>;
+  const std::size_t lanes = hn::Lanes(D());
+  const std::size_t n = chain.size();
+  const auto job = [&](std::size_t j) -> const ChainJob& { return jobs[j < count ? j : 0]; };
+  const auto per_lane = [&](auto f) {
+    HWY_ALIGN double v[kMaxLanes] = {};
+    for (std::size_t j = 0; j < lanes; ++j) v[j] = f(j);
+    return T(hn::Load(D(), v));
+  };
+  std::array<T, control::Lemma4Chain::kMaxLength> beta, exponent, l, next_exponent, next_gain, inv_r;
+  for (std::size_t i = 0; i < n; ++i) {
+    beta[i] = T(chain.beta()[i]);
+    exponent[i] = T(chain.exponent()[i]);
+    l[i] = T(chain.l()[i]);
+    next_exponent[i] = T(chain.next_exponent()[i]);
+    next_gain[i] = T(chain.next_gain()[i]);
+    inv_r[i] = T(1.0 / chain.r()[i]);
+  }
+  const auto control_of = [&](const std::array<T, N>& z) {
+    return k::lemma4_control(n, z.data(), beta.data(), exponent.data(), l.data(), next_exponent.data(),
+                             next_gain.data());
+  };
+  struct System {  // z1' = z2, ..., zn' = v_n(z)
+    std::size_t n;
+    const decltype(control_of)* control;
+    void operator()(const std::array<T, N>& z, std::array<T, N>& dz, double) const {
+      for (std::size_t i = 0; i + 1 < n; ++i) dz[i] = z[i + 1];
+      dz[n - 1] = (*control)(z);
+      for (std::size_t i = n; i < N; ++i) dz[i] = T(0.0);
+    }
+  };
+  const System sys{n, &control_of};
+  const ChainRunOptions& o0 = job(0).options;
+  std::array<T, N> z{};
+  for (std::size_t i = 0; i < n; ++i) z[i] = per_lane([&](std::size_t j) { return job(j).z0[i]; });
+  const T tolerance = per_lane([&](std::size_t j) { return job(j).options.tolerance; });
+  const T limit = per_lane([&](std::size_t j) { return job(j).options.divergence_limit; });
+  std::array<long, kMaxLanes> steps{};
+  long most = 0;
+  for (std::size_t j = 0; j < count; ++j) most = std::max(most, steps[j] = std::lround(jobs[j].options.horizon / o0.step));
+  std::array<bool, kMaxLanes> done{};
+  std::size_t running = count;
+  const auto take = [&](std::size_t j, const Mask& inside, const T& entered, const T& peak, bool diverged) {
+    ChainRun& r = out[j];
+    r.diverged = diverged;
+    r.peak_abs_u = peak.lane(j);
+    if (!diverged && inside.lane(j)) r.settling_time = entered.lane(j);
+    for (std::size_t i = 0; i < N && i < r.z_end.size(); ++i) r.z_end[i] = z[i].lane(j);
+    done[j] = true;
+    --running;
+  };
+  Mask inside = T(0.0) < T(0.0);
+  T norm_prev(0.0), entered(0.0), peak(0.0);
+  double t_prev = 0.0;
+  for (long step = 0; running > 0; ++step) {
+    const double t = static_cast<double>(step) * o0.step;
+    T norm(0.0);
+    for (std::size_t i = 0; i < n; ++i)
+      norm = max_of(norm, o0.homogeneous_norm ? sig(abs_of(z[i]), inv_r[i]) : abs_of(z[i]));
+    k::settle_add(inside, norm_prev, entered, tolerance, {T(t), T(t_prev), T(0.0), false, step == 0}, norm);
+    t_prev = t;
+    peak = max_of(peak, abs_of(control_of(z)));
+    for (std::size_t j = 0; j < count; ++j)
+      if (!done[j] && step == steps[j]) take(j, inside, entered, peak, false);
+    if (running == 0) break;
+    k::rk4_step(sys, z, t, o0.step);
+    for (std::size_t j = 0; j < count; ++j) {
+      if (done[j]) continue;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double v = z[i].lane(j);
+        if (!std::isfinite(v) || std::fabs(v) > limit.lane(j)) {
+          take(j, inside, entered, peak, true);
+          break;
+        }
+      }
+    }
+  }
+}
+
+template <int kMaths>
+void RunChainGroupFor(const control::Lemma4Chain& chain, const ChainJob* jobs, std::size_t count, ChainRun* out) {
+  switch (chain.size()) {
+    case 1: return RunChains<kMaths, 1>(chain, jobs, count, out);
+    case 2: return RunChains<kMaths, 2>(chain, jobs, count, out);
+    case 3: return RunChains<kMaths, 3>(chain, jobs, count, out);
+    case 4: return RunChains<kMaths, 4>(chain, jobs, count, out);
+    default: return RunChains<kMaths, control::Lemma4Chain::kMaxLength>(chain, jobs, count, out);
+  }
+}
+
+void RunChainGroup(const control::Lemma4Chain& chain, const ChainJob* jobs, std::size_t count, ChainRun* out,
+                   int maths) {
+  if (count == 0 || count > hn::Lanes(D())) throw std::invalid_argument("simulate_chain_group: 1 to lanes jobs");
+  if (static_cast<LaneMaths>(maths) == LaneMaths::kVector) {
+    RunChainGroupFor<static_cast<int>(LaneMaths::kVector)>(chain, jobs, count, out);
+  } else {
+    RunChainGroupFor<static_cast<int>(LaneMaths::kScalar)>(chain, jobs, count, out);
+  }
+}
 
 template <int kMaths>
 void RunGroup(const Study* const* studies, std::size_t count, RunSummary* out, const RunControl& control) {
@@ -634,6 +744,7 @@ HWY_AFTER_NAMESPACE();
 namespace chaintune::sim {
 
 HWY_EXPORT(RunLaneGroup);
+HWY_EXPORT(RunChainGroup);
 HWY_EXPORT(LaneCount);
 HWY_EXPORT(EvaluateSig);
 HWY_EXPORT(ChosenTargetName);
@@ -666,6 +777,19 @@ void lanes_sig(std::span<const double> x, std::span<const double> a, std::span<d
   if (a.size() != x.size() || out.size() != x.size())
     throw std::invalid_argument("lanes_sig: x, a and out of different sizes");
   HWY_DYNAMIC_DISPATCH(EvaluateSig)(x.data(), a.data(), out.data(), x.size(), static_cast<int>(maths));
+}
+
+void simulate_chain_group(const control::Lemma4Chain& chain, std::span<const ChainJob> jobs, std::span<ChainRun> out,
+                          LaneMaths maths) {
+  if (jobs.empty()) return;
+  if (out.size() != jobs.size()) throw std::invalid_argument("simulate_chain_group: a run count that differs");
+  for (const ChainJob& j : jobs) {
+    j.options.validate();
+    if (j.z0.size() != chain.size()) throw std::invalid_argument("simulate_chain_group: z0 of another length");
+    if (j.options.step != jobs[0].options.step || j.options.homogeneous_norm != jobs[0].options.homogeneous_norm)
+      throw std::invalid_argument("simulate_chain_group: jobs of different steps or norms");
+  }
+  HWY_DYNAMIC_DISPATCH(RunChainGroup)(chain, jobs.data(), jobs.size(), out.data(), static_cast<int>(maths));
 }
 
 void simulate_lane_group(std::span<const Study* const> studies, std::span<RunSummary> out,

@@ -6,7 +6,7 @@
 namespace chaintune::sim {
 
 void SettlingTracker::add(double t, double norm) {
-  kernel::settle_add(inside_, m_prev_, entered_, tol_, {t, t_prev_, 0.0, !have_prev_}, norm);
+  kernel::settle_add(inside_, m_prev_, entered_, tol_, {t, t_prev_, 0.0, false, !have_prev_}, norm);
   have_prev_ = true;
   t_prev_ = t;
 }

@@ -4,7 +4,13 @@
 #include <cmath>
 
 #include "chaintune/core/error.h"
+#include <oneapi/tbb/parallel_for.h>
+
+#include <map>
+#include <utility>
+
 #include "chaintune/kernel/kernel.h"
+#include "chaintune/sim/lanes.h"
 #include "chaintune/sim/metrics.h"
 #include "chaintune/sim/study.h"
 
@@ -78,6 +84,29 @@ ChainRun simulate_chain(const control::Lemma4Chain& chain, std::span<const doubl
   run.settling_time = settle.settling_time();
   run.z_end = z;
   return run;
+}
+
+std::vector<ChainRun> simulate_chains(const control::Lemma4Chain& chain, std::span<const ChainJob> jobs) {
+  for (const ChainJob& j : jobs) j.options.validate();
+  // Jobs of one step and norm, in index order, cut into groups of the target's lanes.
+  std::map<std::pair<double, bool>, std::vector<std::size_t>> by_kind;
+  for (std::size_t i = 0; i < jobs.size(); ++i)
+    by_kind[{jobs[i].options.step, jobs[i].options.homogeneous_norm}].push_back(i);
+  const std::size_t lanes = lanes_target().lanes;
+  std::vector<std::vector<std::size_t>> groups;
+  for (const auto& [kind, members] : by_kind)
+    for (std::size_t first = 0; first < members.size(); first += lanes)
+      groups.emplace_back(members.begin() + static_cast<std::ptrdiff_t>(first),
+                          members.begin() + static_cast<std::ptrdiff_t>(std::min(first + lanes, members.size())));
+  std::vector<ChainRun> out(jobs.size());
+  tbb::parallel_for(std::size_t{0}, groups.size(), [&](std::size_t g) {
+    std::vector<ChainJob> group;
+    for (std::size_t i : groups[g]) group.push_back(jobs[i]);
+    std::vector<ChainRun> runs(group.size());
+    simulate_chain_group(chain, group, runs);
+    for (std::size_t m = 0; m < group.size(); ++m) out[groups[g][m]] = runs[m];
+  });
+  return out;
 }
 
 }  // namespace chaintune::sim

@@ -18,8 +18,8 @@ void require(bool ok, const char* field, const std::string& expected, double got
 }  // namespace
 
 model::TargetBounds Study::target_bounds() const {
-  return model::scan_target(target, simulation.horizon,
-                            std::min(kTargetScanStep, simulation.control_period));
+  return model::target_bounds(target, simulation.horizon,
+                              std::min(kTargetScanStep, simulation.control_period));
 }
 
 bool Imperfections::active() const {

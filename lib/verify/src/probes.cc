@@ -65,8 +65,12 @@ SphereProbe probe_sphere(const control::Lemma4Chain& chain,
   SphereProbe p;
   p.points = static_cast<int>(points.size());
   bool unsettled_seen = false;
-  for (const auto& z0 : points) {
-    const sim::ChainRun run = sim::simulate_chain(chain, z0, o);
+  std::vector<sim::ChainJob> jobs;
+  for (const auto& z0 : points) jobs.push_back({z0, o});
+  const std::vector<sim::ChainRun> runs = sim::simulate_chains(chain, jobs);
+  for (std::size_t j = 0; j < points.size(); ++j) {
+    const std::vector<double>& z0 = points[j];
+    const sim::ChainRun& run = runs[j];
     if (run.diverged) ++p.diverged;
     if (run.settling_time) {
       ++p.settled;
@@ -86,7 +90,7 @@ std::vector<std::optional<double>> dilation_settling_times(const control::Lemma4
                                                            const std::vector<double>& z0,
                                                            const std::vector<double>& lambdas,
                                                            const sim::ChainRunOptions& options) {
-  std::vector<std::optional<double>> out;
+  std::vector<sim::ChainJob> jobs;
   for (double lambda : lambdas) {
     sim::ChainRunOptions o = options;
     o.homogeneous_norm = true;
@@ -94,8 +98,10 @@ std::vector<std::optional<double>> dilation_settling_times(const control::Lemma4
     o.horizon = options.horizon * std::pow(lambda, -chain.k());
     std::vector<double> z(z0.size());
     for (std::size_t i = 0; i < z.size(); ++i) z[i] = std::pow(lambda, chain.r()[i]) * z0[i];
-    out.push_back(sim::simulate_chain(chain, z, o).settling_time);
+    jobs.push_back({std::move(z), o});
   }
+  std::vector<std::optional<double>> out;
+  for (const sim::ChainRun& run : sim::simulate_chains(chain, jobs)) out.push_back(run.settling_time);
   return out;
 }
 

@@ -89,6 +89,10 @@ struct TargetBounds {
 };
 // Throws InputError when horizon / dt exceeds kMaxScanSamples (or either is not finite and > 0).
 [[nodiscard]] TargetBounds scan_target(const Target& target, double horizon, double dt);
+// The same extremes in closed form for the constant-velocity and sinusoid targets (exact, and
+// no scan: a Monte Carlo sample's set-up checks its target in microseconds), by scan_target for
+// the others.
+[[nodiscard]] TargetBounds target_bounds(const Target& target, double horizon, double dt);
 inline constexpr double kMaxScanSamples = 1e8;
 
 }  // namespace chaintune::model

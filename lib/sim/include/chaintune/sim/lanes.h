@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "chaintune/core/error.h"
+#include "chaintune/sim/nominal_chain.h"
 #include "chaintune/sim/simulator.h"
 
 namespace chaintune::sim {
@@ -34,8 +35,9 @@ bool restrict_lanes_target(std::string_view name);
 [[nodiscard]] std::vector<std::string> available_lanes_targets();
 
 // Why a study's run cannot go in a lane, in words for an error message ("an adaptive
-// integrator; the lanes integrate with rk4"); nullopt when it can. Lanes run the Theorem 5 law in sampled
-// mode with RK4, without measurement noise, jitter or delay.
+// integrator; the lanes integrate with rk4"); nullopt when it can. Lanes run the Theorem 5 law in
+// sampled mode with RK4, every imperfection included (docs/simulation.md lists what they do not
+// run, and why).
 [[nodiscard]] std::optional<std::string> lanes_unsupported(const Study& study);
 
 // Throws InputError at `where` when the study asks for the lanes engine (simulation.engine =
@@ -67,5 +69,11 @@ void lanes_sig(std::span<const double> x, std::span<const double> a, std::span<d
 // receives the trajectory of studies[0]; control.progress may stop the whole group.
 void simulate_lane_group(std::span<const Study* const> studies, std::span<RunSummary> out,
                          const RunControl& control = {}, LaneMaths maths = LaneMaths::kVector);
+
+// Runs of one Lemma 4 chain (nominal_chain.h) from up to lanes_target().lanes initial states in
+// lock-step, each with its own options of one step and one choice of norm; out[i] is what
+// simulate_chain(chain, jobs[i]) gives (bit for bit under LaneMaths::kScalar).
+void simulate_chain_group(const control::Lemma4Chain& chain, std::span<const ChainJob> jobs, std::span<ChainRun> out,
+                          LaneMaths maths = LaneMaths::kVector);
 
 }  // namespace chaintune::sim

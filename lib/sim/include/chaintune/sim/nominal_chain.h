@@ -4,6 +4,7 @@
 
 #include <optional>
 #include <span>
+#include <vector>
 
 #include "chaintune/control/lemma4.h"
 
@@ -32,5 +33,15 @@ struct ChainRun {
 // Validates the options first.
 [[nodiscard]] ChainRun simulate_chain(const control::Lemma4Chain& chain,
                                       std::span<const double> z0, const ChainRunOptions& options);
+
+// One run of a chain: its initial state (chain.size() values) and options.
+struct ChainJob {
+  std::vector<double> z0;
+  ChainRunOptions options;
+};
+// The runs of one chain, in the lanes engine (lanes.h) and across cores: out[i] is
+// simulate_chain(chain, jobs[i].z0, jobs[i].options) up to the vector maths' last bits. Jobs of
+// one step and norm share lane groups; the results depend on the jobs and their order only.
+[[nodiscard]] std::vector<ChainRun> simulate_chains(const control::Lemma4Chain& chain, std::span<const ChainJob> jobs);
 
 }  // namespace chaintune::sim
