@@ -256,7 +256,11 @@ class Group {
   k::Output<T> control(long step, const T&, const std::array<T, 5>& x, const k::Sample<T>& ref,
                        const k::Error<T>& z, const std::array<T, 2>& d) {
     if (!measured_) return law(z, x, ref, d, step > 0);
-    Measurement m{x, z, ref, d};
+    const long size = static_cast<long>(ring_size_);
+    Measurement& m = seen_[static_cast<std::size_t>(step % size)];  // written in place
+    m.x = x;
+    m.ref = ref;
+    m.d = d;
     for (std::size_t c = 0; c < 5; ++c) {
       if (!noisy_[c]) continue;
       const T draw = gather_lane([&](std::size_t j) {
@@ -265,8 +269,6 @@ class Group {
       m.x[c] = select(noise_[c] > 0.0, x[c] + noise_[c] * draw, x[c]);
     }
     m.z = k::to_error(m.x, ref);
-    const long size = static_cast<long>(ring_size_);
-    seen_[static_cast<std::size_t>(step % size)] = m;
     if (same_delay_) {
       const Measurement& a = seen_[static_cast<std::size_t>(std::max(0L, step - delay_[0]) % size)];
       return law(a.z, a.x, a.ref, a.d, step > 0);
