@@ -6,5 +6,6 @@ add_dependencies(chaintune_bench chaintune)
 
 # The lanes engine's accuracy against the scalar path on random studies (README, "Lanes engine").
 add_executable(chaintune_lanes_accuracy lanes_accuracy.cc)
-target_link_libraries(chaintune_lanes_accuracy PRIVATE chaintune::sim)
+target_link_libraries(chaintune_lanes_accuracy PRIVATE chaintune::io)
+target_compile_definitions(chaintune_lanes_accuracy PRIVATE CHAINTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(chaintune_lanes_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -1,16 +1,19 @@
 // How close the lanes engine comes to the scalar path, against how far the scalar path itself
 // moves when every power, sine and cosine it takes is 1 ulp larger: N random studies of the lanes tests (five
 // structures: sine, multisine with the implicit sign, noise with Remark 7, slope-limited with
-// Remark 7 and the implicit sign, lane change), plus the paper study. Writes one CSV row per
-// study; scripts/plot-lanes.sh draws it.
+// Remark 7 and the implicit sign, lane change), plus the paper study; or (with "robustness")
+// the first N samples of studies/robustness, the class a user's Monte Carlo draws, every
+// imperfection included. Writes one CSV row per study; scripts/plot-lanes.sh draws it.
 //
-//   chaintune_lanes_accuracy OUT.csv [N]
+//   chaintune_lanes_accuracy OUT.csv [N] [robustness]
 
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <string>
 
+#include "chaintune/io/study_file.h"
+#include "chaintune/montecarlo/engine.h"
 #include "chaintune/sim/batch.h"
 #include "sim/lanes_test_studies.h"
 
@@ -21,8 +24,19 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::size_t n = argc > 2 ? std::strtoul(argv[2], nullptr, 10) : 400;
-  std::vector<Study> studies = random_studies(n);
-  studies.push_back(paper_study());
+  const bool robustness = argc > 3 && std::string(argv[3]) == "robustness";
+  std::vector<Study> studies;
+  if (robustness) {
+    const auto base = chaintune::io::StudyTemplate::load(std::string(CHAINTUNE_SOURCE_DIR) + "/studies/robustness/study.toml");
+    const chaintune::montecarlo::Options o = *base.nominal().montecarlo;
+    std::vector<std::string> keys;
+    for (const auto& v : o.vary) keys.push_back(v.key);
+    for (std::size_t i = 0; i < n; ++i)
+      studies.push_back(base.with(keys, chaintune::montecarlo::draws(o, static_cast<long>(i))).study);
+  } else {
+    studies = random_studies(n);
+    studies.push_back(paper_study());
+  }
   std::vector<Study> scalar = studies;
   for (Study& s : scalar) s.simulation.engine = Engine::kScalar;
   BatchOptions nudged;
@@ -52,7 +66,7 @@ int main(int argc, char** argv) {
     same_status += std::string(status(lanes[i])) == status(a[i]);
     within += dl <= 1.0;
     sensitive += dl > 1.0 && dl <= 10.0 * du;
-    const std::string structure = i == n ? "paper" : std::to_string(i % 5);
+    const std::string structure = robustness ? "robustness" : i == n ? "paper" : std::to_string(i % 5);
     char row[512];
     std::snprintf(row, sizeof row, "%zu,%s,%s,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", i, structure.c_str(),
                   status(a[i]), status(lanes[i]), settling_diff(lanes[i]), settling_diff(ulp[i]),

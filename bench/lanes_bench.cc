@@ -12,6 +12,7 @@
 
 #include "chaintune/core/math.h"
 #include "chaintune/io/study_file.h"
+#include "chaintune/montecarlo/engine.h"
 #include "chaintune/sim/batch.h"
 #include "chaintune/sim/lanes.h"
 
@@ -61,6 +62,70 @@ void BM_Lanes(benchmark::State& state, const std::string& target) {
   state.counters["speedup"] = scalar_s / lanes_s;
   chaintune::sim::restrict_lanes_target("");
 }
+
+// The first n samples of studies/robustness (every varied quantity: periods, jitter, delay,
+// noise, input gains, torque limits...), built as `chaintune montecarlo` builds them.
+std::vector<chaintune::sim::Study> robustness_samples(std::size_t n, chaintune::sim::Engine engine) {
+  const auto base = chaintune::io::StudyTemplate::load(std::string(CHAINTUNE_SOURCE_DIR) + "/studies/robustness/study.toml");
+  const chaintune::montecarlo::Options o = *base.nominal().montecarlo;
+  std::vector<std::string> keys;
+  for (const auto& v : o.vary) keys.push_back(v.key);
+  std::vector<chaintune::sim::Study> out;
+  for (std::size_t i = 0; i < n; ++i) {
+    out.push_back(base.with(keys, chaintune::montecarlo::draws(o, static_cast<long>(i))).study);
+    out.back().simulation.engine = engine;
+  }
+  return out;
+}
+
+// 48 robustness samples on the scalar path and in the lanes, one thread, in turn in every
+// iteration (both engines in the same run): milliseconds per sample and the speed-up.
+void BM_RobustnessSamples(benchmark::State& state) {
+  const auto scalar = robustness_samples(48, chaintune::sim::Engine::kScalar);
+  const auto lanes = robustness_samples(48, chaintune::sim::Engine::kLanes);
+  chaintune::sim::BatchOptions one;
+  one.threads = 1;
+  using Clock = std::chrono::steady_clock;
+  double scalar_s = 0.0, lanes_s = 0.0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    benchmark::DoNotOptimize(chaintune::sim::simulate_batch(scalar, one));
+    const auto t1 = Clock::now();
+    benchmark::DoNotOptimize(chaintune::sim::simulate_batch(lanes, one));
+    const auto t2 = Clock::now();
+    scalar_s += std::chrono::duration<double>(t1 - t0).count();
+    lanes_s += std::chrono::duration<double>(t2 - t1).count();
+    state.SetIterationTime(std::chrono::duration<double>(t2 - t1).count());
+  }
+  const double runs = static_cast<double>(state.iterations()) * static_cast<double>(scalar.size());
+  state.counters["scalar_ms"] = 1e3 * scalar_s / runs;
+  state.counters["lanes_ms"] = 1e3 * lanes_s / runs;
+  state.counters["speedup"] = scalar_s / lanes_s;
+  state.SetLabel(chaintune::sim::lanes_label());
+}
+BENCHMARK(BM_RobustnessSamples)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+
+// One run alone: in the lanes (a group of one lane), what `chaintune simulate` pays, and on the
+// scalar path, in turn.
+void BM_PaperAloneLanesAgainstScalar(benchmark::State& state) {
+  const auto lanes = paper_runs(chaintune::sim::Engine::kLanes);
+  const auto scalar = paper_runs(chaintune::sim::Engine::kScalar);
+  using Clock = std::chrono::steady_clock;
+  double scalar_s = 0.0, lanes_s = 0.0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    benchmark::DoNotOptimize(chaintune::sim::simulate(scalar[0]));
+    const auto t1 = Clock::now();
+    benchmark::DoNotOptimize(chaintune::sim::simulate(lanes[0]));
+    const auto t2 = Clock::now();
+    scalar_s += std::chrono::duration<double>(t1 - t0).count();
+    lanes_s += std::chrono::duration<double>(t2 - t1).count();
+    state.SetIterationTime(std::chrono::duration<double>(t2 - t1).count());
+  }
+  state.counters["alone_over_scalar"] = lanes_s / scalar_s;
+  state.SetLabel(chaintune::sim::lanes_label());
+}
+BENCHMARK(BM_PaperAloneLanesAgainstScalar)->UseManualTime()->MinTime(1.0)->Unit(benchmark::kMillisecond);
 
 // One run alone in the lanes (a group of one lane): what `chaintune simulate` pays.
 void BM_PaperLaneAlone(benchmark::State& state) {

@@ -5,6 +5,11 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+
 #include "chaintune/io/study_file.h"
 #include "chaintune/montecarlo/engine.h"
 
@@ -39,6 +44,27 @@ BENCHMARK(BM_MonteCarloPaperScenario)
     ->Args({10000, 1, 1})
     ->Args({10000, 2, 1})
     ->Args({2000, 2, 0})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
+
+// The command a user runs, end to end: `chaintune montecarlo studies/robustness/study.toml
+// --samples N --threads 2` (all 21 varied quantities; its report and figures included), with
+// the lanes engine (arg 1) and, on fewer samples, on the scalar path (arg 0).
+void BM_RobustnessStudyCommand(benchmark::State& state) {
+  const std::string out = "/tmp/chaintune_bench_mc_" + std::to_string(::getpid());
+  const std::string cmd = std::string(CHAINTUNE_BINARY) + " montecarlo " + CHAINTUNE_SOURCE_DIR +
+                          "/studies/robustness/study.toml --samples " + std::to_string(state.range(0)) +
+                          " --threads 2 -q --force --out " + out +
+                          (state.range(1) ? "" : " --set 'simulation.engine=\"scalar\"'") + " >/dev/null";
+  for (auto _ : state)
+    if (std::system(cmd.c_str()) != 0) state.SkipWithError("chaintune montecarlo failed");
+  state.counters["samples_per_s"] = benchmark::Counter(static_cast<double>(state.range(0)), benchmark::Counter::kIsRate);
+  std::filesystem::remove_all(out);
+}
+BENCHMARK(BM_RobustnessStudyCommand)
+    ->Args({10000, 1})
+    ->Args({2000, 0})
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();

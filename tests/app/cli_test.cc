@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -333,6 +334,61 @@ TEST(Cli, AReplayedWorstMonteCarloSampleReproducesItsRow) {
     EXPECT_EQ(std::stod(cells[6]), replay["peak_torque"][0].get<double>());
   }
   EXPECT_TRUE(found);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, AReplayedRobustnessSampleWithEveryImperfectionReproducesItsRow) {
+  // The robustness class itself (noise, jitter, delay, input gains, periods, torque limits all
+  // drawn), shortened: every worst sample, replayed alone by simulate, gives its row exactly.
+  const fs::path dir = temp_dir("mc_replay_imp");
+  const std::string study = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/robustness/study.toml";
+  ASSERT_EQ(run("montecarlo " + study + " --samples 24 --set simulation.horizon=4 --set montecarlo.worst=3 --out " +
+                (dir / "out").string() + " -q")
+                .code,
+            0);
+  std::ifstream csv(dir / "out" / "samples.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::string> header;
+  {
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) header.push_back(c);
+  }
+  const auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  ASSERT_LT(column("imperfections.jitter"), header.size());
+  std::map<long, std::vector<std::string>> rows;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    rows[std::stol(cells[0])] = cells;
+  }
+  std::ifstream js(dir / "out" / "summary.json");
+  const auto summary = nlohmann::json::parse(js);
+  ASSERT_EQ(summary["worst"].size(), 3u);
+  for (std::size_t w = 0; w < 3; ++w) {
+    const long index = summary["worst"][w]["index"];
+    const fs::path replay = dir / ("replay" + std::to_string(w));
+    const std::string worst = (dir / "out" / "worst" / (std::to_string(w + 1) + ".toml")).string();
+    ASSERT_EQ(run("simulate " + worst + " -q --out " + replay.string()).code, 0);
+    std::ifstream rs(replay / "summary.json");
+    const auto r = nlohmann::json::parse(rs);
+    const std::vector<std::string>& row = rows.at(index);
+    EXPECT_NE(r["engine"].get<std::string>().find("lanes"), std::string::npos) << "replayed in the lanes, as in the batch";
+    EXPECT_EQ(std::stod(row[column("peak_tau1")]), r["peak_torque"][0].get<double>()) << index;
+    EXPECT_EQ(std::stod(row[column("peak_tau2")]), r["peak_torque"][1].get<double>()) << index;
+    for (int i = 1; i <= 2; ++i) {
+      const auto& t = r["settling_time"]["subsystem" + std::to_string(i)];
+      const std::string& cell = row[column("settling_time_" + std::to_string(i))];
+      if (t.is_null()) {
+        EXPECT_EQ(cell, "") << index;
+      } else {
+        EXPECT_EQ(std::stod(cell), t.get<double>()) << index;
+      }
+    }
+  }
   fs::remove_all(dir);
 }
 

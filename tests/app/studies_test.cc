@@ -11,6 +11,10 @@
 #include <vector>
 
 #include "app/cli_support.h"
+#include "chaintune/io/study_file.h"
+#include "chaintune/montecarlo/engine.h"
+#include "chaintune/sim/batch.h"
+#include "sim/lanes_test_studies.h"
 
 namespace {
 
@@ -53,6 +57,39 @@ void expect_page_loads(const fs::path& page, std::size_t images) {
   ASSERT_FALSE(dom.empty()) << page;
   EXPECT_NE(dom.find("data-broken-images=\"0\""), std::string::npos) << page;
   EXPECT_NE(dom.find("data-images=\"" + std::to_string(images) + "\""), std::string::npos) << page;
+}
+
+TEST(Studies, TheRobustnessClassInTheLanesAgreesWithTheScalarPath) {
+  // The first 24 samples of the committed robustness study (every imperfection drawn), in full:
+  // the lanes under their vector maths against the scalar path. The same status always; settling
+  // within 1e-3 s and peaks and ITAE within 1e-6 relative, except where the loop itself is that
+  // sensitive (no further than 10 times what 1 ulp more in every pow, sin and cos of the scalar
+  // path moves it, the argument of tests/sim/lanes_test.cc).
+  using namespace chaintune;
+  const auto base = io::StudyTemplate::load(kStudies + "robustness/study.toml");
+  const montecarlo::Options o = *base.nominal().montecarlo;
+  std::vector<std::string> keys;
+  for (const auto& v : o.vary) keys.push_back(v.key);
+  std::vector<sim::Study> lanes, scalar;
+  for (long i = 0; i < 24; ++i) {
+    lanes.push_back(base.with(keys, montecarlo::draws(o, i)).study);
+    scalar.push_back(lanes.back());
+    scalar.back().simulation.engine = sim::Engine::kScalar;
+  }
+  ASSERT_TRUE(sim::plan_batch(lanes).scalar.empty()) << "the lanes take the whole class";
+  const auto a = sim::simulate_batch(scalar);
+  const auto b = sim::simulate_batch(lanes);
+  sim::BatchOptions nudged;
+  nudged.lane_maths = sim::LaneMaths::kScalarNudged;
+  const auto ulp = sim::simulate_batch(lanes, nudged);
+  for (std::size_t i = 0; i < lanes.size(); ++i) {
+    SCOPED_TRACE("sample " + std::to_string(i));
+    EXPECT_TRUE(b[i].lanes);
+    EXPECT_STREQ(sim::status(b[i]), sim::status(a[i]));
+    const double d = sim::departure(b[i], a[i]);
+    ASSERT_TRUE(std::isfinite(d)) << "a subsystem settles on one path only";
+    if (d > 1.0) EXPECT_LE(d, 10.0 * sim::departure(ulp[i], a[i]));
+  }
 }
 
 TEST(Studies, EverySweepRunsAndItsRowsAreWhatSimulateGives) {

@@ -159,6 +159,85 @@ namespace k {
 #include "chaintune/kernel/loop-inl.h"
 }  // namespace k
 
+// Random123's philox4x64 (10 rounds) in every lane at once, bit for bit: lane j's key is
+// (seed_j, stream), the counter (c0, c1, 0, 0) is the same in every lane. A lane's Philox call
+// costs as much as a fifth of its closed-loop step on the scalar path; here eight share one.
+class PhiloxLanes {
+ public:
+  using DU = hn::RebindToUnsigned<D>;
+  using VU = hn::Vec<DU>;
+
+  PhiloxLanes() = default;
+  HWY_ATTR PhiloxLanes(const std::uint64_t* seeds, std::uint64_t stream)
+      : seed_(hn::LoadU(DU(), seeds)), stream_(stream) {}
+
+  // The four outputs of block (c0, c1) as uniform draws in [-1, 1]: 2 u01(out_i) - 1, as
+  // ImperfectionStream::symmetric forms them.
+  HWY_ATTR std::array<VD, 4> symmetric(std::uint64_t c0, std::uint64_t c1) const {
+    const DU du;
+    std::array<VU, 4> c = {hn::Set(du, c0), hn::Set(du, c1), hn::Zero(du), hn::Zero(du)};
+    VU k0 = seed_;
+    VU k1 = hn::Set(du, stream_);
+    for (int round = 0; round < 10; ++round) {
+      if (round > 0) {
+        k0 = hn::Add(k0, hn::Set(du, 0x9E3779B97F4A7C15ULL));  // PHILOX_W64_0
+        k1 = hn::Add(k1, hn::Set(du, 0xBB67AE8584CAA73BULL));  // PHILOX_W64_1
+      }
+      VU hi0, hi1;
+      const VU lo0 = mulhilo(0xD2E7470EE14C6C93ULL, c[0], hi0);  // PHILOX_M4x64_0
+      const VU lo1 = mulhilo(0xCA5A826395121157ULL, c[2], hi1);  // PHILOX_M4x64_1
+      c = {hn::Xor(hn::Xor(hi1, c[1]), k0), lo1, hn::Xor(hn::Xor(hi0, c[3]), k1), lo0};
+    }
+    std::array<VD, 4> out;
+    for (std::size_t i = 0; i < 4; ++i) out[i] = symmetric_of(c[i]);
+    return out;
+  }
+
+ private:
+  // The 128-bit product of a constant and each lane: its low half, and its high half in `hi`
+  // (32-bit halves multiplied as 64-bit products, carries gathered).
+  static HWY_ATTR VU mulhilo(std::uint64_t m, VU x, VU& hi) {
+    const DU du;
+#if HWY_TARGET == HWY_SCALAR || HWY_TARGET == HWY_EMU128
+    HWY_ALIGN std::uint64_t v[kMaxLanes], h[kMaxLanes];
+    hn::Store(x, du, v);
+    for (std::size_t j = 0; j < hn::Lanes(du); ++j) {
+      const unsigned __int128 p = static_cast<unsigned __int128>(m) * v[j];
+      h[j] = static_cast<std::uint64_t>(p >> 64);
+      v[j] = static_cast<std::uint64_t>(p);
+    }
+    hi = hn::Load(du, h);
+    return hn::Load(du, v);
+#else
+    const hn::Repartition<std::uint32_t, DU> d32;
+    const VU mask = hn::Set(du, 0xFFFFFFFFULL);
+    const VU m_lo = hn::Set(du, m & 0xFFFFFFFFULL), m_hi = hn::Set(du, m >> 32);
+    const VU x_hi = hn::ShiftRight<32>(x);
+    const auto mul32 = [&](VU a, VU b) { return hn::MulEven(hn::BitCast(d32, a), hn::BitCast(d32, b)); };
+    const VU ll = mul32(x, m_lo), lh = mul32(x, m_hi), hl = mul32(x_hi, m_lo), hh = mul32(x_hi, m_hi);
+    const VU t = hn::Add(hl, hn::ShiftRight<32>(ll));
+    const VU u = hn::Add(lh, hn::And(t, mask));
+    hi = hn::Add(hn::Add(hh, hn::ShiftRight<32>(t)), hn::ShiftRight<32>(u));
+    return hn::Or(hn::ShiftLeft<32>(u), hn::And(ll, mask));
+#endif
+  }
+  // 2 u01(x) - 1 with Random123's u01 (x 2^-64 + 2^-65); the conversion to double rounds to
+  // nearest, as a scalar one does (lane by lane where the target has no exact vector form).
+  static HWY_ATTR VD symmetric_of(VU x) {
+    const D d;
+    HWY_ALIGN std::uint64_t v[kMaxLanes];
+    HWY_ALIGN double f[kMaxLanes];
+    hn::Store(x, DU(), v);
+    for (std::size_t j = 0; j < hn::Lanes(d); ++j) f[j] = static_cast<double>(v[j]);
+    constexpr double kFactor = 1.0 / 18446744073709551616.0, kHalf = 0.5 * kFactor;
+    const VD u = hn::Add(hn::Mul(hn::Load(d, f), hn::Set(d, kFactor)), hn::Set(d, kHalf));
+    return hn::Sub(hn::Mul(hn::Set(d, 2.0), u), hn::Set(d, 1.0));
+  }
+
+  VU seed_;
+  std::uint64_t stream_ = 0;
+};
+
 // A group of runs, one per lane: lane j runs studies[j]; lanes past the last study repeat the
 // first one and are discarded.
 template <int kMaths>
@@ -211,11 +290,19 @@ class Group {
 
   // ---- the hooks of k::sampled_loop --------------------------------------------------------------
 
-  T instant(long step) const {
-    if (!jitter_) return T(static_cast<double>(step) * period_);
-    return gather_lane([&](std::size_t j) {
-      return detail::sampling_instant(study(j).imperfections.jitter, jitter_streams_[j], step, n_, period_);
-    });
+  // detail::sampling_instant of every lane: t_k + jitter_j theta draw_j, draw (k / 4, k % 4) of the
+  // jitter stream (one vector Philox block every four instants).
+  T instant(long step) {
+    const T t(static_cast<double>(step) * period_);
+    if (!jitter_ || step == 0 || step == n_) return t;
+    const auto u = static_cast<std::uint64_t>(step);
+    if (!jitter_block_filled_ || jitter_block_ != u / 4) {
+      jitter_draws_ = jitter_philox_.symmetric(u / 4, 0);
+      jitter_block_ = u / 4;
+      jitter_block_filled_ = true;
+    }
+    const T draw(jitter_draws_[u % 4]);
+    return select(jitter_amount_ == 0.0, t, t + jitter_amount_ * period_ * draw);
   }
 
   bool stop(long step, const T& t) const {
@@ -261,11 +348,16 @@ class Group {
     m.x = x;
     m.ref = ref;
     m.d = d;
+    std::array<VD, 4> block{};
+    std::size_t have = 2;  // the block in `block` (none yet)
     for (std::size_t c = 0; c < 5; ++c) {
       if (!noisy_[c]) continue;
-      const T draw = gather_lane([&](std::size_t j) {
-        return noise_streams_[j].symmetric(static_cast<std::uint64_t>(step), c);
-      });
+      // Draw (step, c) is output c % 4 of block (step, c / 4), as ImperfectionStream draws it.
+      if (have != c / 4) {
+        block = noise_philox_.symmetric(static_cast<std::uint64_t>(step), c / 4);
+        have = c / 4;
+      }
+      const T draw(block[c % 4]);
       m.x[c] = select(noise_[c] > 0.0, x[c] + noise_[c] * draw, x[c]);
     }
     m.z = k::to_error(m.x, ref);
@@ -351,10 +443,10 @@ class Group {
   void setup_imperfections() {
     jitter_ = measured_ = false;
     long max_delay = 0;
+    std::array<std::uint64_t, kMaxLanes> seeds{};
     for (std::size_t j = 0; j < lanes_; ++j) {
       const Imperfections& imp = study(j).imperfections;
-      noise_streams_.emplace_back(imp.seed, detail::kNoiseStream);
-      jitter_streams_.emplace_back(imp.seed, detail::kJitterStream);
+      seeds[j] = imp.seed;
       jitter_ = jitter_ || imp.jitter != 0.0;
       delay_[j] = std::min<long>(imp.delay_periods, n_);  // a delay past the run acts on sample 0
       max_delay = std::max(max_delay, delay_[j]);
@@ -378,6 +470,10 @@ class Group {
       measured_ = measured_ || noisy_[c];
     }
     measured_ = measured_ || max_delay > 0;
+    noise_philox_ = PhiloxLanes(seeds.data(), detail::kNoiseStream);
+    jitter_philox_ = PhiloxLanes(seeds.data(), detail::kJitterStream);
+    jitter_amount_ = gather([](const Study& s) { return s.imperfections.jitter; });
+    jitter_block_filled_ = false;
     ring_size_ = static_cast<std::size_t>(max_delay) + 1;
     seen_ = hwy::MakeUniqueAlignedArray<Measurement>(ring_size_);
   }
@@ -584,7 +680,11 @@ class Group {
   bool jitter_ = false, measured_ = false, same_delay_ = true;
   std::array<bool, 5> noisy_{};
   std::array<T, 5> noise_;
-  std::vector<detail::ImperfectionStream> noise_streams_, jitter_streams_;
+  PhiloxLanes noise_philox_, jitter_philox_;
+  T jitter_amount_;
+  std::array<VD, 4> jitter_draws_{};
+  std::uint64_t jitter_block_ = 0;
+  bool jitter_block_filled_ = false;
   std::array<long, kMaxLanes> delay_{};
   // The distinct delays of the group (lane 0's first) and the lanes of each (fixed arrays: a
   // std::vector of vectors need not be aligned to them).
