@@ -57,35 +57,48 @@ std::string gp_string(const std::string& s) {
 bool have_gnuplot() { return !gnuplot_path().empty(); }
 
 bool run_gnuplot(io::OutputSet& out, const std::string& script_text) {
-  // The script names staging paths, so it is run and removed, not kept with the outputs.
-  const std::string script = out.staging_path("figures.gp");
-  {
-    io::BufferedFile f(script);
-    f.buffer() = script_text;
+  return run_gnuplot(out, std::vector<std::string>{script_text});
+}
+
+bool run_gnuplot(io::OutputSet& out, const std::vector<std::string>& scripts) {
+  // The scripts name staging paths, so they are run and removed, not kept with the outputs.
+  std::vector<std::string> files;
+  for (std::size_t i = 0; i < scripts.size(); ++i) {
+    files.push_back(out.staging_path("figures" + std::to_string(i) + ".gp"));
+    io::BufferedFile f(files.back());
+    f.buffer() = scripts[i];
     f.close();
   }
   // No shell: gnuplot is started with an argument vector, so no path or name is ever parsed as
-  // a command line. Its standard streams go to /dev/null.
+  // a command line. Its standard streams go to /dev/null. The scripts run side by side.
   const std::string exe = gnuplot_path();
-  bool ok = false;
-  if (!exe.empty()) {
+  bool ok = !exe.empty();
+  std::vector<pid_t> started;
+  if (ok) {
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
     posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
     posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
-    std::vector<char*> argv{const_cast<char*>(exe.c_str()), const_cast<char*>(script.c_str()), nullptr};
-    pid_t pid = 0;
-    if (posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ) == 0) {
-      int status = 0;
-      while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    for (const std::string& script : files) {
+      std::vector<char*> argv{const_cast<char*>(exe.c_str()), const_cast<char*>(script.c_str()), nullptr};
+      pid_t pid = 0;
+      if (posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ) == 0) {
+        started.push_back(pid);
+      } else {
+        ok = false;
       }
-      ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
     }
     posix_spawn_file_actions_destroy(&actions);
   }
+  for (const pid_t pid : started) {
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    ok = ok && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  }
   std::error_code ec;
-  std::filesystem::remove(script, ec);
+  for (const std::string& script : files) std::filesystem::remove(script, ec);
   return ok;
 }
 

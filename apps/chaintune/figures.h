@@ -4,6 +4,7 @@
 // errors of the starting and the tuned gains on the worst scenario.
 
 #include <string>
+#include <vector>
 
 #include "chaintune/io/outputs.h"
 #include "chaintune/tune/tuner.h"
@@ -20,6 +21,8 @@ constexpr std::size_t kWorstScenarios = 5;
 bool have_gnuplot();
 // Runs a gnuplot script (which writes into out's staging folder); false when gnuplot failed.
 bool run_gnuplot(io::OutputSet& out, const std::string& script_text);
+// Runs several at once, one gnuplot each (figures that take long drawn side by side).
+bool run_gnuplot(io::OutputSet& out, const std::vector<std::string>& scripts);
 
 // Draws the figures into `out` and adds them to it; returns their names for a message, or
 // why there are none (gnuplot missing).

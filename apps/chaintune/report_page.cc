@@ -3,6 +3,7 @@
 #include "figures.h"
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -43,7 +44,31 @@ std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
     settled[1] += r.settling2.has_value();
     settled[2] += r.settling.has_value();
   }
-  std::string gp = "set datafile separator ','\nset grid\nset key inside top right opaque box\n";
+  // The samples as binary doubles for gnuplot (parsing samples.csv once per panel took seconds
+  // at 10,000 samples): settled times per subsystem and overall, and rows of (overall settling
+  // or NaN, the varied values). Removed once drawn.
+  const auto write_doubles = [&](const std::string& name, const std::vector<double>& v) {
+    io::BufferedFile f(out.staging_path(name));
+    f.buffer().assign(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+    f.close();
+    return out.staging_path(name);
+  };
+  std::array<std::vector<double>, 3> times;
+  std::vector<double> rows_of;
+  for (const auto& r : records) {
+    if (r.settling1) times[0].push_back(*r.settling1);
+    if (r.settling2) times[1].push_back(*r.settling2);
+    if (r.settling) times[2].push_back(*r.settling);
+    rows_of.push_back(r.settling.value_or(std::nan("")));
+    for (int j = 0; j < nv; ++j) rows_of.push_back(r.drawn[static_cast<std::size_t>(j)]);
+  }
+  const std::array<std::string, 3> settled_files = {write_doubles("figure_settled1.bin", times[0]),
+                                                    write_doubles("figure_settled2.bin", times[1]),
+                                                    write_doubles("figure_settled.bin", times[2])};
+  const std::string scatter = write_doubles("figure_samples.bin", rows_of);
+  const std::string one = " binary format='%double' ";
+  const std::string row_format = " binary format='%" + std::to_string(1 + nv) + "double' ";
+  std::string gp = "set grid\nset key inside top right opaque box\n";
   gp += "set terminal pngcairo size 1000,650 font ',10'\n";
   // Histograms (settled samples; the not settled are counted in the title).
   gp += "set output " + gp_string(out.staging_path("settling_hist.png")) + "\nset multiplot layout 2,1\n"
@@ -57,21 +82,33 @@ std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
       continue;
     }
     gp += "set title 'Settling time of " + name + " (settled samples; bins of 0.25 s)'\n"
-          "plot " + gp_string(samples) + " using (bin($" + std::to_string(i == 0 ? c1 : c2) +
-          ")):(1.0) every ::1 smooth frequency with boxes title '" + name + "'\n";
+          "plot " + gp_string(settled_files[static_cast<std::size_t>(i)]) + one +
+          "using (bin($1)):(1.0) smooth frequency with boxes title '" + name + "'\n";
   }
   gp += "unset multiplot\n";
   // ECDF over all samples: the curve stops below 1 by the share that did not settle.
-  if (settled[0] + settled[1] > 0) gp += "set output " + gp_string(out.staging_path("settling_ecdf.png")) + "\n"
-        "stats " + gp_string(samples) + " using 1 every ::1 nooutput\nN = STATS_records\n"
-        "set title 'Empirical distribution of settling times (a curve below 1 = samples that did not settle)'\n"
-        "set xlabel 'settling time (s)'\nset ylabel 'fraction of samples'\nset yrange [0:1.05]\n"
-        "plot [0:" + std::to_string(horizon) + "] " + gp_string(samples) + " using " + std::to_string(c1) + ":(1.0/N) every ::1 smooth cumulative with steps lw 2 title 'subsystem 1', "
-        "'' using " + std::to_string(c2) + ":(1.0/N) every ::1 smooth cumulative with steps lw 2 title 'subsystem 2', "
-        "'' using " + std::to_string(call) + ":(1.0/N) every ::1 smooth cumulative with steps lw 2 dt 2 title 'overall'\n"
-        "set autoscale y\n";
-  // Settling time against each varied parameter (not settled drawn at 1.05 T, in red).
+  const std::string n_all = std::to_string(records.size());
+  if (settled[0] + settled[1] > 0) {
+    gp += "set output " + gp_string(out.staging_path("settling_ecdf.png")) + "\n"
+          "set title 'Empirical distribution of settling times (a curve below 1 = samples that did not settle)'\n"
+          "set xlabel 'settling time (s)'\nset ylabel 'fraction of samples'\nset yrange [0:1.05]\nplot [0:" +
+          std::to_string(horizon) + "] ";
+    const std::array<std::string, 3> titles = {"lw 2 title 'subsystem 1'", "lw 2 title 'subsystem 2'",
+                                               "lw 2 dt 2 title 'overall'"};
+    bool first = true;
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (settled[i] == 0) continue;  // an empty file is no curve (gnuplot stops at it)
+      gp += std::string(first ? "" : ", ") + gp_string(settled_files[i]) + one + "using 1:(1.0/" + n_all +
+            ") smooth cumulative with steps " + titles[i];
+      first = false;
+    }
+    gp += "\nset autoscale y\n";
+  }
+  // Settling time against each varied parameter (not settled drawn at 1.05 T, in red): its own
+  // gnuplot, drawn beside the others (tens of thousands of points).
+  std::string scatter_gp = "set grid\n";
   if (nv > 0) {
+    std::swap(gp, scatter_gp);
     const int cols = nv <= 4 ? nv : (nv <= 9 ? 3 : (nv <= 16 ? 4 : 5));
     const int rows = (nv + cols - 1) / cols;
     char size[64];
@@ -84,13 +121,15 @@ std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
     char ceiling[32];
     std::snprintf(ceiling, sizeof ceiling, "%g", 1.05 * horizon);
     for (int j = 0; j < nv; ++j) {
-      const std::string c = std::to_string(2 + j), s = std::to_string(call);
+      const std::string c = std::to_string(2 + j);
       gp += "set title " + gp_string(o.vary[static_cast<std::size_t>(j)].key) + " noenhanced\nset xlabel ''\n"
-            "plot " + gp_string(samples) + " using " + c + ":" + s + " every ::1 with points pt 7 ps 0.3 lc 'blue', "
-            "'' using " + c + ":(strcol(" + s + ") eq '' ? " + ceiling + " : 1/0) every ::1 with points pt 7 ps 0.3 lc 'red'\n";
+            "plot " + gp_string(scatter) + row_format + "using " + c + ":1 with points pt 7 ps 0.3 lc 'blue', "
+            "''" + row_format + "using " + c + ":($1 != $1 ? " + ceiling + " : 1/0) with points pt 7 ps 0.3 lc 'red'\n";
     }
-    gp += "unset multiplot\nset key inside top right opaque box\nset xtics norotate font ',10'\nset format x '%g'\n";
+    gp += "unset multiplot\n";
+    std::swap(gp, scatter_gp);
   }
+  gp += "set datafile separator ','\n";
   // The worst sample: errors, torques and the paths in the plane.
   if (worst != nullptr) {
     sim::Study s = worst->study;
@@ -119,7 +158,11 @@ std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
           "set title 'The worst sample in the plane: robot (x, y) and target (x1r, x2r)'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
           "plot " + gp_string(traj) + " using 30:31 every ::1 with lines lw 2 title 'robot', '' using 18:19 every ::1 with lines dt 2 lw 2 title 'target'\n";
   }
-  if (!run_gnuplot(out, gp)) return {};
+  const bool drawn = run_gnuplot(out, nv > 0 ? std::vector<std::string>{scatter_gp, gp} : std::vector<std::string>{gp});
+  std::error_code ec;
+  for (const auto& f : settled_files) std::filesystem::remove(f, ec);
+  std::filesystem::remove(scatter, ec);
+  if (!drawn) return {};
   std::vector<std::string> figures = {"settling_hist.png"};
   if (settled[0] + settled[1] > 0) figures.push_back("settling_ecdf.png");
   if (nv > 0) figures.push_back("settling_vs_parameters.png");

@@ -225,12 +225,17 @@ class PhiloxLanes {
   // nearest, as a scalar one does (lane by lane where the target has no exact vector form).
   static HWY_ATTR VD symmetric_of(VU x) {
     const D d;
+#if HWY_TARGET <= HWY_AVX3
+    const VD converted = hn::ConvertTo(d, x);  // vcvtuqq2pd: round to nearest
+#else
     HWY_ALIGN std::uint64_t v[kMaxLanes];
     HWY_ALIGN double f[kMaxLanes];
     hn::Store(x, DU(), v);
     for (std::size_t j = 0; j < hn::Lanes(d); ++j) f[j] = static_cast<double>(v[j]);
+    const VD converted = hn::Load(d, f);
+#endif
     constexpr double kFactor = 1.0 / 18446744073709551616.0, kHalf = 0.5 * kFactor;
-    const VD u = hn::Add(hn::Mul(hn::Load(d, f), hn::Set(d, kFactor)), hn::Set(d, kHalf));
+    const VD u = hn::Add(hn::Mul(converted, hn::Set(d, kFactor)), hn::Set(d, kHalf));
     return hn::Sub(hn::Mul(hn::Set(d, 2.0), u), hn::Set(d, 1.0));
   }
 
