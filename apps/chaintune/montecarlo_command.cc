@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "chaintune/core/error.h"
+#include "chaintune/sim/lanes.h"
 #include "chaintune/io/montecarlo_report.h"
 #include "chaintune/io/outputs.h"
 #include "chaintune/io/study_file.h"
@@ -188,6 +189,7 @@ int montecarlo_on(const MpiWorld& world, const MonteCarloOptions& o) {
   for (std::size_t idx : io::worst_samples(records, static_cast<std::size_t>(options.worst))) {
     io::StudyFile sample = make(records[idx].index, records[idx].drawn);
     sample.montecarlo.reset();
+    sample.study.simulation.engine = sim::batch_engine(sample.study);  // replays its row exactly
     out.write("worst/" + std::to_string(k++) + ".toml", io::resolved_study_toml(sample));
     if (!worst) worst = sample;
   }

@@ -16,6 +16,7 @@
 #include "chaintune/io/outputs.h"
 #include "chaintune/io/sweep.h"
 #include "chaintune/sim/batch.h"
+#include "chaintune/sim/lanes.h"
 #include "commands.h"
 #include "figures.h"
 #include "interrupt.h"
@@ -83,7 +84,9 @@ std::vector<std::string> figure_trajectories(const io::SweepFile& s, const std::
       const auto periods = static_cast<int>(study.simulation.horizon / study.simulation.control_period);
       study.simulation.log_decimation = std::max(1, periods / kFigureRows);
       sim::TrajectoryLog log;
-      (void)sim::simulate(study, &log);
+      sim::RunControl logged;
+      logged.log = &log;
+      (void)sim::simulate_as_in_batch(study, logged);  // the trajectory of the row's run
       csv[j] = io::trajectory_csv(log);  // the columns of simulate's trajectory.csv
     });
   });

@@ -515,12 +515,12 @@ namespace {
 using namespace chaintune::testing;
 
 TEST(Cli, SimulateNamesItsEngineAndBothEnginesAgree) {
-  // The paper study runs in the lanes by default; simulation.engine = "scalar" takes the
-  // scalar path. The two agree within the lanes engine's bounds, trajectory and summary.
+  // A run alone takes the scalar path by default; simulation.engine = "lanes" the lanes (as a
+  // batch runs it). The two agree within the lanes engine's bounds, trajectory and summary.
   const fs::path lanes = temp_dir("engine_lanes"), scalar = temp_dir("engine_scalar");
-  ASSERT_EQ(run("simulate " + kPaper + " -q --set simulation.horizon=12 --out " + lanes.string()).code, 0);
-  ASSERT_EQ(run("simulate " + kPaper + " -q --set simulation.horizon=12 --set simulation.engine=scalar --out " +
-                scalar.string()).code, 0);
+  ASSERT_EQ(run("simulate " + kPaper + " -q --set simulation.horizon=12 --set simulation.engine=lanes --out " +
+                lanes.string()).code, 0);
+  ASSERT_EQ(run("simulate " + kPaper + " -q --set simulation.horizon=12 --out " + scalar.string()).code, 0);
   const auto a = nlohmann::json::parse(read_file(lanes / "summary.json"));
   const auto b = nlohmann::json::parse(read_file(scalar / "summary.json"));
   EXPECT_EQ(a["engine"].get<std::string>().rfind("lanes (", 0), 0u) << a["engine"];
@@ -528,7 +528,7 @@ TEST(Cli, SimulateNamesItsEngineAndBothEnginesAgree) {
   EXPECT_NEAR(a["settling_time"]["subsystem1"].get<double>(), b["settling_time"]["subsystem1"].get<double>(), 1e-3);
   for (int i = 0; i < 2; ++i) EXPECT_NEAR(a["peak_torque"][i].get<double>(), b["peak_torque"][i].get<double>(), 1e-6);
   // The resolved study records the engine, and the trajectories have the same rows.
-  EXPECT_NE(read_file(scalar / "study.resolved.toml").find("engine = 'scalar'"), std::string::npos);
+  EXPECT_NE(read_file(lanes / "study.resolved.toml").find("engine = 'lanes'"), std::string::npos);
   const std::string ta = read_file(lanes / "trajectory.csv"), tb = read_file(scalar / "trajectory.csv");
   EXPECT_EQ(std::count(ta.begin(), ta.end(), '\n'), std::count(tb.begin(), tb.end(), '\n'));
   EXPECT_EQ(ta.substr(0, ta.find('\n')), tb.substr(0, tb.find('\n')));

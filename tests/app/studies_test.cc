@@ -112,7 +112,7 @@ TEST(Studies, EverySweepRunsAndItsRowsAreWhatSimulateGives) {
     expect_page_loads(out / "report.html", c.images);
     if (summary.contains("axis")) continue;
     // Every closed-loop row is what `chaintune simulate` of the base study with that variant's
-    // overrides gives, number for number.
+    // overrides gives on the row's engine, number for number.
     for (std::size_t j = 0; j < c.runs; ++j) {
       const json& row = summary["runs"][j];
       const json& variant = summary["variants"][j];
@@ -121,6 +121,7 @@ TEST(Studies, EverySweepRunsAndItsRowsAreWhatSimulateGives) {
       for (const auto& s : summary["set"]) args += " --set '" + s.get<std::string>() + "'";
       if (!variant["gains_from"].get<std::string>().empty()) args += " --gains-from " + variant["gains_from"].get<std::string>();
       for (const auto& s : variant["set"]) args += " --set '" + s.get<std::string>() + "'";
+      args += " --set 'simulation.engine=\"" + row["engine"].get<std::string>() + "\"'";
       const fs::path one = dir / (out.filename().string() + "_run" + std::to_string(j));
       ASSERT_EQ(run(args + " -q --out " + one.string()).code, 0) << args;
       const json sim = read_json(one / "summary.json");

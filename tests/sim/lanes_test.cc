@@ -411,9 +411,15 @@ TEST(Lanes, AMixedBatchReturnsEverySummaryInOrder) {
 TEST(Lanes, TheEngineKeyChoosesThePathAndLanesRefusesWhatItCannotRun) {
   Study s = paper_study();
   s.simulation.horizon = 5.0;
+  // auto: a run alone takes the scalar path (a group of one lane costs a whole group), a batch
+  // the lanes; batch_engine pins the batch's engine, so that the run alone repeats a row.
   const RunSummary automatic = simulate(s);
-  EXPECT_TRUE(automatic.lanes) << "auto: a run alone goes in the lanes, as in a batch";
-  expect_identical(automatic, simulate_batch(std::vector<Study>{s, s})[1], "alone and in a batch");
+  EXPECT_FALSE(automatic.lanes);
+  expect_identical(automatic, scalar_run(s), "alone: the scalar path");
+  const RunSummary in_batch = simulate_batch(std::vector<Study>{s, s})[1];
+  EXPECT_TRUE(in_batch.lanes);
+  EXPECT_EQ(batch_engine(s), Engine::kLanes);
+  expect_identical(simulate_as_in_batch(s), in_batch, "alone as in a batch, and in a batch");
   s.simulation.engine = Engine::kLanes;
   const RunSummary lanes = simulate(s);
   EXPECT_TRUE(lanes.lanes);

@@ -3,6 +3,7 @@
 // is known to help, results do not depend on the thread count, a stop returns the best point so
 // far, and the adversary finds a scenario at least as bad as the worst of a random sample.
 
+#include "chaintune/sim/lanes.h"
 #include "chaintune/tune/tuner.h"
 
 #include <gtest/gtest.h>
@@ -177,7 +178,7 @@ TEST(Adversary, FindsAScenarioAtLeastAsBadAsTheWorstOfARandomSample) {
     EXPECT_LE(a.scenario.d1.sup_abs(), o.adversary.bound[0] + 1e-12);
     EXPECT_LE(a.scenario.d2.sup_rate(), o.adversary.rate[1] + 1e-12);
     const sim::Study replay = apply(simulated_study(s, g, o), a.scenario);
-    EXPECT_EQ(scenario_cost(sim::simulate(replay), s.simulation.horizon), a.cost);
+    EXPECT_EQ(scenario_cost(sim::simulate_as_in_batch(replay), s.simulation.horizon), a.cost);
   }
 }
 

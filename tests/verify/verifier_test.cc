@@ -1,5 +1,6 @@
 // Every check, on a study that passes it and one that fails it, with its numbers.
 
+#include "chaintune/sim/lanes.h"
 #include "chaintune/verify/verifier.h"
 
 #include <gtest/gtest.h>
@@ -276,13 +277,13 @@ TEST(APosteriori, ResidualBandIsMeasuredOnTheStudyGivenNotTheFirstRun) {
   auto runs = posterior_runs(s, o);
   runs.erase(runs.begin());  // drop the nominal run: the first is now a corner
   const auto c = a_posteriori_checks(s, runs);
-  const sim::RunSummary own = sim::simulate(s);
+  const sim::RunSummary own = sim::simulate_as_in_batch(s);  // as the runs it is handed are made
   ASSERT_NE(runs.front().summary.sub[1].residual_band, own.sub[1].residual_band);
   EXPECT_EQ(*find(c, "theorem5.residual_band", 2).value, own.sub[1].residual_band);
   sim::Study half = s;
   half.simulation.control_period /= 2;
   char b[32];
-  std::snprintf(b, sizeof b, "%.3g at half", sim::simulate(half).sub[1].residual_band);
+  std::snprintf(b, sizeof b, "%.3g at half", sim::simulate_as_in_batch(half).sub[1].residual_band);
   EXPECT_NE(find(c, "theorem5.residual_band", 2).detail.find(b), std::string::npos)
       << find(c, "theorem5.residual_band", 2).detail;
 }

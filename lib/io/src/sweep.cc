@@ -222,6 +222,7 @@ SweepResult sweep_result(const sim::Study& study, const sim::RunSummary& run) {
   r.horizon = study.simulation.horizon;
   r.status = run.diverged ? "diverged" : (run.settled ? "settled" : "not_settled");
   r.diverged_at = run.diverged_at;
+  r.engine = run.lanes ? "lanes" : "scalar";
   for (std::size_t i = 0; i < 2; ++i) {
     const auto& m = run.sub[i];
     r.settling[i] = m.settling_time;
@@ -336,7 +337,7 @@ nlohmann::json sweep_json(const SweepFile& s, const std::vector<SweepRun>& runs,
   json rows = json::array();
   for (std::size_t k = 0; k < runs.size(); ++k) {
     const SweepResult& r = results[k];
-    json row = {{"index", k}, {"variant", s.variants[runs[k].variant].name}, {"status", r.status},
+    json row = {{"index", k}, {"variant", s.variants[runs[k].variant].name}, {"status", r.status}, {"engine", r.engine},
                 {"tolerance", r.tolerance}, {"settled_by_dip", {r.by_dip(0), r.by_dip(1)}},
                 {"settling_time", {{"subsystem1", opt(r.settling[0])}, {"subsystem2", opt(r.settling[1])}, {"overall", opt(r.overall)}}},
                 {"peak_torque", {num(r.peak[0]), num(r.peak[1])}},

@@ -172,6 +172,7 @@ StudyFile scenario_study(const tune::TuneResult& r, const StudyFile& file, const
                          std::size_t j) {
   StudyFile f;
   f.study = tune::apply(tune::simulated_study(file.study, r.best, o), r.w[j]);
+  f.study.simulation.engine = sim::batch_engine(f.study);  // the tuner's engine: replays exactly
   f.verify = file.verify;
   return f;
 }
@@ -191,6 +192,7 @@ std::string worst_runs_csv(const tune::TuneResult& r, const sim::Study& study, c
   for (std::size_t i = 0; i < 2; ++i) {
     sim::Study s = tune::apply(tune::simulated_study(study, *gains[i], o), r.w[j]);
     s.simulation.log_decimation = 10;
+    s.simulation.engine = sim::batch_engine(s);  // as the tuner ran it
     (void)sim::simulate(s, &logs[i]);
   }
   std::string out = "t,start_z1,start_z2,tuned_z1,tuned_z2,d1,d2,start_tau1,start_tau2,tuned_tau1,tuned_tau2\n";

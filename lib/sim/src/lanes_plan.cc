@@ -56,6 +56,16 @@ std::optional<std::string> lanes_unsupported(const Study& s) {
   return std::nullopt;
 }
 
+Engine batch_engine(const Study& s) {
+  if (s.simulation.engine != Engine::kAuto) return s.simulation.engine;
+  return lanes_unsupported(s) ? Engine::kScalar : Engine::kLanes;
+}
+
+RunSummary simulate_as_in_batch(Study study, const RunControl& control) {
+  study.simulation.engine = batch_engine(study);
+  return simulate(study, control);
+}
+
 void check_engine(const Study& s, const SourceLocation& where) {
   if (s.simulation.engine != Engine::kLanes) return;
   if (const auto why = lanes_unsupported(s))

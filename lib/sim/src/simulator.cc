@@ -352,10 +352,11 @@ std::unique_ptr<control::Controller> make_controller(const Study& study) {
 }
 
 RunSummary simulate(const Study& study, const RunControl& control) {
-  // A run the lanes engine can take runs there (a group of one) unless the study asks for the
-  // scalar path, so that a run alone and the same run in a batch give the same numbers.
+  // A run alone takes the scalar path unless its study asks for the lanes: a group of one lane
+  // costs a whole group, about 1.6 times a scalar run. A sample a batch ran in the lanes is
+  // written with engine = "lanes" (batch_engine), so that its replay gives its row exactly.
   validate(study);
-  if (study.simulation.engine != Engine::kScalar && !lanes_unsupported(study)) {
+  if (study.simulation.engine == Engine::kLanes) {
     const Study* one[] = {&study};
     RunSummary out[1];
     simulate_lane_group(one, out, control);

@@ -5,6 +5,7 @@
 
 #include "chaintune/control/gains.h"
 #include "chaintune/core/error.h"
+#include "chaintune/sim/lanes.h"
 #include "chaintune/tune/search.h"
 
 namespace chaintune::tune {
@@ -59,7 +60,8 @@ AdversaryResult search_adversary(const sim::Study& study, const control::Theorem
   const sim::Study base = simulated_study(study, gains, o);
   AdversaryResult result;
   const SearchObjective g = [&](std::span<const double> theta) {
-    const sim::RunSummary run = sim::simulate(apply(base, space.scenario(theta, label)));
+    // As W's runs are made (in a batch), so that a scenario's cost is the one W will give it.
+    const sim::RunSummary run = sim::simulate_as_in_batch(apply(base, space.scenario(theta, label)));
     const double cost = scenario_cost(run, study.simulation.horizon);
     ++result.evaluations;
     if (on_evaluation) on_evaluation(cost);

@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "chaintune/sim/batch.h"
+#include "chaintune/sim/lanes.h"
 #include "chaintune/verify/verifier.h"
 #include "format.h"
 
@@ -202,10 +203,10 @@ std::vector<Check> a_posteriori_checks(const sim::Study& study, const std::vecto
   // (Its run at the period is the one labelled nominal when the runs hold it.)
   const auto nominal = std::find_if(runs.begin(), runs.end(),
                                     [](const LabelledRun& r) { return r.label == "nominal"; });
-  const sim::RunSummary coarse = nominal != runs.end() ? nominal->summary : sim::simulate(study);
+  const sim::RunSummary coarse = nominal != runs.end() ? nominal->summary : sim::simulate_as_in_batch(study);
   sim::Study half = study;
   half.simulation.control_period = theta / 2.0;
-  const sim::RunSummary fine = sim::simulate(half);
+  const sim::RunSummary fine = sim::simulate_as_in_batch(half);
   for (int i = 1; i <= 2; ++i) {
     const std::size_t si = static_cast<std::size_t>(i - 1);
     const double band = coarse.sub[si].residual_band;

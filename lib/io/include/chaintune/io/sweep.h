@@ -74,6 +74,8 @@ struct SweepResult {
   std::array<double, 2> peak{}, tv_rate{}, residual{}, energy{}, itae{};  // NaN = not measured
   std::optional<double> diverged_at;
   double tolerance = 0.0, horizon = 0.0;
+  std::string engine = "scalar";  // "lanes" or "scalar": what made the row (simulate replays it
+                                  // with simulation.engine set so)
   // Per subsystem: settled, but the residual band exceeds the tolerance (the band was entered
   // only near the end, by a dip of the chattering). Always false for the chains alone.
   [[nodiscard]] bool by_dip(std::size_t i) const { return settling[i] && residual[i] > tolerance; }

@@ -40,6 +40,14 @@ bool restrict_lanes_target(std::string_view name);
 // run, and why).
 [[nodiscard]] std::optional<std::string> lanes_unsupported(const Study& study);
 
+// The engine a batch (simulate_batch) runs the study on: the lanes for "auto" where they can
+// run it, else the scalar path. A study written with it (worst/k.toml of a Monte Carlo or a
+// tuning) replays its row exactly even alone, where "auto" takes the scalar path.
+[[nodiscard]] Engine batch_engine(const Study& study);
+// simulate() on the engine a batch would take: a run alone whose numbers must be a batch row's
+// (the tuner's adversary, a figure's trajectory of a sweep or Monte Carlo row).
+[[nodiscard]] RunSummary simulate_as_in_batch(Study study, const RunControl& control = {});
+
 // Throws InputError at `where` when the study asks for the lanes engine (simulation.engine =
 // "lanes") and the lanes cannot run it.
 void check_engine(const Study& study, const SourceLocation& where);
