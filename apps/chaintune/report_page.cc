@@ -109,6 +109,13 @@ std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
   std::string scatter_gp = "set grid\n";
   if (nv > 0) {
     std::swap(gp, scatter_gp);
+    // At most about kScatterPoints points a panel (drawing 21 panels of 10,000 took seconds): every
+    // k-th sample, said in the title. The histograms and the ECDF take every sample.
+    constexpr std::size_t kScatterPoints = 4000;
+    const std::size_t stride = (records.size() + kScatterPoints - 1) / kScatterPoints;
+    const std::string every = stride > 1 ? "every " + std::to_string(stride) + " " : "";
+    const std::string thinned = stride > 1 ? "; one sample in " + std::to_string(stride) + " of " +
+                                                 std::to_string(records.size()) + " drawn" : "";
     const int cols = nv <= 4 ? nv : (nv <= 9 ? 3 : (nv <= 16 ? 4 : 5));
     const int rows = (nv + cols - 1) / cols;
     char size[64];
@@ -116,15 +123,16 @@ std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
     gp += "set terminal pngcairo size " + std::string(size) + " font ',8'\n";
     gp += "set output " + gp_string(out.staging_path("settling_vs_parameters.png")) + "\n";
     gp += "set multiplot layout " + std::to_string(rows) + "," + std::to_string(cols) +
-          " title 'Overall settling time against each varied quantity (red: not settled, drawn at 1.05 T)'\n"
+          " title 'Overall settling time against each varied quantity (red: not settled, drawn at 1.05 T)" + thinned +
+          "'\n"
           "unset key\nset ylabel 's'\nset xtics rotate by 30 right font ',7'\nset format x '%.3g'\n";
     char ceiling[32];
     std::snprintf(ceiling, sizeof ceiling, "%g", 1.05 * horizon);
     for (int j = 0; j < nv; ++j) {
       const std::string c = std::to_string(2 + j);
       gp += "set title " + gp_string(o.vary[static_cast<std::size_t>(j)].key) + " noenhanced\nset xlabel ''\n"
-            "plot " + gp_string(scatter) + row_format + "using " + c + ":1 with points pt 7 ps 0.3 lc 'blue', "
-            "''" + row_format + "using " + c + ":($1 != $1 ? " + ceiling + " : 1/0) with points pt 7 ps 0.3 lc 'red'\n";
+            "plot " + gp_string(scatter) + row_format + every + "using " + c + ":1 with points pt 7 ps 0.3 lc 'blue', "
+            "''" + row_format + every + "using " + c + ":($1 != $1 ? " + ceiling + " : 1/0) with points pt 7 ps 0.3 lc 'red'\n";
     }
     gp += "unset multiplot\n";
     std::swap(gp, scatter_gp);

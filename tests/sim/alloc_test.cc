@@ -37,9 +37,23 @@ long allocations_for(Study s, double horizon) {
 }
 
 TEST(SummaryOnlyRun, AllocationsDoNotGrowWithSteps) {
+  // Both engines, pinned (auto would choose for the test), with and without imperfections (the
+  // delay's ring is allocated once, before the loop).
+  for (Engine engine : {Engine::kScalar, Engine::kLanes})
+  for (bool imperfect : {false, true})
   for (Integrator integ : {Integrator::kRk4, Integrator::kDopri5}) {
     for (Mode mode : {Mode::kSampled, Mode::kContinuous}) {
+      if (engine == Engine::kLanes && (integ != Integrator::kRk4 || mode != Mode::kSampled)) continue;
+      if (imperfect && mode != Mode::kSampled) continue;
+      SCOPED_TRACE(std::string(engine == Engine::kLanes ? "lanes" : "scalar") + (imperfect ? ", imperfect" : ""));
       Study s;
+      s.simulation.engine = engine;
+      if (imperfect) {
+        s.imperfections.noise = {1e-3, 1e-3, 0.0, 0.0, 1e-3};
+        s.imperfections.jitter = 0.1;
+        s.imperfections.delay_periods = 2;
+        s.imperfections.input_gain = {0.9, 1.1};
+      }
       model::SlopeLimitedDisturbance d;
       d.switch_times = {1.0, 2.0, 3.0};
       s.d1 = model::Disturbance(d);
