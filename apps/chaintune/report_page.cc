@@ -186,9 +186,10 @@ std::string html(const json& s, const std::vector<std::string>& figures, const s
   std::string h = "<h1>Monte Carlo robustness of " + html_escape(s["study"].get<std::string>()) + "</h1>\n";
   h += "<p>" + std::to_string(s["samples"].get<long>()) + " samples, seed " + std::to_string(s["seed"].get<unsigned long>()) +
        ". Intervals at 95%: order statistics for quantiles, Clopper-Pearson for probabilities. "
-       "<em>not settled</em> = beyond the horizon (never a made-up number). The lanes engine (" +
+       "<em>not settled</em> = not inside the band for the confirming dwell before the horizon (never a made-up "
+       "number; its two reasons are counted below). The lanes engine (" +
        html_escape(s.value("lanes_target", std::string("?"))) +
-       ") ran the samples it can take (Theorem 5, sampled, rk4, no measurement noise, jitter or delay), the scalar path the others.</p>\n";
+       ") ran the samples it can take (Theorem 5, sampled, rk4, every imperfection included), the scalar path the others.</p>\n";
   h += "<p><strong>Verification of the nominal study:</strong> " + html_escape(verdict) + "</p>\n";
   h += "<h2>Settling time (s)</h2>\n<table><tr><th></th><th>p50 [95% CI]</th><th>p90 [95% CI]</th><th>p99 [95% CI]</th><th>max</th></tr>\n";
   for (const char* name : {"subsystem1", "subsystem2", "overall"}) {

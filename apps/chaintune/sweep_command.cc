@@ -114,10 +114,14 @@ std::vector<std::string> draw_sweep(io::OutputSet& out, const io::SweepFile& s, 
         for (char& c : label)  // a tab or newline in a name would split its row
           if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
         // Tab-separated: names may hold commas.
-        // State per subsystem: 0 not settled, 1 settled, 2 settled only by a dip into the band.
-        const auto state = [&r](std::size_t i) { return !r.settling[i] ? "0" : (r.by_dip(i) ? "2" : "1"); };
-        f.buffer() += std::to_string(j) + "\t" + label + "\t" + num(r.settling[0].value_or(horizon)) + "\t" + state(0) +
-                      "\t" + num(r.settling[1].value_or(horizon)) + "\t" + state(1) + "\n";
+        // State per subsystem: 0 not settled (outside the band at the horizon), 1 settled, 2 not
+        // settled because it entered too late to confirm (drawn pale at its entry).
+        const auto state = [&r](std::size_t i) { return r.settling[i] ? "1" : (r.entered_too_late[i] ? "2" : "0"); };
+        const auto height = [&r, horizon](std::size_t i) {
+          return r.settling[i].value_or(r.entered_too_late[i].value_or(horizon));
+        };
+        f.buffer() += std::to_string(j) + "\t" + label + "\t" + num(height(0)) + "\t" + state(0) + "\t" + num(height(1)) +
+                      "\t" + state(1) + "\n";
       }
       f.close();
     }
@@ -131,7 +135,7 @@ std::vector<std::string> draw_sweep(io::OutputSet& out, const io::SweepFile& s, 
     gp += "set terminal pngcairo size 1100," + std::to_string(std::min(height, 900)) + " font ',10'\n";
     gp += "set datafile separator \"\\t\"\nset output " + gp_string(out.staging_path("settling.png")) + "\n" + claims +
           "set title 'Settling time per subsystem. Hatched, at the horizon: not settled within " + num(horizon) +
-          " s. Pale: entered the band only near the end, by a dip' noenhanced font ',9'\n"
+          " s. Pale, at its entry: entered the band too late to confirm (not settled)' noenhanced font ',9'\n"
           "set xlabel '" + (long_names ? "run (# in the table)" : "") + "'\n"
           "set style fill solid 0.7 border -1\nset boxwidth 0.38\nset ylabel 'settling time (s)'\nset yrange [0:" +
           num(1.08 * horizon) + "]\nset xtics rotate by 30 right noenhanced font ',8'\nset key outside top center horizontal\n"

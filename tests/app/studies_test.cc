@@ -129,11 +129,14 @@ TEST(Studies, EverySweepRunsAndItsRowsAreWhatSimulateGives) {
         EXPECT_EQ(row["settling_time"][k], sim["settling_time"][k]) << c.file << " row " << j << " " << k;
       EXPECT_EQ(row["peak_torque"], sim["peak_torque"]) << c.file << " row " << j;
       EXPECT_EQ(row["itae"][1].get<double>(), sim["subsystems"][1]["itae"].get<double>());
-      // A settling time reached only by a dip is the one whose residual band exceeds the tolerance.
-      for (int i = 0; i < 2; ++i)
-        EXPECT_EQ(row["settled_by_dip"][i].get<bool>(),
-                  !sim["settling_time"][i == 0 ? "subsystem1" : "subsystem2"].is_null() &&
-                      sim["subsystems"][i]["residual_band"].get<double>() > sim["settling_time"]["tolerance"].get<double>());
+      // The dwell rule: settled exactly when the residual band is within the tolerance (the
+      // default dwell is the residual window), and a band entered too late is named.
+      for (int i = 0; i < 2; ++i) {
+        const bool settled = !sim["settling_time"][i == 0 ? "subsystem1" : "subsystem2"].is_null();
+        const double band = sim["subsystems"][i]["residual_band"].get<double>();
+        EXPECT_EQ(settled, band <= sim["settling_time"]["tolerance"].get<double>()) << c.file << " row " << j;
+        EXPECT_EQ(row["entered_too_late"][i].is_null(), sim["subsystems"][i]["not_settled"] != "entered too late to confirm");
+      }
     }
   }
   // The readings' claim text follows each run's settling time of subsystem 1 against 7 s.

@@ -416,5 +416,22 @@ TEST(StudyFile, CsvTargetResolvesRelativeToTheStudyAndMustCoverTheHorizon) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(StudyFile, TheDwellIsSecondsOrAPercentageOfTheHorizonAndRoundTrips) {
+  const std::string base = "[simulation]\nhorizon = 20\n";
+  const sim::Study seconds = parse_study(base + "[metrics]\ndwell = 4\n", "s.toml");
+  EXPECT_EQ(seconds.metrics.dwell(20.0), 4.0);
+  const sim::Study percent = parse_study(base + "[metrics]\ndwell = \"25%\"\n", "s.toml");
+  EXPECT_EQ(percent.metrics.dwell(20.0), 5.0);
+  const sim::Study none = parse_study(base, "s.toml");
+  EXPECT_DOUBLE_EQ(none.metrics.dwell(20.0), 0.1 * 20.0) << "the default: the residual window";
+  for (const sim::Study* s : {&seconds, &percent, &none}) {
+    const sim::Study again = parse_study(resolved_study_toml(*s), "resolved.toml");
+    EXPECT_EQ(again.metrics.dwell(20.0), s->metrics.dwell(20.0));
+    EXPECT_EQ(resolved_study_toml(again), resolved_study_toml(*s));
+  }
+  expect_error(base + "[metrics]\ndwell = \"0%\"\n", {"s.toml:4: metrics.dwell: expected"});
+  expect_error(base + "[metrics]\ndwell = \"x%\"\n", {"s.toml:4: metrics.dwell: expected"});
+}
+
 }  // namespace
 }  // namespace chaintune::io

@@ -108,6 +108,8 @@ SweepResult result(const std::string& status, double residual, double settling =
   r.residual = {0.0, residual};
   r.tolerance = 0.01;
   if (status == "settled") r.settling = {1.0, settling}, r.overall = settling;
+  // A band entered only by a dip: not settled by the dwell rule, entered too late to confirm.
+  if (status == "late") r.status = "not_settled", r.entered_too_late = {std::nullopt, 38.0};
   return r;
 }
 
@@ -120,14 +122,13 @@ TEST(SweepFile, SettlingIsLostAtTheFirstRunOutsideTheBand) {
     runs[j].variant = j / 4;
     runs[j].point = j % 4;
   }
-  // a: settles at 1 and 2, not at 3, settles again at 4. b: "settles" at 2 only by a dip of a
-  // residual band above the tolerance.
+  // a: settles at 1 and 2, not at 3, settles again at 4. b: enters the band at 2 only by a dip
+  // (entered too late to confirm).
   const std::vector<SweepResult> results = {result("settled", 0.001), result("settled", 0.005),
                                             result("not_settled", 0.02), result("settled", 0.001),
-                                            result("settled", 0.001), result("settled", 0.03),
+                                            result("settled", 0.001), result("late", 0.03),
                                             result("settled", 0.001), result("settled", 0.001)};
   const auto r = settling_ranges(s, runs, results);
-  EXPECT_TRUE(results[5].by_dip(1));
   EXPECT_EQ(r[0].settles_up_to, 1u);
   EXPECT_EQ(r[0].lost_from, 2u);
   EXPECT_EQ(r[1].settles_up_to, 0u);

@@ -68,12 +68,23 @@ const char* const kChecks[] = {"theorem5.a_b_aposteriori", "theorem5.reaching_ti
 
 }  // namespace
 
+// samples.csv's not_settled_i: "" (settled), "outside", "late", "ended".
+static const char* not_settled_token(sim::NotSettled why) {
+  switch (why) {
+    case sim::NotSettled::kNone: return "";
+    case sim::NotSettled::kOutsideAtHorizon: return "outside";
+    case sim::NotSettled::kEnteredTooLate: return "late";
+    case sim::NotSettled::kRunEnded: return "ended";
+  }
+  return "";
+}
+
 std::string samples_header(const montecarlo::Options& o) {
   std::string h = "index";
   for (const auto& v : o.vary) h += "," + v.key;
   h += ",settling_time_1,settling_time_2,settling_time,peak_tau1,peak_tau2,variation_1,variation_2,residual_band,"
        "a_b_aposteriori_1,a_b_aposteriori_2,reaching_time_1,reaching_time_2,reaching_rate_1,reaching_rate_2,"
-       "outside_bounds,status\n";
+       "not_settled_1,not_settled_2,outside_bounds,status\n";
   return h;
 }
 
@@ -93,6 +104,10 @@ void append_sample_row(std::string& out, const SampleRecord& r) {
   }
   for (const auto& pair : {r.a_b_ok, r.reaching_time_ok, r.reaching_rate_ok})
     for (bool ok : pair) out += ok ? ",1" : ",0";
+  for (const sim::NotSettled why : r.not_settled) {
+    out += ',';
+    out += not_settled_token(why);
+  }
   out += r.outside_bounds ? ",1," : ",0,";
   out += r.status();
   out += '\n';
@@ -104,7 +119,7 @@ std::vector<SampleRecord> parse_samples(const std::string& text, const montecarl
   std::istringstream in(text);
   std::string line;
   int lineno = 0;
-  const std::size_t width = 1 + o.vary.size() + 3 + 5 + 6 + 2;
+  const std::size_t width = 1 + o.vary.size() + 3 + 5 + 6 + 2 + 2;
   while (std::getline(in, line)) {
     if (++lineno == 1) continue;  // header
     const auto c = split(line);
@@ -123,6 +138,13 @@ std::vector<SampleRecord> parse_samples(const std::string& text, const montecarl
       *v = number(c[at++], file, lineno);
     for (auto* pair : {&r.a_b_ok, &r.reaching_time_ok, &r.reaching_rate_ok})
       for (bool& ok : *pair) ok = c[at++] == "1";
+    for (sim::NotSettled& why : r.not_settled) {
+      const std::string& cell = c[at++];
+      why = sim::NotSettled::kNone;
+      for (const sim::NotSettled k : {sim::NotSettled::kOutsideAtHorizon, sim::NotSettled::kEnteredTooLate,
+                                      sim::NotSettled::kRunEnded})
+        if (cell == not_settled_token(k)) why = k;
+    }
     r.outside_bounds = c[at++] == "1";
     r.diverged = c[at++] == "diverged";
     out.push_back(std::move(r));
@@ -188,6 +210,12 @@ json montecarlo_summary_json(const std::vector<SampleRecord>& records, const mon
   };
   if (n > 0) {
     failure["not_settled"] = proportion_json(montecarlo::clopper_pearson(count([](const SampleRecord& r) { return !r.settling && !r.diverged; }), n));
+    // Its two reasons (the dwell rule): a subsystem outside the band at the horizon, or none
+    // outside but one that entered too late to confirm.
+    failure["not_settled: outside band at the horizon"] =
+        proportion_json(montecarlo::clopper_pearson(count([](const SampleRecord& r) { return r.outside_at_horizon(); }), n));
+    failure["not_settled: entered too late to confirm"] =
+        proportion_json(montecarlo::clopper_pearson(count([](const SampleRecord& r) { return r.entered_too_late(); }), n));
     failure["diverged"] = proportion_json(montecarlo::clopper_pearson(count([](const SampleRecord& r) { return r.diverged; }), n));
     for (int i = 0; i < 2; ++i) {
       const std::string s = " (subsystem " + std::to_string(i + 1) + ")";
@@ -217,9 +245,10 @@ std::string montecarlo_markdown(const json& s) {
   md << "# Monte Carlo robustness of " << s["study"].get<std::string>() << "\n\n";
   md << s["samples"].get<long>() << " samples, seed " << s["seed"].get<unsigned long>()
      << "; intervals at " << 100 * s["confidence"].get<double>() << "% (order statistics for quantiles, "
-     << "Clopper-Pearson for probabilities; `not settled` = beyond the horizon). The lanes engine ("
+     << "Clopper-Pearson for probabilities; `not settled` = not inside the band for the confirming dwell before "
+     << "the horizon, with its reason below). The lanes engine ("
      << s.value("lanes_target", std::string("?")) << ") ran the samples it can take (Theorem 5, sampled, rk4, "
-     << "no measurement noise, jitter or delay), the scalar path the others.\n\n";
+     << "every imperfection included), the scalar path the others.\n\n";
   auto t = [](const json& x) {
     if (x.is_null()) return std::string("not settled");
     char b[32];

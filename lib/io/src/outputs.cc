@@ -163,7 +163,8 @@ nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run)
   j["settling_time"] = {{"subsystem1", optional_json(run.sub[0].settling_time)},
                         {"subsystem2", optional_json(run.sub[1].settling_time)},
                         {"overall", optional_json(run.overall_settling_time)},
-                        {"tolerance", run.tolerance}};
+                        {"tolerance", run.tolerance},
+                        {"dwell", study.metrics.dwell(study.simulation.horizon)}};
   j["settled"] = run.settled;
   j["peak_torque"] = {run.sub[0].peak_torque, run.sub[1].peak_torque};
   j["diverged"] = run.diverged;
@@ -176,6 +177,9 @@ nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run)
     const sim::SubsystemMetrics& m = run.sub[i];
     subs.push_back({{"subsystem", i + 1},
                     {"settling_time", optional_json(m.settling_time)},
+                    {"not_settled", m.not_settled == sim::NotSettled::kNone ? nlohmann::json(nullptr)
+                                                                            : nlohmann::json(sim::describe(m.not_settled))},
+                    {"entered_too_late", optional_json(m.unconfirmed_entry)},
                     {"reaching_time", optional_json(m.reaching_time)},
                     {"sliding_band", m.sliding_band},
                     {"eps0", m.eps0},
@@ -235,8 +239,19 @@ std::string summary_text(const sim::Study& study, const sim::RunSummary& run) {
     << format_number(study.simulation.horizon) << " s, control period "
     << format_number(study.simulation.control_period) << " s\n";
   if (run.diverged) s << "DIVERGED at t = " << format_number(*run.diverged_at) << " s\n";
-  s << "settling time: subsystem 1 " << time(run.sub[0].settling_time) << ", subsystem 2 "
-    << time(run.sub[1].settling_time) << ", overall " << time(run.overall_settling_time) << "\n";
+  // Not settled, with the reason: outside the band at the horizon, or entered too late to
+  // confirm (the dwell rule).
+  auto sub = [&time](const sim::SubsystemMetrics& m) {
+    if (m.not_settled == sim::NotSettled::kEnteredTooLate && m.unconfirmed_entry) {
+      char b[96];
+      std::snprintf(b, sizeof b, "not settled (entered at %.3f s, too late to confirm)", *m.unconfirmed_entry);
+      return std::string(b);
+    }
+    if (m.not_settled == sim::NotSettled::kOutsideAtHorizon) return std::string("not settled (outside the band at the horizon)");
+    return time(m.settling_time);
+  };
+  s << "settling time: subsystem 1 " << sub(run.sub[0]) << ", subsystem 2 " << sub(run.sub[1]) << ", overall "
+    << time(run.overall_settling_time) << "\n";
   char b[200];
   std::snprintf(b, sizeof b, "peak |tau|: %.4g, %.4g   residual band: %.3g, %.3g\n",
                 run.sub[0].peak_torque, run.sub[1].peak_torque, run.sub[0].residual_band,

@@ -554,6 +554,30 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
       met.number("residual_window", s.metrics.residual_window, Range::open_closed(0.0, 1.0));
   s.metrics.sliding_band_periods =
       met.number("sliding_band_periods", s.metrics.sliding_band_periods, Range::positive());
+  if (met.has("dwell")) {
+    // Seconds (a number), or a fraction of the horizon as a percentage ("10%").
+    if (met.is_number("dwell")) {
+      s.metrics.dwell_seconds = met.number("dwell", 0.0, Range::positive());
+      if (*s.metrics.dwell_seconds > s.simulation.horizon)
+        throw InputError(met.where("dwell"), "at most the horizon " + format_number(s.simulation.horizon) + " s",
+                         format_number(*s.metrics.dwell_seconds));
+    } else {
+      const std::string text = met.string("dwell", "");
+      double percent = 0.0;
+      std::size_t used = 0;
+      bool ok = text.size() > 1 && text.back() == '%';
+      try {
+        if (ok) percent = std::stod(text.substr(0, text.size() - 1), &used);
+      } catch (const std::exception&) {
+        ok = false;
+      }
+      ok = ok && used == text.size() - 1 && percent > 0.0 && percent <= 100.0;
+      if (!ok)
+        throw InputError(met.where("dwell"), "a number of seconds > 0, or a percentage of the horizon in (0, 100] such as \"10%\"",
+                         "\"" + escape_control(text) + "\"");
+      s.metrics.dwell_fraction = percent / 100.0;
+    }
+  }
   met.finish();
   {
     TableReader imp = root.table("imperfections");

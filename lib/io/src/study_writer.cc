@@ -232,9 +232,12 @@ std::string resolved_study_toml(const StudyFile& file) {
               toml::table{{"d1", disturbance_table(s.d1)}, {"d2", disturbance_table(s.d2)}});
   root.insert("controller", std::move(controller));
   root.insert("actuator", toml::table{{"tau_max", to_array(s.tau_max)}});
-  root.insert("metrics", toml::table{{"tolerance", s.metrics.tolerance},
-                                     {"residual_window", s.metrics.residual_window},
-                                     {"sliding_band_periods", s.metrics.sliding_band_periods}});
+  toml::table metrics{{"tolerance", s.metrics.tolerance},
+                      {"residual_window", s.metrics.residual_window},
+                      {"sliding_band_periods", s.metrics.sliding_band_periods}};
+  if (s.metrics.dwell_seconds) metrics.insert("dwell", *s.metrics.dwell_seconds);
+  if (s.metrics.dwell_fraction) metrics.insert("dwell", format_number(100.0 * *s.metrics.dwell_fraction) + "%");
+  root.insert("metrics", std::move(metrics));
   const sim::Imperfections& imp = s.imperfections;
   root.insert("imperfections", toml::table{{"input_gain", to_array(imp.input_gain)},
                                            {"noise", to_array(imp.noise)},

@@ -223,6 +223,7 @@ SweepResult sweep_result(const sim::Study& study, const sim::RunSummary& run) {
   r.status = run.diverged ? "diverged" : (run.settled ? "settled" : "not_settled");
   r.diverged_at = run.diverged_at;
   r.engine = run.lanes ? "lanes" : "scalar";
+  for (std::size_t i = 0; i < 2; ++i) r.entered_too_late[i] = run.sub[i].unconfirmed_entry;
   for (std::size_t i = 0; i < 2; ++i) {
     const auto& m = run.sub[i];
     r.settling[i] = m.settling_time;
@@ -262,7 +263,7 @@ std::vector<SettlingRange> settling_ranges(const SweepFile& s, const std::vector
     const auto& t = results[j].overall;
     if (*runs[j].point == 0) first[v] = t;
     if (slowed[v]) continue;
-    if (t && first[v] && *t <= 1.1 * *first[v] && !results[j].by_dip(0) && !results[j].by_dip(1)) {
+    if (t && first[v] && *t <= 1.1 * *first[v]) {
       out[v].unchanged_up_to = runs[j].point;
     } else {
       slowed[v] = true;
@@ -271,11 +272,10 @@ std::vector<SettlingRange> settling_ranges(const SweepFile& s, const std::vector
   for (std::size_t j = 0; j < runs.size(); ++j) {
     SettlingRange& range = out[runs[j].variant];
     if (lost[runs[j].variant]) continue;
-    // Settled, and inside the band over the whole residual window: a run that enters the band
-    // only in the last part of the horizon, by a dip of its chattering, has not settled in the
-    // sense a designer needs.
+    // Settled by the dwell rule: a run that enters the band only in the last part of the
+    // horizon, by a dip of its chattering, has not settled (entered too late to confirm).
     const SweepResult& r = results[j];
-    const bool holds = r.status == "settled" && !r.by_dip(0) && !r.by_dip(1);
+    const bool holds = r.status == "settled";
     if (holds) {
       range.settles_up_to = runs[j].point;
     } else {
@@ -289,14 +289,14 @@ std::vector<SettlingRange> settling_ranges(const SweepFile& s, const std::vector
 std::string sweep_csv(const SweepFile& s, const std::vector<SweepRun>& runs, const std::vector<SweepResult>& results) {
   std::string out = "index,variant";
   if (s.axis) out += "," + s.axis->key;
-  out += ",status,tolerance,settling_time_1,settling_time_2,settling_time,by_dip_1,by_dip_2,peak_tau1,peak_tau2,"
+  out += ",status,tolerance,settling_time_1,settling_time_2,settling_time,entered_too_late_1,entered_too_late_2,peak_tau1,peak_tau2,"
          "tv_per_s_1,tv_per_s_2,residual_band_1,residual_band_2,energy_1,energy_2,itae_1,itae_2\n";
   for (std::size_t j = 0; j < runs.size(); ++j) {
     const SweepResult& r = results[j];
     out += std::to_string(j) + ",\"" + s.variants[runs[j].variant].name + "\"";
     if (s.axis) out += "," + axis_value(s, runs[j]);
     out += "," + r.status + "," + cell(r.tolerance) + "," + cell(r.settling[0]) + "," + cell(r.settling[1]) + "," +
-           cell(r.overall) + (r.by_dip(0) ? ",1" : ",0") + (r.by_dip(1) ? ",1" : ",0");
+           cell(r.overall) + "," + cell(r.entered_too_late[0]) + "," + cell(r.entered_too_late[1]);
     for (const auto* a : {&r.peak, &r.tv_rate, &r.residual, &r.energy, &r.itae})
       for (double x : *a) out.append(",").append(cell(x));
     out += "\n";
@@ -338,7 +338,7 @@ nlohmann::json sweep_json(const SweepFile& s, const std::vector<SweepRun>& runs,
   for (std::size_t k = 0; k < runs.size(); ++k) {
     const SweepResult& r = results[k];
     json row = {{"index", k}, {"variant", s.variants[runs[k].variant].name}, {"status", r.status}, {"engine", r.engine},
-                {"tolerance", r.tolerance}, {"settled_by_dip", {r.by_dip(0), r.by_dip(1)}},
+                {"tolerance", r.tolerance}, {"entered_too_late", {opt(r.entered_too_late[0]), opt(r.entered_too_late[1])}},
                 {"settling_time", {{"subsystem1", opt(r.settling[0])}, {"subsystem2", opt(r.settling[1])}, {"overall", opt(r.overall)}}},
                 {"peak_torque", {num(r.peak[0]), num(r.peak[1])}},
                 {"torque_variation_per_s", {num(r.tv_rate[0]), num(r.tv_rate[1])}},
@@ -359,15 +359,16 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
   const std::vector<std::string> metrics = {"status", "subsystem 1", "subsystem 2", "overall", "peak |tau1|, |tau2|",
                                             "torque variation per s (tau1, tau2)", "residual band (1, 2)",
                                             "energy (1, 2)"};
-  // A settling time whose run ends with a residual band above the tolerance was reached by a
-  // dip of the chattering into the band near the end: marked, not hidden.
+  // A subsystem inside the band at the horizon but not for the confirming dwell (a dip of the
+  // chattering near the end) is not settled: said so, with when it entered.
   const auto settled = [](const SweepResult& r, std::size_t i) {
-    return seconds(r.settling[i]) + (r.by_dip(i) ? " (*)" : "");
+    if (r.entered_too_late[i]) return "not settled (*" + fixed(*r.entered_too_late[i], 1) + " s)";
+    return seconds(r.settling[i]);
   };
   const auto metric_cells = [&settled](const SweepResult& r) {
     return std::vector<std::string>{
         r.status == "not_settled" ? "not settled" : r.status, settled(r, 0), settled(r, 1),
-        seconds(r.overall) + (r.by_dip(0) || r.by_dip(1) ? " (*)" : ""),
+        seconds(r.overall),
         general(r.peak[0]) + ", " + general(r.peak[1]),
         general(r.tv_rate[0]) + ", " + general(r.tv_rate[1]), general(r.residual[0]) + ", " + general(r.residual[1]),
         general(r.energy[0]) + ", " + general(r.energy[1])};
@@ -377,8 +378,9 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
     t.caption = "Settling times to |z|_inf <= tolerance, peak torques, chattering (total variation of the applied "
                 "torque per second), residual band (max |z|_inf over the last 10% of the horizon) and energy "
                 "(int tau^2 dt). \"-\" = not measured: the chains alone (the continuous law by RK4 at the control period, no "
-                "sampling, no filter) have no torque history, and their peak is max |u| of the chain. (*) = entered the band "
-                "only near the end, by a dip of its chattering: the residual band exceeds the tolerance.";
+                "sampling, no filter) have no torque history, and their peak is max |u| of the chain. (*t s) = inside the band "
+                "at the horizon, but entered it at t, too late to confirm (within the last 10% of the horizon: a dip of "
+                "the chattering), so not settled.";
     t.header = {"#", "variant"};
     t.header.insert(t.header.end(), metrics.begin(), metrics.end());
     const bool claims = s.claim[0] || s.claim[1];
@@ -411,7 +413,7 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
   lost.caption = "Where finite-time settling to the study's tolerance holds along " + s.axis->key +
                  ": the last value up to which every run of the variant settles and stays inside the band over the "
                  "residual window (the last 10% of the horizon), and the first at which one does not (in the order of "
-                 "the axis). A run whose chattering only dips into the band near the end counts as lost there.";
+                 "the axis). A run whose chattering only dips into the band near the end has not settled, so settling is lost there.";
   lost.header = {"variant", "settling time within 10% of the first value's, up to", "settles inside the band up to",
                  "first value that does not"};
   for (std::size_t v = 0; v < s.variants.size(); ++v)
@@ -422,7 +424,7 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
   out.push_back(std::move(lost));
   for (std::size_t v = 0; v < s.variants.size(); ++v) {
     ReportTable t;
-    t.caption = s.variants[v].name + " ((*) = entered the band only near the end: residual band above the tolerance)";
+    t.caption = s.variants[v].name + " ((*t s) = entered the band at t, too late to confirm: not settled)";
     t.header = {s.axis->key};
     t.header.insert(t.header.end(), metrics.begin(), metrics.end());
     for (std::size_t j = 0; j < runs.size(); ++j) {

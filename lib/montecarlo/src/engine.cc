@@ -114,6 +114,16 @@ const char* SampleRecord::status() const {
   return settling ? "settled" : "not_settled";
 }
 
+bool SampleRecord::outside_at_horizon() const {
+  return !diverged && !settling &&
+         (not_settled[0] == sim::NotSettled::kOutsideAtHorizon || not_settled[1] == sim::NotSettled::kOutsideAtHorizon);
+}
+
+bool SampleRecord::entered_too_late() const {
+  return !diverged && !settling && !outside_at_horizon() &&
+         (not_settled[0] == sim::NotSettled::kEnteredTooLate || not_settled[1] == sim::NotSettled::kEnteredTooLate);
+}
+
 SampleRecord make_record(long index, std::vector<double> drawn, const sim::Study& study,
                          const sim::RunSummary& run, const Options& o) {
   SampleRecord r;
@@ -127,6 +137,7 @@ SampleRecord make_record(long index, std::vector<double> drawn, const sim::Study
   r.settling1 = run.sub[0].settling_time;
   r.settling2 = run.sub[1].settling_time;
   r.settling = run.overall_settling_time;
+  r.not_settled = {run.sub[0].not_settled, run.sub[1].not_settled};
   r.diverged = run.diverged;
   r.residual_band = std::max(run.sub[0].residual_band, run.sub[1].residual_band);
   for (std::size_t i = 0; i < 2; ++i) {

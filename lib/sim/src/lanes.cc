@@ -756,14 +756,14 @@ void RunChains(const control::Lemma4Chain& chain, const ChainJob* jobs, std::siz
     --running;
   };
   Mask inside = T(0.0) < T(0.0);
-  T norm_prev(0.0), entered(0.0), peak(0.0);
+  T norm_prev(0.0), entered(0.0), peak(0.0), last_out(-1.0);  // chains settle without a dwell (no chattering)
   double t_prev = 0.0;
   for (long step = 0; running > 0; ++step) {
     const double t = static_cast<double>(step) * o0.step;
     T norm(0.0);
     for (std::size_t i = 0; i < n; ++i)
       norm = max_of(norm, o0.homogeneous_norm ? sig(abs_of(z[i]), inv_r[i]) : abs_of(z[i]));
-    k::settle_add(inside, norm_prev, entered, tolerance, {T(t), T(t_prev), T(0.0), false, step == 0}, norm);
+    k::settle_add(inside, norm_prev, entered, last_out, tolerance, {T(t), T(t_prev), T(0.0), false, step == 0}, norm);
     t_prev = t;
     peak = max_of(peak, abs_of(control_of(z)));
     for (std::size_t j = 0; j < count; ++j)

@@ -6,9 +6,23 @@
 namespace chaintune::sim {
 
 void SettlingTracker::add(double t, double norm) {
-  kernel::settle_add(inside_, m_prev_, entered_, tol_, {t, t_prev_, 0.0, false, !have_prev_}, norm);
+  kernel::settle_add(inside_, m_prev_, entered_, last_out_, tol_, {t, t_prev_, 0.0, false, !have_prev_}, norm);
   have_prev_ = true;
   t_prev_ = t;
+}
+
+}  // namespace chaintune::sim
+
+namespace chaintune::sim {
+
+const char* describe(NotSettled why) {
+  switch (why) {
+    case NotSettled::kNone: return "settled";
+    case NotSettled::kOutsideAtHorizon: return "outside band at the horizon";
+    case NotSettled::kEnteredTooLate: return "entered too late to confirm";
+    case NotSettled::kRunEnded: return "the run ended before the horizon";
+  }
+  return "";
 }
 
 }  // namespace chaintune::sim
@@ -44,7 +58,17 @@ RunSummary finish_run(const Study& s, const SwitchingOfLaw& sw, const MetricsSta
     SubsystemMetrics& m = summary.sub[i];
     m.switching = sw[i];
     m.sliding_band = metrics_limits(s, sw, i).sliding_band;
-    m.settling_time = whole && k.inside ? std::optional<double>(k.entered) : std::nullopt;
+    // The dwell rule: settled only if no sample from t_end - dwell on left the band.
+    const bool confirmed = k.inside && k.last_out < t_end - s.metrics.dwell(s.simulation.horizon);
+    m.settling_time = whole && confirmed ? std::optional<double>(k.entered) : std::nullopt;
+    if (!whole) {
+      m.not_settled = NotSettled::kRunEnded;
+    } else if (!k.inside) {
+      m.not_settled = NotSettled::kOutsideAtHorizon;
+    } else if (!confirmed) {
+      m.not_settled = NotSettled::kEnteredTooLate;
+      m.unconfirmed_entry = k.entered;
+    }
     m.itae = k.itae;
     m.residual_band = k.residual_band;
     m.peak_torque = k.peak_torque;

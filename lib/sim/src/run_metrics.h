@@ -15,9 +15,9 @@ using Ending = kernel::Ending;
 
 using SwitchingOfLaw = std::array<std::optional<control::SwitchingGains>, 2>;
 using MetricsStates = std::array<kernel::MetricsState<double>, 2>;
-// kernel::zip_fields lists every field of MetricsState (2 masks, 13 numbers): a field added
+// kernel::zip_fields lists every field of MetricsState (2 masks, 14 numbers): a field added
 // there and not to zip_fields would be lost when a lane's state is taken out.
-static_assert(sizeof(kernel::MetricsState<double>) == 14 * sizeof(double));
+static_assert(sizeof(kernel::MetricsState<double>) == 15 * sizeof(double));
 
 // What subsystem i's metrics are measured against: the study's band and window, and the
 // sliding band and reaching rate of the law's switching part (none: no reaching metrics).

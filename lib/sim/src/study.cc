@@ -43,6 +43,12 @@ void MetricsOptions::validate() const {
           residual_window);
   require(sliding_band_periods > 0 && std::isfinite(sliding_band_periods),
           "metrics.sliding_band_periods", "> 0", sliding_band_periods);
+  if (dwell_seconds)
+    require(*dwell_seconds > 0 && std::isfinite(*dwell_seconds), "metrics.dwell", "a number of seconds > 0",
+            *dwell_seconds);
+  if (dwell_fraction)
+    require(*dwell_fraction > 0 && *dwell_fraction <= 1, "metrics.dwell", "a fraction of the horizon in (0, 1]",
+            *dwell_fraction);
 }
 
 void validate(const Study& s) {
@@ -50,6 +56,9 @@ void validate(const Study& s) {
   require(o.horizon > 0 && std::isfinite(o.horizon), "simulation.horizon", "> 0", o.horizon);
   require(o.control_period > 0 && std::isfinite(o.control_period), "simulation.control_period", "> 0",
           o.control_period);
+  if (s.metrics.dwell_seconds)
+    require(*s.metrics.dwell_seconds <= o.horizon, "metrics.dwell", "at most the horizon " + format_number(o.horizon) + " s",
+            *s.metrics.dwell_seconds);
   const double periods = o.horizon / o.control_period;
   // Counts are range-checked as floats first: beyond these they would overflow or never end.
   require(periods <= kMaxControlPeriods, "simulation.horizon",

@@ -76,9 +76,10 @@ struct SweepResult {
   double tolerance = 0.0, horizon = 0.0;
   std::string engine = "scalar";  // "lanes" or "scalar": what made the row (simulate replays it
                                   // with simulation.engine set so)
-  // Per subsystem: settled, but the residual band exceeds the tolerance (the band was entered
-  // only near the end, by a dip of the chattering). Always false for the chains alone.
-  [[nodiscard]] bool by_dip(std::size_t i) const { return settling[i] && residual[i] > tolerance; }
+  // Per subsystem: not settled because it entered the band too late to confirm (within the
+  // dwell before the horizon, typically a dip of the chattering): when it entered. Never for the
+  // chains alone.
+  std::array<std::optional<double>, 2> entered_too_late;
 };
 
 [[nodiscard]] SweepResult sweep_result(const sim::Study& study, const sim::RunSummary& run);

@@ -247,9 +247,10 @@ struct MetricsLimits {
 // The running metrics of one subsystem; SubsystemMetrics is made from them when the run ends.
 template <class T>
 struct MetricsState {
-  // Settling: inside the band at the last sample, its norm there, and when it last entered.
+  // Settling: inside the band at the last sample, its norm there, when it last entered, and the
+  // time of the last sample outside the band (-1: none), which the dwell rule confirms against.
   MaskOf<T> inside, reached;
-  T norm_prev, entered;
+  T norm_prev, entered, last_out;
   T residual_band, eps0, reaching_time, reaching_margin, max_abs_tau_r;
   T itae, energy, peak_torque, total_variation, tau_prev, saturated;
 };
@@ -258,7 +259,7 @@ template <class T>
 MetricsState<T> metrics_start() {
   const MaskOf<T> no = T(0.0) < T(0.0);
   const T zero = T(0.0);
-  return {no, no, zero, zero, zero, zero, zero, zero, zero,
+  return {no, no, zero, zero, T(-1.0), zero, zero, zero, zero, zero,
           zero, zero, zero, zero, zero, zero};
 }
 
@@ -269,6 +270,7 @@ void zip_fields(A& a, B& b, F&& f) {
   f(a.reached, b.reached);
   f(a.norm_prev, b.norm_prev);
   f(a.entered, b.entered);
+  f(a.last_out, b.last_out);
   f(a.residual_band, b.residual_band);
   f(a.eps0, b.eps0);
   f(a.reaching_time, b.reaching_time);
@@ -294,14 +296,16 @@ struct SampleClock {
 
 // Settling time T_s = inf{t : |z|_inf <= tol on [t, T_end]}: adds the sample's norm; `inside`
 // is whether it is in the band, `entered` when it last entered, the crossing interpolated
-// linearly between samples (`norm_prev` is the previous sample's norm).
+// linearly between samples (`norm_prev` is the previous sample's norm), `last_out` the last
+// sample outside it.
 template <class T>
-void settle_add(MaskOf<T>& inside, T& norm_prev, T& entered, const T& tolerance,
+void settle_add(MaskOf<T>& inside, T& norm_prev, T& entered, T& last_out, const T& tolerance,
                 const SampleClock<T>& c, const T& norm) {
   const MaskOf<T> in = norm <= tolerance;
   const T crossing =
       c.first ? T(c.t) : c.t_prev + (c.t - c.t_prev) * (norm_prev - tolerance) / (norm_prev - norm);
   entered = select(in && !inside, crossing, entered);
+  last_out = select(in, last_out, T(c.t));
   inside = in;
   norm_prev = norm;
 }
@@ -311,7 +315,7 @@ void settle_add(MaskOf<T>& inside, T& norm_prev, T& entered, const T& tolerance,
 template <class T>
 void metrics_add(MetricsState<T>& m, const MetricsLimits<T>& lim, const SampleClock<T>& c,
                  const T& norm, const T& l1, const T& tau_r, const T& tau, const T& eps) {
-  settle_add(m.inside, m.norm_prev, m.entered, lim.tolerance, c, norm);
+  settle_add(m.inside, m.norm_prev, m.entered, m.last_out, lim.tolerance, c, norm);
   m.residual_band = select(lim.window_start <= c.t, max_of(m.residual_band, norm), m.residual_band);
   const T abs_eps = abs_of(eps);
   if (c.first) m.eps0 = abs_eps;

@@ -87,7 +87,8 @@ struct Options {
 struct SampleRecord {
   long index = 0;
   std::vector<double> drawn;
-  std::optional<double> settling1, settling2, settling;  // none = not settled
+  std::optional<double> settling1, settling2, settling;  // none = not settled (the dwell rule)
+  std::array<sim::NotSettled, 2> not_settled{};          // why each subsystem did not settle
   std::array<double, 2> peak{};                          // max |tau_i|
   std::array<double, 2> variation{};                     // total variation of tau_i per second
   double residual_band = 0.0;  // the larger residual band: how far a run is from settling
@@ -96,6 +97,10 @@ struct SampleRecord {
   bool diverged = false;
   bool outside_bounds = false;  // the sample's disturbance exceeds the stated bounds
   [[nodiscard]] const char* status() const;  // "settled", "not_settled", "diverged"
+  // Not settled (and not diverged) with a subsystem outside the band at the horizon; with none
+  // outside but one that entered too late to confirm.
+  [[nodiscard]] bool outside_at_horizon() const;
+  [[nodiscard]] bool entered_too_late() const;
 };
 
 [[nodiscard]] SampleRecord make_record(long index, std::vector<double> drawn, const sim::Study& study,
