@@ -7,6 +7,7 @@
 #include "chaintune/io/montecarlo_report.h"
 #include "chaintune/io/outputs.h"
 #include "chaintune/io/study_file.h"
+#include "chaintune/io/tune_report.h"
 #include "commands.h"
 #include "figures.h"
 #include "report_page.h"
@@ -82,6 +83,11 @@ void tune_report(const fs::path& dir) {
                      "<th>subsystem 1</th><th>subsystem 2</th><th>peak torque</th><th>feasible</th></tr>\n" + rows +
                      "<tr><td>lower bound</td><td></td><td>" + seconds(t["lower_bound"]["subsystem1"]) +
                      "</td><td></td><td></td><td></td></tr></table>\n<p>" + html_escape(t["message"].get<std::string>()) + "</p>\n";
+  if (t.contains("certificate")) {
+    const std::string line = io::certificate_text(t["certificate"]);
+    md += line.empty() ? "" : line.substr(2) + "\n";
+    body += line.empty() ? "" : "<p>" + html_escape(line.substr(2)) + "</p>\n";
+  }
   if (figures.rfind("no figures", 0) == 0) {
     md += figures + "\n";
     body += "<p>" + figures + "</p>\n";

@@ -3,6 +3,8 @@
 #include <string>
 
 #include "chaintune/core/error.h"
+#include "chaintune/montecarlo/engine.h"
+#include "chaintune/montecarlo/statistics.h"
 #include "chaintune/io/outputs.h"
 #include "chaintune/io/study_file.h"
 #include "chaintune/io/tune_report.h"
@@ -13,6 +15,73 @@
 #include "progress.h"
 
 namespace chaintune::app {
+
+namespace {
+
+// The certificate's samples come from a stream of their own: the study's [montecarlo] seed
+// mixed with this constant ("certify!") and the tune seed, so no Monte Carlo of the same study
+// (which uses montecarlo.seed) draws them.
+constexpr std::uint64_t kCertificateStream = 0x6365727469667921ULL;
+
+// The certificate on fresh samples: M samples of the study's [montecarlo] class with the tuned
+// gains; a violation is a sample that does not settle (the dwell rule) by the claimed time T*,
+// the tuned worst case over W. The one-sided Clopper-Pearson bound of P(settling > T*) at the
+// stated confidence. Null with the reason when there is nothing to certify against.
+nlohmann::json certificate(const TuneOptions& o, const io::StudyFile& file, const tune::Options& options,
+                           const tune::TuneResult& r, const nlohmann::json& tuned) {
+  nlohmann::json c;
+  if (!file.montecarlo) {
+    c["none"] = "the study has no [montecarlo] section: no class to certify against";
+    return c;
+  }
+  if (InterruptGuard::interrupted()) {
+    c["none"] = "interrupted before the certificate's samples were run";
+    return c;
+  }
+  if (options.certificate_samples == 0) {
+    c["none"] = "tune.certificate_samples = 0";
+    return c;
+  }
+  const nlohmann::json& claimed = tuned["settling_time"]["overall"];
+  const io::StudyTemplate base = io::StudyTemplate::load(o.common.study, overrides(o.common));
+  montecarlo::Options mc = *base.nominal().montecarlo;
+  mc.samples = options.certificate_samples;
+  mc.seed = mc.seed ^ kCertificateStream ^ (static_cast<std::uint64_t>(options.seed) << 20);
+  mc.threads = options.threads;
+  std::vector<std::string> keys;
+  for (const auto& v : mc.vary) keys.push_back(v.key);
+  const auto make = [&](long index, const std::vector<double>& drawn) {
+    sim::Study s = base.with(keys, drawn).study;
+    s.gains = r.best;
+    (void)index;
+    return s;
+  };
+  long violations = 0, n = 0;
+  const double t_star = claimed.is_number() ? claimed.get<double>() : INFINITY;
+  montecarlo::Callbacks cb;
+  cb.stop = [] { return InterruptGuard::interrupted(); };
+  n = montecarlo::run(mc, 0, 0, make,
+                      [&](const std::vector<montecarlo::SampleRecord>& chunk) {
+                        for (const auto& rec : chunk)
+                          if (!rec.settling || *rec.settling > t_star) ++violations;
+                      },
+                      cb);
+  if (n < mc.samples) {  // Ctrl-C: the tuned gains are written, uncertified
+    c = nlohmann::json::object();
+    c["none"] = "interrupted before the certificate's samples were run";
+    return c;
+  }
+  c["samples"] = n;
+  c["violations"] = violations;
+  c["claimed_settling_time"] = claimed;
+  c["confidence"] = options.certificate_confidence;
+  c["bound"] = montecarlo::clopper_pearson_upper(violations, n, options.certificate_confidence);
+  c["seed"] = mc.seed;
+  c["class"] = "the [montecarlo] section of " + o.common.study;
+  return c;
+}
+
+}  // namespace
 
 int run_tune(const TuneOptions& o) {
   const io::StudyFile file = io::load_study_file(o.common.study, overrides(o.common));
@@ -58,9 +127,12 @@ int run_tune(const TuneOptions& o) {
   out.write("history.csv", io::history_csv(r));
   if (!order.empty()) out.write("worst_runs.csv", io::worst_runs_csv(r, file.study, options, order.front()));
   const std::string figures = draw_tune_figures(out, r);
-  out.write("tune.json", io::tune_json(r, file.study, options, o.common.study).dump(2) + "\n");  // the marker
+  nlohmann::json tj = io::tune_json(r, file.study, options, o.common.study);
+  tj["certificate"] = certificate(o, file, options, r, tj["worst_case"]);
+  out.write("tune.json", tj.dump(2) + "\n");  // the marker
   out.commit({"worst"});
   std::fputs(io::tune_text(r).c_str(), stdout);
+  std::fputs(io::certificate_text(tj["certificate"]).c_str(), stdout);
   if (!o.common.quiet) {
     std::fprintf(stderr, "wrote %s/{tune.json,tuned.toml,history.csv,worst/,%s}\n",
                  escape_control(out.path()).c_str(), figures.c_str());

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -220,6 +221,67 @@ TEST(Cli, TuneWritesItsOutputsAndTheTunedStudyVerifies) {
   EXPECT_TRUE(found);
   fs::remove_all(out);
   fs::remove_all(replay);
+}
+
+TEST(Cli, TheTuneCertificateIsItsOwnRecountOnFreshSamples) {
+  // The tuning study with a [montecarlo] class: after a tiny search, 60 fresh samples with the
+  // tuned gains. The recount: `montecarlo --gains-from tuned.toml --seed <certificate seed>`
+  // draws the same samples; its rows that do not settle by T* are the violations, and the bound
+  // solves P(Binomial(60, bound) <= violations) = 1 - confidence.
+  const fs::path dir = temp_dir("tune_cert");
+  fs::create_directories(dir);
+  const fs::path study = dir / "study.toml";
+  std::ofstream(study) << read_file(std::string(CHAINTUNE_SOURCE_DIR) + "/studies/tuning/study.toml")
+                       << "\n[montecarlo]\nsamples = 10\nseed = 5\nworst = 1\n"
+                          "[montecarlo.vary]\n\"initial.e1\" = { dist = \"uniform\", lo = 2.0, hi = 3.0 }\n"
+                          "\"imperfections.jitter\" = { dist = \"uniform\", lo = 0.0, hi = 0.2 }\n";
+  const std::string small =
+      " --set simulation.horizon=30 --set tune.global_evaluations=40 --set tune.local_evaluations=10"
+      " --set tune.rounds=1 --set tune.adversary_evaluations=6 --set tune.adversary.initial_half_width=[0,0,0,0,0]"
+      " --set tune.certificate_samples=60";
+  ASSERT_EQ(run("tune " + study.string() + small + " --out " + (dir / "tune").string() + " -q").code, 0);
+  const auto j = nlohmann::json::parse(read_file(dir / "tune" / "tune.json"));
+  const auto& c = j["certificate"];
+  ASSERT_TRUE(c.contains("bound")) << c.dump();
+  EXPECT_EQ(c["samples"].get<long>(), 60);
+  const long k = c["violations"].get<long>();
+  const double bound = c["bound"].get<double>();
+  double cdf = 0.0;
+  for (long i = 0; i <= k && k < 60; ++i)
+    cdf += std::exp(std::lgamma(61.0) - std::lgamma(i + 1.0) - std::lgamma(61.0 - i) + i * std::log(bound) +
+                    (60 - i) * std::log1p(-bound));
+  if (k < 60) EXPECT_NEAR(cdf, 1.0 - c["confidence"].get<double>(), 1e-9);
+  const Result mc = run("montecarlo " + study.string() + small + " --gains-from " + (dir / "tune" / "tuned.toml").string() +
+                        " --samples 60 --seed " + std::to_string(c["seed"].get<std::uint64_t>()) + " -q --out " +
+                        (dir / "mc").string());
+  ASSERT_EQ(mc.code, 0) << mc.err;
+  std::stringstream rows(read_file(dir / "mc" / "samples.csv"));
+  std::string line;
+  std::getline(rows, line);
+  std::vector<std::string> header;
+  for (std::stringstream h(line); std::getline(h, line, ',');) header.push_back(line);
+  const auto col = static_cast<std::size_t>(std::find(header.begin(), header.end(), "settling_time") - header.begin());
+  const double t_star = c["claimed_settling_time"].is_number() ? c["claimed_settling_time"].get<double>() : INFINITY;
+  long recount = 0, n = 0;
+  for (std::string row; std::getline(rows, row); ++n) {
+    std::vector<std::string> cells;
+    for (std::stringstream r(row); std::getline(r, line, ',');) cells.push_back(line);
+    cells.resize(header.size());
+    if (cells[col].empty() || std::stod(cells[col]) > t_star) ++recount;
+  }
+  EXPECT_EQ(n, 60);
+  EXPECT_EQ(recount, k);
+  EXPECT_TRUE(std::isfinite(t_star)) << "a claim to certify";
+  EXPECT_GT(k, 0) << "the class's jitter breaks the claim somewhere";
+  EXPECT_LT(k, 60);
+  // A study without [montecarlo] says why it has no certificate.
+  ASSERT_EQ(run("tune " + std::string(CHAINTUNE_SOURCE_DIR) + "/studies/tuning/study.toml" + small + " --out " +
+                (dir / "plain").string() + " -q")
+                .code,
+            0);
+  const auto p = nlohmann::json::parse(read_file(dir / "plain" / "tune.json"));
+  EXPECT_NE(p["certificate"]["none"].get<std::string>().find("[montecarlo]"), std::string::npos);
+  fs::remove_all(dir);
 }
 
 TEST(Cli, TuneRefusesAnInfiniteTorqueLimitAndAStudyWithoutTune) {

@@ -2,6 +2,7 @@
 // coverage on a known distribution.
 
 #include "chaintune/montecarlo/statistics.h"
+#include "chaintune/core/error.h"
 
 #include <gtest/gtest.h>
 
@@ -26,6 +27,31 @@ TEST(ClopperPearson, MatchesTabulatedIntervals) {
   // 0 of 10000: the "rule of three" 3/n is the one-sided 95% bound; the two-sided 97.5% is
   // -ln(0.025)/n = 3.69/n.
   EXPECT_NEAR(clopper_pearson(0, 10000).hi, -std::log(0.025) / 10000.0, 2e-6);
+}
+
+TEST(ClopperPearson, TheOneSidedUpperBoundIsItsClosedFormAndSolvesItsEquation) {
+  // k = 0: P(no failure in n) = (1 - p)^n = 1 - confidence, so p = 1 - (1 - confidence)^(1/n)
+  // (the "rule of three": about 3/n at 95%).
+  for (const long n : {10L, 100L, 2000L})
+    for (const double c : {0.9, 0.95, 0.99})
+      EXPECT_NEAR(clopper_pearson_upper(0, n, c), 1.0 - std::pow(1.0 - c, 1.0 / static_cast<double>(n)), 1e-12)
+          << n << " " << c;
+  EXPECT_NEAR(clopper_pearson_upper(0, 2000, 0.95), 3.0 / 2000.0, 1e-4);
+  // Any k: the bound p solves P(Binomial(n, p) <= k) = 1 - confidence, summed here term by term.
+  for (const long k : {1L, 5L, 19L}) {
+    const long n = 200;
+    const double p = clopper_pearson_upper(k, n, 0.95);
+    double cdf = 0.0;
+    for (long i = 0; i <= k; ++i)
+      cdf += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) - std::lgamma(n - i + 1.0) +
+                      static_cast<double>(i) * std::log(p) + static_cast<double>(n - i) * std::log1p(-p));
+    EXPECT_NEAR(cdf, 0.05, 1e-9) << k;
+    EXPECT_GT(p, static_cast<double>(k) / n);
+    // One-sided at 95% is the two-sided 90% interval's upper end.
+    EXPECT_NEAR(p, clopper_pearson(k, n, 0.90).hi, 1e-12);
+  }
+  EXPECT_EQ(clopper_pearson_upper(7, 7, 0.95), 1.0);
+  EXPECT_THROW((void)clopper_pearson_upper(3, 2, 0.95), InputError);
 }
 
 TEST(Quantile, MedianOfOneHundredUsesTheTabulatedRanks) {

@@ -452,6 +452,9 @@ tune::Options read_tune(TableReader r, const sim::Study& s) {
   o.adversary_switches = static_cast<int>(r.integer("adversary_switches", o.adversary_switches, 1, 64));
   o.adversary_components =
       static_cast<int>(r.integer("adversary_components", o.adversary_components, 1, 16));
+  o.certificate_samples = r.integer("certificate_samples", o.certificate_samples, 0, 100000000);
+  o.certificate_confidence =
+      r.number("certificate_confidence", o.certificate_confidence, Range{0.0, 1.0, true, true});
   o.seed = static_cast<unsigned long>(r.integer("seed", static_cast<long>(o.seed), 0, std::numeric_limits<long>::max()));
   r.finish();
   o.validate();

@@ -176,6 +176,8 @@ toml::table tune_table(const tune::Options& o) {
                 {"adversary_tolerance", o.adversary_tolerance},
                 {"adversary_switches", o.adversary_switches},
                 {"adversary_components", o.adversary_components},
+                {"certificate_samples", static_cast<std::int64_t>(o.certificate_samples)},
+                {"certificate_confidence", o.certificate_confidence},
                 {"seed", static_cast<std::int64_t>(o.seed)}};
   t.insert("free", std::move(free));
   t.insert("adversary", toml::table{{"bound", to_array(o.adversary.bound)},

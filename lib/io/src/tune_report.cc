@@ -219,6 +219,19 @@ std::string worst_runs_csv(const tune::TuneResult& r, const sim::Study& study, c
   return out;
 }
 
+std::string certificate_text(const json& c) {
+  if (c.is_null()) return "";
+  if (c.contains("none")) return "  certificate: none (" + c["none"].get<std::string>() + ")\n";
+  char b[400];
+  const std::string claimed =
+      c["claimed_settling_time"].is_number() ? format_number(c["claimed_settling_time"].get<double>()) + " s" : "none (not settled)";
+  std::snprintf(b, sizeof b,
+                "  certificate: P(settling > %s) <= %.4g at %g%% confidence: %ld of %ld fresh samples of %s violate it\n",
+                claimed.c_str(), c["bound"].get<double>(), 100.0 * c["confidence"].get<double>(),
+                c["violations"].get<long>(), c["samples"].get<long>(), c["class"].get<std::string>().c_str());
+  return b;
+}
+
 std::string tune_text(const tune::TuneResult& r) {
   auto t = [](const nlohmann::json& x) {
     if (x.is_null()) return std::string("not settled");

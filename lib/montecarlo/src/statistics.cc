@@ -77,4 +77,14 @@ Proportion clopper_pearson(long k, long n, double confidence) {
   return p;
 }
 
+double clopper_pearson_upper(long k, long n, double confidence) {
+  if (n < 1 || k < 0 || k > n)
+    throw InputError({"", 0, "proportion"}, "0 <= k <= n, n >= 1", std::to_string(k) + " of " + std::to_string(n));
+  if (!(confidence > 0.0 && confidence < 1.0))
+    throw InputError({"", 0, "confidence"}, "a number in (0, 1)", format_number(confidence));
+  if (k == n) return 1.0;
+  const double dk = static_cast<double>(k), dn = static_cast<double>(n);
+  return boost::math::ibeta_inv(dk + 1.0, dn - dk, confidence);
+}
+
 }  // namespace chaintune::montecarlo

@@ -56,6 +56,10 @@ void Options::validate() const {
   require(adversary_components >= 1 && adversary_components <= 16, "tune.adversary_components",
           "an integer in [1, 16]", std::to_string(adversary_components));
   require(threads_in_range(threads), "--threads", kThreadsExpected, std::to_string(threads));
+  require(certificate_samples >= 0 && certificate_samples <= 100000000, "tune.certificate_samples",
+          "an integer in [0, 1e8]", std::to_string(certificate_samples));
+  require(certificate_confidence > 0.0 && certificate_confidence < 1.0, "tune.certificate_confidence",
+          "a number in (0, 1)", format_number(certificate_confidence));
   require(max_time >= 0.0, "--max-time", "a number of seconds >= 0 (0 = no limit)", format_number(max_time));
 }
 

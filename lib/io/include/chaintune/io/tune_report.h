@@ -36,5 +36,7 @@ namespace chaintune::io {
                                          const tune::Options& options, std::size_t j);
 
 [[nodiscard]] std::string tune_text(const tune::TuneResult& r);
+// One line on tune.json's certificate: its bound, or why there is none.
+[[nodiscard]] std::string certificate_text(const nlohmann::json& certificate);
 
 }  // namespace chaintune::io

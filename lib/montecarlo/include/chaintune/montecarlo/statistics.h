@@ -29,5 +29,8 @@ struct Proportion {
   double estimate = 0.0, lo = 0.0, hi = 0.0;  // Clopper-Pearson at the given confidence
 };
 [[nodiscard]] Proportion clopper_pearson(long k, long n, double confidence = 0.95);
+// The one-sided Clopper-Pearson upper bound: the p with P(Binomial(n, p) <= k) = 1 - confidence
+// (1 for k = n), so that P(true p <= bound) >= confidence. For k = 0 it is 1 - (1 - confidence)^(1/n).
+[[nodiscard]] double clopper_pearson_upper(long k, long n, double confidence = 0.95);
 
 }  // namespace chaintune::montecarlo

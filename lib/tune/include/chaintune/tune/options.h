@@ -62,6 +62,13 @@ struct Options {
   int adversary_switches = 4;       // free switching times per channel (slope-limited family)
   int adversary_components = 2;     // sinusoids per channel (multisine family)
 
+  // The certificate on fresh samples (docs/tuning.md): after the search, this many samples of
+  // the study's [montecarlo] class, from a stream of their own, run with the tuned gains; the
+  // violations of the claimed settling time give a one-sided Clopper-Pearson bound at
+  // certificate_confidence. 0 (or a study without [montecarlo]) = no certificate.
+  long certificate_samples = 2000;       // >= 0
+  double certificate_confidence = 0.95;  // in (0, 1)
+
   unsigned long seed = 1;  // NLopt's random algorithms and nothing else
   int threads = 0;         // 0 = every core; results do not depend on it
   double max_time = 0.0;   // s of wall time; 0 = no limit
