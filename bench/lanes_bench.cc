@@ -31,17 +31,11 @@ std::vector<chaintune::sim::Study> paper_runs(chaintune::sim::Engine engine) {
   return runs;
 }
 
-// The same sixteen runs on the scalar path and in the lanes on one target, one thread, taken in
-// turn in every iteration so that a shared machine's drift hits both alike. Counters: the
-// milliseconds per run of each, and the speed-up (their ratio).
-void BM_Lanes(benchmark::State& state, const std::string& target) {
-  if (!chaintune::sim::restrict_lanes_target(target)) {
-    state.SkipWithError(("no target " + target).c_str());
-    return;
-  }
-  state.SetLabel(chaintune::sim::lanes_label());
-  const auto scalar = paper_runs(chaintune::sim::Engine::kScalar);
-  const auto lanes = paper_runs(chaintune::sim::Engine::kLanes);
+// Both batches, one thread, in turn in every iteration so that a shared machine's drift hits
+// both alike; the iteration time is the lanes'. Counters: milliseconds per run of each, and the
+// speed-up (their ratio).
+void time_engines_in_turn(benchmark::State& state, const std::vector<chaintune::sim::Study>& scalar,
+                          const std::vector<chaintune::sim::Study>& lanes) {
   chaintune::sim::BatchOptions one;
   one.threads = 1;
   using Clock = std::chrono::steady_clock;
@@ -56,10 +50,22 @@ void BM_Lanes(benchmark::State& state, const std::string& target) {
     lanes_s += std::chrono::duration<double>(t2 - t1).count();
     state.SetIterationTime(std::chrono::duration<double>(t2 - t1).count());
   }
-  const double runs = static_cast<double>(state.iterations()) * kRuns;
+  const double runs = static_cast<double>(state.iterations()) * static_cast<double>(scalar.size());
   state.counters["scalar_ms"] = 1e3 * scalar_s / runs;
   state.counters["lanes_ms"] = 1e3 * lanes_s / runs;
   state.counters["speedup"] = scalar_s / lanes_s;
+}
+
+// The same sixteen runs on the scalar path and in the lanes on one target, one thread, taken in
+// turn in every iteration so that a shared machine's drift hits both alike. Counters: the
+// milliseconds per run of each, and the speed-up (their ratio).
+void BM_Lanes(benchmark::State& state, const std::string& target) {
+  if (!chaintune::sim::restrict_lanes_target(target)) {
+    state.SkipWithError(("no target " + target).c_str());
+    return;
+  }
+  state.SetLabel(chaintune::sim::lanes_label());
+  time_engines_in_turn(state, paper_runs(chaintune::sim::Engine::kScalar), paper_runs(chaintune::sim::Engine::kLanes));
   chaintune::sim::restrict_lanes_target("");
 }
 
@@ -81,26 +87,8 @@ std::vector<chaintune::sim::Study> robustness_samples(std::size_t n, chaintune::
 // 48 robustness samples on the scalar path and in the lanes, one thread, in turn in every
 // iteration (both engines in the same run): milliseconds per sample and the speed-up.
 void BM_RobustnessSamples(benchmark::State& state) {
-  const auto scalar = robustness_samples(48, chaintune::sim::Engine::kScalar);
-  const auto lanes = robustness_samples(48, chaintune::sim::Engine::kLanes);
-  chaintune::sim::BatchOptions one;
-  one.threads = 1;
-  using Clock = std::chrono::steady_clock;
-  double scalar_s = 0.0, lanes_s = 0.0;
-  for (auto _ : state) {
-    const auto t0 = Clock::now();
-    benchmark::DoNotOptimize(chaintune::sim::simulate_batch(scalar, one));
-    const auto t1 = Clock::now();
-    benchmark::DoNotOptimize(chaintune::sim::simulate_batch(lanes, one));
-    const auto t2 = Clock::now();
-    scalar_s += std::chrono::duration<double>(t1 - t0).count();
-    lanes_s += std::chrono::duration<double>(t2 - t1).count();
-    state.SetIterationTime(std::chrono::duration<double>(t2 - t1).count());
-  }
-  const double runs = static_cast<double>(state.iterations()) * static_cast<double>(scalar.size());
-  state.counters["scalar_ms"] = 1e3 * scalar_s / runs;
-  state.counters["lanes_ms"] = 1e3 * lanes_s / runs;
-  state.counters["speedup"] = scalar_s / lanes_s;
+  time_engines_in_turn(state, robustness_samples(48, chaintune::sim::Engine::kScalar),
+                       robustness_samples(48, chaintune::sim::Engine::kLanes));
   state.SetLabel(chaintune::sim::lanes_label());
 }
 BENCHMARK(BM_RobustnessSamples)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
