@@ -296,6 +296,10 @@ struct ContinuousLoop {
   }
 };
 
+// The continuous-time mode does not run kernel::sampled_loop: there is no sample to hold, the law
+// runs inside the right-hand side at every RK4 stage, and its filter states are integrated with
+// the plant's (an augmented state), so neither the instants, the measurement nor the plant step
+// of the sampled loop exist here. It shares the metrics accumulator (kernel::metrics_add_sample).
 RunSummary run_continuous(const Study& s, const control::Controller& prototype,
                           const RunControl& control) {
   TrajectoryLog* log = control.log;
