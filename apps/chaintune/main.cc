@@ -44,6 +44,16 @@ int do_main(int argc, char** argv) {
   app.require_subcommand(1);
   // Bounded before oneTBB sees it (chaintune/core/threads.h).
   const CLI::Range threads_check(0, kMaxThreads);
+  // A seed as a study file takes it: an integer in [0, 2^63 - 1] (CLI11 would wrap -1 into an
+  // unsigned 2^64 - 1).
+  const CLI::Validator seed_check(
+      [](std::string& text) -> std::string {
+        if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos || text.size() > 19 ||
+            (text.size() == 19 && text > "9223372036854775807"))
+          return "expected an integer in [0, 9223372036854775807], got " + text;
+        return "";
+      },
+      "SEED");
 
   CommonOptions sim_opts;
   auto* sim = app.add_subcommand(
@@ -70,7 +80,8 @@ int do_main(int argc, char** argv) {
       "tune", "min-max gain search under the worst bounded disturbance within the actuator limit: "
               "tune.json, tuned.toml, history.csv, worst/, figures");
   (void)add_common_options(*tun, tune_opts.common, true);
-  tun->add_option("--seed", tune_opts.seed, "seed of the random search algorithms (default: tune.seed)");
+  tun->add_option("--seed", tune_opts.seed, "seed of the random search algorithms (default: tune.seed)")
+      ->check(seed_check);
   tun->add_option("--threads", tune_opts.threads, "worker threads, 0 = every core (results do not depend on it)")
       ->check(threads_check);
   tun->add_option("--max-time", tune_opts.max_time, "wall-time limit in seconds (the best point so far is kept)")
@@ -88,7 +99,8 @@ int do_main(int argc, char** argv) {
       ->check(CLI::Range(1L, 100000000L));
   mc->add_option("--threads", mc_opts.threads, "worker threads, 0 = every core (results do not depend on it)")
       ->check(threads_check);
-  mc->add_option("--seed", mc_opts.seed, "seed of the sample streams (default: montecarlo.seed)");
+  mc->add_option("--seed", mc_opts.seed, "seed of the sample streams (default: montecarlo.seed)")
+      ->check(seed_check);
   mc->add_flag("--resume", mc_opts.resume, "continue an interrupted run in --out");
   mc->callback([&] {
     mc_opts.common.out_given = true;

@@ -515,6 +515,13 @@ TEST(Cli, BadMonteCarloSectionsExitTwoNamingTheKey) {
   r = attempt("[montecarlo.vary]\n\"initial.e9\" = { dist = \"uniform\", lo = 1, hi = 2 }\n");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("unknown key 'e9'"), std::string::npos) << r.err;
+  // One quantity under two spellings of its index: refused, naming both.
+  r = attempt("[montecarlo.vary]\n\"target.omega[1]\" = { dist = \"uniform\", lo = 0.1, hi = 0.2 }\n"
+              "\"target.omega[01]\" = { dist = \"uniform\", lo = 0.1, hi = 0.2 }\n"
+              "[target]\ntype = \"sinusoid\"\n");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("each quantity varied once"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("target.omega[01]"), std::string::npos) << r.err;
   r = attempt("[montecarlo.vary]\n\"disturbance.d1.value\" = { dist = \"uniform\", lo = 1, hi = 2 }\n"
               "[disturbance.d1]\ntype = \"constant\"\nvalue = 0.5\n");
   EXPECT_EQ(r.code, 2);  // draws beyond the stated bound 0.5 of the study's own d1

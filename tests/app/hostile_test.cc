@@ -69,7 +69,7 @@ TEST(Hostile, NoUserStringRunsACommandAndTheFiguresAreStillDrawn) {
   fs::remove_all(dir);
 }
 
-TEST(Hostile, AThreadCountOneTbbCannotTakeIsRefusedBeforeAnythingIsWritten) {
+TEST(Hostile, AThreadCountOneTbbCannotTakeAndASeedOutOfRangeAreRefusedBeforeAnythingIsWritten) {
   const fs::path dir = temp_dir("threads");
   const std::vector<std::string> commands = {
       "montecarlo " + kStudies + "robustness/study.toml --samples 4",
@@ -85,6 +85,16 @@ TEST(Hostile, AThreadCountOneTbbCannotTakeIsRefusedBeforeAnythingIsWritten) {
       EXPECT_NE(r.err.find("--threads"), std::string::npos) << r.err;
       EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
       EXPECT_FALSE(fs::exists(out)) << c;
+    }
+  }
+  // A seed is what a study file takes, not a wrapped -1.
+  for (const std::string& c : {"montecarlo " + kStudies + "robustness/study.toml --samples 4",
+                               "tune " + kStudies + "tuning/study.toml"}) {
+    for (const std::string seed : {"-1", "1e3", "9223372036854775808"}) {
+      const Result r = run(c + " --out " + (dir / "seed").string() + " --seed " + seed + " -q");
+      EXPECT_EQ(r.code, 2) << c << " --seed " << seed << ": " << r.err;
+      EXPECT_NE(r.err.find("--seed"), std::string::npos) << r.err;
+      EXPECT_FALSE(fs::exists(dir / "seed"));
     }
   }
   // The library bounds it too, for a program that builds its options in code.

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "chaintune/core/error.h"
@@ -40,6 +41,48 @@ TEST(Draws, HonourTheirDistributions) {
   }
   EXPECT_NEAR(log_mean, 0.0, 0.05);  // log-uniform: log10 uniform on [-1, 1], sd of mean 0.009
   for (int n : seen) EXPECT_NEAR(n, 4000 / 3, 150);  // sd of each count ~ 30
+}
+
+TEST(Draws, ATruncatedNormalFarInItsTailIsSampledCorrectly) {
+  // E[Z | alpha < Z < beta] = (phi(alpha) - phi(beta)) / (Phi(beta) - Phi(alpha)), with the
+  // densities and tails in the log domain where they underflow: intervals wholly in the upper or
+  // the lower tail, near and far (mean 0, std 0.01, [0.1, 0.2] is 10 to 20 standard deviations).
+  const auto log_phi = [](double x) { return -0.5 * x * x - 0.5 * std::log(2.0 * M_PI); };
+  // log P(Z > x); past 30 the asymptotic series of Mills' ratio (erfc underflows at 38).
+  const auto log_tail = [&log_phi](double x) {
+    if (x < 30.0) return std::log(0.5 * std::erfc(x / std::sqrt(2.0)));
+    const double r = 1.0 / (x * x);
+    return log_phi(x) - std::log(x) + std::log1p(-r + 3.0 * r * r - 15.0 * r * r * r);
+  };
+  struct Case {
+    double mean, std, lo, hi;
+  };
+  for (const Case c : {Case{0.0, 0.01, 0.1, 0.2}, Case{0.0, 1.0, 1.0, 3.0}, Case{0.0, 1.0, -4.0, -2.5},
+                       Case{5.0, 2.0, 5.0 + 2.0 * 12.0, 5.0 + 2.0 * 12.5}, Case{0.0, 1.0, -50.0, -40.0}}) {
+    const Distribution tn = Distribution::truncated_normal(c.mean, c.std, c.lo, c.hi);
+    const Options o = options_with({{"x", tn}});
+    const double alpha = (c.lo - c.mean) / c.std, beta = (c.hi - c.mean) / c.std;
+    // Mirror a lower-tail interval into the upper tail: E[Z] = -E[-Z].
+    const bool lower = beta <= 0.0;
+    const double a = lower ? -beta : alpha, b = lower ? -alpha : beta;
+    const double ratio = std::exp(log_phi(a) - log_tail(a)) *
+                         (1.0 - std::exp(log_phi(b) - log_phi(a))) /
+                         (1.0 - std::exp(log_tail(b) - log_tail(a)));
+    const double expected = c.mean + c.std * (lower ? -ratio : ratio);
+    double mean = 0.0;
+    const int n = 4000;
+    for (long i = 0; i < n; ++i) {
+      const double x = draws(o, i)[0];
+      ASSERT_TRUE(std::isfinite(x));
+      ASSERT_GE(x, c.lo);
+      ASSERT_LE(x, c.hi);
+      mean += x / n;
+    }
+    // The conditional sd is below std / a in the tail a > 1 (the mean sits about std / a inside
+    // lo, so a draw clamped to lo would miss by far more): 5 standard errors.
+    EXPECT_NEAR(mean, expected, 5.0 * c.std / (std::max(1.0, a) * std::sqrt(static_cast<double>(n))))
+        << c.lo << " " << c.hi;
+  }
 }
 
 TEST(Draws, ASampleDependsOnlyOnSeedAndIndex) {

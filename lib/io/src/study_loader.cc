@@ -491,12 +491,25 @@ montecarlo::Distribution read_distribution(TableReader r) {
   return d;
 }
 
-// [montecarlo.vary]: study key paths (quoted, "initial.e1", or nested) to distributions.
+// A varied key in one spelling: "target.omega[01]" and "target.omega[1]" vary one quantity.
+std::string canonical_key(const std::string& path) {
+  const auto open = path.find('[');
+  if (open == std::string::npos || path.back() != ']') return path;
+  const std::string digits = path.substr(open + 1, path.size() - open - 2);
+  if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 9) return path;
+  return path.substr(0, open) + "[" + std::to_string(std::stoul(digits)) + "]";
+}
+
+// [montecarlo.vary]: study key paths (quoted, "initial.e1", or nested) to distributions. A
+// quantity varied under two spellings is refused (only one of them would apply).
 void read_vary(TableReader& r, const std::string& prefix, std::vector<montecarlo::Varied>& out) {
   for (const std::string& key : r.keys()) {
     const std::string path = prefix.empty() ? key : prefix + "." + key;
     TableReader sub = r.table(key);
     if (sub.has("dist")) {
+      for (const montecarlo::Varied& v : out)
+        if (canonical_key(v.key) == canonical_key(path))
+          throw InputError(r.where(key), "each quantity varied once ('" + v.key + "' varies it too)", "'" + path + "'");
       out.push_back({path, read_distribution(sub)});
     } else {
       read_vary(sub, path, out);

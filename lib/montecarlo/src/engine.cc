@@ -48,9 +48,30 @@ double Distribution::draw(double u1, double /*u2*/) const {
     case Kind::kLogUniform: return std::exp(std::log(a) + (std::log(b) - std::log(a)) * u1);
     case Kind::kNormal: return a + b * probit(u1);
     case Kind::kTruncatedNormal: {
-      // Inverse cdf on the truncated support: exact, one uniform, no rejection.
-      const double fa = phi((lo - a) / b), fb = phi((hi - a) / b);
-      const double x = a + b * probit(fa + (fb - fa) * u1);
+      const double alpha = (lo - a) / b, beta = (hi - a) / b;
+      if (alpha < 0.0 && beta > 0.0) {
+        // Inverse cdf on the truncated support: exact, one uniform, no rejection.
+        const double fa = phi(alpha), fb = phi(beta);
+        const double x = a + b * probit(fa + (fb - fa) * u1);
+        return std::clamp(x, lo, hi);
+      }
+      // Wholly in one tail: mirrored into the lower tail, where the cdf and its inverse keep
+      // their precision (erfc, erfc_inv; 1 - Phi(10) is not representable beside 1).
+      const bool upper = alpha >= 0.0;
+      const double l = upper ? -beta : alpha, h = upper ? -alpha : beta;  // l < h <= 0
+      double z;
+      if (h > -30.0) {
+        const double fl = phi(l), fh = phi(h);
+        const double u = fl + (fh - fl) * u1;
+        z = -std::sqrt(2.0) * boost::math::erfc_inv(2.0 * u);
+      } else {
+        // Beyond 30 standard deviations the cdf underflows: the tail's own form,
+        // P(|Z| > t | |Z| > |h|) = exp(-(t^2 - h^2) / 2) (Mills' ratio; relative error below
+        // 1/h^2 = 0.1% there), inverted on [|h|, |l|].
+        const double span = 1.0 - std::exp(-(l * l - h * h) / 2.0);
+        z = -std::sqrt(h * h - 2.0 * std::log1p(-u1 * span));
+      }
+      const double x = a + b * (upper ? -z : z);
       return std::clamp(x, lo, hi);
     }
     case Kind::kChoice: {
