@@ -77,7 +77,7 @@ TEST(Hostile, AThreadCountOneTbbCannotTakeAndASeedOutOfRangeAreRefusedBeforeAnyt
       "sweep " + kStudies + "sampling/sweep.toml",
       "pipeline " + kStudies + "flagship/pipeline.toml",
   };
-  for (const std::string& threads : {"100000", "4097", "-1"}) {
+  for (const char* threads : {"100000", "4097", "-1"}) {
     for (const auto& c : commands) {
       const fs::path out = dir / "out";
       const Result r = run(c + " --out " + out.string() + " --threads " + threads + " -q");
