@@ -149,17 +149,18 @@ int montecarlo_on(const MpiWorld& world, const MonteCarloOptions& o) {
             throw std::runtime_error((partial / "samples.csv").string() + ": write failed");
         },
         cb);
-  } catch (const InputError&) {
-    if (rows == nullptr) throw;
+  } catch (const InputError& e) {
     // Bad input found by a later sample (a draw the loader or the stated bounds refuse): leave
-    // nothing behind, as for any bad input.
-    std::fclose(rows);
-    std::error_code ec;
-    if (!o.resume) {
-      fs::remove_all(partial, ec);
-      if (created_dir) fs::remove(dir, ec);
+    // nothing behind, as for any bad input, and name the study file.
+    if (rows != nullptr) {
+      std::fclose(rows);
+      std::error_code ec;
+      if (!o.resume) {
+        fs::remove_all(partial, ec);
+        if (created_dir) fs::remove(dir, ec);
+      }
     }
-    throw;
+    throw e.located(o.common.study);
   } catch (...) {
     if (rows != nullptr) std::fclose(rows);
     throw;

@@ -115,7 +115,14 @@ int run_tune(const TuneOptions& o) {
                   p.best_feasible ? "" : " (infeasible)", p.w_size);
     line.update(what, options.max_time > 0.0 ? std::min(1.0, p.elapsed / options.max_time) : 0.0);
   };
-  const tune::TuneResult r = tune::tune(file.study, options, callbacks);
+  // A scenario the tuner builds in code and the simulator refuses names the study file.
+  const tune::TuneResult r = [&] {
+    try {
+      return tune::tune(file.study, options, callbacks);
+    } catch (const InputError& e) {
+      throw e.located(o.common.study);
+    }
+  }();
   line.done();
 
   io::OutputSet out(o.common.out);

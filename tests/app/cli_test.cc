@@ -526,6 +526,8 @@ TEST(Cli, BadMonteCarloSectionsExitTwoNamingTheKey) {
               "[disturbance.d1]\ntype = \"constant\"\nvalue = 0.5\n");
   EXPECT_EQ(r.code, 2);  // draws beyond the stated bound 0.5 of the study's own d1
   EXPECT_NE(r.err.find("montecarlo.disturbance_bound"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("<study>"), std::string::npos) << "the file, not a placeholder: " << r.err;
+  EXPECT_NE(r.err.find((dir / "s.toml").string() + ": montecarlo.disturbance_bound"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out" / "summary.json"));
   fs::remove_all(dir);
 }

@@ -260,7 +260,9 @@ TEST(Lanes, VectorMathsAgreeWithTheScalarPathWithinTheLoopsSensitivity) {
     ++sensitive;
     EXPECT_LE(d, 10.0 * departure(ulp[i], scalar[i])) << "beyond the bounds (" << d << ") and far beyond 1 ulp's";
   }
-  EXPECT_LE(sensitive, 6) << "of " << studies.size() << " random studies";
+  // How many may be that sensitive: results/lanes/accuracy.csv measured 14 of 401 such studies
+  // (3.5%), so 120 expect 4.2 with a binomial sd of 2.0; at most that mean plus 3 sd.
+  EXPECT_LE(sensitive, 10) << "of " << studies.size() << " random studies";
 }
 
 TEST(Lanes, LanesThatEndEarlyDoNotDisturbTheOthers) {

@@ -44,7 +44,17 @@ std::string escape_control(std::string_view text) {
 InputError::InputError(SourceLocation where, const std::string& expected, const std::string& got)
     : std::runtime_error(
           escape_control(format_location(where) + "expected " + expected + ", got " + got)),
-      where_(std::move(where)) {}
+      where_(std::move(where)),
+      expected_(expected),
+      got_(got),
+      structured_(true) {}
+
+InputError InputError::located(const std::string& file) const {
+  if (!structured_ || !(where_.file.empty() || where_.file == "<study>")) return *this;
+  SourceLocation w = where_;
+  w.file = file;
+  return InputError(w, expected_, got_);
+}
 
 InputError::InputError(const std::string& message) : std::runtime_error(escape_control(message)) {}
 

@@ -25,9 +25,14 @@ class InputError : public std::runtime_error {
   explicit InputError(const std::string& message);
 
   [[nodiscard]] const SourceLocation& where() const { return where_; }
+  // The same error placed in `file` when it names none (a value built in code, such as a Monte
+  // Carlo sample or a tuner's scenario, checked by a library that does not know the file).
+  [[nodiscard]] InputError located(const std::string& file) const;
 
  private:
   SourceLocation where_;
+  std::string expected_, got_;
+  bool structured_ = false;
 };
 
 // Control characters (newline, escape, ...) written as JSON writes them (\n, \u001b), so that
