@@ -21,6 +21,22 @@ void BM_TuneDefaultStudy(benchmark::State& state) {
     state.counters["worst_case_s"] = r.best_eval.worst_cost;
   }
 }
+// The robust tuning study (studies/robust_tuning) end to end in the library, its sampled
+// scenarios drawn as the command draws them: the aim is within 10 minutes on 2 cores.
+void BM_TuneRobustStudy(benchmark::State& state) {
+  const auto base = chaintune::io::StudyTemplate::load(std::string(CHAINTUNE_SOURCE_DIR) + "/studies/robust_tuning/study.toml");
+  const chaintune::io::StudyFile& f = base.nominal();
+  chaintune::tune::Options o = *f.tune;
+  o.threads = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    const auto sampled = chaintune::io::sampled_studies(base, o);
+    const auto r = chaintune::tune::tune(f.study, o, {}, sampled);
+    state.counters["evaluations"] = r.evaluations;
+    state.counters["value_s"] = r.best_eval.value;
+  }
+}
+BENCHMARK(BM_TuneRobustStudy)->Arg(2)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+
 BENCHMARK(BM_TuneDefaultStudy)->Args({1, 1})->Args({2, 1})->Args({2, 0})->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 }  // namespace

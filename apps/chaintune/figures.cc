@@ -115,13 +115,14 @@ std::string draw_tune_figures(io::OutputSet& out, const std::string& history, co
       "set datafile separator ','\n"
       "set terminal pngcairo size 1000,600 font ',10'\n"
       "set grid\nset key inside top right opaque box\n";
-  // Convergence: every candidate's worst cost (search phase) and the incumbent's.
+  // Convergence: every candidate's value (its worst cost over W, or the sampled statistic when
+  // larger: column 11, empty without sampled scenarios) and the incumbent's.
   gp += "set output " + gp_string(out.staging_path("convergence.png")) + "\n";
-  gp += "set title 'Search: worst-case cost over W per evaluation (s; above the horizon = not settled)'\n"
-        "set xlabel 'evaluation'\nset ylabel 'worst-case cost (s)'\nset logscale y\n"
+  gp += "set title 'Search: the value of each candidate (s; worst cost over W, or the sampled statistic if larger)'\n"
+        "set xlabel 'evaluation'\nset ylabel 'value (s)'\nset logscale y\n"
         "plot " + gp_string(history) +
-        " using 1:(strcol(3) eq 'search' && $6 == 1 ? $5 : 1/0) every ::1 with points pt 7 ps 0.5 lc 'gray40' title 'candidate (feasible)', "
-        "'' using 1:(strcol(3) eq 'search' && $6 == 0 ? $5 : 1/0) every ::1 with points pt 2 ps 0.5 lc 'red' title 'candidate (violates a constraint)', "
+        " using 1:(strcol(3) eq 'search' && $6 == 1 ? (valid(11) && $11 > $5 ? $11 : $5) : 1/0) every ::1 with points pt 7 ps 0.5 lc 'gray40' title 'candidate (feasible)', "
+        "'' using 1:(strcol(3) eq 'search' && $6 == 0 ? (valid(11) && $11 > $5 ? $11 : $5) : 1/0) every ::1 with points pt 2 ps 0.5 lc 'red' title 'candidate (violates a constraint)', "
         "'' using 1:(strcol(3) ne 'search' && strcol(3) ne 'start' ? $5 : 1/0) every ::1 with points pt 9 ps 0.5 lc 'orange' title 'adversary scenario', "
         "'' using 1:(strcol(3) eq 'search' || strcol(3) eq 'start' ? $8 : 1/0) every ::1 with steps lw 2 lc 'blue' title 'best (feasible first)'\n"
         "unset logscale y\n";
@@ -133,7 +134,7 @@ std::string draw_tune_figures(io::OutputSet& out, const std::string& history, co
   // Errors of both designs on it.
   gp += "set output " + gp_string(out.staging_path("worst_errors.png")) + "\n";
   gp += "set terminal pngcairo size 1000,700 font ',10'\nset multiplot layout 2,1\nset logscale y\n"
-        "set ylabel '|z|_inf'\nset format y '10^{%L}'\n";
+        "set ylabel '|z|_{∞}'\nset format y '10^{%L}'\n";
   char band[64];
   std::snprintf(band, sizeof band, "%g", tol);
   gp += std::string("set title 'Subsystem 1 on the worst scenario (band ") + band + ")'\n"

@@ -219,9 +219,10 @@ int montecarlo_on(const MpiWorld& world, const MonteCarloOptions& o) {
     std::fprintf(stderr, "wrote %s/{samples.csv,summary.json,report.md,report.html,worst/,figures}\n",
                  escape_control(out.path()).c_str());
   const auto& st = summary["settling_time"]["overall"];
+  // A quantile that falls on an unsettled sample is "not settled", never a number.
   std::printf("%ld samples: overall settling p50 %s, p90 %s, max %s; not settled %ld, diverged %ld\n",
-              options.samples, st["p50"]["value"].dump().c_str(), st["p90"]["value"].dump().c_str(),
-              st["max"].dump().c_str(), summary["failure"]["not_settled"]["count"].get<long>(),
+              options.samples, settling_text(st["p50"]["value"], 3).c_str(), settling_text(st["p90"]["value"], 3).c_str(),
+              settling_text(st["max"], 3).c_str(), summary["failure"]["not_settled"]["count"].get<long>(),
               summary["failure"]["diverged"]["count"].get<long>());
   return 0;
 }

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "chaintune/core/error.h"
@@ -28,7 +29,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-constexpr int kStages = 6;
+
 
 json read_json(const fs::path& p) { return read_results_json(p.string()); }
 std::string seconds(const json& x) { return settling_text(x, 2); }
@@ -60,19 +61,37 @@ std::string verdict_line(const json& v) {
   return failing.empty() ? s : s + " (failing: " + failing + ")";
 }
 
-// The headline tables from the stages' outputs.
+// The certificate of a tune.json in one cell.
+std::string certificate_cell(const json& tune) {
+  const json& c = tune["certificate"];
+  if (!c.is_object() || c.contains("none")) return "none (no class to certify against)";
+  char b[160];
+  std::snprintf(b, sizeof b, "P(settling > %s) <= %.2f%% at %g%% (%ld of %ld fresh samples)",
+                seconds(c["claimed_settling_time"]).c_str(), 100 * c["bound"].get<double>(),
+                100 * c["confidence"].get<double>(), c["violations"].get<long>(), c["samples"].get<long>());
+  return b;
+}
+
+// The headline tables from the stages' outputs: each design (the study's gains, the nominal
+// tuning's, the robust tuning's when the pipeline has that stage) on W, then on Monte Carlo
+// samples that no tuner saw.
 std::vector<io::ReportTable> tables(const fs::path& dir, json& headline) {
   const json tune = read_json(dir / "tune" / "tune.json");
+  const bool robust_stage = fs::exists(dir / "robust_tune" / "tune.json");
+  const json robust = robust_stage ? read_json(dir / "robust_tune" / "tune.json") : json();
   const json v_paper = read_json(dir / "verify" / "verify.json");
   const json v_tuned = read_json(dir / "verify_tuned" / "verify.json");
+  const json v_robust = robust_stage ? read_json(dir / "verify_robust" / "verify.json") : json();
   const json mc_paper = read_json(dir / "montecarlo" / "paper" / "summary.json");
   const json mc_tuned = read_json(dir / "montecarlo" / "tuned" / "summary.json");
+  const json mc_robust = robust_stage ? read_json(dir / "montecarlo" / "robust" / "summary.json") : json();
   std::vector<io::ReportTable> out;
 
   io::ReportTable design;
-  design.caption = "Worst case over the tuner's scenarios W (" + std::to_string(tune["scenarios"].size()) +
+  design.caption = "Worst case over the nominal tuner's scenarios W (" + std::to_string(tune["scenarios"].size()) +
                    " scenarios: the paper's, the corners of the initial box, disturbances at their bounds, and what "
-                   "the adversary found), within |tau_i| <= the study's limit; the lower bound is the minimum-time "
+                   "the adversary found), within |tau_i| <= the study's limit; the robust design is the one tuned on "
+                   "its own W and on sampled scenarios of the robustness class. The lower bound is the minimum-time "
                    "transfer of subsystem 1 with any controller under the same torque budget.";
   design.header = {"design", "verify verdict", "worst-case settling, overall", "subsystem 1", "subsystem 2",
                    "peak |tau1|, |tau2|", "torque variation per s", "Theorem 5 constraints"};
@@ -83,31 +102,46 @@ std::vector<io::ReportTable> tables(const fs::path& dir, json& headline) {
                            w["violations"].empty() ? "hold" : "violated"});
   };
   row("paper's gains", tune["start"], v_paper);
-  row("tuned gains", tune["worst_case"], v_tuned);
+  row("nominal-tuned gains", tune["worst_case"], v_tuned);
+  if (robust_stage) row("robust-tuned gains", robust["worst_case"], v_robust);
   design.rows.push_back({"lower bound (any controller)", "", "", seconds(tune["lower_bound"]["subsystem1"]), "", "", "", ""});
   out.push_back(design);
 
-  io::ReportTable robust;
-  robust.caption = "Monte Carlo on the same " + std::to_string(mc_paper["samples"].get<long>()) +
-                   " samples for both designs (seed " + std::to_string(mc_paper["seed"].get<unsigned long>()) +
-                   "): quantiles with distribution-free 95% intervals, probabilities with Clopper-Pearson 95% intervals.";
-  robust.header = {"design", "settling p50, subsystem 1", "p50, subsystem 2", "p90, subsystem 2", "not settled",
-                   "diverged"};
-  for (const auto& [name, mc] : {std::pair<std::string, const json*>{"paper's gains", &mc_paper}, {"tuned gains", &mc_tuned}}) {
-    const json& st = (*mc)["settling_time"];
-    robust.rows.push_back({name, quantile(st["subsystem1"]["p50"]), quantile(st["subsystem2"]["p50"]),
-                           quantile(st["subsystem2"]["p90"]), percent((*mc)["failure"]["not_settled"]),
-                           percent((*mc)["failure"]["diverged"])});
-  }
-  out.push_back(robust);
+  io::ReportTable mc;
+  mc.caption = "Monte Carlo on the same " + std::to_string(mc_paper["samples"].get<long>()) +
+               " samples of the robustness class for every design (seed " +
+               std::to_string(mc_paper["seed"].get<unsigned long>()) +
+               ", a stream no tuner drew from): overall settling quantiles with distribution-free 95% intervals, "
+               "probabilities with Clopper-Pearson 95% intervals; not settled = not confirmed in the band by the "
+               "dwell rule. The certificate is each tuner's own, on fresh samples of its class.";
+  mc.header = {"design", "settling p50", "p90", "not settled", "diverged", "certificate"};
+  const auto mc_row = [&](const std::string& name, const json& m, const std::string& cert) {
+    const json& st = m["settling_time"]["overall"];
+    mc.rows.push_back({name, quantile(st["p50"]), quantile(st["p90"]), percent(m["failure"]["not_settled"]),
+                       percent(m["failure"]["diverged"]), cert});
+  };
+  mc_row("paper's gains", mc_paper, "");
+  mc_row("nominal-tuned gains", mc_tuned, certificate_cell(tune));
+  if (robust_stage) mc_row("robust-tuned gains", mc_robust, certificate_cell(robust));
+  out.push_back(mc);
 
-  headline = {{"paper", {{"verdict", v_paper["verdict"]}, {"worst_case", tune["start"]["settling_time"]},
-                         {"montecarlo", {{"settling_time", mc_paper["settling_time"]}, {"failure", mc_paper["failure"]}}}}},
-              {"tuned", {{"verdict", v_tuned["verdict"]}, {"gains", tune["best"]}, {"worst_case", tune["worst_case"]["settling_time"]},
-                         {"montecarlo", {{"settling_time", mc_tuned["settling_time"]}, {"failure", mc_tuned["failure"]}}}}},
+  const auto design_json = [](const json& v, const json& gains, const json& w, const json& m) {
+    json d = {{"verdict", v["verdict"]}, {"worst_case", w["settling_time"]},
+              {"montecarlo", {{"settling_time", m["settling_time"]}, {"failure", m["failure"]}}}};
+    if (!gains.is_null()) d["gains"] = gains;
+    return d;
+  };
+  headline = {{"paper", design_json(v_paper, nullptr, tune["start"], mc_paper)},
+              {"tuned", design_json(v_tuned, tune["best"], tune["worst_case"], mc_tuned)},
               {"lower_bound", {{"subsystem1", tune["lower_bound"]["subsystem1"]}}},
               {"tune", {{"evaluations", tune["evaluations"]}, {"termination", tune["termination"]},
-                        {"wall_time_s", tune["wall_time_s"]}}}};
+                        {"wall_time_s", tune["wall_time_s"]}, {"certificate", tune["certificate"]}}}};
+  if (robust_stage) {
+    headline["robust"] = design_json(v_robust, robust["best"], robust["worst_case"], mc_robust);
+    headline["robust"]["sampled"] = robust["worst_case"]["sampled"];
+    headline["robust_tune"] = {{"evaluations", robust["evaluations"]}, {"termination", robust["termination"]},
+                               {"wall_time_s", robust["wall_time_s"]}, {"certificate", robust["certificate"]}};
+  }
   return out;
 }
 
@@ -115,11 +149,11 @@ std::vector<io::ReportTable> tables(const fs::path& dir, json& headline) {
 // pipeline (the caller removes the unfinished folder).
 class Stages {
  public:
-  explicit Stages(bool quiet) : quiet_(quiet) {}
+  Stages(bool quiet, int total) : quiet_(quiet), total_(total) {}
   template <typename F>
   void run(const std::string& what, F&& f) {
     ++n_;
-    if (!quiet_) std::fprintf(stderr, "pipeline: stage %d of %d: %s\n", n_, kStages, what.c_str());
+    if (!quiet_) std::fprintf(stderr, "pipeline: stage %d of %d: %s\n", n_, total_, what.c_str());
     const auto start = std::chrono::steady_clock::now();
     const int code = f();
     if (code == kExitInterrupted || InterruptGuard::interrupted()) throw Interrupted();
@@ -133,6 +167,7 @@ class Stages {
 
  private:
   bool quiet_;
+  int total_;
   int n_ = 0;
   std::vector<std::pair<std::string, double>> times_;
 };
@@ -146,27 +181,43 @@ void write_pipeline_report(const std::string& folder, const json& meta) {
   const std::string title = meta.value("title", std::string("chaintune flagship"));
   std::string md = "# " + title + "\n\n", h = "<h1>" + html_escape(title) + "</h1>\n";
   const std::string intro = "The pipeline " + meta["pipeline"].get<std::string>() +
-                            " ran verify, tune, verify of the tuned gains and Monte Carlo of both designs; each stage's "
+                            " ran verify, the tuners, verify of the tuned gains and Monte Carlo of every design; each stage's "
                             "full report is in its folder. \"not settled\" = not within the horizon.";
   md += intro + "\n\n";
   h += "<p>" + html_escape(intro) + "</p>\n";
-  const std::vector<std::string> sections = {"What the tuner found, and what verify says", "How robust both designs are"};
+  const std::vector<std::string> sections = {"What the tuners found, and what verify says", "How robust each design is, on samples no tuner saw"};
   for (std::size_t i = 0; i < t.size(); ++i) {
     md += "## " + sections[i] + "\n\n" + io::markdown_table(t[i]);
     h += "<h2>" + html_escape(sections[i]) + "</h2>\n" + html_table(t[i]);
   }
-  md += "Stage reports: [verify](verify/verify.md), [tune](tune/tune.json), [verify of the tuned gains](verify_tuned/verify.md), "
-        "[Monte Carlo, paper's gains](montecarlo/paper/report.html), [Monte Carlo, tuned gains](montecarlo/tuned/report.html).\n\n";
-  h += "<p>Stage reports: <a href=\"verify/verify.md\">verify</a>, <a href=\"tune/tune.json\">tune</a>, "
-       "<a href=\"verify_tuned/verify.md\">verify of the tuned gains</a>, <a href=\"montecarlo/paper/report.html\">Monte "
-       "Carlo, paper's gains</a>, <a href=\"montecarlo/tuned/report.html\">Monte Carlo, tuned gains</a>.</p>\n";
+  {
+    std::vector<std::pair<std::string, std::string>> links = {
+        {"verify/verify.md", "verify"}, {"tune/tune.json", "tune"}, {"verify_tuned/verify.md", "verify of the tuned gains"}};
+    if (fs::exists(dir / "robust_tune"))
+      links.insert(links.end(), {{"robust_tune/tune.json", "robust tune"},
+                                 {"verify_robust/verify.md", "verify of the robust-tuned gains"}});
+    links.insert(links.end(), {{"montecarlo/paper/report.html", "Monte Carlo, paper's gains"},
+                               {"montecarlo/tuned/report.html", "Monte Carlo, tuned gains"}});
+    if (fs::exists(dir / "montecarlo" / "robust"))
+      links.push_back({"montecarlo/robust/report.html", "Monte Carlo, robust-tuned gains"});
+    md += "Stage reports: ";
+    h += "<p>Stage reports: ";
+    for (std::size_t i = 0; i < links.size(); ++i) {
+      md += std::string(i ? ", " : "") + "[" + links[i].second + "](" + links[i].first + ")";
+      h += std::string(i ? ", " : "") + "<a href=\"" + links[i].first + "\">" + html_escape(links[i].second) + "</a>";
+    }
+    md += ".\n\n";
+    h += ".</p>\n";
+  }
   md += "## Figures\n\n";
   h += "<h2>Figures</h2>\n";
   const std::vector<std::pair<std::string, std::string>> figures = {
       {"tune/worst_errors.png", "The paper's and the tuned gains on the tuned design's worst scenario"},
       {"tune/convergence.png", "The search"},
       {"montecarlo/paper/settling_ecdf.png", "Monte Carlo, paper's gains: distribution of settling times"},
-      {"montecarlo/tuned/settling_ecdf.png", "Monte Carlo, tuned gains: distribution of settling times"},
+      {"montecarlo/tuned/settling_ecdf.png", "Monte Carlo, nominal-tuned gains: distribution of settling times"},
+      {"montecarlo/robust/settling_ecdf.png", "Monte Carlo, robust-tuned gains: distribution of settling times"},
+      {"robust_tune/convergence.png", "The robust search"},
       {"montecarlo/tuned/settling_vs_parameters.png", "Monte Carlo, tuned gains: settling time against each varied quantity"}};
   json present = json::array();
   for (const auto& [f, caption] : figures) {
@@ -214,6 +265,15 @@ int run_pipeline(const PipelineOptions& o) {
   } catch (const InputError& e) {
     throw InputError(p.tune + ": " + e.what());
   }
+  if (!p.robust_tune.empty()) {
+    const io::StudyFile r = io::load_study_file(p.robust_tune);
+    if (!r.tune) throw InputError({p.robust_tune, 0, "tune"}, "a [tune] section (the pipeline's robust tune stage)", "none");
+    try {
+      tune::validate_problem(r.study, *r.tune);
+    } catch (const InputError& e) {
+      throw InputError(p.robust_tune + ": " + e.what());
+    }
+  }
   const io::StudyFile mc = io::load_study_file(p.montecarlo);
   if (!mc.montecarlo)
     throw InputError({p.montecarlo, 0, "montecarlo"}, "a [montecarlo] section (the pipeline's montecarlo stage)", "none");
@@ -235,7 +295,8 @@ int run_pipeline(const PipelineOptions& o) {
   fs::create_directories(stage);
   const InterruptGuard guard;  // outermost: the stages' own guards nest inside it
   const auto total_start = std::chrono::steady_clock::now();
-  Stages stages(o.quiet);
+  const bool robust = !p.robust_tune.empty();
+  Stages stages(o.quiet, robust ? 9 : 6);
   try {
     const auto common = [&](const std::string& study, const std::string& sub, std::vector<std::string> sets = {}) {
       CommonOptions c;
@@ -267,6 +328,24 @@ int run_pipeline(const PipelineOptions& o) {
       v.name = (out / "tune" / "tuned.toml").string();  // where it will be, not the working folder
       return run_verify(v);
     });
+    std::optional<io::StudyFile> robust_tuned;
+    if (robust) {
+      // Robust tuning starts from the nominal stage's gains.
+      stages.run("robust tune (" + p.robust_tune + budget + ", from the tuned gains)", [&] {
+        TuneOptions t;
+        t.common = common(p.robust_tune, "robust_tune", io::gain_overrides(tuned.study.gains, tuned.study.law));
+        t.threads = p.threads;
+        t.max_time = p.tune_max_time;
+        return run_tune(t);
+      });
+      robust_tuned = io::load_study_file((stage / "robust_tune" / "tuned.toml").string());
+      stages.run("verify the robust-tuned gains (robust_tune/tuned.toml)", [&] {
+        VerifyOptions v;
+        v.common = common((stage / "robust_tune" / "tuned.toml").string(), "verify_robust");
+        v.name = (out / "robust_tune" / "tuned.toml").string();
+        return run_verify(v);
+      });
+    }
     const auto montecarlo = [&](const std::string& sub, std::vector<std::string> sets) {
       MonteCarloOptions m;
       m.common = common(p.montecarlo, sub, std::move(sets));
@@ -279,6 +358,10 @@ int run_pipeline(const PipelineOptions& o) {
                [&] { return montecarlo("montecarlo/paper", {}); });
     stages.run("montecarlo, the tuned gains (the same samples)",
                [&] { return montecarlo("montecarlo/tuned", io::gain_overrides(tuned.study.gains, tuned.study.law)); });
+    if (robust_tuned)
+      stages.run("montecarlo, the robust-tuned gains (the same samples)", [&] {
+        return montecarlo("montecarlo/robust", io::gain_overrides(robust_tuned->study.gains, robust_tuned->study.law));
+      });
     stages.run("report", [&] {
       json meta = {{"title", p.title}, {"pipeline", p.path}, {"samples", p.samples}, {"tune_max_time", p.tune_max_time}};
       json times = json::array();

@@ -83,6 +83,26 @@ void tune_report(const fs::path& dir) {
                      "<th>subsystem 1</th><th>subsystem 2</th><th>peak torque</th><th>feasible</th></tr>\n" + rows +
                      "<tr><td>lower bound</td><td></td><td>" + seconds(t["lower_bound"]["subsystem1"]) +
                      "</td><td></td><td></td><td></td></tr></table>\n<p>" + html_escape(t["message"].get<std::string>()) + "</p>\n";
+  if (t["worst_case"].contains("sampled") && t["worst_case"]["sampled"].is_object()) {
+    // The sampled scenarios the candidates were scored on (in sample: the certificate below is
+    // the out-of-sample figure).
+    std::string line;
+    for (const auto& [name, key] : {std::pair{"start", "start"}, std::pair{"tuned", "worst_case"}}) {
+      const json& sm = t[key]["sampled"];
+      char b[300];
+      std::snprintf(b, sizeof b, "%s%s %.3f s (p50 %s, p90 %s, %ld not settled)", line.empty() ? "" : "; ", name,
+                    sm["value"].get<double>(), seconds(sm["p50"]).c_str(), seconds(sm["p90"]).c_str(),
+                    sm["not_settled"].get<long>());
+      line += b;
+    }
+    const json& sm = t["worst_case"]["sampled"];
+    char head[200];
+    std::snprintf(head, sizeof head, "On the %ld sampled scenarios (%s at %g, an unsettled one counted as %g s): ",
+                  sm["samples"].get<long>(), sm["objective"].get<std::string>().c_str(), sm["risk_level"].get<double>(),
+                  sm["censored_value"].get<double>());
+    md += head + line + ".\n\n";
+    body += "<p>" + html_escape(head + line) + ".</p>\n";
+  }
   if (t.contains("certificate")) {
     const std::string line = io::certificate_text(t["certificate"]);
     md += line.empty() ? "" : line.substr(2) + "\n";

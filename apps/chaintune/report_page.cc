@@ -34,7 +34,6 @@ std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
   if (!have_gnuplot()) return {};
   const std::string samples = out.staging_path("samples.csv");
   const int nv = static_cast<int>(o.vary.size());
-  const int c1 = 2 + nv, c2 = c1 + 1, call = c1 + 2;  // settling_time_1, _2, overall (1-based)
   const double horizon = worst ? worst->study.simulation.horizon : 40.0;
   // gnuplot stops at a plot without points: panels of subsystems nothing settled in are
   // replaced by a note.

@@ -9,6 +9,7 @@
 #include "chaintune/io/study_file.h"
 #include "chaintune/io/tune_report.h"
 #include "chaintune/tune/tuner.h"
+#include "chaintune/verify/verifier.h"
 #include "commands.h"
 #include "figures.h"
 #include "interrupt.h"
@@ -27,8 +28,9 @@ constexpr std::uint64_t kCertificateStream = 0x6365727469667921ULL;
 // gains; a violation is a sample that does not settle (the dwell rule) by the claimed time T*,
 // the tuned worst case over W. The one-sided Clopper-Pearson bound of P(settling > T*) at the
 // stated confidence. Null with the reason when there is nothing to certify against.
-nlohmann::json certificate(const TuneOptions& o, const io::StudyFile& file, const tune::Options& options,
+nlohmann::json certificate(const TuneOptions& o, const io::StudyTemplate& base, const tune::Options& options,
                            const tune::TuneResult& r, const nlohmann::json& tuned) {
+  const io::StudyFile& file = base.nominal();
   nlohmann::json c;
   if (!file.montecarlo) {
     c["none"] = "the study has no [montecarlo] section: no class to certify against";
@@ -42,18 +44,14 @@ nlohmann::json certificate(const TuneOptions& o, const io::StudyFile& file, cons
     c["none"] = "tune.certificate_samples = 0";
     return c;
   }
-  const nlohmann::json& claimed = tuned["settling_time"]["overall"];
-  const io::StudyTemplate base = io::StudyTemplate::load(o.common.study, overrides(o.common));
-  montecarlo::Options mc = *base.nominal().montecarlo;
+  const nlohmann::json& claimed = tuned["claimed_settling_time"];
+  montecarlo::Options mc = *file.montecarlo;
   mc.samples = options.certificate_samples;
   mc.seed = mc.seed ^ kCertificateStream ^ (static_cast<std::uint64_t>(options.seed) << 20);
   mc.threads = options.threads;
-  std::vector<std::string> keys;
-  for (const auto& v : mc.vary) keys.push_back(v.key);
-  const auto make = [&](long index, const std::vector<double>& drawn) {
-    sim::Study s = base.with(keys, drawn).study;
+  const auto make = [&](long index, const std::vector<double>& /*drawn*/) {
+    sim::Study s = base.sample(mc, index).study;
     s.gains = r.best;
-    (void)index;
     return s;
   };
   long violations = 0, n = 0;
@@ -84,7 +82,8 @@ nlohmann::json certificate(const TuneOptions& o, const io::StudyFile& file, cons
 }  // namespace
 
 int run_tune(const TuneOptions& o) {
-  const io::StudyFile file = io::load_study_file(o.common.study, overrides(o.common));
+  const io::StudyTemplate base = io::StudyTemplate::load(o.common.study, overrides(o.common));
+  const io::StudyFile& file = base.nominal();
   if (!file.tune)
     throw InputError({o.common.study, 0, "tune"}, "a [tune] section (see docs/study-file.md)", "none");
   for (int i = 0; i < 2; ++i)
@@ -103,6 +102,11 @@ int run_tune(const TuneOptions& o) {
     throw InputError(o.common.study + ": " + e.what());
   }
   io::OutputSet::check(o.common.out, o.common.force);
+  // Where the study's period or noise leaves its tolerance out of reach for the start gains,
+  // say so in one line: the search then has to find gains whose band is smaller, not faster.
+  if (file.study.simulation.mode == sim::Mode::kSampled)
+    if (const auto why = verify::tolerance_unreachable(file.study, verify::band_scaling(file.study)))
+      std::fprintf(stderr, "tune: for the start gains, %s\n", why->c_str());
 
   ProgressLine line("tune", o.common.quiet);
   const InterruptGuard guard;  // Ctrl-C ends the search; the best point so far is written
@@ -110,15 +114,17 @@ int run_tune(const TuneOptions& o) {
   callbacks.stop = [] { return InterruptGuard::interrupted(); };
   callbacks.progress = [&line, &options](const tune::Progress& p) {
     char what[200];
-    std::snprintf(what, sizeof what, "round %d %s, %d evaluations, best worst-case %.3f s%s, |W| = %zu",
+    std::snprintf(what, sizeof what, "round %d %s, %d evaluations, best value %.3f s%s, |W| = %zu",
                   p.round, p.stage.c_str(), p.evaluations, p.best_worst_cost,
                   p.best_feasible ? "" : " (infeasible)", p.w_size);
     line.update(what, options.max_time > 0.0 ? std::min(1.0, p.elapsed / options.max_time) : 0.0);
   };
+  // The sampled scenarios, drawn once (the first is checked before anything is written).
+  const std::vector<sim::Study> sampled = io::sampled_studies(base, options);
   // A scenario the tuner builds in code and the simulator refuses names the study file.
   const tune::TuneResult r = [&] {
     try {
-      return tune::tune(file.study, options, callbacks);
+      return tune::tune(file.study, options, callbacks, sampled);
     } catch (const InputError& e) {
       throw e.located(o.common.study);
     }
@@ -135,10 +141,10 @@ int run_tune(const TuneOptions& o) {
   if (!order.empty()) out.write("worst_runs.csv", io::worst_runs_csv(r, file.study, options, order.front()));
   const std::string figures = draw_tune_figures(out, r);
   nlohmann::json tj = io::tune_json(r, file.study, options, o.common.study);
-  tj["certificate"] = certificate(o, file, options, r, tj["worst_case"]);
+  tj["certificate"] = certificate(o, base, options, r, tj["worst_case"]);
   out.write("tune.json", tj.dump(2) + "\n");  // the marker
   out.commit({"worst"});
-  std::fputs(io::tune_text(r).c_str(), stdout);
+  std::fputs(io::tune_text(r, options).c_str(), stdout);
   std::fputs(io::certificate_text(tj["certificate"]).c_str(), stdout);
   if (!o.common.quiet) {
     std::fprintf(stderr, "wrote %s/{tune.json,tuned.toml,history.csv,worst/,%s}\n",

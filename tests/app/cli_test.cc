@@ -224,6 +224,10 @@ TEST(Cli, TuneWritesItsOutputsAndTheTunedStudyVerifies) {
 }
 
 TEST(Cli, TheTuneCertificateIsItsOwnRecountOnFreshSamples) {
+  // Twice: on W alone, and with sampled scenarios of the class in the objective (then T* is
+  // the larger of W's worst and the sampled CVaR).
+  for (const std::string extra : {"", " --set tune.sampled.samples=6 --set 'tune.objective=\"cvar\"' --set tune.risk_level=0.5"}) {
+  SCOPED_TRACE(extra);
   // The tuning study with a [montecarlo] class: after a tiny search, 60 fresh samples with the
   // tuned gains. The recount: `montecarlo --gains-from tuned.toml --seed <certificate seed>`
   // draws the same samples; its rows that do not settle by T* are the violations, and the bound
@@ -238,7 +242,7 @@ TEST(Cli, TheTuneCertificateIsItsOwnRecountOnFreshSamples) {
   const std::string small =
       " --set simulation.horizon=30 --set tune.global_evaluations=40 --set tune.local_evaluations=10"
       " --set tune.rounds=1 --set tune.adversary_evaluations=6 --set tune.adversary.initial_half_width=[0,0,0,0,0]"
-      " --set tune.certificate_samples=60";
+      " --set tune.certificate_samples=60" + extra;
   ASSERT_EQ(run("tune " + study.string() + small + " --out " + (dir / "tune").string() + " -q").code, 0);
   const auto j = nlohmann::json::parse(read_file(dir / "tune" / "tune.json"));
   const auto& c = j["certificate"];
@@ -274,6 +278,19 @@ TEST(Cli, TheTuneCertificateIsItsOwnRecountOnFreshSamples) {
   EXPECT_TRUE(std::isfinite(t_star)) << "a claim to certify";
   EXPECT_GT(k, 0) << "the class's jitter breaks the claim somewhere";
   EXPECT_LT(k, 60);
+  if (!extra.empty()) {
+    const auto& sampled = j["worst_case"]["sampled"];
+    ASSERT_TRUE(sampled.is_object()) << j["worst_case"].dump();
+    EXPECT_EQ(sampled["samples"].get<long>(), 6);
+    EXPECT_EQ(c["claimed_settling_time"].get<double>(),
+              std::max(j["worst_case"]["settling_time"]["overall"].get<double>(), sampled["value"].get<double>()));
+  }
+  fs::remove_all(dir / "tune");
+  fs::remove_all(dir / "mc");
+  if (!extra.empty()) {
+    fs::remove_all(dir);
+    continue;
+  }
   // A study without [montecarlo] says why it has no certificate.
   ASSERT_EQ(run("tune " + std::string(CHAINTUNE_SOURCE_DIR) + "/studies/tuning/study.toml" + small + " --out " +
                 (dir / "plain").string() + " -q")
@@ -282,6 +299,7 @@ TEST(Cli, TheTuneCertificateIsItsOwnRecountOnFreshSamples) {
   const auto p = nlohmann::json::parse(read_file(dir / "plain" / "tune.json"));
   EXPECT_NE(p["certificate"]["none"].get<std::string>().find("[montecarlo]"), std::string::npos);
   fs::remove_all(dir);
+  }
 }
 
 TEST(Cli, TuneRefusesAnInfiniteTorqueLimitAndAStudyWithoutTune) {

@@ -88,7 +88,9 @@ TEST(Studies, TheRobustnessClassInTheLanesAgreesWithTheScalarPath) {
     EXPECT_STREQ(sim::status(b[i]), sim::status(a[i]));
     const double d = sim::departure(b[i], a[i]);
     ASSERT_TRUE(std::isfinite(d)) << "a subsystem settles on one path only";
-    if (d > 1.0) EXPECT_LE(d, 10.0 * sim::departure(ulp[i], a[i]));
+    if (d > 1.0) {
+      EXPECT_LE(d, 10.0 * sim::departure(ulp[i], a[i]));
+    }
   }
 }
 
@@ -166,8 +168,20 @@ fs::path tiny_pipeline(const fs::path& dir) {
   tuning = std::regex_replace(tuning, std::regex("rounds = [0-9]+"), "rounds = 1");
   tuning = std::regex_replace(tuning, std::regex("adversary_evaluations = [0-9]+"), "adversary_evaluations = 4");
   std::ofstream(dir / "tuning.toml") << tuning;
+  // The robust stage: the robust tuning study at a budget as small, with 4 sampled scenarios
+  // and a certificate on 20 fresh samples.
+  std::string robust = read_file(kStudies + "robust_tuning/study.toml");
+  robust = std::regex_replace(robust, std::regex("global_evaluations = [0-9]+"), "global_evaluations = 8");
+  robust = std::regex_replace(robust, std::regex("local_evaluations = [0-9]+"), "local_evaluations = 6");
+  robust = std::regex_replace(robust, std::regex("local_starts = [0-9]+"), "local_starts = 1");
+  robust = std::regex_replace(robust, std::regex("rounds = [0-9]+"), "rounds = 1");
+  robust = std::regex_replace(robust, std::regex("adversary_evaluations = [0-9]+"), "adversary_evaluations = 4");
+  robust = std::regex_replace(robust, std::regex("certificate_samples = [0-9]+"), "certificate_samples = 20");
+  robust = std::regex_replace(robust, std::regex("samples = 128"), "samples = 4");
+  std::ofstream(dir / "robust.toml") << robust;
   std::ofstream(dir / "pipeline.toml") << "[pipeline]\nverify = \"" << kPaper << "\"\ntune = \"tuning.toml\"\n"
                                        << "montecarlo = \"" << kStudies << "robustness/study.toml\"\n"
+                                       << "robust_tune = \"robust.toml\"\n"
                                        << "tune_max_time = 600.0\nsamples = 12\n";
   return dir / "pipeline.toml";
 }
@@ -182,15 +196,25 @@ TEST(Studies, ThePipelineAtATinyBudgetWritesAReportWhoseStagesAgree) {
   const Result r = run("pipeline " + pipeline.string() + " --force --out " + out.string() + "/");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_FALSE(fs::exists(out / "earlier.txt"));  // the pipeline's folder is replaced whole
-  for (int stage = 1; stage <= 6; ++stage)  // progress names each stage
-    EXPECT_NE(r.err.find("stage " + std::to_string(stage) + " of 6"), std::string::npos) << r.err;
+  for (int stage = 1; stage <= 9; ++stage)  // progress names each stage
+    EXPECT_NE(r.err.find("stage " + std::to_string(stage) + " of 9"), std::string::npos) << r.err;
   const json summary = read_json(out / "summary.json");
   // The tuned study verifies, and the report says what verify said.
   EXPECT_EQ(read_json(out / "verify_tuned" / "verify.json")["verdict"], "pass");
   EXPECT_EQ(summary["tuned"]["verdict"], "pass");
   EXPECT_EQ(summary["paper"]["verdict"], read_json(out / "verify" / "verify.json")["verdict"]);
-  // The report's tuned gains are the tuner's.
+  // The report's tuned gains are the tuner's; the robust tuner started from them, and its gains
+  // verify too.
   EXPECT_EQ(summary["tuned"]["gains"], read_json(out / "tune" / "tune.json")["best"]);
+  const json robust_tune = read_json(out / "robust_tune" / "tune.json");
+  EXPECT_EQ(summary["robust"]["gains"], robust_tune["best"]);
+  EXPECT_EQ(robust_tune["start"]["parameters"]["sub2.l1"], summary["tuned"]["gains"]["sub2.l1"]);
+  EXPECT_EQ(summary["robust"]["verdict"], read_json(out / "verify_robust" / "verify.json")["verdict"]);
+  EXPECT_EQ(summary["robust"]["sampled"]["samples"].get<long>(), 4);
+  EXPECT_EQ(robust_tune["certificate"]["samples"].get<long>(), 20);
+  // The three designs ran on the same Monte Carlo samples.
+  EXPECT_EQ(read_json(out / "montecarlo" / "robust" / "summary.json")["seed"],
+            read_json(out / "montecarlo" / "paper" / "summary.json")["seed"]);
   // The worst Monte Carlo sample of the tuned gains, replayed alone, reproduces its row.
   const json mc = read_json(out / "montecarlo" / "tuned" / "summary.json");
   const long index = mc["worst"][0]["index"];
@@ -219,7 +243,7 @@ TEST(Studies, ThePipelineAtATinyBudgetWritesAReportWhoseStagesAgree) {
   EXPECT_TRUE(found);
   // Every figure of the report exists and loads.
   expect_page_loads(out / "report.html", summary["figures"].size());
-  EXPECT_EQ(summary["figures"].size(), 5u);
+  EXPECT_EQ(summary["figures"].size(), 7u);
   // chaintune report redraws the same page from the folder.
   const std::string page = read_file(out / "report.html");
   fs::remove(out / "report.html");

@@ -325,6 +325,55 @@ TEST(StudyFile, BadTuneSectionsNameTheKey) {
   expect_error("[tune.free]\nk = [-0.3, -0.1]\nsub1 = 3\n", {"tune.free.sub1"});
 }
 
+TEST(StudyFile, TuneSampledDrawsItsOwnStreamOfTheClassAndRoundTrips) {
+  const std::string robust = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/robust_tuning/study.toml";
+  const StudyTemplate t = StudyTemplate::load(robust);
+  const StudyFile& f = t.nominal();
+  ASSERT_TRUE(f.tune && f.montecarlo);
+  EXPECT_EQ(f.tune->sampled_samples, 128);
+  EXPECT_EQ(f.tune->objective, tune::Objective::kCvar);
+  EXPECT_TRUE(f.tune_sampled_vary.empty());  // the [montecarlo] class
+  const montecarlo::Options cls = tune_sampled_class(f, *f.tune);
+  EXPECT_EQ(cls.vary.size(), f.montecarlo->vary.size());
+  EXPECT_NE(cls.seed, f.montecarlo->seed);  // a stream of its own
+  tune::Options other = *f.tune;
+  other.seed = 2;
+  EXPECT_NE(tune_sampled_class(f, other).seed, cls.seed);  // keyed by the tune seed
+  const std::vector<sim::Study> a = sampled_studies(t, *f.tune);
+  ASSERT_EQ(a.size(), 128u);
+  // Sample j is the Monte Carlo sample j of that stream, drawn alone.
+  const sim::Study alone = t.sample(cls, 5).study;
+  EXPECT_EQ(a[5].simulation.control_period, alone.simulation.control_period);
+  EXPECT_EQ(a[5].imperfections.noise, alone.imperfections.noise);
+  EXPECT_EQ(a[5].tau_max, alone.tau_max);
+  EXPECT_NE(a[5].initial.e1, a[6].initial.e1);
+  // The resolved form keeps [tune.sampled] and the [montecarlo] class it draws from.
+  const StudyFile g = parse_study_file(resolved_study_toml(f), "resolved.toml");
+  ASSERT_TRUE(g.tune && g.montecarlo);
+  EXPECT_EQ(g.tune->sampled_samples, 128);
+  EXPECT_EQ(g.montecarlo->vary.size(), f.montecarlo->vary.size());
+  EXPECT_EQ(resolved_study_toml(g), resolved_study_toml(f));
+  // Its own vary table.
+  const StudyFile own = parse_study_file(
+      "[tune]\nobjective = \"quantile\"\nrisk_level = 0.5\n[tune.free]\nk = [-0.3, -0.1]\n[tune.sampled]\nsamples = 3\n"
+      "[tune.sampled.vary]\n\"initial.e1\" = { dist = \"uniform\", lo = 2.0, hi = 3.0 }\n",
+      "s.toml");
+  ASSERT_EQ(own.tune_sampled_vary.size(), 1u);
+  EXPECT_EQ(own.tune_sampled_vary[0].key, "initial.e1");
+  EXPECT_EQ(own.tune->objective, tune::Objective::kQuantile);
+  EXPECT_EQ(parse_study_file(resolved_study_toml(own), "r.toml").tune_sampled_vary.size(), 1u);
+}
+
+TEST(StudyFile, BadTuneSampledSectionsNameTheKey) {
+  expect_error("[tune]\nobjective = \"mean\"\n[tune.free]\nk = [-0.3, -0.1]\n",
+               {"tune.objective: expected one of \"worst\", \"quantile\", \"cvar\""});
+  expect_error("[tune]\nrisk_level = 1.0\n[tune.free]\nk = [-0.3, -0.1]\n", {"tune.risk_level"});
+  expect_error("[tune]\ncensored_value = -1\n[tune.free]\nk = [-0.3, -0.1]\n", {"tune.censored_value"});
+  expect_error("[tune.free]\nk = [-0.3, -0.1]\n[tune.sampled]\nsamples = 4\n",
+               {"tune: expected a class to draw tune.sampled.samples from"});
+  expect_error("[tune.free]\nk = [-0.3, -0.1]\n[tune.sampled]\nsample = 4\n", {"tune.sampled.sample"});
+}
+
 TEST(StudyFile, WrongTypeIsAnError) {
   expect_error("[simulation]\nhorizon = \"long\"\n",
                {"s.toml:2: simulation.horizon: expected a finite number > 0, got \"long\""});

@@ -290,3 +290,55 @@ TEST(APosteriori, ResidualBandIsMeasuredOnTheStudyGivenNotTheFirstRun) {
 
 }  // namespace
 }  // namespace chaintune::verify
+
+namespace chaintune::verify {
+namespace {
+
+// tolerance_unreachable against closed forms: a band b above the tolerance at the period h
+// that scales as h^s needs the period h (tol / b)^(1/s); the same for the noise.
+TEST(BandScaling, TheNeededPeriodAndNoiseFollowFromTheSlope) {
+  sim::Study s = testing::paper_like(0.0, 0.0, 0.0);
+  s.metrics.tolerance = 0.01;
+  s.simulation.control_period = 2e-3;
+  BandScaling b;
+  for (auto& c : b.component) {
+    c.band_at_period = 1e-4;
+    c.band_at_noise = 1e-4;
+    c.period_slope = 2.0;
+    c.noise_slope = 0.5;
+  }
+  EXPECT_FALSE(tolerance_unreachable(s, b).has_value());
+  b.component[1].band_at_period = 0.04;  // ut1: 4x the tolerance, slope 2 -> half the period
+  auto why = tolerance_unreachable(s, b);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_NE(why->find("ut1"), std::string::npos) << *why;
+  EXPECT_NE(why->find("period below 0.001 s"), std::string::npos) << *why;
+  b.component[1].band_at_period = 1e-4;
+  b.study_noise = 1e-3;
+  b.component[4].band_at_noise = 0.04;  // ut2: 4x the tolerance, slope 0.5 -> noise / 16
+  why = tolerance_unreachable(s, b);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_NE(why->find("ut2"), std::string::npos) << *why;
+  EXPECT_NE(why->find("noise below 6.25e-05"), std::string::npos) << *why;
+}
+
+// On a chain whose noise response is known: with the law's gains, noise on the first component
+// enters the first component's band to first order (slope 1 = r_1), measured by the probes.
+TEST(BandScaling, TheFirstComponentsNoiseSlopeIsItsWeight) {
+  sim::Study s = testing::paper_like(0.0, 0.0, 0.0);
+  s.gains.sub2.l = {1.0, 2.0, 3.0};
+  s.simulation.horizon = 20.0;
+  s.simulation.control_period = 1e-3;
+  const BandScaling b = band_scaling(s);
+  EXPECT_EQ(b.component[0].predicted_noise_slope, 1.0);
+  EXPECT_EQ(b.noise, 4e-4);  // the probe noise of a study without noise
+  for (std::size_t j : {0u, 2u}) {
+    EXPECT_GT(b.component[j].noise_slope, 0.5) << j;
+    EXPECT_LT(b.component[j].noise_slope, 1.3) << j;
+  }
+  // The period's probes run without noise: their band is below the noisy one.
+  EXPECT_LT(b.component[0].band_at_period, b.component[0].band_at_noise);
+}
+
+}  // namespace
+}  // namespace chaintune::verify

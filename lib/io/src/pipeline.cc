@@ -33,6 +33,7 @@ PipelineFile load_pipeline(const std::string& path) {
   p.verify = study("verify");
   p.tune = study("tune");
   p.montecarlo = study("montecarlo");
+  if (r.has("robust_tune")) p.robust_tune = study("robust_tune");
   p.tune_max_time = r.number("tune_max_time", p.tune_max_time, Range::positive());
   p.samples = r.integer("samples", p.samples, 1, 100000000);
   p.threads = static_cast<int>(r.integer("threads", 0, 0, kMaxThreads));

@@ -12,6 +12,9 @@
 #include "chaintune/sim/nominal_chain.h"
 #include "chaintune/io/toml_reader.h"
 
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 namespace chaintune::io {
 
 namespace {
@@ -406,7 +409,9 @@ void read_free(TableReader& r, const std::string& prefix,
   }
 }
 
-tune::Options read_tune(TableReader r, const sim::Study& s) {
+void read_vary(TableReader& r, const std::string& prefix, std::vector<montecarlo::Varied>& out);
+
+tune::Options read_tune(TableReader r, const sim::Study& s, std::vector<montecarlo::Varied>& sampled_vary) {
   tune::Options o;
   TableReader free = r.table("free");
   read_free(free, "", control::gain_parameters(s.gains), o.free);
@@ -431,11 +436,12 @@ tune::Options read_tune(TableReader r, const sim::Study& s) {
   rate.allow_infinite = true;
   o.max_torque_variation_rate = r.number("max_torque_variation_rate", o.max_torque_variation_rate, rate);
   o.theorem_constraints = r.boolean("theorem_constraints", o.theorem_constraints);
-  const std::string g = r.choice("global_algorithm", "direct_l", {"direct_l", "crs2", "isres", "esch"});
+  const std::string g = r.choice("global_algorithm", "direct_l", {"direct_l", "crs2", "isres", "esch", "mlsl"});
   o.global = g == "direct_l" ? tune::GlobalAlgorithm::kDirectL
              : g == "crs2"   ? tune::GlobalAlgorithm::kCrs2
              : g == "isres"  ? tune::GlobalAlgorithm::kIsres
-                             : tune::GlobalAlgorithm::kEsch;
+             : g == "esch"   ? tune::GlobalAlgorithm::kEsch
+                             : tune::GlobalAlgorithm::kMlsl;
   o.global_evaluations = static_cast<int>(r.integer("global_evaluations", o.global_evaluations, 0, 1000000));
   const std::string l = r.choice("local_algorithm", "sbplx", {"none", "sbplx", "neldermead", "bobyqa", "cobyla"});
   o.local = l == "none"         ? tune::LocalAlgorithm::kNone
@@ -452,6 +458,21 @@ tune::Options read_tune(TableReader r, const sim::Study& s) {
   o.adversary_switches = static_cast<int>(r.integer("adversary_switches", o.adversary_switches, 1, 64));
   o.adversary_components =
       static_cast<int>(r.integer("adversary_components", o.adversary_components, 1, 16));
+  // [tune.sampled]: N scenarios of a class stated as [montecarlo.vary] states it, or that class.
+  TableReader sampled = r.table("sampled");
+  o.sampled_samples = sampled.integer("samples", o.sampled_samples, 0, 1000000);
+  if (sampled.has("vary")) {
+    TableReader vary = sampled.table("vary");
+    read_vary(vary, "", sampled_vary);
+    vary.finish();
+  }
+  sampled.finish();
+  const std::string objective = r.choice("objective", "worst", {"worst", "quantile", "cvar"});
+  o.objective = objective == "worst"      ? tune::Objective::kWorst
+                : objective == "quantile" ? tune::Objective::kQuantile
+                                          : tune::Objective::kCvar;
+  o.risk_level = r.number("risk_level", o.risk_level, Range{0.0, 1.0, false, true});
+  o.censored_value = r.number("censored_value", o.censored_value, Range::non_negative());
   o.certificate_samples = r.integer("certificate_samples", o.certificate_samples, 0, 100000000);
   o.certificate_confidence =
       r.number("certificate_confidence", o.certificate_confidence, Range{0.0, 1.0, true, true});
@@ -609,8 +630,12 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
     imp.finish();
   }
   file.verify = read_verify(root.table("verify"));
-  if (root.has("tune")) file.tune = read_tune(root.table("tune"), s);
+  if (root.has("tune")) file.tune = read_tune(root.table("tune"), s, file.tune_sampled_vary);
   if (root.has("montecarlo")) file.montecarlo = read_montecarlo(root.table("montecarlo"), s);
+  if (file.tune && file.tune->sampled_samples > 0 && file.tune_sampled_vary.empty() && !file.montecarlo)
+    throw InputError(root.where("tune"),
+                     "a class to draw tune.sampled.samples from: [tune.sampled.vary], or a [montecarlo] section",
+                     "neither");
   root.finish();
 
   check_target(s, target);
@@ -696,6 +721,44 @@ StudyFile StudyTemplate::with(const std::vector<std::string>& keys, const std::v
   toml::table root = *static_cast<const toml::table*>(root_.get());
   for (std::size_t j = 0; j < keys.size(); ++j) set_number(root, keys[j], values[j]);
   return read_study(root, name_, base_dir_);
+}
+
+StudyFile StudyTemplate::sample(const montecarlo::Options& options, long index) const {
+  std::vector<std::string> keys;
+  keys.reserve(options.vary.size());
+  for (const montecarlo::Varied& v : options.vary) keys.push_back(v.key);
+  try {
+    return with(keys, montecarlo::draws(options, index));
+  } catch (const InputError& e) {
+    throw InputError(name_ + ": sample " + std::to_string(index) + " makes a study the loader refuses: " + e.what());
+  }
+}
+
+namespace {
+// The stream of the tuner's sampled scenarios ("tunesamp"), mixed with the tune seed.
+constexpr std::uint64_t kTuneSampledStream = 0x74756e6573616d70ULL;
+}  // namespace
+
+montecarlo::Options tune_sampled_class(const StudyFile& file, const tune::Options& o) {
+  montecarlo::Options mc = file.montecarlo ? *file.montecarlo : montecarlo::Options{};
+  if (!file.tune_sampled_vary.empty()) mc.vary = file.tune_sampled_vary;
+  mc.samples = std::max<long>(1, o.sampled_samples);
+  mc.seed = kTuneSampledStream ^ static_cast<std::uint64_t>(o.seed);
+  mc.threads = o.threads;
+  return mc;
+}
+
+std::vector<sim::Study> sampled_studies(const StudyTemplate& base, const tune::Options& o) {
+  if (o.sampled_samples <= 0) return {};
+  const montecarlo::Options mc = tune_sampled_class(base.nominal(), o);
+  std::vector<sim::Study> out(static_cast<std::size_t>(o.sampled_samples));
+  tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, out.size(), [&](std::size_t j) {
+      out[j] = base.sample(mc, static_cast<long>(j)).study;
+    });
+  });
+  return out;
 }
 
 StudyFile load_study_file(const std::string& path, const std::vector<std::string>& overrides) {

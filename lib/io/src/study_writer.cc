@@ -146,8 +146,49 @@ toml::table verify_table(const verify::Options& v) {
   return t;
 }
 
+// A distribution as the loader reads it ({ dist = "uniform", lo = ..., hi = ... }).
+toml::table distribution_table(const montecarlo::Distribution& d) {
+  toml::table t{{"dist", montecarlo::to_string(d.kind)}};
+  switch (d.kind) {
+    case montecarlo::Kind::kUniform:
+    case montecarlo::Kind::kLogUniform:
+      t.insert("lo", d.a);
+      t.insert("hi", d.b);
+      break;
+    case montecarlo::Kind::kTruncatedNormal:
+      t.insert("lo", d.lo);
+      t.insert("hi", d.hi);
+      [[fallthrough]];
+    case montecarlo::Kind::kNormal:
+      t.insert("mean", d.a);
+      t.insert("std", d.b);
+      break;
+    case montecarlo::Kind::kChoice: t.insert("values", to_array(d.values)); break;
+  }
+  return t;
+}
+
+// A vary table: each key path (quoted, dots and all) to its distribution.
+toml::table vary_table(const std::vector<montecarlo::Varied>& vary) {
+  toml::table t;
+  for (const montecarlo::Varied& v : vary) t.insert(v.key, distribution_table(v.dist));
+  return t;
+}
+
+toml::table montecarlo_table(const montecarlo::Options& o) {
+  toml::table t{{"samples", static_cast<std::int64_t>(o.samples)},
+                {"seed", static_cast<std::int64_t>(o.seed)},
+                {"worst", o.worst},
+                {"chunk", static_cast<std::int64_t>(o.chunk)},
+                {"disturbance_bound", to_array(o.disturbance_bound)},
+                {"disturbance_rate", to_array(o.disturbance_rate)},
+                {"exceed_bounds", o.exceed_bounds}};
+  t.insert("vary", vary_table(o.vary));
+  return t;
+}
+
 // [tune.free] nests by the names' dots (sub2.l1 = [lo, hi] -> free.sub2.l1), as the loader reads it.
-toml::table tune_table(const tune::Options& o) {
+toml::table tune_table(const tune::Options& o, const std::vector<montecarlo::Varied>& sampled_vary) {
   toml::table free;
   for (const tune::FreeParameter& p : o.free) {
     toml::table* at = &free;
@@ -176,6 +217,9 @@ toml::table tune_table(const tune::Options& o) {
                 {"adversary_tolerance", o.adversary_tolerance},
                 {"adversary_switches", o.adversary_switches},
                 {"adversary_components", o.adversary_components},
+                {"objective", tune::to_string(o.objective)},
+                {"risk_level", o.risk_level},
+                {"censored_value", o.censored_value},
                 {"certificate_samples", static_cast<std::int64_t>(o.certificate_samples)},
                 {"certificate_confidence", o.certificate_confidence},
                 {"seed", static_cast<std::int64_t>(o.seed)}};
@@ -183,6 +227,9 @@ toml::table tune_table(const tune::Options& o) {
   t.insert("adversary", toml::table{{"bound", to_array(o.adversary.bound)},
                                     {"rate", to_array(o.adversary.rate)},
                                     {"initial_half_width", to_array(o.adversary.initial_half_width)}});
+  toml::table sampled{{"samples", static_cast<std::int64_t>(o.sampled_samples)}};
+  if (!sampled_vary.empty()) sampled.insert("vary", vary_table(sampled_vary));
+  t.insert("sampled", std::move(sampled));
   return t;
 }
 
@@ -247,7 +294,8 @@ std::string resolved_study_toml(const StudyFile& file) {
                                            {"delay_periods", imp.delay_periods},
                                            {"seed", static_cast<std::int64_t>(imp.seed)}});
   root.insert("verify", verify_table(file.verify));
-  if (file.tune) root.insert("tune", tune_table(*file.tune));
+  if (file.tune) root.insert("tune", tune_table(*file.tune, file.tune_sampled_vary));
+  if (file.montecarlo) root.insert("montecarlo", montecarlo_table(*file.montecarlo));
   std::ostringstream out;
   out << "# Resolved study: every key with its value, defaults filled in (chaintune).\n"
       << "# Beta not listed means beta from relation (7).\n\n"

@@ -33,8 +33,34 @@ json settling_json(const tune::Evaluation& e) {
           {"subsystem2", optional_json(worst[2])}};
 }
 
+// The sampled scenarios' part of a design: the statistic, its inputs and the order statistics
+// a person reads (null without sampled scenarios).
+json sampled_json(const tune::Evaluation& e, const tune::Options& o, double horizon) {
+  if (e.sampled_runs.empty()) return nullptr;
+  std::vector<double> times;  // settled runs' settling times
+  for (const sim::RunSummary& r : e.sampled_runs)
+    if (r.settled && r.overall_settling_time) times.push_back(*r.overall_settling_time);
+  std::sort(times.begin(), times.end());
+  const auto n = static_cast<double>(e.sampled_runs.size());
+  // The q-quantile of all samples (unsettled ones above every settled one): null when it falls
+  // on an unsettled sample.
+  auto quantile = [&](double q) {
+    const auto k = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(q * n)));
+    return k <= times.size() ? json(times[k - 1]) : json(nullptr);
+  };
+  return {{"samples", e.sampled_runs.size()},
+          {"objective", tune::to_string(o.objective)},
+          {"risk_level", o.risk_level},
+          {"censored_value", tune::censored_value(o, horizon)},
+          {"value", e.sampled_value},
+          {"not_settled", e.sampled_not_settled},
+          {"p50", quantile(0.5)},
+          {"p90", quantile(0.9)}};
+}
+
 json design_json(const tune::Evaluation& e, const std::vector<std::string>& names,
-                 const std::vector<double>& values, const std::vector<tune::Scenario>& w) {
+                 const std::vector<double>& values, const std::vector<tune::Scenario>& w,
+                 const tune::Options& o, double horizon) {
   std::array<double, 2> peak{}, variation{}, band{};
   for (const sim::RunSummary& r : e.runs)
     for (std::size_t i = 0; i < 2; ++i) {
@@ -46,8 +72,19 @@ json design_json(const tune::Evaluation& e, const std::vector<std::string>& name
   for (std::size_t i = 0; i < names.size(); ++i) params[names[i]] = values[i];
   json violations = json::array();
   for (const auto& v : e.violations) violations.push_back({{"constraint", v.constraint}, {"amount", v.amount}});
+  const json settling = settling_json(e);
+  // The claimed settling time T*: the worst over W, or the sampled statistic when larger; null
+  // when either is no settling time (a run of W, or the statistic's sample, did not settle).
+  json claimed = settling["overall"];
+  if (std::isfinite(e.sampled_value))
+    claimed = claimed.is_number() && e.sampled_value <= horizon
+                  ? json(std::max(claimed.get<double>(), e.sampled_value))
+                  : json(nullptr);
   return {{"parameters", params},
-          {"settling_time", settling_json(e)},
+          {"settling_time", settling},
+          {"claimed_settling_time", claimed},
+          {"sampled", sampled_json(e, o, horizon)},
+          {"value", e.value},
           {"peak_torque", {peak[0], peak[1]}},
           {"torque_variation_per_second", {variation[0], variation[1]}},
           {"residual_band", {band[0], band[1]}},
@@ -71,6 +108,12 @@ json run_json(const sim::RunSummary& r, double horizon) {
 
 json disturbance_json(const model::Disturbance& d) {
   return {{"type", d.type_name()}, {"sup_abs", d.sup_abs()}, {"sup_rate", d.sup_rate()}};
+}
+
+std::string seconds_text(double s) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.3f s", s);
+  return b;
 }
 
 void put(std::string& out, double v, char sep) {
@@ -100,8 +143,8 @@ json tune_json(const tune::TuneResult& r, const sim::Study& study, const tune::O
   json best = json::object();
   for (std::size_t i = 0; i < r.names.size(); ++i) best[r.names[i]] = r.best_values[i];
   j["best"] = best;
-  j["worst_case"] = design_json(r.best_eval, r.names, r.best_values, r.w);
-  j["start"] = design_json(r.start_eval, r.names, r.start_values, r.w);
+  j["worst_case"] = design_json(r.best_eval, r.names, r.best_values, r.w, o, study.simulation.horizon);
+  j["start"] = design_json(r.start_eval, r.names, r.start_values, r.w, o, study.simulation.horizon);
   const auto& tuned1 = j["worst_case"]["settling_time"]["subsystem1"];
   j["lower_bound"] = {{"subsystem1", r.lower_bound.subsystem1},
                       {"method", r.lower_bound.method},
@@ -145,7 +188,7 @@ json tune_json(const tune::TuneResult& r, const sim::Study& study, const tune::O
 }
 
 std::string history_csv(const tune::TuneResult& r) {
-  std::string out = "evaluation,round,phase,objective,worst_cost,feasible,violation,best_worst_cost,w_size,elapsed_s";
+  std::string out = "evaluation,round,phase,objective,worst_cost,feasible,violation,best_worst_cost,w_size,elapsed_s,sampled_value";
   for (const auto& n : r.names) out += "," + n;
   out += "\n";
   for (const tune::HistoryRow& h : r.history) {
@@ -156,7 +199,13 @@ std::string history_csv(const tune::TuneResult& r) {
     put(out, h.violation, ',');
     put(out, h.best_worst_cost, ',');
     out += std::to_string(h.w_size) + ",";
-    put(out, h.elapsed, r.names.empty() ? '\n' : ',');
+    put(out, h.elapsed, ',');
+    const char sep = r.names.empty() ? '\n' : ',';
+    if (std::isfinite(h.sampled_value)) {
+      put(out, h.sampled_value, sep);  // empty without sampled scenarios
+    } else {
+      out += sep;
+    }
     for (std::size_t i = 0; i < r.names.size(); ++i) {
       if (i < h.parameters.size()) {
         put(out, h.parameters[i], i + 1 < r.names.size() ? ',' : '\n');
@@ -224,7 +273,7 @@ std::string certificate_text(const json& c) {
   if (c.contains("none")) return "  certificate: none (" + c["none"].get<std::string>() + ")\n";
   char b[400];
   const std::string claimed =
-      c["claimed_settling_time"].is_number() ? format_number(c["claimed_settling_time"].get<double>()) + " s" : "none (not settled)";
+      c["claimed_settling_time"].is_number() ? seconds_text(c["claimed_settling_time"].get<double>()) : "none (not settled)";
   std::snprintf(b, sizeof b,
                 "  certificate: P(settling > %s) <= %.4g at %g%% confidence: %ld of %ld fresh samples of %s violate it\n",
                 claimed.c_str(), c["bound"].get<double>(), 100.0 * c["confidence"].get<double>(),
@@ -232,7 +281,7 @@ std::string certificate_text(const json& c) {
   return b;
 }
 
-std::string tune_text(const tune::TuneResult& r) {
+std::string tune_text(const tune::TuneResult& r, const tune::Options& o) {
   auto t = [](const nlohmann::json& x) {
     if (x.is_null()) return std::string("not settled");
     char b[32];
@@ -252,6 +301,17 @@ std::string tune_text(const tune::TuneResult& r) {
   std::snprintf(b, sizeof b, "  lower bound, subsystem 1: %.3f s (no controller within tau_max1 beats it)\n",
                 r.lower_bound.subsystem1);
   s << b;
+  if (r.sampled > 0) {
+    const double horizon = r.best_eval.runs.empty() ? 0.0 : r.best_eval.runs.front().t_end;
+    std::snprintf(b, sizeof b, "sampled scenarios (%zu, %s at %g, not settled counted as %g s):\n", r.sampled,
+                  tune::to_string(o.objective), o.risk_level, tune::censored_value(o, horizon));
+    s << b;
+    for (const auto* e : {&r.start_eval, &r.best_eval}) {
+      std::snprintf(b, sizeof b, "  %s: %.3f s, %ld of %zu not settled\n", e == &r.start_eval ? "start" : "tuned",
+                    e->sampled_value, e->sampled_not_settled, e->sampled_runs.size());
+      s << b;
+    }
+  }
   s << "  tuned:";
   for (std::size_t i = 0; i < r.names.size(); ++i) s << " " << r.names[i] << " = " << format_number(r.best_values[i]);
   s << "\n";

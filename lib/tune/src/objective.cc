@@ -17,6 +17,11 @@ constexpr double kPenaltyPerHorizon = 10.0;
 // An a priori infeasible candidate is not simulated; it costs more than any simulated one
 // (diverged runs cost at most 4T), graded by how far it is from feasible.
 constexpr double kAPrioriInfeasibleCost = 5.0;
+// Weight of the sampled runs' mean graded cost (scenario_cost) in the tie-break: where the
+// statistic is flat at the censored value (more unsettled samples than its tail holds), the
+// search still sees which candidate leaves less error; a hundredth keeps it below any second
+// of the statistic.
+constexpr double kSampledGradeWeight = 0.01;
 // Smallest counted violation, so that a breach at rounding level still marks infeasible.
 constexpr double kMinViolation = 1e-9;
 
@@ -34,6 +39,34 @@ double scenario_cost(const sim::RunSummary& run, double horizon) {
   for (const auto& m : run.sub) band = std::max(band, m.residual_band);
   const double excess = std::log10(std::max(1.0, band / run.tolerance));
   return horizon * (1.0 + std::min(2.0, excess));
+}
+
+double sampled_cost(const sim::RunSummary& run, double censored) {
+  if (run.settled && run.overall_settling_time) return *run.overall_settling_time;
+  if (run.gave_up) return run.t_end;
+  return censored;
+}
+
+double risk_statistic(std::vector<double> c, Objective objective, double level) {
+  if (c.empty()) return -std::numeric_limits<double>::infinity();
+  std::sort(c.begin(), c.end());
+  const auto n = static_cast<double>(c.size());
+  // k = ceil(level N), at least 1; c_(k) is c[k - 1].
+  const auto k = std::clamp<std::size_t>(static_cast<std::size_t>(std::ceil(level * n)), 1, c.size());
+  switch (objective) {
+    case Objective::kWorst: return c.back();
+    case Objective::kQuantile: return c[k - 1];
+    case Objective::kCvar: {
+      double tail = (static_cast<double>(k) - level * n) * c[k - 1];
+      for (std::size_t j = k; j < c.size(); ++j) tail += c[j];
+      return tail / ((1.0 - level) * n);
+    }
+  }
+  return c.back();
+}
+
+double censored_value(const Options& o, double horizon) {
+  return o.censored_value > 0.0 ? o.censored_value : 2.0 * horizon;
 }
 
 double Evaluation::violation() const {
@@ -79,29 +112,35 @@ std::vector<Violation> a_priori_violations(const sim::Study& study,
   return out;
 }
 
-Evaluation evaluate(const sim::Study& study, const control::Theorem5Gains& gains,
-                    const std::vector<Scenario>& w, const Options& o, double give_up_after) {
-  Evaluation e;
+namespace {
+
+// W's and the sampled runs' costs, the tie-break and the a posteriori constraints of a
+// simulated evaluation, from its runs (in scenario order: the same numbers for any thread count).
+void reduce(Evaluation& e, const sim::Study& study, const control::Theorem5Gains& gains, const Options& o,
+            std::size_t n_sampled) {
   const double horizon = study.simulation.horizon;
   const double penalty = kPenaltyPerHorizon * horizon;
-  if (o.theorem_constraints) {
-    e.violations = a_priori_violations(study, gains, o.adversary);
-    if (!e.violations.empty()) {
-      e.worst_cost = kAPrioriInfeasibleCost * horizon;
-      e.objective = e.worst_cost + penalty * e.violation();
-      return e;
-    }
-  }
-  const sim::Study base = simulated_study(study, gains, o);
-  std::vector<sim::Study> studies;
-  studies.reserve(w.size());
-  for (const Scenario& sc : w) studies.push_back(apply(base, sc));
-  sim::BatchOptions batch;
-  batch.threads = o.threads;
-  batch.give_up_after = give_up_after;
-  e.runs = sim::simulate_batch(studies, batch);
-  e.simulated = true;
   e.complete = true;
+  e.violations.clear();
+  e.worst_cost = 0.0;
+  e.worst = 0;
+  e.sampled_not_settled = 0;
+  e.sampled_value = -std::numeric_limits<double>::infinity();
+  e.sampled_tie = 0.0;
+  if (n_sampled > 0) {
+    const double censored = censored_value(o, horizon);
+    std::vector<double> costs;
+    costs.reserve(n_sampled);
+    double graded = 0.0;
+    for (const sim::RunSummary& r : e.sampled_runs) {
+      if (r.gave_up) e.complete = false;
+      if (!(r.settled && r.overall_settling_time)) ++e.sampled_not_settled;
+      costs.push_back(sampled_cost(r, censored));
+      graded += scenario_cost(r, horizon);
+    }
+    e.sampled_value = risk_statistic(std::move(costs), o.objective, o.risk_level);
+    e.sampled_tie = kSampledGradeWeight * graded / static_cast<double>(n_sampled);
+  }
 
   // Reductions in scenario order: the same numbers for any thread count.
   double tie_sum = 0.0;
@@ -123,7 +162,8 @@ Evaluation evaluate(const sim::Study& study, const control::Theorem5Gains& gains
       b_tau_r[i] = std::max(b_tau_r[i], gains.subsystem(static_cast<int>(i) + 1).b * m.max_abs_tau_r);
     }
   }
-  e.tie = o.tie_break_weight * tie_sum / static_cast<double>(std::max<std::size_t>(1, e.runs.size()));
+  e.tie = o.tie_break_weight * tie_sum / static_cast<double>(std::max<std::size_t>(1, e.runs.size())) +
+          e.sampled_tie;
 
   auto add = [&e](bool violated, const std::string& what, double amount) {
     if (violated) e.violations.push_back({what, std::max(amount, kMinViolation)});
@@ -146,7 +186,60 @@ Evaluation evaluate(const sim::Study& study, const control::Theorem5Gains& gains
           relative_excess(b_tau_r[i], a_b));
     }
   }
-  e.objective = e.worst_cost + e.tie + penalty * e.violation();
+  e.value = std::max(e.worst_cost, e.sampled_value);
+  e.objective = e.value + e.tie + penalty * e.violation();
+}
+
+
+}  // namespace
+
+Evaluation evaluate(const sim::Study& study, const control::Theorem5Gains& gains,
+                    const std::vector<Scenario>& w, const Options& o, double give_up_after,
+                    std::span<const sim::Study> sampled, double rerun_below) {
+  Evaluation e;
+  const double horizon = study.simulation.horizon;
+  const double penalty = kPenaltyPerHorizon * horizon;
+  if (o.theorem_constraints) {
+    e.violations = a_priori_violations(study, gains, o.adversary);
+    if (!e.violations.empty()) {
+      e.worst_cost = e.value = kAPrioriInfeasibleCost * horizon;
+      e.objective = e.worst_cost + penalty * e.violation();
+      return e;
+    }
+  }
+  const sim::Study base = simulated_study(study, gains, o);
+  std::vector<sim::Study> studies;
+  studies.reserve(w.size() + sampled.size());
+  for (const Scenario& sc : w) studies.push_back(apply(base, sc));
+  for (const sim::Study& s : sampled) {
+    studies.push_back(s);
+    studies.back().gains = gains;
+  }
+  sim::BatchOptions batch;
+  batch.threads = o.threads;
+  batch.give_up_after = give_up_after;
+  e.runs = sim::simulate_batch(studies, batch);
+  e.sampled_runs.assign(e.runs.begin() + static_cast<std::ptrdiff_t>(w.size()), e.runs.end());
+  e.runs.resize(w.size());
+  e.simulated = true;
+  reduce(e, study, gains, o, sampled.size());
+  // Given-up runs make the value a lower bound; when that is below rerun_below, they are run
+  // again to the horizon (alone: the others are exact already) and the value becomes exact.
+  if (!e.complete && e.objective < rerun_below) {
+    std::vector<std::size_t> again;
+    std::vector<sim::Study> runs;
+    for (std::size_t j = 0; j < studies.size(); ++j) {
+      const sim::RunSummary& r = j < w.size() ? e.runs[j] : e.sampled_runs[j - w.size()];
+      if (!r.gave_up) continue;
+      again.push_back(j);
+      runs.push_back(studies[j]);
+    }
+    batch.give_up_after = std::numeric_limits<double>::infinity();
+    const std::vector<sim::RunSummary> redone = sim::simulate_batch(runs, batch);
+    for (std::size_t m = 0; m < again.size(); ++m)
+      (again[m] < w.size() ? e.runs[again[m]] : e.sampled_runs[again[m] - w.size()]) = redone[m];
+    reduce(e, study, gains, o, sampled.size());
+  }
   return e;
 }
 

@@ -60,6 +60,11 @@ void Options::validate() const {
           "an integer in [0, 1e8]", std::to_string(certificate_samples));
   require(certificate_confidence > 0.0 && certificate_confidence < 1.0, "tune.certificate_confidence",
           "a number in (0, 1)", format_number(certificate_confidence));
+  require(sampled_samples >= 0 && sampled_samples <= 1000000, "tune.sampled.samples", "an integer in [0, 1e6]",
+          std::to_string(sampled_samples));
+  require(risk_level >= 0.0 && risk_level < 1.0, "tune.risk_level", "a number in [0, 1)", format_number(risk_level));
+  require(censored_value >= 0.0 && std::isfinite(censored_value), "tune.censored_value",
+          "a finite number of seconds >= the horizon (0 = twice the horizon)", format_number(censored_value));
   require(max_time >= 0.0, "--max-time", "a number of seconds >= 0 (0 = no limit)", format_number(max_time));
 }
 
@@ -69,6 +74,7 @@ const char* to_string(GlobalAlgorithm a) {
     case GlobalAlgorithm::kCrs2: return "crs2";
     case GlobalAlgorithm::kIsres: return "isres";
     case GlobalAlgorithm::kEsch: return "esch";
+    case GlobalAlgorithm::kMlsl: return "mlsl";
   }
   return "direct_l";
 }
@@ -86,5 +92,13 @@ const char* to_string(LocalAlgorithm a) {
 
 const char* to_string(TieBreak t) { return t == TieBreak::kItae ? "itae" : "energy"; }
 const char* to_string(Effort e) { return e == Effort::kPeak ? "peak" : "saturate"; }
+const char* to_string(Objective o) {
+  switch (o) {
+    case Objective::kWorst: return "worst";
+    case Objective::kQuantile: return "quantile";
+    case Objective::kCvar: return "cvar";
+  }
+  return "worst";
+}
 
 }  // namespace chaintune::tune

@@ -22,6 +22,7 @@ nlopt::algorithm nlopt_global(GlobalAlgorithm a) {
     case GlobalAlgorithm::kCrs2: return nlopt::GN_CRS2_LM;
     case GlobalAlgorithm::kIsres: return nlopt::GN_ISRES;
     case GlobalAlgorithm::kEsch: return nlopt::GN_ESCH;
+    case GlobalAlgorithm::kMlsl: return nlopt::G_MLSL_LDS;
   }
   return nlopt::GN_DIRECT_L;
 }
@@ -97,6 +98,18 @@ bool run_phase(nlopt::algorithm algorithm, int budget, const std::vector<double>
                const char* name) {
   if (budget <= 0) return true;
   nlopt::opt opt(algorithm, static_cast<unsigned>(lo.size()));
+  if (algorithm == nlopt::G_MLSL_LDS) {
+    // Its local searches: the local algorithm with the per-start budget, stopping on the same
+    // relative step as a local phase.
+    nlopt::opt local(nlopt_local(phase.options->local == LocalAlgorithm::kNone ? LocalAlgorithm::kSbplx
+                                                                               : phase.options->local),
+                     static_cast<unsigned>(lo.size()));
+    local.set_maxeval(std::max(1, phase.options->local_evaluations));
+    std::vector<double> step(lo.size());
+    for (std::size_t i = 0; i < lo.size(); ++i) step[i] = 1e-4 * (hi[i] - lo[i]);
+    local.set_xtol_abs(step);
+    opt.set_local_optimizer(local);
+  }
   phase.opt = &opt;
   opt.set_lower_bounds(lo);
   opt.set_upper_bounds(hi);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "chaintune/control/gains.h"
 #include "chaintune/core/error.h"
@@ -36,7 +37,7 @@ struct Incumbent {
     return e.objective < eval.objective;
   }
   // Runs of a candidate may be given up once they pass this (only against a feasible one).
-  [[nodiscard]] double give_up_after() const { return eval.feasible() ? eval.worst_cost : kInf; }
+  [[nodiscard]] double give_up_after() const { return eval.feasible() ? eval.value : kInf; }
 };
 
 }  // namespace
@@ -118,10 +119,17 @@ void validate_problem(const sim::Study& study, const Options& o) {
       throw InputError({"", 0, "tune.free." + p.name}, "each gain once", "twice");
   }
   require_inside(study, o.adversary);
+  if (o.censored_value > 0.0 && o.censored_value < study.simulation.horizon)
+    throw InputError({"", 0, "tune.censored_value"},
+                     "a number of seconds >= the horizon (" + format_number(study.simulation.horizon) +
+                         " s): an unsettled sample must not cost less than a settled one",
+                     format_number(o.censored_value));
 }
 
-TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb) {
+TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
+                const std::vector<sim::Study>& sampled) {
   validate_problem(study, o);
+  for (const sim::Study& s : sampled) sim::validate(s);
   const Clock::time_point t0 = Clock::now();
   TuneResult result;
   result.theorem_constraints = o.theorem_constraints;
@@ -158,21 +166,21 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb) 
 
   auto report = [&](const std::string& stage, int round, const Incumbent& inc) {
     if (!cb.progress) return;
-    cb.progress({stage, round, result.evaluations, inc.eval.worst_cost, inc.eval.feasible(), w.size(),
+    cb.progress({stage, round, result.evaluations, inc.eval.value, inc.eval.feasible(), w.size(),
                  seconds_since(t0)});
   };
   auto record = [&](const std::string& phase, int round, std::vector<double> params, const Evaluation& e,
                     const Incumbent& inc) {
     result.history.push_back({result.evaluations, round, phase, std::move(params), e.objective,
-                              e.worst_cost, e.feasible(), e.violation(), inc.eval.worst_cost, w.size(),
-                              seconds_since(t0)});
+                              e.worst_cost, e.feasible(), e.violation(), inc.eval.value, w.size(),
+                              seconds_since(t0), e.sampled_value});
   };
 
   // The start (clamped into the bounds) is the first incumbent.
   Incumbent inc;
   inc.values = values_of(x_start);
   inc.gains = with_values(study.gains, o.free, inc.values);
-  inc.eval = evaluate(study, inc.gains, w, o, kInf);
+  inc.eval = evaluate(study, inc.gains, w, o, kInf, sampled);
   ++result.evaluations;
   record("start", 0, inc.values, inc.eval, inc);
   std::string termination = "rounds";
@@ -184,7 +192,10 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb) 
     const SearchObjective f = [&](std::span<const double> x) {
       const std::vector<double> v = values_of(x);
       const control::Theorem5Gains g = with_values(study.gains, o.free, v);
-      const Evaluation e = evaluate(study, g, w, o, inc.give_up_after());
+      // Runs given up at the incumbent's value cost at least that much, so a candidate with one
+      // cannot beat it under the worst case; a quantile or CVaR of lower bounds can still fall
+      // below it: then its given-up runs are run to the horizon and it is judged exactly.
+      const Evaluation e = evaluate(study, g, w, o, inc.give_up_after(), sampled, inc.eval.objective);
       ++result.evaluations;
       if (inc.beaten_by(e)) inc = {g, v, e};
       record("search", round, v, e, inc);
@@ -227,12 +238,19 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb) 
     result.adversary_gain.push_back(gain);
     if (gain <= o.adversary_tolerance) {
       termination = "converged";
-      why = "the adversary raised the worst case by " + format_number(gain) + " s, within " +
-            format_number(o.adversary_tolerance) + " s";
+      char text[160];
+      if (gain > 0.0) {
+        std::snprintf(text, sizeof text, "the adversary raised the worst case by %.3f s, within %g s", gain,
+                      o.adversary_tolerance);
+      } else {
+        std::snprintf(text, sizeof text,
+                      "the adversary found no scenario worse than W's worst (its worst was %.3f s below)", -gain);
+      }
+      why = text;
       break;
     }
     w.push_back(worst_scenario);
-    inc.eval = evaluate(study, inc.gains, w, o, kInf);  // the incumbent on the grown W
+    inc.eval = evaluate(study, inc.gains, w, o, kInf, sampled);  // the incumbent on the grown W
     ++result.evaluations;
     record("search", round, inc.values, inc.eval, inc);
   }
@@ -240,8 +258,9 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb) 
   // Both designs on the final W, every run to the horizon.
   result.best = inc.gains;
   result.best_values = inc.values;
-  result.best_eval = evaluate(study, inc.gains, w, o, kInf);
-  result.start_eval = evaluate(study, study.gains, w, o, kInf);
+  result.best_eval = evaluate(study, inc.gains, w, o, kInf, sampled);
+  result.start_eval = evaluate(study, study.gains, w, o, kInf, sampled);
+  result.sampled = sampled.size();
   result.lower_bound = subsystem1_lower_bound(study, w, o.adversary);
   result.termination = termination;
   result.wall_time = seconds_since(t0);

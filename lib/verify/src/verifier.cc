@@ -164,6 +164,8 @@ Verification verify(const sim::Study& study, const Options& options, const Progr
   }
   try {
     for (auto& c : evidence_checks(study, options, progress)) checks.push_back(std::move(c));
+    if (study.simulation.mode == sim::Mode::kSampled)
+      for (auto& c : band_scaling_checks(study, band_scaling(study))) checks.push_back(std::move(c));
   } catch (const InputError& e) {
     Check c{"verify.evidence_not_made", Kind::kEvidence, std::nullopt, "the study"};
     c.status = Status::kWarn;

@@ -11,6 +11,9 @@ struct PipelineFile {
   std::string path;
   std::string title;
   std::string verify, tune, montecarlo;  // study files, resolved against the pipeline file's folder
+  // The robust tuning study (tuned against its [montecarlo] class, started from the nominal
+  // stage's gains); empty = no robust stage.
+  std::string robust_tune;
   double tune_max_time = 120.0;          // s, > 0: the tuner keeps its best point when time is up
   long samples = 2000;                   // Monte Carlo samples for each design (>= 1)
   int threads = 0;                       // 0 = every core; results do not depend on it

@@ -23,6 +23,8 @@ struct StudyFile {
   verify::Options verify;  // [verify]
   std::optional<tune::Options> tune;  // [tune], when the file has one
   std::optional<montecarlo::Options> montecarlo;  // [montecarlo], when the file has one
+  // [tune.sampled.vary], when given; otherwise tune.sampled draws [montecarlo.vary].
+  std::vector<montecarlo::Varied> tune_sampled_vary;
 };
 
 // A study file kept as its TOML, so that samples can be made from it: each is the file with
@@ -35,12 +37,24 @@ class StudyTemplate {
   // keys: "initial.e1", "actuator.tau_max[1]", ... Throws InputError when the values make a
   // study the loader refuses (a draw outside a key's domain, an unknown key).
   [[nodiscard]] StudyFile with(const std::vector<std::string>& keys, const std::vector<double>& values) const;
+  // Sample `index` of a class: the file with every key of options.vary set to its draws
+  // (montecarlo::draws). Throws InputError naming the file and the sample when the loader
+  // refuses the study it makes.
+  [[nodiscard]] StudyFile sample(const montecarlo::Options& options, long index) const;
 
  private:
   std::shared_ptr<const void> root_;  // the parsed TOML (toml::table), shared between copies
   std::string name_, base_dir_;
   StudyFile nominal_;
 };
+
+// The class [tune.sampled] draws from: [tune.sampled.vary] or the [montecarlo] section's vary,
+// with a seed of its own made from the tune seed, so that neither a Monte Carlo of the study
+// nor the tuner's certificate draws the same samples.
+[[nodiscard]] montecarlo::Options tune_sampled_class(const StudyFile& file, const tune::Options& options);
+// The tuner's sampled scenarios: samples 0 .. tune.sampled.samples - 1 of that class, drawn
+// once (in parallel, each the same for any thread count).
+[[nodiscard]] std::vector<sim::Study> sampled_studies(const StudyTemplate& base, const tune::Options& options);
 
 [[nodiscard]] StudyFile load_study_file(const std::string& path,
                                         const std::vector<std::string>& overrides = {});

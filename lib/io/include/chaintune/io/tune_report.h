@@ -35,7 +35,7 @@ namespace chaintune::io {
 [[nodiscard]] std::string worst_runs_csv(const tune::TuneResult& r, const sim::Study& study,
                                          const tune::Options& options, std::size_t j);
 
-[[nodiscard]] std::string tune_text(const tune::TuneResult& r);
+[[nodiscard]] std::string tune_text(const tune::TuneResult& r, const tune::Options& options);
 // One line on tune.json's certificate: its bound, or why there is none.
 [[nodiscard]] std::string certificate_text(const nlohmann::json& certificate);
 

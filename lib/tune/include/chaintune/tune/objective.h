@@ -2,6 +2,8 @@
 // One candidate's worth over W: the worst scenario cost (settling time, or a graded penalty
 // when a run does not settle), a small tie-break, and the constraints it was asked to meet.
 
+#include <limits>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -18,30 +20,60 @@ namespace chaintune::tune {
 // reached for a run given up (a lower bound above the incumbent) or cut short otherwise.
 [[nodiscard]] double scenario_cost(const sim::RunSummary& run, double horizon);
 
+// Cost of one sampled scenario, in seconds: its settling time (the dwell rule) when settled;
+// the time reached for a run given up (a lower bound); `censored_value` otherwise (not
+// settled, diverged or cut short: a stated value, not a graded one).
+[[nodiscard]] double sampled_cost(const sim::RunSummary& run, double censored_value);
+
+// The statistic of the sampled costs (docs/tuning.md): the largest; the empirical quantile
+// c_(ceil(level N)) of the sorted costs (c_(1) at level 0); or the conditional value at risk,
+// (1 / ((1 - level) N)) ((k - level N) c_(k) + sum_{j > k} c_(j)) with k = ceil(level N),
+// which is the mean of the worst (1 - level) share with the boundary sample weighted by its
+// fraction (the mean at level 0, tending to the largest as level -> 1). -infinity when empty.
+// Monotone in every cost, so lower bounds of costs give a lower bound of the statistic.
+[[nodiscard]] double risk_statistic(std::vector<double> costs, Objective objective, double level);
+
+// The censored value in force: options.censored_value, or twice the horizon when it is 0.
+[[nodiscard]] double censored_value(const Options& options, double horizon);
+
 struct Violation {
   std::string constraint;  // e.g. "peak |tau2| <= tau_max2", or a verifier check id
   double amount = 0.0;     // normalised: 0.1 = 10% beyond the bound
 };
 
 struct Evaluation {
-  double objective = 0.0;   // what the search minimises: worst + tie + penalty * violation
+  double objective = 0.0;   // what the search minimises: value + tie + penalty * violation
+  double value = 0.0;       // max(worst_cost, sampled_value): the candidate's claimed time
   double worst_cost = 0.0;  // max over W of scenario_cost
-  double tie = 0.0;         // tie_break_weight * mean tie-break metric over W
+  // The statistic of the sampled costs (risk_statistic); -infinity without sampled scenarios.
+  double sampled_value = -std::numeric_limits<double>::infinity();
+  long sampled_not_settled = 0;  // sampled runs that did not settle (or were given up)
+  double tie = 0.0;  // tie_break_weight * mean tie-break metric over W, plus sampled_tie
+  // 0.01 * the mean graded cost (scenario_cost) of the sampled runs: guides the search where
+  // the statistic is flat at the censored value.
+  double sampled_tie = 0.0;
   std::size_t worst = 0;    // index of the worst scenario in W
   bool simulated = false;   // false when an a priori constraint failed (no run was made)
   bool complete = false;    // every run went to the horizon (none was given up)
   std::vector<Violation> violations;  // empty = feasible
   std::vector<sim::RunSummary> runs;  // one per scenario of W (when simulated)
+  std::vector<sim::RunSummary> sampled_runs;  // one per sampled scenario (when simulated)
   [[nodiscard]] bool feasible() const { return violations.empty(); }
   [[nodiscard]] double violation() const;
 };
 
-// The study with `gains`, simulated on every scenario of W as one batch (effort = peak runs
-// without saturation, so that the peak is the law's own). Runs that are still outside their
-// band after `give_up_after` are given up (pass infinity for complete runs).
+// The study with `gains`, simulated on every scenario of W and on every sampled study (each
+// with `gains`) as one batch. W's runs under effort = peak go without saturation, so that the
+// peak is the law's own; the sampled studies keep their own actuator and imperfections (the
+// implementation the robustness study tests). The constraints are checked on W. Runs that are
+// still outside their band after `give_up_after` are given up (pass infinity for complete runs):
+// their costs are then lower bounds, and so is the value. When that value's objective falls
+// below `rerun_below` (a quantile or CVaR of lower bounds can), the given-up runs alone are run
+// again to the horizon, so that the evaluation is complete and exact.
 [[nodiscard]] Evaluation evaluate(const sim::Study& study, const control::Theorem5Gains& gains,
                                   const std::vector<Scenario>& w, const Options& options,
-                                  double give_up_after);
+                                  double give_up_after, std::span<const sim::Study> sampled = {},
+                                  double rerun_below = -std::numeric_limits<double>::infinity());
 
 // The a priori conditions of Theorem 5 and Lemma 4 for the class (the study with disturbances
 // at the class's bounds, through verify::a_priori_checks): the failing ones as violations.

@@ -29,7 +29,16 @@ enum class Effort {
   kPeak,      // no saturation in the loop; peak |tau_i| <= tau_max_i on every scenario
   kSaturate,  // saturation at tau_max in the loop; saturated fraction <= max_saturated_fraction
 };
-enum class GlobalAlgorithm { kDirectL, kCrs2, kIsres, kEsch };
+// How the costs of the sampled scenarios combine (docs/tuning.md, "The objective").
+enum class Objective {
+  kWorst,     // the largest cost
+  kQuantile,  // the empirical risk_level-quantile (an order statistic)
+  kCvar,      // the mean of the worst (1 - risk_level) share (conditional value at risk)
+};
+// kMlsl: multi-level single linkage on a Sobol sequence (NLopt's MLSL-LDS), a multi-start
+// method: local searches (the local algorithm, local_evaluations each) from low-discrepancy
+// points that are not near a point already searched from.
+enum class GlobalAlgorithm { kDirectL, kCrs2, kIsres, kEsch, kMlsl };
 enum class LocalAlgorithm { kNone, kSbplx, kNelderMead, kBobyqa, kCobyla };
 
 struct Options {
@@ -40,6 +49,15 @@ struct Options {
   // tie_break_weight times the mean tie-break metric over W (ITAE in m s^2 or energy).
   TieBreak tie_break = TieBreak::kItae;
   double tie_break_weight = 1e-4;  // >= 0
+
+  // Sampled scenarios ([tune.sampled]): `sampled_samples` draws of the study's [montecarlo]
+  // class (or the section's own vary), made once and common to every candidate. The tuner's
+  // value of a candidate is max(worst cost over W, the statistic `objective` of the sampled
+  // costs at risk_level), where a sampled run that does not settle costs `censored_value`.
+  long sampled_samples = 0;             // 0 = none (W alone)
+  Objective objective = Objective::kWorst;
+  double risk_level = 0.9;              // in [0, 1): quantile level, or the CVaR's level
+  double censored_value = 0.0;          // s, >= the horizon; 0 = twice the horizon
 
   Effort effort = Effort::kPeak;
   double max_saturated_fraction = 0.05;  // in [0, 1], with effort = saturate
@@ -81,5 +99,6 @@ struct Options {
 [[nodiscard]] const char* to_string(LocalAlgorithm a);
 [[nodiscard]] const char* to_string(TieBreak t);
 [[nodiscard]] const char* to_string(Effort e);
+[[nodiscard]] const char* to_string(Objective o);
 
 }  // namespace chaintune::tune

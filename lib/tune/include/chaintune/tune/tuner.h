@@ -28,16 +28,17 @@ struct HistoryRow {
   double worst_cost = 0.0;
   bool feasible = false;
   double violation = 0.0;
-  double best_worst_cost = 0.0;  // the incumbent's worst cost after this evaluation
+  double best_worst_cost = 0.0;  // the incumbent's value (Evaluation::value) after this evaluation
   std::size_t w_size = 0;
   double elapsed = 0.0;  // s
+  double sampled_value = 0.0;  // search: the sampled statistic (-inf without sampled scenarios)
 };
 
 struct Progress {
   std::string stage;  // "search", "adversary", ...
   int round = 0;
   int evaluations = 0;
-  double best_worst_cost = 0.0;
+  double best_worst_cost = 0.0;  // the incumbent's value
   bool best_feasible = false;
   std::size_t w_size = 0;
   double elapsed = 0.0;
@@ -63,6 +64,7 @@ struct TuneResult {
   std::string termination;  // "converged", "rounds", "time limit", "stopped"
   std::string message;      // a sentence for a person
   bool theorem_constraints = true;
+  std::size_t sampled = 0;  // sampled scenarios the candidates were scored on
 };
 
 // The inner search of one round: the scenario of `family` that maximises scenario_cost for
@@ -86,8 +88,11 @@ struct AdversaryResult {
 // Throws InputError for a problem that cannot be posed: an infinite tau_max, a free name that
 // is not a gain of the study, bounds outside the gain's domain, the study's own disturbance
 // outside the class. Expected outcomes (no feasible point, budget used) are in the result.
+// `sampled`: the sampled scenarios ([tune.sampled]), whole studies drawn once by the caller
+// (io::sampled_studies) and common to every candidate; their gains are replaced by each
+// candidate's.
 [[nodiscard]] TuneResult tune(const sim::Study& study, const Options& options,
-                              const Callbacks& callbacks = {});
+                              const Callbacks& callbacks = {}, const std::vector<sim::Study>& sampled = {});
 
 // The gains with the free parameters set from values (not the search's log scale).
 [[nodiscard]] control::Theorem5Gains with_values(const control::Theorem5Gains& gains,

@@ -69,6 +69,33 @@ struct LabelledRun {
 [[nodiscard]] std::vector<Check> evidence_checks(const sim::Study& study, const Options& options,
                                                  const Progress& progress = {});
 
+// How each error component's residual band grows with the control period h and with the
+// measurement noise eps, beside the homogeneous prediction: band_j ~ h^(r_j / |k|) and
+// band_j ~ eps^(r_j) (r_j the weights of (7), noise on each chain's first component). Measured
+// on the study without imperfections at h, h/2, h/4, and at h/4 with eps/4, eps/2, eps (the
+// study's largest noise, or 4e-4 when it has none): slopes by least squares in log-log.
+struct ComponentScaling {
+  double weight = 1.0;  // r_j
+  double period_slope = 0.0, predicted_period_slope = 0.0;
+  double noise_slope = 0.0, predicted_noise_slope = 0.0;
+  double band_at_period = 0.0;       // at the study's period, without noise
+  double band_quarter_period = 0.0;  // at a quarter of it
+  double band_at_noise = 0.0;        // at a quarter of the period, with the probe noise
+};
+struct BandScaling {
+  std::array<ComponentScaling, 5> component;  // e1, ut1, e2, xt3, ut2
+  double noise = 0.0;        // the probes' largest noise
+  double study_noise = 0.0;  // the study's largest noise (0 = none)
+};
+[[nodiscard]] BandScaling band_scaling(const sim::Study& study);
+// evidence.band_scaling per component, and evidence.tolerance_reachable (a warning) when the
+// tolerance cannot be met at the study's period or with its noise.
+[[nodiscard]] std::vector<Check> band_scaling_checks(const sim::Study& study, const BandScaling& scaling);
+// One line when the study's period (without noise) or its noise (at a quarter of the period)
+// leaves a component's residual band above the tolerance, with the period or noise that the
+// measured slope says would be needed; none when both are within reach.
+[[nodiscard]] std::optional<std::string> tolerance_unreachable(const sim::Study& study, const BandScaling& scaling);
+
 // The printed parameters against (7), against each other, and against what the study uses.
 [[nodiscard]] std::vector<Check> printed_checks(const sim::Study& study,
                                                 const PrintedParameters& printed);
