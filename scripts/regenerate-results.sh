@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates every committed result in results/ from the studies (about 9 minutes on 2 cores).
+# Regenerates every committed result in results/ from the studies (about 14 minutes on 2 cores).
 # Each command is the one the study's README documents.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,8 +20,9 @@ for s in lane_change recorded; do
   scripts/plot-run.sh results/$s
 done
 
-step "tuning (about 20 s)"
+step "tuning (about 70 s), and hand changes of the l_i against it on unseen scenarios (about 3 minutes)"
 $ct tune studies/tuning/study.toml --out results/tuning --force -q >/dev/null
+build/bench/chaintune_hand_changes studies/tuning/study.toml results/tuning/tuned.toml results/tuning/hand_changes.csv
 
 step "baselines (with the tuned gains of results/tuning) and sampling (sweeps)"
 $ct sweep studies/baselines/sweep.toml --out results/baselines --force -q >/dev/null

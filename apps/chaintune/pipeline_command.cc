@@ -330,10 +330,11 @@ int run_pipeline(const PipelineOptions& o) {
     });
     std::optional<io::StudyFile> robust_tuned;
     if (robust) {
-      // Robust tuning starts from the nominal stage's gains.
-      stages.run("robust tune (" + p.robust_tune + budget + ", from the tuned gains)", [&] {
+      // Robust tuning starts from its study's own gains: from the nominal stage's, a local
+      // refinement ends worse (README, "Robust tuning").
+      stages.run("robust tune (" + p.robust_tune + budget + ")", [&] {
         TuneOptions t;
-        t.common = common(p.robust_tune, "robust_tune", io::gain_overrides(tuned.study.gains, tuned.study.law));
+        t.common = common(p.robust_tune, "robust_tune");
         t.threads = p.threads;
         t.max_time = p.tune_max_time;
         return run_tune(t);

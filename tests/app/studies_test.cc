@@ -203,12 +203,11 @@ TEST(Studies, ThePipelineAtATinyBudgetWritesAReportWhoseStagesAgree) {
   EXPECT_EQ(read_json(out / "verify_tuned" / "verify.json")["verdict"], "pass");
   EXPECT_EQ(summary["tuned"]["verdict"], "pass");
   EXPECT_EQ(summary["paper"]["verdict"], read_json(out / "verify" / "verify.json")["verdict"]);
-  // The report's tuned gains are the tuner's; the robust tuner started from them, and its gains
-  // verify too.
+  // The report's tuned gains are the tuner's; the robust tuner started from its study's own.
   EXPECT_EQ(summary["tuned"]["gains"], read_json(out / "tune" / "tune.json")["best"]);
   const json robust_tune = read_json(out / "robust_tune" / "tune.json");
   EXPECT_EQ(summary["robust"]["gains"], robust_tune["best"]);
-  EXPECT_EQ(robust_tune["start"]["parameters"]["sub2.l1"], summary["tuned"]["gains"]["sub2.l1"]);
+  EXPECT_EQ(robust_tune["start"]["parameters"]["sub2.l1"], chaintune::io::load_study((dir / "robust.toml").string()).gains.sub2.l[0]);
   EXPECT_EQ(summary["robust"]["verdict"], read_json(out / "verify_robust" / "verify.json")["verdict"]);
   EXPECT_EQ(summary["robust"]["sampled"]["samples"].get<long>(), 4);
   EXPECT_EQ(robust_tune["certificate"]["samples"].get<long>(), 20);

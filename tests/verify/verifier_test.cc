@@ -320,6 +320,13 @@ TEST(BandScaling, TheNeededPeriodAndNoiseFollowFromTheSlope) {
   ASSERT_TRUE(why.has_value());
   EXPECT_NE(why->find("ut2"), std::string::npos) << *why;
   EXPECT_NE(why->find("noise below 6.25e-05"), std::string::npos) << *why;
+  // A band that does not shrink with the period (a design that does not converge) is not a
+  // sampling limit: no line.
+  b.study_noise = 0.0;
+  b.component[4].band_at_noise = 1e-4;
+  b.component[2].band_at_period = 2.5;
+  b.component[2].period_slope = 0.01;
+  EXPECT_FALSE(tolerance_unreachable(s, b).has_value());
 }
 
 // On a chain whose noise response is known: with the law's gains, noise on the first component

@@ -25,6 +25,13 @@ constexpr std::array<double, 3> kFractions = {0.25, 0.5, 1.0};
 constexpr double kProbeNoise = 4e-4;
 // A measured slope within this relative distance of the prediction agrees with it.
 constexpr double kSlopeAgreement = 0.3;
+// The period (or the noise) explains a band only if the band grows with it at least this fast
+// (a band that does not shrink with the period is a design that does not converge, or a
+// disturbance it does not reject: no period would help), and the noise only if it at least
+// doubles the noise-free band.
+constexpr double kMinPeriodSlope = 0.5;
+constexpr double kMinNoiseSlope = 0.1;
+constexpr double kNoiseDominates = 2.0;
 
 // The study without imperfections, at period h and with noise eps on the first component of
 // each chain (e1 and e2, weight r_1 = 1).
@@ -145,17 +152,18 @@ std::optional<std::string> tolerance_unreachable(const sim::Study& study, const 
   const double tol = study.metrics.tolerance;
   for (std::size_t j = 0; j < 5; ++j) {
     const ComponentScaling& c = b.component[j];
-    // The period alone: the band at the study's period without noise.
-    if (c.band_at_period > tol) {
-      const double slope = std::isfinite(c.period_slope) && c.period_slope > 0 ? c.period_slope : c.predicted_period_slope;
+    // The period alone: the band at the study's period without noise, when it shrinks with it.
+    if (c.band_at_period > tol && std::isfinite(c.period_slope) && c.period_slope >= kMinPeriodSlope) {
+      const double slope = c.period_slope;
       const double needed = study.simulation.control_period * std::pow(tol / c.band_at_period, 1.0 / slope);
       return fmt("tolerance %.3g unreachable at this period: the residual band of ", tol) + kComponent[j] +
              fmt(" is %.3g without noise and grows as h^%.2f; a period below %.3g s would be needed", c.band_at_period,
                  slope, needed);
     }
     // The study's noise: the band with it (at a quarter of the period, where sampling is small).
-    if (b.study_noise > 0.0 && c.band_at_noise > tol) {
-      const double slope = std::isfinite(c.noise_slope) && c.noise_slope > 0 ? c.noise_slope : c.predicted_noise_slope;
+    if (b.study_noise > 0.0 && c.band_at_noise > tol && c.band_at_noise >= kNoiseDominates * c.band_quarter_period &&
+        std::isfinite(c.noise_slope) && c.noise_slope >= kMinNoiseSlope) {
+      const double slope = c.noise_slope;
       const double needed = b.study_noise * std::pow(tol / c.band_at_noise, 1.0 / slope);
       return fmt("tolerance %.3g unreachable with this noise: the residual band of ", tol) + kComponent[j] +
              fmt(" is %.3g at noise %.3g and grows as eps^%.2f; noise below %.3g would be needed", c.band_at_noise,

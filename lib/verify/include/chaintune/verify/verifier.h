@@ -92,8 +92,10 @@ struct BandScaling {
 // tolerance cannot be met at the study's period or with its noise.
 [[nodiscard]] std::vector<Check> band_scaling_checks(const sim::Study& study, const BandScaling& scaling);
 // One line when the study's period (without noise) or its noise (at a quarter of the period)
-// leaves a component's residual band above the tolerance, with the period or noise that the
-// measured slope says would be needed; none when both are within reach.
+// leaves a component's residual band above the tolerance, and that band grows with it (slope
+// >= 0.5 in the period; >= 0.1 in the noise, which at least doubles the noise-free band), with
+// the period or noise the measured slope says would be needed; none otherwise (a band that does
+// not shrink with the period is not a sampling limit: no period would help).
 [[nodiscard]] std::optional<std::string> tolerance_unreachable(const sim::Study& study, const BandScaling& scaling);
 
 // The printed parameters against (7), against each other, and against what the study uses.
