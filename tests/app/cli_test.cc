@@ -180,7 +180,7 @@ TEST(Cli, TuneWritesItsOutputsAndTheTunedStudyVerifies) {
   const fs::path out = temp_dir("tune");
   const std::string tuning = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/tuning/study.toml";
   const std::string small =
-      " --set simulation.horizon=30 --set tune.global_evaluations=40 --set tune.local_evaluations=10"
+      " --set simulation.horizon=30 --set 'tune.global_algorithm=\"direct_l\"' --set tune.global_evaluations=40 --set tune.local_evaluations=10"
       " --set tune.rounds=1 --set tune.adversary_evaluations=6 --set tune.adversary.initial_half_width=[0,0,0,0,0]";
   Result r = run("tune " + tuning + small + " --out " + out.string() + " -q --threads 2");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -240,7 +240,7 @@ TEST(Cli, TheTuneCertificateIsItsOwnRecountOnFreshSamples) {
                           "[montecarlo.vary]\n\"initial.e1\" = { dist = \"uniform\", lo = 2.0, hi = 3.0 }\n"
                           "\"imperfections.jitter\" = { dist = \"uniform\", lo = 0.0, hi = 0.2 }\n";
   const std::string small =
-      " --set simulation.horizon=30 --set tune.global_evaluations=40 --set tune.local_evaluations=10"
+      " --set simulation.horizon=30 --set 'tune.global_algorithm=\"direct_l\"' --set tune.global_evaluations=40 --set tune.local_evaluations=10"
       " --set tune.rounds=1 --set tune.adversary_evaluations=6 --set tune.adversary.initial_half_width=[0,0,0,0,0]"
       " --set tune.certificate_samples=60" + extra;
   ASSERT_EQ(run("tune " + study.string() + small + " --out " + (dir / "tune").string() + " -q").code, 0);

@@ -164,6 +164,7 @@ fs::path tiny_pipeline(const fs::path& dir) {
   fs::create_directories(dir);
   std::string tuning = read_file(kStudies + "tuning/study.toml");
   tuning = std::regex_replace(tuning, std::regex("global_evaluations = [0-9]+"), "global_evaluations = 14");
+  tuning = std::regex_replace(tuning, std::regex("global_algorithm = \"[a-z_]+\""), "global_algorithm = \"direct_l\"");
   tuning = std::regex_replace(tuning, std::regex("local_algorithm = \"[a-z_]+\""), "local_algorithm = \"none\"");
   tuning = std::regex_replace(tuning, std::regex("rounds = [0-9]+"), "rounds = 1");
   tuning = std::regex_replace(tuning, std::regex("adversary_evaluations = [0-9]+"), "adversary_evaluations = 4");
