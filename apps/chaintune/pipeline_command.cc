@@ -182,7 +182,7 @@ void write_pipeline_report(const std::string& folder, const json& meta) {
   std::string md = "# " + title + "\n\n", h = "<h1>" + html_escape(title) + "</h1>\n";
   const std::string intro = "The pipeline " + meta["pipeline"].get<std::string>() +
                             " ran verify, the tuners, verify of the tuned gains and Monte Carlo of every design; each stage's "
-                            "full report is in its folder. \"not settled\" = not within the horizon.";
+                            "full report is in its folder. \"not settled\" = not confirmed in the band by the horizon (the dwell rule).";
   md += intro + "\n\n";
   h += "<p>" + html_escape(intro) + "</p>\n";
   const std::vector<std::string> sections = {"What the tuners found, and what verify says", "How robust each design is, on samples no tuner saw"};
