@@ -270,8 +270,15 @@ TEST(Simulator, ImplicitFilterSignReducesChattering) {
   s.simulation.filter_sign = control::FilterSign::kImplicit;
   const std::vector<RunSummary> im = simulate_batch(ensemble(s));
   for (const RunSummary& r : im) ASSERT_TRUE(r.settled);
-  // Subsystem 1 seven-fold in every run; subsystem 2 by about 6% on average (its total
-  // variation spreads over 10% between runs 1e-13 apart).
+  // Why these thresholds. Subsystem 1: the implicit sign removes the filter's switching on the
+  // sliding surface, which is nearly all of tau1's variation; measured 1.91 against 0.24 per
+  // second on the paper study (7.9x, results/baselines), so 7x keeps a 12% margin and still
+  // fails if the implicit sign only halves it. Subsystem 2: its variation comes mostly from the
+  // nominal part, which the sign does not touch; measured 446 against 409 (8% less) on the
+  // paper study and about 6% on this ensemble's mean, while single runs 1e-13 apart spread by
+  // 10%. So the mean of the 16 runs, not each run, must drop, by at least 3% (0.97): half the
+  // measured drop, and several times the mean's own spread (a 10% range between runs moves a
+  // mean of 16 by about 1%).
   for (std::size_t k = 0; k < im.size(); ++k)
     EXPECT_LT(7.0 * im[k].sub[0].total_variation, ex[k].sub[0].total_variation) << k;
   const auto tv2 = [](const RunSummary& r) { return r.sub[1].total_variation; };
