@@ -266,18 +266,24 @@ int run_pipeline(const PipelineOptions& o) {
     throw InputError(p.tune + ": " + e.what());
   }
   if (!p.robust_tune.empty()) {
-    const io::StudyFile r = io::load_study_file(p.robust_tune);
+    const io::StudyTemplate t = io::StudyTemplate::load(p.robust_tune);
+    const io::StudyFile& r = t.nominal();
     if (!r.tune) throw InputError({p.robust_tune, 0, "tune"}, "a [tune] section (the pipeline's robust tune stage)", "none");
     try {
       tune::validate_problem(r.study, *r.tune);
     } catch (const InputError& e) {
       throw InputError(p.robust_tune + ": " + e.what());
     }
+    // Its first sampled scenario loads (each is a study file the loader checks).
+    if (r.tune->sampled_samples > 0) (void)t.sample(io::tune_sampled_class(r, *r.tune), 0);
   }
-  const io::StudyFile mc = io::load_study_file(p.montecarlo);
+  const io::StudyTemplate mc_template = io::StudyTemplate::load(p.montecarlo);
+  const io::StudyFile& mc = mc_template.nominal();
   if (!mc.montecarlo)
     throw InputError({p.montecarlo, 0, "montecarlo"}, "a [montecarlo] section (the pipeline's montecarlo stage)", "none");
   theorem5(mc, p.montecarlo);
+  // Its first sample loads, as the montecarlo stage would check it, but before any stage runs.
+  (void)mc_template.sample(*mc.montecarlo, 0);
   // The folder the pipeline owns: "out/" is out; ".", ".." and "/" are refused (--force would
   // replace them whole).
   fs::path out = fs::path(o.out).lexically_normal();

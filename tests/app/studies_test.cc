@@ -296,6 +296,19 @@ TEST(Studies, ThePipelineRefusesBadInputBeforeWritingAnything) {
   r = run("pipeline " + (dir / "p.toml").string() + " --out " + (dir / "file" / "sub").string());
   EXPECT_EQ(r.code, 2);  // an --out below a file
   EXPECT_NE(r.err.find("--out: expected a folder that can be created"), std::string::npos) << r.err;
+  // A Monte Carlo study whose first sample the loader refuses is refused before verify and tune
+  // run (it used to fail in stage 4, after both).
+  std::ofstream(dir / "mc.toml") << read_file(kStudies + "robustness/study.toml")
+                                 << "\"target.bogus\" = { dist = \"uniform\", lo = 0.0, hi = 1.0 }\n";
+  std::ofstream(dir / "p.toml") << "[pipeline]\nverify = \"" << kPaper << "\"\ntune = \"" << kStudies
+                                << "tuning/study.toml\"\nmontecarlo = \"mc.toml\"\n";
+  r = run("pipeline " + (dir / "p.toml").string() + " --out " + (dir / "deep" / "er" / "out").string());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("mc.toml: sample 0 makes a study the loader refuses"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("target.bogus"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("stage 1"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "deep")) << "nothing written, not even the parents of --out";
   fs::remove_all(dir);
 }
 
