@@ -33,32 +33,16 @@ namespace {
 
 struct Score {
   double worst = 0.0;
-  bool admissible = true;  // peak torque, chattering and b max|tau_r| <= a_b within the rules
+  bool admissible = true;  // the tuner's own constraints (effort rule, chattering cap, a_b) hold
   bool gave_up = false;    // a run passed give_up_after: its cost is only known to exceed it
 };
 
-// Worst scenario cost of `gains` over `w`, and whether peak torque and chattering stay within
-// the study's rules on every scenario; runs still outside their band after give_up_after stop.
+// Worst scenario cost of `gains` over `w` and the tuner's constraints on them, by the tuner's
+// own evaluation; runs still outside their band after give_up_after stop.
 Score score(const ct::sim::Study& study, const ct::control::Theorem5Gains& gains, const std::vector<ct::tune::Scenario>& w,
             const ct::tune::Options& o, double give_up_after = std::numeric_limits<double>::infinity()) {
-  const ct::sim::Study base = ct::tune::simulated_study(study, gains, o);
-  std::vector<ct::sim::Study> runs;
-  for (const auto& sc : w) runs.push_back(ct::tune::apply(base, sc));
-  ct::sim::BatchOptions batch;
-  batch.give_up_after = give_up_after;
-  const auto summaries = ct::sim::simulate_batch(runs, batch);
-  Score s;
-  for (const auto& r : summaries) {
-    s.gave_up = s.gave_up || r.gave_up;
-    s.worst = std::max(s.worst, ct::tune::scenario_cost(r, study.simulation.horizon));
-    for (int i = 0; i < 2; ++i) {
-      if (r.sub[i].peak_torque > study.tau_max[i]) s.admissible = false;
-      if (r.sub[i].total_variation / std::max(r.t_end, 1e-12) > o.max_torque_variation_rate) s.admissible = false;
-      if (o.theorem_constraints && gains.subsystem(i + 1).b * r.sub[i].max_abs_tau_r > gains.subsystem(i + 1).a_b)
-        s.admissible = false;
-    }
-  }
-  return s;
+  const ct::tune::Evaluation e = ct::tune::evaluate(study, gains, w, o, give_up_after);
+  return {e.worst_cost, e.feasible(), !e.complete};
 }
 
 }  // namespace
@@ -111,7 +95,7 @@ int main(int argc, char** argv) {
         for (int i = 0; i < 2; ++i) ct::control::set_gain(g, "sub1.l" + std::to_string(i + 1), l[static_cast<std::size_t>(i)]);
         for (int i = 0; i < 3; ++i) ct::control::set_gain(g, "sub2.l" + std::to_string(i + 1), l[static_cast<std::size_t>(2 + i)]);
         if (o.theorem_constraints && !ct::tune::a_priori_violations(study, g, o.adversary).empty()) continue;
-        ++a_priori;
+        ++a_priori;  // (evaluate() checks them again; counted here to report how many pass)
         const Score on_w = score(study, g, w, o, bar);
         if (on_w.gave_up || on_w.worst >= bar) {
           ++slower_on_w;

@@ -37,16 +37,14 @@ json settling_json(const tune::Evaluation& e) {
 // a person reads (null without sampled scenarios).
 json sampled_json(const tune::Evaluation& e, const tune::Options& o, double horizon) {
   if (e.sampled_runs.empty()) return nullptr;
-  std::vector<double> times;  // settled runs' settling times
-  for (const sim::RunSummary& r : e.sampled_runs)
-    if (r.settled && r.overall_settling_time) times.push_back(*r.overall_settling_time);
-  std::sort(times.begin(), times.end());
-  const auto n = static_cast<double>(e.sampled_runs.size());
-  // The q-quantile of all samples (unsettled ones above every settled one): null when it falls
-  // on an unsettled sample.
+  const double censored = tune::censored_value(o, horizon);
+  std::vector<double> costs;
+  for (const sim::RunSummary& r : e.sampled_runs) costs.push_back(tune::sampled_cost(r, censored));
+  // The q-quantile of all samples, the tuner's own order statistic: null when it falls on an
+  // unsettled sample (its censored value lies above the horizon).
   auto quantile = [&](double q) {
-    const auto k = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(q * n)));
-    return k <= times.size() ? json(times[k - 1]) : json(nullptr);
+    const double v = tune::risk_statistic(costs, tune::Objective::kQuantile, q);
+    return v < horizon ? json(v) : json(nullptr);
   };
   return {{"samples", e.sampled_runs.size()},
           {"objective", tune::to_string(o.objective)},
