@@ -1,4 +1,4 @@
-# Module dependencies point one way: core -> kernel (header-only) -> model -> control -> sim -> verify -> tune; io at the side.
+# Module dependencies point one way: core -> kernel (header-only) -> model -> control -> sim -> verify -> tune; io at the side; workflow (the commands as library calls) on top of io.
 add_subdirectory(core)
 add_subdirectory(kernel)
 add_subdirectory(model)
@@ -8,3 +8,4 @@ add_subdirectory(verify)
 add_subdirectory(tune)
 add_subdirectory(montecarlo)
 add_subdirectory(io)
+add_subdirectory(workflow)

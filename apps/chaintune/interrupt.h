@@ -2,7 +2,7 @@
 // While an InterruptGuard lives, SIGINT and SIGTERM set a flag instead of ending the process:
 // a long computation asks interrupted() at its progress checks, stops, and its temporary
 // outputs are removed on the way out (exit 130). A second signal ends the process at once.
-// Guards nest: an inner one (a command run by the pipeline) leaves the outer one in charge.
+// Guards nest: an inner one leaves the outer one in charge.
 
 #include <stdexcept>
 
@@ -16,11 +16,5 @@ class InterruptGuard {
   InterruptGuard& operator=(const InterruptGuard&) = delete;
   [[nodiscard]] static bool interrupted();
 };
-
-// Thrown by a command that stopped on a signal; main() maps it to exit code 130.
-struct Interrupted : std::runtime_error {
-  Interrupted() : std::runtime_error("interrupted") {}
-};
-constexpr int kExitInterrupted = 130;
 
 }  // namespace chaintune::app

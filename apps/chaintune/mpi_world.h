@@ -6,20 +6,22 @@
 #include <string>
 #include <vector>
 
+#include "chaintune/workflow/hooks.h"
+
 namespace chaintune::app {
 
-class MpiWorld {
+class MpiWorld final : public workflow::Gatherer {
  public:
   MpiWorld();   // initialises MPI when built with it and started by mpirun
-  ~MpiWorld();  // finalises what it initialised
+  ~MpiWorld() override;  // finalises what it initialised
   MpiWorld(const MpiWorld&) = delete;
   MpiWorld& operator=(const MpiWorld&) = delete;
-  [[nodiscard]] int rank() const { return rank_; }
-  [[nodiscard]] int size() const { return size_; }
+  [[nodiscard]] int rank() const override { return rank_; }
+  [[nodiscard]] int size() const override { return size_; }
   // Rank 0's value to every rank.
-  [[nodiscard]] long broadcast(long value) const;
+  [[nodiscard]] long broadcast(long value) const override;
   // Every rank's text, in rank order, on rank 0 (others get an empty list).
-  [[nodiscard]] std::vector<std::string> gather(const std::string& text) const;
+  [[nodiscard]] std::vector<std::string> gather(const std::string& text) const override;
   [[nodiscard]] static bool built_with_mpi();
   // Ends every process of the run (a failure on one rank would leave the others waiting).
   [[noreturn]] void abort(int code) const;

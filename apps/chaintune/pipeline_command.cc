@@ -1,399 +1,47 @@
-// chaintune pipeline: the flagship run. verify -> tune -> verify the tuned gains -> montecarlo
-// of both designs -> one report, each stage the command a user would run, into one folder that
-// moves into place only when every stage has finished.
+// chaintune pipeline and report: CLI11, then the workflow's options, then one call.
 
-#include <unistd.h>
-
-#include <chrono>
-#include <cmath>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <nlohmann/json.hpp>
-#include <optional>
-#include <sstream>
-
-#include "chaintune/core/error.h"
-#include "chaintune/io/outputs.h"
-#include "chaintune/io/pipeline.h"
-#include "chaintune/io/study_file.h"
-#include "chaintune/io/sweep.h"
-#include "chaintune/tune/tuner.h"
-#include "commands.h"
+#include "cli.h"
 #include "interrupt.h"
-#include "report_page.h"
 
 namespace chaintune::app {
 
-namespace {
-
-namespace fs = std::filesystem;
-using nlohmann::json;
-
-
-json read_json(const fs::path& p) { return read_results_json(p.string()); }
-std::string seconds(const json& x) { return settling_text(x, 2); }
-std::string two(const json& a) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.3g, %.3g", a[0].get<double>(), a[1].get<double>());
-  return b;
-}
-std::string percent(const json& p) {
-  char b[96];
-  std::snprintf(b, sizeof b, "%.2f%% [%.2f, %.2f]", 100 * p["probability"].get<double>(), 100 * p["lo"].get<double>(),
-                100 * p["hi"].get<double>());
-  return b;
-}
-std::string quantile(const json& q) {
-  if (q["value"].is_null()) return "not settled";
-  return seconds(q["value"]) + " [" + seconds(q["lo"]) + ", " + seconds(q["hi"]) + "]";
-}
-
-// The verdict and the checks that decide it (a priori, a posteriori) of a verify.json, in one line.
-std::string verdict_line(const json& v) {
-  std::string s = v["verdict"].get<std::string>();
-  std::string failing;
-  for (const json& c : v["checks"])
-    if (c["status"] == "fail" && (c["kind"] == "a priori" || c["kind"] == "a posteriori")) {  // what decides
-      failing += (failing.empty() ? "" : ", ") + c["id"].get<std::string>();
-      if (!c["subsystem"].is_null()) failing += " [sub " + std::to_string(c["subsystem"].get<int>()) + "]";
-    }
-  return failing.empty() ? s : s + " (failing: " + failing + ")";
-}
-
-// The certificate of a tune.json in one cell.
-std::string certificate_cell(const json& tune) {
-  const json& c = tune["certificate"];
-  if (!c.is_object() || c.contains("none")) return "none (no class to certify against)";
-  char b[160];
-  std::snprintf(b, sizeof b, "P(settling > %s) <= %.2f%% at %g%% (%ld of %ld fresh samples)",
-                seconds(c["claimed_settling_time"]).c_str(), 100 * c["bound"].get<double>(),
-                100 * c["confidence"].get<double>(), c["violations"].get<long>(), c["samples"].get<long>());
-  return b;
-}
-
-// The headline tables from the stages' outputs: each design (the study's gains, the nominal
-// tuning's, the robust tuning's when the pipeline has that stage) on W, then on Monte Carlo
-// samples that no tuner saw.
-std::vector<io::ReportTable> tables(const fs::path& dir, json& headline) {
-  const json tune = read_json(dir / "tune" / "tune.json");
-  const bool robust_stage = fs::exists(dir / "robust_tune" / "tune.json");
-  const json robust = robust_stage ? read_json(dir / "robust_tune" / "tune.json") : json();
-  const json v_paper = read_json(dir / "verify" / "verify.json");
-  const json v_tuned = read_json(dir / "verify_tuned" / "verify.json");
-  const json v_robust = robust_stage ? read_json(dir / "verify_robust" / "verify.json") : json();
-  const json mc_paper = read_json(dir / "montecarlo" / "paper" / "summary.json");
-  const json mc_tuned = read_json(dir / "montecarlo" / "tuned" / "summary.json");
-  const json mc_robust = robust_stage ? read_json(dir / "montecarlo" / "robust" / "summary.json") : json();
-  std::vector<io::ReportTable> out;
-
-  io::ReportTable design;
-  design.caption = "Worst case over the nominal tuner's scenarios W (" + std::to_string(tune["scenarios"].size()) +
-                   " scenarios: the paper's, the corners of the initial box, disturbances at their bounds, and what "
-                   "the adversary found), within |tau_i| <= the study's limit; the robust design is the one tuned on "
-                   "its own W and on sampled scenarios of the robustness class. The lower bound is the minimum-time "
-                   "transfer of subsystem 1 with any controller under the same torque budget.";
-  design.header = {"design", "verify verdict", "worst-case settling, overall", "subsystem 1", "subsystem 2",
-                   "peak |tau1|, |tau2|", "torque variation per s", "Theorem 5 constraints"};
-  const auto row = [&](const std::string& name, const json& w, const json& v) {
-    design.rows.push_back({name, verdict_line(v), seconds(w["settling_time"]["overall"]),
-                           seconds(w["settling_time"]["subsystem1"]), seconds(w["settling_time"]["subsystem2"]),
-                           two(w["peak_torque"]), two(w["torque_variation_per_second"]),
-                           w["violations"].empty() ? "hold" : "violated"});
-  };
-  row("paper's gains", tune["start"], v_paper);
-  row("nominal-tuned gains", tune["worst_case"], v_tuned);
-  if (robust_stage) row("robust-tuned gains", robust["worst_case"], v_robust);
-  design.rows.push_back({"lower bound (any controller)", "", "", seconds(tune["lower_bound"]["subsystem1"]), "", "", "", ""});
-  out.push_back(design);
-
-  io::ReportTable mc;
-  mc.caption = "Monte Carlo on the same " + std::to_string(mc_paper["samples"].get<long>()) +
-               " samples of the robustness class for every design (seed " +
-               std::to_string(mc_paper["seed"].get<unsigned long>()) +
-               ", a stream no tuner drew from): overall settling quantiles with distribution-free 95% intervals, "
-               "probabilities with Clopper-Pearson 95% intervals; not settled = not confirmed in the band by the "
-               "dwell rule. The certificate is each tuner's own, on fresh samples of its class.";
-  mc.header = {"design", "settling p50", "p90", "not settled", "diverged", "certificate"};
-  const auto mc_row = [&](const std::string& name, const json& m, const std::string& cert) {
-    const json& st = m["settling_time"]["overall"];
-    mc.rows.push_back({name, quantile(st["p50"]), quantile(st["p90"]), percent(m["failure"]["not_settled"]),
-                       percent(m["failure"]["diverged"]), cert});
-  };
-  mc_row("paper's gains", mc_paper, "");
-  mc_row("nominal-tuned gains", mc_tuned, certificate_cell(tune));
-  if (robust_stage) mc_row("robust-tuned gains", mc_robust, certificate_cell(robust));
-  out.push_back(mc);
-
-  const auto design_json = [](const json& v, const json& gains, const json& w, const json& m) {
-    json d = {{"verdict", v["verdict"]}, {"worst_case", w["settling_time"]},
-              {"montecarlo", {{"settling_time", m["settling_time"]}, {"failure", m["failure"]}}}};
-    if (!gains.is_null()) d["gains"] = gains;
-    return d;
-  };
-  headline = {{"paper", design_json(v_paper, nullptr, tune["start"], mc_paper)},
-              {"tuned", design_json(v_tuned, tune["best"], tune["worst_case"], mc_tuned)},
-              {"lower_bound", {{"subsystem1", tune["lower_bound"]["subsystem1"]}}},
-              {"tune", {{"evaluations", tune["evaluations"]}, {"termination", tune["termination"]},
-                        {"wall_time_s", tune["wall_time_s"]}, {"certificate", tune["certificate"]}}}};
-  if (robust_stage) {
-    headline["robust"] = design_json(v_robust, robust["best"], robust["worst_case"], mc_robust);
-    headline["robust"]["sampled"] = robust["worst_case"]["sampled"];
-    headline["robust_tune"] = {{"evaluations", robust["evaluations"]}, {"termination", robust["termination"]},
-                               {"wall_time_s", robust["wall_time_s"]}, {"certificate", robust["certificate"]}};
-  }
-  return out;
-}
-
-// A stage: a banner on stderr, the command, its time; a non-zero exit or a signal ends the
-// pipeline (the caller removes the unfinished folder).
-class Stages {
- public:
-  Stages(bool quiet, int total) : quiet_(quiet), total_(total) {}
-  template <typename F>
-  void run(const std::string& what, F&& f) {
-    ++n_;
-    if (!quiet_) std::fprintf(stderr, "pipeline: stage %d of %d: %s\n", n_, total_, what.c_str());
-    const auto start = std::chrono::steady_clock::now();
-    const int code = f();
-    if (code == kExitInterrupted || InterruptGuard::interrupted()) throw Interrupted();
-    if (code != 0) throw StageFailed{code};
-    times_.push_back({what, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
-  }
-  struct StageFailed {
-    int code;
-  };
-  [[nodiscard]] const std::vector<std::pair<std::string, double>>& times() const { return times_; }
-
- private:
-  bool quiet_;
-  int total_;
-  int n_ = 0;
-  std::vector<std::pair<std::string, double>> times_;
-};
-
-}  // namespace
-
-void write_pipeline_report(const std::string& folder, const json& meta) {
-  const fs::path dir(folder);
-  json headline;
-  const auto t = tables(dir, headline);
-  const std::string title = meta.value("title", std::string("chaintune flagship"));
-  std::string md = "# " + title + "\n\n", h = "<h1>" + html_escape(title) + "</h1>\n";
-  const std::string intro = "The pipeline " + meta["pipeline"].get<std::string>() +
-                            " ran verify, the tuners, verify of the tuned gains and Monte Carlo of every design; each stage's "
-                            "full report is in its folder. \"not settled\" = not confirmed in the band by the horizon (the dwell rule).";
-  md += intro + "\n\n";
-  h += "<p>" + html_escape(intro) + "</p>\n";
-  const std::vector<std::string> sections = {"What the tuners found, and what verify says", "How robust each design is, on samples no tuner saw"};
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    md += "## " + sections[i] + "\n\n" + io::markdown_table(t[i]);
-    h += "<h2>" + html_escape(sections[i]) + "</h2>\n" + html_table(t[i]);
-  }
-  {
-    std::vector<std::pair<std::string, std::string>> links = {
-        {"verify/verify.md", "verify"}, {"tune/tune.json", "tune"}, {"verify_tuned/verify.md", "verify of the tuned gains"}};
-    if (fs::exists(dir / "robust_tune"))
-      links.insert(links.end(), {{"robust_tune/tune.json", "robust tune"},
-                                 {"verify_robust/verify.md", "verify of the robust-tuned gains"}});
-    links.insert(links.end(), {{"montecarlo/paper/report.html", "Monte Carlo, paper's gains"},
-                               {"montecarlo/tuned/report.html", "Monte Carlo, tuned gains"}});
-    if (fs::exists(dir / "montecarlo" / "robust"))
-      links.push_back({"montecarlo/robust/report.html", "Monte Carlo, robust-tuned gains"});
-    md += "Stage reports: ";
-    h += "<p>Stage reports: ";
-    for (std::size_t i = 0; i < links.size(); ++i) {
-      md += std::string(i ? ", " : "") + "[" + links[i].second + "](" + links[i].first + ")";
-      h += std::string(i ? ", " : "") + "<a href=\"" + links[i].first + "\">" + html_escape(links[i].second) + "</a>";
-    }
-    md += ".\n\n";
-    h += ".</p>\n";
-  }
-  md += "## Figures\n\n";
-  h += "<h2>Figures</h2>\n";
-  const std::vector<std::pair<std::string, std::string>> figures = {
-      {"tune/worst_errors.png", "The paper's and the tuned gains on the tuned design's worst scenario"},
-      {"tune/convergence.png", "The search"},
-      {"montecarlo/paper/settling_ecdf.png", "Monte Carlo, paper's gains: distribution of settling times"},
-      {"montecarlo/tuned/settling_ecdf.png", "Monte Carlo, nominal-tuned gains: distribution of settling times"},
-      {"montecarlo/robust/settling_ecdf.png", "Monte Carlo, robust-tuned gains: distribution of settling times"},
-      {"robust_tune/convergence.png", "The robust search"},
-      {"montecarlo/tuned/settling_vs_parameters.png", "Monte Carlo, tuned gains: settling time against each varied quantity"}};
-  json present = json::array();
-  for (const auto& [f, caption] : figures) {
-    if (!fs::exists(dir / f)) continue;  // no gnuplot: the tables are complete
-    md += "**" + caption + "**\n\n![" + caption + "](" + f + ")\n\n";
-    h += "<h3>" + html_escape(caption) + "</h3>\n<img src=\"" + f + "\" alt=\"" + html_escape(caption) + "\">\n";
-    present.push_back(f);
-  }
-  std::string timing = "Stage times:";
-  for (const json& s : meta["stages"]) {
-    char b[32];
-    std::snprintf(b, sizeof b, " %.1f s", s["seconds"].get<double>());
-    timing += std::string(timing.size() > 12 ? ";" : "") + " " + s["stage"].get<std::string>() + b;
-  }
-  md += timing + ".\n";
-  h += "<p class=\"note\">" + html_escape(timing) + ".</p>\n";
-  headline["figures"] = present;
-  headline["title"] = title;
-  for (const char* key : {"pipeline", "samples", "tune_max_time", "stages"}) headline[key] = meta[key];
-  io::OutputSet out(folder);
-  out.write("report.md", md);
-  out.write("report.html", html_page(title, h));
-  out.write("summary.json", headline.dump(2) + "\n");  // last: the marker
-  out.commit();
-}
-
-int run_pipeline(const PipelineOptions& o) {
-  io::PipelineFile p = io::load_pipeline(o.file);
-  if (o.tune_max_time) p.tune_max_time = *o.tune_max_time;
-  if (o.samples) p.samples = *o.samples;
-  if (o.threads) p.threads = *o.threads;
-  if (!(p.tune_max_time > 0.0))
-    throw InputError({"--tune-max-time", 0, "pipeline.tune_max_time"}, "a time > 0 s", format_number(p.tune_max_time));
-  // Every study loads, with what its stage needs, before anything runs or is written.
-  const auto theorem5 = [](const io::StudyFile& f, const std::string& path) {
-    if (f.study.law != control::Law::kTheorem5)
-      throw InputError({path, 0, "controller.law"}, "\"theorem5\" (the pipeline verifies and tunes Theorem 5)",
-                       "\"ism\"");
-  };
-  theorem5(io::load_study_file(p.verify), p.verify);
-  const io::StudyFile tuning = io::load_study_file(p.tune);
-  if (!tuning.tune) throw InputError({p.tune, 0, "tune"}, "a [tune] section (the pipeline's tune stage)", "none");
-  try {
-    tune::validate_problem(tuning.study, *tuning.tune);
-  } catch (const InputError& e) {
-    throw InputError(p.tune + ": " + e.what());
-  }
-  if (!p.robust_tune.empty()) {
-    const io::StudyTemplate t = io::StudyTemplate::load(p.robust_tune);
-    const io::StudyFile& r = t.nominal();
-    if (!r.tune) throw InputError({p.robust_tune, 0, "tune"}, "a [tune] section (the pipeline's robust tune stage)", "none");
-    try {
-      tune::validate_problem(r.study, *r.tune);
-    } catch (const InputError& e) {
-      throw InputError(p.robust_tune + ": " + e.what());
-    }
-    // Its first sampled scenario loads (each is a study file the loader checks).
-    if (r.tune->sampled_samples > 0) (void)t.sample(io::tune_sampled_class(r, *r.tune), 0);
-  }
-  const io::StudyTemplate mc_template = io::StudyTemplate::load(p.montecarlo);
-  const io::StudyFile& mc = mc_template.nominal();
-  if (!mc.montecarlo)
-    throw InputError({p.montecarlo, 0, "montecarlo"}, "a [montecarlo] section (the pipeline's montecarlo stage)", "none");
-  theorem5(mc, p.montecarlo);
-  // Its first sample loads, as the montecarlo stage would check it, but before any stage runs.
-  (void)mc_template.sample(*mc.montecarlo, 0);
-  // The folder the pipeline owns: "out/" is out; ".", ".." and "/" are refused (--force would
-  // replace them whole).
-  fs::path out = fs::path(o.out).lexically_normal();
-  if (out.filename().empty()) out = out.parent_path();
-  if (o.out.empty() || out.empty() || out == "." || out == ".." || out.filename() == ".." || out == out.root_path())
-    throw InputError({o.out, 0, "--out"}, "a folder of its own for the pipeline (it replaces it whole)", "'" + o.out + "'");
-  io::OutputSet::check(out.string(), o.force);
-
-  // The stages write into a folder beside the output, which replaces it only once all are done.
-  const fs::path parent = fs::absolute(out).parent_path();
-  const std::string tag = "." + out.filename().string() + ".pipeline-" + std::to_string(::getpid());
-  const fs::path stage = parent / tag, old = parent / (tag + ".old");
-  std::error_code ec;
-  fs::remove_all(stage, ec);
-  fs::create_directories(stage);
-  const InterruptGuard guard;  // outermost: the stages' own guards nest inside it
-  const auto total_start = std::chrono::steady_clock::now();
-  const bool robust = !p.robust_tune.empty();
-  Stages stages(o.quiet, robust ? 9 : 6);
-  try {
-    const auto common = [&](const std::string& study, const std::string& sub, std::vector<std::string> sets = {}) {
-      CommonOptions c;
-      c.study = study;
-      c.out = (stage / sub).string();
-      c.out_given = true;
-      c.sets = std::move(sets);
-      c.quiet = o.quiet;
-      return c;
-    };
-    stages.run("verify the study's gains (" + p.verify + ")", [&] {
-      VerifyOptions v;
-      v.common = common(p.verify, "verify");
-      return run_verify(v);
-    });
-    char budget[64];
-    std::snprintf(budget, sizeof budget, ", at most %g s", p.tune_max_time);
-    stages.run("tune (" + p.tune + budget + ")", [&] {
-      TuneOptions t;
-      t.common = common(p.tune, "tune");
-      t.threads = p.threads;
-      t.max_time = p.tune_max_time;
-      return run_tune(t);
-    });
-    const io::StudyFile tuned = io::load_study_file((stage / "tune" / "tuned.toml").string());
-    stages.run("verify the tuned gains (tune/tuned.toml)", [&] {
-      VerifyOptions v;
-      v.common = common((stage / "tune" / "tuned.toml").string(), "verify_tuned");
-      v.name = (out / "tune" / "tuned.toml").string();  // where it will be, not the working folder
-      return run_verify(v);
-    });
-    std::optional<io::StudyFile> robust_tuned;
-    if (robust) {
-      // Robust tuning starts from its study's own gains: from the nominal stage's, a local
-      // refinement ends worse (README, "Robust tuning").
-      stages.run("robust tune (" + p.robust_tune + budget + ")", [&] {
-        TuneOptions t;
-        t.common = common(p.robust_tune, "robust_tune");
-        t.threads = p.threads;
-        t.max_time = p.tune_max_time;
-        return run_tune(t);
-      });
-      robust_tuned = io::load_study_file((stage / "robust_tune" / "tuned.toml").string());
-      stages.run("verify the robust-tuned gains (robust_tune/tuned.toml)", [&] {
-        VerifyOptions v;
-        v.common = common((stage / "robust_tune" / "tuned.toml").string(), "verify_robust");
-        v.name = (out / "robust_tune" / "tuned.toml").string();
-        return run_verify(v);
-      });
-    }
-    const auto montecarlo = [&](const std::string& sub, std::vector<std::string> sets) {
-      MonteCarloOptions m;
-      m.common = common(p.montecarlo, sub, std::move(sets));
-      m.resumable = false;  // an interrupted pipeline is run again, not resumed
-      m.samples = p.samples;
-      m.threads = p.threads;
-      return run_montecarlo(m);
-    };
-    stages.run("montecarlo, the study's gains (" + p.montecarlo + ", " + std::to_string(p.samples) + " samples)",
-               [&] { return montecarlo("montecarlo/paper", {}); });
-    stages.run("montecarlo, the tuned gains (the same samples)",
-               [&] { return montecarlo("montecarlo/tuned", io::gain_overrides(tuned.study.gains, tuned.study.law)); });
-    if (robust_tuned)
-      stages.run("montecarlo, the robust-tuned gains (the same samples)", [&] {
-        return montecarlo("montecarlo/robust", io::gain_overrides(robust_tuned->study.gains, robust_tuned->study.law));
-      });
-    stages.run("report", [&] {
-      json meta = {{"title", p.title}, {"pipeline", p.path}, {"samples", p.samples}, {"tune_max_time", p.tune_max_time}};
-      json times = json::array();
-      for (const auto& [what, s] : stages.times()) times.push_back({{"stage", what}, {"seconds", s}});
-      meta["stages"] = times;
-      write_pipeline_report(stage.string(), meta);
+void add_pipeline(CLI::App& app, Action& action) {
+  auto o = std::make_shared<workflow::PipelineOptions>();
+  auto* cmd = app.add_subcommand(
+      "pipeline", "the flagship run of a pipeline file: verify -> tune -> verify the tuned gains -> robust tune -> "
+                  "montecarlo of every design -> report.html");
+  cmd->add_option("PIPELINE", o->file, "pipeline file (TOML), e.g. studies/flagship/pipeline.toml")->required();
+  cmd->add_option("--out", o->out, "output folder (replaced whole once every stage has finished)")->required();
+  cmd->add_flag("--force", o->force, "replace an existing non-empty output folder");
+  cmd->add_flag("-q,--quiet", o->quiet, "no progress or notes on stderr");
+  cmd->add_option("--tune-max-time", o->tune_max_time, "the tune stages' wall-time limit in seconds")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--samples", o->samples, "Monte Carlo samples per design")->check(CLI::Range(1L, 100000000L));
+  (void)add_threads(*cmd, o->threads);
+  cmd->callback([&action, o] {
+    action = [o] {
+      const Terminal terminal;
+      const InterruptGuard guard;  // Ctrl-C ends the running stage; nothing is written
+      (void)workflow::pipeline(*o, terminal.hooks());
       return 0;
-    });
-  } catch (...) {
-    fs::remove_all(stage, ec);
-    try {
-      throw;
-    } catch (const Stages::StageFailed& f) {
-      return f.code;
-    }
-  }
-  // The earlier folder steps aside, the new one moves in, then the earlier one goes.
-  if (fs::exists(out)) fs::rename(out, old);
-  fs::rename(stage, out);
-  fs::remove_all(old, ec);
-  if (!o.quiet) {
-    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - total_start).count();
-    std::fprintf(stderr, "pipeline: done in %.0f s; wrote %s/report.html\n", total, escape_control(out.string()).c_str());
-  }
-  return 0;
+    };
+  });
+}
+
+void add_report(CLI::App& app, Action& action) {
+  auto dir = std::make_shared<std::string>();
+  auto quiet = std::make_shared<bool>(false);
+  auto* cmd = app.add_subcommand("report", "(re)draws report.md, report.html and the figures of a results folder "
+                                           "(montecarlo, tune, verify or pipeline)");
+  cmd->add_option("DIR", *dir, "the results folder")->required();
+  cmd->add_flag("-q,--quiet", *quiet, "no notes on stderr");
+  cmd->callback([&action, dir, quiet] {
+    action = [dir, quiet] {
+      const Terminal terminal;
+      workflow::report(*dir, *quiet, terminal.hooks());
+      return 0;
+    };
+  });
 }
 
 }  // namespace chaintune::app

@@ -17,13 +17,11 @@
 #include "chaintune/io/sweep.h"
 #include "chaintune/sim/batch.h"
 #include "chaintune/sim/lanes.h"
-#include "commands.h"
-#include "figures.h"
-#include "interrupt.h"
-#include "progress.h"
-#include "report_page.h"
+#include "chaintune/workflow/figures.h"
+#include "chaintune/workflow/report_page.h"
+#include "chaintune/workflow/workflow.h"
 
-namespace chaintune::app {
+namespace chaintune::workflow {
 
 namespace {
 
@@ -38,7 +36,7 @@ std::string colour(std::size_t v) {
   return kColours[v % 10];
 }
 std::vector<io::SweepResult> run_all(const io::SweepFile& s, const std::vector<io::SweepRun>& runs,
-                                     ProgressLine& line) {
+                                     Progress& line, const Hooks& hooks) {
   std::vector<io::SweepResult> results(runs.size());
   std::vector<std::size_t> loops, chains;
   for (std::size_t j = 0; j < runs.size(); ++j)
@@ -49,7 +47,7 @@ std::vector<io::SweepResult> run_all(const io::SweepFile& s, const std::vector<i
   const auto report = [&] {
     line.update(std::to_string(done) + " of " + std::to_string(runs.size()) + " runs",
                 static_cast<double>(done) / static_cast<double>(runs.size()));
-    if (InterruptGuard::interrupted()) throw Interrupted();
+    if (hooks.stopped()) throw Interrupted();
   };
   for (std::size_t b = 0; b < loops.size(); b += kBatch) {
     std::vector<sim::Study> studies;
@@ -74,12 +72,13 @@ std::vector<io::SweepResult> run_all(const io::SweepFile& s, const std::vector<i
 
 // Without an axis: each closed-loop run's trajectory for the figures (about kFigureRows rows),
 // recomputed in parallel (a run depends only on its study, so it is the run of the table).
-std::vector<std::string> figure_trajectories(const io::SweepFile& s, const std::vector<io::SweepRun>& runs) {
+std::vector<std::string> figure_trajectories(const io::SweepFile& s, const std::vector<io::SweepRun>& runs,
+                                             const Hooks& hooks) {
   std::vector<std::string> csv(runs.size());
   tbb::task_arena arena(s.threads > 0 ? s.threads : tbb::task_arena::automatic);
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, runs.size(), [&](std::size_t j) {
-      if (s.variants[runs[j].variant].model == io::SweepModel::kChains || InterruptGuard::interrupted()) return;
+      if (s.variants[runs[j].variant].model == io::SweepModel::kChains || hooks.stopped()) return;
       sim::Study study = runs[j].study.study;
       const auto periods = static_cast<int>(study.simulation.horizon / study.simulation.control_period);
       study.simulation.log_decimation = std::max(1, periods / kFigureRows);
@@ -236,31 +235,31 @@ std::vector<std::string> draw_sweep(io::OutputSet& out, const io::SweepFile& s, 
 
 }  // namespace
 
-int run_sweep(const SweepOptions& o) {
+SweepOutcome sweep(const SweepOptions& o, const Hooks& hooks) {
   io::SweepFile s = io::load_sweep(o.common.study, overrides(o.common));
   if (o.threads) s.threads = *o.threads;
   // Every run's study is loaded (and so validated) before anything runs or is written.
   const std::vector<io::SweepRun> runs = io::sweep_runs(s);
   if (o.common.out_given) io::OutputSet::check(o.common.out, o.common.force);
 
-  ProgressLine line("sweep", o.common.quiet);
-  const InterruptGuard guard;  // Ctrl-C: stop after the current batch, write nothing
-  const std::vector<io::SweepResult> results = run_all(s, runs, line);
+  Progress line(hooks, "sweep", o.common.quiet);  // a stop ends the sweep after its batch, writing nothing
+  const std::vector<io::SweepResult> results = run_all(s, runs, line, hooks);
   line.done();
   const auto tables = io::sweep_tables(s, runs, results);
-  std::fputs(io::markdown_table(tables.front()).c_str(), stdout);
-  if (!o.common.out_given) return 0;
+  hooks.out(io::markdown_table(tables.front()));
+  SweepOutcome outcome{s, runs, results, io::sweep_json(s, runs, results)};
+  if (!o.common.out_given) return outcome;
 
   io::OutputSet out(o.common.out);
   out.write("runs.csv", io::sweep_csv(s, runs, results));
   if (!s.axis) {
-    const auto csv = figure_trajectories(s, runs);
+    const auto csv = figure_trajectories(s, runs, hooks);
     for (std::size_t j = 0; j < runs.size(); ++j)
       if (!csv[j].empty()) out.write("trajectories/" + std::to_string(j) + ".csv", csv[j]);
   }
-  if (InterruptGuard::interrupted()) throw Interrupted();  // the staging folder is removed
+  if (hooks.stopped()) throw Interrupted();  // the staging folder is removed
   const std::vector<std::string> figures = draw_sweep(out, s, runs, results);
-  if (InterruptGuard::interrupted()) throw Interrupted();
+  if (hooks.stopped()) throw Interrupted();
   std::string md = "# " + s.title + "\n\n";
   std::string h = "<h1>" + html_escape(s.title) + "</h1>\n";
   // Text with `code` spans, for report.md as written and for report.html with <code>.
@@ -320,12 +319,10 @@ int run_sweep(const SweepOptions& o) {
   }
   out.write("report.md", md);
   out.write("report.html", html_page(s.title, h));
-  out.write("summary.json", io::sweep_json(s, runs, results).dump(2) + "\n");  // last: the marker
+  out.write("summary.json", outcome.summary.dump(2) + "\n");  // last: the marker
   out.commit({"trajectories", "settling.png", "errors.png", "torques.png", "vs_axis.png"});
-  if (!o.common.quiet)
-    std::fprintf(stderr, "wrote %s/{summary.json,runs.csv,report.md,report.html,figures}\n",
-                 escape_control(out.path()).c_str());
-  return 0;
+  if (!o.common.quiet) hooks.tell("wrote " + escape_control(out.path()) + "/{summary.json,runs.csv,report.md,report.html,figures}");
+  return outcome;
 }
 
-}  // namespace chaintune::app
+}  // namespace chaintune::workflow

@@ -11,7 +11,7 @@
 #include "chaintune/io/sweep.h"
 #include "chaintune/montecarlo/engine.h"
 
-namespace chaintune::app {
+namespace chaintune::workflow {
 
 // One page format for every report: the skeleton, the style, and a marker for browser tests
 // (data-broken-images, data-images on <body> once the page has loaded).
@@ -34,4 +34,4 @@ void write_montecarlo_report(io::OutputSet& out, const nlohmann::json& summary,
                              const std::vector<montecarlo::SampleRecord>& records,
                              const io::StudyFile* worst, const std::string& verdict);
 
-}  // namespace chaintune::app
+}  // namespace chaintune::workflow

@@ -9,7 +9,7 @@
 #include "chaintune/io/outputs.h"
 #include "chaintune/tune/tuner.h"
 
-namespace chaintune::app {
+namespace chaintune::workflow {
 
 // The worst scenarios written as studies into worst/.
 constexpr std::size_t kWorstScenarios = 5;
@@ -32,4 +32,4 @@ std::string draw_tune_figures(io::OutputSet& out, const tune::TuneResult& r);
 std::string draw_tune_figures(io::OutputSet& out, const std::string& history, const std::string& runs,
                               const std::string& worst, double tol);
 
-}  // namespace chaintune::app
+}  // namespace chaintune::workflow

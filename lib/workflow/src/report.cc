@@ -1,3 +1,5 @@
+// chaintune report as a library call: redraws the reports and figures of a results folder.
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -8,11 +10,11 @@
 #include "chaintune/io/outputs.h"
 #include "chaintune/io/study_file.h"
 #include "chaintune/io/tune_report.h"
-#include "commands.h"
-#include "figures.h"
-#include "report_page.h"
+#include "chaintune/workflow/figures.h"
+#include "chaintune/workflow/report_page.h"
+#include "chaintune/workflow/workflow.h"
 
-namespace chaintune::app {
+namespace chaintune::workflow {
 
 namespace {
 
@@ -141,10 +143,10 @@ void verify_report(const fs::path& dir) {
 
 }  // namespace
 
-int run_report(const ReportOptions& o) {
-  const fs::path dir(o.dir);
+void report(const std::string& folder, bool quiet, const Hooks& hooks) {
+  const fs::path dir(folder);
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw InputError({o.dir, 0, "DIR"}, "a results folder", "no such folder");
+  if (!fs::is_directory(dir, ec)) throw InputError({folder, 0, "DIR"}, "a results folder", "no such folder");
   if (fs::exists(dir / "samples.csv") && fs::exists(dir / "summary.json")) {
     montecarlo_report(dir);
   } else if (fs::exists(dir / "tune.json")) {
@@ -152,13 +154,12 @@ int run_report(const ReportOptions& o) {
   } else if (fs::exists(dir / "verify.json")) {
     verify_report(dir);
   } else if (fs::exists(dir / "summary.json") && read_json(dir / "summary.json").contains("pipeline")) {
-    write_pipeline_report(o.dir, read_json(dir / "summary.json"));
+    write_pipeline_report(folder, read_json(dir / "summary.json"));
   } else {
-    throw InputError({o.dir, 0, "DIR"}, "a folder of chaintune montecarlo, tune, verify or pipeline",
+    throw InputError({folder, 0, "DIR"}, "a folder of chaintune montecarlo, tune, verify or pipeline",
                      "none of samples.csv, tune.json, verify.json, a pipeline's summary.json");
   }
-  if (!o.quiet) std::fprintf(stderr, "wrote %s/{report.md,report.html}\n", escape_control(o.dir).c_str());
-  return 0;
+  if (!quiet) hooks.tell("wrote " + escape_control(folder) + "/{report.md,report.html}");
 }
 
-}  // namespace chaintune::app
+}  // namespace chaintune::workflow

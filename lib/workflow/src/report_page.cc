@@ -1,6 +1,6 @@
-#include "report_page.h"
+#include "chaintune/workflow/report_page.h"
 
-#include "figures.h"
+#include "chaintune/workflow/figures.h"
 
 #include <array>
 #include <cmath>
@@ -14,7 +14,7 @@
 #include "chaintune/io/montecarlo_report.h"
 #include "chaintune/sim/simulator.h"
 
-namespace chaintune::app {
+namespace chaintune::workflow {
 
 namespace {
 
@@ -296,4 +296,4 @@ void write_montecarlo_report(io::OutputSet& out, const json& summary, const mont
   out.write("report.html", html(summary, figures, verdict));
 }
 
-}  // namespace chaintune::app
+}  // namespace chaintune::workflow

@@ -1,4 +1,4 @@
-#include "figures.h"
+#include "chaintune/workflow/figures.h"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -14,7 +14,7 @@
 
 extern char** environ;
 
-namespace chaintune::app {
+namespace chaintune::workflow {
 
 namespace {
 
@@ -149,4 +149,4 @@ std::string draw_tune_figures(io::OutputSet& out, const std::string& history, co
   return "convergence.png,worst_disturbance.png,worst_errors.png";
 }
 
-}  // namespace chaintune::app
+}  // namespace chaintune::workflow

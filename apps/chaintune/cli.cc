@@ -1,0 +1,53 @@
+#include "cli.h"
+
+#include <cstdio>
+
+#include "chaintune/core/threads.h"
+#include "interrupt.h"
+
+namespace chaintune::app {
+
+CLI::Option* add_common_options(CLI::App& cmd, workflow::CommonOptions& o, bool out_required) {
+  cmd.add_option("STUDY", o.study, "study file (TOML), see docs/study-file.md")->required();
+  auto* out = cmd.add_option("--out", o.out, "output folder (created if missing)");
+  if (out_required) out->required();
+  // One value per --set, so that `--set k=v STUDY` leaves STUDY to the positional argument.
+  cmd.add_option("--set", o.sets, "override a study key: key.path=value (repeatable)")
+      ->allow_extra_args(false);
+  cmd.add_option("--gains-from", o.gains_from,
+                 "run the gains of another study (e.g. a tuned.toml) on this one; --set values come after");
+  cmd.add_flag("--force", o.force, "write into an existing non-empty output folder");
+  cmd.add_flag("-q,--quiet", o.quiet, "no progress or notes on stderr");
+  return out;
+}
+
+CLI::Option* add_threads(CLI::App& cmd, std::optional<int>& threads) {
+  return cmd.add_option("--threads", threads, "worker threads, 0 = every core (results do not depend on it)")
+      ->check(CLI::Range(0, kMaxThreads));
+}
+
+const CLI::Validator& seed_check() {
+  static const CLI::Validator check(
+      [](std::string& text) -> std::string {
+        if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos || text.size() > 19 ||
+            (text.size() == 19 && text > "9223372036854775807"))
+          return "expected an integer in [0, 9223372036854775807], got " + text;
+        return "";
+      },
+      "SEED");
+  return check;
+}
+
+Terminal::Terminal() {
+  hooks_.progress = [this](const std::string& label, const std::string& what, double fraction) {
+    auto& line = lines_[label];
+    if (!line) line = std::make_unique<ProgressLine>(label, false);
+    line->update(what, fraction);
+  };
+  hooks_.progress_done = [this](const std::string& label) { lines_.erase(label); };
+  hooks_.stop = [] { return InterruptGuard::interrupted(); };
+  hooks_.print = [](const std::string& text) { std::fputs(text.c_str(), stdout); };
+  hooks_.note = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+}
+
+}  // namespace chaintune::app

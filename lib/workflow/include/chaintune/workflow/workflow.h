@@ -1,0 +1,113 @@
+#pragma once
+// The workflows behind chaintune's commands, as library calls: each takes its request (the
+// command's options), does the work through the hooks, writes its output folder when one is
+// given, and returns what it computed. Bad input throws InputError before anything is written;
+// a stop throws Interrupted (Monte Carlo returns the rows it reached instead).
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "chaintune/io/study_file.h"
+#include "chaintune/io/sweep.h"
+#include "chaintune/montecarlo/engine.h"
+#include "chaintune/sim/simulator.h"
+#include "chaintune/tune/tuner.h"
+#include "chaintune/verify/verifier.h"
+#include "chaintune/workflow/hooks.h"
+
+namespace chaintune::workflow {
+
+struct CommonOptions {
+  std::string study;                // STUDY file
+  std::string out;                  // output folder
+  bool out_given = false;           // an output folder was asked for (an empty one is then an error)
+  std::vector<std::string> sets;    // overrides key.path=value
+  std::string gains_from;           // that study's gains, before the overrides
+  bool force = false;               // reuse a non-empty output folder
+  bool quiet = false;               // no progress or notes
+};
+// The overrides of a request: the gains of gains_from (every controller key), then sets.
+[[nodiscard]] std::vector<std::string> overrides(const CommonOptions& o);
+
+struct SimulateResult {
+  sim::Study study;
+  sim::RunSummary run;
+};
+// With an output folder: summary.json, trajectory.csv, study.resolved.toml.
+SimulateResult simulate(const CommonOptions& o, const Hooks& hooks = {});
+
+struct VerifyOptions {
+  CommonOptions common;
+  std::string name;  // the study's name in the reports (default: the STUDY path)
+};
+// With an output folder: verify.json, verify.md.
+verify::Verification verify(const VerifyOptions& o, const Hooks& hooks = {});
+
+struct TuneOptions {
+  CommonOptions common;
+  std::optional<unsigned long> seed;
+  std::optional<int> threads;
+  std::optional<double> max_time;
+};
+struct TuneOutcome {
+  tune::TuneResult result;
+  nlohmann::json report;  // tune.json, with the certificate
+};
+// With an output folder: tune.json, tuned.toml, history.csv, worst/, figures.
+TuneOutcome tune(const TuneOptions& o, const Hooks& hooks = {});
+
+struct MonteCarloOptions {
+  CommonOptions common;
+  std::optional<long> samples;
+  std::optional<int> threads;
+  std::optional<std::uint64_t> seed;
+  bool resume = false;     // continue the interrupted run whose checkpoint is in the output folder
+  bool resumable = true;   // an interruption may be resumed (not inside the pipeline)
+};
+struct MonteCarloResult {
+  montecarlo::Options options;                   // as run (samples, seed, threads resolved)
+  std::vector<montecarlo::SampleRecord> records;  // in sample order, complete or not
+  bool complete = false;                          // every sample ran (false: stopped)
+  nlohmann::json summary;                         // summary.json (complete runs)
+};
+// Without an output folder the checkpoint is kept in memory and nothing is written; with one:
+// samples.csv, summary.json, report.md, report.html, worst/, figures, and while it runs the
+// checkpoint that resume continues.
+MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks = {}, const Gatherer& world = Gatherer{});
+
+struct SweepOptions {
+  CommonOptions common;        // study is the sweep file; sets apply to every run
+  std::optional<int> threads;
+};
+struct SweepOutcome {
+  io::SweepFile file;
+  std::vector<io::SweepRun> runs;
+  std::vector<io::SweepResult> results;
+  nlohmann::json summary;  // summary.json
+};
+// With an output folder: runs.csv, summary.json, report.md, report.html, figures.
+SweepOutcome sweep(const SweepOptions& o, const Hooks& hooks = {});
+
+struct PipelineOptions {
+  std::string file;                   // PIPELINE file
+  std::string out;                    // output folder (replaced whole at the end)
+  bool force = false, quiet = false;
+  std::optional<double> tune_max_time;
+  std::optional<long> samples;        // per design
+  std::optional<int> threads;
+};
+// Runs every stage into a folder beside `out` that replaces it once all are done; returns the
+// headline (summary.json).
+nlohmann::json pipeline(const PipelineOptions& o, const Hooks& hooks = {});
+// report.md, report.html and summary.json of a pipeline folder from its stages' outputs; `meta`
+// holds title, pipeline, samples, tune_max_time and stages ([{stage, seconds}]).
+void write_pipeline_report(const std::string& dir, const nlohmann::json& meta);
+
+// Redraws report.md, report.html and the figures of a results folder (montecarlo, tune,
+// verify or pipeline).
+void report(const std::string& dir, bool quiet, const Hooks& hooks = {});
+
+}  // namespace chaintune::workflow

@@ -1,0 +1,220 @@
+// chaintune montecarlo as a library call: the samples of a study's [montecarlo] class, run in
+// chunks (across the ranks of a Gatherer), kept in a checkpoint store until the last one, then
+// samples.csv, summary.json, the report and worst/.
+
+#include "chaintune/workflow/checkpoint.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
+#include "chaintune/core/error.h"
+#include "chaintune/io/montecarlo_report.h"
+#include "chaintune/io/outputs.h"
+#include "chaintune/io/study_file.h"
+#include "chaintune/sim/lanes.h"
+#include "chaintune/verify/verifier.h"
+#include "chaintune/workflow/report_page.h"
+#include "chaintune/workflow/workflow.h"
+
+namespace chaintune::workflow {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// What a resumed run must match: the resolved study and the engine's options.
+std::string fingerprint(const io::StudyFile& file, const montecarlo::Options& o) {
+  io::StudyFile f = file;
+  f.montecarlo.reset();
+  std::string s = io::resolved_study_toml(f);
+  s += "# montecarlo: samples " + std::to_string(o.samples) + ", seed " + std::to_string(o.seed) + ", chunk " +
+       std::to_string(o.chunk) + "\n" + io::samples_header(o);
+  return s;
+}
+
+}  // namespace
+
+MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, const Gatherer& world) {
+  const io::StudyTemplate base = io::StudyTemplate::load(o.common.study, overrides(o.common));
+  if (!base.nominal().montecarlo)
+    throw InputError({o.common.study, 0, "montecarlo"}, "a [montecarlo] section (see docs/study-file.md)", "none");
+  // The samples' a posteriori columns are Theorem 5's conditions on its filter.
+  if (base.nominal().study.law != control::Law::kTheorem5)
+    throw InputError({o.common.study, 0, "controller.law"},
+                     "\"theorem5\" (montecarlo checks Theorem 5's conditions on every sample)", "\"ism\"");
+  montecarlo::Options options = *base.nominal().montecarlo;
+  if (o.samples) options.samples = *o.samples;
+  if (o.threads) options.threads = *o.threads;
+  if (o.seed) options.seed = *o.seed;
+  try {
+    options.validate();
+  } catch (const InputError& e) {
+    throw InputError(o.common.study + ": " + e.what());
+  }
+  std::vector<std::string> keys;
+  for (const auto& v : options.vary) keys.push_back(v.key);
+  const auto make = [&](long index, const std::vector<double>& drawn) {
+    try {
+      return base.with(keys, drawn);
+    } catch (const InputError& e) {
+      throw InputError(o.common.study + ": montecarlo.vary: sample " + std::to_string(index) +
+                       " makes a study the loader refuses: " + e.what());
+    }
+  };
+  // Every sample's study must load: check the first one before anything is written.
+  (void)make(0, montecarlo::draws(options, 0));
+  options.rank = world.rank();
+  options.ranks = world.size();
+  const bool root = world.rank() == 0;
+  const bool in_memory = o.common.out.empty();
+  if (in_memory && o.resume)
+    throw InputError({"<none>", 0, "--resume"}, "an output folder holding an interrupted run", "no output folder");
+
+  const fs::path dir(o.common.out);
+  std::unique_ptr<CheckpointStore> store;
+  if (in_memory)
+    store = std::make_unique<MemoryCheckpoint>();
+  else
+    store = std::make_unique<FolderCheckpoint>(dir);
+  const std::string print = fingerprint(base.nominal(), options);
+  const std::string rows_name = in_memory ? std::string("<memory>") : (dir / ".montecarlo.partial" / "samples.csv").string();
+  long first = 0;
+  bool created_dir = false;
+  if (!root) {
+    // Rank 0 prepared the folder (or found the resume point); the others only make samples.
+  } else if (o.resume) {
+    const auto found = store->fingerprint();
+    if (!found)
+      throw InputError({o.common.out, 0, "--resume"}, "a folder with an interrupted montecarlo run", "none there");
+    if (*found != print)
+      throw InputError({o.common.out, 0, "--resume"}, "the same study, samples, seed and chunk as the interrupted run",
+                       "a different one");
+    // Keep the whole rows; a row cut by the kill is dropped and made again.
+    first = static_cast<long>(io::parse_samples(store->rows(), options, rows_name).size());
+  } else {
+    if (!in_memory) {
+      io::OutputSet::check(o.common.out, o.common.force);
+      created_dir = !fs::exists(dir);
+    }
+    store->start(print, io::samples_header(options));
+  }
+
+  first = world.broadcast(first);
+
+  Progress line(hooks, "montecarlo", o.common.quiet || !root);
+  montecarlo::Callbacks cb;
+  // A stop must be the same on every rank; across processes Ctrl-C goes to mpirun instead.
+  if (world.size() == 1) cb.stop = [&hooks] { return hooks.stopped(); };
+  cb.progress = [&line](long done, long total) {
+    line.update(std::to_string(done) + " of " + std::to_string(total) + " samples",
+                static_cast<double>(done) / static_cast<double>(total));
+  };
+  long reached = 0;
+  try {
+    reached = montecarlo::run(
+        options, first, 0, [&](long i, const std::vector<double>& d) { return make(i, d).study; },
+        [&](const std::vector<montecarlo::SampleRecord>& chunk) {
+          std::string mine;
+          for (const auto& r : chunk)
+            if (r.index >= 0) io::append_sample_row(mine, r);
+          if (!root) {
+            (void)world.gather(mine);
+            return;
+          }
+          // The ranks' rows, merged back into sample order (each row starts with its index).
+          std::vector<std::pair<long, std::string>> lines;
+          for (const std::string& part : world.gather(mine)) {
+            std::stringstream ss(part);
+            for (std::string l; std::getline(ss, l);) lines.emplace_back(std::stol(l.substr(0, l.find(','))), l + "\n");
+          }
+          std::sort(lines.begin(), lines.end());
+          std::string text;
+          for (const auto& [index, l] : lines) text += l;
+          store->append(text);
+        },
+        cb);
+  } catch (const InputError& e) {
+    // Bad input found by a later sample (a draw the loader or the stated bounds refuse): leave
+    // nothing behind, as for any bad input, and name the study file.
+    if (root && !o.resume) {
+      store->discard();
+      std::error_code ec;
+      if (created_dir) fs::remove(dir, ec);
+    }
+    throw e.located(o.common.study);
+  }
+  store->close();
+  MonteCarloResult result;
+  result.options = options;
+  if (!root) return result;  // rank 0 writes every output
+  line.done();
+  const std::string text = store->rows();
+  result.records = io::parse_samples(text, options, rows_name);
+  if (reached < options.samples) {
+    if (o.resumable && !in_memory)
+      hooks.tell("chaintune: interrupted after " + std::to_string(reached) + " of " + std::to_string(options.samples) +
+                 " samples; continue with --resume");
+    if (in_memory) store->discard();
+    return result;
+  }
+  result.complete = true;
+  nlohmann::json summary = io::montecarlo_summary_json(result.records, options, o.common.study);
+  // The nominal study's verification verdict (chaintune verify with the study's [verify]).
+  const auto nominal_verdict = [&] {
+    const verify::Verification v = verify::verify(base.nominal().study, base.nominal().verify);
+    std::string verdict = v.report.passed() ? "pass" : "fail";
+    const auto failing = v.report.deciding_failures();
+    if (!failing.empty()) {
+      verdict += " (failing:";
+      for (const verify::Check* c : failing)
+        verdict += " " + c->id + (c->subsystem ? " [sub " + std::to_string(*c->subsystem) + "]" : "");
+      verdict += ")";
+    }
+    return verdict + "; " + std::to_string(v.runs.size()) + " runs, see chaintune verify for the report";
+  };
+  if (in_memory) {
+    store->discard();
+    summary["nominal_verdict"] = nominal_verdict();
+    result.summary = std::move(summary);
+    return result;
+  }
+  io::OutputSet out(o.common.out);
+  {
+    io::BufferedFile f(out.staging_path("samples.csv"));
+    f.buffer() = text;
+    f.close();
+    out.add("samples.csv");
+  }
+  int k = 1;
+  std::optional<io::StudyFile> worst;
+  for (std::size_t idx : io::worst_samples(result.records, static_cast<std::size_t>(options.worst))) {
+    io::StudyFile sample = make(result.records[idx].index, result.records[idx].drawn);
+    sample.montecarlo.reset();
+    sample.study.simulation.engine = sim::batch_engine(sample.study);  // replays its row exactly
+    out.write("worst/" + std::to_string(k++) + ".toml", io::resolved_study_toml(sample));
+    if (!worst) worst = sample;
+  }
+  const std::string verdict = nominal_verdict();
+  summary["nominal_verdict"] = verdict;
+  write_montecarlo_report(out, summary, options, result.records, worst ? &*worst : nullptr, verdict);
+  out.write("summary.json", summary.dump(2) + "\n");  // last: the marker
+  out.commit({"worst", "report.html", "settling_hist.png", "settling_ecdf.png", "settling_vs_parameters.png",
+              "worst_run.png", "worst_path.png", "worst_trajectory.csv"});
+  store->discard();
+  if (!o.common.quiet)
+    hooks.tell("wrote " + escape_control(out.path()) + "/{samples.csv,summary.json,report.md,report.html,worst/,figures}");
+  const auto& st = summary["settling_time"]["overall"];
+  // A quantile that falls on an unsettled sample is "not settled", never a number.
+  char line_text[400];
+  std::snprintf(line_text, sizeof line_text, "%ld samples: overall settling p50 %s, p90 %s, max %s; not settled %ld, diverged %ld\n",
+                options.samples, settling_text(st["p50"]["value"], 3).c_str(), settling_text(st["p90"]["value"], 3).c_str(),
+                settling_text(st["max"], 3).c_str(), summary["failure"]["not_settled"]["count"].get<long>(),
+                summary["failure"]["diverged"]["count"].get<long>());
+  hooks.out(line_text);
+  result.summary = std::move(summary);
+  return result;
+}
+
+}  // namespace chaintune::workflow

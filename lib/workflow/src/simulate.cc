@@ -1,0 +1,92 @@
+// chaintune simulate and verify as library calls.
+
+#include <cstdio>
+
+#include "chaintune/core/error.h"
+#include "chaintune/io/outputs.h"
+#include "chaintune/io/study_file.h"
+#include "chaintune/io/verify_report.h"
+#include "chaintune/workflow/workflow.h"
+
+namespace chaintune::workflow {
+
+std::vector<std::string> overrides(const CommonOptions& o) {
+  std::vector<std::string> out;
+  if (!o.gains_from.empty()) out = io::gain_overrides_from(o.gains_from);
+  out.insert(out.end(), o.sets.begin(), o.sets.end());
+  return out;
+}
+
+SimulateResult simulate(const CommonOptions& o, const Hooks& hooks) {
+  // Everything that can be wrong with the input is found before anything is written.
+  SimulateResult result{io::load_study(o.study, overrides(o)), {}};
+  const sim::Study& study = result.study;
+  if (o.out_given) io::OutputSet::check(o.out, o.force);
+
+  Progress line(hooks, "simulate", o.quiet);
+  const double horizon = study.simulation.horizon;
+  const sim::RunProgress progress = [&](double t) {
+    char what[96];
+    std::snprintf(what, sizeof what, "t = %.1f of %g s", t, horizon);
+    line.update(what, t / horizon);
+    return !hooks.stopped();  // a stop ends the run at its next progress check
+  };
+
+  if (!o.out_given) {
+    result.run = sim::simulate(study, nullptr, progress);
+    line.done();
+    if (hooks.stopped()) throw Interrupted();
+    hooks.out(io::summary_text(study, result.run));
+    return result;
+  }
+  // The trajectory streams into the staging folder as the run makes it (constant memory);
+  // the set moves into the output folder only once every file is complete.
+  io::OutputSet out(o.out);
+  io::BufferedFile csv(out.staging_path("trajectory.csv"));
+  csv.buffer().append(io::trajectory_csv_header());
+  sim::TrajectoryLog log;
+  log.sink = [&csv](const sim::TrajectoryRow& row) {
+    io::append_trajectory_row(csv.buffer(), row);
+    csv.written();
+  };
+  result.run = sim::simulate(study, &log, progress);
+  line.done();
+  if (hooks.stopped()) throw Interrupted();  // the staging folder is removed
+  csv.close();
+  out.add("trajectory.csv");
+  out.write("study.resolved.toml", io::resolved_study_toml(study));
+  out.write("summary.json", io::summary_json(study, result.run).dump(2) + "\n");  // last: the marker
+  out.commit();
+  hooks.out(io::summary_text(study, result.run));
+  if (!o.quiet) hooks.tell("wrote " + escape_control(out.path()) + "/{summary.json,trajectory.csv,study.resolved.toml}");
+  return result;
+}
+
+verify::Verification verify(const VerifyOptions& o, const Hooks& hooks) {
+  const io::StudyFile file = io::load_study_file(o.common.study, overrides(o.common));
+  if (file.study.law != control::Law::kTheorem5)
+    throw InputError({o.common.study, 0, "controller.law"},
+                     "\"theorem5\" (verify checks Theorem 5's conditions)", "\"ism\"");
+  if (o.common.out_given) io::OutputSet::check(o.common.out, o.common.force);
+
+  Progress line(hooks, "verify", o.common.quiet);
+  const verify::Progress progress = [&line](const std::string& stage, int done, int total) {
+    line.update(stage + " " + std::to_string(done) + "/" + std::to_string(total),
+                static_cast<double>(done) / total);
+  };
+  verify::Verification v = verify::verify(file.study, file.verify, progress);
+  line.done();
+
+  hooks.out(io::verify_text(v));
+  if (o.common.out_given) {
+    io::OutputSet out(o.common.out);
+    const std::string& name = o.name.empty() ? o.common.study : o.name;
+    out.write("verify.md", io::verify_markdown(v, name));
+    out.write("verify.json", io::verify_json(v, name).dump(2) + "\n");  // last: the marker
+    out.commit();
+    if (!o.common.quiet) hooks.tell("wrote " + escape_control(out.path()) + "/{verify.json,verify.md}");
+  }
+  return v;
+}
+
+}  // namespace chaintune::workflow

@@ -1,0 +1,160 @@
+// chaintune tune as a library call: the min-max search, its outputs, and the certificate of
+// the tuned gains on fresh samples of the study's [montecarlo] class.
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "chaintune/core/error.h"
+#include "chaintune/montecarlo/engine.h"
+#include "chaintune/montecarlo/statistics.h"
+#include "chaintune/io/outputs.h"
+#include "chaintune/io/study_file.h"
+#include "chaintune/io/tune_report.h"
+#include "chaintune/tune/tuner.h"
+#include "chaintune/verify/verifier.h"
+#include "chaintune/workflow/figures.h"
+#include "chaintune/workflow/workflow.h"
+
+namespace chaintune::workflow {
+
+namespace {
+
+// The certificate's samples come from a stream of their own: the study's [montecarlo] seed
+// mixed with this constant ("certify!") and the tune seed, so no Monte Carlo of the same study
+// (which uses montecarlo.seed) draws them.
+constexpr std::uint64_t kCertificateStream = 0x6365727469667921ULL;
+
+// The certificate on fresh samples: M samples of the study's [montecarlo] class with the tuned
+// gains; a violation is a sample that does not settle (the dwell rule) by the claimed time T*,
+// the tuned worst case over W. The one-sided Clopper-Pearson bound of P(settling > T*) at the
+// stated confidence. Null with the reason when there is nothing to certify against.
+nlohmann::json certificate(const TuneOptions& o, const Hooks& hooks, const io::StudyTemplate& base, const tune::Options& options,
+                           const tune::TuneResult& r, const nlohmann::json& tuned) {
+  const io::StudyFile& file = base.nominal();
+  nlohmann::json c;
+  if (!file.montecarlo) {
+    c["none"] = "the study has no [montecarlo] section: no class to certify against";
+    return c;
+  }
+  if (hooks.stopped()) {
+    c["none"] = "interrupted before the certificate's samples were run";
+    return c;
+  }
+  if (options.certificate_samples == 0) {
+    c["none"] = "tune.certificate_samples = 0";
+    return c;
+  }
+  const nlohmann::json& claimed = tuned["claimed_settling_time"];
+  montecarlo::Options mc = *file.montecarlo;
+  mc.samples = options.certificate_samples;
+  mc.seed = mc.seed ^ kCertificateStream ^ (static_cast<std::uint64_t>(options.seed) << 20);
+  mc.threads = options.threads;
+  const auto make = [&](long index, const std::vector<double>& /*drawn*/) {
+    sim::Study s = base.sample(mc, index).study;
+    s.gains = r.best;
+    return s;
+  };
+  long violations = 0, n = 0;
+  const double t_star = claimed.is_number() ? claimed.get<double>() : INFINITY;
+  montecarlo::Callbacks cb;
+  cb.stop = [&hooks] { return hooks.stopped(); };
+  n = montecarlo::run(mc, 0, 0, make,
+                      [&](const std::vector<montecarlo::SampleRecord>& chunk) {
+                        for (const auto& rec : chunk)
+                          if (!rec.settling || *rec.settling > t_star) ++violations;
+                      },
+                      cb);
+  if (n < mc.samples) {  // Ctrl-C: the tuned gains are written, uncertified
+    c = nlohmann::json::object();
+    c["none"] = "interrupted before the certificate's samples were run";
+    return c;
+  }
+  c["samples"] = n;
+  c["violations"] = violations;
+  c["claimed_settling_time"] = claimed;
+  c["confidence"] = options.certificate_confidence;
+  c["bound"] = montecarlo::clopper_pearson_upper(violations, n, options.certificate_confidence);
+  c["seed"] = mc.seed;
+  c["class"] = "the [montecarlo] section of " + o.common.study;
+  return c;
+}
+
+}  // namespace
+
+TuneOutcome tune(const TuneOptions& o, const Hooks& hooks) {
+  const io::StudyTemplate base = io::StudyTemplate::load(o.common.study, overrides(o.common));
+  const io::StudyFile& file = base.nominal();
+  if (!file.tune)
+    throw InputError({o.common.study, 0, "tune"}, "a [tune] section (see docs/study-file.md)", "none");
+  for (int i = 0; i < 2; ++i)
+    if (!std::isfinite(file.study.tau_max[i]))
+      throw InputError({o.common.study, 0, "actuator.tau_max"},
+                       "finite torque limits for tune (without one, larger gains are always faster)",
+                       format_number(file.study.tau_max[i]));
+  tune::Options options = *file.tune;
+  if (o.seed) options.seed = *o.seed;
+  if (o.threads) options.threads = *o.threads;
+  if (o.max_time) options.max_time = *o.max_time;
+  // Everything the tuner will refuse is refused here, before anything is written.
+  try {
+    tune::validate_problem(file.study, options);
+  } catch (const InputError& e) {
+    throw InputError(o.common.study + ": " + e.what());
+  }
+  const bool write = !o.common.out.empty();
+  if (write) io::OutputSet::check(o.common.out, o.common.force);
+  // Where the study's period or noise leaves its tolerance out of reach for the start gains,
+  // say so in one line: the search then has to find gains whose band is smaller, not faster.
+  if (file.study.simulation.mode == sim::Mode::kSampled)
+    if (const auto why = verify::tolerance_unreachable(file.study, verify::band_scaling(file.study)))
+      hooks.tell("tune: for the start gains, " + *why);
+
+  Progress line(hooks, "tune", o.common.quiet);
+  tune::Callbacks callbacks;  // a stop ends the search; the best point so far is written
+  callbacks.stop = [&hooks] { return hooks.stopped(); };
+  callbacks.progress = [&line, &options](const tune::Progress& p) {
+    char what[200];
+    std::snprintf(what, sizeof what, "round %d %s, %d evaluations, best value %.3f s%s, |W| = %zu",
+                  p.round, p.stage.c_str(), p.evaluations, p.best_worst_cost,
+                  p.best_feasible ? "" : " (infeasible)", p.w_size);
+    line.update(what, options.max_time > 0.0 ? std::min(1.0, p.elapsed / options.max_time) : 0.0);
+  };
+  // The sampled scenarios, drawn once (the first is checked before anything is written).
+  const std::vector<sim::Study> sampled = io::sampled_studies(base, options);
+  // A scenario the tuner builds in code and the simulator refuses names the study file.
+  const tune::TuneResult r = [&] {
+    try {
+      return tune::tune(file.study, options, callbacks, sampled);
+    } catch (const InputError& e) {
+      throw e.located(o.common.study);
+    }
+  }();
+  line.done();
+
+  TuneOutcome outcome{r, io::tune_json(r, file.study, options, o.common.study)};
+  nlohmann::json& tj = outcome.report;
+  if (!write) {
+    tj["certificate"] = certificate(o, hooks, base, options, r, tj["worst_case"]);
+    return outcome;
+  }
+  io::OutputSet out(o.common.out);
+  out.write("tuned.toml", io::resolved_study_toml(io::tuned_study(r, file, options)));
+  const auto order = io::worst_first(r);
+  for (std::size_t k = 0; k < order.size() && k < kWorstScenarios; ++k)
+    out.write("worst/" + std::to_string(k + 1) + ".toml",
+              io::resolved_study_toml(io::scenario_study(r, file, options, order[k])));
+  out.write("history.csv", io::history_csv(r));
+  if (!order.empty()) out.write("worst_runs.csv", io::worst_runs_csv(r, file.study, options, order.front()));
+  const std::string figures = draw_tune_figures(out, r);
+  tj["certificate"] = certificate(o, hooks, base, options, r, tj["worst_case"]);
+  out.write("tune.json", tj.dump(2) + "\n");  // the marker
+  out.commit({"worst"});
+  hooks.out(io::tune_text(r, options));
+  hooks.out(io::certificate_text(tj["certificate"]));
+  if (!o.common.quiet)
+    hooks.tell("wrote " + escape_control(out.path()) + "/{tune.json,tuned.toml,history.csv,worst/," + figures + "}");
+  return outcome;
+}
+
+}  // namespace chaintune::workflow
