@@ -1,0 +1,28 @@
+# The Python package `chaintune`: the extension _chaintune (pybind11) and python/chaintune/,
+# assembled in build/python/chaintune so that PYTHONPATH=build/python imports it. Built against
+# Debian's /usr/bin/python3 (the first python3 on PATH may be another one, without Debian's
+# numpy); off when Debian's pybind11-dev is missing.
+set(Python_EXECUTABLE /usr/bin/python3)
+find_package(Python COMPONENTS Interpreter Development.Module QUIET)
+find_package(pybind11 CONFIG QUIET)
+if(NOT Python_FOUND OR NOT pybind11_FOUND)
+  message(STATUS "chaintune: no Python bindings (needs pybind11-dev and /usr/bin/python3)")
+  return()
+endif()
+message(STATUS "chaintune: Python bindings for ${Python_EXECUTABLE} (${Python_VERSION})")
+set(CHAINTUNE_PYTHON_DIR ${CMAKE_BINARY_DIR}/python PARENT_SCOPE)
+pybind11_add_module(_chaintune src/module.cc)
+target_link_libraries(_chaintune PRIVATE chaintune::workflow)
+set_target_properties(_chaintune PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/chaintune)
+add_custom_command(TARGET _chaintune POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/chaintune/__init__.py
+          ${CMAKE_BINARY_DIR}/python/chaintune/__init__.py)
+
+if(CHAINTUNE_BUILD_TESTS)
+  # pytest: the bindings against the CLI, and the example notebook executed headless.
+  add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(python PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CHAINTUNE_CLI=$<TARGET_FILE:chaintune>;MPLBACKEND=Agg;PYDEVD_DISABLE_FILE_VALIDATION=1"
+    TIMEOUT 600)
+endif()

@@ -1,0 +1,90 @@
+"""chaintune from Python: the finite-time switching tracking controller's workflows.
+
+    import chaintune, pandas
+    study = chaintune.load_study("studies/paper/study.toml")
+    run = chaintune.simulate(study)            # run.summary (dict), run.trajectory (columns)
+    pandas.DataFrame(run.trajectory).plot(x="t", y=["e1", "e2"])
+    mc = chaintune.montecarlo(chaintune.load_study("studies/robustness/study.toml"), samples=200)
+
+Every call runs the same code as the chaintune command of the same name and gives the same
+numbers. Tables (trajectories, Monte Carlo samples, sweep runs) are dicts of 1-D NumPy arrays,
+one per column, with the CLI's CSV column names; NaN is "not settled". Bad input raises
+chaintune.InputError (a ValueError) with the CLI's one-line message and .file, .key, .line.
+Ctrl-C stops a run at its next progress check and raises KeyboardInterrupt. `progress` is a
+callable (label, what, fraction). See docs/python.md.
+"""
+
+import json
+from dataclasses import dataclass
+from typing import Callable, Dict, Optional, Sequence
+
+from ._chaintune import InputError, Study, gains_of, load_study as _load_study
+from . import _chaintune as _c
+
+__all__ = ["InputError", "Study", "gains_of", "load_study", "simulate", "verify", "tune", "montecarlo", "sweep",
+           "Run", "MonteCarlo", "Sweep"]
+
+Progress = Optional[Callable[[str, str, float], None]]
+
+
+@dataclass
+class Run:
+    """One closed-loop run: summary.json as a dict, trajectory.csv as columns."""
+    summary: dict
+    trajectory: Dict[str, object]
+
+
+@dataclass
+class MonteCarlo:
+    """A Monte Carlo study: summary.json as a dict, samples.csv as columns."""
+    summary: dict
+    samples: Dict[str, object]
+
+
+@dataclass
+class Sweep:
+    """A sweep: summary.json as a dict, runs.csv as columns."""
+    summary: dict
+    runs: Dict[str, object]
+
+
+def load_study(path: str, overrides: Sequence[str] = ()) -> Study:
+    """Loads and checks a study file; overrides are "key.path=value" strings, as --set takes
+    (gains_of(tuned_toml) gives those of --gains-from)."""
+    return _load_study(str(path), list(overrides))
+
+
+def _study(study) -> Study:
+    return study if isinstance(study, Study) else load_study(study)
+
+
+def simulate(study, progress: Progress = None) -> Run:
+    """chaintune simulate: one closed-loop run."""
+    summary, trajectory = _c._simulate(_study(study), progress)
+    return Run(json.loads(summary), trajectory)
+
+
+def verify(study, progress: Progress = None) -> dict:
+    """chaintune verify: Theorem 5's conditions, a priori and on simulated runs (verify.json)."""
+    return json.loads(_c._verify(_study(study), progress))
+
+
+def tune(study, seed: Optional[int] = None, threads: Optional[int] = None,
+         max_time: Optional[float] = None, progress: Progress = None) -> dict:
+    """chaintune tune: the gain search of the study's [tune] section (tune.json, with the
+    tuned gains under "best" and the certificate)."""
+    return json.loads(_c._tune(_study(study), seed, threads, max_time, progress))
+
+
+def montecarlo(study, samples: Optional[int] = None, seed: Optional[int] = None,
+               threads: Optional[int] = None, progress: Progress = None) -> MonteCarlo:
+    """chaintune montecarlo: the study's [montecarlo] class, without an output folder."""
+    summary, rows = _c._montecarlo(_study(study), samples, seed, threads, progress)
+    return MonteCarlo(json.loads(summary), rows)
+
+
+def sweep(path: str, overrides: Sequence[str] = (), threads: Optional[int] = None,
+          progress: Progress = None) -> Sweep:
+    """chaintune sweep: the runs of a sweep file."""
+    summary, runs = _c._sweep(str(path), list(overrides), threads, progress)
+    return Sweep(json.loads(summary), runs)

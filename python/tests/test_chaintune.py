@@ -1,0 +1,189 @@
+"""The Python bindings against the chaintune command: the same study gives the same numbers."""
+
+import csv
+import json
+import math
+import os
+import signal
+import subprocess
+
+import numpy
+import pandas
+import pytest
+
+import chaintune
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+CLI = os.environ.get("CHAINTUNE_CLI", os.path.join(ROOT, "build", "apps", "chaintune"))
+PAPER = os.path.join(ROOT, "studies", "paper", "study.toml")
+ROBUSTNESS = os.path.join(ROOT, "studies", "robustness", "study.toml")
+TUNING = os.path.join(ROOT, "studies", "tuning", "study.toml")
+
+
+def cli(*args):
+    return subprocess.run([CLI, *args], capture_output=True, text=True)
+
+
+def read_json(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def same_cells(text_rows, columns):
+    """Every cell of a CSV the CLI wrote against the columns Python got."""
+    header, rows = text_rows[0], text_rows[1:]
+    assert list(columns) == header
+    for j, name in enumerate(header):
+        col = columns[name]
+        assert len(col) == len(rows), name
+        for i, row in enumerate(rows):
+            cell, got = row[j], col[i]
+            if cell == "":
+                assert isinstance(got, float) and math.isnan(got), (name, i)
+            elif isinstance(got, str):
+                assert got == cell, (name, i)
+            else:
+                assert float(got) == float(cell), (name, i, got, cell)
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.reader(f))
+
+
+def test_simulate_gives_the_cli_summary_and_trajectory(tmp_path):
+    out = tmp_path / "sim"
+    r = cli("simulate", PAPER, "--out", str(out), "-q")
+    assert r.returncode == 0, r.stderr
+    run = chaintune.simulate(chaintune.load_study(PAPER))
+    assert run.summary == read_json(out / "summary.json")
+    same_cells(read_csv(out / "trajectory.csv"), run.trajectory)
+    # The columns are NumPy arrays over the library's buffer, and pandas takes them as they are.
+    t = run.trajectory["t"]
+    assert isinstance(t, numpy.ndarray) and t.dtype == numpy.float64 and not t.flags.owndata
+    frame = pandas.DataFrame(run.trajectory)
+    assert frame.shape == (len(t), len(run.trajectory))
+
+
+def test_overrides_are_the_cli_set_values(tmp_path):
+    out = tmp_path / "sim"
+    sets = ["simulation.horizon=12", "controller.sub1.l=[2,1.5]"]
+    args = [a for s in sets for a in ("--set", s)]
+    assert cli("simulate", PAPER, *args, "--out", str(out), "-q").returncode == 0
+    assert chaintune.simulate(chaintune.load_study(PAPER, sets)).summary == read_json(out / "summary.json")
+
+
+def test_montecarlo_gives_the_rows_of_samples_csv(tmp_path):
+    out = tmp_path / "mc"
+    r = cli("montecarlo", ROBUSTNESS, "--samples", "200", "--out", str(out), "-q", "--threads", "2")
+    assert r.returncode == 0, r.stderr
+    mc = chaintune.montecarlo(ROBUSTNESS, samples=200, threads=1)
+    same_cells(read_csv(out / "samples.csv"), mc.samples)
+    assert mc.samples["index"].dtype == numpy.int64
+    assert mc.summary == read_json(out / "summary.json")
+    assert pandas.DataFrame(mc.samples).shape[0] == 200
+
+
+def test_verify_gives_verify_json(tmp_path):
+    out = tmp_path / "verify"
+    sets = ["simulation.horizon=20"]
+    assert cli("verify", PAPER, "--set", sets[0], "--out", str(out), "-q").returncode == 0
+    assert chaintune.verify(chaintune.load_study(PAPER, sets)) == read_json(out / "verify.json")
+
+
+def test_tune_gives_the_cli_gains(tmp_path):
+    sets = ["simulation.horizon=30", 'tune.global_algorithm="direct_l"', "tune.global_evaluations=20",
+            "tune.local_evaluations=6", "tune.rounds=1", "tune.adversary_evaluations=4",
+            "tune.adversary.initial_half_width=[0,0,0,0,0]", "tune.certificate_samples=0"]
+    out = tmp_path / "tune"
+    args = [a for s in sets for a in ("--set", s)]
+    r = cli("tune", TUNING, *args, "--out", str(out), "-q", "--threads", "2")
+    assert r.returncode == 0, r.stderr
+    got = chaintune.tune(chaintune.load_study(TUNING, sets), threads=1)
+    want = read_json(out / "tune.json")
+    for key in ("best", "worst_case", "evaluations", "certificate", "lower_bound"):
+        assert got[key] == want[key], key
+
+
+def test_sweep_gives_runs_csv(tmp_path):
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(f'[sweep]\ntitle = "two periods"\nstudy = "{PAPER}"\nset = ["simulation.horizon=15"]\n'
+                     '[sweep.axis]\nkey = "simulation.control_period"\nvalues = [0.001, 0.002]\n'
+                     '[[sweep.variant]]\nname = "paper"\n')
+    out = tmp_path / "out"
+    r = cli("sweep", str(sweep), "--out", str(out), "-q")
+    assert r.returncode == 0, r.stderr
+    s = chaintune.sweep(str(sweep))
+    same_cells(read_csv(out / "runs.csv"), s.runs)
+    assert s.summary == read_json(out / "summary.json")
+
+
+def test_bad_input_raises_the_cli_line_with_its_key():
+    bad = "controller.sub1.l=[2,-1]"
+    r = cli("simulate", PAPER, "--set", bad)
+    assert r.returncode == 2
+    with pytest.raises(chaintune.InputError) as e:
+        chaintune.load_study(PAPER, [bad])
+    assert r.stderr.strip() == "chaintune: " + str(e.value)
+    assert e.value.key == "controller.sub1.l" and e.value.file == "--set"
+    assert isinstance(e.value, ValueError)
+    with pytest.raises(chaintune.InputError, match="montecarlo"):
+        chaintune.montecarlo(PAPER)  # no [montecarlo] section
+
+
+def test_progress_reaches_python_and_ctrl_c_stops_the_run():
+    # The stop is injected at a deterministic point: the first progress call raises SIGINT, as
+    # Ctrl-C would; the run must stop at its next progress check, not run to its horizon.
+    calls = []
+
+    def progress(label, what, fraction):
+        calls.append((label, what, fraction))
+        if len(calls) == 1:
+            signal.raise_signal(signal.SIGINT)
+
+    study = chaintune.load_study(PAPER, ["simulation.horizon=4000"])
+    with pytest.raises(KeyboardInterrupt):
+        chaintune.simulate(study, progress=progress)
+    assert calls and calls[0][0] == "simulate"
+    assert len(calls) <= 2 and calls[-1][2] < 0.01, calls
+    # Afterwards Python and the library work as before.
+    assert chaintune.simulate(chaintune.load_study(PAPER, ["simulation.horizon=5"])).summary
+
+
+def test_ctrl_c_stops_a_monte_carlo_run():
+    calls = []
+
+    def progress(label, what, fraction):
+        calls.append(fraction)
+        signal.raise_signal(signal.SIGINT)
+
+    with pytest.raises(KeyboardInterrupt):
+        chaintune.montecarlo(ROBUSTNESS, samples=100000, threads=1, progress=progress)
+    assert calls and max(calls) < 0.05, calls
+
+
+def test_the_example_notebook_runs_and_draws_real_figures(tmp_path):
+    # Executed headless as a user would run it (nbclient, the kernel of this interpreter); every
+    # cell must run, and each figure must be a real image: a PNG of the size asked for, with
+    # drawn content (many distinct colours), not a blank canvas.
+    import base64
+    import io
+
+    import matplotlib.image
+    import nbformat
+    from nbclient import NotebookClient
+
+    nb = nbformat.read(os.path.join(ROOT, "examples", "paper.ipynb"), as_version=4)
+    os.environ["CHAINTUNE_ROOT"] = ROOT
+    os.environ["PYDEVD_DISABLE_FILE_VALIDATION"] = "1"
+    NotebookClient(nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
+    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
+    assert not errors, errors
+    images = [o["data"]["image/png"] for c in nb.cells if c.cell_type == "code" for o in c.outputs
+              if "data" in o and "image/png" in o["data"]]
+    assert len(images) == 2
+    for png in images:
+        pixels = matplotlib.image.imread(io.BytesIO(base64.b64decode(png)), format="png")
+        assert pixels.shape[0] > 300 and pixels.shape[1] > 600
+        colours = numpy.unique(pixels.reshape(-1, pixels.shape[-1]).round(2), axis=0)
+        assert len(colours) > 20, len(colours)
