@@ -1,4 +1,4 @@
-// Does the nominal tuner beat what an engineer would try by hand? (README, "Tuning".)
+// Does the nominal tuner beat what an engineer would try by hand? (docs/results.md, "Tuning".)
 //
 //   chaintune_hand_changes STUDY TUNED.toml OUT.csv [SCENARIOS]
 //

@@ -75,7 +75,7 @@ TEST(IntegralSlidingMode, ChattersWhereTheFilteredLawDoesNot) {
   // The relay switches the applied torque by up to 2 K_i every period; the filter of (16), (17)
   // makes tau_ir continuous (Remark 6). Same study, same gains. (Subsystem 2 is not compared:
   // the last stage of its Lemma 4 chain, exponent 1/9, is nearly a relay itself and chatters
-  // under sampling with either switching part; see the README.)
+  // under sampling with either switching part; see docs/results.md, "Baselines".)
   const sim::RunSummary ism = sim::simulate(constant_disturbance_study(Law::kIntegralSlidingMode));
   const sim::RunSummary filtered = sim::simulate(constant_disturbance_study(Law::kTheorem5));
   EXPECT_GT(ism.sub[0].total_variation, 20.0 * filtered.sub[0].total_variation);

@@ -115,7 +115,7 @@ TEST(Lemma4Chain, FastControlEqualsTheStagewiseLaw) {
 
 TEST(Lemma4Chain, LawIsHomogeneousOfDegreeK) {
   // u(Delta_lambda z) = lambda^{r_n + k} u(z), Delta_lambda z_i = lambda^{r_i} z_i, for any
-  // positive beta (MODEL.md 4).
+  // positive beta (docs/model.md section 4).
   const double k = -2.0 / 7.0;
   const Lemma4Chain chain(k, {1.0, 1.5, 2.0}, {0.9, 1.3, 2.1});
   const auto r = chain.r();
@@ -165,7 +165,7 @@ TEST(Lemma4Chain, SettlingTimeScalesAsLambdaToMinusK) {
 
 TEST(Lemma4Chain, DoubleIntegratorNeverBeatsBangBangBound) {
   // From (a, 0) with |u| <= U, reaching |z1| <= tol with |z2| <= tol takes at least
-  // 2 sqrt((a - tol) / U) - tol / U (accelerate then brake; see README derivation).
+  // 2 sqrt((a - tol) / U) - tol / U (accelerate then brake; the derivation is in docs/testing.md).
   for (double k : {-0.1, -2.0 / 7.0, -0.45}) {
     for (const auto& l : {std::vector<double>{1.0, 1.0}, std::vector<double>{3.0, 0.5}}) {
       const Lemma4Chain chain(k, l, Lemma4Chain::beta_from_relation(2, k));

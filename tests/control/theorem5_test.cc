@@ -35,7 +35,7 @@ TEST(Theorem5Controller, NominalPartsAreTheLemma4LawsOnTheSubsystemStates) {
 
 // Largest residual of the error dynamics (11) and (14) along a simulated closed loop, from
 // finite differences of error coordinates formed here from the plant state and the target
-// (MODEL.md 3), not by the library: over [t_k, t_{k+1}] the applied torque is held, so
+// (docs/model.md section 3), not by the library: over [t_k, t_{k+1}] the applied torque is held, so
 // (x(t_{k+1}) - x(t_k)) / theta must equal the trapezoid mean of the right-hand side with the
 // held torque, up to the trapezoid rule's O(theta^2).
 std::array<double, 3> error_dynamics_residual(double theta) {

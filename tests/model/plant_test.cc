@@ -1,4 +1,4 @@
-// Error coordinates and the unicycle change of coordinates (MODEL.md 3, 8).
+// Error coordinates and the unicycle change of coordinates (docs/model.md sections 3, 8).
 
 #include "chaintune/model/plant.h"
 

@@ -240,44 +240,53 @@ json montecarlo_summary_json(const std::vector<SampleRecord>& records, const mon
   return j;
 }
 
-std::string montecarlo_markdown(const json& s) {
-  std::ostringstream md;
-  md << "# Monte Carlo robustness of " << s["study"].get<std::string>() << "\n\n";
-  md << s["samples"].get<long>() << " samples, seed " << s["seed"].get<unsigned long>()
-     << "; intervals at " << 100 * s["confidence"].get<double>() << "% (order statistics for quantiles, "
-     << "Clopper-Pearson for probabilities; `not settled` = not inside the band for the confirming dwell before "
-     << "the horizon, with its reason below). The lanes engine ("
-     << s.value("lanes_target", std::string("?")) << ") ran the samples it can take (Theorem 5, sampled, rk4, "
-     << "every imperfection included), the scalar path the others.\n\n";
+Document montecarlo_document(const json& s, const std::string& verdict, const std::vector<std::string>& figures) {
+  Document d("Robustness report");
+  d.heading(1, "Monte Carlo robustness of " + s.at("study").get<std::string>());
+  std::ostringstream intro;
+  intro << s.at("samples").get<long>() << " samples, seed " << s.at("seed").get<unsigned long>() << "; intervals at "
+        << 100 * s.at("confidence").get<double>() << "% (order statistics for quantiles, "
+        << "Clopper-Pearson for probabilities; `not settled` = not inside the band for the confirming dwell before "
+        << "the horizon, with its reason below). The lanes engine (" << s.value("lanes_target", std::string("?"))
+        << ") ran the samples it can take (Theorem 5, sampled, rk4, every imperfection included), the scalar path the "
+           "others.";
+  d.paragraph(intro.str());
+  d.paragraph("**Verification of the nominal study:** " + verdict);
   auto t = [](const json& x) {
     if (x.is_null()) return std::string("not settled");
     char b[32];
     std::snprintf(b, sizeof b, "%.3f", x.get<double>());
     return std::string(b);
   };
-  md << "## Settling time (s)\n\n| | p50 [95% CI] | p90 [95% CI] | p99 [95% CI] | max |\n|---|---|---|---|---|\n";
+  ReportTable settling{"", {"", "p50 [95% CI]", "p90 [95% CI]", "p99 [95% CI]", "max"}, {}};
   for (const char* name : {"subsystem1", "subsystem2", "overall"}) {
-    const json& q = s["settling_time"][name];
-    md << "| " << name;
+    const json& q = s.at("settling_time").at(name);
+    std::vector<std::string> row = {name};
     for (const char* level : {"p50", "p90", "p99"})
-      md << " | " << t(q[level]["value"]) << " [" << t(q[level]["lo"]) << ", " << t(q[level]["hi"]) << "]";
-    md << " | " << t(q["max"]) << " |\n";
+      row.push_back(t(q.at(level).at("value")) + " [" + t(q.at(level).at("lo")) + ", " + t(q.at(level).at("hi")) + "]");
+    row.push_back(t(q.at("max")));
+    settling.rows.push_back(std::move(row));
   }
-  md << "\n## Failure modes\n\n| mode | samples | probability [95% CI] |\n|---|---|---|\n";
-  for (const auto& [name, p] : s["failure"].items()) {
+  d.heading(2, "Settling time (s)").table(settling);
+  ReportTable failure{"", {"mode", "samples", "probability [95% CI]"}, {}};
+  for (const auto& [name, p] : s.at("failure").items()) {
     char b[96];
-    std::snprintf(b, sizeof b, "%.4f [%.4f, %.4f]", p["probability"].get<double>(), p["lo"].get<double>(),
-                  p["hi"].get<double>());
-    md << "| " << name << " | " << p["count"].get<long>() << " | " << b << " |\n";
+    std::snprintf(b, sizeof b, "%.4f [%.4f, %.4f]", p.at("probability").get<double>(), p.at("lo").get<double>(),
+                  p.at("hi").get<double>());
+    failure.rows.push_back({name, std::to_string(p.at("count").get<long>()), b});
   }
-  const json& db = s["disturbance_bounds"];
-  md << "\n" << db["samples_outside"].get<long>() << " samples have disturbances beyond the stated bounds"
-     << (db["exceed_bounds"].get<bool>() ? " (allowed by exceed_bounds: failures there are not the design's)" : "")
-     << ".\n\n## Worst samples\n\n| index | status | settling time | replay |\n|---|---|---|---|\n";
-  for (const json& w : s["worst"])
-    md << "| " << w["index"].get<long>() << " | " << w["status"].get<std::string>() << " | " << t(w["settling_time"])
-       << " | `chaintune simulate " << w["study"].get<std::string>() << "` |\n";
-  return md.str();
+  d.heading(2, "Failure modes").table(failure);
+  const json& db = s.at("disturbance_bounds");
+  d.note(std::to_string(db.at("samples_outside").get<long>()) + " samples have disturbances beyond the stated bounds" +
+         (db.at("exceed_bounds").get<bool>() ? " (allowed by exceed_bounds: failures there are not the design's)" : "") +
+         ".");
+  ReportTable worst{"", {"index", "status", "settling time", "replay"}, {}};
+  for (const json& w : s.at("worst"))
+    worst.rows.push_back({std::to_string(w.at("index").get<long>()), w.at("status").get<std::string>(),
+                          t(w.at("settling_time")), "`chaintune simulate " + w.at("study").get<std::string>() + "`"});
+  d.heading(2, "Worst samples").table(worst);
+  d.heading(2, "Figures").figures(figures);
+  return d;
 }
 
 }  // namespace chaintune::io

@@ -375,8 +375,8 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
   };
   if (!s.axis) {
     ReportTable t;
-    t.caption = "Settling times to |z|_inf <= tolerance, peak torques, chattering (total variation of the applied "
-                "torque per second), residual band (max |z|_inf over the last 10% of the horizon) and energy "
+    t.caption = "Settling times to |z|_∞ <= tolerance, peak torques, chattering (total variation of the applied "
+                "torque per second), residual band (max |z|_∞ over the last 10% of the horizon) and energy "
                 "(int tau^2 dt). \"-\" = not measured: the chains alone (the continuous law by RK4 at the control period, no "
                 "sampling, no filter) have no torque history, and their peak is max |u| of the chain. (*t s) = inside the band "
                 "at the horizon, but entered it at t, too late to confirm (within the last 10% of the horizon: a dip of "
@@ -436,26 +436,6 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
     out.push_back(std::move(t));
   }
   return out;
-}
-
-std::string markdown_table(const ReportTable& t) {
-  std::string md;
-  if (!t.caption.empty()) md += t.caption + "\n\n";
-  const auto line = [](const std::vector<std::string>& cells) {
-    std::string l = "|";
-    for (const auto& c : cells) {
-      std::string e;
-      for (char ch : c) e += ch == '|' ? std::string("\\|") : std::string(1, ch);
-      l += " " + e + " |";
-    }
-    return l + "\n";
-  };
-  md += line(t.header);
-  md += "|";
-  for (std::size_t i = 0; i < t.header.size(); ++i) md += "---|";
-  md += "\n";
-  for (const auto& r : t.rows) md += line(r);
-  return md + "\n";
 }
 
 }  // namespace chaintune::io

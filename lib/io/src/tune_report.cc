@@ -319,4 +319,55 @@ std::string tune_text(const tune::TuneResult& r, const tune::Options& o) {
   return s.str();
 }
 
+Document tune_document(const nlohmann::json& t, const std::vector<std::string>& figures, const std::string& no_figures) {
+  using nlohmann::json;
+  const auto seconds = [](const json& x) {
+    if (x.is_null()) return std::string("not settled");
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3f s", x.get<double>());
+    return std::string(b);
+  };
+  Document d("Tuning report");
+  d.heading(1, "Tuning of " + t.at("study").get<std::string>());
+  ReportTable designs{"", {"design", "worst-case overall", "subsystem 1", "subsystem 2", "peak torque", "feasible"}, {}};
+  for (const auto& [name, key] : {std::pair{"start", "start"}, std::pair{"tuned", "worst_case"}}) {
+    const json& x = t.at(key);
+    char peak[64];
+    std::snprintf(peak, sizeof peak, "%.3f, %.3f", x.at("peak_torque").at(0).get<double>(),
+                  x.at("peak_torque").at(1).get<double>());
+    const json& st = x.at("settling_time");
+    designs.rows.push_back({name, seconds(st.at("overall")), seconds(st.at("subsystem1")), seconds(st.at("subsystem2")),
+                            peak, x.at("feasible").get<bool>() ? "yes" : "no"});
+  }
+  designs.rows.push_back({"lower bound", "", seconds(t.at("lower_bound").at("subsystem1")), "", "", ""});
+  d.table(designs);
+  d.paragraph(t.at("message").get<std::string>());
+  if (t.at("worst_case").contains("sampled") && t.at("worst_case").at("sampled").is_object()) {
+    // The sampled scenarios the candidates were scored on (in sample: the certificate below is
+    // the out-of-sample figure).
+    std::string line;
+    for (const auto& [name, key] : {std::pair{"start", "start"}, std::pair{"tuned", "worst_case"}}) {
+      const json& sm = t.at(key).at("sampled");
+      char b[300];
+      std::snprintf(b, sizeof b, "%s%s %.3f s (p50 %s, p90 %s, %ld not settled)", line.empty() ? "" : "; ", name,
+                    sm.at("value").get<double>(), seconds(sm.at("p50")).c_str(), seconds(sm.at("p90")).c_str(),
+                    sm.at("not_settled").get<long>());
+      line += b;
+    }
+    const json& sm = t.at("worst_case").at("sampled");
+    char head[200];
+    std::snprintf(head, sizeof head, "On the %ld sampled scenarios (%s at %g, an unsettled one counted as %g s): ",
+                  sm.at("samples").get<long>(), sm.at("objective").get<std::string>().c_str(),
+                  sm.at("risk_level").get<double>(), sm.at("censored_value").get<double>());
+    d.paragraph(head + line + ".");
+  }
+  if (t.contains("certificate")) {
+    const std::string line = certificate_text(t.at("certificate"));
+    if (!line.empty()) d.paragraph(line.substr(2, line.size() - 3));  // without its indent and newline
+  }
+  if (!no_figures.empty()) d.note(no_figures);
+  for (const auto& f : figures) d.figure(f);
+  return d;
+}
+
 }  // namespace chaintune::io

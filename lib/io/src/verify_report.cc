@@ -13,6 +13,10 @@ using verify::Check;
 using verify::Kind;
 using verify::Status;
 
+using nlohmann::json;
+
+std::optional<double> number(const json& x) { return x.is_null() ? std::nullopt : std::optional<double>(x.get<double>()); }
+
 std::string num(const std::optional<double>& x) {
   if (!x) return "-";
   char b[32];
@@ -20,50 +24,47 @@ std::string num(const std::optional<double>& x) {
   return b;
 }
 
-std::string sub(const Check& c) { return c.subsystem ? std::to_string(*c.subsystem) : "-"; }
+std::string sub(const json& c) { return c.at("subsystem").is_null() ? "-" : std::to_string(c.at("subsystem").get<int>()); }
 
 // "value REL bound" with the relation that actually holds between the two numbers (the
 // condition a check asks for is in verify.json's "relation" and in the detail).
-std::string comparison(const Check& c) {
-  if (!c.value && !c.bound) return "";
-  if (!c.bound) return num(c.value);
-  if (c.relation.rfind("in ", 0) == 0) return num(c.value) + " " + c.relation;
-  if (!c.value) return "none vs " + num(c.bound);
-  const double v = *c.value, b = *c.bound;
+std::string comparison(const json& c) {
+  const auto value = number(c.at("value")), bound = number(c.at("bound"));
+  const std::string relation = c.at("relation").get<std::string>();
+  if (!value && !bound) return "";
+  if (!bound) return num(value);
+  if (relation.rfind("in ", 0) == 0) return num(value) + " " + relation;
+  if (!value) return "none vs " + num(bound);
+  const double v = *value, b = *bound;
   const double scale = std::max({1.0, std::fabs(v), std::fabs(b)});
   const char* rel = std::fabs(v - b) <= 1e-9 * scale ? "=" : (v < b ? "<" : ">");
-  return num(c.value) + " " + rel + " " + num(c.bound);
+  return num(value) + " " + rel + " " + num(bound);
 }
 
-std::string escape(std::string s) {
-  std::string out;
-  for (char ch : s) {
-    if (ch == '|') out += "\\|";
-    else out += ch;
-  }
-  return out;
+std::string status_cell(const std::string& status) {
+  if (status == "fail") return "**FAIL**";
+  if (status == "warn") return "**warn**";
+  return status;
 }
 
-std::string status_cell(const Check& c) {
-  switch (c.status) {
-    case Status::kFail: return "**FAIL**";
-    case Status::kWarn: return "**warn**";
-    case Status::kPass: return "pass";
-    case Status::kInfo: return "info";
+ReportTable table(const std::vector<const json*>& checks, bool with_kind) {
+  ReportTable t;
+  t.header = {"check", "sub"};
+  if (with_kind) t.header.push_back("kind");
+  t.header.insert(t.header.end(), {"source", "status", "value, bound", "explanation"});
+  for (const json* c : checks) {
+    std::vector<std::string> row = {"`" + c->at("id").get<std::string>() + "`", sub(*c)};
+    if (with_kind) row.push_back(c->at("kind").get<std::string>());
+    row.insert(row.end(), {c->at("source").get<std::string>(), status_cell(c->at("status").get<std::string>()),
+                           comparison(*c), c->at("detail").get<std::string>()});
+    t.rows.push_back(std::move(row));
   }
-  return "?";
+  return t;
 }
 
-void table(std::ostringstream& md, const std::vector<const Check*>& checks, bool with_kind) {
-  md << "| check | sub | " << (with_kind ? "kind | " : "") << "source | status | value, bound | explanation |\n";
-  md << "|---|---|" << (with_kind ? "---|" : "") << "---|---|---|---|\n";
-  for (const Check* c : checks) {
-    md << "| `" << c->id << "` | " << sub(*c) << " | ";
-    if (with_kind) md << verify::to_string(c->kind) << " | ";
-    md << escape(c->source) << " | " << status_cell(*c) << " | " << escape(comparison(*c)) << " | "
-       << escape(c->detail) << " |\n";
-  }
-  md << "\n";
+bool deciding(const json& c) {
+  const std::string kind = c.at("kind").get<std::string>();
+  return c.at("status").get<std::string>() == "fail" && (kind == "a priori" || kind == "a posteriori");
 }
 
 }  // namespace
@@ -109,52 +110,56 @@ std::string verify_text(const verify::Verification& v) {
   return s.str();
 }
 
-std::string verify_markdown(const verify::Verification& v, const std::string& study_path) {
-  std::ostringstream md;
-  const auto& all = v.report.checks;
-  const auto fails = v.report.deciding_failures();
-  md << "# Verification of `" << study_path << "`\n\n";
-  md << "**Verdict: " << (v.report.passed() ? "PASS" : "FAIL") << ".** ";
-  if (fails.empty()) {
-    md << "Every a priori and a posteriori check passes.";
-  } else {
-    md << fails.size() << " a priori / a posteriori check" << (fails.size() > 1 ? "s fail" : " fails")
-       << " (below).";
+Document verify_document(const json& v) {
+  Document d("Verification report");
+  const json& checks = v.at("checks");
+  std::vector<const json*> fails, attention;
+  for (const json& c : checks) {
+    if (deciding(c)) fails.push_back(&c);
+    const std::string status = c.at("status").get<std::string>();
+    if (status == "fail" || status == "warn") attention.push_back(&c);
   }
-  md << " The verdict counts the checks on the study as run (a priori, a posteriori); numerical "
-        "evidence and the printed-parameter checks are reported beside it, not counted.\n\n";
-  for (const Check* c : fails)
-    md << "- `" << c->id << "`" << (c->subsystem ? " (subsystem " + std::to_string(*c->subsystem) + ")" : "")
-       << ", " << c->source << ": " << c->detail << "\n";
-  if (!fails.empty()) md << "\n";
-
-  std::vector<const Check*> attention;
-  for (const Check& c : all)
-    if (c.status == Status::kFail || c.status == Status::kWarn) attention.push_back(&c);
-  if (!attention.empty()) {
-    md << "## Failing and warning checks\n\n";
-    table(md, attention, true);
-  }
-  const std::pair<Kind, const char*> sections[] = {
-      {Kind::kPrinted, "The paper's printed parameters (against (7) and each other)"},
-      {Kind::kAPriori, "A priori (from the study file)"},
-      {Kind::kAPosteriori, "A posteriori (on the simulated runs)"},
-      {Kind::kEvidence, "Numerical evidence beyond the theorem (evidence, not proof)"}};
+  const bool passed = v.at("verdict").get<std::string>() == "pass";
+  d.heading(1, "Verification of `" + v.at("study").get<std::string>() + "`");
+  std::string verdict = std::string("**Verdict: ") + (passed ? "PASS" : "FAIL") + ".** ";
+  if (fails.empty())
+    verdict += "Every a priori and a posteriori check passes.";
+  else
+    verdict += std::to_string(fails.size()) + " a priori / a posteriori check" + (fails.size() > 1 ? "s fail" : " fails") +
+               " (below).";
+  d.paragraph(verdict +
+              " The verdict counts the checks on the study as run (a priori, a posteriori); numerical "
+              "evidence and the printed-parameter checks are reported beside it, not counted.");
+  std::vector<std::string> failing;
+  for (const json* c : fails)
+    failing.push_back("`" + c->at("id").get<std::string>() + "`" +
+                      (c->at("subsystem").is_null() ? "" : " (subsystem " + sub(*c) + ")") + ", " +
+                      c->at("source").get<std::string>() + ": " + c->at("detail").get<std::string>());
+  if (!failing.empty()) d.list(failing);
+  if (!attention.empty()) d.heading(2, "Failing and warning checks").table(table(attention, true));
+  const std::pair<const char*, const char*> sections[] = {
+      {"printed", "The paper's printed parameters (against (7) and each other)"},
+      {"a priori", "A priori (from the study file)"},
+      {"a posteriori", "A posteriori (on the simulated runs)"},
+      {"evidence", "Numerical evidence beyond the theorem (evidence, not proof)"}};
   for (const auto& [kind, title] : sections) {
-    std::vector<const Check*> part;
-    for (const Check& c : all)
-      if (c.kind == kind) part.push_back(&c);
-    if (part.empty()) continue;
-    md << "## " << title << "\n\n";
-    table(md, part, false);
+    std::vector<const json*> part;
+    for (const json& c : checks)
+      if (c.at("kind").get<std::string>() == kind) part.push_back(&c);
+    if (!part.empty()) d.heading(2, title).table(table(part, false));
   }
-  md << "## Runs\n\n| run | T1 (s) | T2 (s) | diverged |\n|---|---|---|---|\n";
-  for (const auto& r : v.runs) {
-    auto t = [](const std::optional<double>& x) { return x ? num(x) : std::string("not settled"); };
-    md << "| " << r.label << " | " << t(r.summary.sub[0].settling_time) << " | "
-       << t(r.summary.sub[1].settling_time) << " | " << (r.summary.diverged ? "yes" : "no") << " |\n";
+  ReportTable runs{"", {"run", "T1 (s)", "T2 (s)", "diverged"}, {}};
+  for (const json& r : v.at("runs")) {
+    const auto t = [](const json& x) { return x.is_null() ? std::string("not settled") : num(x.get<double>()); };
+    runs.rows.push_back({r.at("label").get<std::string>(), t(r.at("settling_time").at(0)), t(r.at("settling_time").at(1)),
+                         r.at("diverged").get<bool>() ? "yes" : "no"});
   }
-  return md.str();
+  d.heading(2, "Runs").table(runs);
+  return d;
+}
+
+std::string verify_markdown(const verify::Verification& v, const std::string& study_path) {
+  return markdown(verify_document(verify_json(v, study_path)));
 }
 
 }  // namespace chaintune::io

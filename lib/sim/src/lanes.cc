@@ -31,7 +31,7 @@
 HWY_BEFORE_NAMESPACE();
 // pow from glibc's libmvec, the vector variants of the C library's functions (within 1 ulp of
 // std::pow, where exp(a log|x|) with Highway's Exp and Log is 4 ulp on average and up to 70:
-// enough to move a chattering loop beyond the agreed bounds, README "Lanes engine").
+// enough to move a chattering loop beyond the agreed bounds, docs/simulation.md, "Lanes engine").
 // Highway numbers its x86 targets downwards, so <= HWY_AVX3 also takes the AVX-512 targets above it.
 #if HWY_TARGET <= HWY_AVX3
 extern "C" __m512d _ZGVeN8vv_pow(__m512d, __m512d);

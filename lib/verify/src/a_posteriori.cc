@@ -211,7 +211,7 @@ std::vector<Check> a_posteriori_checks(const sim::Study& study, const std::vecto
     const std::size_t si = static_cast<std::size_t>(i - 1);
     const double band = coarse.sub[si].residual_band;
     const double band_half = fine.sub[si].residual_band;
-    Check c{"theorem5.residual_band", Kind::kAPosteriori, i, "MODEL.md section 9"};
+    Check c{"theorem5.residual_band", Kind::kAPosteriori, i, "docs/model.md section 9"};
     c.value = band;
     c.bound = study.metrics.tolerance;
     c.relation = "<=";

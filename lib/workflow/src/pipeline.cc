@@ -176,17 +176,13 @@ void write_pipeline_report(const std::string& folder, const json& meta) {
   json headline;
   const auto t = tables(dir, headline);
   const std::string title = meta.value("title", std::string("chaintune flagship"));
-  std::string md = "# " + title + "\n\n", h = "<h1>" + html_escape(title) + "</h1>\n";
-  const std::string intro = "The pipeline " + meta["pipeline"].get<std::string>() +
-                            " ran verify, the tuners, verify of the tuned gains and Monte Carlo of every design; each stage's "
-                            "full report is in its folder. \"not settled\" = not confirmed in the band by the horizon (the dwell rule).";
-  md += intro + "\n\n";
-  h += "<p>" + html_escape(intro) + "</p>\n";
+  io::Document d(title);
+  d.heading(1, title);
+  d.paragraph("The pipeline " + meta["pipeline"].get<std::string>() +
+              " ran verify, the tuners, verify of the tuned gains and Monte Carlo of every design; each stage's "
+              "full report is in its folder. \"not settled\" = not confirmed in the band by the horizon (the dwell rule).");
   const std::vector<std::string> sections = {"What the tuners found, and what verify says", "How robust each design is, on samples no tuner saw"};
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    md += "## " + sections[i] + "\n\n" + io::markdown_table(t[i]);
-    h += "<h2>" + html_escape(sections[i]) + "</h2>\n" + html_table(t[i]);
-  }
+  for (std::size_t i = 0; i < t.size(); ++i) d.heading(2, sections[i]).table(t[i]);
   {
     std::vector<std::pair<std::string, std::string>> links = {
         {"verify/verify.md", "verify"}, {"tune/tune.json", "tune"}, {"verify_tuned/verify.md", "verify of the tuned gains"}};
@@ -197,17 +193,12 @@ void write_pipeline_report(const std::string& folder, const json& meta) {
                                {"montecarlo/tuned/report.html", "Monte Carlo, tuned gains"}});
     if (fs::exists(dir / "montecarlo" / "robust"))
       links.push_back({"montecarlo/robust/report.html", "Monte Carlo, robust-tuned gains"});
-    md += "Stage reports: ";
-    h += "<p>Stage reports: ";
-    for (std::size_t i = 0; i < links.size(); ++i) {
-      md += std::string(i ? ", " : "") + "[" + links[i].second + "](" + links[i].first + ")";
-      h += std::string(i ? ", " : "") + "<a href=\"" + links[i].first + "\">" + html_escape(links[i].second) + "</a>";
-    }
-    md += ".\n\n";
-    h += ".</p>\n";
+    std::string line = "Stage reports: ";
+    for (std::size_t i = 0; i < links.size(); ++i)
+      line += std::string(i ? ", " : "") + "[" + links[i].second + "](" + links[i].first + ")";
+    d.paragraph(line + ".");
   }
-  md += "## Figures\n\n";
-  h += "<h2>Figures</h2>\n";
+  d.heading(2, "Figures");
   const std::vector<std::pair<std::string, std::string>> figures = {
       {"tune/worst_errors.png", "The paper's and the tuned gains on the tuned design's worst scenario"},
       {"tune/convergence.png", "The search"},
@@ -219,8 +210,7 @@ void write_pipeline_report(const std::string& folder, const json& meta) {
   json present = json::array();
   for (const auto& [f, caption] : figures) {
     if (!fs::exists(dir / f)) continue;  // no gnuplot: the tables are complete
-    md += "**" + caption + "**\n\n![" + caption + "](" + f + ")\n\n";
-    h += "<h3>" + html_escape(caption) + "</h3>\n<img src=\"" + f + "\" alt=\"" + html_escape(caption) + "\">\n";
+    d.figure(f, caption);
     present.push_back(f);
   }
   std::string timing = "Stage times:";
@@ -229,14 +219,13 @@ void write_pipeline_report(const std::string& folder, const json& meta) {
     std::snprintf(b, sizeof b, " %.1f s", s["seconds"].get<double>());
     timing += std::string(timing.size() > 12 ? ";" : "") + " " + s["stage"].get<std::string>() + b;
   }
-  md += timing + ".\n";
-  h += "<p class=\"note\">" + html_escape(timing) + ".</p>\n";
+  d.note(timing + ".");
   headline["figures"] = present;
   headline["title"] = title;
   for (const char* key : {"pipeline", "samples", "tune_max_time", "stages"}) headline[key] = meta[key];
   io::OutputSet out(folder);
-  out.write("report.md", md);
-  out.write("report.html", html_page(title, h));
+  out.write("report.md", io::markdown(d));
+  out.write("report.html", io::html(d));
   out.write("summary.json", headline.dump(2) + "\n");  // last: the marker
   out.commit();
 }
@@ -333,7 +322,7 @@ json pipeline(const PipelineOptions& o, const Hooks& hooks) {
     std::optional<io::StudyFile> robust_tuned;
     if (robust) {
       // Robust tuning starts from its study's own gains: from the nominal stage's, a local
-      // refinement ends worse (README, "Robust tuning").
+      // refinement ends worse (docs/results.md, "Robust tuning").
       stages.run("robust tune (" + p.robust_tune + budget + ")", [&] {
         TuneOptions t;
         t.common = common(p.robust_tune, "robust_tune");

@@ -10,6 +10,7 @@
 #include "chaintune/io/outputs.h"
 #include "chaintune/io/study_file.h"
 #include "chaintune/io/tune_report.h"
+#include "chaintune/io/verify_report.h"
 #include "chaintune/workflow/figures.h"
 #include "chaintune/workflow/report_page.h"
 #include "chaintune/workflow/workflow.h"
@@ -58,86 +59,32 @@ void montecarlo_report(const fs::path& dir) {
   out.commit();
 }
 
-std::string seconds(const json& x) { return settling_text(x); }
-
 void tune_report(const fs::path& dir) {
   const json t = read_json(dir / "tune.json");
   io::OutputSet out(dir.string());
-  const std::string figures =
-      draw_tune_figures(out, (dir / "history.csv").string(), (dir / "worst_runs.csv").string(),
-                        t["worst_case"]["worst_scenario"].is_string() ? t["worst_case"]["worst_scenario"].get<std::string>() : "",
-                        t.value("tolerance", 0.01));
-  std::string md = "# Tuning of " + t["study"].get<std::string>() + "\n\n| design | worst-case overall | subsystem 1 | subsystem 2 | peak torque | feasible |\n|---|---|---|---|---|---|\n";
-  std::string rows;
-  for (const auto& [name, key] : {std::pair{"start", "start"}, std::pair{"tuned", "worst_case"}}) {
-    const json& d = t[key];
-    char peak[64];
-    std::snprintf(peak, sizeof peak, "%.3f, %.3f", d["peak_torque"][0].get<double>(), d["peak_torque"][1].get<double>());
-    md += std::string("| ") + name + " | " + seconds(d["settling_time"]["overall"]) + " | " +
-          seconds(d["settling_time"]["subsystem1"]) + " | " + seconds(d["settling_time"]["subsystem2"]) + " | " + peak +
-          " | " + (d["feasible"].get<bool>() ? "yes" : "no") + " |\n";
-    rows += std::string("<tr><td>") + name + "</td><td>" + seconds(d["settling_time"]["overall"]) + "</td><td>" +
-            seconds(d["settling_time"]["subsystem1"]) + "</td><td>" + seconds(d["settling_time"]["subsystem2"]) +
-            "</td><td>" + peak + "</td><td>" + (d["feasible"].get<bool>() ? "yes" : "no") + "</td></tr>\n";
-  }
-  md += "| lower bound | | " + seconds(t["lower_bound"]["subsystem1"]) + " | | | |\n\n";
-  std::string body = "<h1>Tuning of " + html_escape(t["study"].get<std::string>()) + "</h1>\n<table><tr><th>design</th><th>worst-case overall</th>"
-                     "<th>subsystem 1</th><th>subsystem 2</th><th>peak torque</th><th>feasible</th></tr>\n" + rows +
-                     "<tr><td>lower bound</td><td></td><td>" + seconds(t["lower_bound"]["subsystem1"]) +
-                     "</td><td></td><td></td><td></td></tr></table>\n<p>" + html_escape(t["message"].get<std::string>()) + "</p>\n";
-  if (t["worst_case"].contains("sampled") && t["worst_case"]["sampled"].is_object()) {
-    // The sampled scenarios the candidates were scored on (in sample: the certificate below is
-    // the out-of-sample figure).
-    std::string line;
-    for (const auto& [name, key] : {std::pair{"start", "start"}, std::pair{"tuned", "worst_case"}}) {
-      const json& sm = t[key]["sampled"];
-      char b[300];
-      std::snprintf(b, sizeof b, "%s%s %.3f s (p50 %s, p90 %s, %ld not settled)", line.empty() ? "" : "; ", name,
-                    sm["value"].get<double>(), seconds(sm["p50"]).c_str(), seconds(sm["p90"]).c_str(),
-                    sm["not_settled"].get<long>());
-      line += b;
-    }
-    const json& sm = t["worst_case"]["sampled"];
-    char head[200];
-    std::snprintf(head, sizeof head, "On the %ld sampled scenarios (%s at %g, an unsettled one counted as %g s): ",
-                  sm["samples"].get<long>(), sm["objective"].get<std::string>().c_str(), sm["risk_level"].get<double>(),
-                  sm["censored_value"].get<double>());
-    md += head + line + ".\n\n";
-    body += "<p>" + html_escape(head + line) + ".</p>\n";
-  }
-  if (t.contains("certificate")) {
-    const std::string line = io::certificate_text(t["certificate"]);
-    md += line.empty() ? "" : line.substr(2) + "\n";
-    body += line.empty() ? "" : "<p>" + html_escape(line.substr(2)) + "</p>\n";
-  }
-  if (figures.rfind("no figures", 0) == 0) {
-    md += figures + "\n";
-    body += "<p>" + figures + "</p>\n";
+  const json& worst = t.at("worst_case").at("worst_scenario");
+  const std::string drawn = draw_tune_figures(out, (dir / "history.csv").string(), (dir / "worst_runs.csv").string(),
+                                              worst.is_string() ? worst.get<std::string>() : "", t.value("tolerance", 0.01));
+  // The figures' names, or why there are none.
+  std::vector<std::string> figures;
+  std::string none;
+  if (drawn.rfind("no figures", 0) == 0) {
+    none = drawn;
   } else {
-    std::stringstream ss(figures);
-    for (std::string f; std::getline(ss, f, ',');) {
-      md += "![" + f + "](" + f + ")\n\n";
-      body += "<img src=\"" + f + "\" alt=\"" + f + "\">\n";
-    }
+    std::stringstream ss(drawn);
+    for (std::string f; std::getline(ss, f, ',');) figures.push_back(f);
   }
-  out.write("report.md", md);
-  out.write("report.html", html_page("Tuning report", body));
+  const io::Document d = io::tune_document(t, figures, none);
+  out.write("report.md", io::markdown(d));
+  out.write("report.html", io::html(d));
   out.commit();
 }
 
 void verify_report(const fs::path& dir) {
-  const json v = read_json(dir / "verify.json");
-  std::string body = "<h1>Verification of " + html_escape(v["study"].get<std::string>()) + ": " + v["verdict"].get<std::string>() +
-                     "</h1>\n<table><tr><th>check</th><th>kind</th><th>subsystem</th><th>source</th><th>status</th><th>detail</th></tr>\n";
-  for (const json& c : v["checks"])
-    body += "<tr><td>" + html_escape(c["id"].get<std::string>()) + "</td><td>" + html_escape(c.value("kind", std::string())) +
-            "</td><td>" + (c["subsystem"].is_null() ? std::string() : std::to_string(c["subsystem"].get<int>())) +
-            "</td><td>" + html_escape(c["source"].get<std::string>()) + "</td><td>" + c["status"].get<std::string>() +
-            "</td><td style=\"text-align:left\">" + html_escape(c["detail"].get<std::string>()) + "</td></tr>\n";
-  body += "</table>\n";
+  const io::Document d = io::verify_document(read_json(dir / "verify.json"));
   io::OutputSet out(dir.string());
-  out.write("report.html", html_page("Verification report", body));
-  out.write("report.md", read_all(dir / "verify.md"));
+  out.write("report.html", io::html(d));
+  out.write("report.md", io::markdown(d));
   out.commit();
 }
 

@@ -20,14 +20,6 @@ namespace {
 
 using nlohmann::json;
 
-
-std::string seconds(const json& x) {
-  if (x.is_null()) return "not settled";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3f", x.get<double>());
-  return b;
-}
-
 // The figures; returns their file names (empty when gnuplot is missing or failed).
 std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
                               const std::vector<montecarlo::SampleRecord>& records, const io::StudyFile* worst) {
@@ -181,43 +173,6 @@ std::vector<std::string> draw(io::OutputSet& out, const montecarlo::Options& o,
   return figures;
 }
 
-std::string html(const json& s, const std::vector<std::string>& figures, const std::string& verdict) {
-  std::string h = "<h1>Monte Carlo robustness of " + html_escape(s["study"].get<std::string>()) + "</h1>\n";
-  h += "<p>" + std::to_string(s["samples"].get<long>()) + " samples, seed " + std::to_string(s["seed"].get<unsigned long>()) +
-       ". Intervals at 95%: order statistics for quantiles, Clopper-Pearson for probabilities. "
-       "<em>not settled</em> = not inside the band for the confirming dwell before the horizon (never a made-up "
-       "number; its two reasons are counted below). The lanes engine (" +
-       html_escape(s.value("lanes_target", std::string("?"))) +
-       ") ran the samples it can take (Theorem 5, sampled, rk4, every imperfection included), the scalar path the others.</p>\n";
-  h += "<p><strong>Verification of the nominal study:</strong> " + html_escape(verdict) + "</p>\n";
-  h += "<h2>Settling time (s)</h2>\n<table><tr><th></th><th>p50 [95% CI]</th><th>p90 [95% CI]</th><th>p99 [95% CI]</th><th>max</th></tr>\n";
-  for (const char* name : {"subsystem1", "subsystem2", "overall"}) {
-    const json& q = s["settling_time"][name];
-    h += std::string("<tr><td>") + name + "</td>";
-    for (const char* level : {"p50", "p90", "p99"})
-      h += "<td>" + seconds(q[level]["value"]) + " [" + seconds(q[level]["lo"]) + ", " + seconds(q[level]["hi"]) + "]</td>";
-    h += "<td>" + seconds(q["max"]) + "</td></tr>\n";
-  }
-  h += "</table>\n<h2>Failure modes</h2>\n<table><tr><th>mode</th><th>samples</th><th>probability [95% CI]</th></tr>\n";
-  for (const auto& [name, p] : s["failure"].items()) {
-    char b[96];
-    std::snprintf(b, sizeof b, "%.4f [%.4f, %.4f]", p["probability"].get<double>(), p["lo"].get<double>(), p["hi"].get<double>());
-    h += "<tr><td>" + html_escape(name) + "</td><td>" + std::to_string(p["count"].get<long>()) + "</td><td>" + b + "</td></tr>\n";
-  }
-  const json& db = s["disturbance_bounds"];
-  h += "</table>\n<p class=\"note\">" + std::to_string(db["samples_outside"].get<long>()) +
-       " samples have disturbances beyond the stated bounds" +
-       (db["exceed_bounds"].get<bool>() ? " (allowed: failures there are not the design's)" : "") + ".</p>\n";
-  h += "<h2>Worst samples</h2>\n<table><tr><th>index</th><th>status</th><th>settling time</th><th>replay</th></tr>\n";
-  for (const json& w : s["worst"])
-    h += "<tr><td>" + std::to_string(w["index"].get<long>()) + "</td><td>" + w["status"].get<std::string>() + "</td><td>" +
-         seconds(w["settling_time"]) + "</td><td><code>chaintune simulate " + w["study"].get<std::string>() + "</code></td></tr>\n";
-  h += "</table>\n<h2>Figures</h2>\n";
-  if (figures.empty()) h += "<p class=\"note\">No figures: gnuplot is not installed here; the tables above are complete.</p>\n";
-  for (const auto& f : figures) h += "<img src=\"" + f + "\" alt=\"" + f + "\">\n";
-  return html_page("Robustness report", h);
-}
-
 }  // namespace
 
 json read_results_json(const std::string& path) {
@@ -237,63 +192,13 @@ std::string settling_text(const json& x, int digits) {
   return b;
 }
 
-std::string html_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
-std::string html_table(const io::ReportTable& t) {
-  std::string h = t.caption.empty() ? "" : "<p>" + html_escape(t.caption) + "</p>\n";
-  h += "<table><tr>";
-  for (const auto& c : t.header) h += "<th>" + html_escape(c) + "</th>";
-  h += "</tr>\n";
-  for (const auto& r : t.rows) {
-    h += "<tr>";
-    for (std::size_t i = 0; i < r.size(); ++i) {
-      // Prose columns read left to right, with room: names and explanations.
-      const bool prose = i < t.header.size() && (t.header[i] == "variant" || t.header[i] == "why" ||
-                                                 t.header[i] == "design" || t.header[i] == "verify verdict");
-      const bool why = i < t.header.size() && t.header[i] == "why";
-      h += (why ? "<td style=\"text-align:left;min-width:14em\">" : prose ? "<td style=\"text-align:left\">" : "<td>") +
-           html_escape(r[i]) + "</td>";
-    }
-    h += "</tr>\n";
-  }
-  return h + "</table>\n";
-}
-
-std::string html_page(const std::string& title, const std::string& body) {
-  return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + html_escape(title) +
-         "</title>\n<style>body{font-family:sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;color:#222}"
-         "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}"
-         "th{background:#eee}td:first-child{text-align:left}img{max-width:100%;display:block;margin:1em 0}"
-         ".note{color:#555}</style></head>\n<body>\n" +
-         body +
-         // A marker a browser test reads: how many images failed to load once the page has loaded.
-         "<script>window.addEventListener('load',function(){var b=0;for(var i of document.images)"
-         "{if(!i.complete||i.naturalWidth===0)b++;}document.body.setAttribute('data-broken-images',b);"
-         "document.body.setAttribute('data-images',document.images.length);});</script>\n</body></html>\n";
-}
-
 void write_montecarlo_report(io::OutputSet& out, const json& summary, const montecarlo::Options& options,
                              const std::vector<montecarlo::SampleRecord>& records, const io::StudyFile* worst,
                              const std::string& verdict) {
   const std::vector<std::string> figures = draw(out, options, records, worst);
-  std::string md = io::montecarlo_markdown(summary);
-  md += "\n**Verification of the nominal study:** " + verdict + "\n\n## Figures\n\n";
-  if (figures.empty()) md += "No figures: gnuplot is not installed here; the tables above are complete.\n";
-  for (const auto& f : figures) md += "![" + f + "](" + f + ")\n\n";
-  out.write("report.md", md);
-  out.write("report.html", html(summary, figures, verdict));
+  const io::Document d = io::montecarlo_document(summary, verdict, figures);
+  out.write("report.md", io::markdown(d));
+  out.write("report.html", io::html(d));
 }
 
 }  // namespace chaintune::workflow

@@ -260,65 +260,33 @@ SweepOutcome sweep(const SweepOptions& o, const Hooks& hooks) {
   if (hooks.stopped()) throw Interrupted();  // the staging folder is removed
   const std::vector<std::string> figures = draw_sweep(out, s, runs, results);
   if (hooks.stopped()) throw Interrupted();
-  std::string md = "# " + s.title + "\n\n";
-  std::string h = "<h1>" + html_escape(s.title) + "</h1>\n";
-  // Text with `code` spans, for report.md as written and for report.html with <code>.
-  const auto to_html = [](const std::string& text) {
-    std::string out;
-    bool open = false;
-    for (char ch : html_escape(text)) {
-      if (ch == '`') {
-        out += open ? "</code>" : "<code>";
-        open = !open;
-      } else {
-        out += ch;
-      }
-    }
-    return open ? out + "</code>" : out;
-  };
+  io::Document d(s.title);
+  d.heading(1, s.title);
   std::string intro = "Base study `" + s.study + "`, " + std::to_string(runs.size()) + " runs";
   if (!s.set.empty()) {
     intro += "; every run with";
     for (const auto& x : s.set) intro += " `" + x + "`";
   }
   intro += ". Tolerance " + format_number(results.empty() ? 0.0 : results.front().tolerance) +
-           " on |z|_inf (unless a variant sets another), horizon " +
+           " on |z|_∞ (unless a variant sets another), horizon " +
            format_number(results.empty() ? 0.0 : results.front().horizon) +
            " s. \"not settled\" = not within the horizon (never the horizon itself).";
-  md += intro + "\n\n";
-  h += "<p>" + to_html(intro) + "</p>\n";
-  if (!s.note.empty()) {
-    md += s.note + "\n\n";
-    h += "<p>" + to_html(s.note) + "</p>\n";
-  }
-  md += "Variants:\n\n";
-  h += "<ul>\n";
+  d.paragraph(intro);
+  if (!s.note.empty()) d.paragraph(s.note);
+  d.paragraph("Variants:");
+  std::vector<std::string> variants;
   for (const auto& v : s.variants) {
-    std::string d = v.name + ":" + (v.model == io::SweepModel::kChains ? " the Lemma 4 chains alone (no coupling, d = 0)" : "");
-    if (!v.gains_from.empty()) d += " the gains and law of `" + v.gains_from + "`";
-    for (const auto& x : v.set) d += " `" + x + "`";
-    if (v.set.empty() && v.gains_from.empty() && v.model != io::SweepModel::kChains) d += " the base study";
-    md += "- " + d + "\n";
-    h += "<li>" + to_html(d) + "</li>\n";
+    std::string x = v.name + ":" + (v.model == io::SweepModel::kChains ? " the Lemma 4 chains alone (no coupling, d = 0)" : "");
+    if (!v.gains_from.empty()) x += " the gains and law of `" + v.gains_from + "`";
+    for (const auto& y : v.set) x += " `" + y + "`";
+    if (v.set.empty() && v.gains_from.empty() && v.model != io::SweepModel::kChains) x += " the base study";
+    variants.push_back(x);
   }
-  md += "\n";
-  h += "</ul>\n";
-  for (const auto& t : tables) {
-    md += io::markdown_table(t);
-    h += html_table(t);
-  }
-  md += "## Figures\n\n";
-  h += "<h2>Figures</h2>\n";
-  if (figures.empty()) {
-    md += "No figures: gnuplot is not installed here; the tables above are complete.\n";
-    h += "<p class=\"note\">No figures: gnuplot is not installed here; the tables above are complete.</p>\n";
-  }
-  for (const auto& f : figures) {
-    md += "![" + f + "](" + f + ")\n\n";
-    h += "<img src=\"" + f + "\" alt=\"" + f + "\">\n";
-  }
-  out.write("report.md", md);
-  out.write("report.html", html_page(s.title, h));
+  d.list(variants);
+  for (const auto& t : tables) d.table(t);
+  d.heading(2, "Figures").figures(figures);
+  out.write("report.md", io::markdown(d));
+  out.write("report.html", io::html(d));
   out.write("summary.json", outcome.summary.dump(2) + "\n");  // last: the marker
   out.commit({"trajectories", "settling.png", "errors.png", "torques.png", "vs_axis.png"});
   if (!o.common.quiet) hooks.tell("wrote " + escape_control(out.path()) + "/{summary.json,runs.csv,report.md,report.html,figures}");

@@ -26,7 +26,7 @@ struct SubsystemGains {
 
 class Theorem5Gains {
  public:
-  // The paper's printed gains (MODEL.md 7) read consistently: k = -2/7 (p/q = 5/7, from
+  // The paper's printed gains (docs/model.md section 7) read consistently: k = -2/7 (p/q = 5/7, from
   // beta_0 = r_2 = 5/7), l_i = 1, beta from (7), and the printed filter gains.
   [[nodiscard]] static Theorem5Gains paper();
 

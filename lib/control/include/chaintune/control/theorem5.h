@@ -1,6 +1,6 @@
 #pragma once
 // The finite-time switching controller of Theorem 5, (15)-(17), with the filter
-// discretisations and sign estimates described in the README.
+// discretisations and sign estimates described in docs/simulation.md.
 
 #include <array>
 #include <memory>

@@ -5,7 +5,7 @@
 
 namespace chaintune {
 
-// sig(x)^a := sign(x) * |x|^a (MODEL.md, notation). Odd-rational powers x^(p/q) of the paper
+// sig(x)^a := sign(x) * |x|^a (docs/model.md, notation). Odd-rational powers x^(p/q) of the paper
 // are the same function; this form works for any real exponent a > 0.
 [[nodiscard]] inline double sig(double x, double a) {
   if (a == 1.0) return x;  // exact and cheap: common for beta = 1

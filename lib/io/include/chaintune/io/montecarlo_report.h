@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "chaintune/io/document.h"
 #include "chaintune/montecarlo/engine.h"
 
 namespace chaintune::io {
@@ -27,6 +28,9 @@ void append_sample_row(std::string& out, const montecarlo::SampleRecord& r);
 [[nodiscard]] nlohmann::json montecarlo_summary_json(const std::vector<montecarlo::SampleRecord>& records,
                                                      const montecarlo::Options& options,
                                                      const std::string& study_path);
-[[nodiscard]] std::string montecarlo_markdown(const nlohmann::json& summary);
+// The report of a summary.json: its tables, `verdict` (a line on the nominal study's
+// verification) and the figures drawn beside it (none: a note that gnuplot is missing).
+[[nodiscard]] Document montecarlo_document(const nlohmann::json& summary, const std::string& verdict,
+                                           const std::vector<std::string>& figures);
 
 }  // namespace chaintune::io

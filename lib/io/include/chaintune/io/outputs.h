@@ -1,6 +1,6 @@
 #pragma once
 // Results on disk: a command's output files written as one set (OutputSet), summary.json and
-// trajectory.csv (INTERFACE.md).
+// trajectory.csv (docs/outputs.md).
 
 #include <cstdio>
 #include <nlohmann/json.hpp>

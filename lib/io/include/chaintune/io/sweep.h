@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "chaintune/io/document.h"
 #include "chaintune/io/study_file.h"
 #include "chaintune/sim/nominal_chain.h"
 #include "chaintune/sim/simulator.h"
@@ -110,13 +111,7 @@ struct SettlingRange {
                                         const std::vector<SweepResult>& results);
 
 // The report's tables, once, for report.md and report.html alike.
-struct ReportTable {
-  std::string caption;
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-};
 [[nodiscard]] std::vector<ReportTable> sweep_tables(const SweepFile& sweep, const std::vector<SweepRun>& runs,
                                                     const std::vector<SweepResult>& results);
-[[nodiscard]] std::string markdown_table(const ReportTable& t);
 
 }  // namespace chaintune::io

@@ -1,11 +1,12 @@
 #pragma once
-// What `chaintune tune` writes: tune.json (INTERFACE.md), history.csv, the worst scenarios as
+// What `chaintune tune` writes: tune.json (docs/outputs.md), history.csv, the worst scenarios as
 // study files, the data of its figures, and a few lines for the terminal.
 
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "chaintune/io/document.h"
 #include "chaintune/io/study_file.h"
 #include "chaintune/tune/tuner.h"
 
@@ -38,5 +39,9 @@ namespace chaintune::io {
 [[nodiscard]] std::string tune_text(const tune::TuneResult& r, const tune::Options& options);
 // One line on tune.json's certificate: its bound, or why there is none.
 [[nodiscard]] std::string certificate_text(const nlohmann::json& certificate);
+// The tuning report (report.md, report.html of `chaintune report`) from tune.json, with the
+// figures drawn beside it, or `no_figures`, why there are none.
+[[nodiscard]] Document tune_document(const nlohmann::json& tune_json, const std::vector<std::string>& figures,
+                                     const std::string& no_figures);
 
 }  // namespace chaintune::io

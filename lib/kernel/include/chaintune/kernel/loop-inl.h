@@ -12,7 +12,7 @@
 template <class T>
 using MaskOf = decltype(std::declval<T>() < std::declval<T>());
 
-// ---- target sample and error coordinates, MODEL.md section 3 ---------------------------------
+// ---- target sample and error coordinates, docs/model.md section 3 ---------------------------------
 
 // The model's and the controller's types are these for T = double (model::TargetSample,
 // model::ErrorState, control::ControlOutput are aliases), so nothing is copied field by field.
@@ -235,7 +235,7 @@ void theorem5_switching(std::array<Filter<T>, 2>& f, SwitchingMode mode, bool hi
   torques_15(x, r, out);
 }
 
-// ---- metrics, MODEL.md section 9 ---------------------------------------------------------------
+// ---- metrics, docs/model.md section 9 ---------------------------------------------------------------
 
 // What the metrics of one subsystem are measured against.
 template <class T>
@@ -358,7 +358,7 @@ void metrics_add_sample(std::array<MetricsState<T>, 2>& m, const std::array<Metr
   metrics_add(m[1], lim[1], c, norm[1], l1[1], u.tau2r, tau[1], eps[1]);
 }
 
-// ---- the sampled loop, MODEL.md section 7 ------------------------------------------------------
+// ---- the sampled loop, docs/model.md section 7 ------------------------------------------------------
 
 // How a run ended.
 enum class Ending { kCompleted, kDiverged, kIntegrationFailed, kStopped, kGaveUp };

@@ -26,7 +26,7 @@ inline void plant_rhs(const std::array<double, 5>& x, std::array<double, 5>& dx,
   kernel::plant_rhs(x, dx, tau1, tau2, d1, d2);
 }
 
-// Error coordinates of the two subsystems (MODEL.md section 3):
+// Error coordinates of the two subsystems (docs/model.md section 3):
 //   subsystem 1: (e1, ut1), ut1 = u1 - f1
 //   subsystem 2: (e2, xt3, ut2), xt3 = x3 f1 - f2, ut2 = u2 f1 + x3 f1' - f2'
 // (the kernel's error coordinates for double).
@@ -36,7 +36,7 @@ using ErrorState = kernel::Error<double>;
 // Inverse of to_error; needs f1 != 0 (Assumption 2).
 [[nodiscard]] PlantState from_error(const ErrorState& z, const TargetSample& r);
 
-// A unicycle in the plane (MODEL.md section 8): position, heading |theta| < pi/2,
+// A unicycle in the plane (docs/model.md section 8): position, heading |theta| < pi/2,
 // forward speed v and turn rate w.
 struct UnicycleState {
   double x = 0, y = 0, theta = 0, v = 0, w = 0;

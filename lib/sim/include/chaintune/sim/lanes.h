@@ -62,7 +62,7 @@ void check_engine(const Study& study, const SourceLocation& where);
 // of std::pow; Highway's Sin and Cos, within 3 ulp), or the C library's lane by lane, which
 // makes the lanes bit-identical with the scalar path (the test of the lane logic itself), or
 // that with every result 1 ulp larger: the loop's own sensitivity to last-bit differences,
-// against which the vector maths are judged (tests/sim/lanes_test.cc, README "Lanes engine").
+// against which the vector maths are judged (tests/sim/lanes_test.cc, docs/simulation.md, "Lanes engine").
 enum class LaneMaths { kVector, kScalar, kScalarNudged };
 
 // The lanes' sig(x)^a = sign(x) |x|^a on the chosen target, element by element (for tests and

@@ -1,5 +1,5 @@
 #pragma once
-// Per-run metrics (MODEL.md section 9), accumulated online so that a summary-only run
+// Per-run metrics (docs/model.md section 9), accumulated online so that a summary-only run
 // stores nothing per step.
 
 #include <array>

@@ -78,7 +78,7 @@ struct Imperfections {
 
 struct Study {
   SimulationOptions simulation;
-  model::ErrorState initial{2.5, 6.0, 2.0, -2.0, 0.0};  // MODEL.md 7, reading of the paper
+  model::ErrorState initial{2.5, 6.0, 2.0, -2.0, 0.0};  // docs/model.md section 7, reading of the paper
   model::Target target;
   double f1_margin = 0.05;  // m/s: inf |f1| over the horizon must exceed this (Assumption 2)
   model::Disturbance d1, d2;

@@ -22,7 +22,7 @@ struct Check {
   Check(std::string id_, Kind kind_, std::optional<int> subsystem_, std::string source_)
       : id(std::move(id_)), kind(kind_), subsystem(subsystem_), source(std::move(source_)) {}
 
-  std::string id;                  // e.g. "lemma4.k_range" (INTERFACE.md)
+  std::string id;                  // e.g. "lemma4.k_range" (docs/outputs.md)
   Kind kind = Kind::kAPriori;
   std::optional<int> subsystem;    // 1, 2 or none
   std::string source;              // the paper's equation or statement, e.g. "(7)"

@@ -1,5 +1,5 @@
 #pragma once
-// Theorem 5 and Lemma 4, checked automatically (MODEL.md section 6): a priori from the
+// Theorem 5 and Lemma 4, checked automatically (docs/model.md section 6): a priori from the
 // study, a posteriori on simulated runs, and numerical evidence beyond the theorem. Each
 // check names the equation it comes from.
 
