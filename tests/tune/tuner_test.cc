@@ -138,7 +138,7 @@ TEST(Tuner, AStopReturnsTheBestPointSoFar) {
   Callbacks cb;
   cb.stop = [&asked] { return ++asked > 15; };
   const TuneResult r = tune(s, o, cb);
-  EXPECT_EQ(r.termination, "stopped");
+  EXPECT_EQ(r.termination, TuneEnd::kStopped);
   // The best is the best feasible candidate of the history (lowest objective on the first W).
   double best = INFINITY;
   std::vector<double> where;

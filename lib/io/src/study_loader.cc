@@ -10,6 +10,7 @@
 #include "chaintune/io/study_file.h"
 #include "chaintune/sim/lanes.h"
 #include "chaintune/sim/nominal_chain.h"
+#include "chaintune/sim/simulation_fields.h"
 #include "chaintune/io/toml_reader.h"
 
 #include <tbb/parallel_for.h>
@@ -22,8 +23,6 @@ namespace {
 namespace fs = std::filesystem;
 using model::Disturbance;
 
-// horizon / control_period must be a whole number to this relative accuracy.
-constexpr double kWholePeriodsTolerance = 1e-9;
 
 // ---- --set overrides ------------------------------------------------------------------------
 
@@ -109,27 +108,25 @@ void apply_override(toml::table& root, const std::string& text) {
 
 sim::SimulationOptions read_simulation(TableReader r, SourceLocation& engine_where) {
   sim::SimulationOptions o;
-  o.horizon = r.number("horizon", o.horizon, Range::positive());
-  o.control_period = r.number("control_period", o.control_period, Range::positive());
-  const std::string mode = r.choice("mode", "sampled", {"sampled", "continuous"});
-  o.mode = mode == "sampled" ? sim::Mode::kSampled : sim::Mode::kContinuous;
-  const std::string integ = r.choice("integrator", "rk4", {"rk4", "dopri5", "rk78"});
-  o.integrator = integ == "rk4"      ? sim::Integrator::kRk4
-                 : integ == "dopri5" ? sim::Integrator::kDopri5
-                                     : sim::Integrator::kRk78;
-  o.substeps = static_cast<int>(r.integer("substeps", o.substeps, 1, 10000));
-  const Range tolerance{sim::kMinTolerance, INFINITY, false, false};
-  o.abs_tol = r.number("abs_tol", o.abs_tol, tolerance);
-  o.rel_tol = r.number("rel_tol", o.rel_tol, tolerance);
-  o.max_step = r.number("max_step", o.max_step, Range::non_negative());
-  const std::string se = r.choice("sign_estimate", "oracle", {"oracle", "remark7"});
-  o.sign_estimate = se == "oracle" ? control::SignEstimate::kOracle : control::SignEstimate::kRemark7;
-  const std::string fs_ = r.choice("filter_sign", "explicit", {"explicit", "implicit"});
-  o.filter_sign = fs_ == "explicit" ? control::FilterSign::kExplicit : control::FilterSign::kImplicit;
-  o.log_decimation = static_cast<int>(r.integer("log_decimation", o.log_decimation, 1, 1000000));
-  o.divergence_limit = r.number("divergence_limit", o.divergence_limit, Range::positive());
-  const std::string engine = r.choice("engine", "auto", {"auto", "scalar", "lanes"});
-  o.engine = engine == "auto" ? sim::Engine::kAuto : engine == "scalar" ? sim::Engine::kScalar : sim::Engine::kLanes;
+  // Every key as its one definition gives it (chaintune/sim/simulation_fields.h).
+  for (const sim::SimulationField& f : sim::simulation_fields()) {
+    const std::string key(f.key);
+    switch (f.kind) {
+      case sim::SimulationField::Kind::kNumber:
+        f.set(o, r.number(key, f.get(o), Range{f.lo, f.hi, f.lo_open, f.hi_open}));
+        break;
+      case sim::SimulationField::Kind::kInteger:
+        f.set(o, static_cast<double>(r.integer(key, static_cast<long>(f.get(o)), static_cast<long>(f.lo),
+                                               static_cast<long>(f.hi))));
+        break;
+      case sim::SimulationField::Kind::kChoice: {
+        const std::vector<std::string> names(f.choices.begin(), f.choices.end());
+        const std::string name = r.choice(key, names[static_cast<std::size_t>(f.get(o))], names);
+        f.set(o, static_cast<double>(std::find(names.begin(), names.end(), name) - names.begin()));
+        break;
+      }
+    }
+  }
   engine_where = r.where("engine");
 
   const double periods = o.horizon / o.control_period;
@@ -152,7 +149,7 @@ sim::SimulationOptions read_simulation(TableReader r, SourceLocation& engine_whe
                      "at most " + format_number(model::kMaxScanSamples) +
                          " target scan samples (horizon / min(1 ms, control_period))",
                      format_number(scan));
-  if (std::fabs(periods - std::round(periods)) > kWholePeriodsTolerance * periods)
+  if (std::fabs(periods - std::round(periods)) > sim::kWholePeriodsTolerance * periods)
     throw InputError(r.where("horizon"),
                      "a whole number of control periods (" + format_number(o.control_period) +
                          " s)",

@@ -1,5 +1,6 @@
 #include <sstream>
 
+#include "chaintune/sim/simulation_fields.h"
 #include "chaintune/io/study_file.h"
 #include "chaintune/core/error.h"
 #include <toml++/toml.h>
@@ -13,30 +14,6 @@ toml::array to_array(const Range& values) {
   toml::array a;
   for (double v : values) a.push_back(v);
   return a;
-}
-
-const char* name(sim::Mode m) { return m == sim::Mode::kSampled ? "sampled" : "continuous"; }
-const char* name(sim::Integrator i) {
-  switch (i) {
-    case sim::Integrator::kRk4: return "rk4";
-    case sim::Integrator::kDopri5: return "dopri5";
-    case sim::Integrator::kRk78: return "rk78";
-  }
-  return "rk4";
-}
-const char* name(sim::Engine e) {
-  switch (e) {
-    case sim::Engine::kAuto: return "auto";
-    case sim::Engine::kScalar: return "scalar";
-    case sim::Engine::kLanes: return "lanes";
-  }
-  return "auto";
-}
-const char* name(control::SignEstimate s) {
-  return s == control::SignEstimate::kOracle ? "oracle" : "remark7";
-}
-const char* name(control::FilterSign f) {
-  return f == control::FilterSign::kExplicit ? "explicit" : "implicit";
 }
 
 toml::table target_table(const sim::Study& s) {
@@ -244,19 +221,15 @@ std::string resolved_study_toml(const sim::Study& s) {
 std::string resolved_study_toml(const StudyFile& file) {
   const sim::Study& s = file.study;
   const sim::SimulationOptions& o = s.simulation;
-  toml::table simulation{{"horizon", o.horizon},
-                         {"control_period", o.control_period},
-                         {"mode", name(o.mode)},
-                         {"integrator", name(o.integrator)},
-                         {"substeps", o.substeps},
-                         {"abs_tol", o.abs_tol},
-                         {"rel_tol", o.rel_tol},
-                         {"max_step", o.max_step},
-                         {"sign_estimate", name(o.sign_estimate)},
-                         {"filter_sign", name(o.filter_sign)},
-                         {"log_decimation", o.log_decimation},
-                         {"engine", name(o.engine)},
-                         {"divergence_limit", o.divergence_limit}};
+  toml::table simulation;
+  for (const sim::SimulationField& f : sim::simulation_fields()) {
+    const double x = f.get(o);
+    switch (f.kind) {
+      case sim::SimulationField::Kind::kNumber: simulation.insert(f.key, x); break;
+      case sim::SimulationField::Kind::kInteger: simulation.insert(f.key, static_cast<std::int64_t>(x)); break;
+      case sim::SimulationField::Kind::kChoice: simulation.insert(f.key, std::string(f.choices[static_cast<std::size_t>(x)])); break;
+    }
+  }
   toml::table initial{{"e1", s.initial.e1},
                       {"ut1", s.initial.ut1},
                       {"e2", s.initial.e2},

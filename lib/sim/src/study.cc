@@ -6,12 +6,13 @@
 
 #include "chaintune/core/error.h"
 #include "chaintune/sim/lanes.h"
+#include "chaintune/sim/simulation_fields.h"
 
 namespace chaintune::sim {
 
 namespace {
 
-void require(bool ok, const char* field, const std::string& expected, double got) {
+void require(bool ok, const std::string& field, const std::string& expected, double got) {
   if (!ok) throw InputError({"<study>", 0, field}, expected, format_number(got));
 }
 
@@ -53,9 +54,9 @@ void MetricsOptions::validate() const {
 
 void validate(const Study& s) {
   const SimulationOptions& o = s.simulation;
-  require(o.horizon > 0 && std::isfinite(o.horizon), "simulation.horizon", "> 0", o.horizon);
-  require(o.control_period > 0 && std::isfinite(o.control_period), "simulation.control_period", "> 0",
-          o.control_period);
+  // Each key's own domain, as the loader reads it (chaintune/sim/simulation_fields.h).
+  for (const SimulationField& f : simulation_fields())
+    if (!f.contains(f.get(o))) require(false, "simulation." + std::string(f.key), f.domain(), f.get(o));
   if (s.metrics.dwell_seconds)
     require(*s.metrics.dwell_seconds <= o.horizon, "metrics.dwell", "at most the horizon " + format_number(o.horizon) + " s",
             *s.metrics.dwell_seconds);
@@ -68,22 +69,14 @@ void validate(const Study& s) {
           "at most " + format_number(model::kMaxScanSamples) +
               " target scan samples (horizon / min(1 ms, control_period))",
           o.horizon / std::min(kTargetScanStep, o.control_period));
-  require(std::fabs(periods - std::round(periods)) <= 1e-9 * periods, "simulation.horizon",
+  require(std::fabs(periods - std::round(periods)) <= kWholePeriodsTolerance * periods, "simulation.horizon",
           "a whole number of control periods", o.horizon);
-  require(o.substeps >= 1, "simulation.substeps", ">= 1", o.substeps);
   const bool adaptive = o.integrator != Integrator::kRk4 && o.mode == Mode::kSampled;
   const double steps_per_period =
       adaptive ? (o.max_step > 0.0 ? o.control_period / o.max_step : 1.0) : o.substeps;
   require(periods * steps_per_period <= kMaxSteps, adaptive ? "simulation.max_step" : "simulation.substeps",
           "at most " + format_number(kMaxSteps) + " integrator steps in the run",
           periods * steps_per_period);
-  require(o.log_decimation >= 1, "simulation.log_decimation", ">= 1", o.log_decimation);
-  require(o.abs_tol >= kMinTolerance && std::isfinite(o.abs_tol), "simulation.abs_tol",
-          ">= " + format_number(kMinTolerance), o.abs_tol);
-  require(o.rel_tol >= kMinTolerance && std::isfinite(o.rel_tol), "simulation.rel_tol",
-          ">= " + format_number(kMinTolerance), o.rel_tol);
-  require(o.max_step >= 0 && std::isfinite(o.max_step), "simulation.max_step", ">= 0", o.max_step);
-  require(o.divergence_limit > 0, "simulation.divergence_limit", "> 0", o.divergence_limit);
   s.metrics.validate();
   s.imperfections.validate();
   require(o.mode == Mode::kSampled || !s.imperfections.active(), "imperfections",

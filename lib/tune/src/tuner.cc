@@ -40,7 +40,20 @@ struct Incumbent {
   [[nodiscard]] double give_up_after() const { return eval.feasible() ? eval.value : kInf; }
 };
 
+// A search that ended before its budget: the time limit or a stop.
+TuneEnd ended(Termination t) { return t == Termination::kTimeLimit ? TuneEnd::kTimeLimit : TuneEnd::kStopped; }
+
 }  // namespace
+
+const char* to_string(TuneEnd end) {
+  switch (end) {
+    case TuneEnd::kConverged: return "converged";
+    case TuneEnd::kRounds: return "rounds";
+    case TuneEnd::kTimeLimit: return "time limit";
+    case TuneEnd::kStopped: return "stopped";
+  }
+  return "rounds";
+}
 
 AdversarySpace adversary_space(const sim::Study& study, const Options& o, Family family) {
   AdversarySpace space;
@@ -183,7 +196,7 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
   inc.eval = evaluate(study, inc.gains, w, o, kInf, sampled);
   ++result.evaluations;
   record("start", 0, inc.values, inc.eval, inc);
-  std::string termination = "rounds";
+  TuneEnd termination = TuneEnd::kRounds;
   std::string why;
 
   for (int round = 1; round <= o.rounds; ++round) {
@@ -206,7 +219,7 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
     for (std::size_t i = 0; i < x0.size(); ++i) x0[i] = to_x(o.free[i], inc.values[i]);
     const SearchSummary outer = minimize(f, x0, lo, hi, search, cb.stop);
     if (outer.termination != Termination::kBudget) {
-      termination = to_string(outer.termination);
+      termination = ended(outer.termination);
       break;
     }
     // Inner search: a worse scenario for the incumbent, inside the class.
@@ -228,7 +241,7 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
         worst_scenario = a.scenario;
       }
       if (a.termination != Termination::kBudget) {
-        termination = to_string(a.termination);
+        termination = ended(a.termination);
         stopped = true;
         break;
       }
@@ -237,7 +250,7 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
     const double gain = worst_found - inc.eval.worst_cost;
     result.adversary_gain.push_back(gain);
     if (gain <= o.adversary_tolerance) {
-      termination = "converged";
+      termination = TuneEnd::kConverged;
       char text[160];
       if (gain > 0.0) {
         std::snprintf(text, sizeof text, "the adversary raised the worst case by %.3f s, within %g s", gain,
@@ -264,7 +277,7 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
   result.lower_bound = subsystem1_lower_bound(study, w, o.adversary);
   result.termination = termination;
   result.wall_time = seconds_since(t0);
-  result.message = why.empty() ? "search ended: " + termination : why;
+  result.message = why.empty() ? std::string("search ended: ") + to_string(termination) : why;
   if (!result.best_eval.feasible()) result.message += "; no candidate met every constraint";
   return result;
 }

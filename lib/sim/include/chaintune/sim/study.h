@@ -37,6 +37,8 @@ inline constexpr double kTargetScanStep = 1e-3;  // s
 
 // dopri5 / rk78 tolerances below this ask for more than double precision can give.
 inline constexpr double kMinTolerance = 1e-14;
+// horizon / control_period must be a whole number to this relative accuracy.
+inline constexpr double kWholePeriodsTolerance = 1e-9;
 
 struct SimulationOptions {
   double horizon = 40.0;          // s, > 0, a whole number of control periods (<= 1e8 of them)

@@ -49,6 +49,11 @@ struct Callbacks {
   std::function<bool()> stop;  // true = stop now (the best point so far is returned)
 };
 
+// How a tuning run ended: the adversary found nothing worse (converged), every round ran, the
+// time limit passed, or the stop callback asked to stop. tune.json writes to_string().
+enum class TuneEnd { kConverged, kRounds, kTimeLimit, kStopped };
+[[nodiscard]] const char* to_string(TuneEnd end);
+
 struct TuneResult {
   std::vector<std::string> names;          // the free gains, in [tune.free] order
   std::vector<double> best_values, start_values;
@@ -61,7 +66,7 @@ struct TuneResult {
   int evaluations = 0;                 // simulated candidate and adversary evaluations
   int rounds = 0;
   double wall_time = 0.0;  // s
-  std::string termination;  // "converged", "rounds", "time limit", "stopped"
+  TuneEnd termination = TuneEnd::kRounds;
   std::string message;      // a sentence for a person
   bool theorem_constraints = true;
   std::size_t sampled = 0;  // sampled scenarios the candidates were scored on
