@@ -1,6 +1,10 @@
 #include "cli.h"
 
+#include <atomic>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <optional>
 
 #include "chaintune/core/threads.h"
 #include "interrupt.h"
@@ -38,6 +42,22 @@ const CLI::Validator& seed_check() {
   return check;
 }
 
+namespace {
+
+std::optional<std::pair<long, int>> injected_signal() {
+  const char* text = std::getenv("CHAINTUNE_TEST_SIGNAL");
+  if (text == nullptr || *text == '\0') return std::nullopt;
+  const std::string s(text);
+  const auto colon = s.find(':');
+  const long at = std::strtol(s.substr(0, colon).c_str(), nullptr, 10);
+  const std::string name = colon == std::string::npos ? "INT" : s.substr(colon + 1);
+  const int signal = name == "KILL" ? SIGKILL : name == "TERM" ? SIGTERM : SIGINT;
+  if (at <= 0) return std::nullopt;
+  return std::pair{at, signal};
+}
+
+}  // namespace
+
 Terminal::Terminal() {
   hooks_.progress = [this](const std::string& label, const std::string& what, double fraction) {
     auto& line = lines_[label];
@@ -45,7 +65,15 @@ Terminal::Terminal() {
     line->update(what, fraction);
   };
   hooks_.progress_done = [this](const std::string& label) { lines_.erase(label); };
-  hooks_.stop = [] { return InterruptGuard::interrupted(); };
+  hooks_.stop = [] {
+    // For tests: CHAINTUNE_TEST_SIGNAL=N[:SIGNAL] sends this process SIGNAL (INT, TERM or
+    // KILL; INT by default) at its N-th stop check, a deterministic point inside the work, as
+    // if a user had pressed Ctrl-C (or killed it) there (docs/testing.md).
+    static const auto injected = injected_signal();
+    static std::atomic<long> checks{0};
+    if (injected && ++checks == injected->first) std::raise(injected->second);
+    return InterruptGuard::interrupted();
+  };
   hooks_.print = [](const std::string& text) { std::fputs(text.c_str(), stdout); };
   hooks_.note = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
 }

@@ -30,10 +30,11 @@ inline std::string sh_quote(const std::string& s) {
 }
 
 // Runs chaintune with `args` (words for a shell), in the folder `cwd` when one is given.
-inline Result run(const std::string& args, const fs::path& cwd = {}) {
+// `env`: assignments put before the command (CHAINTUNE_TEST_SIGNAL=3, for an injected stop).
+inline Result run(const std::string& args, const fs::path& cwd = {}, const std::string& env = "") {
   const fs::path err = fs::temp_directory_path() / ("chaintune_cli_err_" + std::to_string(::getpid()));
   const std::string cd = cwd.empty() ? "" : "cd " + sh_quote(cwd.string()) + " && ";
-  const std::string cmd = cd + kBinary + " " + args + " >/dev/null 2>" + err.string();
+  const std::string cmd = cd + (env.empty() ? "" : env + " ") + kBinary + " " + args + " >/dev/null 2>" + err.string();
   const int status = std::system(cmd.c_str());
   std::ifstream in(err);
   std::stringstream ss;

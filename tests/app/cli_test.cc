@@ -158,16 +158,16 @@ TEST(Cli, AWriteErrorLeavesNothingThatLooksWhole) {
 }
 
 TEST(Cli, ASignalMidRunStopsItAndRemovesItsTemporaryOutputs) {
-  // SIGTERM a run that would take several seconds: it stops at its next progress check,
-  // exits 130 and leaves neither the output folder nor its staging folder.
+  // SIGTERM a run that would take several seconds, at its second progress check (an injected
+  // signal, CHAINTUNE_TEST_SIGNAL: a deterministic point, t = 32.8 s of 2000): it stops at its
+  // next progress check, exits 130 and leaves neither the output folder nor its staging folder.
   const fs::path parent = temp_dir("signal");
   fs::create_directories(parent);
   const fs::path out = parent / "run";
   const fs::path code = parent / "code";
-  const std::string cmd = "bash -c '" + kBinary + " simulate " + kPaper +
+  const std::string cmd = "bash -c 'CHAINTUNE_TEST_SIGNAL=2:TERM " + kBinary + " simulate " + kPaper +
                           " --set simulation.horizon=2000 --set simulation.log_decimation=1 -q --out " +
-                          out.string() + " 2>/dev/null & pid=$!; sleep 1; kill -TERM $pid; wait $pid; echo $? > " +
-                          code.string() + "'";
+                          out.string() + " 2>/dev/null; echo $? > " + code.string() + "'";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_EQ(read_file(code), "130\n");
   fs::remove(code);
@@ -348,20 +348,47 @@ TEST(Cli, MonteCarloIsTheSameOnOneAndTwoThreadsAndAfterAKillAndResume) {
   ASSERT_EQ(run("montecarlo " + study.string() + " --out " + (dir / "two").string() + " --threads 2 -q").code, 0);
   for (const char* f : {"samples.csv", "summary.json", "report.md", "worst/1.toml"})
     EXPECT_EQ(read_file(dir / "one" / f), read_file(dir / "two" / f)) << f;
-  // Killed midway (SIGKILL: no cleanup at all), then resumed: byte-identical outputs. The
-  // larger run makes sure the kill lands while samples are being made.
-  const std::string big = study.string() + " --samples 12000 --threads 2 -q";
+  // Killed midway (SIGKILL: no cleanup at all), then resumed: byte-identical outputs. The kill
+  // is injected at the 40th stop check (CHAINTUNE_TEST_SIGNAL=40:KILL), asked before each chunk:
+  // 39 chunks of 7 samples are in the checkpoint, whatever the machine's speed.
+  const std::string big = study.string() + " --samples 600 --threads 2 -q";
   ASSERT_EQ(run("montecarlo " + big + " --out " + (dir / "full").string()).code, 0);
-  const std::string kill = "bash -c '" + kBinary + " montecarlo " + big + " --out " + (dir / "killed").string() +
-                           " & pid=$!; sleep 1; kill -KILL $pid; wait $pid; true'";
+  const std::string kill = "bash -c 'CHAINTUNE_TEST_SIGNAL=40:KILL " + kBinary + " montecarlo " + big + " --out " +
+                           (dir / "killed").string() + "; true'";
   ASSERT_EQ(std::system(kill.c_str()), 0);
-  ASSERT_TRUE(fs::exists(dir / "killed" / ".montecarlo.partial" / "samples.csv")) << "the kill came too late";
+  const std::string rows = read_file(dir / "killed" / ".montecarlo.partial" / "samples.csv");
+  EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n'), 1 + 39 * 7);  // the header and 39 chunks
   EXPECT_FALSE(fs::exists(dir / "killed" / "summary.json"));
   const Result resumed = run("montecarlo " + big + " --out " + (dir / "killed").string() + " --resume");
   ASSERT_EQ(resumed.code, 0) << resumed.err;
   for (const char* f : {"samples.csv", "summary.json", "report.md", "worst/1.toml", "worst/3.toml"})
     EXPECT_EQ(read_file(dir / "full" / f), read_file(dir / "killed" / f)) << f;
   EXPECT_FALSE(fs::exists(dir / "killed" / ".montecarlo.partial"));
+  fs::remove_all(dir);
+}
+
+TEST(Cli, CtrlCReachesTheRunsOfALongSingleChunk) {
+  // Four samples of a 20 000 s horizon are one chunk of four long runs: the stop must reach
+  // the runs themselves (through their progress checks), not wait for the chunk to end. The
+  // signal is injected at the 3rd stop check: the first is before the chunk, the others inside
+  // the runs (every 16384 control samples). The run ends with 130 and keeps its checkpoint.
+  const fs::path dir = temp_dir("longchunk");
+  const std::string robustness = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/robustness/study.toml";
+  const Result mc = run("montecarlo " + robustness + " --samples 4 --set simulation.horizon=20000 --out " +
+                            (dir / "mc").string(),
+                        {}, "CHAINTUNE_TEST_SIGNAL=3");
+  EXPECT_EQ(mc.code, 130) << mc.err;
+  EXPECT_NE(mc.err.find("interrupted after 0 of 4 samples; continue with --resume"), std::string::npos) << mc.err;
+  // The tuner: its search stops inside a candidate's runs and writes the best point so far.
+  const std::string tuning = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/tuning/study.toml";
+  const Result tune = run("tune " + tuning + " --set simulation.horizon=100 --set tune.certificate_samples=0 -q --out " +
+                              (dir / "tune").string(),
+                          {}, "CHAINTUNE_TEST_SIGNAL=4");
+  ASSERT_EQ(tune.code, 0) << tune.err;
+  std::ifstream js(dir / "tune" / "tune.json");
+  const auto j = nlohmann::json::parse(js);
+  EXPECT_EQ(j["termination"], "stopped");
+  EXPECT_LE(j["evaluations"].get<int>(), 4);
   fs::remove_all(dir);
 }
 

@@ -262,9 +262,10 @@ TEST(Studies, AnInterruptedPipelineLeavesTheEarlierFolderAsItWas) {
   fs::create_directories(out);
   std::ofstream(out / "earlier.txt") << "x";
   const fs::path code = dir / "code";
-  // SIGINT two seconds in (during verify or tune): exit 130, nothing of the run left.
-  const std::string cmd = "bash -c '" + kBinary + " pipeline " + pipeline.string() + " --force -q --out " + out.string() +
-                          " >/dev/null 2>&1 & pid=$!; sleep 2; kill -INT $pid; wait $pid; echo $? > " + code.string() + "'";
+  // SIGINT at the 5th stop check (injected: CHAINTUNE_TEST_SIGNAL, inside the tune stage's
+  // search): exit 130, nothing of the run left.
+  const std::string cmd = "bash -c 'CHAINTUNE_TEST_SIGNAL=5 " + kBinary + " pipeline " + pipeline.string() +
+                          " --force -q --out " + out.string() + " >/dev/null 2>&1; echo $? > " + code.string() + "'";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_EQ(read_file(code), "130\n");
   EXPECT_EQ(read_file(out / "earlier.txt"), "x");

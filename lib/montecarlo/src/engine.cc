@@ -211,7 +211,15 @@ long run(const Options& o, long first, long last, const MakeStudy& make, const C
     });
     sim::BatchOptions batch;
     batch.threads = o.threads;
+    if (cb.stop || cb.running)
+      batch.progress = [&cb](double t) {
+        if (cb.stop && cb.stop()) return false;
+        if (cb.running) cb.running(t);
+        return true;
+      };
     const std::vector<sim::RunSummary> runs = sim::simulate_batch(studies, batch);
+    // A stop inside the runs: the chunk is incomplete, so nothing of it is handed on.
+    if (std::any_of(runs.begin(), runs.end(), [](const sim::RunSummary& r) { return r.stopped; })) return begin;
     arena.execute([&] {
       tbb::parallel_for(std::size_t{0}, mine.size(), [&](std::size_t m) {
         const long index = begin + static_cast<long>(mine[m]);

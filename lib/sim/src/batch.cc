@@ -48,6 +48,7 @@ std::vector<RunSummary> simulate_batch(std::span<const Study> studies, const Bat
   std::vector<RunSummary> out(studies.size());
   RunControl control;
   control.give_up_after = options.give_up_after;
+  control.progress = options.progress;
   // Work items: the lane groups first (the longest), then the scalar runs.
   const std::size_t items = plan.groups.size() + plan.scalar.size();
   auto run_item = [&](std::size_t item) {

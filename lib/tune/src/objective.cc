@@ -195,7 +195,8 @@ void reduce(Evaluation& e, const sim::Study& study, const control::Theorem5Gains
 
 Evaluation evaluate(const sim::Study& study, const control::Theorem5Gains& gains,
                     const std::vector<Scenario>& w, const Options& o, double give_up_after,
-                    std::span<const sim::Study> sampled, double rerun_below) {
+                    std::span<const sim::Study> sampled, double rerun_below,
+                    const std::function<bool()>& stop) {
   Evaluation e;
   const double horizon = study.simulation.horizon;
   const double penalty = kPenaltyPerHorizon * horizon;
@@ -218,6 +219,9 @@ Evaluation evaluate(const sim::Study& study, const control::Theorem5Gains& gains
   sim::BatchOptions batch;
   batch.threads = o.threads;
   batch.give_up_after = give_up_after;
+  // A stop ends the runs where they are: the evaluation is then a stopped one, which the
+  // search does not count (the search ends at its next check).
+  if (stop) batch.progress = [&stop](double) { return !stop(); };
   e.runs = sim::simulate_batch(studies, batch);
   e.sampled_runs.assign(e.runs.begin() + static_cast<std::ptrdiff_t>(w.size()), e.runs.end());
   e.runs.resize(w.size());

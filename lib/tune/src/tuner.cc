@@ -196,6 +196,8 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
   inc.eval = evaluate(study, inc.gains, w, o, kInf, sampled);
   ++result.evaluations;
   record("start", 0, inc.values, inc.eval, inc);
+  const Evaluation start_eval = inc.eval;  // on the first W, every run to the horizon
+  const std::size_t first_w = w.size();
   TuneEnd termination = TuneEnd::kRounds;
   std::string why;
 
@@ -208,8 +210,9 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
       // Runs given up at the incumbent's value cost at least that much, so a candidate with one
       // cannot beat it under the worst case; a quantile or CVaR of lower bounds can still fall
       // below it: then its given-up runs are run to the horizon and it is judged exactly.
-      const Evaluation e = evaluate(study, g, w, o, inc.give_up_after(), sampled, inc.eval.objective);
+      const Evaluation e = evaluate(study, g, w, o, inc.give_up_after(), sampled, inc.eval.objective, cb.stop);
       ++result.evaluations;
+      if (cb.stop && cb.stop()) return e.objective;  // cut short by the stop: not a result
       if (inc.beaten_by(e)) inc = {g, v, e};
       record("search", round, v, e, inc);
       report("search", round, inc);
@@ -271,8 +274,11 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
   // Both designs on the final W, every run to the horizon.
   result.best = inc.gains;
   result.best_values = inc.values;
-  result.best_eval = evaluate(study, inc.gains, w, o, kInf, sampled);
-  result.start_eval = evaluate(study, study.gains, w, o, kInf, sampled);
+  // After a stop, evaluations already made on the final W to the horizon stand (a stop must
+  // end the command within about a second, not after two more passes over W).
+  const bool reuse = termination == TuneEnd::kStopped && w.size() == first_w;
+  result.best_eval = reuse && inc.eval.complete ? inc.eval : evaluate(study, inc.gains, w, o, kInf, sampled);
+  result.start_eval = reuse ? start_eval : evaluate(study, study.gains, w, o, kInf, sampled);
   result.sampled = sampled.size();
   result.lower_bound = subsystem1_lower_bound(study, w, o.adversary);
   result.termination = termination;

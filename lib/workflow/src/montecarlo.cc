@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <sstream>
 
 #include "chaintune/core/error.h"
@@ -107,9 +108,23 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   montecarlo::Callbacks cb;
   // A stop must be the same on every rank; across processes Ctrl-C goes to mpirun instead.
   if (world.size() == 1) cb.stop = [&hooks] { return hooks.stopped(); };
-  cb.progress = [&line](long done, long total) {
+  long samples_done = first;
+  cb.progress = [&line, &samples_done](long done, long total) {
+    samples_done = done;
     line.update(std::to_string(done) + " of " + std::to_string(total) + " samples",
                 static_cast<double>(done) / static_cast<double>(total));
+  };
+  // A long chunk shows how far its runs are (from the worker threads: one at a time, and a
+  // thread that finds the line busy skips its update).
+  std::mutex running_line;
+  const double horizon = base.nominal().study.simulation.horizon;
+  cb.running = [&](double t) {
+    const std::unique_lock lock(running_line, std::try_to_lock);
+    if (!lock.owns_lock()) return;
+    char what[160];
+    std::snprintf(what, sizeof what, "%ld of %ld samples (a run at t = %.0f of %g s)", samples_done, options.samples, t,
+                  horizon);
+    line.update(what, static_cast<double>(samples_done) / static_cast<double>(options.samples));
   };
   long reached = 0;
   try {

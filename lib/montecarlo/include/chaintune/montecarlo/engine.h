@@ -109,8 +109,13 @@ struct SampleRecord {
 using MakeStudy = std::function<sim::Study(long index, const std::vector<double>& drawn)>;
 using ChunkSink = std::function<void(const std::vector<SampleRecord>& chunk)>;
 struct Callbacks {
-  std::function<void(long done, long total)> progress;
-  std::function<bool()> stop;  // true = stop after the current chunk
+  std::function<void(long done, long total)> progress;  // after each chunk
+  // true = stop: asked between chunks and, from the worker threads, inside the runs (about
+  // every kProgressStride control samples); a chunk a stop cut short is dropped, not recorded.
+  std::function<bool()> stop;
+  // Inside a chunk's runs, from the worker threads: the time a run reached (long runs show
+  // progress). Must be safe to call concurrently.
+  std::function<void(double t)> running;
 };
 
 // Runs samples [first, last) (last = 0: options.samples) and hands each chunk to `sink` in

@@ -23,6 +23,10 @@ struct BatchOptions {
   // The lanes' pow, sin and cos (LaneMaths::kScalar makes them bit-identical with the scalar
   // path: for tests).
   LaneMaths lane_maths = LaneMaths::kVector;
+  // Called from the worker threads about every kProgressStride control samples of each run (or
+  // lane group) with the time it reached; false stops every run still going (they end as
+  // stopped). Must be safe to call concurrently. Empty: the runs go to their ends.
+  RunProgress progress;
   // Throws InputError naming the field when out of range.
   void validate() const;
 };

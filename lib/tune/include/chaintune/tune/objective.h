@@ -2,6 +2,7 @@
 // One candidate's worth over W: the worst scenario cost (settling time, or a graded penalty
 // when a run does not settle), a small tie-break, and the constraints it was asked to meet.
 
+#include <functional>
 #include <limits>
 #include <span>
 #include <string>
@@ -73,7 +74,8 @@ struct Evaluation {
 [[nodiscard]] Evaluation evaluate(const sim::Study& study, const control::Theorem5Gains& gains,
                                   const std::vector<Scenario>& w, const Options& options,
                                   double give_up_after, std::span<const sim::Study> sampled = {},
-                                  double rerun_below = -std::numeric_limits<double>::infinity());
+                                  double rerun_below = -std::numeric_limits<double>::infinity(),
+                                  const std::function<bool()>& stop = {});
 
 // The a priori conditions of Theorem 5 and Lemma 4 for the class (the study with disturbances
 // at the class's bounds, through verify::a_priori_checks): the failing ones as violations.
