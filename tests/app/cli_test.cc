@@ -10,11 +10,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "app/cli_support.h"
+#include "chaintune/io/outputs.h"
 
 namespace {
 
@@ -364,6 +366,134 @@ TEST(Cli, MonteCarloIsTheSameOnOneAndTwoThreadsAndAfterAKillAndResume) {
   for (const char* f : {"samples.csv", "summary.json", "report.md", "worst/1.toml", "worst/3.toml"})
     EXPECT_EQ(read_file(dir / "full" / f), read_file(dir / "killed" / f)) << f;
   EXPECT_FALSE(fs::exists(dir / "killed" / ".montecarlo.partial"));
+  fs::remove_all(dir);
+}
+
+// A checkpoint killed after 4 chunks of 7 samples (the 5th stop check), in `dir`/name.
+void killed_run(const std::string& args, const fs::path& out) {
+  const std::string kill = "bash -c 'CHAINTUNE_TEST_SIGNAL=5:KILL " + kBinary + " montecarlo " + args + " --out " +
+                           out.string() + " -q; true'";
+  ASSERT_EQ(std::system(kill.c_str()), 0);
+  ASSERT_TRUE(fs::exists(out / ".montecarlo.partial" / "samples.csv"));
+}
+
+TEST(Cli, ResumeNeverMixesTwoRuns) {
+  // The fingerprint covers everything that determines a row: a resume with another [montecarlo]
+  // class, other gains, or a CSV target whose bytes changed is refused, and the checkpoint is
+  // left as it was.
+  const fs::path dir = temp_dir("resume_mix");
+  const fs::path study = small_montecarlo_study(dir);
+  fs::create_directories(dir / "csv");
+  {
+    std::ofstream csv(dir / "csv" / "target.csv");
+    csv << "t,x1r,x2r\n";
+    for (int k = 0; k <= 60; ++k) csv << 0.1 * k << "," << 0.1 * k << "," << 0.05 * k << "\n";
+  }
+  std::string text = read_file(study);
+  const fs::path csv_study = dir / "csv" / "study.toml";
+  std::ofstream(csv_study) << text.substr(0, text.find("[montecarlo]")) << "[target]\ntype = \"csv\"\nfile = \"target.csv\"\n"
+                           << text.substr(text.find("[montecarlo]"));
+  struct Change {
+    const char* what;
+    fs::path study;
+    std::string sets;
+    std::function<void()> edit;
+  };
+  const std::vector<Change> changes = {
+      {"a distribution", study, "",
+       [&] {
+         std::string t = read_file(study);
+         t.replace(t.find("hi = 3.0"), 8, "hi = 2.5");
+         std::ofstream(study) << t;
+       }},
+      {"a disturbance bound", study, " --set montecarlo.disturbance_bound=[0.5,1]", {}},
+      {"the gains", study, " --set controller.sub1.b=2.5", {}},
+      {"the CSV target's bytes", csv_study, "",
+       [&] { std::ofstream(dir / "csv" / "target.csv", std::ios::app) << "6.1,6.1,3.05\n"; }},
+  };
+  for (const Change& c : changes) {
+    SCOPED_TRACE(c.what);
+    const fs::path out = dir / "out";
+    fs::remove_all(out);
+    killed_run(c.study.string(), out);
+    const std::string before = read_file(out / ".montecarlo.partial" / "samples.csv");
+    if (c.edit) c.edit();
+    const Result r = run("montecarlo " + c.study.string() + c.sets + " --resume --out " + out.string());
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("--resume: expected the interrupted run's study, class"), std::string::npos) << r.err;
+    EXPECT_EQ(read_file(out / ".montecarlo.partial" / "samples.csv"), before);
+    std::ofstream(study) << text;  // the study as it was, for the next change
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Cli, ResumeRefusesACheckpointThatIsNotIntact) {
+  // Every kind of damage to the checkpoint's rows is found before anything is computed: a row
+  // deleted, duplicated or renumbered, the header changed, the file emptied, more rows than
+  // samples. Each is refused (exit 2) naming the checkpoint and the row.
+  const fs::path dir = temp_dir("resume_damage");
+  const fs::path study = small_montecarlo_study(dir);
+  const std::string args = study.string() + " --samples 30";
+  const fs::path out = dir / "out";
+  const fs::path rows = out / ".montecarlo.partial" / "samples.csv";
+  killed_run(args, out);
+  const std::string good = read_file(rows);
+  std::vector<std::string> lines;
+  {
+    std::stringstream ss(good);
+    for (std::string l; std::getline(ss, l);) lines.push_back(l + "\n");
+  }
+  ASSERT_EQ(lines.size(), 29u);  // the header and 28 samples
+  const auto join = [](const std::vector<std::string>& ls) {
+    std::string t;
+    for (const auto& l : ls) t += l;
+    return t;
+  };
+  auto deleted = lines, duplicated = lines, renumbered = lines, header = lines, many = lines;
+  deleted.erase(deleted.begin() + 5);
+  duplicated.insert(duplicated.begin() + 5, lines[5]);
+  renumbered[7] = "99" + lines[7].substr(lines[7].find(','));
+  header[0] = "index,something_else" + lines[0].substr(lines[0].find(',', 6));
+  for (int k = 28; k < 32; ++k) many.push_back(std::to_string(k) + lines[1].substr(lines[1].find(',')));
+  const std::vector<std::pair<std::string, std::string>> damage = {
+      {"a deleted row", join(deleted)},     {"a duplicated row", join(duplicated)}, {"a renumbered row", join(renumbered)},
+      {"a changed header", join(header)},   {"an emptied file", ""},                {"more rows than samples", join(many)}};
+  for (const auto& [what, text] : damage) {
+    SCOPED_TRACE(what);
+    std::ofstream(rows, std::ios::binary | std::ios::trunc) << text;
+    const Result r = run("montecarlo " + args + " --resume -q --out " + out.string());
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find(rows.string()), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--resume: expected"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out / "summary.json"));
+  }
+  // Intact again, it resumes to what an uninterrupted run writes.
+  std::ofstream(rows, std::ios::binary | std::ios::trunc) << good;
+  ASSERT_EQ(run("montecarlo " + args + " --resume -q --out " + out.string()).code, 0);
+  ASSERT_EQ(run("montecarlo " + args + " -q --out " + (dir / "full").string()).code, 0);
+  EXPECT_EQ(read_file(out / "samples.csv"), read_file(dir / "full" / "samples.csv"));
+  fs::remove_all(dir);
+}
+
+TEST(Cli, TwoRunsOnOneFolderDoNotInterleave) {
+  // While one run holds the folder (here this test, with the same lock a run takes), a second
+  // run on it is refused with one line naming the folder, and writes nothing.
+  const fs::path dir = temp_dir("lock");
+  const fs::path study = small_montecarlo_study(dir);
+  const fs::path out = dir / "out";
+  {
+    const chaintune::io::FolderLock held(out.string());
+    const std::string tuning = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/tuning/study.toml";
+    for (const std::string& cmd : {"montecarlo " + study.string(), "simulate " + study.string(), "tune " + tuning}) {
+      const Result r = run(cmd + " -q --out " + out.string());
+      EXPECT_EQ(r.code, 2) << cmd;
+      EXPECT_NE(r.err.find(out.string() + ": --out: expected a folder no other chaintune run is writing into"),
+                std::string::npos)
+          << r.err;
+      EXPECT_FALSE(fs::exists(out)) << cmd;
+    }
+  }
+  EXPECT_EQ(run("montecarlo " + study.string() + " -q --out " + out.string()).code, 0);  // released
   fs::remove_all(dir);
 }
 

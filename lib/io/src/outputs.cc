@@ -1,5 +1,7 @@
 #include "chaintune/io/outputs.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -19,6 +21,37 @@
 #include "chaintune/sim/lanes.h"
 
 namespace chaintune::io {
+
+namespace {
+// FNV-1a, 64 bits: a stable name for a path.
+std::uint64_t fnv1a(std::string_view text) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ULL;
+  return h;
+}
+}  // namespace
+
+FolderLock::FolderLock(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::path abs = std::filesystem::weakly_canonical(std::filesystem::absolute(dir, ec), ec);
+  const std::string key = (ec ? std::filesystem::absolute(dir) : abs).lexically_normal().string();
+  const std::filesystem::path locks = std::filesystem::temp_directory_path() / "chaintune-locks";
+  std::filesystem::create_directories(locks, ec);
+  char name[32];
+  std::snprintf(name, sizeof name, "%016llx.lock", static_cast<unsigned long long>(fnv1a(key)));
+  fd_ = ::open((locks / name).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+  if (fd_ < 0) return;  // no lock to be had here (a read-only temp): run unlocked, as before
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd_);
+    fd_ = -1;
+    throw InputError({dir, 0, "--out"}, "a folder no other chaintune run is writing into",
+                     "one that another run is writing into now");
+  }
+}
+
+FolderLock::~FolderLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the flock
+}
 
 namespace fs = std::filesystem;
 

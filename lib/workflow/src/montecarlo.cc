@@ -5,8 +5,10 @@
 #include "chaintune/workflow/checkpoint.h"
 
 #include <algorithm>
+#include <fstream>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <mutex>
 #include <sstream>
 
@@ -25,14 +27,53 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// What a resumed run must match: the resolved study and the engine's options.
+// FNV-1a, 64 bits, of a file's bytes (none: the file cannot be read).
+std::string file_digest(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "unreadable";
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (char c; in.get(c);) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
+  char b[20];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+  return b;
+}
+
+// What a resumed run must match: everything that determines a row. The resolved study (with
+// the gains it runs, whatever their source), its [montecarlo] class (distributions, bounds,
+// samples, seed, chunk; not the thread count, which changes no row), the bytes of every file
+// the study reads (a CSV target), and the rows' header.
 std::string fingerprint(const io::StudyFile& file, const montecarlo::Options& o) {
   io::StudyFile f = file;
-  f.montecarlo.reset();
+  montecarlo::Options m = o;
+  m.threads = 0;
+  m.rank = 0;
+  m.ranks = 1;
+  f.montecarlo = m;
   std::string s = io::resolved_study_toml(f);
-  s += "# montecarlo: samples " + std::to_string(o.samples) + ", seed " + std::to_string(o.seed) + ", chunk " +
-       std::to_string(o.chunk) + "\n" + io::samples_header(o);
-  return s;
+  if (const auto* csv = std::get_if<model::CsvTarget>(&f.study.target.variant()))
+    s += "# target.file " + csv->file + ": fnv1a64 " + file_digest(csv->file) + "\n";
+  return s + io::samples_header(o);
+}
+
+// The rows of a checkpoint, each proven in place: the header exactly, then sample 0, 1, ... in
+// order, no more than the run has. A checkpoint that fails is refused, naming the row.
+std::vector<montecarlo::SampleRecord> checked_rows(const std::string& text, const montecarlo::Options& options,
+                                                   const std::string& name) {
+  const std::string header = io::samples_header(options);
+  if (text.compare(0, header.size(), header) != 0)
+    throw InputError({name, 1, "--resume"}, "the checkpoint's header, exactly as the run writes it",
+                     text.empty() ? "an empty file" : "a different first line");
+  std::vector<montecarlo::SampleRecord> rows = io::parse_samples(text, options, name);
+  if (static_cast<long>(rows.size()) > options.samples)
+    throw InputError({name, 0, "--resume"}, "at most " + std::to_string(options.samples) + " rows (the run's samples)",
+                     std::to_string(rows.size()));
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    if (rows[i].index != static_cast<long>(i))
+      throw InputError({name, static_cast<int>(i) + 2, "--resume"},
+                       "sample " + std::to_string(i) + " in row " + std::to_string(i + 1) +
+                           " (the rows in sample order, none missing or repeated)",
+                       "sample " + std::to_string(rows[i].index));
+  return rows;
 }
 
 }  // namespace
@@ -79,6 +120,8 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
     store = std::make_unique<MemoryCheckpoint>();
   else
     store = std::make_unique<FolderCheckpoint>(dir);
+  std::optional<io::FolderLock> lock;  // one run at a time on a folder (a second is refused)
+  if (root && !in_memory) lock.emplace(o.common.out);
   const std::string print = fingerprint(base.nominal(), options);
   const std::string rows_name = in_memory ? std::string("<memory>") : (dir / ".montecarlo.partial" / "samples.csv").string();
   long first = 0;
@@ -90,10 +133,11 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
     if (!found)
       throw InputError({o.common.out, 0, "--resume"}, "a folder with an interrupted montecarlo run", "none there");
     if (*found != print)
-      throw InputError({o.common.out, 0, "--resume"}, "the same study, samples, seed and chunk as the interrupted run",
+      throw InputError({o.common.out, 0, "--resume"}, "the interrupted run's study, class, samples, seed, chunk and input files",
                        "a different one");
-    // Keep the whole rows; a row cut by the kill is dropped and made again.
-    first = static_cast<long>(io::parse_samples(store->rows(), options, rows_name).size());
+    // Keep the whole rows; a row cut by the kill is dropped and made again. Every kept row is
+    // checked in place before the run continues from them.
+    first = static_cast<long>(checked_rows(store->rows(), options, rows_name).size());
   } else {
     if (!in_memory) {
       io::OutputSet::check(o.common.out, o.common.force);

@@ -276,6 +276,7 @@ json pipeline(const PipelineOptions& o, const Hooks& hooks) {
   if (out.filename().empty()) out = out.parent_path();
   if (o.out.empty() || out.empty() || out == "." || out == ".." || out.filename() == ".." || out == out.root_path())
     throw InputError({o.out, 0, "--out"}, "a folder of its own for the pipeline (it replaces it whole)", "'" + o.out + "'");
+  const io::FolderLock lock(out.string());  // one run at a time on a folder
   io::OutputSet::check(out.string(), o.force);
 
   // The stages write into a folder beside the output, which replaces it only once all are done.

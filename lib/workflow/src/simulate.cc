@@ -1,6 +1,7 @@
 // chaintune simulate and verify as library calls.
 
 #include <cstdio>
+#include <optional>
 
 #include "chaintune/core/error.h"
 #include "chaintune/io/outputs.h"
@@ -21,6 +22,8 @@ SimulateResult simulate(const CommonOptions& o, const Hooks& hooks) {
   // Everything that can be wrong with the input is found before anything is written.
   SimulateResult result{io::load_study(o.study, overrides(o)), {}};
   const sim::Study& study = result.study;
+  std::optional<io::FolderLock> lock;  // one run at a time on a folder
+  if (o.out_given) lock.emplace(o.out);
   if (o.out_given) io::OutputSet::check(o.out, o.force);
 
   Progress line(hooks, "simulate", o.quiet);
@@ -67,6 +70,8 @@ verify::Verification verify(const VerifyOptions& o, const Hooks& hooks) {
   if (file.study.law != control::Law::kTheorem5)
     throw InputError({o.common.study, 0, "controller.law"},
                      "\"theorem5\" (verify checks Theorem 5's conditions)", "\"ism\"");
+  std::optional<io::FolderLock> lock;
+  if (o.common.out_given) lock.emplace(o.common.out);
   if (o.common.out_given) io::OutputSet::check(o.common.out, o.common.force);
 
   Progress line(hooks, "verify", o.common.quiet);

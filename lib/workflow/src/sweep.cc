@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -240,6 +241,8 @@ SweepOutcome sweep(const SweepOptions& o, const Hooks& hooks) {
   if (o.threads) s.threads = *o.threads;
   // Every run's study is loaded (and so validated) before anything runs or is written.
   const std::vector<io::SweepRun> runs = io::sweep_runs(s);
+  std::optional<io::FolderLock> lock;  // one run at a time on a folder
+  if (o.common.out_given) lock.emplace(o.common.out);
   if (o.common.out_given) io::OutputSet::check(o.common.out, o.common.force);
 
   Progress line(hooks, "sweep", o.common.quiet);  // a stop ends the sweep after its batch, writing nothing

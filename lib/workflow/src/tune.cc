@@ -2,6 +2,7 @@
 // the tuned gains on fresh samples of the study's [montecarlo] class.
 
 #include <cmath>
+#include <optional>
 #include <cstdio>
 #include <string>
 
@@ -103,6 +104,8 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks) {
     throw InputError(o.common.study + ": " + e.what());
   }
   const bool write = !o.common.out.empty();
+  std::optional<io::FolderLock> lock;  // one run at a time on a folder
+  if (write) lock.emplace(o.common.out);
   if (write) io::OutputSet::check(o.common.out, o.common.force);
   // Where the study's period or noise leaves its tolerance out of reach for the start gains,
   // say so in one line: the search then has to find gains whose band is smaller, not faster.

@@ -17,6 +17,22 @@ namespace chaintune::io {
 // never leaves a set that looks whole: without a commit (an exception, a write error, a full
 // disk) the temporary folder is removed and an earlier run's outputs are untouched. Temporary
 // names are unique per process, thread and object, so concurrent writers never collide.
+// An exclusive lock on an output folder while a run writes into it: a second run on the same
+// folder, in any process, is refused (InputError naming the folder) instead of interleaving
+// with the first. The lock is an flock on a file in the temporary directory named by the
+// folder's absolute path, so nothing is written beside the folder; it ends with the object (or
+// the process).
+class FolderLock {
+ public:
+  explicit FolderLock(const std::string& dir);
+  ~FolderLock();
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 class OutputSet {
  public:
   // Refuses (InputError) an empty path, a path that is a file, or an existing non-empty
