@@ -20,6 +20,9 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 # and the scalar path (baseline x86-64) then round every operation alike, so with the same
 # elementary functions they are bit-identical (tests/sim/lanes_test.cc).
 add_compile_options(-ffp-contract=off)
+# nlohmann-json's exceptions name the JSON path of a missing key or a wrong type ("(/worst_case)
+# key 'sampled' not found"): `chaintune report` passes it on (one definition for every target).
+add_compile_definitions(JSON_DIAGNOSTICS=1)
 if(CHAINTUNE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

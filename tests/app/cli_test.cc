@@ -497,6 +497,53 @@ TEST(Cli, TwoRunsOnOneFolderDoNotInterleave) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, ReportReadsResultsThroughCheckedAccessors) {
+  // Tampered results files: a key removed, a value of another type, a summary that contradicts
+  // its samples.csv. Each is bad input (exit 2) naming the file and the key's path, and
+  // nothing is written (no report without its table).
+  const fs::path dir = temp_dir("report_tamper");
+  const fs::path study = small_montecarlo_study(dir);
+  ASSERT_EQ(run("montecarlo " + study.string() + " --samples 16 -q --out " + (dir / "mc").string()).code, 0);
+  fs::copy(std::string(CHAINTUNE_SOURCE_DIR) + "/results/robust_tuning", dir / "tune", fs::copy_options::recursive);
+  fs::copy(std::string(CHAINTUNE_SOURCE_DIR) + "/results/flagship", dir / "flagship", fs::copy_options::recursive);
+  fs::create_directories(dir / "verify");
+  fs::copy(std::string(CHAINTUNE_SOURCE_DIR) + "/results/paper/verify.json", dir / "verify" / "verify.json");
+  struct Tamper {
+    std::string what, file, expected;
+    std::function<void(nlohmann::json&)> edit;
+  };
+  const std::vector<Tamper> cases = {
+      {"samples claimed", "mc/summary.json", "samples: expected 16, the rows of samples.csv beside it, got 999",
+       [](nlohmann::json& j) { j["samples"] = 999; }},
+      {"a quantile removed", "mc/summary.json", "(/settling_time/overall) key 'p90' not found",
+       [](nlohmann::json& j) { j["settling_time"]["overall"].erase("p90"); }},
+      {"a type changed", "tune/tune.json", "(/worst_case/peak_torque",
+       [](nlohmann::json& j) { j["worst_case"]["peak_torque"] = "high"; }},
+      {"the checks removed", "verify/verify.json", "key 'checks' not found", [](nlohmann::json& j) { j.erase("checks"); }},
+      {"a stage's key removed", "flagship/tune/tune.json", "key 'lower_bound' not found",
+       [](nlohmann::json& j) { j.erase("lower_bound"); }},
+  };
+  for (const Tamper& t : cases) {
+    SCOPED_TRACE(t.what);
+    const fs::path file = dir / t.file;
+    const std::string original = read_file(file);
+    nlohmann::json j = nlohmann::json::parse(original);
+    t.edit(j);
+    std::ofstream(file, std::ios::trunc) << j.dump(2);
+    const fs::path folder = dir / t.file.substr(0, t.file.find('/'));
+    const std::string before = fs::exists(folder / "report.html") ? read_file(folder / "report.html") : "";
+    const Result r = run("report " + folder.string());
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find(t.expected), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.find("json.exception"), std::string::npos) << r.err;
+    EXPECT_EQ(fs::exists(folder / "report.html") ? read_file(folder / "report.html") : "", before);
+    std::ofstream(file, std::ios::trunc) << original;
+  }
+  EXPECT_EQ(run("report " + (dir / "mc").string() + " -q").code, 0);  // intact again
+  fs::remove_all(dir);
+}
+
 TEST(Cli, CtrlCReachesTheRunsOfALongSingleChunk) {
   // Four samples of a 20 000 s horizon are one chunk of four long runs: the stop must reach
   // the runs themselves (through their progress checks), not wait for the chunk to end. The

@@ -35,40 +35,40 @@ json read_json(const fs::path& p) { return read_results_json(p.string()); }
 std::string seconds(const json& x) { return settling_text(x, 2); }
 std::string two(const json& a) {
   char b[64];
-  std::snprintf(b, sizeof b, "%.3g, %.3g", a[0].get<double>(), a[1].get<double>());
+  std::snprintf(b, sizeof b, "%.3g, %.3g", a.at(0).get<double>(), a.at(1).get<double>());
   return b;
 }
 std::string percent(const json& p) {
   char b[96];
-  std::snprintf(b, sizeof b, "%.2f%% [%.2f, %.2f]", 100 * p["probability"].get<double>(), 100 * p["lo"].get<double>(),
-                100 * p["hi"].get<double>());
+  std::snprintf(b, sizeof b, "%.2f%% [%.2f, %.2f]", 100 * p.at("probability").get<double>(), 100 * p.at("lo").get<double>(),
+                100 * p.at("hi").get<double>());
   return b;
 }
 std::string quantile(const json& q) {
-  if (q["value"].is_null()) return "not settled";
-  return seconds(q["value"]) + " [" + seconds(q["lo"]) + ", " + seconds(q["hi"]) + "]";
+  if (q.at("value").is_null()) return "not settled";
+  return seconds(q.at("value")) + " [" + seconds(q.at("lo")) + ", " + seconds(q.at("hi")) + "]";
 }
 
 // The verdict and the checks that decide it (a priori, a posteriori) of a verify.json, in one line.
 std::string verdict_line(const json& v) {
-  std::string s = v["verdict"].get<std::string>();
+  std::string s = v.at("verdict").get<std::string>();
   std::string failing;
-  for (const json& c : v["checks"])
-    if (c["status"] == "fail" && (c["kind"] == "a priori" || c["kind"] == "a posteriori")) {  // what decides
-      failing += (failing.empty() ? "" : ", ") + c["id"].get<std::string>();
-      if (!c["subsystem"].is_null()) failing += " [sub " + std::to_string(c["subsystem"].get<int>()) + "]";
+  for (const json& c : v.at("checks"))
+    if (c.at("status") == "fail" && (c.at("kind") == "a priori" || c.at("kind") == "a posteriori")) {  // what decides
+      failing += (failing.empty() ? "" : ", ") + c.at("id").get<std::string>();
+      if (!c.at("subsystem").is_null()) failing += " [sub " + std::to_string(c.at("subsystem").get<int>()) + "]";
     }
   return failing.empty() ? s : s + " (failing: " + failing + ")";
 }
 
 // The certificate of a tune.json in one cell.
 std::string certificate_cell(const json& tune) {
-  const json& c = tune["certificate"];
+  const json& c = tune.at("certificate");
   if (!c.is_object() || c.contains("none")) return "none (no class to certify against)";
   char b[160];
   std::snprintf(b, sizeof b, "P(settling > %s) <= %.2f%% at %g%% (%ld of %ld fresh samples)",
-                seconds(c["claimed_settling_time"]).c_str(), 100 * c["bound"].get<double>(),
-                100 * c["confidence"].get<double>(), c["violations"].get<long>(), c["samples"].get<long>());
+                seconds(c.at("claimed_settling_time")).c_str(), 100 * c.at("bound").get<double>(),
+                100 * c.at("confidence").get<double>(), c.at("violations").get<long>(), c.at("samples").get<long>());
   return b;
 }
 
@@ -88,7 +88,7 @@ std::vector<io::ReportTable> tables(const fs::path& dir, json& headline) {
   std::vector<io::ReportTable> out;
 
   io::ReportTable design;
-  design.caption = "Worst case over the nominal tuner's scenarios W (" + std::to_string(tune["scenarios"].size()) +
+  design.caption = "Worst case over the nominal tuner's scenarios W (" + std::to_string(tune.at("scenarios").size()) +
                    " scenarios: the paper's, the corners of the initial box, disturbances at their bounds, and what "
                    "the adversary found), within |tau_i| <= the study's limit; the robust design is the one tuned on "
                    "its own W and on sampled scenarios of the robustness class. The lower bound is the minimum-time "
@@ -96,29 +96,29 @@ std::vector<io::ReportTable> tables(const fs::path& dir, json& headline) {
   design.header = {"design", "verify verdict", "worst-case settling, overall", "subsystem 1", "subsystem 2",
                    "peak |tau1|, |tau2|", "torque variation per s", "Theorem 5 constraints"};
   const auto row = [&](const std::string& name, const json& w, const json& v) {
-    design.rows.push_back({name, verdict_line(v), seconds(w["settling_time"]["overall"]),
-                           seconds(w["settling_time"]["subsystem1"]), seconds(w["settling_time"]["subsystem2"]),
-                           two(w["peak_torque"]), two(w["torque_variation_per_second"]),
-                           w["violations"].empty() ? "hold" : "violated"});
+    design.rows.push_back({name, verdict_line(v), seconds(w.at("settling_time").at("overall")),
+                           seconds(w.at("settling_time").at("subsystem1")), seconds(w.at("settling_time").at("subsystem2")),
+                           two(w.at("peak_torque")), two(w.at("torque_variation_per_second")),
+                           w.at("violations").empty() ? "hold" : "violated"});
   };
-  row("paper's gains", tune["start"], v_paper);
-  row("nominal-tuned gains", tune["worst_case"], v_tuned);
-  if (robust_stage) row("robust-tuned gains", robust["worst_case"], v_robust);
-  design.rows.push_back({"lower bound (any controller)", "", "", seconds(tune["lower_bound"]["subsystem1"]), "", "", "", ""});
+  row("paper's gains", tune.at("start"), v_paper);
+  row("nominal-tuned gains", tune.at("worst_case"), v_tuned);
+  if (robust_stage) row("robust-tuned gains", robust.at("worst_case"), v_robust);
+  design.rows.push_back({"lower bound (any controller)", "", "", seconds(tune.at("lower_bound").at("subsystem1")), "", "", "", ""});
   out.push_back(design);
 
   io::ReportTable mc;
-  mc.caption = "Monte Carlo on the same " + std::to_string(mc_paper["samples"].get<long>()) +
+  mc.caption = "Monte Carlo on the same " + std::to_string(mc_paper.at("samples").get<long>()) +
                " samples of the robustness class for every design (seed " +
-               std::to_string(mc_paper["seed"].get<unsigned long>()) +
+               std::to_string(mc_paper.at("seed").get<unsigned long>()) +
                ", a stream no tuner drew from): overall settling quantiles with distribution-free 95% intervals, "
                "probabilities with Clopper-Pearson 95% intervals; not settled = not confirmed in the band by the "
                "dwell rule. The certificate is each tuner's own, on fresh samples of its class.";
   mc.header = {"design", "settling p50", "p90", "not settled", "diverged", "certificate"};
   const auto mc_row = [&](const std::string& name, const json& m, const std::string& cert) {
-    const json& st = m["settling_time"]["overall"];
-    mc.rows.push_back({name, quantile(st["p50"]), quantile(st["p90"]), percent(m["failure"]["not_settled"]),
-                       percent(m["failure"]["diverged"]), cert});
+    const json& st = m.at("settling_time").at("overall");
+    mc.rows.push_back({name, quantile(st.at("p50")), quantile(st.at("p90")), percent(m.at("failure").at("not_settled")),
+                       percent(m.at("failure").at("diverged")), cert});
   };
   mc_row("paper's gains", mc_paper, "");
   mc_row("nominal-tuned gains", mc_tuned, certificate_cell(tune));
@@ -126,21 +126,21 @@ std::vector<io::ReportTable> tables(const fs::path& dir, json& headline) {
   out.push_back(mc);
 
   const auto design_json = [](const json& v, const json& gains, const json& w, const json& m) {
-    json d = {{"verdict", v["verdict"]}, {"worst_case", w["settling_time"]},
-              {"montecarlo", {{"settling_time", m["settling_time"]}, {"failure", m["failure"]}}}};
+    json d = {{"verdict", v.at("verdict")}, {"worst_case", w.at("settling_time")},
+              {"montecarlo", {{"settling_time", m.at("settling_time")}, {"failure", m.at("failure")}}}};
     if (!gains.is_null()) d["gains"] = gains;
     return d;
   };
-  headline = {{"paper", design_json(v_paper, nullptr, tune["start"], mc_paper)},
-              {"tuned", design_json(v_tuned, tune["best"], tune["worst_case"], mc_tuned)},
-              {"lower_bound", {{"subsystem1", tune["lower_bound"]["subsystem1"]}}},
-              {"tune", {{"evaluations", tune["evaluations"]}, {"termination", tune["termination"]},
-                        {"wall_time_s", tune["wall_time_s"]}, {"certificate", tune["certificate"]}}}};
+  headline = {{"paper", design_json(v_paper, nullptr, tune.at("start"), mc_paper)},
+              {"tuned", design_json(v_tuned, tune.at("best"), tune.at("worst_case"), mc_tuned)},
+              {"lower_bound", {{"subsystem1", tune.at("lower_bound").at("subsystem1")}}},
+              {"tune", {{"evaluations", tune.at("evaluations")}, {"termination", tune.at("termination")},
+                        {"wall_time_s", tune.at("wall_time_s")}, {"certificate", tune.at("certificate")}}}};
   if (robust_stage) {
-    headline["robust"] = design_json(v_robust, robust["best"], robust["worst_case"], mc_robust);
-    headline["robust"]["sampled"] = robust["worst_case"]["sampled"];
-    headline["robust_tune"] = {{"evaluations", robust["evaluations"]}, {"termination", robust["termination"]},
-                               {"wall_time_s", robust["wall_time_s"]}, {"certificate", robust["certificate"]}};
+    headline["robust"] = design_json(v_robust, robust.at("best"), robust.at("worst_case"), mc_robust);
+    headline["robust"]["sampled"] = robust.at("worst_case").at("sampled");
+    headline["robust_tune"] = {{"evaluations", robust.at("evaluations")}, {"termination", robust.at("termination")},
+                               {"wall_time_s", robust.at("wall_time_s")}, {"certificate", robust.at("certificate")}};
   }
   return out;
 }
@@ -178,7 +178,7 @@ void write_pipeline_report(const std::string& folder, const json& meta) {
   const std::string title = meta.value("title", std::string("chaintune flagship"));
   io::Document d(title);
   d.heading(1, title);
-  d.paragraph("The pipeline " + meta["pipeline"].get<std::string>() +
+  d.paragraph("The pipeline " + meta.at("pipeline").get<std::string>() +
               " ran verify, the tuners, verify of the tuned gains and Monte Carlo of every design; each stage's "
               "full report is in its folder. \"not settled\" = not confirmed in the band by the horizon (the dwell rule).");
   const std::vector<std::string> sections = {"What the tuners found, and what verify says", "How robust each design is, on samples no tuner saw"};
@@ -214,15 +214,15 @@ void write_pipeline_report(const std::string& folder, const json& meta) {
     present.push_back(f);
   }
   std::string timing = "Stage times:";
-  for (const json& s : meta["stages"]) {
+  for (const json& s : meta.at("stages")) {
     char b[32];
-    std::snprintf(b, sizeof b, " %.1f s", s["seconds"].get<double>());
-    timing += std::string(timing.size() > 12 ? ";" : "") + " " + s["stage"].get<std::string>() + b;
+    std::snprintf(b, sizeof b, " %.1f s", s.at("seconds").get<double>());
+    timing += std::string(timing.size() > 12 ? ";" : "") + " " + s.at("stage").get<std::string>() + b;
   }
   d.note(timing + ".");
   headline["figures"] = present;
   headline["title"] = title;
-  for (const char* key : {"pipeline", "samples", "tune_max_time", "stages"}) headline[key] = meta[key];
+  for (const char* key : {"pipeline", "samples", "tune_max_time", "stages"}) headline[key] = meta.at(key);
   io::OutputSet out(folder);
   out.write("report.md", io::markdown(d));
   out.write("report.html", io::html(d));

@@ -49,6 +49,11 @@ void montecarlo_report(const fs::path& dir) {
   montecarlo::Options options = options_from_samples(text);
   options.seed = summary.value("seed", 1UL);
   const auto records = io::parse_samples(text, options, (dir / "samples.csv").string());
+  // The summary must describe these rows (it is drawn from them).
+  const long claimed = summary.at("samples").get<long>();
+  if (claimed != static_cast<long>(records.size()))
+    throw InputError({(dir / "summary.json").string(), 0, "samples"},
+                     std::to_string(records.size()) + ", the rows of samples.csv beside it", std::to_string(claimed));
   std::optional<io::StudyFile> worst;
   if (fs::exists(dir / "worst" / "1.toml")) worst = io::load_study_file((dir / "worst" / "1.toml").string());
   io::OutputSet out(dir.string());
@@ -94,14 +99,26 @@ void report(const std::string& folder, bool quiet, const Hooks& hooks) {
   const fs::path dir(folder);
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw InputError({folder, 0, "DIR"}, "a results folder", "no such folder");
+  // Every results file is read through checked accessors: a missing key or a value of another
+  // type is bad input naming the file (or, for a pipeline's stages, the folder) and the key's
+  // path, never a crash or a report without its table.
+  const auto checked = [](const fs::path& file, const auto& draw) {
+    try {
+      draw();
+    } catch (const nlohmann::json::exception& e) {
+      std::string why = e.what();
+      if (why.rfind("[json.exception.", 0) == 0) why = why.substr(why.find("] ") + 2);
+      throw InputError({file.string(), 0, "report"}, "the keys and types chaintune writes there", why);
+    }
+  };
   if (fs::exists(dir / "samples.csv") && fs::exists(dir / "summary.json")) {
-    montecarlo_report(dir);
+    checked(dir / "summary.json", [&] { montecarlo_report(dir); });
   } else if (fs::exists(dir / "tune.json")) {
-    tune_report(dir);
+    checked(dir / "tune.json", [&] { tune_report(dir); });
   } else if (fs::exists(dir / "verify.json")) {
-    verify_report(dir);
+    checked(dir / "verify.json", [&] { verify_report(dir); });
   } else if (fs::exists(dir / "summary.json") && read_json(dir / "summary.json").contains("pipeline")) {
-    write_pipeline_report(folder, read_json(dir / "summary.json"));
+    checked(dir, [&] { write_pipeline_report(folder, read_json(dir / "summary.json")); });
   } else {
     throw InputError({folder, 0, "DIR"}, "a folder of chaintune montecarlo, tune, verify or pipeline",
                      "none of samples.csv, tune.json, verify.json, a pipeline's summary.json");
