@@ -2,8 +2,10 @@
 // rank of an MPI job (one rank without mpirun).
 
 #include <cstdio>
+#include <filesystem>
 
 #include "chaintune/core/error.h"
+#include "chaintune/workflow/checkpoint.h"
 #include "cli.h"
 #include "interrupt.h"
 #include "mpi_world.h"
@@ -21,11 +23,19 @@ int run(const workflow::MonteCarloOptions& o) {
     return world.rank() != 0 || r.complete ? 0 : workflow::kExitInterrupted;
   };
   if (world.size() == 1) return on_rank();
-  // Across processes a failure on one rank must end them all.
+  // Across processes a failure on one rank must end them all. A refusal found by any rank (a
+  // sample only it draws) is its usual line on stderr, and the checkpoint of a new run goes
+  // (rank 0, which would have removed it, is waiting for this rank's rows).
   try {
     return on_rank();
   } catch (const InputError& e) {
-    if (world.rank() == 0) std::fprintf(stderr, "chaintune: %s\n", e.what());
+    std::fprintf(stderr, "chaintune: %s\n", e.what());
+    std::fflush(stderr);
+    if (!o.resume && !o.common.out.empty()) {
+      workflow::FolderCheckpoint(o.common.out).discard();
+      std::error_code ec;
+      std::filesystem::remove(o.common.out, ec);  // only while empty
+    }
     world.abort(2);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "chaintune: error (rank %d): %s\n", world.rank(), e.what());

@@ -587,6 +587,32 @@ TEST(Cli, MonteCarloAcrossTwoMpiProcessesWritesWhatOneProcessWrites) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, ARefusalOnOneMpiRankIsItsLineAndLeavesNothing) {
+  // Seed 1 draws a valid period for sample 0 and one the loader refuses (not a whole number of
+  // periods in the horizon) for sample 1, which only rank 1 of 2 makes: its refusal must reach
+  // stderr as the usual line, and no folder is left behind.
+  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun is not installed";
+  const fs::path dir = temp_dir("mc_mpi_refusal");
+  fs::create_directories(dir);
+  std::ofstream(dir / "bad.toml") << "[simulation]\nhorizon = 4\ncontrol_period = 0.002\n"
+                                     "[montecarlo]\nsamples = 12\nchunk = 2\nseed = 1\n[montecarlo.vary]\n"
+                                     "\"simulation.control_period\" = { dist = \"choice\", values = [0.002, 0.003] }\n";
+  const Result one = run("montecarlo " + (dir / "bad.toml").string() + " -q --out " + (dir / "one").string());
+  ASSERT_EQ(one.code, 2);
+  ASSERT_NE(one.err.find("sample 1 makes a study the loader refuses"), std::string::npos) << one.err;
+  const std::string cmd = "mpirun -np 2 --allow-run-as-root --oversubscribe -x ASAN_OPTIONS=detect_leaks=0 " + kBinary +
+                          " montecarlo " + (dir / "bad.toml").string() + " --threads 1 -q --out " + (dir / "mpi").string() +
+                          " >/dev/null 2>" + (dir / "mpi.err").string();
+  const int status = std::system(cmd.c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  const std::string err = read_file(dir / "mpi.err");
+  EXPECT_NE(err.find("chaintune: " + (dir / "bad.toml").string() + ": montecarlo.vary: sample 1 makes a study the loader refuses"),
+            std::string::npos)
+      << err;
+  EXPECT_FALSE(fs::exists(dir / "mpi"));
+  fs::remove_all(dir);
+}
+
 TEST(Cli, AReplayedWorstMonteCarloSampleReproducesItsRow) {
   const fs::path dir = temp_dir("mc_replay");
   const fs::path study = small_montecarlo_study(dir);

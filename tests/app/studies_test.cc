@@ -274,6 +274,13 @@ TEST(Studies, AnInterruptedPipelineLeavesTheEarlierFolderAsItWas) {
   EXPECT_EQ(names, std::vector<std::string>{"earlier.txt"});
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().filename().string().find(".pipeline"), std::string::npos) << e.path();
+  // Interrupted with a deep --out whose parents did not exist: they are gone again too.
+  const std::string deep = "bash -c 'CHAINTUNE_TEST_SIGNAL=5 " + kBinary + " pipeline " + pipeline.string() +
+                           " -q --out " + (dir / "a" / "b" / "c").string() + " >/dev/null 2>&1; echo $? > " +
+                           code.string() + "'";
+  ASSERT_EQ(std::system(deep.c_str()), 0);
+  EXPECT_EQ(read_file(code), "130\n");
+  EXPECT_FALSE(fs::exists(dir / "a"));
   // "." is not a folder the pipeline may replace.
   const Result r = run("pipeline " + pipeline.string() + " --force --out .");
   EXPECT_EQ(r.code, 2);

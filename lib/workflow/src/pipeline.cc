@@ -285,6 +285,9 @@ json pipeline(const PipelineOptions& o, const Hooks& hooks) {
   const fs::path stage = parent / tag, old = parent / (tag + ".old");
   std::error_code ec;
   fs::remove_all(stage, ec);
+  // The parents this run creates (a deep --out), deepest first: a failed run removes them again.
+  std::vector<fs::path> created;
+  for (fs::path p = parent; !p.empty() && !fs::exists(p); p = p.parent_path()) created.push_back(p);
   fs::create_directories(stage);
   const auto total_start = std::chrono::steady_clock::now();
   const bool robust = !p.robust_tune.empty();
@@ -364,6 +367,7 @@ json pipeline(const PipelineOptions& o, const Hooks& hooks) {
     });
   } catch (...) {
     fs::remove_all(stage, ec);
+    for (const fs::path& p : created) fs::remove(p, ec);  // only while empty
     throw;
   }
   // The earlier folder steps aside, the new one moves in, then the earlier one goes.
