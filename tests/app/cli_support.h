@@ -56,6 +56,16 @@ inline std::string read_file(const fs::path& p) {
   return ss.str();
 }
 
+// A tool the tests need and CI installs (scripts/install-deps.sh): gnuplot draws every figure,
+// Chromium opens every report. Missing, the test fails with what to install, rather than
+// failing on a missing figure or skipping the browser check.
+inline bool have_tool(const std::string& tool) {
+  return std::system(("command -v " + tool + " >/dev/null 2>&1").c_str()) == 0;
+}
+#define REQUIRE_TOOL(tool, package)                                                                     \
+  ASSERT_TRUE(have_tool(tool)) << tool << " is a test dependency: install the Debian package " << package \
+                               << " (scripts/install-deps.sh does)"
+
 // Opens an HTML page in headless Chromium and returns the DOM once loaded (empty when Chromium
 // is missing). html_page() marks <body> with data-images and data-broken-images on load.
 inline std::string browser_dom(const fs::path& page, const fs::path& dump) {

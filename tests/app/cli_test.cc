@@ -703,7 +703,8 @@ TEST(Cli, AReplayedRobustnessSampleWithEveryImperfectionReproducesItsRow) {
 }
 
 TEST(Cli, TheMonteCarloReportLoadsInAHeadlessBrowserWithEveryFigure) {
-  if (std::system("command -v chromium >/dev/null 2>&1") != 0) GTEST_SKIP() << "chromium is not installed";
+  REQUIRE_TOOL("chromium", "chromium");
+  REQUIRE_TOOL("gnuplot", "gnuplot-nox");
   const fs::path dir = temp_dir("mc_html");
   const fs::path study = small_montecarlo_study(dir);
   // A horizon long enough that samples settle, so every figure has something to show.

@@ -33,6 +33,7 @@ bool has_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") ==
 const std::string kEvilFolder = "out $(touch pwned_dollar) `touch pwned_backquote` it's \"q\" @m";
 
 TEST(Hostile, NoUserStringRunsACommandAndTheFiguresAreStillDrawn) {
+  REQUIRE_TOOL("gnuplot", "gnuplot-nox");
   if (!has_gnuplot()) GTEST_FAIL() << "gnuplot is a dependency (scripts/install-deps.sh installs gnuplot-nox)";
   const fs::path dir = temp_dir("shell");
   const fs::path cwd = dir / "cwd";  // the commands run here; nothing may appear in it

@@ -44,6 +44,7 @@ std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
 
 // Every <img> of the page is a file beside it, and (with Chromium) all of them load.
 void expect_page_loads(const fs::path& page, std::size_t images) {
+  REQUIRE_TOOL("gnuplot", "gnuplot-nox");  // the figures the page shows
   const std::string html = read_file(page);
   std::size_t n = 0;
   for (std::size_t at = html.find("<img src=\""); at != std::string::npos; at = html.find("<img src=\"", at + 1)) {
@@ -52,7 +53,7 @@ void expect_page_loads(const fs::path& page, std::size_t images) {
     ++n;
   }
   EXPECT_EQ(n, images) << page;
-  if (std::system("command -v chromium >/dev/null 2>&1") != 0) return;  // no Chromium: the files above are the check
+  REQUIRE_TOOL("chromium", "chromium");
   const std::string dom = browser_dom(page, page.parent_path() / "dom.html");
   ASSERT_FALSE(dom.empty()) << page;
   EXPECT_NE(dom.find("data-broken-images=\"0\""), std::string::npos) << page;
