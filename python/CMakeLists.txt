@@ -19,10 +19,20 @@ add_custom_command(TARGET _chaintune POST_BUILD
           ${CMAKE_BINARY_DIR}/python/chaintune/__init__.py)
 
 if(CHAINTUNE_BUILD_TESTS)
-  # pytest: the bindings against the CLI, and the example notebook executed headless.
-  add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests
-           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(python PROPERTIES
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CHAINTUNE_CLI=$<TARGET_FILE:chaintune>;MPLBACKEND=Agg;PYDEVD_DISABLE_FILE_VALIDATION=1"
-    TIMEOUT 600)
+  # pytest: the bindings against the CLI, the example notebook executed headless, the docs'
+  # links (three CTest entries, so that CTest runs them beside the others).
+  foreach(part bindings notebook docs)
+    if(part STREQUAL "bindings")
+      set(select -k "not notebook" ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_chaintune.py)
+    elseif(part STREQUAL "notebook")
+      set(select -k notebook ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_chaintune.py)
+    else()
+      set(select ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_docs.py)
+    endif()
+    add_test(NAME python_${part} COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${select}
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+    set_tests_properties(python_${part} PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CHAINTUNE_CLI=$<TARGET_FILE:chaintune>;MPLBACKEND=Agg;PYDEVD_DISABLE_FILE_VALIDATION=1"
+      TIMEOUT 600)
+  endforeach()
 endif()
