@@ -1,12 +1,16 @@
 #include "interrupt.h"
 
+#include <atomic>
 #include <csignal>
 
 namespace chaintune::app {
 
 namespace {
 int g_depth = 0;
-volatile std::sig_atomic_t g_interrupted = 0;
+// Set by the handler, read by the workers' stop checks: a lock-free atomic is both
+// async-signal-safe and free of a data race between threads.
+std::atomic<bool> g_interrupted{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
 
 extern "C" void on_signal(int signal) {
   if (g_interrupted) {  // a second signal: give up politely waiting
@@ -14,7 +18,7 @@ extern "C" void on_signal(int signal) {
     std::raise(signal);
     return;
   }
-  g_interrupted = 1;
+  g_interrupted = true;
 }
 }  // namespace
 
@@ -23,7 +27,7 @@ extern "C" void on_signal(int signal) {
 
 InterruptGuard::InterruptGuard() {
   if (g_depth++ > 0) return;
-  g_interrupted = 0;
+  g_interrupted = false;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 }
@@ -34,6 +38,6 @@ InterruptGuard::~InterruptGuard() {
   std::signal(SIGTERM, SIG_DFL);
 }
 
-bool InterruptGuard::interrupted() { return g_interrupted != 0; }
+bool InterruptGuard::interrupted() { return g_interrupted.load(); }
 
 }  // namespace chaintune::app

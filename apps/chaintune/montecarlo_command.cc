@@ -2,10 +2,8 @@
 // rank of an MPI job (one rank without mpirun).
 
 #include <cstdio>
-#include <filesystem>
 
 #include "chaintune/core/error.h"
-#include "chaintune/workflow/checkpoint.h"
 #include "cli.h"
 #include "interrupt.h"
 #include "mpi_world.h"
@@ -23,19 +21,18 @@ int run(const workflow::MonteCarloOptions& o) {
     return world.rank() != 0 || r.complete ? 0 : workflow::kExitInterrupted;
   };
   if (world.size() == 1) return on_rank();
-  // Across processes a failure on one rank must end them all. A refusal found by any rank (a
-  // sample only it draws) is its usual line on stderr, and the checkpoint of a new run goes
-  // (rank 0, which would have removed it, is waiting for this rank's rows).
+  // Across processes a failure on one rank must end them all. A sample refused on one rank (only
+  // it draws that sample) is that rank's usual line on stderr (the workflow has removed the new
+  // run's checkpoint); any other bad input is found alike by every rank, and rank 0 says it.
   try {
     return on_rank();
-  } catch (const InputError& e) {
+  } catch (const workflow::SampleRefused& e) {
     std::fprintf(stderr, "chaintune: %s\n", e.what());
     std::fflush(stderr);
-    if (!o.resume && !o.common.out.empty()) {
-      workflow::FolderCheckpoint(o.common.out).discard();
-      std::error_code ec;
-      std::filesystem::remove(o.common.out, ec);  // only while empty
-    }
+    world.abort(2);
+  } catch (const InputError& e) {
+    if (world.rank() == 0) std::fprintf(stderr, "chaintune: %s\n", e.what());
+    std::fflush(stderr);
     world.abort(2);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "chaintune: error (rank %d): %s\n", world.rank(), e.what());

@@ -356,7 +356,7 @@ TEST(Cli, MonteCarloIsTheSameOnOneAndTwoThreadsAndAfterAKillAndResume) {
   const std::string big = study.string() + " --samples 600 --threads 2 -q";
   ASSERT_EQ(run("montecarlo " + big + " --out " + (dir / "full").string()).code, 0);
   const std::string kill = "bash -c 'CHAINTUNE_TEST_SIGNAL=40:KILL " + kBinary + " montecarlo " + big + " --out " +
-                           (dir / "killed").string() + "; true'";
+                           (dir / "killed").string() + "; true' 2>/dev/null";
   ASSERT_EQ(std::system(kill.c_str()), 0);
   const std::string rows = read_file(dir / "killed" / ".montecarlo.partial" / "samples.csv");
   EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n'), 1 + 39 * 7);  // the header and 39 chunks
@@ -372,7 +372,7 @@ TEST(Cli, MonteCarloIsTheSameOnOneAndTwoThreadsAndAfterAKillAndResume) {
 // A checkpoint killed after 4 chunks of 7 samples (the 5th stop check), in `dir`/name.
 void killed_run(const std::string& args, const fs::path& out) {
   const std::string kill = "bash -c 'CHAINTUNE_TEST_SIGNAL=5:KILL " + kBinary + " montecarlo " + args + " --out " +
-                           out.string() + " -q; true'";
+                           out.string() + " -q; true' 2>/dev/null";  // (bash's "Killed" line)
   ASSERT_EQ(std::system(kill.c_str()), 0);
   ASSERT_TRUE(fs::exists(out / ".montecarlo.partial" / "samples.csv"));
 }
@@ -466,7 +466,12 @@ TEST(Cli, ResumeRefusesACheckpointThatIsNotIntact) {
     EXPECT_NE(r.err.find(rows.string()), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("--resume: expected"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out / "summary.json"));
+    EXPECT_EQ(read_file(rows), text);  // a refused resume changes nothing
   }
+  // A new run into the folder (without --resume or --force) is refused and keeps the checkpoint.
+  std::ofstream(rows, std::ios::binary | std::ios::trunc) << good;
+  EXPECT_EQ(run("montecarlo " + args + " -q --out " + out.string()).code, 2);
+  EXPECT_EQ(read_file(rows), good);
   // Intact again, it resumes to what an uninterrupted run writes.
   std::ofstream(rows, std::ios::binary | std::ios::trunc) << good;
   ASSERT_EQ(run("montecarlo " + args + " --resume -q --out " + out.string()).code, 0);
@@ -565,7 +570,9 @@ TEST(Cli, CtrlCReachesTheRunsOfALongSingleChunk) {
   std::ifstream js(dir / "tune" / "tune.json");
   const auto j = nlohmann::json::parse(js);
   EXPECT_EQ(j["termination"], "stopped");
-  EXPECT_LE(j["evaluations"].get<int>(), 4);
+  // The signal lands inside the first search candidate's runs (checks 2 to 4 are in them): only
+  // the start is counted. Were the stop asked only between evaluations, there would be more.
+  EXPECT_EQ(j["evaluations"].get<int>(), 1);
   fs::remove_all(dir);
 }
 
@@ -591,7 +598,6 @@ TEST(Cli, ARefusalOnOneMpiRankIsItsLineAndLeavesNothing) {
   // Seed 1 draws a valid period for sample 0 and one the loader refuses (not a whole number of
   // periods in the horizon) for sample 1, which only rank 1 of 2 makes: its refusal must reach
   // stderr as the usual line, and no folder is left behind.
-  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun is not installed";
   const fs::path dir = temp_dir("mc_mpi_refusal");
   fs::create_directories(dir);
   std::ofstream(dir / "bad.toml") << "[simulation]\nhorizon = 4\ncontrol_period = 0.002\n"
@@ -600,6 +606,10 @@ TEST(Cli, ARefusalOnOneMpiRankIsItsLineAndLeavesNothing) {
   const Result one = run("montecarlo " + (dir / "bad.toml").string() + " -q --out " + (dir / "one").string());
   ASSERT_EQ(one.code, 2);
   ASSERT_NE(one.err.find("sample 1 makes a study the loader refuses"), std::string::npos) << one.err;
+  // One process with a deep --out: the folders it created for the run go too.
+  EXPECT_EQ(run("montecarlo " + (dir / "bad.toml").string() + " -q --out " + (dir / "x" / "y" / "z").string()).code, 2);
+  EXPECT_FALSE(fs::exists(dir / "x"));
+  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun is not installed";
   const std::string cmd = "mpirun -np 2 --allow-run-as-root --oversubscribe -x ASAN_OPTIONS=detect_leaks=0 " + kBinary +
                           " montecarlo " + (dir / "bad.toml").string() + " --threads 1 -q --out " + (dir / "mpi").string() +
                           " >/dev/null 2>" + (dir / "mpi.err").string();

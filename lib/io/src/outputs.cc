@@ -33,8 +33,11 @@ std::uint64_t fnv1a(std::string_view text) {
 
 FolderLock::FolderLock(const std::string& dir) {
   std::error_code ec;
-  std::filesystem::path abs = std::filesystem::weakly_canonical(std::filesystem::absolute(dir, ec), ec);
-  const std::string key = (ec ? std::filesystem::absolute(dir) : abs).lexically_normal().string();
+  // One key per folder however it is written: absolute, normalised, no trailing separator.
+  std::filesystem::path path = std::filesystem::absolute(dir, ec).lexically_normal();
+  if (path.filename().empty()) path = path.parent_path();
+  const std::filesystem::path canonical = std::filesystem::weakly_canonical(path, ec);
+  const std::string key = (ec ? path : canonical).string();
   const std::filesystem::path locks = std::filesystem::temp_directory_path() / "chaintune-locks";
   std::filesystem::create_directories(locks, ec);
   char name[32];

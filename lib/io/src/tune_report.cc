@@ -268,14 +268,14 @@ std::string worst_runs_csv(const tune::TuneResult& r, const sim::Study& study, c
 
 std::string certificate_text(const json& c) {
   if (c.is_null()) return "";
-  if (c.contains("none")) return "  certificate: none (" + c["none"].get<std::string>() + ")\n";
+  if (c.contains("none")) return "  certificate: none (" + c.at("none").get<std::string>() + ")\n";
   char b[400];
   const std::string claimed =
-      c["claimed_settling_time"].is_number() ? seconds_text(c["claimed_settling_time"].get<double>()) : "none (not settled)";
+      c.at("claimed_settling_time").is_number() ? seconds_text(c.at("claimed_settling_time").get<double>()) : "none (not settled)";
   std::snprintf(b, sizeof b,
                 "  certificate: P(settling > %s) <= %.4g at %g%% confidence: %ld of %ld fresh samples of %s violate it\n",
-                claimed.c_str(), c["bound"].get<double>(), 100.0 * c["confidence"].get<double>(),
-                c["violations"].get<long>(), c["samples"].get<long>(), c["class"].get<std::string>().c_str());
+                claimed.c_str(), c.at("bound").get<double>(), 100.0 * c.at("confidence").get<double>(),
+                c.at("violations").get<long>(), c.at("samples").get<long>(), c.at("class").get<std::string>().c_str());
   return b;
 }
 

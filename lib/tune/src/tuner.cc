@@ -211,8 +211,8 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
       // cannot beat it under the worst case; a quantile or CVaR of lower bounds can still fall
       // below it: then its given-up runs are run to the horizon and it is judged exactly.
       const Evaluation e = evaluate(study, g, w, o, inc.give_up_after(), sampled, inc.eval.objective, cb.stop);
+      if (cb.stop && cb.stop()) return e.objective;  // cut short by the stop: not a result, not counted
       ++result.evaluations;
-      if (cb.stop && cb.stop()) return e.objective;  // cut short by the stop: not a result
       if (inc.beaten_by(e)) inc = {g, v, e};
       record("search", round, v, e, inc);
       report("search", round, inc);
@@ -275,10 +275,12 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
   result.best = inc.gains;
   result.best_values = inc.values;
   // After a stop, evaluations already made on the final W to the horizon stand (a stop must
-  // end the command within about a second, not after two more passes over W).
-  const bool reuse = termination == TuneEnd::kStopped && w.size() == first_w;
-  result.best_eval = reuse && inc.eval.complete ? inc.eval : evaluate(study, inc.gains, w, o, kInf, sampled);
-  result.start_eval = reuse ? start_eval : evaluate(study, study.gains, w, o, kInf, sampled);
+  // end the command within about a second, not after two more passes over W): the incumbent's
+  // is always on the current W; the start's only while W has not grown.
+  const bool stopped = termination == TuneEnd::kStopped;
+  result.best_eval = stopped && inc.eval.complete ? inc.eval : evaluate(study, inc.gains, w, o, kInf, sampled);
+  result.start_eval =
+      stopped && w.size() == first_w ? start_eval : evaluate(study, study.gains, w, o, kInf, sampled);
   result.sampled = sampled.size();
   result.lower_bound = subsystem1_lower_bound(study, w, o.adversary);
   result.termination = termination;

@@ -52,12 +52,16 @@ std::string FolderCheckpoint::rows() {
   close();
   std::string text = read_all(dir_ / "samples.csv");
   whole_rows(text);
-  std::ofstream(dir_ / "samples.csv", std::ios::binary | std::ios::trunc) << text;
+  whole_ = text.size();
   return text;
 }
 
 void FolderCheckpoint::append(const std::string& rows) {
   if (file_ == nullptr) {
+    if (whole_) {  // a row cut by a kill goes before the first new row (the rows were checked)
+      std::filesystem::resize_file(rows_path(), *whole_);
+      whole_.reset();
+    }
     file_ = std::fopen(rows_path().c_str(), "ab");
     if (file_ == nullptr) throw std::runtime_error(rows_path() + ": cannot append");
   }

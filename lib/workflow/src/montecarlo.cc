@@ -67,12 +67,17 @@ std::vector<montecarlo::SampleRecord> checked_rows(const std::string& text, cons
   if (static_cast<long>(rows.size()) > options.samples)
     throw InputError({name, 0, "--resume"}, "at most " + std::to_string(options.samples) + " rows (the run's samples)",
                      std::to_string(rows.size()));
-  for (std::size_t i = 0; i < rows.size(); ++i)
+  for (std::size_t i = 0; i < rows.size(); ++i) {
     if (rows[i].index != static_cast<long>(i))
       throw InputError({name, static_cast<int>(i) + 2, "--resume"},
                        "sample " + std::to_string(i) + " in row " + std::to_string(i + 1) +
                            " (the rows in sample order, none missing or repeated)",
                        "sample " + std::to_string(rows[i].index));
+    // The drawn values are the sample's own (its stream, keyed by seed and index).
+    if (rows[i].drawn != montecarlo::draws(options, static_cast<long>(i)))
+      throw InputError({name, static_cast<int>(i) + 2, "--resume"},
+                       "the values sample " + std::to_string(i) + " draws", "other values in its row");
+  }
   return rows;
 }
 
@@ -125,7 +130,7 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   const std::string print = fingerprint(base.nominal(), options);
   const std::string rows_name = in_memory ? std::string("<memory>") : (dir / ".montecarlo.partial" / "samples.csv").string();
   long first = 0;
-  bool created_dir = false;
+  std::vector<fs::path> created;  // the folders a new run creates, deepest first
   if (!root) {
     // Rank 0 prepared the folder (or found the resume point); the others only make samples.
   } else if (o.resume) {
@@ -141,7 +146,7 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   } else {
     if (!in_memory) {
       io::OutputSet::check(o.common.out, o.common.force);
-      created_dir = !fs::exists(dir);
+      for (fs::path p = fs::absolute(dir); !p.empty() && !fs::exists(p); p = p.parent_path()) created.push_back(p);
     }
     store->start(print, io::samples_header(options));
   }
@@ -196,13 +201,19 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
         cb);
   } catch (const InputError& e) {
     // Bad input found by a later sample (a draw the loader or the stated bounds refuse): leave
-    // nothing behind, as for any bad input, and name the study file.
-    if (root && !o.resume) {
+    // nothing of this new run behind, as for any bad input, and name the study file. Any rank
+    // may find it (rank 0 then waits for this rank's rows): the checkpoint was started before
+    // the samples ran, and the folders go while empty (rank 0 created them).
+    if (!o.resume && !in_memory) {
       store->discard();
       std::error_code ec;
-      if (created_dir) fs::remove(dir, ec);
+      if (root) {
+        for (const fs::path& p : created) fs::remove(p, ec);
+      } else {
+        fs::remove(dir, ec);
+      }
     }
-    throw e.located(o.common.study);
+    throw SampleRefused(e.located(o.common.study));
   }
   store->close();
   MonteCarloResult result;

@@ -302,44 +302,39 @@ json pipeline(const PipelineOptions& o, const Hooks& hooks) {
       c.quiet = o.quiet;
       return c;
     };
-    stages.run("verify the study's gains (" + p.verify + ")", [&] {
+    // A verify stage of `study` into `sub`, named in its reports as `name` (default: the study).
+    const auto verify_stage = [&](const std::string& study, const std::string& sub, const std::string& name = "") {
       VerifyOptions v;
-      v.common = common(p.verify, "verify");
+      v.common = common(study, sub);
+      v.name = name;
       (void)verify(v, hooks);
-    });
-    char budget[64];
-    std::snprintf(budget, sizeof budget, ", at most %g s", p.tune_max_time);
-    stages.run("tune (" + p.tune + budget + ")", [&] {
+    };
+    // A tune stage of `study` into `sub`, within the pipeline's time limit.
+    const auto tune_stage = [&](const std::string& study, const std::string& sub) {
       TuneOptions t;
-      t.common = common(p.tune, "tune");
+      t.common = common(study, sub);
       t.threads = p.threads;
       t.max_time = p.tune_max_time;
       (void)tune(t, hooks);
-    });
+    };
+    stages.run("verify the study's gains (" + p.verify + ")", [&] { verify_stage(p.verify, "verify"); });
+    char budget[64];
+    std::snprintf(budget, sizeof budget, ", at most %g s", p.tune_max_time);
+    stages.run("tune (" + p.tune + budget + ")", [&] { tune_stage(p.tune, "tune"); });
     const io::StudyFile tuned = io::load_study_file((stage / "tune" / "tuned.toml").string());
+    // The tuned studies are named where they will be, not in the working folder.
     stages.run("verify the tuned gains (tune/tuned.toml)", [&] {
-      VerifyOptions v;
-      v.common = common((stage / "tune" / "tuned.toml").string(), "verify_tuned");
-      v.name = (out / "tune" / "tuned.toml").string();  // where it will be, not the working folder
-      (void)verify(v, hooks);
+      verify_stage((stage / "tune" / "tuned.toml").string(), "verify_tuned", (out / "tune" / "tuned.toml").string());
     });
     std::optional<io::StudyFile> robust_tuned;
     if (robust) {
       // Robust tuning starts from its study's own gains: from the nominal stage's, a local
       // refinement ends worse (docs/results.md, "Robust tuning").
-      stages.run("robust tune (" + p.robust_tune + budget + ")", [&] {
-        TuneOptions t;
-        t.common = common(p.robust_tune, "robust_tune");
-        t.threads = p.threads;
-        t.max_time = p.tune_max_time;
-        (void)tune(t, hooks);
-      });
+      stages.run("robust tune (" + p.robust_tune + budget + ")", [&] { tune_stage(p.robust_tune, "robust_tune"); });
       robust_tuned = io::load_study_file((stage / "robust_tune" / "tuned.toml").string());
       stages.run("verify the robust-tuned gains (robust_tune/tuned.toml)", [&] {
-        VerifyOptions v;
-        v.common = common((stage / "robust_tune" / "tuned.toml").string(), "verify_robust");
-        v.name = (out / "robust_tune" / "tuned.toml").string();
-        (void)verify(v, hooks);
+        verify_stage((stage / "robust_tune" / "tuned.toml").string(), "verify_robust",
+                     (out / "robust_tune" / "tuned.toml").string());
       });
     }
     const auto montecarlo = [&](const std::string& sub, std::vector<std::string> sets) {

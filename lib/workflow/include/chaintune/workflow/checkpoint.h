@@ -17,8 +17,8 @@ class CheckpointStore {
   virtual void start(const std::string& fingerprint, const std::string& header) = 0;
   // The fingerprint of the checkpoint there is (none: no interrupted run).
   [[nodiscard]] virtual std::optional<std::string> fingerprint() const = 0;
-  // The rows so far, up to the last whole row (a row cut by a kill is dropped, here and in the
-  // store, and made again).
+  // The rows so far, up to the last whole row (a row cut by a kill is dropped, and made again:
+  // the store drops it too before its next append, so a refused resume changes nothing).
   [[nodiscard]] virtual std::string rows() = 0;
   // Appends whole rows; they are in the store when this returns.
   virtual void append(const std::string& rows) = 0;
@@ -57,6 +57,7 @@ class FolderCheckpoint final : public CheckpointStore {
  private:
   std::filesystem::path dir_;
   std::FILE* file_ = nullptr;
+  std::optional<std::uintmax_t> whole_;  // the whole rows' length, to cut to before appending
 };
 
 }  // namespace chaintune::workflow

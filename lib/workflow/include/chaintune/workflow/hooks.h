@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "chaintune/core/error.h"
+
 namespace chaintune::workflow {
 
 struct Hooks {
@@ -61,6 +63,12 @@ struct Interrupted : std::runtime_error {
   Interrupted() : std::runtime_error("interrupted") {}
 };
 constexpr int kExitInterrupted = 130;
+
+// A Monte Carlo sample that the loader or the stated bounds refuse, found while the samples
+// run: on one MPI rank only (the others never draw it), so that rank reports it.
+struct SampleRefused : InputError {
+  explicit SampleRefused(const InputError& e) : InputError(e) {}
+};
 
 // The processes of a Monte Carlo run: one (the default), or the ranks of an MPI job, which the
 // app injects. Rank 0 writes every output.
