@@ -83,17 +83,20 @@ std::string inline_html(const std::string& text) {
 
 std::string html_table(const ReportTable& t) {
   std::string h = t.caption.empty() ? "" : "<p>" + inline_html(t.caption) + "</p>\n";
+  // Prose columns read left to right, with room: names and explanations (their headers too).
+  const auto wide = [](const std::string& head) { return head == "why" || head == "explanation" || head == "detail"; };
+  const auto prose = [&wide](const std::string& head) {
+    return wide(head) || head == "variant" || head == "design" || head == "verify verdict" || head == "check" ||
+           head == "mode";
+  };
   h += "<table><tr>";
-  for (const auto& c : t.header) h += "<th>" + inline_html(c) + "</th>";
+  for (const auto& c : t.header) h += (prose(c) ? "<th style=\"text-align:left\">" : "<th>") + inline_html(c) + "</th>";
   h += "</tr>\n";
   for (const auto& r : t.rows) {
     h += "<tr>";
     for (std::size_t i = 0; i < r.size(); ++i) {
-      // Prose columns read left to right, with room: names and explanations.
       const std::string head = i < t.header.size() ? t.header[i] : "";
-      const bool wide = head == "why" || head == "explanation" || head == "detail";
-      const bool prose = wide || head == "variant" || head == "design" || head == "verify verdict" || head == "check";
-      h += (wide ? "<td style=\"text-align:left;min-width:14em\">" : prose ? "<td style=\"text-align:left\">" : "<td>") +
+      h += (wide(head) ? "<td style=\"text-align:left;min-width:14em\">" : prose(head) ? "<td style=\"text-align:left\">" : "<td>") +
            inline_html(r[i]) + "</td>";
     }
     h += "</tr>\n";
