@@ -217,18 +217,9 @@ PYBIND11_MODULE(_chaintune, m) {
       [](const Study& s, std::function<void(std::string, std::string, double)> progress) {
         PyHooks h(std::move(progress));
         auto [summary, csv] = run(h, [&] {
-          const sim::Study study = io::load_study(s.path, s.overrides);
-          std::string text(io::trajectory_csv_header());
-          sim::TrajectoryLog log;
-          log.sink = [&text](const sim::TrajectoryRow& row) { io::append_trajectory_row(text, row); };
-          const double horizon = study.simulation.horizon;
-          workflow::Progress line(h.hooks, "simulate", false);
-          const sim::RunSummary r = sim::simulate(study, &log, [&](double t) {
-            line.update("t = " + format_number(t) + " of " + format_number(horizon) + " s", t / horizon);
-            return !h.hooks.stopped();
-          });
-          if (h.hooks.stopped()) throw workflow::Interrupted();
-          return std::make_pair(dump(io::summary_json(study, r)), std::move(text));
+          std::string text;
+          const workflow::SimulateResult r = workflow::simulate(common(s), h.hooks, &text);
+          return std::make_pair(dump(io::summary_json(r.study, r.run)), std::move(text));
         });
         return py::make_tuple(summary, columns(csv));
       },

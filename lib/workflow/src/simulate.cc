@@ -18,7 +18,7 @@ std::vector<std::string> overrides(const CommonOptions& o) {
   return out;
 }
 
-SimulateResult simulate(const CommonOptions& o, const Hooks& hooks) {
+SimulateResult simulate(const CommonOptions& o, const Hooks& hooks, std::string* trajectory_csv) {
   // Everything that can be wrong with the input is found before anything is written.
   SimulateResult result{io::load_study(o.study, overrides(o)), {}};
   const sim::Study& study = result.study;
@@ -36,7 +36,12 @@ SimulateResult simulate(const CommonOptions& o, const Hooks& hooks) {
   };
 
   if (!o.out_given) {
-    result.run = sim::simulate(study, nullptr, progress);
+    sim::TrajectoryLog memory;
+    if (trajectory_csv != nullptr) {
+      *trajectory_csv = io::trajectory_csv_header();
+      memory.sink = [trajectory_csv](const sim::TrajectoryRow& row) { io::append_trajectory_row(*trajectory_csv, row); };
+    }
+    result.run = sim::simulate(study, trajectory_csv != nullptr ? &memory : nullptr, progress);
     line.done();
     if (hooks.stopped()) throw Interrupted();
     hooks.out(io::summary_text(study, result.run));

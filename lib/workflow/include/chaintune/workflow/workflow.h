@@ -36,8 +36,9 @@ struct SimulateResult {
   sim::Study study;
   sim::RunSummary run;
 };
-// With an output folder: summary.json, trajectory.csv, study.resolved.toml.
-SimulateResult simulate(const CommonOptions& o, const Hooks& hooks = {});
+// With an output folder: summary.json, trajectory.csv, study.resolved.toml. Without one and
+// with `trajectory_csv`, the trajectory.csv text is kept there in memory instead.
+SimulateResult simulate(const CommonOptions& o, const Hooks& hooks = {}, std::string* trajectory_csv = nullptr);
 
 struct VerifyOptions {
   CommonOptions common;
