@@ -23,6 +23,9 @@ chaintune_test(sim_tests SOURCES sim/simulator_test.cc sim/metrics_test.cc sim/r
 # Separate binary: it replaces the global operator new to count allocations.
 chaintune_test(alloc_tests SOURCES sim/alloc_test.cc DEPS chaintune::sim)
 chaintune_test(io_tests SOURCES io/study_file_test.cc io/sweep_test.cc io/document_test.cc io/fields_test.cc DEPS chaintune::io)
+# Not a test: rewrites docs/study-file.md's key tables from the field lists (fields_test checks them).
+add_executable(field_tables io/field_tables.cc)
+target_link_libraries(field_tables PRIVATE chaintune::io)
 chaintune_test(app_tests SOURCES app/cli_test.cc app/studies_test.cc app/hostile_test.cc DEPS chaintune::io)
 add_dependencies(app_tests chaintune)
 chaintune_test(verify_tests SOURCES verify/routh_test.cc verify/probes_test.cc verify/verifier_test.cc

@@ -1,1 +1,1 @@
-chaintune_module(core SOURCES src/error.cc)
+chaintune_module(core SOURCES src/error.cc src/fields.cc)

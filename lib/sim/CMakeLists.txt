@@ -1,5 +1,5 @@
 chaintune_module(sim
-  SOURCES src/batch.cc src/lanes.cc src/lanes_plan.cc src/metrics.cc src/simulator.cc src/study.cc src/simulation_fields.cc
+  SOURCES src/batch.cc src/lanes.cc src/lanes_plan.cc src/metrics.cc src/simulator.cc src/study.cc src/study_fields.cc
           src/nominal_chain.cc
   DEPS chaintune::control Boost::headers TBB::tbb hwy::hwy mvec)
 # lanes.cc is compiled once per SIMD target by Highway (foreach_target.h) and finds itself by

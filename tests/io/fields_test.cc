@@ -1,87 +1,286 @@
-// The [simulation] keys are defined once (chaintune/sim/simulation_fields.h): the loader, the
-// resolved-study writer, validate() and docs/study-file.md must all agree with that list.
-
-#include "chaintune/sim/simulation_fields.h"
+// Every options field is defined once (chaintune/core/fields.h): the loader, the resolved-study
+// writer, the options' validate() and docs/study-file.md must all agree with its list. Each
+// section is checked key by key: another value of the key's domain loads into the field and
+// survives the resolved study; a value just outside it is refused by the loader and by
+// validate() with the same key; the docs' tables are the generated ones.
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <map>
+#include <regex>
+#include <set>
 #include <sstream>
 
 #include "chaintune/core/error.h"
 #include "chaintune/io/study_file.h"
+#include "chaintune/model/fields.h"
+#include "chaintune/sim/study_fields.h"
 
 namespace chaintune::io {
 namespace {
 
-// A value inside the field's domain other than the default (a choice: the last one).
-double other_value(const sim::SimulationField& f, const sim::SimulationOptions& base) {
-  using Kind = sim::SimulationField::Kind;
-  if (f.kind == Kind::kChoice) return static_cast<double>(f.choices.size() - 1);
-  const double x = f.get(base);
-  return f.kind == Kind::kInteger ? x + 1 : (x > 0 ? x * 2 : 0.5);
-}
-std::string toml_value(const sim::SimulationField& f, double x) {
-  if (f.kind == sim::SimulationField::Kind::kChoice) return "\"" + std::string(f.choices[static_cast<std::size_t>(x)]) + "\"";
-  return format_number(x);
+using Kind = FieldSpec::Kind;
+
+// Keys whose other value, or whose companions, the domain alone does not give.
+const std::map<std::string, std::string> kOtherText = {
+    {"simulation.engine", "\"scalar\""},
+    {"tune.censored_value", "100"},
+    {"target.amplitude", "[0.5, 0.5]"},  // with c = [1, 0], an amplitude of 1 takes f1 to zero
+};
+const std::map<std::string, std::string> kCompanions = {
+    {"simulation.horizon", "control_period = 0.001\n"},
+    {"simulation.mode", "sign_estimate = \"oracle\"\n"},
+};
+
+std::string number_text(double x) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  std::string s = format_number(x);
+  if (s.find_first_of(".en") == std::string::npos) s += ".0";  // a float, not an integer
+  return s;
 }
 
-TEST(SimulationFields, TheDocsTableIsTheGeneratedOne) {
-  std::ifstream in(std::string(CHAINTUNE_SOURCE_DIR) + "/docs/study-file.md");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string docs = ss.str();
-  const auto start = docs.find("## `[simulation]`\n\n");
-  ASSERT_NE(start, std::string::npos);
-  const std::string table = sim::simulation_fields_markdown();
-  EXPECT_EQ(docs.substr(start + 19, table.size()), table) << "docs/study-file.md's [simulation] table should read:\n"
-                                                          << table;
+// Another value of the field's domain than `x` (finite, where the domain allows).
+double other_number(const FieldSpec& f, double x) {
+  const double finite = std::isfinite(x) ? x : 1.0;
+  for (double y : {2 * finite, finite + 1, (finite + f.hi) / 2, (f.lo + finite) / 2, 1.0, 0.5, -1.0})
+    if (std::isfinite(y) && y != x && f.contains(y)) return y;
+  ADD_FAILURE() << f.key << ": no other value found";
+  return x;
 }
 
-TEST(SimulationFields, EveryKeyReadsWritesAndRoundTripsThroughItsDefinition) {
-  // A study that sets each key in turn to another value of its domain: the loader reads it into
-  // the field, and the resolved study writes it back so that it loads to the same value.
-  for (const sim::SimulationField& f : sim::simulation_fields()) {
-    SCOPED_TRACE(std::string(f.key));
-    const double x = other_value(f, sim::SimulationOptions{});
-    std::string text = "[simulation]\n" + std::string(f.key) + " = " + toml_value(f, x) + "\n";
-    if (f.key == "horizon") text += "control_period = 0.001\n";
-    if (f.key == "mode") text += "sign_estimate = \"oracle\"\n";
-    if (f.key == "engine") text = "[simulation]\nengine = \"scalar\"\n";
-    const double want = f.key == "engine" ? 1.0 : x;
-    const sim::Study a = parse_study(text, "s.toml");
-    EXPECT_EQ(f.get(a.simulation), want);
-    const sim::Study b = parse_study(resolved_study_toml(a), "resolved.toml");
-    EXPECT_EQ(f.get(b.simulation), want);
+FieldValue other_value(const FieldSpec& f, const FieldValue& v, std::size_t entries) {
+  switch (f.kind) {
+    case Kind::kInteger: return {{}, f.contains(static_cast<double>(v.n + 1)) ? v.n + 1 : static_cast<long>(f.lo)};
+    case Kind::kBoolean: return {{v.x.at(0) != 0.0 ? 0.0 : 1.0}};
+    case Kind::kChoice: {
+      const double last = static_cast<double>(f.choices.size() - 1);
+      return {{v.x.at(0) == last ? 0.0 : last}};
+    }
+    case Kind::kNumber: return {{other_number(f, v.x.empty() ? 0.0 : v.x[0])}};
+    case Kind::kNumbers: {
+      FieldValue out;
+      if (v.x.empty()) out.x.assign(std::max<std::size_t>(entries, 1), 0.5);
+      for (double x : v.x) out.x.push_back(other_number(f, x));
+      return out;
+    }
+  }
+  return v;
+}
+
+std::string toml_text(const FieldSpec& f, const FieldValue& v) {
+  switch (f.kind) {
+    case Kind::kInteger: return std::to_string(v.n);
+    case Kind::kBoolean: return v.x.at(0) != 0.0 ? "true" : "false";
+    case Kind::kChoice: return "\"" + std::string(f.choices[static_cast<std::size_t>(v.x.at(0))]) + "\"";
+    case Kind::kNumber: return number_text(v.x.at(0));
+    case Kind::kNumbers: {
+      std::string s = "[";
+      for (std::size_t i = 0; i < v.x.size(); ++i) s += (i ? ", " : "") + number_text(v.x[i]);
+      return s + "]";
+    }
+  }
+  return "";
+}
+
+bool same(const FieldValue& a, const FieldValue& b) { return a.x == b.x && a.n == b.n; }
+
+// One section: its TOML path, the lines it needs besides the key, the study around it, the
+// object its keys fill, and the validate() that checks it in code (none for a section only the
+// loader reads).
+template <typename O>
+struct Section {
+  std::string path;
+  std::span<const Field<O>> list;
+  std::function<O&(StudyFile&)> object;
+  std::string inside;   // lines inside the section ("type = \"sine\"")
+  std::string outside;  // other sections the study needs
+  std::function<void(const StudyFile&)> validate;
+
+  [[nodiscard]] std::string text(const std::string& lines) const {
+    return outside + "\n[" + path + "]\n" + inside + lines;
+  }
+};
+
+template <typename O>
+void check_round_trips(const Section<O>& s) {
+  for (const Field<O>& f : s.list) {
+    const std::string key = s.path + "." + std::string(f.key);
+    SCOPED_TRACE(key);
+    StudyFile base = parse_study_file(s.text(""), "s.toml");
+    const FieldValue before = f.get(s.object(base));
+    std::size_t entries = before.x.size();
+    if (!f.size_like.empty()) entries = find_field(s.list, f.size_like)->get(s.object(base)).x.size();
+    const FieldValue x = other_value(f, before, entries);
+    const auto other = kOtherText.find(key);
+    std::string line = std::string(f.key) + " = " + (other != kOtherText.end() ? other->second : toml_text(f, x)) + "\n";
+    if (const auto c = kCompanions.find(key); c != kCompanions.end()) line += c->second;
+    StudyFile a = parse_study_file(s.text(line), "s.toml");
+    const FieldValue loaded = f.get(s.object(a));
+    if (other == kOtherText.end()) {
+      EXPECT_TRUE(same(loaded, x)) << "loaded " << f.text(loaded) << ", wrote " << f.text(x);
+    }
+    EXPECT_FALSE(same(loaded, before)) << "the key did not reach its field";
+    StudyFile b = parse_study_file(resolved_study_toml(a), "resolved.toml");
+    EXPECT_TRUE(same(f.get(s.object(b)), loaded)) << "the resolved study wrote " << f.text(f.get(s.object(b)));
   }
 }
 
-TEST(SimulationFields, TheLoaderAndValidateRefuseTheSameValuesWithTheSameKey) {
-  // Just outside each numeric domain: the file is refused naming the key, and a study built in
-  // code with that value is refused by validate() naming the same key.
-  using Kind = sim::SimulationField::Kind;
-  for (const sim::SimulationField& f : sim::simulation_fields()) {
-    if (f.kind == Kind::kChoice) continue;
-    SCOPED_TRACE(std::string(f.key));
-    const double bad = f.kind == Kind::kInteger ? (std::isfinite(f.hi) ? f.hi + 1 : f.lo - 1) : f.lo - 1;
-    const std::string key = "simulation." + std::string(f.key);
+// A value just outside the domain, or none if the domain has no end to step over.
+std::optional<FieldValue> outside_value(const FieldSpec& f, std::size_t entries) {
+  if (f.kind == Kind::kChoice || f.kind == Kind::kBoolean) return std::nullopt;
+  const double bad = std::isfinite(f.lo) ? f.lo - 1 : (std::isfinite(f.hi) ? f.hi + 1 : NAN);
+  if (std::isnan(bad)) return std::nullopt;
+  if (f.kind == Kind::kInteger) return FieldValue{{}, static_cast<long>(bad)};
+  if (f.kind == Kind::kNumber) return FieldValue{{bad}};
+  FieldValue out;
+  out.x.assign(std::max<std::size_t>(entries, 1), bad);
+  return out;
+}
+
+template <typename O>
+void check_refusals(const Section<O>& s) {
+  for (const Field<O>& f : s.list) {
+    const std::string key = s.path + "." + std::string(f.key);
+    SCOPED_TRACE(key);
+    StudyFile base = parse_study_file(s.text(""), "s.toml");
+    std::size_t entries = f.get(s.object(base)).x.size();
+    if (!f.size_like.empty()) entries = find_field(s.list, f.size_like)->get(s.object(base)).x.size();
+    const std::optional<FieldValue> bad = outside_value(f, entries);
+    if (!bad) continue;
+    ASSERT_FALSE(f.contains(*bad));
     try {
-      (void)parse_study("[simulation]\n" + std::string(f.key) + " = " + format_number(bad) + "\n", "s.toml");
-      ADD_FAILURE() << "loader accepted " << bad;
+      (void)parse_study_file(s.text(std::string(f.key) + " = " + toml_text(f, *bad) + "\n"), "s.toml");
+      ADD_FAILURE() << "the loader accepted " << f.text(*bad);
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
     }
-    sim::Study s = parse_study("", "s.toml");
-    f.set(s.simulation, bad);
+    if (!s.validate) continue;
+    f.set(s.object(base), *bad);
     try {
-      sim::validate(s);
-      ADD_FAILURE() << "validate accepted " << bad;
+      s.validate(base);
+      ADD_FAILURE() << "validate accepted " << f.text(*bad);
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
       EXPECT_NE(std::string(e.what()).find(f.domain()), std::string::npos) << e.what();
     }
   }
+}
+
+template <typename O>
+void check(const Section<O>& s) {
+  check_round_trips(s);
+  check_refusals(s);
+}
+
+void validate_study(const StudyFile& f) { sim::validate(f.study); }
+
+const char* kTune = "[actuator]\ntau_max = 50.0\n[tune.free]\nsub2.l1 = [0.5, 2.0]\n";
+
+TEST(Fields, EverySectionOfTheStudyFileFollowsItsList) {
+  check(Section<sim::SimulationOptions>{"simulation", sim::simulation_fields(),
+                                        [](StudyFile& f) -> auto& { return f.study.simulation; }, "", "",
+                                        validate_study});
+  check(Section<model::ErrorState>{"initial", sim::initial_fields(),
+                                   [](StudyFile& f) -> auto& { return f.study.initial; }, "", "", validate_study});
+  check(Section<sim::Study>{"target", sim::target_margin_fields(), [](StudyFile& f) -> auto& { return f.study; },
+                            "", "", validate_study});
+  check(Section<sim::Study>{"actuator", sim::actuator_fields(), [](StudyFile& f) -> auto& { return f.study; }, "",
+                            "", validate_study});
+  check(Section<sim::MetricsOptions>{"metrics", sim::metrics_fields(),
+                                     [](StudyFile& f) -> auto& { return f.study.metrics; }, "", "", validate_study});
+  check(Section<sim::Imperfections>{"imperfections", sim::imperfections_fields(),
+                                    [](StudyFile& f) -> auto& { return f.study.imperfections; }, "", "",
+                                    validate_study});
+  // Gains built in code may leave the file's domains (any finite gains run; a diverged run is
+  // reported), so only the loader refuses them.
+  for (int i = 1; i <= 2; ++i)
+    check(Section<control::SubsystemGains>{"controller.sub" + std::to_string(i), control::subsystem_fields(),
+                                           [i](StudyFile& f) -> auto& { return i == 1 ? f.study.gains.sub1 : f.study.gains.sub2; },
+                                           "", "", {}});
+  check(Section<verify::Options>{"verify", verify::verify_fields(), [](StudyFile& f) -> auto& { return f.verify; },
+                                 "", "", [](const StudyFile& f) { verify::validate(f.verify); }});
+  check(Section<verify::PrintedParameters>{"verify.printed", verify::printed_fields(),
+                                           [](StudyFile& f) -> auto& { return f.verify.printed; }, "", "", {}});
+  check(Section<verify::PrintedSubsystem>{"verify.printed.sub2", verify::printed_subsystem_fields(),
+                                          [](StudyFile& f) -> auto& { return f.verify.printed.sub2; }, "", "", {}});
+  const auto validate_tune = [](const StudyFile& f) { f.tune->validate(); };
+  check(Section<tune::Options>{"tune", tune::tune_fields(), [](StudyFile& f) -> auto& { return *f.tune; }, "",
+                               kTune, validate_tune});
+  check(Section<tune::DisturbanceClass>{"tune.adversary", tune::adversary_fields(),
+                                        [](StudyFile& f) -> auto& { return f.tune->adversary; }, "", kTune,
+                                        validate_tune});
+  check(Section<tune::Options>{"tune.sampled", tune::sampled_fields(), [](StudyFile& f) -> auto& { return *f.tune; },
+                               "", std::string(kTune) + "[montecarlo]\n", validate_tune});
+  check(Section<montecarlo::Options>{"montecarlo", montecarlo::montecarlo_fields(),
+                                     [](StudyFile& f) -> auto& { return *f.montecarlo; }, "", "",
+                                     [](const StudyFile& f) { f.montecarlo->validate(); }});
+}
+
+// The alternative of a target or disturbance variant that a loaded study holds.
+template <typename T>
+T& target_of(StudyFile& f) {
+  return const_cast<T&>(std::get<T>(f.study.target.variant()));
+}
+template <typename T>
+T& d1_of(StudyFile& f) {
+  return const_cast<T&>(std::get<T>(f.study.d1.spec()));
+}
+
+template <typename T>
+void check_target(const std::string& type) {
+  SCOPED_TRACE(type);
+  check(Section<T>{"target", model::fields(T{}), target_of<T>, "type = \"" + type + "\"\n", "", {}});
+}
+template <typename T>
+void check_disturbance(const std::string& type, const std::string& lines = "") {
+  SCOPED_TRACE(type);
+  check(Section<T>{"disturbance.d1", model::fields(T{}), d1_of<T>, "type = \"" + type + "\"\n" + lines, "", {}});
+}
+
+TEST(Fields, EveryTargetAndDisturbanceTypeFollowsItsList) {
+  check_target<model::ConstantVelocityTarget>("constant_velocity");
+  check_target<model::SinusoidTarget>("sinusoid");
+  check_target<model::LaneChangeTarget>("lane_change");
+  check_disturbance<model::ConstantDisturbance>("constant");
+  check_disturbance<model::SineDisturbance>("sine");
+  check_disturbance<model::SlopeLimitedDisturbance>("slope_limited");
+  check_disturbance<model::NoiseDisturbance>("noise");
+}
+
+TEST(Fields, AMultisineSizesItsArraysLikeItsAmplitudes) {
+  // amplitude is required; omega and phase default to as many entries as it has.
+  const sim::Study s = parse_study("[disturbance.d1]\ntype = \"multisine\"\namplitude = [0.1, 0.2, 0.3]\n", "s.toml");
+  const auto& m = std::get<model::MultisineDisturbance>(s.d1.spec());
+  EXPECT_EQ(m.omega, std::vector<double>(3, 1.0));
+  EXPECT_EQ(m.phase, std::vector<double>(3, 0.0));
+  EXPECT_THROW((void)parse_study("[disturbance.d1]\ntype = \"multisine\"\n", "s.toml"), InputError);
+  EXPECT_THROW((void)parse_study("[disturbance.d1]\ntype = \"multisine\"\namplitude = [0.1, 0.2]\nomega = [1.0]\n",
+                                 "s.toml"),
+               InputError);
+}
+
+TEST(Fields, TheDocsTablesAreTheGeneratedOnes) {
+  std::ifstream in(std::string(CHAINTUNE_SOURCE_DIR) + "/docs/study-file.md");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string docs = ss.str();
+  std::set<std::string> names;
+  for (const FieldTable& t : field_tables()) {
+    names.insert(t.name);
+    const std::string marker = "<!-- fields " + t.name + " -->\n";
+    const auto at = docs.find(marker);
+    ASSERT_NE(at, std::string::npos) << "docs/study-file.md has no table " << t.name
+                                     << " (build and run tests/io/field_tables to write them)";
+    EXPECT_EQ(docs.substr(at + marker.size(), t.markdown.size()), t.markdown)
+        << "docs/study-file.md's table " << t.name << " is not the generated one (run field_tables):\n"
+        << t.markdown;
+  }
+  const std::regex marker("<!-- fields ([a-z_.]+) -->");
+  for (auto it = std::sregex_iterator(docs.begin(), docs.end(), marker); it != std::sregex_iterator(); ++it)
+    EXPECT_TRUE(names.count((*it)[1].str())) << "docs/study-file.md names an unknown table " << (*it)[1].str();
 }
 
 }  // namespace

@@ -26,16 +26,28 @@ void require_length(const std::vector<double>& v, std::size_t n, const std::stri
                      std::to_string(v.size()) + " entries");
 }
 
-void require_finite(const std::vector<double>& v, const std::string& key) {
-  for (std::size_t j = 0; j < v.size(); ++j)
-    if (!std::isfinite(v[j]))
-      throw InputError({"", 0, key}, "finite numbers",
-                       "entry " + std::to_string(j) + " = " + format_number(v[j]));
+}  // namespace
+
+std::span<const Field<SubsystemGains>> subsystem_fields() {
+  using O = SubsystemGains;
+  using Kind = FieldSpec::Kind;
+  static const Field<O> list[] = {
+      field<&O::l>({.key = "l", .kind = Kind::kNumbers, .lo = 0.0, .lo_open = true, .size = -1, .size_like = "l",
+                    .meaning = "Lemma 4 gains `l_1..l_n` (8)"}),
+      field<&O::beta>({.key = "beta", .kind = Kind::kNumbers, .lo = 0.0, .lo_open = true, .size = -1,
+                       .size_like = "l", .optional = true, .meaning = "`beta_0..beta_{n-1}`; absent = relation (7)",
+                       .default_doc = "from (7)"}),
+      field<&O::b>({.key = "b", .unit = "1/s", .lo = 0.0, .lo_open = true, .meaning = "filter pole `b_i` (16), (17)"}),
+      field<&O::a_b>({.key = "a_b", .lo = 0.0, .lo_open = true,
+                      .meaning = "`a_ib`, meant to cover `b_i sup\\|tau_ir\\|` (27), (32)"}),
+      field<&O::a_c>({.key = "a_c", .lo = 0.0, .lo_open = true,
+                      .meaning = "`a_ic`, meant to cover `sup\\|d_i'\\|` (4) (`sup\\|(f1 d2)'\\|` for sub2)"}),
+      field<&O::delta>({.key = "delta", .lo = 0.0, .lo_open = true, .meaning = "reaching rate `delta_i` (28), (33)"}),
+  };
+  return list;
 }
 
-void require_finite(double x, const std::string& key) {
-  if (!std::isfinite(x)) throw InputError({"", 0, key}, "a finite number", format_number(x));
-}
+namespace {
 
 // The fields of one subsystem the flat view exposes, by their short names.
 double* scalar_field(SubsystemGains& g, std::string_view field) {
@@ -107,18 +119,13 @@ void Theorem5Gains::validate() const {
     const SubsystemGains& s = subsystem(i);
     const std::size_t n = i == 1 ? 2 : 3;
     require_length(s.l, n, sub_key(i, "l"));
-    require_finite(s.l, sub_key(i, "l"));
-    if (s.beta) {
-      require_length(*s.beta, n, sub_key(i, "beta"));
-      for (std::size_t j = 0; j < n; ++j)
-        if (!((*s.beta)[j] > 0.0) || !std::isfinite((*s.beta)[j]))
-          throw InputError({"", 0, sub_key(i, "beta")}, "finite numbers > 0",
-                           "entry " + std::to_string(j) + " = " + format_number((*s.beta)[j]));
-    }
-    require_finite(s.b, sub_key(i, "b"));
-    require_finite(s.a_b, sub_key(i, "a_b"));
-    require_finite(s.a_c, sub_key(i, "a_c"));
-    require_finite(s.delta, sub_key(i, "delta"));
+    if (s.beta) require_length(*s.beta, n, sub_key(i, "beta"));
+    // Any finite gains run (a design outside the study file's domains diverges and is reported
+    // so); only the file is held to the domains of subsystem_fields().
+    for (const Field<SubsystemGains>& f : subsystem_fields())
+      for (double x : f.get(s).x)
+        if (!std::isfinite(x))
+          throw InputError({"", 0, sub_key(i, f.key)}, "finite numbers", format_number(x));
   }
 }
 

@@ -10,8 +10,10 @@
 #include "chaintune/io/study_file.h"
 #include "chaintune/sim/lanes.h"
 #include "chaintune/sim/nominal_chain.h"
-#include "chaintune/sim/simulation_fields.h"
 #include "chaintune/io/toml_reader.h"
+#include "chaintune/model/fields.h"
+#include "chaintune/sim/study_fields.h"
+#include "fields_io.h"
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -108,25 +110,7 @@ void apply_override(toml::table& root, const std::string& text) {
 
 sim::SimulationOptions read_simulation(TableReader r, SourceLocation& engine_where) {
   sim::SimulationOptions o;
-  // Every key as its one definition gives it (chaintune/sim/simulation_fields.h).
-  for (const sim::SimulationField& f : sim::simulation_fields()) {
-    const std::string key(f.key);
-    switch (f.kind) {
-      case sim::SimulationField::Kind::kNumber:
-        f.set(o, r.number(key, f.get(o), Range{f.lo, f.hi, f.lo_open, f.hi_open}));
-        break;
-      case sim::SimulationField::Kind::kInteger:
-        f.set(o, static_cast<double>(r.integer(key, static_cast<long>(f.get(o)), static_cast<long>(f.lo),
-                                               static_cast<long>(f.hi))));
-        break;
-      case sim::SimulationField::Kind::kChoice: {
-        const std::vector<std::string> names(f.choices.begin(), f.choices.end());
-        const std::string name = r.choice(key, names[static_cast<std::size_t>(f.get(o))], names);
-        f.set(o, static_cast<double>(std::find(names.begin(), names.end(), name) - names.begin()));
-        break;
-      }
-    }
-  }
+  read_fields(r, sim::simulation_fields(), o);
   engine_where = r.where("engine");
 
   const double periods = o.horizon / o.control_period;
@@ -162,12 +146,8 @@ sim::SimulationOptions read_simulation(TableReader r, SourceLocation& engine_whe
 }
 
 model::ErrorState read_initial(TableReader r, const model::ErrorState& fallback) {
-  model::ErrorState z;
-  z.e1 = r.number("e1", fallback.e1, Range::any());
-  z.ut1 = r.number("ut1", fallback.ut1, Range::any());
-  z.e2 = r.number("e2", fallback.e2, Range::any());
-  z.xt3 = r.number("xt3", fallback.xt3, Range::any());
-  z.ut2 = r.number("ut2", fallback.ut2, Range::any());
+  model::ErrorState z = fallback;
+  read_fields(r, sim::initial_fields(), z);
   r.finish();
   return z;
 }
@@ -175,35 +155,20 @@ model::ErrorState read_initial(TableReader r, const model::ErrorState& fallback)
 model::Target read_target(TableReader& r, const std::string& base_dir) {
   const std::string type =
       r.choice("type", "constant_velocity", {"constant_velocity", "sinusoid", "lane_change", "csv"});
-  const Range any = Range::any();
-  if (type == "constant_velocity") {
-    model::ConstantVelocityTarget t;
-    t.x0 = r.pair_or_array("x0", t.x0, any);
-    t.velocity = r.pair_or_array("velocity", t.velocity, any);
+  // The keys of the type, as its list defines them (chaintune/model/fields.h).
+  auto read = [&r]<typename T>(T t) {
+    read_fields(r, model::fields(t), t);
     return model::Target(t);
-  }
-  if (type == "sinusoid") {
-    model::SinusoidTarget t;
-    t.x0 = r.pair_or_array("x0", t.x0, any);
-    t.c = r.pair_or_array("c", t.c, any);
-    t.amplitude = r.pair_or_array("amplitude", t.amplitude, any);
-    t.omega = r.pair_or_array("omega", t.omega, Range::non_negative());
-    t.phase = r.pair_or_array("phase", t.phase, any);
-    return model::Target(t);
-  }
-  if (type == "lane_change") {
-    model::LaneChangeTarget t;
-    t.x0 = r.pair_or_array("x0", t.x0, any);
-    t.speed = r.number("speed", t.speed, any);
-    t.offset = r.number("offset", t.offset, any);
-    t.start = r.number("start", t.start, any);
-    t.duration = r.number("duration", t.duration, Range::positive());
-    return model::Target(t);
-  }
+  };
+  if (type == "constant_velocity") return read(model::ConstantVelocityTarget{});
+  if (type == "sinusoid") return read(model::SinusoidTarget{});
+  if (type == "lane_change") return read(model::LaneChangeTarget{});
   if (!r.has("file"))
     throw InputError(r.where("file"), "a CSV file path for type = \"csv\"", "nothing");
   const std::string file = r.string("file", "");
-  const double spacing = r.number("knot_spacing", 0.0, Range::non_negative());
+  model::CsvTarget csv;
+  read_fields(r, model::fields(csv), csv);
+  const double spacing = csv.knot_spacing;
   fs::path p(file);
   if (p.is_relative()) p = fs::path(base_dir) / p;
   std::error_code ec;
@@ -216,36 +181,26 @@ model::Target read_target(TableReader& r, const std::string& base_dir) {
 Disturbance read_disturbance(TableReader r, int channel) {
   const std::string type = r.choice(
       "type", "none", {"none", "constant", "sine", "multisine", "slope_limited", "noise"});
-  const Range any = Range::any();
+  // The keys of the type, as its list defines them (chaintune/model/fields.h).
+  auto read = [&r]<typename T>(T d) {
+    read_fields(r, model::fields(d), d);
+    return d;
+  };
   Disturbance d;
   if (type == "constant") {
-    d = Disturbance(model::ConstantDisturbance{r.number("value", 0.0, any)});
+    d = Disturbance(read(model::ConstantDisturbance{}));
   } else if (type == "sine") {
-    model::SineDisturbance s;
-    s.offset = r.number("offset", s.offset, any);
-    s.amplitude = r.number("amplitude", s.amplitude, any);
-    s.omega = r.number("omega", s.omega, Range::non_negative());
-    s.phase = r.number("phase", s.phase, any);
-    d = Disturbance(s);
+    d = Disturbance(read(model::SineDisturbance{}));
   } else if (type == "multisine") {
-    model::MultisineDisturbance s;
-    s.offset = r.number("offset", s.offset, any);
-    if (!r.has("amplitude"))
-      throw InputError(r.where("amplitude"), "an array of amplitudes", "nothing");
-    s.amplitude = r.numbers("amplitude", {}, -1, any);
-    const int n = static_cast<int>(s.amplitude.size());
-    s.omega = r.numbers("omega", std::vector<double>(n, 1.0), n, Range::non_negative());
-    s.phase = r.numbers("phase", std::vector<double>(n, 0.0), n, any);
-    d = Disturbance(s);
+    d = Disturbance(read(model::MultisineDisturbance{}));
   } else if (type == "slope_limited") {
-    model::SlopeLimitedDisturbance s;
-    s.rate = r.number("rate", s.rate, Range::positive());
-    s.bound = r.number("bound", s.bound, Range::positive());
-    s.initial = r.number("initial", s.initial, Range::closed(-s.bound, s.bound));
-    s.initial_direction = static_cast<int>(r.integer("initial_direction", 1, -1, 1));
+    const model::SlopeLimitedDisturbance s = read(model::SlopeLimitedDisturbance{});
+    if (!(std::fabs(s.initial) <= s.bound))
+      throw InputError(r.where("initial"), "a finite number in [" + format_number(-s.bound) + ", " +
+                                               format_number(s.bound) + "] (within bound)",
+                       format_number(s.initial));
     if (s.initial_direction == 0)
       throw InputError(r.where("initial_direction"), "+1 or -1", "0");
-    s.switch_times = r.numbers("switch_times", {}, -1, Range::positive());
     for (std::size_t i = 1; i < s.switch_times.size(); ++i)
       if (!(s.switch_times[i] > s.switch_times[i - 1]))
         throw InputError(r.where("switch_times"), "strictly increasing times",
@@ -253,12 +208,7 @@ Disturbance read_disturbance(TableReader r, int channel) {
                              format_number(s.switch_times[i - 1]));
     d = Disturbance(s);
   } else if (type == "noise") {
-    model::NoiseDisturbance s;
-    s.bound = r.number("bound", s.bound, Range::non_negative());
-    s.bandwidth = r.number("bandwidth", s.bandwidth, Range::positive());
-    s.components = static_cast<int>(
-        r.integer("components", s.components, 1, model::NoiseDisturbance::kMaxComponents));
-    s.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, std::numeric_limits<long>::max()));
+    model::NoiseDisturbance s = read(model::NoiseDisturbance{});
     s.channel = channel;  // keys the stream with the seed: d1 and d2 are independent
     d = Disturbance(s);
   }
@@ -266,16 +216,9 @@ Disturbance read_disturbance(TableReader r, int channel) {
   return d;
 }
 
-control::SubsystemGains read_subsystem(TableReader r, const control::SubsystemGains& fallback,
-                                       std::size_t n) {
-  control::SubsystemGains g = fallback;
-  const int size = static_cast<int>(n);
-  g.l = r.numbers("l", fallback.l, size, Range::positive());
-  g.beta = r.optional_numbers("beta", size, Range::positive());  // none: (7) from k
-  g.b = r.number("b", fallback.b, Range::positive());
-  g.a_b = r.number("a_b", fallback.a_b, Range::positive());
-  g.a_c = r.number("a_c", fallback.a_c, Range::positive());
-  g.delta = r.number("delta", fallback.delta, Range::positive());
+control::SubsystemGains read_subsystem(TableReader r, const control::SubsystemGains& fallback) {
+  control::SubsystemGains g = fallback;  // l has n entries: beta follows (7) unless given
+  read_fields(r, control::subsystem_fields(), g);
   r.finish();
   return g;
 }
@@ -308,8 +251,8 @@ control::Theorem5Gains read_controller(TableReader r, control::Law& law) {
     throw InputError(r.where(has_pq ? "p" : "k"),
                      "k > -1/2, so that the weights r_i = 1 + (i-1) k of the 3-chain are positive",
                      "k = " + format_number(g.k()));
-  g.sub1 = read_subsystem(r.table("sub1"), paper.sub1, 2);
-  g.sub2 = read_subsystem(r.table("sub2"), paper.sub2, 3);
+  g.sub1 = read_subsystem(r.table("sub1"), paper.sub1);
+  g.sub2 = read_subsystem(r.table("sub2"), paper.sub2);
   r.finish();
   return g;
 }
@@ -333,21 +276,14 @@ void check_target(const sim::Study& s, const TableReader& r) {
 
 verify::PrintedSubsystem read_printed_subsystem(TableReader r) {
   verify::PrintedSubsystem p;
-  p.r = r.numbers("r", {}, -1, Range::any());
-  p.beta = r.numbers("beta", {}, -1, Range::any());
+  read_fields(r, verify::printed_subsystem_fields(), p);
   r.finish();
   return p;
 }
 
 verify::Options read_verify(TableReader r) {
   verify::Options o;
-  o.initial_half_width = r.pair_or_array("initial_half_width", o.initial_half_width, Range::non_negative());
-  o.disturbance_extremes = r.boolean("disturbance_extremes", o.disturbance_extremes);
-  o.sphere_points = static_cast<int>(r.integer("sphere_points", o.sphere_points, 1, 100000));
-  o.probe_horizon = r.number("probe_horizon", o.probe_horizon, Range::positive());
-  o.probe_step = r.number("probe_step", o.probe_step, Range::positive());
-  o.probe_tolerance = r.number("probe_tolerance", o.probe_tolerance, Range::positive());
-  o.dilations = r.numbers("dilations", o.dilations, -1, Range::positive());
+  read_fields(r, verify::verify_fields(), o);
   if (o.dilations.size() < 2)
     throw InputError(r.where("dilations"), "two or more dilations", std::to_string(o.dilations.size()));
   for (std::size_t i = 0; i < o.dilations.size(); ++i)
@@ -369,7 +305,7 @@ verify::Options read_verify(TableReader r) {
     }
   }
   TableReader printed = r.table("printed");
-  o.printed.alpha = printed.optional_number("alpha", Range::any());
+  read_fields(printed, verify::printed_fields(), o.printed);
   o.printed.sub1 = read_printed_subsystem(printed.table("sub1"));
   o.printed.sub2 = read_printed_subsystem(printed.table("sub2"));
   printed.finish();
@@ -417,63 +353,18 @@ tune::Options read_tune(TableReader r, const sim::Study& s, std::vector<montecar
     throw InputError(r.where("free"), "at least one free gain in [tune.free] (e.g. sub2.l1 = [0.2, 20])",
                      "none");
   TableReader adv = r.table("adversary");
-  o.adversary.bound = adv.pair_or_array("bound", o.adversary.bound, Range::non_negative());
-  o.adversary.rate = adv.pair_or_array("rate", o.adversary.rate, Range::non_negative());
-  o.adversary.initial_half_width =
-      adv.pair_or_array("initial_half_width", o.adversary.initial_half_width, Range::non_negative());
+  read_fields(adv, tune::adversary_fields(), o.adversary);
   adv.finish();
-  o.tie_break = r.choice("tie_break", "itae", {"itae", "energy"}) == "itae" ? tune::TieBreak::kItae
-                                                                          : tune::TieBreak::kEnergy;
-  o.tie_break_weight = r.number("tie_break_weight", o.tie_break_weight, Range::non_negative());
-  o.effort = r.choice("effort", "peak", {"peak", "saturate"}) == "peak" ? tune::Effort::kPeak
-                                                                        : tune::Effort::kSaturate;
-  o.max_saturated_fraction =
-      r.number("max_saturated_fraction", o.max_saturated_fraction, Range::closed(0.0, 1.0));
-  Range rate = Range::positive();
-  rate.allow_infinite = true;
-  o.max_torque_variation_rate = r.number("max_torque_variation_rate", o.max_torque_variation_rate, rate);
-  o.theorem_constraints = r.boolean("theorem_constraints", o.theorem_constraints);
-  const std::string g = r.choice("global_algorithm", "direct_l", {"direct_l", "crs2", "isres", "esch", "mlsl"});
-  o.global = g == "direct_l" ? tune::GlobalAlgorithm::kDirectL
-             : g == "crs2"   ? tune::GlobalAlgorithm::kCrs2
-             : g == "isres"  ? tune::GlobalAlgorithm::kIsres
-             : g == "esch"   ? tune::GlobalAlgorithm::kEsch
-                             : tune::GlobalAlgorithm::kMlsl;
-  o.global_evaluations = static_cast<int>(r.integer("global_evaluations", o.global_evaluations, 0, 1000000));
-  const std::string l = r.choice("local_algorithm", "sbplx", {"none", "sbplx", "neldermead", "bobyqa", "cobyla"});
-  o.local = l == "none"         ? tune::LocalAlgorithm::kNone
-            : l == "sbplx"      ? tune::LocalAlgorithm::kSbplx
-            : l == "neldermead" ? tune::LocalAlgorithm::kNelderMead
-            : l == "bobyqa"     ? tune::LocalAlgorithm::kBobyqa
-                                : tune::LocalAlgorithm::kCobyla;
-  o.local_evaluations = static_cast<int>(r.integer("local_evaluations", o.local_evaluations, 0, 1000000));
-  o.local_starts = static_cast<int>(r.integer("local_starts", o.local_starts, 1, 100));
-  o.rounds = static_cast<int>(r.integer("rounds", o.rounds, 1, 1000));
-  o.adversary_evaluations =
-      static_cast<int>(r.integer("adversary_evaluations", o.adversary_evaluations, 0, 1000000));
-  o.adversary_tolerance = r.number("adversary_tolerance", o.adversary_tolerance, Range::non_negative());
-  o.adversary_switches = static_cast<int>(r.integer("adversary_switches", o.adversary_switches, 1, 64));
-  o.adversary_components =
-      static_cast<int>(r.integer("adversary_components", o.adversary_components, 1, 16));
+  read_fields(r, tune::tune_fields(), o);
   // [tune.sampled]: N scenarios of a class stated as [montecarlo.vary] states it, or that class.
   TableReader sampled = r.table("sampled");
-  o.sampled_samples = sampled.integer("samples", o.sampled_samples, 0, 1000000);
+  read_fields(sampled, tune::sampled_fields(), o);
   if (sampled.has("vary")) {
     TableReader vary = sampled.table("vary");
     read_vary(vary, "", sampled_vary);
     vary.finish();
   }
   sampled.finish();
-  const std::string objective = r.choice("objective", "worst", {"worst", "quantile", "cvar"});
-  o.objective = objective == "worst"      ? tune::Objective::kWorst
-                : objective == "quantile" ? tune::Objective::kQuantile
-                                          : tune::Objective::kCvar;
-  o.risk_level = r.number("risk_level", o.risk_level, Range{0.0, 1.0, false, true});
-  o.censored_value = r.number("censored_value", o.censored_value, Range::non_negative());
-  o.certificate_samples = r.integer("certificate_samples", o.certificate_samples, 0, 100000000);
-  o.certificate_confidence =
-      r.number("certificate_confidence", o.certificate_confidence, Range{0.0, 1.0, true, true});
-  o.seed = static_cast<unsigned long>(r.integer("seed", static_cast<long>(o.seed), 0, std::numeric_limits<long>::max()));
   r.finish();
   o.validate();
   return o;
@@ -538,19 +429,13 @@ void read_vary(TableReader& r, const std::string& prefix, std::vector<montecarlo
 
 montecarlo::Options read_montecarlo(TableReader r, const sim::Study& s) {
   montecarlo::Options o;
-  o.samples = r.integer("samples", o.samples, 1, 100000000);
-  o.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, std::numeric_limits<long>::max()));
-  o.worst = static_cast<int>(r.integer("worst", o.worst, 0, 1000));
-  o.chunk = r.integer("chunk", o.chunk, 1, 1000000);
+  // The stated bounds default to those of the study's own disturbances.
+  o.disturbance_bound = {s.d1.sup_abs(), s.d2.sup_abs()};
+  o.disturbance_rate = {s.d1.sup_rate(), s.d2.sup_rate()};
+  read_fields(r, montecarlo::montecarlo_fields(), o);
   TableReader vary = r.table("vary");
   read_vary(vary, "", o.vary);
   vary.finish();
-  // The stated bounds default to those of the study's own disturbances.
-  o.disturbance_bound =
-      r.pair_or_array("disturbance_bound", std::array<double, 2>{s.d1.sup_abs(), s.d2.sup_abs()}, Range::non_negative());
-  o.disturbance_rate =
-      r.pair_or_array("disturbance_rate", std::array<double, 2>{s.d1.sup_rate(), s.d2.sup_rate()}, Range::non_negative());
-  o.exceed_bounds = r.boolean("exceed_bounds", false);
   r.finish();
   return o;
 }
@@ -566,7 +451,7 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
 
   TableReader target = root.table("target");
   s.target = read_target(target, base_dir);
-  s.f1_margin = target.number("f1_margin", s.f1_margin, Range::non_negative());
+  read_fields(target, sim::target_margin_fields(), s);
   target.finish();
 
   TableReader dist = root.table("disturbance");
@@ -577,17 +462,11 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
   s.gains = read_controller(root.table("controller"), s.law);
 
   TableReader act = root.table("actuator");
-  Range limit = Range::positive();
-  limit.allow_infinite = true;
-  s.tau_max = act.array_or_scalar("tau_max", s.tau_max, limit);
+  read_fields(act, sim::actuator_fields(), s);
   act.finish();
 
   TableReader met = root.table("metrics");
-  s.metrics.tolerance = met.number("tolerance", s.metrics.tolerance, Range::positive());
-  s.metrics.residual_window =
-      met.number("residual_window", s.metrics.residual_window, Range::open_closed(0.0, 1.0));
-  s.metrics.sliding_band_periods =
-      met.number("sliding_band_periods", s.metrics.sliding_band_periods, Range::positive());
+  read_fields(met, sim::metrics_fields(), s.metrics);
   if (met.has("dwell")) {
     // Seconds (a number), or a fraction of the horizon as a percentage ("10%").
     if (met.is_number("dwell")) {
@@ -616,11 +495,7 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
   {
     TableReader imp = root.table("imperfections");
     sim::Imperfections& m = s.imperfections;
-    m.input_gain = imp.array_or_scalar("input_gain", m.input_gain, Range::positive());
-    m.noise = imp.array_or_scalar("noise", m.noise, Range::non_negative());
-    m.jitter = imp.number("jitter", m.jitter, Range{0.0, 0.5, false, true});
-    m.delay_periods = static_cast<int>(imp.integer("delay_periods", m.delay_periods, 0, 1000));
-    m.seed = static_cast<std::uint64_t>(imp.integer("seed", 1, 0, std::numeric_limits<long>::max()));
+    read_fields(imp, sim::imperfections_fields(), m);
     if (m.active() && s.simulation.mode != sim::Mode::kSampled)
       throw InputError(imp.where("jitter"), "no imperfections with mode = \"continuous\"",
                        "imperfections of the sampled implementation");

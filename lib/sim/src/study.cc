@@ -6,7 +6,7 @@
 
 #include "chaintune/core/error.h"
 #include "chaintune/sim/lanes.h"
-#include "chaintune/sim/simulation_fields.h"
+#include "chaintune/sim/study_fields.h"
 
 namespace chaintune::sim {
 
@@ -29,21 +29,10 @@ bool Imperfections::active() const {
          delay_periods != 0;
 }
 
-void Imperfections::validate() const {
-  for (double g : input_gain)
-    require(g > 0.0 && std::isfinite(g), "imperfections.input_gain", "finite numbers > 0", g);
-  for (double a : noise) require(a >= 0.0 && std::isfinite(a), "imperfections.noise", "finite numbers >= 0", a);
-  require(jitter >= 0.0 && jitter < 0.5, "imperfections.jitter", "a fraction of the period in [0, 0.5)", jitter);
-  require(delay_periods >= 0 && delay_periods <= 1000, "imperfections.delay_periods", "an integer in [0, 1000]",
-          delay_periods);
-}
+void Imperfections::validate() const { check_fields(imperfections_fields(), *this, "imperfections"); }
 
 void MetricsOptions::validate() const {
-  require(tolerance > 0 && std::isfinite(tolerance), "metrics.tolerance", "> 0", tolerance);
-  require(residual_window > 0 && residual_window <= 1, "metrics.residual_window", "in (0, 1]",
-          residual_window);
-  require(sliding_band_periods > 0 && std::isfinite(sliding_band_periods),
-          "metrics.sliding_band_periods", "> 0", sliding_band_periods);
+  check_fields(metrics_fields(), *this, "metrics");
   if (dwell_seconds)
     require(*dwell_seconds > 0 && std::isfinite(*dwell_seconds), "metrics.dwell", "a number of seconds > 0",
             *dwell_seconds);
@@ -54,9 +43,11 @@ void MetricsOptions::validate() const {
 
 void validate(const Study& s) {
   const SimulationOptions& o = s.simulation;
-  // Each key's own domain, as the loader reads it (chaintune/sim/simulation_fields.h).
-  for (const SimulationField& f : simulation_fields())
-    if (!f.contains(f.get(o))) require(false, "simulation." + std::string(f.key), f.domain(), f.get(o));
+  // Each key's own domain, as the loader reads it (chaintune/sim/study_fields.h).
+  check_fields(simulation_fields(), o, "simulation");
+  check_fields(initial_fields(), s.initial, "initial");
+  check_fields(target_margin_fields(), s, "target");
+  check_fields(actuator_fields(), s, "actuator");
   if (s.metrics.dwell_seconds)
     require(*s.metrics.dwell_seconds <= o.horizon, "metrics.dwell", "at most the horizon " + format_number(o.horizon) + " s",
             *s.metrics.dwell_seconds);
@@ -91,7 +82,6 @@ void validate(const Study& s) {
                        std::to_string(i) + " (the noise stream is keyed by the input it drives)",
                        std::to_string(noise->channel));
   }
-  for (int i = 0; i < 2; ++i) require(s.tau_max[i] > 0, "actuator.tau_max", "> 0", s.tau_max[i]);
   check_engine(s, {"<study>", 0, "simulation.engine"});
 }
 

@@ -25,80 +25,118 @@ void Options::validate() const {
     require(std::isfinite(p.lo) && std::isfinite(p.hi) && p.lo < p.hi && (!p.log_scale || p.lo > 0.0),
             key, expected, got);
   }
-  for (int i = 0; i < 2; ++i) {
-    require(adversary.bound[i] >= 0.0 && std::isfinite(adversary.bound[i]), "tune.adversary.bound",
-            "finite numbers >= 0", format_number(adversary.bound[i]));
-    require(adversary.rate[i] >= 0.0 && std::isfinite(adversary.rate[i]), "tune.adversary.rate",
-            "finite numbers >= 0", format_number(adversary.rate[i]));
-  }
-  for (double h : adversary.initial_half_width)
-    require(h >= 0.0 && std::isfinite(h), "tune.adversary.initial_half_width", "finite numbers >= 0",
-            format_number(h));
-  require(tie_break_weight >= 0.0 && std::isfinite(tie_break_weight), "tune.tie_break_weight",
-          "a finite number >= 0", format_number(tie_break_weight));
-  require(max_saturated_fraction >= 0.0 && max_saturated_fraction <= 1.0,
-          "tune.max_saturated_fraction", "a number in [0, 1]", format_number(max_saturated_fraction));
-  require(max_torque_variation_rate > 0.0, "tune.max_torque_variation_rate", "a number > 0 (or inf)",
-          format_number(max_torque_variation_rate));
-  require(global_evaluations >= 0, "tune.global_evaluations", "an integer >= 0",
-          std::to_string(global_evaluations));
-  require(local_evaluations >= 0, "tune.local_evaluations", "an integer >= 0",
-          std::to_string(local_evaluations));
-  require(local_starts >= 1 && local_starts <= 100, "tune.local_starts", "an integer in [1, 100]",
-          std::to_string(local_starts));
-  require(rounds >= 1, "tune.rounds", "an integer >= 1", std::to_string(rounds));
-  require(adversary_evaluations >= 0, "tune.adversary_evaluations", "an integer >= 0",
-          std::to_string(adversary_evaluations));
-  require(adversary_tolerance >= 0.0, "tune.adversary_tolerance", "a number >= 0",
-          format_number(adversary_tolerance));
-  require(adversary_switches >= 1 && adversary_switches <= 64, "tune.adversary_switches",
-          "an integer in [1, 64]", std::to_string(adversary_switches));
-  require(adversary_components >= 1 && adversary_components <= 16, "tune.adversary_components",
-          "an integer in [1, 16]", std::to_string(adversary_components));
+  check_fields(adversary_fields(), adversary, "tune.adversary");
+  check_fields(tune_fields(), *this, "tune");
+  check_fields(sampled_fields(), *this, "tune.sampled");
   require(threads_in_range(threads), "--threads", kThreadsExpected, std::to_string(threads));
-  require(certificate_samples >= 0 && certificate_samples <= 100000000, "tune.certificate_samples",
-          "an integer in [0, 1e8]", std::to_string(certificate_samples));
-  require(certificate_confidence > 0.0 && certificate_confidence < 1.0, "tune.certificate_confidence",
-          "a number in (0, 1)", format_number(certificate_confidence));
-  require(sampled_samples >= 0 && sampled_samples <= 1000000, "tune.sampled.samples", "an integer in [0, 1e6]",
-          std::to_string(sampled_samples));
-  require(risk_level >= 0.0 && risk_level < 1.0, "tune.risk_level", "a number in [0, 1)", format_number(risk_level));
-  require(censored_value >= 0.0 && std::isfinite(censored_value), "tune.censored_value",
-          "a finite number of seconds >= the horizon (0 = twice the horizon)", format_number(censored_value));
   require(max_time >= 0.0, "--max-time", "a number of seconds >= 0 (0 = no limit)", format_number(max_time));
 }
 
-const char* to_string(GlobalAlgorithm a) {
-  switch (a) {
-    case GlobalAlgorithm::kDirectL: return "direct_l";
-    case GlobalAlgorithm::kCrs2: return "crs2";
-    case GlobalAlgorithm::kIsres: return "isres";
-    case GlobalAlgorithm::kEsch: return "esch";
-    case GlobalAlgorithm::kMlsl: return "mlsl";
-  }
-  return "direct_l";
+namespace {
+using Kind = FieldSpec::Kind;
+constexpr std::string_view kTieBreaks[] = {"itae", "energy"};
+constexpr std::string_view kEfforts[] = {"peak", "saturate"};
+constexpr std::string_view kGlobals[] = {"direct_l", "crs2", "isres", "esch", "mlsl"};
+constexpr std::string_view kLocals[] = {"none", "sbplx", "neldermead", "bobyqa", "cobyla"};
+constexpr std::string_view kObjectives[] = {"worst", "quantile", "cvar"};
+}  // namespace
+
+std::span<const Field<Options>> tune_fields() {
+  using O = Options;
+  static const Field<O> list[] = {
+      field<&O::objective>({.key = "objective", .kind = Kind::kChoice, .choices = kObjectives,
+                            .meaning = "how the sampled costs combine; the value is `max(worst over W, statistic)`"}),
+      field<&O::risk_level>({.key = "risk_level", .lo = 0.0, .hi = 1.0, .hi_open = true,
+                             .meaning = "the quantile's level, or the CVaR's (the mean of the worst `1 - level` "
+                                        "share)"}),
+      field<&O::censored_value>({.key = "censored_value", .unit = "s", .lo = 0.0, .note = "0, or >= the horizon",
+                                 .meaning = "the cost of a sampled run that does not settle; 0 = twice the "
+                                            "horizon"}),
+      field<&O::tie_break>({.key = "tie_break", .kind = Kind::kChoice, .choices = kTieBreaks,
+                            .meaning = "the metric that orders equally fast designs"}),
+      field<&O::tie_break_weight>({.key = "tie_break_weight", .lo = 0.0,
+                                   .meaning = "its weight: the objective adds `weight * mean over W of (metric_1 + "
+                                              "metric_2)`"}),
+      field<&O::effort>({.key = "effort", .kind = Kind::kChoice, .choices = kEfforts,
+                         .meaning = "`peak`: no saturation in the loop, and peak `\\|tau_i\\| <= tau_max_i` on every "
+                                    "scenario is a constraint; `saturate`: saturation at `tau_max` in the loop, and "
+                                    "the saturated fraction is capped"}),
+      field<&O::max_saturated_fraction>({.key = "max_saturated_fraction", .lo = 0.0, .hi = 1.0,
+                                         .meaning = "the cap with `effort = \"saturate\"`"}),
+      field<&O::max_torque_variation_rate>(
+          {.key = "max_torque_variation_rate", .lo = 0.0, .lo_open = true, .allow_infinite = true,
+           .meaning = "cap on `sum \\|tau_i(t_k) - tau_i(t_{k-1})\\| / T` (chattering), per channel; `inf` = none"}),
+      field<&O::theorem_constraints>(
+          {.key = "theorem_constraints", .kind = Kind::kBoolean,
+           .meaning = "Theorem 5 / Lemma 4 as constraints: the a priori conditions for the class (`a_ic` covers the "
+                      "rate, `b_i dbar_i <= a_ib`, `r_i > -k`, ...) and `b_i max\\|tau_ir\\| <= a_ib` on W; `false` "
+                      "searches outside the theorem (tune.json says so)"}),
+      field<&O::global>({.key = "global_algorithm", .kind = Kind::kChoice, .choices = kGlobals,
+                         .meaning = "NLopt's global phase (see below); `mlsl` is a multi-start: local searches of "
+                                    "`local_evaluations` each from Sobol points"}),
+      field<&O::global_evaluations>({.key = "global_evaluations", .kind = Kind::kInteger, .lo = 0, .hi = 1000000,
+                                     .meaning = "its budget per round"}),
+      field<&O::local>({.key = "local_algorithm", .kind = Kind::kChoice, .choices = kLocals,
+                        .meaning = "NLopt's local polish"}),
+      field<&O::local_evaluations>({.key = "local_evaluations", .kind = Kind::kInteger, .lo = 0, .hi = 1000000,
+                                    .meaning = "its budget per start and round"}),
+      field<&O::local_starts>({.key = "local_starts", .kind = Kind::kInteger, .lo = 1, .hi = 100,
+                               .meaning = "the polish starts from this many of the global phase's best points, a "
+                                          "tenth of the box apart"}),
+      field<&O::rounds>({.key = "rounds", .kind = Kind::kInteger, .lo = 1, .hi = 1000,
+                         .meaning = "outer-approximation rounds (search on W, then the adversary)"}),
+      field<&O::adversary_evaluations>({.key = "adversary_evaluations", .kind = Kind::kInteger, .lo = 0,
+                                        .hi = 1000000,
+                                        .meaning = "the inner search's budget per round and family"}),
+      field<&O::adversary_tolerance>({.key = "adversary_tolerance", .unit = "s", .lo = 0.0,
+                                      .meaning = "the search ends when the adversary raises the worst case by no "
+                                                 "more"}),
+      field<&O::adversary_switches>({.key = "adversary_switches", .kind = Kind::kInteger, .lo = 1, .hi = 64,
+                                     .meaning = "free switching times per channel of the slope-limited family"}),
+      field<&O::adversary_components>({.key = "adversary_components", .kind = Kind::kInteger, .lo = 1, .hi = 16,
+                                       .meaning = "sinusoids per channel of the multisine family"}),
+      field<&O::certificate_samples>(
+          {.key = "certificate_samples", .kind = Kind::kInteger, .lo = 0, .hi = 100000000,
+           .meaning = "fresh samples of the study's `[montecarlo]` class for the certificate (0 = none; a study "
+                      "without `[montecarlo]` has none) ([tuning.md](tuning.md))"}),
+      field<&O::certificate_confidence>({.key = "certificate_confidence", .lo = 0.0, .hi = 1.0, .lo_open = true,
+                                         .hi_open = true,
+                                         .meaning = "the confidence of the certificate's one-sided Clopper-Pearson "
+                                                    "bound"}),
+      field<&O::seed>({.key = "seed", .kind = Kind::kInteger, .lo = 0,
+                       .meaning = "the random algorithms' seed (`--seed` overrides it)"}),
+  };
+  return list;
 }
 
-const char* to_string(LocalAlgorithm a) {
-  switch (a) {
-    case LocalAlgorithm::kNone: return "none";
-    case LocalAlgorithm::kSbplx: return "sbplx";
-    case LocalAlgorithm::kNelderMead: return "neldermead";
-    case LocalAlgorithm::kBobyqa: return "bobyqa";
-    case LocalAlgorithm::kCobyla: return "cobyla";
-  }
-  return "none";
+std::span<const Field<DisturbanceClass>> adversary_fields() {
+  using O = DisturbanceClass;
+  static const Field<O> list[] = {
+      field<&O::bound>({.key = "bound", .kind = Kind::kNumbers, .lo = 0.0, .size = 2,
+                        .meaning = "`sup\\|d1\\|`, `sup\\|d2\\|`"}),
+      field<&O::rate>({.key = "rate", .kind = Kind::kNumbers, .lo = 0.0, .size = 2,
+                       .meaning = "`sup\\|d1'\\|`, `sup\\|d2'\\|`"}),
+      field<&O::initial_half_width>(
+          {.key = "initial_half_width", .kind = Kind::kNumbers, .lo = 0.0, .size = 5,
+           .meaning = "a box around `[initial]` (e1, ut1, e2, xt3, ut2); its 32 corners start W, and the adversary "
+                      "searches inside it"}),
+  };
+  return list;
 }
 
-const char* to_string(TieBreak t) { return t == TieBreak::kItae ? "itae" : "energy"; }
-const char* to_string(Effort e) { return e == Effort::kPeak ? "peak" : "saturate"; }
-const char* to_string(Objective o) {
-  switch (o) {
-    case Objective::kWorst: return "worst";
-    case Objective::kQuantile: return "quantile";
-    case Objective::kCvar: return "cvar";
-  }
-  return "worst";
+std::span<const Field<Options>> sampled_fields() {
+  static const Field<Options> list[] = {
+      field<&Options::sampled_samples>({.key = "samples", .kind = Kind::kInteger, .lo = 0, .hi = 1000000,
+                                        .meaning = "N sampled scenarios (0 = none: W alone)"}),
+  };
+  return list;
 }
+
+// The names are the choices of the lists above (literals, so null-terminated).
+const char* to_string(GlobalAlgorithm a) { return kGlobals[static_cast<int>(a)].data(); }
+const char* to_string(LocalAlgorithm a) { return kLocals[static_cast<int>(a)].data(); }
+const char* to_string(TieBreak t) { return kTieBreaks[static_cast<int>(t)].data(); }
+const char* to_string(Effort e) { return kEfforts[static_cast<int>(e)].data(); }
+const char* to_string(Objective o) { return kObjectives[static_cast<int>(o)].data(); }
 
 }  // namespace chaintune::tune

@@ -31,25 +31,60 @@ sim::ChainRunOptions probe_options(const Options& o) {
 
 }  // namespace
 
+std::span<const Field<Options>> verify_fields() {
+  using Kind = FieldSpec::Kind;
+  static const Field<Options> fields[] = {
+      field<&Options::initial_half_width>(
+          {.key = "initial_half_width", .unit = "as `[initial]`", .kind = Kind::kNumbers, .lo = 0.0, .size = 5,
+           .meaning = "box around `[initial]` (e1, ut1, e2, xt3, ut2); its 32 corners are run too. All zero = no "
+                      "corner runs"}),
+      field<&Options::disturbance_extremes>(
+          {.key = "disturbance_extremes", .kind = Kind::kBoolean,
+           .meaning = "also run with `d_i` = constants at `+-sup\\|d_i\\|` (4 runs) and with slope-limited triangle "
+                      "waves at the stated `sup\\|d_i\\|`, `sup\\|d_i'\\|` (1 run)"}),
+      field<&Options::sphere_points>({.key = "sphere_points", .kind = Kind::kInteger, .lo = 1, .hi = 100000,
+                                      .meaning = "points of each chain's homogeneous unit sphere for the probe"}),
+      field<&Options::probe_horizon>({.key = "probe_horizon", .unit = "s", .lo = 0.0, .lo_open = true,
+                                      .meaning = "horizon of the nominal-chain (d = 0) probe runs"}),
+      field<&Options::probe_step>({.key = "probe_step", .unit = "s", .lo = 0.0, .lo_open = true,
+                                   .note = "`probe_horizon / probe_step <= 1e9`", .meaning = "their fixed RK4 step"}),
+      field<&Options::probe_tolerance>(
+          {.key = "probe_tolerance", .lo = 0.0, .lo_open = true,
+           .meaning = "their settling band, on the homogeneous norm `max_i \\|z_i\\|^(1/r_i)`"}),
+      field<&Options::dilations>({.key = "dilations", .kind = Kind::kNumbers, .lo = 0.0, .lo_open = true,
+                                  .size = -1, .note = "two or more, distinct",
+                                  .meaning = "lambda of the homogeneity fit `T(lambda) = c lambda^p`"}),
+  };
+  return fields;
+}
+
+std::span<const Field<PrintedParameters>> printed_fields() {
+  static const Field<PrintedParameters> fields[] = {
+      field<&PrintedParameters::alpha>({.key = "alpha", .optional = true,
+                                        .meaning = "a printed exponent a reader might take for `k`",
+                                        .default_doc = "none"}),
+  };
+  return fields;
+}
+
+std::span<const Field<PrintedSubsystem>> printed_subsystem_fields() {
+  using Kind = FieldSpec::Kind;
+  static const Field<PrintedSubsystem> fields[] = {
+      field<&PrintedSubsystem::r>({.key = "r", .kind = Kind::kNumbers, .size = -1, .optional = true,
+                                   .meaning = "printed weights `r_i`", .default_doc = "none"}),
+      field<&PrintedSubsystem::beta>({.key = "beta", .kind = Kind::kNumbers, .size = -1, .optional = true,
+                                      .meaning = "printed `beta_0..beta_{n-1}`", .default_doc = "none"}),
+  };
+  return fields;
+}
+
 void validate(const Options& o) {
-  for (std::size_t j = 0; j < o.initial_half_width.size(); ++j)
-    if (!(o.initial_half_width[j] >= 0.0) || !std::isfinite(o.initial_half_width[j]))
-      throw InputError({"", 0, "verify.initial_half_width"}, "finite numbers >= 0",
-                       format_number(o.initial_half_width[j]));
-  if (o.sphere_points < 1) throw InputError({"", 0, "verify.sphere_points"}, ">= 1", std::to_string(o.sphere_points));
-  if (!(o.probe_horizon > 0)) throw InputError({"", 0, "verify.probe_horizon"}, "> 0", format_number(o.probe_horizon));
-  if (!(o.probe_step > 0)) throw InputError({"", 0, "verify.probe_step"}, "> 0", format_number(o.probe_step));
-  if (!(o.probe_tolerance > 0))
-    throw InputError({"", 0, "verify.probe_tolerance"}, "> 0", format_number(o.probe_tolerance));
+  check_fields(verify_fields(), o, "verify");
   if (o.dilations.size() < 2) throw InputError({"", 0, "verify.dilations"}, "two or more values", std::to_string(o.dilations.size()));
-  for (std::size_t i = 0; i < o.dilations.size(); ++i) {
-    const double l = o.dilations[i];
-    if (!(l > 0.0) || !std::isfinite(l))
-      throw InputError({"", 0, "verify.dilations"}, "finite values > 0", format_number(l));
+  for (std::size_t i = 0; i < o.dilations.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
-      if (o.dilations[j] == l)
-        throw InputError({"", 0, "verify.dilations"}, "distinct values", format_number(l) + " twice");
-  }
+      if (o.dilations[j] == o.dilations[i])
+        throw InputError({"", 0, "verify.dilations"}, "distinct values", format_number(o.dilations[i]) + " twice");
   probe_options(o).validate();
 }
 

@@ -6,9 +6,12 @@
 // without breaking those invariants.
 
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "chaintune/core/fields.h"
 
 namespace chaintune::control {
 
@@ -23,6 +26,10 @@ struct SubsystemGains {
   double delta = 1.0;  // reaching rate (28), (33)
   [[nodiscard]] double K() const { return a_c + a_b + delta; }
 };
+
+// The keys of [controller.sub1] and [controller.sub2], each defined once
+// (chaintune/core/fields.h); `l` and `beta` have n entries, as many as the subsystem's default.
+[[nodiscard]] std::span<const Field<SubsystemGains>> subsystem_fields();
 
 class Theorem5Gains {
  public:

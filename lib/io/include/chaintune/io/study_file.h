@@ -87,4 +87,12 @@ class StudyTemplate {
 [[nodiscard]] std::string resolved_study_toml(const StudyFile& file);
 [[nodiscard]] std::string resolved_study_toml(const sim::Study& study);
 
+// The key tables of docs/study-file.md, generated from the field lists: each follows a line
+// "<!-- fields NAME -->" there (a test checks them; tests/io/field_tables rewrites them).
+struct FieldTable {
+  std::string name;      // "simulation", "target.sinusoid", "controller.sub", ...
+  std::string markdown;
+};
+[[nodiscard]] std::vector<FieldTable> field_tables();
+
 }  // namespace chaintune::io

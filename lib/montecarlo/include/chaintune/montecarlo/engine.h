@@ -10,9 +10,11 @@
 #include <functional>
 #include <limits>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "chaintune/core/fields.h"
 #include "chaintune/sim/simulator.h"
 #include "chaintune/sim/study.h"
 
@@ -79,6 +81,10 @@ struct Options {
   int rank = 0, ranks = 1;
   void validate() const;
 };
+
+// The keys of [montecarlo], each defined once (chaintune/core/fields.h); [montecarlo.vary] is
+// read by the loader (its keys are study key paths).
+[[nodiscard]] std::span<const Field<Options>> montecarlo_fields();
 
 // Sample `index`'s values of options.vary, in order.
 [[nodiscard]] std::vector<double> draws(const Options& options, long index);

@@ -5,8 +5,11 @@
 
 #include <array>
 #include <limits>
+#include <span>
 #include <string>
 #include <vector>
+
+#include "chaintune/core/fields.h"
 
 namespace chaintune::tune {
 
@@ -94,6 +97,13 @@ struct Options {
   // Throws InputError naming the key (tune.free, tune.adversary.bound, ...).
   void validate() const;
 };
+
+// The keys of [tune], [tune.adversary] and [tune.sampled], each defined once
+// (chaintune/core/fields.h); [tune.free] and [tune.sampled.vary] are read by the loader (their
+// keys are gain names and study key paths).
+[[nodiscard]] std::span<const Field<Options>> tune_fields();
+[[nodiscard]] std::span<const Field<DisturbanceClass>> adversary_fields();
+[[nodiscard]] std::span<const Field<Options>> sampled_fields();
 
 [[nodiscard]] const char* to_string(GlobalAlgorithm a);
 [[nodiscard]] const char* to_string(LocalAlgorithm a);

@@ -6,9 +6,11 @@
 #include <array>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "chaintune/core/fields.h"
 #include "chaintune/sim/simulator.h"
 #include "chaintune/verify/check.h"
 
@@ -113,5 +115,11 @@ struct Verification {
 
 // Throws InputError naming the option when an option is out of range.
 void validate(const Options& options);
+
+// The keys of [verify], [verify.printed] and [verify.printed.sub1] / [verify.printed.sub2],
+// each defined once (chaintune/core/fields.h).
+[[nodiscard]] std::span<const Field<Options>> verify_fields();
+[[nodiscard]] std::span<const Field<PrintedParameters>> printed_fields();
+[[nodiscard]] std::span<const Field<PrintedSubsystem>> printed_subsystem_fields();
 
 }  // namespace chaintune::verify

@@ -1,0 +1,158 @@
+#pragma once
+// Options fields, each defined once. A section of a study file ([simulation], [tune], a target
+// type, ...) is a list of Field<O>: each key's name, unit, kind, domain, default (a
+// default-constructed O, or the fallback the reader is given) and meaning, and how it reads and
+// writes O. The study loader, the resolved-study writer, the options' validate() and the
+// reference tables of docs/study-file.md (generated, checked by a test) all follow the lists.
+// Conditions between keys (a whole number of periods, |initial| <= bound) stay where they are
+// checked; `note` states them in the docs.
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <vector>
+
+namespace chaintune {
+
+// A field's value: its numbers (a number, the entries of an array, a choice's index, a
+// boolean's 0 or 1; none for an optional field that is absent), or an integer.
+struct FieldValue {
+  std::vector<double> x;
+  long n = 0;
+};
+
+struct FieldSpec {
+  enum class Kind { kNumber, kInteger, kChoice, kBoolean, kNumbers };
+  std::string_view key;
+  std::string_view unit = "";
+  Kind kind = Kind::kNumber;
+  double lo = -INFINITY, hi = INFINITY;  // kNumber(s), kInteger: the domain (an infinite end: none)
+  bool lo_open = false, hi_open = false;
+  bool allow_infinite = false;  // kNumber(s): inf is a value (no limit)
+  int size = 1;                 // kNumbers: the entries; -1: any number >= 1
+  std::string_view size_like = "";  // kNumbers: as many entries as this key of the section has
+  double fill = NAN;            // kNumbers with size_like: absent = that many entries of this
+  bool scalar_fills = false;    // kNumbers: one number applies to every entry
+  bool optional = false;        // may be absent: no value, and written as no key
+  bool required = false;        // must be given
+  std::span<const std::string_view> choices = {};  // kChoice: the names, in the enum's order
+  std::string_view note = "";         // what the domain column adds (conditions between keys)
+  std::string_view meaning = "";      // the docs' description (Markdown)
+  std::string_view default_doc = "";  // the docs' default, where it is not the struct's own
+
+  // One number (an entry of kNumbers) inside the domain.
+  [[nodiscard]] bool contains(double x) const;
+  [[nodiscard]] bool contains(const FieldValue& v) const;
+  // The domain as the docs and validate() state it: "> 0", "integer 1..10000", "\"a\", \"b\"".
+  [[nodiscard]] std::string domain() const;
+  // A value as a study file writes it: 1e-9, [1, 1], "rk4", true.
+  [[nodiscard]] std::string text(const FieldValue& v) const;
+};
+
+template <typename O>
+struct Field : FieldSpec {
+  FieldValue (*get)(const O&) = nullptr;
+  void (*set)(O&, const FieldValue&) = nullptr;
+};
+
+// ---- building a list: field<&O::member>({...spec...}) -----------------------------------------
+
+namespace fields_detail {
+template <typename M>
+struct member;
+template <typename C, typename T>
+struct member<T C::*> {
+  using owner = C;
+  using type = T;
+};
+
+template <typename T>
+FieldValue to_value(const T& v) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return {{v ? 1.0 : 0.0}};
+  } else if constexpr (std::is_enum_v<T>) {
+    return {{static_cast<double>(static_cast<int>(v))}};
+  } else if constexpr (std::is_floating_point_v<T>) {
+    return {{v}};
+  } else if constexpr (std::is_integral_v<T>) {
+    return {{}, static_cast<long>(v)};
+  } else if constexpr (std::is_same_v<T, std::optional<double>>) {
+    return v ? FieldValue{{*v}} : FieldValue{};
+  } else if constexpr (std::is_same_v<T, std::optional<std::vector<double>>>) {
+    return v ? FieldValue{*v} : FieldValue{};
+  } else {  // std::array<double, N>, std::vector<double>
+    return {std::vector<double>(v.begin(), v.end())};
+  }
+}
+
+template <typename T>
+void from_value(T& out, const FieldValue& v) {
+  if constexpr (std::is_same_v<T, bool>) {
+    out = v.x.at(0) != 0.0;
+  } else if constexpr (std::is_enum_v<T>) {
+    out = static_cast<T>(static_cast<int>(v.x.at(0)));
+  } else if constexpr (std::is_floating_point_v<T>) {
+    out = v.x.at(0);
+  } else if constexpr (std::is_integral_v<T>) {
+    out = static_cast<T>(v.n);
+  } else if constexpr (std::is_same_v<T, std::optional<double>>) {
+    out = v.x.empty() ? std::nullopt : std::optional<double>(v.x[0]);
+  } else if constexpr (std::is_same_v<T, std::optional<std::vector<double>>>) {
+    out = v.x.empty() ? std::nullopt : std::optional<std::vector<double>>(v.x);
+  } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+    out = v.x;
+  } else {  // std::array<double, N>
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = v.x.at(i);
+  }
+}
+}  // namespace fields_detail
+
+template <auto M>
+Field<typename fields_detail::member<decltype(M)>::owner> field(FieldSpec spec) {
+  using O = typename fields_detail::member<decltype(M)>::owner;
+  Field<O> f;
+  static_cast<FieldSpec&>(f) = spec;
+  f.get = [](const O& o) { return fields_detail::to_value(o.*M); };
+  f.set = [](O& o, const FieldValue& v) { fields_detail::from_value(o.*M, v); };
+  return f;
+}
+
+// ---- using a list ---------------------------------------------------------------------------
+
+// The docs' table of a section, `defaults` giving the default column (two for a section whose
+// default differs between its tables, "sub1 / sub2").
+std::string fields_markdown(std::span<const FieldSpec* const> specs,
+                            const std::vector<std::vector<FieldValue>>& defaults);
+
+template <typename O>
+std::string fields_markdown(std::span<const Field<O>> list, std::initializer_list<O> defaults = {O{}}) {
+  std::vector<const FieldSpec*> specs;
+  std::vector<std::vector<FieldValue>> values(list.size());
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    specs.push_back(&list[i]);
+    for (const O& d : defaults) values[i].push_back(list[i].get(d));
+  }
+  return fields_markdown(specs, values);
+}
+
+// Throws InputError naming `section.key` and its domain for the first value of `o` outside it.
+void check_field(const FieldSpec& f, const FieldValue& v, std::string_view section);
+template <typename O>
+void check_fields(std::span<const Field<O>> list, const O& o, std::string_view section) {
+  for (const Field<O>& f : list) check_field(f, f.get(o), section);
+}
+
+// The field named `key` of a list (null: none).
+template <typename O>
+const Field<O>* find_field(std::span<const Field<O>> list, std::string_view key) {
+  for (const Field<O>& f : list)
+    if (f.key == key) return &f;
+  return nullptr;
+}
+
+}  // namespace chaintune

@@ -1,0 +1,125 @@
+#include "chaintune/core/fields.h"
+
+#include "chaintune/core/error.h"
+
+namespace chaintune {
+
+namespace {
+
+using Kind = FieldSpec::Kind;
+
+// A number as a study file would write it: 1e-9, 1e6, 0.001 (shortest, exponents without
+// padding).
+std::string plain(double x) {
+  std::string s = format_number(x);
+  const auto e = s.find('e');
+  if (e == std::string::npos) return s;
+  std::string exponent = s.substr(e + 1);
+  const bool negative = exponent[0] == '-';
+  exponent.erase(0, exponent.find_first_not_of("+-0"));
+  return s.substr(0, e + 1) + (negative ? "-" : "") + exponent;
+}
+
+std::string integer_text(double x) {
+  if (std::fabs(x) >= 1e6 && std::fmod(x, 1e6) == 0.0) return plain(x);  // 1e8, not 100000000
+  return std::to_string(static_cast<long>(x));
+}
+
+}  // namespace
+
+bool FieldSpec::contains(double x) const {
+  if (kind == Kind::kChoice) return x >= 0 && x < static_cast<double>(choices.size()) && x == std::floor(x);
+  if (kind == Kind::kBoolean) return x == 0.0 || x == 1.0;
+  if (std::isnan(x) || (std::isinf(x) && !(allow_infinite && x > 0))) return false;
+  if (kind == Kind::kInteger && x != std::floor(x)) return false;
+  return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+}
+
+bool FieldSpec::contains(const FieldValue& v) const {
+  if (kind == Kind::kInteger) return contains(static_cast<double>(v.n));
+  if (v.x.empty()) return optional;
+  if (kind != Kind::kNumbers && v.x.size() != 1) return false;
+  if (kind == Kind::kNumbers && size > 0 && static_cast<int>(v.x.size()) != size) return false;
+  for (double x : v.x)
+    if (!contains(x)) return false;
+  return true;
+}
+
+std::string FieldSpec::domain() const {
+  if (kind == Kind::kChoice) {
+    std::string s;
+    for (std::size_t i = 0; i < choices.size(); ++i) s += (i ? ", \"" : "\"") + std::string(choices[i]) + "\"";
+    return s;
+  }
+  if (kind == Kind::kBoolean) return "true, false";
+  std::string range;
+  const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
+  if (kind == Kind::kInteger) {
+    range = "integer";
+    if (has_lo && has_hi) range += " " + integer_text(lo) + ".." + integer_text(hi);
+    else if (has_lo) range += " >= " + integer_text(lo);
+  } else if (has_lo && has_hi) {
+    range = std::string(lo_open ? "(" : "[") + plain(lo) + ", " + plain(hi) + (hi_open ? ")" : "]");
+  } else if (has_lo) {
+    range = std::string(lo_open ? "> " : ">= ") + plain(lo);
+  } else if (has_hi) {
+    range = std::string(hi_open ? "< " : "<= ") + plain(hi);
+  }
+  if (allow_infinite) range += range.empty() ? "any, `inf` allowed" : ", `inf` allowed";
+  if (kind != Kind::kNumbers) return range.empty() ? "finite" : range;
+  std::string count = size > 0 ? std::to_string(size) + " numbers" : (size_like.empty() ? "numbers" : "as many numbers as `" + std::string(size_like) + "`");
+  if (size == 2 && size_like.empty()) count = "two numbers";
+  if (size == 5 && size_like.empty()) count = "five numbers";
+  std::string s = count + (range.empty() ? "" : ", each " + range);
+  if (scalar_fills) s += "; one number applies to all";
+  return s;
+}
+
+std::string FieldSpec::text(const FieldValue& v) const {
+  switch (kind) {
+    case Kind::kInteger: return std::to_string(v.n);
+    case Kind::kChoice: return "\"" + std::string(choices[static_cast<std::size_t>(v.x.at(0))]) + "\"";
+    case Kind::kBoolean: return v.x.at(0) != 0.0 ? "true" : "false";
+    case Kind::kNumber: return v.x.empty() ? "none" : plain(v.x[0]);
+    case Kind::kNumbers: {
+      std::string s = "[";
+      for (std::size_t i = 0; i < v.x.size(); ++i) s += (i ? ", " : "") + plain(v.x[i]);
+      return s + "]";
+    }
+  }
+  return "";
+}
+
+std::string fields_markdown(std::span<const FieldSpec* const> specs,
+                            const std::vector<std::vector<FieldValue>>& defaults) {
+  std::string md = "| key | unit | default | domain | meaning |\n|---|---|---|---|---|\n";
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    const FieldSpec& f = *specs[i];
+    std::string def;
+    if (!f.default_doc.empty()) {
+      def = std::string(f.default_doc);
+    } else if (f.required) {
+      def = "required";
+    } else {
+      for (std::size_t j = 0; j < defaults[i].size(); ++j) def += (j ? " / `" : "`") + f.text(defaults[i][j]) + "`";
+    }
+    std::string domain = f.domain();
+    if (!f.note.empty()) domain += "; " + std::string(f.note);
+    md += "| `" + std::string(f.key) + "` | " + (f.unit.empty() ? "" : std::string(f.unit) + " ") + "| " + def +
+          " | " + domain + " | " + std::string(f.meaning) + " |\n";
+  }
+  return md;
+}
+
+void check_field(const FieldSpec& f, const FieldValue& v, std::string_view section) {
+  if (f.contains(v)) return;
+  std::string got = f.kind == Kind::kInteger ? std::to_string(v.n) : "none";
+  if (f.kind != Kind::kInteger && !v.x.empty()) {
+    got = f.kind == Kind::kNumbers ? "[" : "";
+    for (std::size_t i = 0; i < v.x.size(); ++i) got += (i ? ", " : "") + format_number(v.x[i]);
+    if (f.kind == Kind::kNumbers) got += "]";
+  }
+  throw InputError({"<study>", 0, std::string(section) + "." + std::string(f.key)}, f.domain(), got);
+}
+
+}  // namespace chaintune

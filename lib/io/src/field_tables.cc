@@ -1,0 +1,38 @@
+#include "chaintune/io/study_file.h"
+#include "chaintune/model/fields.h"
+#include "chaintune/sim/study_fields.h"
+
+namespace chaintune::io {
+
+std::vector<FieldTable> field_tables() {
+  const sim::Study study;
+  const control::Theorem5Gains paper = control::Theorem5Gains::paper();
+  auto of = [](auto list) { return fields_markdown(list); };
+  return {
+      {"simulation", of(sim::simulation_fields())},
+      {"initial", fields_markdown(sim::initial_fields(), {study.initial})},
+      {"target", fields_markdown(sim::target_margin_fields(), {study})},
+      {"target.constant_velocity", of(model::fields(model::ConstantVelocityTarget{}))},
+      {"target.sinusoid", of(model::fields(model::SinusoidTarget{}))},
+      {"target.lane_change", of(model::fields(model::LaneChangeTarget{}))},
+      {"target.csv", of(model::fields(model::CsvTarget{}))},
+      {"disturbance.constant", of(model::fields(model::ConstantDisturbance{}))},
+      {"disturbance.sine", of(model::fields(model::SineDisturbance{}))},
+      {"disturbance.multisine", of(model::fields(model::MultisineDisturbance{}))},
+      {"disturbance.slope_limited", of(model::fields(model::SlopeLimitedDisturbance{}))},
+      {"disturbance.noise", of(model::fields(model::NoiseDisturbance{}))},
+      {"controller.sub", fields_markdown(control::subsystem_fields(), {paper.sub1, paper.sub2})},
+      {"actuator", fields_markdown(sim::actuator_fields(), {study})},
+      {"metrics", of(sim::metrics_fields())},
+      {"imperfections", of(sim::imperfections_fields())},
+      {"verify", of(verify::verify_fields())},
+      {"verify.printed", of(verify::printed_fields())},
+      {"verify.printed.sub", of(verify::printed_subsystem_fields())},
+      {"tune", of(tune::tune_fields())},
+      {"tune.adversary", of(tune::adversary_fields())},
+      {"tune.sampled", of(tune::sampled_fields())},
+      {"montecarlo", of(montecarlo::montecarlo_fields())},
+  };
+}
+
+}  // namespace chaintune::io

@@ -1,0 +1,58 @@
+#include "fields_io.h"
+
+#include <algorithm>
+#include <climits>
+
+namespace chaintune::io {
+
+namespace {
+using Kind = FieldSpec::Kind;
+
+Range range_of(const FieldSpec& f) { return Range{f.lo, f.hi, f.lo_open, f.hi_open, f.allow_infinite}; }
+long long_of(double x, long infinite) { return std::isfinite(x) ? static_cast<long>(x) : infinite; }
+}  // namespace
+
+FieldValue read_value(TableReader& r, const FieldSpec& f, const FieldValue& fallback, int size) {
+  const std::string key(f.key);
+  if (f.required && !r.has(key))
+    throw InputError(r.where(key), f.kind == Kind::kNumbers ? "an array of numbers" : "a value", "nothing");
+  if (f.optional && !r.has(key)) return {};
+  switch (f.kind) {
+    case Kind::kNumber:
+      return {{r.number(key, f.optional ? 0.0 : fallback.x.at(0), range_of(f))}};
+    case Kind::kInteger:
+      return {{}, r.integer(key, fallback.n, long_of(f.lo, LONG_MIN), long_of(f.hi, LONG_MAX))};
+    case Kind::kBoolean:
+      return {{r.boolean(key, fallback.x.at(0) != 0.0) ? 1.0 : 0.0}};
+    case Kind::kChoice: {
+      const std::vector<std::string> names(f.choices.begin(), f.choices.end());
+      const std::string name = r.choice(key, names.at(static_cast<std::size_t>(fallback.x.at(0))), names);
+      return {{static_cast<double>(std::find(names.begin(), names.end(), name) - names.begin())}};
+    }
+    case Kind::kNumbers:
+      if (f.scalar_fills && r.is_number(key))
+        return {std::vector<double>(static_cast<std::size_t>(std::max(size, 1)), r.number(key, 0.0, range_of(f)))};
+      return {r.numbers(key, fallback.x, size, range_of(f))};
+  }
+  return fallback;
+}
+
+void write_value(toml::table& t, const FieldSpec& f, const FieldValue& v) {
+  switch (f.kind) {
+    case Kind::kNumber:
+      if (!v.x.empty()) t.insert(f.key, v.x[0]);
+      break;
+    case Kind::kInteger: t.insert(f.key, static_cast<std::int64_t>(v.n)); break;
+    case Kind::kBoolean: t.insert(f.key, v.x.at(0) != 0.0); break;
+    case Kind::kChoice: t.insert(f.key, std::string(f.choices[static_cast<std::size_t>(v.x.at(0))])); break;
+    case Kind::kNumbers: {
+      if (v.x.empty() && f.optional) break;
+      toml::array a;
+      for (double x : v.x) a.push_back(x);
+      t.insert(f.key, std::move(a));
+      break;
+    }
+  }
+}
+
+}  // namespace chaintune::io
