@@ -16,6 +16,9 @@ option(CHAINTUNE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSani
 option(CHAINTUNE_BUILD_PYTHON "Build the Python bindings (needs pybind11-dev)" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# Designated initializers name only the fields they set (the options' field lists, figures);
+# GCC 12 would warn about every one left at its default.
+add_compile_options(-Wno-missing-field-initializers)
 # No fused multiply-adds the source does not write: the lanes engine (compiled for FMA targets)
 # and the scalar path (baseline x86-64) then round every operation alike, so with the same
 # elementary functions they are bit-identical (tests/sim/lanes_test.cc).

@@ -84,8 +84,9 @@ TEST(Document, MarkdownKeepsTablesIntactAndEndsWithOneNewline) {
 
 TEST(Document, NoFiguresSaysWhy) {
   Document d("t");
-  d.figures({});
-  EXPECT_NE(markdown(d).find("gnuplot is not installed"), std::string::npos);
+  d.figures({}, "gnuplot is not installed here");
+  EXPECT_NE(markdown(d).find("No figures: gnuplot is not installed here; the tables above are complete."),
+            std::string::npos);
   EXPECT_NE(html(d).find("<p class=\"note\">No figures"), std::string::npos);
 }
 

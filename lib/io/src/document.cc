@@ -26,8 +26,8 @@ Document& Document::figure(std::string file, std::string caption) {
   blocks_.push_back({Block::Kind::kFigure, 0, std::move(file), std::move(caption), {}, {}});
   return *this;
 }
-Document& Document::figures(const std::vector<std::string>& files) {
-  if (files.empty()) note("No figures: gnuplot is not installed here; the tables above are complete.");
+Document& Document::figures(const std::vector<std::string>& files, const std::string& why_none) {
+  if (files.empty()) note("No figures: " + why_none + "; the tables above are complete.");
   for (const auto& f : files) figure(f);
   return *this;
 }

@@ -240,7 +240,8 @@ json montecarlo_summary_json(const std::vector<SampleRecord>& records, const mon
   return j;
 }
 
-Document montecarlo_document(const json& s, const std::string& verdict, const std::vector<std::string>& figures) {
+Document montecarlo_document(const json& s, const std::string& verdict, const std::vector<std::string>& figures,
+                             const std::string& why_none) {
   Document d("Robustness report");
   d.heading(1, "Monte Carlo robustness of " + s.at("study").get<std::string>());
   std::ostringstream intro;
@@ -285,7 +286,7 @@ Document montecarlo_document(const json& s, const std::string& verdict, const st
     worst.rows.push_back({std::to_string(w.at("index").get<long>()), w.at("status").get<std::string>(),
                           t(w.at("settling_time")), "`chaintune simulate " + w.at("study").get<std::string>() + "`"});
   d.heading(2, "Worst samples").table(worst);
-  d.heading(2, "Figures").figures(figures);
+  d.heading(2, "Figures").figures(figures, why_none);
   return d;
 }
 

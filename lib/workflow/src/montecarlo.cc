@@ -268,7 +268,7 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   }
   const std::string verdict = nominal_verdict();
   summary["nominal_verdict"] = verdict;
-  write_montecarlo_report(out, summary, options, result.records, worst ? &*worst : nullptr, verdict);
+  write_montecarlo_report(out, summary, options, result.records, worst ? &*worst : nullptr, verdict, hooks.figures);
   out.write("summary.json", summary.dump(2) + "\n");  // last: the marker
   out.commit({"worst", "report.html", "settling_hist.png", "settling_ecdf.png", "settling_vs_parameters.png",
               "worst_run.png", "worst_path.png", "worst_trajectory.csv"});

@@ -42,7 +42,7 @@ montecarlo::Options options_from_samples(const std::string& text) {
   return o;
 }
 
-void montecarlo_report(const fs::path& dir) {
+void montecarlo_report(const fs::path& dir, const Hooks& hooks) {
   const json summary = read_json(dir / "summary.json");
   const std::string text = read_all(dir / "samples.csv");
   if (text.empty()) throw InputError({(dir / "samples.csv").string(), 0, "report"}, "the samples of the run", "none");
@@ -60,25 +60,22 @@ void montecarlo_report(const fs::path& dir) {
   // The figures read samples.csv from the staging folder, as a fresh run does.
   out.write("samples.csv", text);
   write_montecarlo_report(out, summary, options, records, worst ? &*worst : nullptr,
-                          summary.value("nominal_verdict", std::string("not recorded in this folder")));
+                          summary.value("nominal_verdict", std::string("not recorded in this folder")), hooks.figures);
   out.commit();
 }
 
-void tune_report(const fs::path& dir) {
+void tune_report(const fs::path& dir, const Hooks& hooks) {
   const json t = read_json(dir / "tune.json");
   io::OutputSet out(dir.string());
   const json& worst = t.at("worst_case").at("worst_scenario");
-  const std::string drawn = draw_tune_figures(out, (dir / "history.csv").string(), (dir / "worst_runs.csv").string(),
-                                              worst.is_string() ? worst.get<std::string>() : "", t.value("tolerance", 0.01));
   // The figures' names, or why there are none.
-  std::vector<std::string> figures;
-  std::string none;
-  if (drawn.rfind("no figures", 0) == 0) {
-    none = drawn;
-  } else {
-    std::stringstream ss(drawn);
-    for (std::string f; std::getline(ss, f, ',');) figures.push_back(f);
-  }
+  std::string why;
+  const std::vector<std::string> figures =
+      draw_figures(hooks.figures, out,
+                   tune_figures((dir / "history.csv").string(), (dir / "worst_runs.csv").string(),
+                                worst.is_string() ? worst.get<std::string>() : "", t.value("tolerance", 0.01)),
+                   &why);
+  const std::string none = figures.empty() ? "no figures: " + why : "";
   const io::Document d = io::tune_document(t, figures, none);
   out.write("report.md", io::markdown(d));
   out.write("report.html", io::html(d));
@@ -112,9 +109,9 @@ void report(const std::string& folder, bool quiet, const Hooks& hooks) {
     }
   };
   if (fs::exists(dir / "samples.csv") && fs::exists(dir / "summary.json")) {
-    checked(dir / "summary.json", [&] { montecarlo_report(dir); });
+    checked(dir / "summary.json", [&] { montecarlo_report(dir, hooks); });
   } else if (fs::exists(dir / "tune.json")) {
-    checked(dir / "tune.json", [&] { tune_report(dir); });
+    checked(dir / "tune.json", [&] { tune_report(dir, hooks); });
   } else if (fs::exists(dir / "verify.json")) {
     checked(dir / "verify.json", [&] { verify_report(dir); });
   } else if (fs::exists(dir / "summary.json") && read_json(dir / "summary.json").contains("pipeline")) {

@@ -6,6 +6,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -30,7 +31,7 @@ constexpr std::size_t kBatch = 16;  // runs per batch between progress checks
 constexpr int kFigureRows = 1000;   // rows of a figure trajectory (at most about this many)
 
 std::string num(double x) { return format_number(x); }  // shortest round trip; "nan" for NaN
-// gnuplot's line colours, one per variant.
+// The line colours, one per variant.
 std::string colour(std::size_t v) {
   static const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b",
                                    "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
@@ -93,144 +94,132 @@ std::vector<std::string> figure_trajectories(const io::SweepFile& s, const std::
   return csv;
 }
 
-// The figures; returns their names (none without gnuplot).
-std::vector<std::string> draw_sweep(io::OutputSet& out, const io::SweepFile& s, const std::vector<io::SweepRun>& runs,
-                                    const std::vector<io::SweepResult>& results) {
-  if (!have_gnuplot() || runs.empty()) return {};
+// The figures (data only; chaintune/workflow/figure.h), from the results and the trajectories
+// in the staging folder.
+std::vector<Figure> sweep_figures(io::OutputSet& out, const io::SweepFile& s, const std::vector<io::SweepRun>& runs,
+                                  const std::vector<io::SweepResult>& results) {
+  if (runs.empty()) return {};
   const double tol = results.front().tolerance, horizon = results.front().horizon;
-  std::string gp = "set datafile separator ','\nset grid\nset key outside right top\nset terminal pngcairo size 1100,700 font ',10'\n";
-  std::vector<std::string> figures;
-  const std::string bars = out.staging_path("settling.dat");
+  std::vector<Figure> figures;
   if (!s.axis) {
-    // Settling times per run as a bar chart (not settled: a hatched bar to the horizon).
+    // Settling times per run as bars: not settled is a hatched bar to the horizon, entered too
+    // late to confirm a pale bar at its entry. Long names make the bars unreadable: then the
+    // run's number in the table.
     bool long_names = false;
     for (const auto& v : s.variants) long_names = long_names || v.name.size() > 36;
-    {
-      io::BufferedFile f(bars);
+    Panel bars{.title = "Settling time per subsystem. Hatched, at the horizon: not settled within " + num(horizon) +
+                        " s. Pale, at its entry: entered the band too late to confirm (not settled)",
+               .xlabel = long_names ? "run (# in the table)" : "", .ylabel = "settling time (s)",
+               .y_range = std::pair{0.0, 1.08 * horizon}, .box_width = 0.38, .key = Panel::Key::kOutsideTop};
+    for (std::size_t i = 0; i < 2; ++i) {
+      const std::string c = colour(i);
+      const std::string name = "subsystem " + std::to_string(i + 1);
+      Series settled{.title = name, .style = Series::Style::kBoxes, .colour = c};
+      Series outside{.style = Series::Style::kBoxes, .colour = c, .fill = Series::Fill::kHatched};
+      Series late{.style = Series::Style::kBoxes, .colour = c, .fill = Series::Fill::kPale};
       for (std::size_t j = 0; j < runs.size(); ++j) {
         const auto& r = results[j];
-        // Long names make the bars unreadable: then the run's number in the table (column #).
-        std::string label = long_names ? std::to_string(j + 1) : s.variants[runs[j].variant].name;
-        for (char& c : label)  // a tab or newline in a name would split its row
-          if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
-        // Tab-separated: names may hold commas.
-        // State per subsystem: 0 not settled (outside the band at the horizon), 1 settled, 2 not
-        // settled because it entered too late to confirm (drawn pale at its entry).
-        const auto state = [&r](std::size_t i) { return r.settling[i] ? "1" : (r.entered_too_late[i] ? "2" : "0"); };
-        const auto height = [&r, horizon](std::size_t i) {
-          return r.settling[i].value_or(r.entered_too_late[i].value_or(horizon));
-        };
-        f.buffer() += std::to_string(j) + "\t" + label + "\t" + num(height(0)) + "\t" + state(0) + "\t" + num(height(1)) +
-                      "\t" + state(1) + "\n";
+        Series& into = r.settling[i] ? settled : (r.entered_too_late[i] ? late : outside);
+        into.x.push_back(static_cast<double>(j) + (i == 0 ? -0.2 : 0.2));
+        into.y.push_back(r.settling[i].value_or(r.entered_too_late[i].value_or(horizon)));
       }
-      f.close();
+      bars.series.insert(bars.series.end(), {settled, outside, late});
+      if (const auto& claim = s.claim[i])
+        bars.rules.push_back(Rule{.at = *claim, .colour = c, .label = "claimed, " + name});
     }
-    std::string claims;
-    for (int i = 0; i < 2; ++i)
-      if (const auto& c = s.claim[static_cast<std::size_t>(i)])
-        claims += "set arrow from graph 0, first " + num(*c) + " to graph 1, first " + num(*c) + " nohead dt 2 lw 2 lc '" +
-                  (i == 0 ? "#1f77b4" : "#d62728") + "' front\nset label 'claimed, subsystem " + std::to_string(i + 1) +
-                  "' at graph 0.99, first " + num(*c) + " right offset 0,0.6 tc '" + (i == 0 ? "#1f77b4" : "#d62728") + "' front\n";
-    const int height = 420 + 12 * static_cast<int>(runs.size());
-    gp += "set terminal pngcairo size 1100," + std::to_string(std::min(height, 900)) + " font ',10'\n";
-    gp += "set datafile separator \"\\t\"\nset output " + gp_string(out.staging_path("settling.png")) + "\n" + claims +
-          "set title 'Settling time per subsystem. Hatched, at the horizon: not settled within " + num(horizon) +
-          " s. Pale, at its entry: entered the band too late to confirm (not settled)' noenhanced font ',9'\n"
-          "set xlabel '" + (long_names ? "run (# in the table)" : "") + "'\n"
-          "set style fill solid 0.7 border -1\nset boxwidth 0.38\nset ylabel 'settling time (s)'\nset yrange [0:" +
-          num(1.08 * horizon) + "]\nset xtics rotate by 30 right noenhanced font ',8'\nset key outside top center horizontal\n"
-          "set lmargin 16\nset rmargin 4\n" + (long_names ? "" : "set bmargin 11\n") +
-          "plot " + gp_string(bars) + " using ($1-0.2):($4 == 1 ? $3 : 1/0):xtic(2) with boxes lc '#1f77b4' title 'subsystem 1', "
-          "'' using ($1-0.2):($4 == 0 ? $3 : 1/0) with boxes fs pattern 4 lc '#1f77b4' notitle, "
-          "'' using ($1-0.2):($4 == 2 ? $3 : 1/0) with boxes fs transparent solid 0.25 lc '#1f77b4' notitle, "
-          "'' using ($1+0.2):($6 == 1 ? $5 : 1/0) with boxes lc '#d62728' title 'subsystem 2', "
-          "'' using ($1+0.2):($6 == 0 ? $5 : 1/0) with boxes fs pattern 4 lc '#d62728' notitle, "
-          "'' using ($1+0.2):($6 == 2 ? $5 : 1/0) with boxes fs transparent solid 0.25 lc '#d62728' notitle\n"
-          "unset arrow\nunset label\nset xtics norotate font ',10'\nset autoscale y\nset key outside right top vertical\n"
-          "set datafile separator ','\nset ylabel ''\nset xlabel ''\nunset lmargin\nunset bmargin\nunset rmargin\n";
-    figures.push_back("settling.png");
-    // Errors over time against the band, one line per closed-loop variant.
-    std::string plot1, plot2, plot3, plot4;
+    for (std::size_t j = 0; j < runs.size(); ++j)
+      bars.x_labels.emplace_back(static_cast<double>(j), long_names ? std::to_string(j + 1) : s.variants[runs[j].variant].name);
+    figures.push_back(Figure{.file = "settling.png", .width = 1100,
+                             .height = std::min(420 + 12 * static_cast<int>(runs.size()), 900), .panels = {bars}});
+    // Errors and torques over time, one line per closed-loop run.
+    std::array<Panel, 4> p = {
+        Panel{.title = "Subsystem 1", .xlabel = "t (s)", .ylabel = "|(e1, ut1)|_{∞}", .log_y = true, .powers = true,
+              .key = Panel::Key::kOutsideRight},
+        Panel{.title = "Subsystem 2", .xlabel = "t (s)", .ylabel = "|(e2, xt3, ut2)|_{∞}", .log_y = true, .powers = true,
+              .key = Panel::Key::kOutsideRight},
+        Panel{.title = "Applied torque tau1", .xlabel = "t (s)", .key = Panel::Key::kOutsideRight},
+        Panel{.title = "Applied torque tau2", .xlabel = "t (s)", .key = Panel::Key::kOutsideRight}};
+    double t0 = INFINITY, t1 = -INFINITY;
     for (std::size_t j = 0; j < runs.size(); ++j) {
       if (s.variants[runs[j].variant].model == io::SweepModel::kChains) continue;
-      const std::string file = gp_string(out.staging_path("trajectories/" + std::to_string(j) + ".csv"));
-      // Long names would squeeze the plots: then the run's number in the table.
-      const std::string title = gp_string(long_names ? "#" + std::to_string(j + 1) : s.variants[runs[j].variant].name);
-      const std::string style = " every ::1 with lines lw 1.5 lc '" + colour(j) + "' title " + title;
-      // trajectory.csv columns: t, e1, ut1, e2, xt3, ut2, tau1, tau2, ...
-      plot1 += (plot1.empty() ? "" : ", ") + file + " using 1:(max2(abs($2), abs($3)))" + style;
-      plot2 += (plot2.empty() ? "" : ", ") + file + " using 1:(max2(abs($4), max2(abs($5), abs($6))))" + style;
-      plot3 += (plot3.empty() ? "" : ", ") + file + " using 1:7" + style;
-      plot4 += (plot4.empty() ? "" : ", ") + file + " using 1:8" + style;
+      const CsvColumns c = read_csv_columns(out.staging_path("trajectories/" + std::to_string(j) + ".csv"));
+      const std::vector<double>& t = c["t"];
+      if (t.empty()) continue;
+      t0 = std::min(t0, t.front());
+      t1 = std::max(t1, t.back());
+      const std::string title = long_names ? "#" + std::to_string(j + 1) : s.variants[runs[j].variant].name;
+      const auto line = [&](std::vector<double> y) {
+        return Series{.title = title, .x = t, .y = std::move(y), .colour = colour(j), .width = 1.5};
+      };
+      p[0].series.push_back(line(max_abs(c, {"e1", "ut1"})));
+      p[1].series.push_back(line(max_abs(c, {"e2", "xt3", "ut2"})));
+      p[2].series.push_back(line(c["tau1"]));
+      p[3].series.push_back(line(c["tau2"]));
     }
-    if (!plot1.empty()) {
-      const std::string band = num(tol) + " with lines dt 2 lc 'black' title 'tolerance'";
-      gp += "set terminal pngcairo size 1100,800 font ',10'\nset output " + gp_string(out.staging_path("errors.png")) + "\n"
-            "max2(a, b) = a > b ? a : b\nset multiplot layout 2,1\nset logscale y\nset format y '10^{%L}'\nset xlabel 't (s)'\nset key noenhanced\n"
-            "set title 'Subsystem 1: |(e1, ut1)|_{inf}'\nplot " + plot1 + ", " + band + "\n"
-            "set title 'Subsystem 2: |(e2, xt3, ut2)|_{inf}'\nplot " + plot2 + ", " + band + "\n"
-            "unset multiplot\nunset logscale y\nset format y '%g'\n";
-      gp += "set output " + gp_string(out.staging_path("torques.png")) + "\nset multiplot layout 2,1\n"
-            "set title 'Applied torque tau1'\nplot " + plot3 + "\nset title 'Applied torque tau2'\nplot " + plot4 + "\nunset multiplot\n";
-      figures.push_back("errors.png");
-      figures.push_back("torques.png");
+    if (!p[0].series.empty()) {
+      p[0].series.push_back(level("tolerance", t0, t1, tol, "#000000"));
+      p[1].series.push_back(level("tolerance", t0, t1, tol, "#000000"));
+      figures.push_back(Figure{.file = "errors.png", .width = 1100, .height = 800, .rows = 2, .panels = {p[0], p[1]}});
+      figures.push_back(Figure{.file = "torques.png", .width = 1100, .height = 800, .rows = 2, .panels = {p[2], p[3]}});
     }
   } else {
     // Metrics against the axis, one line per variant; not settled drawn at 1.05 T (open marks),
-    // and a dashed line where each variant first fails to settle.
-    const std::string pts = out.staging_path("axis.dat");
-    {
-      io::BufferedFile f(pts);
-      for (std::size_t j = 0; j < runs.size(); ++j) {
-        const auto& r = results[j];
-        const double x = s.axis->numbers.empty() ? static_cast<double>(*runs[j].point) : s.axis->numbers[*runs[j].point];
-        f.buffer() += std::to_string(runs[j].variant) + "," + num(x) + "," + (r.overall ? num(*r.overall) : "nan") + "," +
-                      (r.overall ? "1" : "0") + "," + num(std::max(r.residual[0], r.residual[1])) + "," +
-                      num(r.tv_rate[0]) + "," + num(r.tv_rate[1]) + "\n";
-      }
-      f.close();
-    }
+    // and a dotted line where each variant first fails to settle.
     const auto ranges = io::settling_ranges(s, runs, results);
-    std::string xrange;
+    std::optional<std::pair<double, double>> xrange;
     if (!s.axis->numbers.empty()) {
       const auto [lo, hi] = std::minmax_element(s.axis->numbers.begin(), s.axis->numbers.end());
       const double pad = s.axis->log ? 1.15 : 1.0;
-      xrange = "set xrange [" + num(s.axis->log ? *lo / pad : *lo) + ":" + num(s.axis->log ? *hi * pad : *hi) + "]\n";
+      xrange = std::pair{s.axis->log ? *lo / pad : *lo, s.axis->log ? *hi * pad : *hi};
     }
-    std::string arrows;
+    std::vector<Rule> lost;
     for (std::size_t v = 0; v < s.variants.size(); ++v)
       if (ranges[v].lost_from && !s.axis->numbers.empty())
-        arrows += "set arrow from " + num(s.axis->numbers[*ranges[v].lost_from]) + ", graph 0 to " +
-                  num(s.axis->numbers[*ranges[v].lost_from]) + ", graph 1 nohead dt 3 lw 2 lc '" + colour(v) + "'\n";
-    const auto lines = [&](int column, bool ceiling) {
-      std::string p;
-      for (std::size_t v = 0; v < s.variants.size(); ++v) {
-        const std::string sel = "($1 == " + std::to_string(v) + " ? $" + std::to_string(column) + " : 1/0)";
-        p += (p.empty() ? "" : ", ") + gp_string(pts) + " using 2:" + sel + " with linespoints pt 7 ps 0.7 lw 1.5 lc '" +
-             colour(v) + "' title " + gp_string(s.variants[v].name);
-        if (ceiling)
-          p += ", " + gp_string(pts) + " using 2:($1 == " + std::to_string(v) + " && $4 == 0 ? " + num(1.05 * horizon) +
-               " : 1/0) with points pt 6 ps 1.2 lc '" + colour(v) + "' notitle";
-      }
-      return p;
+        lost.push_back(Rule{.vertical = true, .at = s.axis->numbers[*ranges[v].lost_from], .colour = colour(v),
+                            .dotted = true});
+    const auto panel = [&](std::string title, std::string ylabel, bool log_y, bool powers) {
+      return Panel{.title = std::move(title), .xlabel = s.axis->label, .ylabel = std::move(ylabel),
+                   .log_x = s.axis->log, .log_y = log_y, .powers = powers, .x_range = xrange, .rules = lost,
+                   .key = Panel::Key::kOutsideRight};
     };
-    gp += "set terminal pngcairo size 1100,1000 font ',10'\nset output " + gp_string(out.staging_path("vs_axis.png")) + "\n" +
-          (s.axis->log ? "set logscale x\n" : "") + xrange + "set xlabel " + gp_string(s.axis->label) + " noenhanced\nset key noenhanced\n" +
-          "set format x '%g'\nset multiplot layout 3,1 title 'Dotted vertical lines: the first value at which the variant of that colour no longer settles inside the band'\n" + arrows +
-          "set title 'Overall settling time (open circles at 1.05 T = not settled within " + num(horizon) + " s)'\nset ylabel 's'\n"
-          "plot " + lines(3, true) + "\n"
-          "set title 'Residual band (max |z|_{inf} over the last 10% of the horizon) against the tolerance'\nset logscale y\n"
-          "set format y '10^{%L}'\nset ylabel ''\nplot " + lines(5, false) + ", " + num(tol) + " with lines dt 2 lc 'black' title 'tolerance'\n"
-          "set title 'Chattering: total variation of tau2 per second'\nplot " + lines(7, false) + "\n"
-          "unset multiplot\nunset logscale\nset format y '%g'\n";
-    figures.push_back("vs_axis.png");
+    Panel settling = panel("Overall settling time (open circles at 1.05 T = not settled within " + num(horizon) + " s)",
+                           "s", false, false);
+    Panel residual = panel("Residual band (max |z|∞ over the last 10% of the horizon) against the tolerance", "",
+                           true, true);
+    Panel chatter = panel("Chattering: total variation of tau2 per second", "", true, false);
+    double x0 = INFINITY, x1 = -INFINITY;
+    for (std::size_t v = 0; v < s.variants.size(); ++v) {
+      const auto series = [&] {
+        return Series{.title = s.variants[v].name, .style = Series::Style::kLinesPoints, .colour = colour(v), .width = 1.5};
+      };
+      Series t = series(), band = series(), tv = series();
+      Series ceiling{.style = Series::Style::kPoints, .colour = colour(v), .width = 1.2, .mark = Series::Mark::kCircle};
+      for (std::size_t j = 0; j < runs.size(); ++j) {
+        if (runs[j].variant != v) continue;
+        const auto& r = results[j];
+        const double x = s.axis->numbers.empty() ? static_cast<double>(*runs[j].point) : s.axis->numbers[*runs[j].point];
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+        for (Series* into : {&t, &band, &tv}) into->x.push_back(x);
+        t.y.push_back(r.overall.value_or(NAN));
+        band.y.push_back(std::max(r.residual[0], r.residual[1]));
+        tv.y.push_back(r.tv_rate[1]);
+        if (!r.overall) {
+          ceiling.x.push_back(x);
+          ceiling.y.push_back(1.05 * horizon);
+        }
+      }
+      settling.series.insert(settling.series.end(), {t, ceiling});
+      residual.series.push_back(band);
+      chatter.series.push_back(tv);
+    }
+    if (std::isfinite(x0)) residual.series.push_back(level("tolerance", x0, x1, tol, "#000000"));
+    figures.push_back(Figure{
+        .file = "vs_axis.png", .width = 1100, .height = 1000,
+        .title = "Dotted vertical lines: the first value at which the variant of that colour no longer settles inside "
+                 "the band",
+        .rows = 3, .panels = {settling, residual, chatter}});
   }
-  const bool ok = run_gnuplot(out, gp);
-  std::error_code ec;
-  std::filesystem::remove(bars, ec);
-  std::filesystem::remove(out.staging_path("axis.dat"), ec);
-  if (!ok) return {};
-  for (const auto& f : figures) out.add(f);
   return figures;
 }
 
@@ -261,7 +250,8 @@ SweepOutcome sweep(const SweepOptions& o, const Hooks& hooks) {
       if (!csv[j].empty()) out.write("trajectories/" + std::to_string(j) + ".csv", csv[j]);
   }
   if (hooks.stopped()) throw Interrupted();  // the staging folder is removed
-  const std::vector<std::string> figures = draw_sweep(out, s, runs, results);
+  std::string why;
+  const std::vector<std::string> figures = draw_figures(hooks.figures, out, sweep_figures(out, s, runs, results), &why);
   if (hooks.stopped()) throw Interrupted();
   io::Document d(s.title);
   d.heading(1, s.title);
@@ -287,7 +277,7 @@ SweepOutcome sweep(const SweepOptions& o, const Hooks& hooks) {
   }
   d.list(variants);
   for (const auto& t : tables) d.table(t);
-  d.heading(2, "Figures").figures(figures);
+  d.heading(2, "Figures").figures(figures, why);
   out.write("report.md", io::markdown(d));
   out.write("report.html", io::html(d));
   out.write("summary.json", outcome.summary.dump(2) + "\n");  // last: the marker

@@ -149,7 +149,15 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks) {
               io::resolved_study_toml(io::scenario_study(r, file, options, order[k])));
   out.write("history.csv", io::history_csv(r));
   if (!order.empty()) out.write("worst_runs.csv", io::worst_runs_csv(r, file.study, options, order.front()));
-  const std::string figures = draw_tune_figures(out, r);
+  std::string why;
+  const std::vector<std::string> drawn = draw_figures(
+      hooks.figures, out,
+      tune_figures(out.staging_path("history.csv"), out.staging_path("worst_runs.csv"),
+                   r.w.empty() ? "" : r.w[r.best_eval.worst].label,
+                   r.best_eval.runs.empty() ? 0.01 : r.best_eval.runs.front().tolerance),
+      &why);
+  std::string figures = drawn.empty() ? "no figures: " + why : "";
+  for (const std::string& f : drawn) figures += (figures.empty() ? "" : ",") + f;
   tj["certificate"] = certificate(o, hooks, base, options, r, tj["worst_case"]);
   out.write("tune.json", tj.dump(2) + "\n");  // the marker
   out.commit({"worst"});

@@ -39,8 +39,9 @@ class Document {
   Document& list(std::vector<std::string> items);
   Document& table(ReportTable t);
   Document& figure(std::string file, std::string caption = "");
-  // The figures of a report, or the note that there are none (gnuplot missing).
-  Document& figures(const std::vector<std::string>& files);
+  // The figures of a report, or the note that there are none, and why ("gnuplot is not
+  // installed here").
+  Document& figures(const std::vector<std::string>& files, const std::string& why_none);
   [[nodiscard]] const std::string& title() const { return title_; }
   [[nodiscard]] const std::vector<Block>& blocks() const { return blocks_; }
 

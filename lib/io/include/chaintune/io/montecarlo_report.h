@@ -29,8 +29,9 @@ void append_sample_row(std::string& out, const montecarlo::SampleRecord& r);
                                                      const montecarlo::Options& options,
                                                      const std::string& study_path);
 // The report of a summary.json: its tables, `verdict` (a line on the nominal study's
-// verification) and the figures drawn beside it (none: a note that gnuplot is missing).
+// verification) and the figures drawn beside it (none: a note saying why, `why_none`).
 [[nodiscard]] Document montecarlo_document(const nlohmann::json& summary, const std::string& verdict,
-                                           const std::vector<std::string>& figures);
+                                           const std::vector<std::string>& figures,
+                                           const std::string& why_none = "gnuplot is not installed here");
 
 }  // namespace chaintune::io

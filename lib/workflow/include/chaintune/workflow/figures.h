@@ -1,35 +1,38 @@
 #pragma once
-// Figures of `chaintune tune`, drawn by gnuplot (as errors.png of a run is) from the CSV files
-// already in the staging folder: the search's convergence, the worst disturbance, and the
-// errors of the starting and the tuned gains on the worst scenario.
+// The figures of `chaintune tune`, as data (chaintune/workflow/figure.h), from the CSV files a
+// tune folder holds: the search's convergence (history.csv), the worst disturbance and the
+// errors of the starting and the tuned gains on the worst scenario (worst_runs.csv).
 
+#include <initializer_list>
 #include <string>
 #include <vector>
 
-#include "chaintune/io/outputs.h"
-#include "chaintune/tune/tuner.h"
+#include "chaintune/workflow/figure.h"
 
 namespace chaintune::workflow {
 
 // The worst scenarios written as studies into worst/.
 constexpr std::size_t kWorstScenarios = 5;
 
-// A gnuplot double-quoted string (a path or a title), with " and \ escaped.
-[[nodiscard]] std::string gp_string(const std::string& s);
+// `worst` is the worst scenario's label, `tol` the settling band. A file that cannot be read
+// gives no figure from it.
+[[nodiscard]] std::vector<Figure> tune_figures(const std::string& history_csv, const std::string& runs_csv,
+                                               const std::string& worst, double tol);
 
-// gnuplot is on the PATH.
-bool have_gnuplot();
-// Runs a gnuplot script (which writes into out's staging folder); false when gnuplot failed.
-bool run_gnuplot(io::OutputSet& out, const std::string& script_text);
-// Runs several at once, one gnuplot each (figures that take long drawn side by side).
-bool run_gnuplot(io::OutputSet& out, const std::vector<std::string>& scripts);
+// The columns of a CSV file chaintune wrote (a header, then numbers; an empty or non-numeric
+// cell is NaN), by name; the text of column `text_column` is kept apart in `text`.
+struct CsvColumns {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> columns;
+  std::vector<std::string> text;
+  [[nodiscard]] const std::vector<double>& operator[](const std::string& name) const;
+};
+[[nodiscard]] CsvColumns read_csv_columns(const std::string& path, const std::string& text_column = "");
 
-// Draws the figures into `out` and adds them to it; returns their names for a message, or
-// why there are none (gnuplot missing).
-std::string draw_tune_figures(io::OutputSet& out, const tune::TuneResult& r);
-// The same from the files of a tune folder (chaintune report): history.csv, worst_runs.csv,
-// the worst scenario's label and the settling tolerance.
-std::string draw_tune_figures(io::OutputSet& out, const std::string& history, const std::string& runs,
-                              const std::string& worst, double tol);
+// A subsystem's |z|_inf row by row, from a trajectory.csv: the largest |value| of the named
+// columns ("e1", "ut1").
+[[nodiscard]] std::vector<double> max_abs(const CsvColumns& c, std::initializer_list<const char*> names);
+// A dashed horizontal line at y over [x0, x1] (a settling band), in the key as `title`.
+[[nodiscard]] Series level(const std::string& title, double x0, double x1, double y, const std::string& colour);
 
 }  // namespace chaintune::workflow

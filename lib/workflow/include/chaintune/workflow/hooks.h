@@ -1,6 +1,6 @@
 #pragma once
 // What a workflow needs from whoever drives it (the CLI, a test, the Python bindings): where
-// progress and messages go, when to stop, and, across processes, how the ranks exchange rows.
+// progress and messages go, when to stop, what draws figures, and, across processes, how the ranks exchange rows.
 // Every hook may be left empty: then the workflow is silent and runs to the end.
 
 #include <functional>
@@ -11,6 +11,8 @@
 #include "chaintune/core/error.h"
 
 namespace chaintune::workflow {
+
+class FigureRenderer;  // chaintune/workflow/figure.h
 
 struct Hooks {
   // Progress of the work labelled `label` ("montecarlo"): `what` says how far it is, `fraction`
@@ -23,6 +25,8 @@ struct Hooks {
   // A result for the user (the CLI's stdout) and a note about the work (its stderr).
   std::function<void(const std::string& text)> print;
   std::function<void(const std::string& line)> note;
+  // What draws the figures (no_renderer(): none); null is gnuplot when it is installed.
+  const FigureRenderer* figures = nullptr;
 
   [[nodiscard]] bool stopped() const { return stop && stop(); }
   void out(const std::string& text) const {

@@ -1,5 +1,5 @@
 #pragma once
-// The Monte Carlo report: figures drawn by gnuplot from samples.csv and the worst sample's
+// The Monte Carlo report: figures (data for a FigureRenderer) from samples.csv and the worst sample's
 // trajectory, then report.md and report.html (io::montecarlo_document) beside them; and the
 // readers of results files that `chaintune report` and the pipeline share.
 
@@ -11,6 +11,7 @@
 #include "chaintune/io/study_file.h"
 #include "chaintune/io/sweep.h"
 #include "chaintune/montecarlo/engine.h"
+#include "chaintune/workflow/figure.h"
 
 namespace chaintune::workflow {
 
@@ -22,10 +23,12 @@ namespace chaintune::workflow {
 
 // Writes the figures, report.md and report.html into `out` (adding them). `worst` is the worst
 // sample's study (none when there are no samples); `verdict` a line on the nominal study's
-// verification. Where gnuplot is absent the report says so and keeps its tables.
+// verification. `renderer` draws the figures (null: gnuplot); where it cannot, the report says
+// why and keeps its tables.
 void write_montecarlo_report(io::OutputSet& out, const nlohmann::json& summary,
                              const montecarlo::Options& options,
                              const std::vector<montecarlo::SampleRecord>& records,
-                             const io::StudyFile* worst, const std::string& verdict);
+                             const io::StudyFile* worst, const std::string& verdict,
+                             const FigureRenderer* renderer = nullptr);
 
 }  // namespace chaintune::workflow
