@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "chaintune/core/threads.h"
+#include "chaintune/workflow/figure.h"
 #include "interrupt.h"
 
 namespace chaintune::app {
@@ -44,6 +45,8 @@ const CLI::Validator& seed_check() {
 
 namespace {
 
+bool figures_off = false;  // --no-figures
+
 std::optional<std::pair<long, int>> injected_signal() {
   const char* text = std::getenv("CHAINTUNE_TEST_SIGNAL");
   if (text == nullptr || *text == '\0') return std::nullopt;
@@ -58,7 +61,15 @@ std::optional<std::pair<long, int>> injected_signal() {
 
 }  // namespace
 
+void add_figures_flag(CLI::App& app) {
+  // Given after the subcommand too (chaintune montecarlo STUDY --no-figures): the subcommands,
+  // added after this, pass it up.
+  app.fallthrough();
+  app.add_flag("--no-figures", figures_off, "draw no figures (the reports say so and keep their tables)");
+}
+
 Terminal::Terminal() {
+  if (figures_off) hooks_.figures = &workflow::no_renderer();
   hooks_.progress = [this](const std::string& label, const std::string& what, double fraction) {
     auto& line = lines_[label];
     if (!line) line = std::make_unique<ProgressLine>(label, false);

@@ -25,6 +25,9 @@ CLI::Option* add_threads(CLI::App& cmd, std::optional<int>& threads);
 // unsigned 2^64 - 1).
 [[nodiscard]] const CLI::Validator& seed_check();
 
+// --no-figures, for every subcommand: the workflows get no_renderer() instead of gnuplot.
+void add_figures_flag(CLI::App& app);
+
 // The workflows' hooks for a terminal.
 class Terminal {
  public:

@@ -18,6 +18,7 @@ int do_main(int argc, char** argv) {
   app.set_version_flag("--version", CHAINTUNE_VERSION);
   app.require_subcommand(1);
   Action action;
+  add_figures_flag(app);
   add_simulate(app, action);
   add_verify(app, action);
   add_tune(app, action);

@@ -56,6 +56,18 @@ TEST(Cli, SimulateWritesSummaryTrajectoryAndResolvedStudy) {
   fs::remove_all(again);
 }
 
+TEST(Cli, NoFiguresDrawsNoneAndTheReportSaysSo) {
+  // --no-figures hands the workflow no_renderer(): the same tables, no PNG, and the reason.
+  const fs::path out = temp_dir("nofig");
+  const Result r = run("sweep " + std::string(CHAINTUNE_SOURCE_DIR) + "/studies/baselines/sweep.toml --out " +
+                       out.string() + " --no-figures -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(read_file(out / "report.md").find("No figures: figures are off; the tables above are complete."),
+            std::string::npos);
+  for (const auto& e : fs::recursive_directory_iterator(out)) EXPECT_NE(e.path().extension(), ".png") << e.path();
+  EXPECT_NE(read_file(out / "report.md").find("| tuned gains (results/tuning) |"), std::string::npos);
+}
+
 TEST(Cli, VerifyWritesReportsAndStrictExitsThreeOnAFailingVerdict) {
   const fs::path out = temp_dir("verify");
   // Fewer probe points and no corner runs keep this quick; the checks are the same.

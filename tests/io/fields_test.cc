@@ -102,6 +102,11 @@ struct Section {
   [[nodiscard]] std::string text(const std::string& lines) const {
     return outside + "\n[" + path + "]\n" + inside + lines;
   }
+  // How many numbers `f` holds in `file`: its own, or those of the key it is sized like.
+  [[nodiscard]] std::size_t entries(const Field<O>& f, StudyFile& file) const {
+    const Field<O>& like = f.size_like.empty() ? f : *find_field(list, f.size_like);
+    return like.get(object(file)).x.size();
+  }
 };
 
 template <typename O>
@@ -111,9 +116,7 @@ void check_round_trips(const Section<O>& s) {
     SCOPED_TRACE(key);
     StudyFile base = parse_study_file(s.text(""), "s.toml");
     const FieldValue before = f.get(s.object(base));
-    std::size_t entries = before.x.size();
-    if (!f.size_like.empty()) entries = find_field(s.list, f.size_like)->get(s.object(base)).x.size();
-    const FieldValue x = other_value(f, before, entries);
+    const FieldValue x = other_value(f, before, s.entries(f, base));
     const auto other = kOtherText.find(key);
     std::string line = std::string(f.key) + " = " + (other != kOtherText.end() ? other->second : toml_text(f, x)) + "\n";
     if (const auto c = kCompanions.find(key); c != kCompanions.end()) line += c->second;
@@ -146,9 +149,7 @@ void check_refusals(const Section<O>& s) {
     const std::string key = s.path + "." + std::string(f.key);
     SCOPED_TRACE(key);
     StudyFile base = parse_study_file(s.text(""), "s.toml");
-    std::size_t entries = f.get(s.object(base)).x.size();
-    if (!f.size_like.empty()) entries = find_field(s.list, f.size_like)->get(s.object(base)).x.size();
-    const std::optional<FieldValue> bad = outside_value(f, entries);
+    const std::optional<FieldValue> bad = outside_value(f, s.entries(f, base));
     if (!bad) continue;
     ASSERT_FALSE(f.contains(*bad));
     try {
@@ -159,6 +160,7 @@ void check_refusals(const Section<O>& s) {
     }
     if (!s.validate) continue;
     f.set(s.object(base), *bad);
+    if (f.get(s.object(base)).is_unsigned) continue;  // -1 is no value of an unsigned seed in code
     try {
       s.validate(base);
       ADD_FAILURE() << "validate accepted " << f.text(*bad);
@@ -262,6 +264,19 @@ TEST(Fields, AMultisineSizesItsArraysLikeItsAmplitudes) {
                InputError);
 }
 
+TEST(Fields, SeedsBuiltInCodeMayExceedWhatAFileHolds) {
+  // A file's seed is at most 2^63 - 1 (a TOML integer); the certificate's stream mixes the tune
+  // seed into a 64-bit one, so validate() takes every unsigned seed.
+  montecarlo::Options o;
+  o.seed = (std::uint64_t{1} << 63) + 5;
+  EXPECT_NO_THROW(o.validate());
+  sim::Imperfections m;
+  m.seed = ~std::uint64_t{0};
+  EXPECT_NO_THROW(m.validate());
+  EXPECT_EQ(find_field(montecarlo::montecarlo_fields(), "seed")->text(find_field(montecarlo::montecarlo_fields(), "seed")->get(o)),
+            "9223372036854775813");
+}
+
 TEST(Fields, TheDocsTablesAreTheGeneratedOnes) {
   std::ifstream in(std::string(CHAINTUNE_SOURCE_DIR) + "/docs/study-file.md");
   std::stringstream ss;
@@ -274,9 +289,11 @@ TEST(Fields, TheDocsTablesAreTheGeneratedOnes) {
     const auto at = docs.find(marker);
     ASSERT_NE(at, std::string::npos) << "docs/study-file.md has no table " << t.name
                                      << " (build and run tests/io/field_tables to write them)";
+    const std::size_t end = at + marker.size() + t.markdown.size();
     EXPECT_EQ(docs.substr(at + marker.size(), t.markdown.size()), t.markdown)
         << "docs/study-file.md's table " << t.name << " is not the generated one (run field_tables):\n"
         << t.markdown;
+    EXPECT_TRUE(end >= docs.size() || docs[end] != '|') << t.name << ": rows after the generated table";
   }
   const std::regex marker("<!-- fields ([a-z_.]+) -->");
   for (auto it = std::sregex_iterator(docs.begin(), docs.end(), marker); it != std::sregex_iterator(); ++it)

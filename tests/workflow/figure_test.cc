@@ -25,6 +25,7 @@ using chaintune::testing::have_tool;
 
 class Recorder final : public FigureRenderer {
  public:
+  [[nodiscard]] std::string name() const override { return "recorder"; }
   [[nodiscard]] std::string unavailable() const override { return ""; }
   bool render(io::OutputSet& out, const std::vector<Figure>& figures) const override {
     drawn = figures;

@@ -121,11 +121,14 @@ void Theorem5Gains::validate() const {
     require_length(s.l, n, sub_key(i, "l"));
     if (s.beta) require_length(*s.beta, n, sub_key(i, "beta"));
     // Any finite gains run (a design outside the study file's domains diverges and is reported
-    // so); only the file is held to the domains of subsystem_fields().
+    // so); only the file is held to the domains of subsystem_fields(), except beta, whose
+    // powers sig(x)^beta need beta > 0.
     for (const Field<SubsystemGains>& f : subsystem_fields())
       for (double x : f.get(s).x)
         if (!std::isfinite(x))
           throw InputError({"", 0, sub_key(i, f.key)}, "finite numbers", format_number(x));
+    check_field(*find_field(subsystem_fields(), "beta"), find_field(subsystem_fields(), "beta")->get(s),
+                "controller.sub" + std::to_string(i));
   }
 }
 

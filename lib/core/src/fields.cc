@@ -36,6 +36,9 @@ bool FieldSpec::contains(double x) const {
 }
 
 bool FieldSpec::contains(const FieldValue& v) const {
+  if (kind == Kind::kInteger && v.is_unsigned)  // never below 0; above a finite hi only if it says so
+    return (!(lo > 0) || v.u() >= static_cast<std::uint64_t>(lo)) &&
+           (!std::isfinite(hi) || v.u() <= static_cast<std::uint64_t>(hi));
   if (kind == Kind::kInteger) return contains(static_cast<double>(v.n));
   if (v.x.empty()) return optional;
   if (kind != Kind::kNumbers && v.x.size() != 1) return false;
@@ -67,7 +70,10 @@ std::string FieldSpec::domain() const {
   }
   if (allow_infinite) range += range.empty() ? "any, `inf` allowed" : ", `inf` allowed";
   if (kind != Kind::kNumbers) return range.empty() ? "finite" : range;
-  std::string count = size > 0 ? std::to_string(size) + " numbers" : (size_like.empty() ? "numbers" : "as many numbers as `" + std::string(size_like) + "`");
+  std::string count = size > 0 ? std::to_string(size) + " numbers"
+                      : size_like.empty() ? "numbers"
+                      : size_like == key  ? "n numbers (as many as the default has)"
+                                          : "as many numbers as `" + std::string(size_like) + "`";
   if (size == 2 && size_like.empty()) count = "two numbers";
   if (size == 5 && size_like.empty()) count = "five numbers";
   std::string s = count + (range.empty() ? "" : ", each " + range);
@@ -77,7 +83,7 @@ std::string FieldSpec::domain() const {
 
 std::string FieldSpec::text(const FieldValue& v) const {
   switch (kind) {
-    case Kind::kInteger: return std::to_string(v.n);
+    case Kind::kInteger: return v.is_unsigned ? std::to_string(v.u()) : std::to_string(v.n);
     case Kind::kChoice: return "\"" + std::string(choices[static_cast<std::size_t>(v.x.at(0))]) + "\"";
     case Kind::kBoolean: return v.x.at(0) != 0.0 ? "true" : "false";
     case Kind::kNumber: return v.x.empty() ? "none" : plain(v.x[0]);
@@ -113,7 +119,7 @@ std::string fields_markdown(std::span<const FieldSpec* const> specs,
 
 void check_field(const FieldSpec& f, const FieldValue& v, std::string_view section) {
   if (f.contains(v)) return;
-  std::string got = f.kind == Kind::kInteger ? std::to_string(v.n) : "none";
+  std::string got = f.kind == Kind::kInteger ? f.text(v) : "none";
   if (f.kind != Kind::kInteger && !v.x.empty()) {
     got = f.kind == Kind::kNumbers ? "[" : "";
     for (std::size_t i = 0; i < v.x.size(); ++i) got += (i ? ", " : "") + format_number(v.x[i]);

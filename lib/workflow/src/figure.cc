@@ -139,13 +139,16 @@ std::string script(io::OutputSet& out, const Figure& f, const std::string& stem,
     std::string plot;
     for (std::size_t k = 0; k < panel.series.size(); ++k) {
       const Series& s = panel.series[k];
+      // Every point with a finite x: one without a y (NaN) breaks the line there.
       std::vector<double> xy;
+      bool drawable = false;
       for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
-        if (std::isfinite(s.y[i]) && std::isfinite(s.x[i])) {
+        if (std::isfinite(s.x[i])) {
           xy.push_back(s.x[i]);
-          xy.push_back(s.y[i]);
+          xy.push_back(std::isfinite(s.y[i]) ? s.y[i] : NAN);
+          drawable = drawable || panel.drawable(s.x[i], s.y[i]);
         }
-      if (xy.empty()) continue;  // gnuplot stops at an element without points
+      if (!drawable) continue;  // gnuplot stops at an element without points
       const std::string name = stem + "_" + std::to_string(p) + "_" + std::to_string(k) + ".bin";
       io::BufferedFile file(out.staging_path(name));
       file.buffer().assign(reinterpret_cast<const char*>(xy.data()), xy.size() * sizeof(double));
@@ -162,6 +165,7 @@ std::string script(io::OutputSet& out, const Figure& f, const std::string& stem,
 
 class Gnuplot final : public FigureRenderer {
  public:
+  [[nodiscard]] std::string name() const override { return "gnuplot"; }
   [[nodiscard]] std::string unavailable() const override {
     return gnuplot_path().empty() ? "gnuplot is not installed" : "";
   }
@@ -187,16 +191,21 @@ class Gnuplot final : public FigureRenderer {
 
 class None final : public FigureRenderer {
  public:
+  [[nodiscard]] std::string name() const override { return "no renderer"; }
   [[nodiscard]] std::string unavailable() const override { return "figures are off"; }
   bool render(io::OutputSet&, const std::vector<Figure>&) const override { return false; }
 };
 
 }  // namespace
 
+bool Panel::drawable(double x, double y) const {
+  return std::isfinite(x) && std::isfinite(y) && (!log_x || x > 0) && (!log_y || y > 0);
+}
+
 bool Panel::has_points() const {
   for (const Series& s : series)
     for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
-      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) return true;
+      if (drawable(s.x[i], s.y[i])) return true;
   return false;
 }
 
@@ -215,14 +224,15 @@ std::vector<std::string> draw_figures(const FigureRenderer* renderer, io::Output
   const FigureRenderer& r = renderer != nullptr ? *renderer : gnuplot_renderer();
   std::string why = r.unavailable();
   std::vector<std::string> names;
-  if (why.empty() && !figures.empty()) {
+  if (why.empty() && figures.empty()) why = "nothing to draw";
+  if (why.empty()) {
     if (r.render(out, figures)) {
       for (const Figure& f : figures) {
         out.add(f.file);
         names.push_back(f.file);
       }
     } else {
-      why = "gnuplot failed";
+      why = r.name() + " failed";
     }
   }
   if (why_not != nullptr) *why_not = why;

@@ -10,10 +10,9 @@
 namespace chaintune::workflow {
 
 const std::vector<double>& CsvColumns::operator[](const std::string& name) const {
-  static const std::vector<double> none;
   for (std::size_t j = 0; j < names.size(); ++j)
     if (names[j] == name) return columns[j];
-  return none;
+  return missing;
 }
 
 CsvColumns read_csv_columns(const std::string& path, const std::string& text_column) {
@@ -34,7 +33,9 @@ CsvColumns read_csv_columns(const std::string& path, const std::string& text_col
       const double x = std::strtod(cell.c_str(), &end);
       c.columns[j].push_back(!cell.empty() && end == cell.c_str() + cell.size() ? x : NAN);
     }
+    c.missing.push_back(NAN);
   }
+  if (!text_column.empty() && c.text.size() != c.missing.size()) c.text.assign(c.missing.size(), "");
   return c;
 }
 

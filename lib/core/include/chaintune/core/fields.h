@@ -20,10 +20,13 @@
 namespace chaintune {
 
 // A field's value: its numbers (a number, the entries of an array, a choice's index, a
-// boolean's 0 or 1; none for an optional field that is absent), or an integer.
+// boolean's 0 or 1; none for an optional field that is absent), or an integer (an unsigned one,
+// a seed, kept as its bit pattern: seeds built in code may exceed what a file can hold).
 struct FieldValue {
   std::vector<double> x;
   long n = 0;
+  bool is_unsigned = false;
+  [[nodiscard]] std::uint64_t u() const { return static_cast<std::uint64_t>(n); }
 };
 
 struct FieldSpec {
@@ -80,7 +83,7 @@ FieldValue to_value(const T& v) {
   } else if constexpr (std::is_floating_point_v<T>) {
     return {{v}};
   } else if constexpr (std::is_integral_v<T>) {
-    return {{}, static_cast<long>(v)};
+    return {{}, static_cast<long>(v), std::is_unsigned_v<T>};
   } else if constexpr (std::is_same_v<T, std::optional<double>>) {
     return v ? FieldValue{{*v}} : FieldValue{};
   } else if constexpr (std::is_same_v<T, std::optional<std::vector<double>>>) {

@@ -52,6 +52,8 @@ struct Panel {
   bool narrow = false;  // one of many small panels: its x labels slanted, smaller, 3 digits
   std::string empty = "no data";  // what the panel says when no series has a point
 
+  // A point is drawn when x and y are finite (and positive on a log axis).
+  [[nodiscard]] bool drawable(double x, double y) const;
   [[nodiscard]] bool has_points() const;
 };
 
@@ -66,7 +68,9 @@ struct Figure {
 class FigureRenderer {
  public:
   virtual ~FigureRenderer() = default;
-  // Why nothing can be drawn ("gnuplot is not installed"), or empty when figures can be.
+  // Its name in messages ("gnuplot failed"), and why nothing can be drawn ("gnuplot is not
+  // installed"), or empty when figures can be.
+  [[nodiscard]] virtual std::string name() const = 0;
   [[nodiscard]] virtual std::string unavailable() const = 0;
   // Draws every figure into out's staging folder; false if any failed (none are then kept).
   virtual bool render(io::OutputSet& out, const std::vector<Figure>& figures) const = 0;
@@ -78,7 +82,7 @@ class FigureRenderer {
 [[nodiscard]] const FigureRenderer& no_renderer();
 
 // The figures drawn and added to `out` by `renderer` (null: gnuplot), and their names; or none,
-// with why in `why_not`.
+// with why in `why_not` ("gnuplot is not installed", "nothing to draw").
 std::vector<std::string> draw_figures(const FigureRenderer* renderer, io::OutputSet& out,
                                       const std::vector<Figure>& figures, std::string* why_not = nullptr);
 

@@ -20,11 +20,13 @@ constexpr std::size_t kWorstScenarios = 5;
                                                const std::string& worst, double tol);
 
 // The columns of a CSV file chaintune wrote (a header, then numbers; an empty or non-numeric
-// cell is NaN), by name; the text of column `text_column` is kept apart in `text`.
+// cell is NaN), by name; the text of column `text_column` is kept apart in `text`. A column the
+// file lacks (a hand-edited folder given to `chaintune report`) reads as NaN in every row.
 struct CsvColumns {
   std::vector<std::string> names;
   std::vector<std::vector<double>> columns;
   std::vector<std::string> text;
+  std::vector<double> missing;  // the rows' count of NaN
   [[nodiscard]] const std::vector<double>& operator[](const std::string& name) const;
 };
 [[nodiscard]] CsvColumns read_csv_columns(const std::string& path, const std::string& text_column = "");
