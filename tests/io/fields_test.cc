@@ -196,6 +196,8 @@ TEST(Fields, EverySectionOfTheStudyFileFollowsItsList) {
   check(Section<sim::Imperfections>{"imperfections", sim::imperfections_fields(),
                                     [](StudyFile& f) -> auto& { return f.study.imperfections; }, "", "",
                                     validate_study});
+  check(Section<sim::Study>{"controller", sim::controller_fields(), [](StudyFile& f) -> auto& { return f.study; },
+                            "", "", validate_study});
   // Gains built in code may leave the file's domains (any finite gains run; a diverged run is
   // reported), so only the loader refuses them.
   for (int i = 1; i <= 2; ++i)

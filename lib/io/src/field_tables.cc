@@ -21,6 +21,7 @@ std::vector<FieldTable> field_tables() {
       {"disturbance.multisine", of(model::fields(model::MultisineDisturbance{}))},
       {"disturbance.slope_limited", of(model::fields(model::SlopeLimitedDisturbance{}))},
       {"disturbance.noise", of(model::fields(model::NoiseDisturbance{}))},
+      {"controller", fields_markdown(sim::controller_fields(), {study})},
       {"controller.sub", fields_markdown(control::subsystem_fields(), {paper.sub1, paper.sub2})},
       {"actuator", fields_markdown(sim::actuator_fields(), {study})},
       {"metrics", of(sim::metrics_fields())},

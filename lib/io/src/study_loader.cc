@@ -223,11 +223,10 @@ control::SubsystemGains read_subsystem(TableReader r, const control::SubsystemGa
   return g;
 }
 
-control::Theorem5Gains read_controller(TableReader r, control::Law& law) {
+control::Theorem5Gains read_controller(TableReader r, sim::Study& s) {
   const control::Theorem5Gains paper = control::Theorem5Gains::paper();
   control::Theorem5Gains g = paper;
-  law = r.choice("law", "theorem5", {"theorem5", "ism"}) == "ism" ? control::Law::kIntegralSlidingMode
-                                                                 : control::Law::kTheorem5;
+  read_fields(r, sim::controller_fields(), s);
   const bool has_pq = r.has("p") || r.has("q");
   if (has_pq && r.has("k"))
     throw InputError(r.where("k"), "either k or p, q (k = p/q - 1), not both", "both");
@@ -459,7 +458,7 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
   s.d2 = read_disturbance(dist.table("d2"), 2);
   dist.finish();
 
-  s.gains = read_controller(root.table("controller"), s.law);
+  s.gains = read_controller(root.table("controller"), s);
 
   TableReader act = root.table("actuator");
   read_fields(act, sim::actuator_fields(), s);

@@ -126,7 +126,7 @@ std::string resolved_study_toml(const StudyFile& file) {
   toml::table simulation = fields_table(sim::simulation_fields(), o);
   toml::table initial = fields_table(sim::initial_fields(), s.initial);
   toml::table controller;
-  controller.insert("law", s.law == control::Law::kIntegralSlidingMode ? "ism" : "theorem5");
+  write_fields(controller, sim::controller_fields(), s);
   if (s.gains.has_pq()) {
     controller.insert("p", s.gains.p());
     controller.insert("q", s.gains.q());
@@ -161,8 +161,10 @@ std::string resolved_study_toml(const StudyFile& file) {
 }
 
 std::vector<std::string> gain_overrides(const control::Theorem5Gains& g, control::Law law) {
-  std::vector<std::string> out = {std::string("controller.law=") +
-                                   (law == control::Law::kIntegralSlidingMode ? "\"ism\"" : "\"theorem5\"")};
+  sim::Study with_law;
+  with_law.law = law;
+  const Field<sim::Study>& f = sim::controller_fields()[0];
+  std::vector<std::string> out = {"controller.law=" + f.text(f.get(with_law))};
   if (g.has_pq()) {
     out.push_back("controller.p=" + std::to_string(g.p()));
     out.push_back("controller.q=" + std::to_string(g.q()));

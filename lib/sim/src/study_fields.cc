@@ -13,6 +13,7 @@ constexpr std::string_view kIntegrators[] = {"rk4", "dopri5", "rk78"};
 constexpr std::string_view kSignEstimates[] = {"oracle", "remark7"};
 constexpr std::string_view kFilterSigns[] = {"explicit", "implicit"};
 constexpr std::string_view kEngines[] = {"auto", "scalar", "lanes"};
+constexpr std::string_view kLaws[] = {"theorem5", "ism"};  // control::Law's order
 
 }  // namespace
 
@@ -94,6 +95,17 @@ std::span<const Field<Study>> target_margin_fields() {
                                 .meaning = "the study is rejected if `\\|f1\\|` comes within this of zero anywhere on "
                                            "`[0, horizon]` (scanned every `min(1 ms, control_period)`): `tau2` "
                                            "divides by `f1` (Assumption 2)"}),
+  };
+  return list;
+}
+
+std::span<const Field<Study>> controller_fields() {
+  static const Field<Study> list[] = {
+      field<&Study::law>({.key = "law", .kind = Kind::kChoice, .choices = kLaws,
+                          .meaning = "the law run on these gains: Theorem 5's controller (15)-(17), or the baseline "
+                                     "integral sliding mode without the filter, `tau_ir = -K_i sgn(h_i)` with `h_i` "
+                                     "Remark 7's integral surface and `K_i = a_ic + a_ib + delta_i` (`b_i` unused); "
+                                     "`verify` and `tune` need `\"theorem5\"`"}),
   };
   return list;
 }
