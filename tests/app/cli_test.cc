@@ -68,6 +68,19 @@ TEST(Cli, NoFiguresDrawsNoneAndTheReportSaysSo) {
   EXPECT_NE(read_file(out / "report.md").find("| tuned gains (results/tuning) |"), std::string::npos);
 }
 
+TEST(Cli, ARedrawWithoutFiguresLeavesNoOldOnes) {
+  // report --no-figures on a tune folder with its figures: the old PNGs go, so that none sits
+  // beside a report that says there are none.
+  const fs::path dir = temp_dir("redraw");
+  fs::copy(fs::path(CHAINTUNE_SOURCE_DIR) / "results" / "tuning", dir, fs::copy_options::recursive);
+  ASSERT_TRUE(fs::exists(dir / "convergence.png"));
+  const Result r = run("report " + dir.string() + " --no-figures -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) EXPECT_NE(e.path().extension(), ".png") << e.path();
+  EXPECT_NE(read_file(dir / "report.md").find("figures are off"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "tune.json"));
+}
+
 TEST(Cli, VerifyWritesReportsAndStrictExitsThreeOnAFailingVerdict) {
   const fs::path out = temp_dir("verify");
   // Fewer probe points and no corner runs keep this quick; the checks are the same.

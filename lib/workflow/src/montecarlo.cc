@@ -270,8 +270,9 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   summary["nominal_verdict"] = verdict;
   write_montecarlo_report(out, summary, options, result.records, worst ? &*worst : nullptr, verdict, hooks.figures);
   out.write("summary.json", summary.dump(2) + "\n");  // last: the marker
-  out.commit({"worst", "report.html", "settling_hist.png", "settling_ecdf.png", "settling_vs_parameters.png",
-              "worst_run.png", "worst_path.png", "worst_trajectory.csv"});
+  std::vector<std::string> replaces = {"worst", "report.html", "worst_trajectory.csv"};
+  replaces.insert(replaces.end(), kMonteCarloFigureFiles.begin(), kMonteCarloFigureFiles.end());
+  out.commit(replaces);
   store->discard();
   if (!o.common.quiet)
     hooks.tell("wrote " + escape_control(out.path()) + "/{samples.csv,summary.json,report.md,report.html,worst/,figures}");

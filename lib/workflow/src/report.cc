@@ -61,7 +61,7 @@ void montecarlo_report(const fs::path& dir, const Hooks& hooks) {
   out.write("samples.csv", text);
   write_montecarlo_report(out, summary, options, records, worst ? &*worst : nullptr,
                           summary.value("nominal_verdict", std::string("not recorded in this folder")), hooks.figures);
-  out.commit();
+  out.commit(kMonteCarloFigureFiles);
 }
 
 void tune_report(const fs::path& dir, const Hooks& hooks) {
@@ -79,7 +79,7 @@ void tune_report(const fs::path& dir, const Hooks& hooks) {
   const io::Document d = io::tune_document(t, figures, none);
   out.write("report.md", io::markdown(d));
   out.write("report.html", io::html(d));
-  out.commit();
+  out.commit(kTuneFigureFiles);
 }
 
 void verify_report(const fs::path& dir) {

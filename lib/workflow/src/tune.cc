@@ -160,7 +160,9 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks) {
   for (const std::string& f : drawn) figures += (figures.empty() ? "" : ",") + f;
   tj["certificate"] = certificate(o, hooks, base, options, r, tj["worst_case"]);
   out.write("tune.json", tj.dump(2) + "\n");  // the marker
-  out.commit({"worst"});
+  std::vector<std::string> replaces = {"worst"};
+  replaces.insert(replaces.end(), kTuneFigureFiles.begin(), kTuneFigureFiles.end());
+  out.commit(replaces);
   hooks.out(io::tune_text(r, options));
   hooks.out(io::certificate_text(tj["certificate"]));
   if (!o.common.quiet)

@@ -14,6 +14,11 @@ namespace chaintune::workflow {
 // The worst scenarios written as studies into worst/.
 constexpr std::size_t kWorstScenarios = 5;
 
+// The files tune's figures are drawn into: a rerun or a redraw that draws none (no gnuplot,
+// --no-figures) removes the old ones rather than leave them beside a report that says so.
+inline const std::vector<std::string> kTuneFigureFiles = {"convergence.png", "worst_disturbance.png",
+                                                          "worst_errors.png"};
+
 // `worst` is the worst scenario's label, `tol` the settling band. A file that cannot be read
 // gives no figure from it.
 [[nodiscard]] std::vector<Figure> tune_figures(const std::string& history_csv, const std::string& runs_csv,

@@ -15,6 +15,11 @@
 
 namespace chaintune::workflow {
 
+// The files a Monte Carlo report's figures are drawn into (removed when a rerun or a redraw
+// draws none).
+inline const std::vector<std::string> kMonteCarloFigureFiles = {
+    "settling_hist.png", "settling_ecdf.png", "settling_vs_parameters.png", "worst_run.png", "worst_path.png"};
+
 // A JSON file of a results folder; a missing or malformed one is an InputError naming it.
 [[nodiscard]] nlohmann::json read_results_json(const std::string& path);
 // A settling time from a results file: "12.345 s" (digits after the point), or "not settled" for null.
