@@ -1,5 +1,7 @@
 #include "chaintune/workflow/figure.h"
 
+#include "chaintune/core/error.h"
+
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -63,19 +65,13 @@ bool run_scripts(const std::string& exe, const std::vector<std::string>& files) 
   return ok;
 }
 
-std::string num(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.10g", x);
-  return b;
-}
-
 std::string colour_of(const std::string& c) { return c.empty() ? "" : " lc rgb " + gp_string(c); }
 
 std::string style_of(const Series& s) {
   using Style = Series::Style;
   static const char* const marks[] = {"7", "6", "2", "9"};
-  const std::string mark = std::string(" pt ") + marks[static_cast<int>(s.mark)] + " ps " + num(s.width);
-  const std::string line = " lw " + num(s.width) + (s.dashed ? " dt 2" : "");
+  const std::string mark = std::string(" pt ") + marks[static_cast<int>(s.mark)] + " ps " + format_number(s.width);
+  const std::string line = " lw " + format_number(s.width) + (s.dashed ? " dt 2" : "");
   switch (s.style) {
     case Style::kLines: return " with lines" + line + colour_of(s.colour);
     case Style::kSteps: return " with steps" + line + colour_of(s.colour);
@@ -112,22 +108,22 @@ std::string script(io::OutputSet& out, const Figure& f, const std::string& stem,
     gp += "set title " + gp_string(panel.title) + " noenhanced\n";
     if (panel.log_x) gp += "set logscale x\n";
     if (panel.log_y) gp += std::string("set logscale y\n") + (panel.powers ? "set format y '10^{%L}'\n" : "");
-    if (panel.x_range) gp += "set xrange [" + num(panel.x_range->first) + ":" + num(panel.x_range->second) + "]\n";
-    if (panel.y_range) gp += "set yrange [" + num(panel.y_range->first) + ":" + num(panel.y_range->second) + "]\n";
+    if (panel.x_range) gp += "set xrange [" + format_number(panel.x_range->first) + ":" + format_number(panel.x_range->second) + "]\n";
+    if (panel.y_range) gp += "set yrange [" + format_number(panel.y_range->first) + ":" + format_number(panel.y_range->second) + "]\n";
     static const char* const keys[] = {"set key inside top right opaque box noenhanced",
                                        "set key outside right top vertical noenhanced",
                                        "set key outside top center horizontal noenhanced", "set key off"};
     gp += std::string(keys[static_cast<int>(panel.key)]) + "\n";
     if (panel.narrow) gp += "set xtics rotate by 30 right font ',7'\nset format x '%.3g'\n";
-    if (panel.box_width > 0) gp += "set boxwidth " + num(panel.box_width) + "\n";
+    if (panel.box_width > 0) gp += "set boxwidth " + format_number(panel.box_width) + "\n";
     if (!panel.x_labels.empty()) {
       gp += "set xtics (";
       for (std::size_t i = 0; i < panel.x_labels.size(); ++i)
-        gp += (i ? ", " : "") + gp_string(panel.x_labels[i].second) + " " + num(panel.x_labels[i].first);
+        gp += (i ? ", " : "") + gp_string(panel.x_labels[i].second) + " " + format_number(panel.x_labels[i].first);
       gp += ") rotate by 30 right noenhanced font ',8'\n";
     }
     for (const Rule& r : panel.rules) {
-      const std::string at = num(r.at);
+      const std::string at = format_number(r.at);
       gp += r.vertical ? "set arrow from first " + at + ", graph 0 to first " + at + ", graph 1"
                        : "set arrow from graph 0, first " + at + " to graph 1, first " + at;
       gp += std::string(" nohead lw 2 dt ") + (r.dotted ? "3" : "2") + colour_of(r.colour) + " front\n";

@@ -69,8 +69,11 @@ std::vector<Figure> tune_figures(const std::string& history_csv, const std::stri
     for (std::size_t i = 0; i < h.text.size(); ++i) {
       const std::string& phase = h.text[i];
       const double value = std::isfinite(sampled[i]) && sampled[i] > cost[i] ? sampled[i] : cost[i];
-      if (phase == "search") (h["feasible"][i] == 1 ? feasible : violating).x.push_back(eval[i]);
-      if (phase == "search") (h["feasible"][i] == 1 ? feasible : violating).y.push_back(value);
+      if (phase == "search") {
+        Series& candidate = h["feasible"][i] == 1 ? feasible : violating;
+        candidate.x.push_back(eval[i]);
+        candidate.y.push_back(value);
+      }
       if (phase != "search" && phase != "start") {
         adversary.x.push_back(eval[i]);
         adversary.y.push_back(cost[i]);
