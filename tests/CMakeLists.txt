@@ -27,7 +27,8 @@ chaintune_test(workflow_tests SOURCES workflow/figure_test.cc DEPS chaintune::wo
 # Not a test: rewrites docs/study-file.md's key tables from the field lists (fields_test checks them).
 add_executable(field_tables io/field_tables.cc)
 target_link_libraries(field_tables PRIVATE chaintune::io)
-chaintune_test(app_tests SOURCES app/cli_test.cc app/studies_test.cc app/hostile_test.cc DEPS chaintune::io)
+chaintune_test(app_tests SOURCES app/cli_test.cc app/studies_test.cc app/hostile_test.cc app/safety_test.cc
+               DEPS chaintune::workflow)
 add_dependencies(app_tests chaintune)
 chaintune_test(verify_tests SOURCES verify/routh_test.cc verify/probes_test.cc verify/verifier_test.cc
                DEPS chaintune::verify)

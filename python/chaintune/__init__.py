@@ -15,10 +15,11 @@ callable (label, what, fraction). See docs/python.md.
 """
 
 import json
+import os
 from dataclasses import dataclass
-from typing import Callable, Dict, Optional, Sequence
+from typing import Callable, Dict, Optional, Sequence, Tuple
 
-from ._chaintune import InputError, Study, gains_of, load_study as _load_study
+from ._chaintune import InputError, gains_of
 from . import _chaintune as _c
 
 __all__ = ["InputError", "Study", "gains_of", "load_study", "simulate", "verify", "tune", "montecarlo", "sweep",
@@ -48,43 +49,83 @@ class Sweep:
     runs: Dict[str, object]
 
 
-def load_study(path: str, overrides: Sequence[str] = ()) -> Study:
+@dataclass(frozen=True)
+class Study:
+    """A study file that loaded, with its overrides: what each call runs (the file is read
+    again by each call, as the CLI does). resolved_toml is the study with every default."""
+    path: str
+    overrides: Tuple[str, ...] = ()
+    resolved_toml: str = ""
+
+    def __repr__(self):
+        return "<chaintune.Study " + str(getattr(self, "path", "?")) + ">"
+
+
+def _path(path) -> str:
+    """A file path as the CLI takes one: str or os.PathLike, no NUL."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError("a study path must be a str or os.PathLike, got " + type(path).__name__)
+    text = os.fspath(path)
+    if not isinstance(text, str):
+        raise TypeError("a study path must be text, got bytes")
+    if "\0" in text:
+        raise ValueError("a study path cannot hold a NUL character: " + repr(text))
+    return text
+
+
+def _overrides(overrides) -> Tuple[str, ...]:
+    if isinstance(overrides, str):
+        raise TypeError("overrides must be a sequence of \"key.path=value\" strings, not one string")
+    out = tuple(overrides)
+    for o in out:
+        if not isinstance(o, str):
+            raise TypeError("an override must be a \"key.path=value\" string, got " + type(o).__name__)
+    return out
+
+
+def load_study(path, overrides: Sequence[str] = ()) -> Study:
     """Loads and checks a study file; overrides are "key.path=value" strings, as --set takes
     (gains_of(tuned_toml) gives those of --gains-from)."""
-    return _load_study(str(path), list(overrides))
+    path, overrides = _path(path), _overrides(overrides)
+    return Study(path, overrides, _c._load_study(path, list(overrides)))
 
 
 def _study(study) -> Study:
     return study if isinstance(study, Study) else load_study(study)
 
 
+def _args(study):
+    s = _study(study)
+    return _path(s.path), list(_overrides(s.overrides))
+
+
 def simulate(study, progress: Progress = None) -> Run:
     """chaintune simulate: one closed-loop run."""
-    summary, trajectory = _c._simulate(_study(study), progress)
+    summary, trajectory = _c._simulate(*_args(study), progress)
     return Run(json.loads(summary), trajectory)
 
 
 def verify(study, progress: Progress = None) -> dict:
     """chaintune verify: Theorem 5's conditions, a priori and on simulated runs (verify.json)."""
-    return json.loads(_c._verify(_study(study), progress))
+    return json.loads(_c._verify(*_args(study), progress))
 
 
 def tune(study, seed: Optional[int] = None, threads: Optional[int] = None,
          max_time: Optional[float] = None, progress: Progress = None) -> dict:
     """chaintune tune: the gain search of the study's [tune] section (tune.json, with the
     tuned gains under "best" and the certificate)."""
-    return json.loads(_c._tune(_study(study), seed, threads, max_time, progress))
+    return json.loads(_c._tune(*_args(study), seed, threads, max_time, progress))
 
 
 def montecarlo(study, samples: Optional[int] = None, seed: Optional[int] = None,
                threads: Optional[int] = None, progress: Progress = None) -> MonteCarlo:
     """chaintune montecarlo: the study's [montecarlo] class, without an output folder."""
-    summary, rows = _c._montecarlo(_study(study), samples, seed, threads, progress)
+    summary, rows = _c._montecarlo(*_args(study), samples, seed, threads, progress)
     return MonteCarlo(json.loads(summary), rows)
 
 
 def sweep(path: str, overrides: Sequence[str] = (), threads: Optional[int] = None,
           progress: Progress = None) -> Sweep:
     """chaintune sweep: the runs of a sweep file."""
-    summary, runs = _c._sweep(str(path), list(overrides), threads, progress)
+    summary, runs = _c._sweep(_path(path), list(_overrides(overrides)), threads, progress)
     return Sweep(json.loads(summary), runs)

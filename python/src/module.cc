@@ -2,8 +2,8 @@
 // The package `chaintune` (python/chaintune/__init__.py) wraps this module; see docs/python.md.
 //
 // Every call releases the GIL while the library runs. Progress goes to a Python callable and
-// Ctrl-C is noticed at the library's progress checks (the stop hook asks Python for pending
-// signals), so a run stops cleanly and KeyboardInterrupt is raised. Tables come back as
+// Ctrl-C is noticed at the library's stop checks (a flag that a SIGINT handler sets, readable
+// on every worker thread), so a run stops cleanly and KeyboardInterrupt is raised. Tables come back as
 // columns: a 1-D NumPy array per column (float64, int64, or a list of str for text columns),
 // each owning its buffer, so pandas.DataFrame(columns) takes them directly.
 
@@ -12,7 +12,11 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <signal.h>
+
 #include <atomic>
+#include <limits>
+#include <optional>
 #include <charconv>
 #include <cstdlib>
 #include <sstream>
@@ -29,26 +33,74 @@ using namespace chaintune;
 
 namespace {
 
-// A study as a request needs it: the file and the overrides (the loader reads the file again
-// for each call, as the CLI does, so a call's numbers are the CLI's).
-struct Study {
-  std::string path;
-  std::vector<std::string> overrides;
-  std::string resolved;  // the study as the loader resolved it (TOML)
-};
-
-workflow::CommonOptions common(const Study& s) {
+// A study as a request names it: the file and the overrides (the loader reads the file again
+// for each call, as the CLI does, so a call's numbers are the CLI's). The Python class Study
+// (chaintune/__init__.py) holds them; no C++ object stands behind it, so nothing Python can
+// make of it reaches an unconstructed value.
+workflow::CommonOptions common(const std::string& path, const std::vector<std::string>& overrides) {
   workflow::CommonOptions c;
-  c.study = s.path;
-  c.sets = s.overrides;
+  c.study = path;
+  c.sets = overrides;
   return c;
 }
 
-// The hooks of one call: progress to `callback` (label, what, fraction), and a stop when Python
-// has a pending signal (Ctrl-C), both with the GIL taken back for the moment they need it.
+// Ctrl-C during a call. Python runs its signal handlers on the main thread only, between
+// bytecodes, so a run on worker threads (oneTBB) cannot ask Python whether a signal is pending.
+// While a call made on the main thread runs, a SIGINT handler of ours records the signal in a
+// flag every worker can read, then calls Python's own handler, which still raises
+// KeyboardInterrupt (or runs the user's handler) once the call returns.
+std::atomic<bool> g_sigint{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "read from a signal handler");
+struct sigaction g_python_sigint {};
+
+extern "C" void on_sigint(int signal, siginfo_t* info, void* context) {
+  g_sigint.store(true);
+  if ((g_python_sigint.sa_flags & SA_SIGINFO) != 0 && g_python_sigint.sa_sigaction != nullptr)
+    g_python_sigint.sa_sigaction(signal, info, context);
+  else if (g_python_sigint.sa_handler != SIG_IGN && g_python_sigint.sa_handler != SIG_DFL)
+    g_python_sigint.sa_handler(signal);
+}
+
+// Installs on_sigint for the life of the object, on the main thread and when Python handles
+// SIGINT (not when it ignores it or left the default); nested calls keep the outer one's.
+class SigintRecorder {
+ public:
+  SigintRecorder() {
+    if (PyThread_get_thread_ident() != main_thread_ident() || depth_++ > 0) return;
+    struct sigaction now {};
+    if (::sigaction(SIGINT, nullptr, &now) != 0) return;
+    const bool python_handles = (now.sa_flags & SA_SIGINFO) != 0 || (now.sa_handler != SIG_IGN && now.sa_handler != SIG_DFL);
+    if (!python_handles) return;
+    g_python_sigint = now;
+    g_sigint.store(false);
+    struct sigaction ours {};
+    ours.sa_sigaction = on_sigint;
+    ours.sa_flags = SA_SIGINFO | SA_ONSTACK;
+    sigemptyset(&ours.sa_mask);
+    installed_ = ::sigaction(SIGINT, &ours, nullptr) == 0;
+  }
+  ~SigintRecorder() {
+    if (PyThread_get_thread_ident() != main_thread_ident()) return;
+    --depth_;
+    if (installed_) ::sigaction(SIGINT, &g_python_sigint, nullptr);
+  }
+  SigintRecorder(const SigintRecorder&) = delete;
+  SigintRecorder& operator=(const SigintRecorder&) = delete;
+  static unsigned long& main_thread_ident() {
+    static unsigned long id = 0;  // set when the module is imported (on the importing thread)
+    return id;
+  }
+
+ private:
+  static inline int depth_ = 0;  // main thread only
+  bool installed_ = false;
+};
+
+// The hooks of one call: progress to `callback` (label, what, fraction), with the GIL taken
+// back for the moment it needs it, and a stop when Ctrl-C was recorded (a flag: safe and cheap
+// on any thread).
 struct PyHooks {
   std::function<void(std::string, std::string, double)> callback;
-  std::atomic<bool> interrupted{false};
   workflow::Hooks hooks;
   explicit PyHooks(std::function<void(std::string, std::string, double)> cb) : callback(std::move(cb)) {
     if (callback)
@@ -57,37 +109,41 @@ struct PyHooks {
         py::gil_scoped_acquire gil;
         callback(label, what, fraction);
       };
-    hooks.stop = [this] {
-      if (interrupted) return true;
-      py::gil_scoped_acquire gil;
-      if (PyErr_CheckSignals() != 0) {
-        PyErr_Clear();
-        interrupted = true;
-      }
-      return interrupted.load();
-    };
+    hooks.stop = [] { return g_sigint.load(); };
   }
 };
 
-// Runs `f` without the GIL; a stop raises KeyboardInterrupt.
+// Runs `f` without the GIL; a stop raises KeyboardInterrupt (or what Python's handler raises).
 template <typename F>
 auto run(PyHooks& h, F&& f) {
   using R = decltype(f());
   std::optional<R> r;
   bool stopped = false;
   {
-    py::gil_scoped_release nogil;
-    try {
-      r.emplace(f());
-    } catch (const workflow::Interrupted&) {
-      stopped = true;
+    SigintRecorder recorder;
+    {
+      py::gil_scoped_release nogil;
+      try {
+        r.emplace(f());
+      } catch (const workflow::Interrupted&) {
+        stopped = true;
+      }
     }
+    stopped = stopped || h.hooks.stopped();
   }
-  if (stopped || h.interrupted) {
+  if (PyErr_CheckSignals() != 0) throw py::error_already_set();  // Python's handler ran: its exception
+  if (stopped) {
     PyErr_SetNone(PyExc_KeyboardInterrupt);
     throw py::error_already_set();
   }
   return std::move(*r);
+}
+
+// A seed as the CLI and study files take it: below 2^63.
+std::optional<std::uint64_t> checked_seed(std::optional<std::uint64_t> seed, const char* function) {
+  if (seed && *seed > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
+    throw InputError({function, 0, "seed"}, "an integer in [0, 2^63 - 1]", std::to_string(*seed));
+  return seed;
 }
 
 // A 1-D array that owns its buffer (no copy).
@@ -195,70 +251,73 @@ PYBIND11_MODULE(_chaintune, m) {
     }
   });
 
-  py::class_<Study>(m, "Study")
-      .def_readonly("path", &Study::path)
-      .def_readonly("overrides", &Study::overrides)
-      .def_readonly("resolved_toml", &Study::resolved)
-      .def("__repr__", [](const Study& s) { return "<chaintune.Study " + s.path + ">"; });
+  // numpy, and pybind11's numpy statics, now, while this thread holds the GIL: the first
+  // py::array otherwise imports numpy inside a function-local static, which deadlocks two
+  // threads that make their first call at once (one waits for the static, holding the GIL).
+  py::module_::import("numpy");
+  (void)py::array_t<double>(0);
+  (void)py::array_t<std::int64_t>(0);
+  (void)py::dtype::of<double>();
+  SigintRecorder::main_thread_ident() = PyThread_get_thread_ident();
 
   m.def(
-      "load_study",
+      "_load_study",
       [](const std::string& path, const std::vector<std::string>& overrides) {
-        const io::StudyFile f = io::load_study_file(path, overrides);
-        return Study{path, overrides, io::resolved_study_toml(f)};
+        return io::resolved_study_toml(io::load_study_file(path, overrides));
       },
       py::arg("path"), py::arg("overrides") = std::vector<std::string>{});
 
   m.def("gains_of", &io::gain_overrides_from, py::arg("path"),
         "The overrides that set another study's gains (every controller key), as --gains-from does.");
 
+  using Callback = std::function<void(std::string, std::string, double)>;
   m.def(
       "_simulate",
-      [](const Study& s, std::function<void(std::string, std::string, double)> progress) {
+      [](const std::string& path, const std::vector<std::string>& overrides, Callback progress) {
         PyHooks h(std::move(progress));
         auto [summary, csv] = run(h, [&] {
           std::string text;
-          const workflow::SimulateResult r = workflow::simulate(common(s), h.hooks, &text);
+          const workflow::SimulateResult r = workflow::simulate(common(path, overrides), h.hooks, &text);
           return std::make_pair(dump(io::summary_json(r.study, r.run)), std::move(text));
         });
         return py::make_tuple(summary, columns(csv));
       },
-      py::arg("study"), py::arg("progress") = nullptr);
+      py::arg("path"), py::arg("overrides"), py::arg("progress") = nullptr);
 
   m.def(
       "_verify",
-      [](const Study& s, std::function<void(std::string, std::string, double)> progress) {
+      [](const std::string& path, const std::vector<std::string>& overrides, Callback progress) {
         PyHooks h(std::move(progress));
         workflow::VerifyOptions o;
-        o.common = common(s);
-        return run(h, [&] { return dump(io::verify_json(workflow::verify(o, h.hooks), s.path)); });
+        o.common = common(path, overrides);
+        return run(h, [&] { return dump(io::verify_json(workflow::verify(o, h.hooks), path)); });
       },
-      py::arg("study"), py::arg("progress") = nullptr);
+      py::arg("path"), py::arg("overrides"), py::arg("progress") = nullptr);
 
   m.def(
       "_tune",
-      [](const Study& s, std::optional<unsigned long> seed, std::optional<int> threads, std::optional<double> max_time,
-         std::function<void(std::string, std::string, double)> progress) {
+      [](const std::string& path, const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed,
+         std::optional<int> threads, std::optional<double> max_time, Callback progress) {
         PyHooks h(std::move(progress));
         workflow::TuneOptions o;
-        o.common = common(s);
-        o.seed = seed;
+        o.common = common(path, overrides);
+        o.seed = checked_seed(seed, "chaintune.tune");
         o.threads = threads;
         o.max_time = max_time;
         return run(h, [&] { return dump(workflow::tune(o, h.hooks).report); });
       },
-      py::arg("study"), py::arg("seed") = py::none(), py::arg("threads") = py::none(),
+      py::arg("path"), py::arg("overrides"), py::arg("seed") = py::none(), py::arg("threads") = py::none(),
       py::arg("max_time") = py::none(), py::arg("progress") = nullptr);
 
   m.def(
       "_montecarlo",
-      [](const Study& s, std::optional<long> samples, std::optional<std::uint64_t> seed, std::optional<int> threads,
-         std::function<void(std::string, std::string, double)> progress) {
+      [](const std::string& path, const std::vector<std::string>& overrides, std::optional<long> samples,
+         std::optional<std::uint64_t> seed, std::optional<int> threads, Callback progress) {
         PyHooks h(std::move(progress));
         workflow::MonteCarloOptions o;
-        o.common = common(s);
+        o.common = common(path, overrides);
         o.samples = samples;
-        o.seed = seed;
+        o.seed = checked_seed(seed, "chaintune.montecarlo");
         o.threads = threads;
         auto [summary, csv] = run(h, [&] {
           const workflow::MonteCarloResult r = workflow::montecarlo(o, h.hooks);
@@ -269,13 +328,13 @@ PYBIND11_MODULE(_chaintune, m) {
         });
         return py::make_tuple(summary, columns(csv));
       },
-      py::arg("study"), py::arg("samples") = py::none(), py::arg("seed") = py::none(), py::arg("threads") = py::none(),
-      py::arg("progress") = nullptr);
+      py::arg("path"), py::arg("overrides"), py::arg("samples") = py::none(), py::arg("seed") = py::none(),
+      py::arg("threads") = py::none(), py::arg("progress") = nullptr);
 
   m.def(
       "_sweep",
       [](const std::string& path, const std::vector<std::string>& overrides, std::optional<int> threads,
-         std::function<void(std::string, std::string, double)> progress) {
+         Callback progress) {
         PyHooks h(std::move(progress));
         workflow::SweepOptions o;
         o.common.study = path;

@@ -162,6 +162,84 @@ def test_ctrl_c_stops_a_monte_carlo_run():
     assert calls and max(calls) < 0.05, calls
 
 
+@pytest.mark.parametrize("threads", [1, 2])
+def test_ctrl_c_stops_a_long_run_at_its_next_check(threads):
+    # verify on a 2000 s horizon (one thread) and a long Monte Carlo run (two) take minutes; SIGINT
+    # at the first progress report must end them
+    # there: the runs (on oneTBB workers) read the stop, so nothing reports progress again.
+    calls = []
+
+    def progress(label, what, fraction):
+        calls.append(what)
+        if len(calls) == 1:
+            signal.raise_signal(signal.SIGINT)
+
+    study = chaintune.load_study(PAPER, ["simulation.horizon=2000"])
+    with pytest.raises(KeyboardInterrupt):
+        if threads == 1:
+            chaintune.verify(study, progress=progress)
+        else:
+            chaintune.montecarlo(ROBUSTNESS, samples=100000, threads=threads, progress=progress)
+    assert len(calls) == 1, calls
+
+
+def fresh_python(code, timeout=120):
+    """`code` in a new interpreter (no numpy imported yet, nothing warmed up)."""
+    env = dict(os.environ)
+    return subprocess.run(["/usr/bin/python3", "-c", code], capture_output=True, text=True, timeout=timeout,
+                          env=env, cwd=ROOT)
+
+
+def test_two_threads_make_their_first_calls_at_once_without_deadlock():
+    code = (
+        "import threading, chaintune\n"
+        "out = []\n"
+        "def go():\n"
+        "    out.append(chaintune.simulate(chaintune.load_study(%r, ['simulation.horizon=3'])).summary['t_end'])\n"
+        "ts = [threading.Thread(target=go) for _ in range(2)]\n"
+        "[t.start() for t in ts]\n"
+        "[t.join() for t in ts]\n"
+        "import sys\n"
+        "assert 'numpy' in sys.modules\n"
+        "print(out)\n" % PAPER)
+    for _ in range(5):
+        r = fresh_python(code)
+        assert r.returncode == 0, r.stderr
+        assert r.stdout.strip() == "[3.0, 3.0]"
+
+
+def test_no_python_call_crashes_the_interpreter():
+    code = (
+        "import chaintune\n"
+        "s = chaintune.Study.__new__(chaintune.Study)\n"
+        "repr(s)\n"
+        "for f in (lambda: s.overrides, lambda: s.path, lambda: chaintune.simulate(s)):\n"
+        "    try:\n"
+        "        f()\n"
+        "    except (AttributeError, TypeError, ValueError):\n"
+        "        pass\n"
+        "print('alive')\n")
+    r = fresh_python(code)
+    assert r.returncode == 0 and r.stdout.strip() == "alive", (r.returncode, r.stderr)
+
+
+def test_paths_and_seeds_are_checked_as_the_cli_checks_them():
+    with pytest.raises(TypeError):
+        chaintune.load_study(None)
+    with pytest.raises(ValueError, match="NUL"):
+        chaintune.load_study(PAPER + "\0.toml")
+    with pytest.raises(TypeError):
+        chaintune.load_study(PAPER, "simulation.horizon=3")  # one string, not a list of them
+    import pathlib
+    assert chaintune.load_study(pathlib.Path(PAPER)).path == PAPER
+    for f in (lambda: chaintune.tune(TUNING, seed=2**63), lambda: chaintune.montecarlo(ROBUSTNESS, samples=2, seed=2**64 - 1)):
+        with pytest.raises(chaintune.InputError) as e:
+            f()
+        assert e.value.key == "seed"
+    with pytest.raises((TypeError, OverflowError)):
+        chaintune.montecarlo(ROBUSTNESS, samples=2, seed=-1)
+
+
 def test_the_example_notebook_runs_and_draws_real_figures(tmp_path):
     # Executed headless as a user would run it (nbclient, the kernel of this interpreter); every
     # cell must run, and each figure must be a real image: a PNG of the size asked for, with

@@ -14,6 +14,7 @@
 #include "chaintune/io/study_file.h"
 #include "chaintune/montecarlo/engine.h"
 #include "chaintune/sim/batch.h"
+#include "chaintune/workflow/workflow.h"
 #include "sim/lanes_test_studies.h"
 
 namespace {
@@ -286,6 +287,42 @@ TEST(Studies, AnInterruptedPipelineLeavesTheEarlierFolderAsItWas) {
   const Result r = run("pipeline " + pipeline.string() + " --force --out .");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--out: expected a folder of its own"), std::string::npos) << r.err;
+  fs::remove_all(dir);
+}
+
+TEST(Studies, APipelineLeavesAFolderThatSomeoneElseWroteIntoMeanwhile) {
+  // The folder was empty (absent) at the start; while the stages run, another program writes
+  // into it (injected at a deterministic point: when stage 2 starts). At the end the pipeline
+  // must not replace it: it refuses, keeps what was written, and leaves no working folder.
+  const fs::path dir = temp_dir("studies_pipeline_foreign");
+  const fs::path pipeline = tiny_pipeline(dir);
+  std::ofstream(pipeline) << "[pipeline]\nverify = \"" << kPaper << "\"\ntune = \"tuning.toml\"\n"
+                          << "montecarlo = \"" << kStudies << "robustness/study.toml\"\nsamples = 3\n";
+  const fs::path out = dir / "out";
+  chaintune::workflow::Hooks hooks;
+  hooks.note = [&out](const std::string& line) {
+    if (line.find("stage 2 of") == std::string::npos) return;
+    fs::create_directories(out / "other_run");
+    std::ofstream(out / "other_run" / "result.txt") << "theirs";
+  };
+  for (const bool force : {false, true}) {
+    chaintune::workflow::PipelineOptions o;
+    o.file = pipeline.string();
+    o.out = out.string();
+    o.force = force;
+    try {
+      (void)chaintune::workflow::pipeline(o, hooks);
+      ADD_FAILURE() << "replaced a folder another program wrote into (force " << force << ")";
+    } catch (const chaintune::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("'other_run', which appeared in it during the run"), std::string::npos)
+          << e.what();
+    }
+    EXPECT_EQ(read_file(out / "other_run" / "result.txt"), "theirs");
+    EXPECT_FALSE(fs::exists(out / "summary.json"));
+    for (const auto& e : fs::directory_iterator(dir))
+      EXPECT_EQ(e.path().filename().string().find(".out.pipeline"), std::string::npos) << e.path();
+    fs::remove_all(out);  // the second time, with --force over an absent folder: the same
+  }
   fs::remove_all(dir);
 }
 

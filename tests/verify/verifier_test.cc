@@ -7,6 +7,9 @@
 
 #include "support/studies.h"
 
+#include <sys/resource.h>
+
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 
@@ -287,7 +290,6 @@ TEST(APosteriori, ResidualBandIsMeasuredOnTheStudyGivenNotTheFirstRun) {
   EXPECT_NE(find(c, "theorem5.residual_band", 2).detail.find(b), std::string::npos)
       << find(c, "theorem5.residual_band", 2).detail;
 }
-
 }  // namespace
 }  // namespace chaintune::verify
 
@@ -345,6 +347,48 @@ TEST(BandScaling, TheFirstComponentsNoiseSlopeIsItsWeight) {
   }
   // The period's probes run without noise: their band is below the noisy one.
   EXPECT_LT(b.component[0].band_at_period, b.component[0].band_at_noise);
+}
+
+// Resident memory of this process at its peak so far (ctest runs each test in its own process).
+long peak_rss_kib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss;
+}
+
+// The band-scaling probes keep the running band, not the trajectory: on a 400 s horizon (six
+// runs, the longest 1.6 million control samples) the peak resident memory grows by less than a
+// logged trajectory of one run would take (about 300 MB when every sample was kept).
+TEST(BandScaling, ItsMemoryDoesNotGrowWithTheHorizon) {
+  sim::Study s = testing::paper_like(0.0, 0.0, 0.0);
+  s.gains.sub2.l = {1.0, 2.0, 3.0};
+  s.simulation.horizon = 400.0;
+  s.simulation.control_period = 1e-3;
+  const long before = peak_rss_kib();
+  const BandScaling b = band_scaling(s);
+  EXPECT_LT(peak_rss_kib() - before, 20 * 1024);
+  EXPECT_GT(b.component[0].band_at_period, 0.0);
+}
+
+// A stop reaches every run of the probes: each ends at its first stop check.
+TEST(BandScaling, AStopEndsEveryProbeAtItsFirstCheck) {
+  sim::Study s = testing::paper_like(0.0, 0.0, 0.0);
+  s.simulation.horizon = 20000.0;  // hours of runs without the stop
+  std::atomic<int> checks{0};
+  (void)band_scaling(s, [&checks] {
+    ++checks;
+    return true;
+  });
+  EXPECT_GE(checks.load(), 1);
+  EXPECT_LE(checks.load(), 12);  // six runs, about one check each
+  // And verify as a whole: its a posteriori runs, probes and band scaling.
+  checks = 0;
+  (void)verify(s, Options{}, {}, [&checks] {
+    ++checks;
+    return true;
+  });
+  EXPECT_GE(checks.load(), 1);
+  EXPECT_LE(checks.load(), 40);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -31,35 +32,79 @@ std::uint64_t fnv1a(std::string_view text) {
 }
 }  // namespace
 
-FolderLock::FolderLock(const std::string& dir) {
+namespace fs = std::filesystem;
+
+std::string real_path(const std::string& p) {
   std::error_code ec;
-  // One key per folder however it is written: absolute, normalised, no trailing separator.
-  std::filesystem::path path = std::filesystem::absolute(dir, ec).lexically_normal();
-  if (path.filename().empty()) path = path.parent_path();
-  const std::filesystem::path canonical = std::filesystem::weakly_canonical(path, ec);
-  const std::string key = (ec ? path : canonical).string();
-  const std::filesystem::path locks = std::filesystem::temp_directory_path() / "chaintune-locks";
-  std::filesystem::create_directories(locks, ec);
-  char name[32];
-  std::snprintf(name, sizeof name, "%016llx.lock", static_cast<unsigned long long>(fnv1a(key)));
-  fd_ = ::open((locks / name).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-  if (fd_ < 0) return;  // no lock to be had here (a read-only temp): run unlocked, as before
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    ::close(fd_);
+  fs::path a = fs::absolute(p.empty() ? fs::path(".") : fs::path(p), ec).lexically_normal();
+  fs::path c = fs::weakly_canonical(a, ec);  // a symlink loop leaves ec set: keep the lexical form
+  fs::path r = ec ? a : c.lexically_normal();
+  while (r.has_relative_path() && r.filename().empty()) r = r.parent_path();  // "out/" is out
+  return r.string();
+}
+
+bool is_within(const std::string& inner, const std::string& outer) {
+  const fs::path in(real_path(inner)), out(real_path(outer));
+  auto i = in.begin();
+  for (auto o = out.begin(); o != out.end(); ++o, ++i)
+    if (i == in.end() || *i != *o) return false;
+  return true;
+}
+
+namespace {
+
+// The nearest existing ancestor folder of `p` (p itself excluded).
+fs::path existing_ancestor(const fs::path& p) {
+  std::error_code ec;
+  for (fs::path up = p.parent_path(); !up.empty(); up = up.parent_path()) {
+    if (fs::is_directory(up, ec)) return up;
+    if (up == up.parent_path()) break;
+  }
+  return fs::path("/");
+}
+
+}  // namespace
+
+FolderLock::FolderLock(const std::string& dir) {
+  // One key per folder however it is written: its real path.
+  const std::string key = real_path(dir);
+  char name[48];
+  std::snprintf(name, sizeof name, ".chaintune-lock-%016llx", static_cast<unsigned long long>(fnv1a(key)));
+  const fs::path file = existing_ancestor(fs::path(key)) / name;
+  // Open, lock, and check that the lock file is still the one at that path: a run that ends
+  // removes its file, so one that opened it just before must lock a new one.
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd_ < 0) return;  // no lock to be had in a read-only parent: the write will say why
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      fd_ = -1;
+      throw InputError({dir, 0, "--out"}, "a folder no other chaintune run is writing into",
+                       "one that another run is writing into now");
+    }
+    struct stat held {}, there {};
+    if (::fstat(fd_, &held) == 0 && ::stat(file.c_str(), &there) == 0 && held.st_ino == there.st_ino &&
+        held.st_dev == there.st_dev) {
+      file_ = file.string();
+      return;
+    }
+    ::close(fd_);  // removed by the run that held it: take the new one
     fd_ = -1;
-    throw InputError({dir, 0, "--out"}, "a folder no other chaintune run is writing into",
-                     "one that another run is writing into now");
   }
 }
 
 FolderLock::~FolderLock() {
-  if (fd_ >= 0) ::close(fd_);  // releases the flock
+  if (fd_ < 0) return;
+  if (!file_.empty()) ::unlink(file_.c_str());  // while still held: no one can hold this inode after
+  ::close(fd_);                                 // releases the flock
 }
 
-namespace fs = std::filesystem;
-
-void OutputSet::check(const std::string& dir, bool force) {
+void OutputSet::check(const std::string& dir, bool force, const std::vector<std::string>& inputs) {
   if (dir.empty()) throw InputError("--out: expected a folder path, got an empty string");
+  for (const std::string& in : inputs)
+    if (!in.empty() && is_within(in, dir))
+      throw InputError({dir, 0, "--out"}, "a folder that holds none of the run's inputs (its outputs would replace them)",
+                       "one that holds '" + in + "'");
   std::error_code ec;
   if (!fs::exists(dir, ec)) {
     // The folder will be created: its nearest existing ancestor must be a folder.
@@ -82,6 +127,15 @@ void OutputSet::check(const std::string& dir, bool force) {
                      "a folder that is not empty");
 }
 
+void OutputSet::check_replaceable(const std::string& dir) {
+  const std::string out = real_path(dir);
+  std::error_code ec;
+  const fs::path cwd = fs::current_path(ec);
+  if (dir.empty() || fs::path(out) == fs::path(out).root_path() || (!ec && is_within(cwd.string(), out)))
+    throw InputError({dir, 0, "--out"}, "a folder of its own (it is replaced whole), not the working directory or one that holds it",
+                     "'" + dir + "'");
+}
+
 namespace {
 
 // <parent>/.<name>.partial-<pid>-<thread>-<n>: unique per process, thread and object.
@@ -90,11 +144,19 @@ fs::path staging_folder(const fs::path& dir) {
   const auto thread = std::hash<std::thread::id>{}(std::this_thread::get_id());
   const fs::path name = dir.filename().empty() ? dir.parent_path().filename() : dir.filename();
   const fs::path parent = fs::absolute(dir).parent_path();
-  std::string leaf = ".";
-  leaf.append(name.string()).append(".partial-").append(std::to_string(::getpid()));
-  leaf.append("-").append(std::to_string(thread % 1000000007UL));
-  leaf.append("-").append(std::to_string(counter++));
-  return parent / leaf;
+  std::string suffix = ".partial-" + std::to_string(::getpid());
+  suffix.append("-").append(std::to_string(thread % 1000000007UL));
+  suffix.append("-").append(std::to_string(counter++));
+  // Within NAME_MAX (255 bytes) for any legal folder name: a long one is cut, and its hash
+  // keeps two cut names apart.
+  std::string stem = name.string();
+  constexpr std::size_t kNameMax = 255;
+  if (1 + stem.size() + suffix.size() > kNameMax) {
+    char h[24];
+    std::snprintf(h, sizeof h, "-%016llx", static_cast<unsigned long long>(fnv1a(stem)));
+    stem = stem.substr(0, kNameMax - 1 - suffix.size() - std::strlen(h)) + h;
+  }
+  return parent / ("." + stem + suffix);
 }
 
 }  // namespace

@@ -619,16 +619,24 @@ montecarlo::Options tune_sampled_class(const StudyFile& file, const tune::Option
   return mc;
 }
 
-std::vector<sim::Study> sampled_studies(const StudyTemplate& base, const tune::Options& o) {
+std::vector<sim::Study> sampled_studies(const StudyTemplate& base, const tune::Options& o,
+                                        const std::function<bool(long done, long total)>& progress) {
   if (o.sampled_samples <= 0) return {};
   const montecarlo::Options mc = tune_sampled_class(base.nominal(), o);
-  std::vector<sim::Study> out(static_cast<std::size_t>(o.sampled_samples));
+  const auto total = static_cast<std::size_t>(o.sampled_samples);
+  std::vector<sim::Study> out(total);
   tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
-  arena.execute([&] {
-    tbb::parallel_for(std::size_t{0}, out.size(), [&](std::size_t j) {
-      out[j] = base.sample(mc, static_cast<long>(j)).study;
+  constexpr std::size_t kChunk = 256;  // a stop is seen within one chunk
+  for (std::size_t from = 0; from < total; from += kChunk) {
+    const std::size_t to = std::min(total, from + kChunk);
+    arena.execute([&] {
+      tbb::parallel_for(from, to, [&](std::size_t j) { out[j] = base.sample(mc, static_cast<long>(j)).study; });
     });
-  });
+    if (progress && !progress(static_cast<long>(to), static_cast<long>(total))) {
+      out.resize(to);
+      break;
+    }
+  }
   return out;
 }
 

@@ -29,7 +29,7 @@ std::string corner_label(int mask) {
 }  // namespace
 
 std::vector<LabelledRun> posterior_runs(const sim::Study& study, const Options& o,
-                                        const Progress& progress) {
+                                        const Progress& progress, const Stop& stop) {
   std::vector<std::pair<std::string, sim::Study>> plan;
   plan.emplace_back("nominal", study);
   const auto& h = o.initial_half_width;
@@ -69,10 +69,13 @@ std::vector<LabelledRun> posterior_runs(const sim::Study& study, const Options& 
   constexpr std::size_t kBatch = 8;
   std::vector<LabelledRun> runs;
   const int total = static_cast<int>(plan.size());
+  sim::BatchOptions batch;
+  if (stop) batch.progress = [&stop](double) { return !stop(); };
   for (std::size_t b = 0; b < plan.size(); b += kBatch) {
+    if (stop && stop()) break;
     std::vector<sim::Study> studies;
     for (std::size_t j = b; j < std::min(plan.size(), b + kBatch); ++j) studies.push_back(plan[j].second);
-    const std::vector<sim::RunSummary> summaries = sim::simulate_batch(studies);
+    const std::vector<sim::RunSummary> summaries = sim::simulate_batch(studies, batch);
     for (std::size_t j = 0; j < summaries.size(); ++j)
       runs.push_back({plan[b + j].first, plan[b + j].second, summaries[j]});
     if (progress) progress("a posteriori runs", static_cast<int>(runs.size()), total);
@@ -81,7 +84,7 @@ std::vector<LabelledRun> posterior_runs(const sim::Study& study, const Options& 
 }
 
 std::vector<Check> a_posteriori_checks(const sim::Study& study, const std::vector<LabelledRun>& runs,
-                                       bool residual_band) {
+                                       bool residual_band, const Stop& stop) {
   std::vector<Check> out;
   if (runs.empty()) return out;
   const double theta = study.simulation.control_period;
@@ -198,15 +201,17 @@ std::vector<Check> a_posteriori_checks(const sim::Study& study, const std::vecto
                " runs where both settled had subsystem 2 settle after subsystem 1 (the proof's order)";
     out.push_back(c);
   }
-  if (!residual_band) return out;
+  if (!residual_band || (stop && stop())) return out;
+  sim::RunControl control;
+  if (stop) control.progress = [&stop](double) { return !stop(); };
   // Residual band of `study` itself: does it shrink with the period, as sampling chatter does?
   // (Its run at the period is the one labelled nominal when the runs hold it.)
   const auto nominal = std::find_if(runs.begin(), runs.end(),
                                     [](const LabelledRun& r) { return r.label == "nominal"; });
-  const sim::RunSummary coarse = nominal != runs.end() ? nominal->summary : sim::simulate_as_in_batch(study);
+  const sim::RunSummary coarse = nominal != runs.end() ? nominal->summary : sim::simulate_as_in_batch(study, control);
   sim::Study half = study;
   half.simulation.control_period = theta / 2.0;
-  const sim::RunSummary fine = sim::simulate_as_in_batch(half);
+  const sim::RunSummary fine = sim::simulate_as_in_batch(half, control);
   for (int i = 1; i <= 2; ++i) {
     const std::size_t si = static_cast<std::size_t>(i - 1);
     const double band = coarse.sub[si].residual_band;

@@ -45,21 +45,24 @@ sim::Study probe(const sim::Study& s, double h, double eps) {
   return p;
 }
 
-// max |z_j| over the residual window, per component, from the run's log.
-std::array<double, 5> component_bands(const sim::Study& s) {
-  sim::TrajectoryLog log;
-  const sim::RunSummary run = sim::simulate(s, &log);
+// max |z_j| over the residual window (the last residual_window of the horizon), per
+// component, kept as the run streams its samples: memory does not grow with the horizon.
+std::array<double, 5> component_bands(const sim::Study& s, const Stop& stop) {
   std::array<double, 5> band{};
-  if (run.diverged || run.integration_failed) {
-    band.fill(INFINITY);
-    return band;
-  }
-  const double from = run.t_end * (1.0 - s.metrics.residual_window);
-  for (const sim::TrajectoryRow& r : log.rows) {
-    if (r.t < from) continue;
+  // The time a whole run ends at (a whole number of periods), as its t_end would say.
+  const double period = s.simulation.control_period;
+  const double t_end = static_cast<double>(std::lround(s.simulation.horizon / period)) * period;
+  const double from = t_end * (1.0 - s.metrics.residual_window);
+  sim::TrajectoryLog log;
+  log.sink = [&band, from](const sim::TrajectoryRow& r) {
+    if (r.t < from) return;
     const std::array<double, 5> z = {r.z.e1, r.z.ut1, r.z.e2, r.z.xt3, r.z.ut2};
     for (std::size_t j = 0; j < 5; ++j) band[j] = std::max(band[j], std::fabs(z[j]));
-  }
+  };
+  sim::RunProgress progress;
+  if (stop) progress = [&stop](double) { return !stop(); };
+  const sim::RunSummary run = sim::simulate(s, &log, progress);
+  if (run.diverged || run.integration_failed) band.fill(INFINITY);
   return band;
 }
 
@@ -79,7 +82,7 @@ double log_slope(const std::array<double, 3>& x, const std::array<double, 3>& y)
 
 }  // namespace
 
-BandScaling band_scaling(const sim::Study& study) {
+BandScaling band_scaling(const sim::Study& study, const Stop& stop) {
   BandScaling b;
   const double k = study.gains.k();
   const std::vector<double> r1 = control::Lemma4Chain::weights(2, k), r2 = control::Lemma4Chain::weights(3, k);
@@ -93,7 +96,7 @@ BandScaling band_scaling(const sim::Study& study) {
   for (double f : kFractions) runs.push_back(probe(study, f * h0, 0.0));          // the period
   for (double f : kFractions) runs.push_back(probe(study, 0.25 * h0, f * b.noise));  // the noise
   std::vector<std::array<double, 5>> bands(runs.size());
-  for (std::size_t m = 0; m < runs.size(); ++m) bands[m] = component_bands(runs[m]);
+  for (std::size_t m = 0; m < runs.size(); ++m) bands[m] = component_bands(runs[m], stop);
   std::array<double, 3> hs{}, es{};
   for (std::size_t m = 0; m < 3; ++m) {
     hs[m] = kFractions[m] * h0;

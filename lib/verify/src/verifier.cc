@@ -88,11 +88,12 @@ void validate(const Options& o) {
   probe_options(o).validate();
 }
 
-std::vector<Check> evidence_checks(const sim::Study& study, const Options& o, const Progress& progress) {
+std::vector<Check> evidence_checks(const sim::Study& study, const Options& o, const Progress& progress, const Stop& stop) {
   std::vector<Check> out;
   const control::Theorem5Controller controller(study.gains, study.controller_options());
   const sim::ChainRunOptions run_options = probe_options(o);
   for (int i = 1; i <= 2; ++i) {
+    if (stop && stop()) return out;
     const control::Lemma4Chain& chain = i == 1 ? controller.chain1() : controller.chain2();
     {
       Check c{"evidence.linear_limit_hurwitz", Kind::kEvidence, i, "Lemma 4 at k -> 0, beta = 1"};
@@ -176,7 +177,7 @@ std::vector<Check> evidence_checks(const sim::Study& study, const Options& o, co
   return out;
 }
 
-Verification verify(const sim::Study& study, const Options& options, const Progress& progress) {
+Verification verify(const sim::Study& study, const Options& options, const Progress& progress, const Stop& stop) {
   validate(options);
   if (study.law != control::Law::kTheorem5)
     throw InputError({"", 0, "controller.law"}, "\"theorem5\" (verify checks Theorem 5's conditions)",
@@ -188,8 +189,8 @@ Verification verify(const sim::Study& study, const Options& options, const Progr
   // r_i <= 0, a chain of the wrong length): its report still lists the a priori failures,
   // then says which runs could not be made and why.
   try {
-    v.runs = posterior_runs(study, options, progress);
-    for (auto& c : a_posteriori_checks(study, v.runs)) checks.push_back(std::move(c));
+    v.runs = posterior_runs(study, options, progress, stop);
+    for (auto& c : a_posteriori_checks(study, v.runs, true, stop)) checks.push_back(std::move(c));
   } catch (const InputError& e) {
     v.runs.clear();
     Check c{"verify.runs_not_made", Kind::kAPosteriori, std::nullopt, "the study"};
@@ -198,9 +199,9 @@ Verification verify(const sim::Study& study, const Options& options, const Progr
     checks.push_back(std::move(c));
   }
   try {
-    for (auto& c : evidence_checks(study, options, progress)) checks.push_back(std::move(c));
-    if (study.simulation.mode == sim::Mode::kSampled)
-      for (auto& c : band_scaling_checks(study, band_scaling(study))) checks.push_back(std::move(c));
+    for (auto& c : evidence_checks(study, options, progress, stop)) checks.push_back(std::move(c));
+    if (study.simulation.mode == sim::Mode::kSampled && !(stop && stop()))
+      for (auto& c : band_scaling_checks(study, band_scaling(study, stop))) checks.push_back(std::move(c));
   } catch (const InputError& e) {
     Check c{"verify.evidence_not_made", Kind::kEvidence, std::nullopt, "the study"};
     c.status = Status::kWarn;

@@ -145,7 +145,7 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
     first = static_cast<long>(checked_rows(store->rows(), options, rows_name).size());
   } else {
     if (!in_memory) {
-      io::OutputSet::check(o.common.out, o.common.force);
+      io::OutputSet::check(o.common.out, o.common.force, input_files(o.common, base.nominal().study));
       for (fs::path p = fs::absolute(dir); !p.empty() && !fs::exists(p); p = p.parent_path()) created.push_back(p);
     }
     store->start(print, io::samples_header(options));
@@ -233,7 +233,9 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   nlohmann::json summary = io::montecarlo_summary_json(result.records, options, o.common.study);
   // The nominal study's verification verdict (chaintune verify with the study's [verify]).
   const auto nominal_verdict = [&] {
-    const verify::Verification v = verify::verify(base.nominal().study, base.nominal().verify);
+    const verify::Verification v =
+        verify::verify(base.nominal().study, base.nominal().verify, {}, [&cb] { return cb.stop && cb.stop(); });
+    if (cb.stop && cb.stop()) throw Interrupted();  // the samples are all in the checkpoint
     std::string verdict = v.report.passed() ? "pass" : "fail";
     const auto failing = v.report.deciding_failures();
     if (!failing.empty()) {

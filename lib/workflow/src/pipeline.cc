@@ -8,10 +8,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
+#include <variant>
 #include <sstream>
 
 #include "chaintune/core/error.h"
@@ -169,6 +172,25 @@ class Stages {
   std::vector<std::pair<std::string, double>> times_;
 };
 
+// The names in folder `dir` (none when it does not exist).
+std::set<std::string> entries(const fs::path& dir) {
+  std::set<std::string> out;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return out;
+  for (const auto& e : fs::directory_iterator(dir, ec)) out.insert(e.path().filename().string());
+  return out;
+}
+
+// ".<name><suffix>", within NAME_MAX (255 bytes) for any legal folder name.
+std::string staging_name(const std::string& name, const std::string& suffix) {
+  constexpr std::size_t kNameMax = 255;
+  const std::size_t room = kNameMax - 1 - suffix.size();
+  if (name.size() <= room) return "." + name + suffix;
+  char h[24];  // a cut name keeps a hash of the whole, so two cut names stay apart
+  std::snprintf(h, sizeof h, "-%016zx", std::hash<std::string>{}(name));
+  return "." + name.substr(0, room - std::strlen(h)) + h + suffix;
+}
+
 }  // namespace
 
 void write_pipeline_report(const std::string& folder, const json& meta) {
@@ -260,8 +282,12 @@ json pipeline(const PipelineOptions& o, const Hooks& hooks) {
     } catch (const InputError& e) {
       throw InputError(p.robust_tune + ": " + e.what());
     }
-    // Its first sampled scenario loads (each is a study file the loader checks).
-    if (r.tune->sampled_samples > 0) (void)t.sample(io::tune_sampled_class(r, *r.tune), 0);
+    // A robust stage tunes on sampled scenarios: without them it would report a nominal
+    // design as robust. Its first sampled scenario loads (each is a study file the loader checks).
+    if (r.tune->sampled_samples <= 0)
+      throw InputError({p.robust_tune, 0, "tune.sampled.samples"},
+                       "sampled scenarios (> 0) for the pipeline's robust tune stage", "none");
+    (void)t.sample(io::tune_sampled_class(r, *r.tune), 0);
   }
   const io::StudyTemplate mc_template = io::StudyTemplate::load(p.montecarlo);
   const io::StudyFile& mc = mc_template.nominal();
@@ -270,19 +296,26 @@ json pipeline(const PipelineOptions& o, const Hooks& hooks) {
   theorem5(mc, p.montecarlo);
   // Its first sample loads, as the montecarlo stage would check it, but before any stage runs.
   (void)mc_template.sample(*mc.montecarlo, 0);
-  // The folder the pipeline owns: "out/" is out; ".", ".." and "/" are refused (--force would
-  // replace them whole).
+  // The folder the pipeline owns and replaces whole: not the working directory or one that
+  // holds it, and none of the pipeline's inputs, compared as real paths.
   fs::path out = fs::path(o.out).lexically_normal();
   if (out.filename().empty()) out = out.parent_path();
-  if (o.out.empty() || out.empty() || out == "." || out == ".." || out.filename() == ".." || out == out.root_path())
+  if (o.out.empty() || out.empty())
     throw InputError({o.out, 0, "--out"}, "a folder of its own for the pipeline (it replaces it whole)", "'" + o.out + "'");
+  io::OutputSet::check_replaceable(o.out);
+  std::vector<std::string> inputs = {o.file, p.verify, p.tune, p.montecarlo, p.robust_tune};
+  for (const sim::Study* s : {&tuning.study, &mc.study})
+    if (const auto* csv = std::get_if<model::CsvTarget>(&s->target.variant())) inputs.push_back(csv->file);
   const io::FolderLock lock(out.string());  // one run at a time on a folder
-  io::OutputSet::check(out.string(), o.force);
+  io::OutputSet::check(out.string(), o.force, inputs);
+  // What the folder holds now: what --force replaces. Anything else found there at the end was
+  // written by someone else meanwhile, and the pipeline refuses to replace it.
+  const std::set<std::string> found_at_start = entries(out);
 
   // The stages write into a folder beside the output, which replaces it only once all are done.
   const fs::path parent = fs::absolute(out).parent_path();
-  const std::string tag = "." + out.filename().string() + ".pipeline-" + std::to_string(::getpid());
-  const fs::path stage = parent / tag, old = parent / (tag + ".old");
+  const std::string tag = staging_name(out.filename().string(), ".pipeline-" + std::to_string(::getpid()));
+  const fs::path stage = parent / tag, old = parent / staging_name(out.filename().string(), ".pipeline-" + std::to_string(::getpid()) + ".old");
   std::error_code ec;
   fs::remove_all(stage, ec);
   // The parents this run creates (a deep --out), deepest first: a failed run removes them again.
@@ -360,14 +393,24 @@ json pipeline(const PipelineOptions& o, const Hooks& hooks) {
       meta["stages"] = times;
       write_pipeline_report(stage.string(), meta);
     });
+    // The earlier folder steps aside, the new one moves in, then the earlier one goes; a
+    // folder that gained entries meanwhile is left as it is.
+    for (const std::string& e : entries(out))
+      if (!found_at_start.count(e))
+        throw InputError({o.out, 0, "--out"}, "a folder that nothing else writes into while the pipeline runs",
+                         "'" + e + "', which appeared in it during the run (nothing was replaced)");
+    const bool had = fs::exists(out);
+    if (had) fs::rename(out, old);
+    fs::rename(stage, out, ec);
+    if (ec) {
+      if (had) fs::rename(old, out);  // put the earlier folder back
+      throw std::runtime_error(out.string() + ": cannot move the pipeline's outputs into place: " + ec.message());
+    }
   } catch (...) {
     fs::remove_all(stage, ec);
     for (const fs::path& p : created) fs::remove(p, ec);  // only while empty
     throw;
   }
-  // The earlier folder steps aside, the new one moves in, then the earlier one goes.
-  if (fs::exists(out)) fs::rename(out, old);
-  fs::rename(stage, out);
   fs::remove_all(old, ec);
   if (!o.quiet) {
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - total_start).count();

@@ -18,13 +18,19 @@ std::vector<std::string> overrides(const CommonOptions& o) {
   return out;
 }
 
+std::vector<std::string> input_files(const CommonOptions& o, const sim::Study& study) {
+  std::vector<std::string> out = {o.study, o.gains_from};
+  if (const auto* csv = std::get_if<model::CsvTarget>(&study.target.variant())) out.push_back(csv->file);
+  return out;
+}
+
 SimulateResult simulate(const CommonOptions& o, const Hooks& hooks, std::string* trajectory_csv) {
   // Everything that can be wrong with the input is found before anything is written.
   SimulateResult result{io::load_study(o.study, overrides(o)), {}};
   const sim::Study& study = result.study;
   std::optional<io::FolderLock> lock;  // one run at a time on a folder
   if (o.out_given) lock.emplace(o.out);
-  if (o.out_given) io::OutputSet::check(o.out, o.force);
+  if (o.out_given) io::OutputSet::check(o.out, o.force, input_files(o, study));
 
   Progress line(hooks, "simulate", o.quiet);
   const double horizon = study.simulation.horizon;
@@ -77,15 +83,16 @@ verify::Verification verify(const VerifyOptions& o, const Hooks& hooks) {
                      "\"theorem5\" (verify checks Theorem 5's conditions)", "\"ism\"");
   std::optional<io::FolderLock> lock;
   if (o.common.out_given) lock.emplace(o.common.out);
-  if (o.common.out_given) io::OutputSet::check(o.common.out, o.common.force);
+  if (o.common.out_given) io::OutputSet::check(o.common.out, o.common.force, input_files(o.common, file.study));
 
   Progress line(hooks, "verify", o.common.quiet);
   const verify::Progress progress = [&line](const std::string& stage, int done, int total) {
     line.update(stage + " " + std::to_string(done) + "/" + std::to_string(total),
                 static_cast<double>(done) / total);
   };
-  verify::Verification v = verify::verify(file.study, file.verify, progress);
+  verify::Verification v = verify::verify(file.study, file.verify, progress, [&hooks] { return hooks.stopped(); });
   line.done();
+  if (hooks.stopped()) throw Interrupted();  // its runs ended early: nothing of it is reported
 
   hooks.out(io::verify_text(v));
   if (o.common.out_given) {

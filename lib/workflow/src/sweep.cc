@@ -232,7 +232,7 @@ SweepOutcome sweep(const SweepOptions& o, const Hooks& hooks) {
   const std::vector<io::SweepRun> runs = io::sweep_runs(s);
   std::optional<io::FolderLock> lock;  // one run at a time on a folder
   if (o.common.out_given) lock.emplace(o.common.out);
-  if (o.common.out_given) io::OutputSet::check(o.common.out, o.common.force);
+  if (o.common.out_given) io::OutputSet::check(o.common.out, o.common.force, {o.common.study, o.common.gains_from});
 
   Progress line(hooks, "sweep", o.common.quiet);  // a stop ends the sweep after its batch, writing nothing
   const std::vector<io::SweepResult> results = run_all(s, runs, line, hooks);

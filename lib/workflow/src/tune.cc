@@ -106,12 +106,16 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks) {
   const bool write = !o.common.out.empty();
   std::optional<io::FolderLock> lock;  // one run at a time on a folder
   if (write) lock.emplace(o.common.out);
-  if (write) io::OutputSet::check(o.common.out, o.common.force);
+  if (write) io::OutputSet::check(o.common.out, o.common.force, input_files(o.common, file.study));
   // Where the study's period or noise leaves its tolerance out of reach for the start gains,
   // say so in one line: the search then has to find gains whose band is smaller, not faster.
   if (file.study.simulation.mode == sim::Mode::kSampled)
-    if (const auto why = verify::tolerance_unreachable(file.study, verify::band_scaling(file.study)))
+  {
+    const verify::BandScaling scaling = verify::band_scaling(file.study, [&hooks] { return hooks.stopped(); });
+    if (hooks.stopped()) throw Interrupted();
+    if (const auto why = verify::tolerance_unreachable(file.study, scaling))
       hooks.tell("tune: for the start gains, " + *why);
+  }
 
   Progress line(hooks, "tune", o.common.quiet);
   tune::Callbacks callbacks;  // a stop ends the search; the best point so far is written
@@ -124,7 +128,13 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks) {
     line.update(what, options.max_time > 0.0 ? std::min(1.0, p.elapsed / options.max_time) : 0.0);
   };
   // The sampled scenarios, drawn once (the first is checked before anything is written).
-  const std::vector<sim::Study> sampled = io::sampled_studies(base, options);
+  const std::vector<sim::Study> sampled =
+      io::sampled_studies(base, options, [&line, &hooks](long done, long total) {
+        line.update("drawing the sampled scenarios: " + std::to_string(done) + " of " + std::to_string(total),
+                    0.0);
+        return !hooks.stopped();
+      });
+  if (hooks.stopped()) throw Interrupted();
   // A scenario the tuner builds in code and the simulator refuses names the study file.
   const tune::TuneResult r = [&] {
     try {

@@ -18,10 +18,11 @@ namespace chaintune::io {
 // disk) the temporary folder is removed and an earlier run's outputs are untouched. Temporary
 // names are unique per process, thread and object, so concurrent writers never collide.
 // An exclusive lock on an output folder while a run writes into it: a second run on the same
-// folder, in any process, is refused (InputError naming the folder) instead of interleaving
-// with the first. The lock is an flock on a file in the temporary directory named by the
-// folder's absolute path, so nothing is written beside the folder; it ends with the object (or
-// the process).
+// folder, in any process and under any TMPDIR or user, is refused (InputError naming the
+// folder) instead of interleaving with the first. The lock is an flock on a file
+// `.chaintune-lock-<hash of the folder's real path>` in the folder's nearest existing ancestor
+// (its parent, once that exists); the file is removed when the object ends (or the lock ends
+// with the process).
 class FolderLock {
  public:
   explicit FolderLock(const std::string& dir);
@@ -31,14 +32,25 @@ class FolderLock {
 
  private:
   int fd_ = -1;
+  std::string file_;
 };
+
+// The real path of `p` (absolute, symlinks resolved as far as the path exists, no "." or ".."
+// and no trailing separator), so that two spellings of one folder compare equal.
+[[nodiscard]] std::string real_path(const std::string& p);
+// True when `inner` is `outer` or lies below it, compared as real paths.
+[[nodiscard]] bool is_within(const std::string& inner, const std::string& outer);
 
 class OutputSet {
  public:
-  // Refuses (InputError) an empty path, a path that is a file, or an existing non-empty
-  // folder unless `force`. Creates nothing: call it before the work so that bad input leaves
-  // nothing behind.
-  static void check(const std::string& dir, bool force);
+  // Refuses (InputError) an empty path, a path that is a file, an existing non-empty folder
+  // unless `force`, and a folder that is, or holds, one of `inputs` (the files the run reads:
+  // --force would replace or remove them), compared as real paths. Creates nothing: call it
+  // before the work so that bad input leaves nothing behind.
+  static void check(const std::string& dir, bool force, const std::vector<std::string>& inputs = {});
+  // For a command that replaces the folder whole (pipeline): refuses also the working
+  // directory, a folder that holds it, and the root.
+  static void check_replaceable(const std::string& dir);
 
   // Creates the temporary folder (and the output folder's parents, if missing).
   explicit OutputSet(std::string dir);

@@ -2,6 +2,7 @@
 // Study files (TOML): strict loading with `--set key.path=value` overrides, and the resolved
 // form (every default filled in) that repeats a run exactly. Keys: docs/study-file.md.
 
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -54,7 +55,10 @@ class StudyTemplate {
 [[nodiscard]] montecarlo::Options tune_sampled_class(const StudyFile& file, const tune::Options& options);
 // The tuner's sampled scenarios: samples 0 .. tune.sampled.samples - 1 of that class, drawn
 // once (in parallel, each the same for any thread count).
-[[nodiscard]] std::vector<sim::Study> sampled_studies(const StudyTemplate& base, const tune::Options& options);
+// `progress` is told how many are drawn (every 256); false from it stops the drawing, and
+// the list then comes back short.
+[[nodiscard]] std::vector<sim::Study> sampled_studies(const StudyTemplate& base, const tune::Options& options,
+                                                      const std::function<bool(long done, long total)>& progress = {});
 
 [[nodiscard]] StudyFile load_study_file(const std::string& path,
                                         const std::vector<std::string>& overrides = {});

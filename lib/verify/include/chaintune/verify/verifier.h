@@ -45,6 +45,10 @@ struct Options {
 
 // Called as work proceeds: a label, and how many of how many runs are done.
 using Progress = std::function<void(const std::string& stage, int done, int total)>;
+// Polled from the runs' progress checks (from worker threads too: it must be safe to call
+// concurrently); true stops every run still going. A stopped verification is incomplete: the
+// caller that asked for the stop discards it.
+using Stop = std::function<bool()>;
 
 struct LabelledRun {
   std::string label;  // "nominal", "corner (+,-,+,+,-)", "d = (+dbar1, -dbar2)", ...
@@ -59,17 +63,17 @@ struct LabelledRun {
 // disturbance extremes.
 [[nodiscard]] std::vector<LabelledRun> posterior_runs(const sim::Study& study,
                                                       const Options& options,
-                                                      const Progress& progress = {});
+                                                      const Progress& progress = {}, const Stop& stop = {});
 
 // On given runs (for Monte Carlo: one sample at a time). The residual-band check needs a
 // second run of `study` at half the period, made here (skipped with residual_band = false).
 [[nodiscard]] std::vector<Check> a_posteriori_checks(const sim::Study& study,
                                                      const std::vector<LabelledRun>& runs,
-                                                     bool residual_band = true);
+                                                     bool residual_band = true, const Stop& stop = {});
 
 // Linear limit (Routh-Hurwitz), homogeneous-sphere probe, homogeneity fit.
 [[nodiscard]] std::vector<Check> evidence_checks(const sim::Study& study, const Options& options,
-                                                 const Progress& progress = {});
+                                                 const Progress& progress = {}, const Stop& stop = {});
 
 // How each error component's residual band grows with the control period h and with the
 // measurement noise eps, beside the homogeneous prediction: band_j ~ h^(r_j / |k|) and
@@ -89,7 +93,8 @@ struct BandScaling {
   double noise = 0.0;        // the probes' largest noise
   double study_noise = 0.0;  // the study's largest noise (0 = none)
 };
-[[nodiscard]] BandScaling band_scaling(const sim::Study& study);
+// Its runs keep only the running band (memory does not grow with the horizon).
+[[nodiscard]] BandScaling band_scaling(const sim::Study& study, const Stop& stop = {});
 // evidence.band_scaling per component, and evidence.tolerance_reachable (a warning) when the
 // tolerance cannot be met at the study's period or with its noise.
 [[nodiscard]] std::vector<Check> band_scaling_checks(const sim::Study& study, const BandScaling& scaling);
@@ -111,7 +116,7 @@ struct Verification {
 
 // All of the above.
 [[nodiscard]] Verification verify(const sim::Study& study, const Options& options,
-                                  const Progress& progress = {});
+                                  const Progress& progress = {}, const Stop& stop = {});
 
 // Throws InputError naming the option when an option is out of range.
 void validate(const Options& options);

@@ -31,6 +31,9 @@ struct CommonOptions {
 };
 // The overrides of a request: the gains of gains_from (every controller key), then sets.
 [[nodiscard]] std::vector<std::string> overrides(const CommonOptions& o);
+// The files a request reads (the study, gains_from, the study's CSV target): an output folder
+// may not hold them (io::OutputSet::check).
+[[nodiscard]] std::vector<std::string> input_files(const CommonOptions& o, const sim::Study& study);
 
 struct SimulateResult {
   sim::Study study;
