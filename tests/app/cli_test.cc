@@ -17,6 +17,8 @@
 
 #include "app/cli_support.h"
 #include "chaintune/io/outputs.h"
+#include "chaintune/io/study_file.h"
+#include "chaintune/verify/verifier.h"
 
 namespace {
 
@@ -587,11 +589,24 @@ TEST(Cli, CtrlCReachesTheRunsOfALongSingleChunk) {
   EXPECT_EQ(mc.code, 130) << mc.err;
   EXPECT_NE(mc.err.find("interrupted after 0 of 4 samples; continue with --resume"), std::string::npos) << mc.err;
   // The tuner: its search stops inside a candidate's runs and writes the best point so far.
+  // Before the search, the band-scaling probes of the start gains make their own stop checks
+  // (counted here by running them with a counting stop): the signal goes 4 checks after them.
   const std::string tuning = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/tuning/study.toml";
+  long probe_checks = 0;
+  (void)chaintune::verify::band_scaling(chaintune::io::load_study(tuning, {"simulation.horizon=100"}), [&] {
+    ++probe_checks;
+    return false;
+  });
+  ASSERT_GT(probe_checks, 0);
   const Result tune = run("tune " + tuning + " --set simulation.horizon=100 --set tune.certificate_samples=0 -q --out " +
                               (dir / "tune").string(),
-                          {}, "CHAINTUNE_TEST_SIGNAL=4");
+                          {}, "CHAINTUNE_TEST_SIGNAL=" + std::to_string(probe_checks + 4));
   ASSERT_EQ(tune.code, 0) << tune.err;
+  // And a signal inside the probes ends the command there, with nothing written.
+  const Result early = run("tune " + tuning + " --set simulation.horizon=100 -q --out " + (dir / "early").string(), {},
+                           "CHAINTUNE_TEST_SIGNAL=" + std::to_string(probe_checks / 2));
+  EXPECT_EQ(early.code, 130) << early.err;
+  EXPECT_FALSE(fs::exists(dir / "early"));
   std::ifstream js(dir / "tune" / "tune.json");
   const auto j = nlohmann::json::parse(js);
   EXPECT_EQ(j["termination"], "stopped");
