@@ -196,5 +196,86 @@ TEST(Tuner, WithSampledScenariosTheResultIsTheSameOnOneAndTwoThreads) {
   EXPECT_TRUE(a.best_eval.complete);
 }
 
+// Racing against full evaluation: every candidate of the last race is judged on every sampled
+// scenario, and its evaluation is evaluate()'s to the bit (the claimed value is never a raced
+// estimate); the others were raced out after fewer, the better half going on each time.
+TEST(EvaluateGeneration, TheLastRaceIsTheFullEvaluationAndTheOthersAreRacedOut) {
+  Small p = small_problem();
+  for (int j = 0; j < 2; ++j) p.sampled.push_back(p.sampled[static_cast<std::size_t>(j)]);  // 8 scenarios
+  p.sampled[6].initial.e1 = 2.0;
+  p.sampled[7].imperfections.seed = 99;
+  std::vector<control::Theorem5Gains> gains;
+  for (double l1 : {0.5, 1.0, 2.0, 4.0, 8.0}) {
+    control::Theorem5Gains g = p.study.gains;
+    g.sub2.l[0] = l1;
+    gains.push_back(g);
+  }
+  p.options.racing = true;
+  p.options.racing_samples = 2;  // races on 2, 4, then all 8 scenarios: 5, 3, then 2 candidates
+  const std::vector<Evaluation> raced = evaluate_generation(p.study, gains, p.w, p.options, INFINITY, p.sampled);
+  ASSERT_EQ(raced.size(), gains.size());
+  int last = 0, out = 0;
+  for (std::size_t i = 0; i < gains.size(); ++i) {
+    const Evaluation full = evaluate(p.study, gains[i], p.w, p.options, INFINITY, p.sampled);
+    const Evaluation& e = raced[i];
+    if (e.raced_out) {
+      ++out;
+      EXPECT_LT(e.sampled_judged, p.sampled.size()) << i;
+      EXPECT_TRUE(e.sampled_judged == 2 || e.sampled_judged == 4) << e.sampled_judged;
+    } else {
+      ++last;
+      EXPECT_EQ(e.race, 2) << i;
+      EXPECT_EQ(e.sampled_judged, p.sampled.size()) << i;
+      EXPECT_EQ(e.objective, full.objective) << i;
+      EXPECT_EQ(e.sampled_value, full.sampled_value) << i;
+      EXPECT_EQ(e.worst_cost, full.worst_cost) << i;
+    }
+    // W is always judged whole, so W's worst case is each candidate's own.
+    EXPECT_EQ(e.worst_cost, full.worst_cost) << i;
+  }
+  EXPECT_EQ(last, 2);
+  EXPECT_EQ(out, 3);
+  // The best full evaluation is among the last race's: racing never drops the winner here, and
+  // a raced-out candidate is one the better half beat at its race.
+  double best_full = INFINITY, best_last = INFINITY;
+  for (std::size_t i = 0; i < gains.size(); ++i) {
+    best_full = std::min(best_full, evaluate(p.study, gains[i], p.w, p.options, INFINITY, p.sampled).objective);
+    if (!raced[i].raced_out) best_last = std::min(best_last, raced[i].objective);
+  }
+  EXPECT_EQ(best_last, best_full);
+  // Without racing every candidate is evaluate()'s.
+  p.options.racing = false;
+  const std::vector<Evaluation> all = evaluate_generation(p.study, gains, p.w, p.options, INFINITY, p.sampled);
+  for (std::size_t i = 0; i < gains.size(); ++i) {
+    EXPECT_FALSE(all[i].raced_out);
+    EXPECT_EQ(all[i].objective, evaluate(p.study, gains[i], p.w, p.options, INFINITY, p.sampled).objective) << i;
+  }
+}
+
+// The population search on the tuner: the same tune on one and two threads, and the start
+// judged as a member of the first generation.
+TEST(Tuner, ThePopulationSearchIsTheSameOnOneAndTwoThreads) {
+  Small p = small_problem();
+  p.options.free = {{"sub2.l1", 0.2, 10.0, true}, {"sub2.l2", 0.2, 10.0, true}};
+  p.options.global = GlobalAlgorithm::kCmaes;
+  p.options.global_evaluations = 24;
+  p.options.local = LocalAlgorithm::kNone;
+  p.options.rounds = 1;
+  p.options.adversary_evaluations = 4;
+  p.options.racing_samples = 2;
+  p.options.threads = 1;
+  const TuneResult a = tune(p.study, p.options, {}, p.sampled);
+  p.options.threads = 2;
+  const TuneResult b = tune(p.study, p.options, {}, p.sampled);
+  EXPECT_EQ(a.best_values, b.best_values);
+  ASSERT_EQ(a.history.size(), b.history.size());
+  for (std::size_t i = 0; i < a.history.size(); ++i) EXPECT_EQ(a.history[i].objective, b.history[i].objective) << i;
+  // history: the start, then the first generation, whose first member is the start again.
+  ASSERT_GT(a.history.size(), 2u);
+  EXPECT_EQ(a.history[1].parameters, a.history[0].parameters);
+  EXPECT_TRUE(a.best_eval.complete);
+  EXPECT_LE(a.best_eval.objective, a.start_eval.objective);
+}
+
 }  // namespace
 }  // namespace chaintune::tune

@@ -116,8 +116,9 @@ namespace {
 
 // W's and the sampled runs' costs, the tie-break and the a posteriori constraints of a
 // simulated evaluation, from its runs (in scenario order: the same numbers for any thread count).
-void reduce(Evaluation& e, const sim::Study& study, const control::Theorem5Gains& gains, const Options& o,
-            std::size_t n_sampled) {
+void reduce(Evaluation& e, const sim::Study& study, const control::Theorem5Gains& gains, const Options& o) {
+  const std::size_t n_sampled = e.sampled_runs.size();
+  e.sampled_judged = n_sampled;
   const double horizon = study.simulation.horizon;
   const double penalty = kPenaltyPerHorizon * horizon;
   e.complete = true;
@@ -190,6 +191,17 @@ void reduce(Evaluation& e, const sim::Study& study, const control::Theorem5Gains
   e.objective = e.value + e.tie + penalty * e.violation();
 }
 
+// A candidate that fails an a priori condition is not simulated (false): it costs more than
+// any simulated one, graded by how far it is from feasible.
+bool a_priori_feasible(Evaluation& e, const sim::Study& study, const control::Theorem5Gains& gains, const Options& o) {
+  if (!o.theorem_constraints) return true;
+  e.violations = a_priori_violations(study, gains, o.adversary);
+  if (e.violations.empty()) return true;
+  const double horizon = study.simulation.horizon;
+  e.worst_cost = e.value = kAPrioriInfeasibleCost * horizon;
+  e.objective = e.worst_cost + kPenaltyPerHorizon * horizon * e.violation();
+  return false;
+}
 
 }  // namespace
 
@@ -198,16 +210,7 @@ Evaluation evaluate(const sim::Study& study, const control::Theorem5Gains& gains
                     std::span<const sim::Study> sampled, double rerun_below,
                     const std::function<bool()>& stop) {
   Evaluation e;
-  const double horizon = study.simulation.horizon;
-  const double penalty = kPenaltyPerHorizon * horizon;
-  if (o.theorem_constraints) {
-    e.violations = a_priori_violations(study, gains, o.adversary);
-    if (!e.violations.empty()) {
-      e.worst_cost = e.value = kAPrioriInfeasibleCost * horizon;
-      e.objective = e.worst_cost + penalty * e.violation();
-      return e;
-    }
-  }
+  if (!a_priori_feasible(e, study, gains, o)) return e;
   const sim::Study base = simulated_study(study, gains, o);
   std::vector<sim::Study> studies;
   studies.reserve(w.size() + sampled.size());
@@ -226,7 +229,7 @@ Evaluation evaluate(const sim::Study& study, const control::Theorem5Gains& gains
   e.sampled_runs.assign(e.runs.begin() + static_cast<std::ptrdiff_t>(w.size()), e.runs.end());
   e.runs.resize(w.size());
   e.simulated = true;
-  reduce(e, study, gains, o, sampled.size());
+  reduce(e, study, gains, o);
   // Given-up runs make the value a lower bound; when that is below rerun_below, they are run
   // again to the horizon (alone: the others are exact already) and the value becomes exact.
   if (!e.complete && e.objective < rerun_below) {
@@ -242,9 +245,101 @@ Evaluation evaluate(const sim::Study& study, const control::Theorem5Gains& gains
     const std::vector<sim::RunSummary> redone = sim::simulate_batch(runs, batch);
     for (std::size_t m = 0; m < again.size(); ++m)
       (again[m] < w.size() ? e.runs[again[m]] : e.sampled_runs[again[m] - w.size()]) = redone[m];
-    reduce(e, study, gains, o, sampled.size());
+    reduce(e, study, gains, o);
   }
   return e;
+}
+
+std::vector<Evaluation> evaluate_generation(const sim::Study& study, std::span<const control::Theorem5Gains> gains,
+                                            const std::vector<Scenario>& w, const Options& o, double give_up_after,
+                                            std::span<const sim::Study> sampled, double rerun_below,
+                                            const std::function<bool()>& stop) {
+  const std::size_t n = gains.size(), total = sampled.size();
+  std::vector<Evaluation> out(n);
+  std::vector<std::size_t> racing;  // the candidates still in the race, by index
+  std::vector<sim::Study> bases(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (a_priori_feasible(out[i], study, gains[i], o)) {
+      racing.push_back(i);
+      bases[i] = simulated_study(study, gains[i], o);
+    }
+  sim::BatchOptions batch;
+  batch.threads = o.threads;
+  batch.give_up_after = give_up_after;
+  if (stop) batch.progress = [&stop](double) { return !stop(); };
+  // Where each run of a batch goes: (candidate, -1 - j for W's j-th scenario or the sampled index).
+  std::vector<std::pair<std::size_t, long>> where;
+  std::vector<sim::Study> studies;
+  const auto run = [&] {
+    const std::vector<sim::RunSummary> runs = sim::simulate_batch(studies, batch);
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+      Evaluation& e = out[where[r].first];
+      if (where[r].second < 0) e.runs[static_cast<std::size_t>(-1 - where[r].second)] = runs[r];
+      else e.sampled_runs[static_cast<std::size_t>(where[r].second)] = runs[r];
+    }
+    studies.clear();
+    where.clear();
+  };
+  const auto add_sampled = [&](std::size_t i, std::size_t from, std::size_t to) {
+    out[i].sampled_runs.resize(to);
+    for (std::size_t j = from; j < to; ++j) {
+      studies.push_back(sampled[j]);
+      studies.back().gains = gains[i];
+      where.emplace_back(i, static_cast<long>(j));
+    }
+  };
+  std::size_t judged = o.racing && total > 0 ? std::min<std::size_t>(total, static_cast<std::size_t>(o.racing_samples)) : total;
+  for (std::size_t i : racing) {
+    Evaluation& e = out[i];
+    e.simulated = true;
+    e.runs.resize(w.size());
+    for (std::size_t j = 0; j < w.size(); ++j) {
+      studies.push_back(apply(bases[i], w[j]));
+      where.emplace_back(i, -1 - static_cast<long>(j));
+    }
+    add_sampled(i, 0, judged);
+  }
+  for (int race = 0;; ++race) {
+    run();
+    for (std::size_t i : racing) {
+      reduce(out[i], study, gains[i], o);
+      out[i].race = race;
+    }
+    if (judged >= total || racing.size() <= 1 || (stop && stop())) break;
+    // The better half goes on (ties keep the candidates' order), the others are raced out.
+    std::stable_sort(racing.begin(), racing.end(),
+                     [&](std::size_t a, std::size_t b) { return out[a].objective < out[b].objective; });
+    const std::size_t keep = (racing.size() + 1) / 2;
+    for (std::size_t k = keep; k < racing.size(); ++k) out[racing[k]].raced_out = true;
+    racing.resize(keep);
+    std::sort(racing.begin(), racing.end());
+    const std::size_t next = std::min(total, 2 * judged);
+    for (std::size_t i : racing) add_sampled(i, judged, next);
+    judged = next;
+  }
+  // The last race's candidates whose lower bound could beat rerun_below: their given-up runs,
+  // all in one batch, to the horizon.
+  batch.give_up_after = std::numeric_limits<double>::infinity();
+  std::vector<std::size_t> redo;
+  for (std::size_t i : racing) {
+    Evaluation& e = out[i];
+    if (e.complete || !(e.objective < rerun_below)) continue;
+    redo.push_back(i);
+    for (std::size_t j = 0; j < e.runs.size(); ++j)
+      if (e.runs[j].gave_up) {
+        studies.push_back(apply(bases[i], w[j]));
+        where.emplace_back(i, -1 - static_cast<long>(j));
+      }
+    for (std::size_t j = 0; j < e.sampled_runs.size(); ++j)
+      if (e.sampled_runs[j].gave_up) {
+        studies.push_back(sampled[j]);
+        studies.back().gains = gains[i];
+        where.emplace_back(i, static_cast<long>(j));
+      }
+  }
+  if (!studies.empty()) run();
+  for (std::size_t i : redo) reduce(out[i], study, gains[i], o);
+  return out;
 }
 
 }  // namespace chaintune::tune

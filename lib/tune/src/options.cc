@@ -36,7 +36,7 @@ namespace {
 using Kind = FieldSpec::Kind;
 constexpr std::string_view kTieBreaks[] = {"itae", "energy"};
 constexpr std::string_view kEfforts[] = {"peak", "saturate"};
-constexpr std::string_view kGlobals[] = {"direct_l", "crs2", "isres", "esch", "mlsl"};
+constexpr std::string_view kGlobals[] = {"direct_l", "crs2", "isres", "esch", "mlsl", "cmaes"};
 constexpr std::string_view kLocals[] = {"none", "sbplx", "neldermead", "bobyqa", "cobyla"};
 constexpr std::string_view kObjectives[] = {"worst", "quantile", "cvar"};
 }  // namespace
@@ -72,8 +72,10 @@ std::span<const Field<Options>> tune_fields() {
                       "rate, `b_i dbar_i <= a_ib`, `r_i > -k`, ...) and `b_i max\\|tau_ir\\| <= a_ib` on W; `false` "
                       "searches outside the theorem (tune.json says so)"}),
       field<&O::global>({.key = "global_algorithm", .kind = Kind::kChoice, .choices = kGlobals,
-                         .meaning = "NLopt's global phase (see below); `mlsl` is a multi-start: local searches of "
-                                    "`local_evaluations` each from Sobol points"}),
+                         .meaning = "the global phase: NLopt's (see below; `mlsl` is a multi-start: local searches "
+                                    "of `local_evaluations` each from Sobol points), or `cmaes`, a population search "
+                                    "(CMA-ES with IPOP restarts) judged a generation at a time, with racing "
+                                    "([tuning.md](tuning.md))"}),
       field<&O::global_evaluations>({.key = "global_evaluations", .kind = Kind::kInteger, .lo = 0, .hi = 1000000,
                                      .meaning = "its budget per round"}),
       field<&O::local>({.key = "local_algorithm", .kind = Kind::kChoice, .choices = kLocals,
@@ -83,6 +85,15 @@ std::span<const Field<Options>> tune_fields() {
       field<&O::local_starts>({.key = "local_starts", .kind = Kind::kInteger, .lo = 1, .hi = 100,
                                .meaning = "the polish starts from this many of the global phase's best points, a "
                                           "tenth of the box apart"}),
+      field<&O::population>({.key = "population", .kind = Kind::kInteger, .lo = 0, .hi = 4096,
+                             .meaning = "with `cmaes`: the first run's population, doubled at each restart (0 = "
+                                        "`4 + floor(3 ln n)`, made even)"}),
+      field<&O::racing>({.key = "racing", .kind = Kind::kBoolean,
+                         .meaning = "with `cmaes` and sampled scenarios: judge a generation by successive halving "
+                                    "(the better half goes on to twice as many sampled scenarios); the claimed value "
+                                    "is always a full evaluation"}),
+      field<&O::racing_samples>({.key = "racing_samples", .kind = Kind::kInteger, .lo = 1, .hi = 1000000,
+                                 .meaning = "the sampled scenarios every candidate is judged on first"}),
       field<&O::rounds>({.key = "rounds", .kind = Kind::kInteger, .lo = 1, .hi = 1000,
                          .meaning = "outer-approximation rounds (search on W, then the adversary)"}),
       field<&O::adversary_evaluations>({.key = "adversary_evaluations", .kind = Kind::kInteger, .lo = 0,

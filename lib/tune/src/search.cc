@@ -23,6 +23,7 @@ nlopt::algorithm nlopt_global(GlobalAlgorithm a) {
     case GlobalAlgorithm::kIsres: return nlopt::GN_ISRES;
     case GlobalAlgorithm::kEsch: return nlopt::GN_ESCH;
     case GlobalAlgorithm::kMlsl: return nlopt::G_MLSL_LDS;
+    case GlobalAlgorithm::kCmaes: break;  // not NLopt's: population.h (the tuner never asks here)
   }
   return nlopt::GN_DIRECT_L;
 }

@@ -7,6 +7,7 @@
 #include "chaintune/control/gains.h"
 #include "chaintune/core/error.h"
 #include "chaintune/sim/lanes.h"
+#include "chaintune/tune/population.h"
 #include "chaintune/tune/search.h"
 
 namespace chaintune::tune {
@@ -14,6 +15,13 @@ namespace chaintune::tune {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// A population's keys: a candidate that reached a later race sorts before every one that was
+// raced out earlier (objectives stay far below this).
+constexpr double kRaceKey = 1e12;
+// A population's runs are given up only this far beyond the incumbent's value: the search
+// ranks a generation, so candidates a little worse than the incumbent must keep exact values
+// (given up at the incumbent's value, they would all tie).
+constexpr double kPopulationGiveUp = 1.5;
 // Share of the adversary's budget for its global phase (random population); the rest polishes
 // the best scenario locally.
 constexpr double kAdversaryGlobalShare = 2.0 / 3.0;
@@ -220,7 +228,59 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
     };
     std::vector<double> x0(o.free.size());
     for (std::size_t i = 0; i < x0.size(); ++i) x0[i] = to_x(o.free[i], inc.values[i]);
-    const SearchSummary outer = minimize(f, x0, lo, hi, search, cb.stop);
+    SearchSummary outer;
+    if (o.global == GlobalAlgorithm::kCmaes && o.global_evaluations > 0 && round == 1) {
+      // The population search: a generation at a time, its candidates judged together (and
+      // raced); its keys order them by the race they reached, then by objective.
+      int generation = 0;
+      const BatchObjective fb = [&](const std::vector<std::vector<double>>& xs) {
+        std::vector<std::vector<double>> values;
+        std::vector<control::Theorem5Gains> gains;
+        for (const auto& x : xs) {
+          values.push_back(values_of(x));
+          gains.push_back(with_values(study.gains, o.free, values.back()));
+        }
+        const std::vector<Evaluation> es =
+            evaluate_generation(study, gains, w, o, kPopulationGiveUp * inc.give_up_after(), sampled, inc.eval.objective, cb.stop);
+        std::vector<double> keys(es.size());
+        int last_race = 0;
+        for (const Evaluation& e : es) last_race = std::max(last_race, e.race);
+        ++generation;
+        for (std::size_t k = 0; k < es.size(); ++k) {
+          const Evaluation& e = es[k];
+          keys[k] = kRaceKey * (last_race - e.race) + e.objective;
+          if (cb.stop && cb.stop()) continue;  // cut short by the stop: not a result, not counted
+          ++result.evaluations;
+          if (!e.raced_out && inc.beaten_by(e)) inc = {gains[k], values[k], e};
+          record("search", round, values[k], e, inc);
+        }
+        report("search, generation " + std::to_string(generation) + " (" + std::to_string(xs.size()) + " candidates)",
+               round, inc);
+        return keys;
+      };
+      PopulationOptions po;
+      po.evaluations = o.global_evaluations;
+      po.population = o.population;
+      po.seed = o.seed;
+      po.deadline = search.deadline;
+      outer = population_search(fb, x0, lo, hi, po, cb.stop);
+      if (outer.termination == Termination::kBudget && o.local != LocalAlgorithm::kNone) {
+        // The polish from the incumbent, one candidate at a time.
+        SearchOptions polish = search;
+        polish.global_evaluations = 0;
+        polish.local_starts = 1;
+        for (std::size_t i = 0; i < x0.size(); ++i) x0[i] = to_x(o.free[i], inc.values[i]);
+        outer = minimize(f, x0, lo, hi, polish, cb.stop);
+      }
+    } else if (o.global == GlobalAlgorithm::kCmaes) {
+      // Later rounds (W has grown): the polish from the incumbent.
+      SearchOptions polish = search;
+      polish.global_evaluations = 0;
+      polish.local_starts = 1;
+      outer = minimize(f, x0, lo, hi, polish, cb.stop);
+    } else {
+      outer = minimize(f, x0, lo, hi, search, cb.stop);
+    }
     if (outer.termination != Termination::kBudget) {
       termination = ended(outer.termination);
       break;

@@ -58,7 +58,13 @@ struct Evaluation {
   bool complete = false;    // every run went to the horizon (none was given up)
   std::vector<Violation> violations;  // empty = feasible
   std::vector<sim::RunSummary> runs;  // one per scenario of W (when simulated)
-  std::vector<sim::RunSummary> sampled_runs;  // one per sampled scenario (when simulated)
+  std::vector<sim::RunSummary> sampled_runs;  // one per sampled scenario judged on (when simulated)
+  // Racing (evaluate_generation): the sampled scenarios this candidate was judged on (the
+  // first sampled_judged of them; all of them unless it lost a race), and the race it reached
+  // (0 = the first). Only a candidate judged on every sampled scenario has an exact value.
+  std::size_t sampled_judged = 0;
+  int race = 0;
+  bool raced_out = false;
   [[nodiscard]] bool feasible() const { return violations.empty(); }
   [[nodiscard]] double violation() const;
 };
@@ -76,6 +82,20 @@ struct Evaluation {
                                   double give_up_after, std::span<const sim::Study> sampled = {},
                                   double rerun_below = -std::numeric_limits<double>::infinity(),
                                   const std::function<bool()>& stop = {});
+
+// A generation of candidates judged together: every candidate's runs of one race go to the
+// simulator as one batch (across cores and lanes). Without racing (or without sampled
+// scenarios) each evaluation is evaluate()'s. With racing, every candidate that passes the a
+// priori conditions runs W and the first `options.racing_samples` sampled scenarios; the better
+// half (by objective) goes on to twice as many, and so on until the last race judges its
+// candidates on every sampled scenario (common random numbers: every candidate sees the same
+// scenarios in the same order). A candidate that lost a race is raced_out: its value is the
+// statistic of the scenarios it saw, not comparable with a full one. `give_up_after` and
+// `rerun_below` are evaluate()'s, the rerun for candidates of the last race only.
+[[nodiscard]] std::vector<Evaluation> evaluate_generation(
+    const sim::Study& study, std::span<const control::Theorem5Gains> gains, const std::vector<Scenario>& w,
+    const Options& options, double give_up_after, std::span<const sim::Study> sampled = {},
+    double rerun_below = -std::numeric_limits<double>::infinity(), const std::function<bool()>& stop = {});
 
 // The a priori conditions of Theorem 5 and Lemma 4 for the class (the study with disturbances
 // at the class's bounds, through verify::a_priori_checks): the failing ones as violations.

@@ -41,7 +41,9 @@ enum class Objective {
 // kMlsl: multi-level single linkage on a Sobol sequence (NLopt's MLSL-LDS), a multi-start
 // method: local searches (the local algorithm, local_evaluations each) from low-discrepancy
 // points that are not near a point already searched from.
-enum class GlobalAlgorithm { kDirectL, kCrs2, kIsres, kEsch, kMlsl };
+// kCmaes: chaintune's own population search (population.h), CMA-ES with IPOP restarts, a
+// generation evaluated as one batch and raced over the sampled scenarios.
+enum class GlobalAlgorithm { kDirectL, kCrs2, kIsres, kEsch, kMlsl, kCmaes };
 enum class LocalAlgorithm { kNone, kSbplx, kNelderMead, kBobyqa, kCobyla };
 
 struct Options {
@@ -76,6 +78,13 @@ struct Options {
   LocalAlgorithm local = LocalAlgorithm::kSbplx;
   int local_evaluations = 60;  // >= 0 per round and local start
   int local_starts = 3;        // >= 1: polish from this many distinct best global points
+  // With global = cmaes: the first run's population (0 = 4 + floor(3 ln n), made even), and
+  // racing over the sampled scenarios: a generation's candidates are judged on the first
+  // racing_samples of them, the better half of those on twice as many, and so on until the
+  // best are judged on all (false: every candidate on all).
+  int population = 0;
+  bool racing = true;
+  long racing_samples = 32;
 
   int rounds = 3;                   // outer-approximation rounds (>= 1)
   int adversary_evaluations = 60;   // inner search budget per round and family (>= 0)
