@@ -300,13 +300,17 @@ std::string tune_text(const tune::TuneResult& r, const tune::Options& o) {
                 r.lower_bound.subsystem1);
   s << b;
   if (r.sampled > 0) {
-    const double horizon = r.best_eval.runs.empty() ? 0.0 : r.best_eval.runs.front().t_end;
+    const double horizon = r.horizon;
     std::snprintf(b, sizeof b, "sampled scenarios (%zu, %s at %g, not settled counted as %g s):\n", r.sampled,
                   tune::to_string(o.objective), o.risk_level, tune::censored_value(o, horizon));
     s << b;
     for (const auto* e : {&r.start_eval, &r.best_eval}) {
-      std::snprintf(b, sizeof b, "  %s: %.3f s, %ld of %zu not settled\n", e == &r.start_eval ? "start" : "tuned",
-                    e->sampled_value, e->sampled_not_settled, e->sampled_runs.size());
+      const char* which = e == &r.start_eval ? "start" : "tuned";
+      if (e->simulated)
+        std::snprintf(b, sizeof b, "  %s: %.3f s, %ld of %zu not settled\n", which, e->sampled_value,
+                      e->sampled_not_settled, e->sampled_runs.size());
+      else
+        std::snprintf(b, sizeof b, "  %s: not simulated (an a priori condition of Theorem 5 fails)\n", which);
       s << b;
     }
   }

@@ -185,10 +185,32 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
   if (o.max_time > 0.0)
     search.deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.max_time));
 
+  // The evaluations planned: each round's search at its budget and the adversary's two families.
+  const bool population = o.global == GlobalAlgorithm::kCmaes;
+  const double planned = [&] {
+    const double polish = o.local == LocalAlgorithm::kNone ? 1.0 : o.local_evaluations + 1.0;
+    const double first = population ? o.global_evaluations + polish
+                                    : o.global_evaluations + 1.0 + o.local_evaluations * std::max(1, o.local_starts);
+    const double later = population ? polish : first;
+    return 1.0 + first + (o.rounds - 1) * later + o.rounds * (2.0 * o.adversary_evaluations + 1.0);
+  }();
+  std::string races;  // the population search's races, "32/64/128/256"
+  if (population && o.racing && !sampled.empty())
+    for (std::size_t n = std::min<std::size_t>(sampled.size(), static_cast<std::size_t>(o.racing_samples));;
+         n = std::min(sampled.size(), 2 * n)) {
+      races += (races.empty() ? "" : "/") + std::to_string(n);
+      if (n == sampled.size()) break;
+    }
+  int generation = 0;
   auto report = [&](const std::string& stage, int round, const Incumbent& inc) {
     if (!cb.progress) return;
-    cb.progress({stage, round, result.evaluations, inc.eval.value, inc.eval.feasible(), w.size(),
-                 seconds_since(t0)});
+    const double elapsed = seconds_since(t0);
+    Progress p{stage, round, result.evaluations, inc.eval.value, inc.eval.feasible(), w.size(), elapsed};
+    p.fraction = std::min(1.0, result.evaluations / planned);
+    p.rate = elapsed > 0.0 ? result.evaluations / elapsed : 0.0;
+    p.generation = generation;
+    p.races = generation > 0 ? races : "";
+    cb.progress(p);
   };
   auto record = [&](const std::string& phase, int round, std::vector<double> params, const Evaluation& e,
                     const Incumbent& inc) {
@@ -232,7 +254,6 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
     if (o.global == GlobalAlgorithm::kCmaes && o.global_evaluations > 0 && round == 1) {
       // The population search: a generation at a time, its candidates judged together (and
       // raced); its keys order them by the race they reached, then by objective.
-      int generation = 0;
       const BatchObjective fb = [&](const std::vector<std::vector<double>>& xs) {
         std::vector<std::vector<double>> values;
         std::vector<control::Theorem5Gains> gains;
@@ -254,8 +275,7 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
           if (!e.raced_out && inc.beaten_by(e)) inc = {gains[k], values[k], e};
           record("search", round, values[k], e, inc);
         }
-        report("search, generation " + std::to_string(generation) + " (" + std::to_string(xs.size()) + " candidates)",
-               round, inc);
+        report("search", round, inc);
         return keys;
       };
       PopulationOptions po;
@@ -342,6 +362,7 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
   result.start_eval =
       stopped && w.size() == first_w ? start_eval : evaluate(study, study.gains, w, o, kInf, sampled);
   result.sampled = sampled.size();
+  result.horizon = study.simulation.horizon;
   result.lower_bound = subsystem1_lower_bound(study, w, o.adversary);
   result.termination = termination;
   result.wall_time = seconds_since(t0);

@@ -121,11 +121,17 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks) {
   tune::Callbacks callbacks;  // a stop ends the search; the best point so far is written
   callbacks.stop = [&hooks] { return hooks.stopped(); };
   callbacks.progress = [&line, &options](const tune::Progress& p) {
-    char what[200];
-    std::snprintf(what, sizeof what, "round %d %s, %d evaluations, best value %.3f s%s, |W| = %zu",
-                  p.round, p.stage.c_str(), p.evaluations, p.best_worst_cost,
+    char what[300];
+    const std::string generation =
+        p.generation > 0 ? ", generation " + std::to_string(p.generation) +
+                               (p.races.empty() ? "" : " (raced on " + p.races + " sampled)")
+                         : "";
+    std::snprintf(what, sizeof what, "round %d %s%s, %d evaluations (%.1f/s), best value %.3f s%s, |W| = %zu",
+                  p.round, p.stage.c_str(), generation.c_str(), p.evaluations, p.rate, p.best_worst_cost,
                   p.best_feasible ? "" : " (infeasible)", p.w_size);
-    line.update(what, options.max_time > 0.0 ? std::min(1.0, p.elapsed / options.max_time) : 0.0);
+    // The share of the planned evaluations, or of the time limit when that is further along.
+    const double by_time = options.max_time > 0.0 ? std::min(1.0, p.elapsed / options.max_time) : 0.0;
+    line.update(what, std::max(p.fraction, by_time));
   };
   // The sampled scenarios, drawn once (the first is checked before anything is written).
   const std::vector<sim::Study> sampled =
@@ -143,6 +149,10 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks) {
       throw e.located(o.common.study);
     }
   }();
+  char end[160];  // the search has ended: 100%
+  std::snprintf(end, sizeof end, "search ended (%s), %d evaluations, best value %.3f s", tune::to_string(r.termination),
+                r.evaluations, r.best_eval.value);
+  line.update(end, 1.0);
   line.done();
 
   TuneOutcome outcome{r, io::tune_json(r, file.study, options, o.common.study)};

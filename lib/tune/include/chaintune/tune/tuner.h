@@ -42,6 +42,14 @@ struct Progress {
   bool best_feasible = false;
   std::size_t w_size = 0;
   double elapsed = 0.0;
+  // The share of the planned evaluations made (every round's search and adversary at full
+  // budget; a search that converges early ends before 1, and the caller shows 1 at the end).
+  double fraction = 0.0;
+  double rate = 0.0;  // evaluations a second so far
+  // With the population search: the generation and, when it races, the sampled scenarios of
+  // each race ("32/64/128/256"); 0 and empty otherwise.
+  int generation = 0;
+  std::string races;
 };
 
 struct Callbacks {
@@ -70,6 +78,7 @@ struct TuneResult {
   std::string message;      // a sentence for a person
   bool theorem_constraints = true;
   std::size_t sampled = 0;  // sampled scenarios the candidates were scored on
+  double horizon = 0.0;     // s, the study's
 };
 
 // The inner search of one round: the scenario of `family` that maximises scenario_cost for
