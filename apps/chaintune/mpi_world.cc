@@ -61,6 +61,30 @@ std::vector<std::string> MpiWorld::gather(const std::string& text) const {
 #endif
 }
 
+std::vector<std::string> MpiWorld::all_gather(const std::string& text) const {
+  if (size_ == 1) return {text};
+#ifdef CHAINTUNE_WITH_MPI
+  int length = static_cast<int>(text.size());
+  std::vector<int> lengths(static_cast<std::size_t>(size_));
+  MPI_Allgather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, MPI_COMM_WORLD);
+  std::vector<int> offsets(static_cast<std::size_t>(size_), 0);
+  int total = 0;
+  for (int r = 0; r < size_; ++r) {
+    offsets[static_cast<std::size_t>(r)] = total;
+    total += lengths[static_cast<std::size_t>(r)];
+  }
+  std::string all(static_cast<std::size_t>(total), '\0');
+  MPI_Allgatherv(text.data(), length, MPI_CHAR, all.data(), lengths.data(), offsets.data(), MPI_CHAR, MPI_COMM_WORLD);
+  std::vector<std::string> out;
+  for (int r = 0; r < size_; ++r)
+    out.push_back(all.substr(static_cast<std::size_t>(offsets[static_cast<std::size_t>(r)]),
+                             static_cast<std::size_t>(lengths[static_cast<std::size_t>(r)])));
+  return out;
+#else
+  return {text};
+#endif
+}
+
 void MpiWorld::abort(int code) const {
 #ifdef CHAINTUNE_WITH_MPI
   if (size_ > 1) MPI_Abort(MPI_COMM_WORLD, code);

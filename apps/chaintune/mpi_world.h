@@ -22,6 +22,8 @@ class MpiWorld final : public workflow::Gatherer {
   [[nodiscard]] long broadcast(long value) const override;
   // Every rank's text, in rank order, on rank 0 (others get an empty list).
   [[nodiscard]] std::vector<std::string> gather(const std::string& text) const override;
+  // Every rank's text, in rank order, on every rank.
+  [[nodiscard]] std::vector<std::string> all_gather(const std::string& text) const override;
   [[nodiscard]] static bool built_with_mpi();
   // Ends every process of the run (a failure on one rank would leave the others waiting).
   [[noreturn]] void abort(int code) const;

@@ -215,9 +215,13 @@ TEST(Cli, TuneWritesItsOutputsAndTheTunedStudyVerifies) {
   ASSERT_EQ(r.code, 0) << r.err;
   std::ifstream js(out / "tune.json");
   const auto j = nlohmann::json::parse(js);
-  for (const char* key : {"best", "worst_case", "start", "lower_bound", "scenarios", "evaluations", "wall_time_s",
-                          "termination"})
+  for (const char* key : {"best", "worst_case", "start", "lower_bound", "scenarios", "evaluations", "termination"})
     EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_FALSE(j.contains("wall_time_s"));  // measurements are in timing.json
+  std::ifstream ts(out / "timing.json");
+  const auto timing = nlohmann::json::parse(ts);
+  EXPECT_GT(timing["wall_time_s"].get<double>(), 0.0);
+  EXPECT_EQ(timing["evaluations"], j["evaluations"]);
   EXPECT_EQ(j["best"].size(), 6u);
   EXPECT_TRUE(j["worst_case"]["settling_time"].contains("overall"));
   EXPECT_GT(j["lower_bound"]["subsystem1"].get<double>(), 0.0);
@@ -631,6 +635,43 @@ TEST(Cli, MonteCarloAcrossTwoMpiProcessesWritesWhatOneProcessWrites) {
   ASSERT_EQ(WEXITSTATUS(status), 0) << read_file(dir / "mpi.err");
   for (const char* f : {"samples.csv", "summary.json", "report.md", "worst/1.toml"})
     EXPECT_EQ(read_file(dir / "one" / f), read_file(dir / "mpi" / f)) << f;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, TuneWritesTheSameBytesOnOneAndTwoThreadsAndAcrossTwoMpiProcesses) {
+  // The population search with racing on the robust study, at a tiny budget: tune.json and
+  // tuned.toml must be byte-identical on 1 and 2 threads and across 2 MPI ranks (each making
+  // its share of every batch); the measurements differ and live in timing.json.
+  const fs::path dir = temp_dir("tune_ranks");
+  fs::create_directories(dir);
+  const std::string study = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/robust_tuning/study.toml";
+  const std::string small =
+      " --set tune.global_evaluations=30 --set tune.sampled.samples=16 --set tune.racing_samples=4"
+      " --set tune.certificate_samples=20 --set tune.adversary_evaluations=6 --no-figures -q";
+  ASSERT_EQ(run("tune " + study + small + " --threads 1 --out " + (dir / "one").string()).code, 0);
+  ASSERT_EQ(run("tune " + study + small + " --threads 2 --out " + (dir / "two").string()).code, 0);
+  for (const char* f : {"tune.json", "tuned.toml"})
+    EXPECT_EQ(read_file(dir / "one" / f), read_file(dir / "two" / f)) << f;
+  const auto j = nlohmann::json::parse(read_file(dir / "one" / "tune.json"));
+  EXPECT_GT(j["evaluations"].get<int>(), 30);
+  EXPECT_EQ(nlohmann::json::parse(read_file(dir / "two" / "timing.json"))["threads"], 2);
+  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun is not installed";
+  const std::string cmd = "mpirun -np 2 --allow-run-as-root --oversubscribe -x ASAN_OPTIONS=detect_leaks=0 " + kBinary +
+                          " tune " + study + small + " --threads 1 --out " + (dir / "mpi").string() + " >/dev/null 2>" +
+                          (dir / "mpi.err").string();
+  const int status = std::system(cmd.c_str());
+  ASSERT_EQ(WEXITSTATUS(status), 0) << read_file(dir / "mpi.err");
+  for (const char* f : {"tune.json", "tuned.toml"})
+    EXPECT_EQ(read_file(dir / "one" / f), read_file(dir / "mpi" / f)) << f;
+  EXPECT_EQ(nlohmann::json::parse(read_file(dir / "mpi" / "timing.json"))["ranks"], 2);
+  // A time limit could end the ranks' searches at different points: refused there, naming it.
+  const std::string limited = "mpirun -np 2 --allow-run-as-root --oversubscribe -x ASAN_OPTIONS=detect_leaks=0 " + kBinary +
+                              " tune " + study + small + " --max-time 60 --out " + (dir / "limited").string() +
+                              " >/dev/null 2>" + (dir / "limited.err").string();
+  EXPECT_EQ(WEXITSTATUS(std::system(limited.c_str())), 2);
+  EXPECT_NE(read_file(dir / "limited.err").find("--max-time: expected no time limit under mpirun"), std::string::npos)
+      << read_file(dir / "limited.err");
+  EXPECT_FALSE(fs::exists(dir / "limited"));
   fs::remove_all(dir);
 }
 

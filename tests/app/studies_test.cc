@@ -180,7 +180,8 @@ fs::path tiny_pipeline(const fs::path& dir) {
   robust = std::regex_replace(robust, std::regex("rounds = [0-9]+"), "rounds = 1");
   robust = std::regex_replace(robust, std::regex("adversary_evaluations = [0-9]+"), "adversary_evaluations = 4");
   robust = std::regex_replace(robust, std::regex("certificate_samples = [0-9]+"), "certificate_samples = 20");
-  robust = std::regex_replace(robust, std::regex("samples = 128"), "samples = 4");
+  robust = std::regex_replace(robust, std::regex("samples = 256"), "samples = 4");
+  robust = std::regex_replace(robust, std::regex("racing_samples = [0-9]+"), "racing_samples = 2");
   std::ofstream(dir / "robust.toml") << robust;
   std::ofstream(dir / "pipeline.toml") << "[pipeline]\nverify = \"" << kPaper << "\"\ntune = \"tuning.toml\"\n"
                                        << "montecarlo = \"" << kStudies << "robustness/study.toml\"\n"

@@ -330,7 +330,7 @@ TEST(StudyFile, TuneSampledDrawsItsOwnStreamOfTheClassAndRoundTrips) {
   const StudyTemplate t = StudyTemplate::load(robust);
   const StudyFile& f = t.nominal();
   ASSERT_TRUE(f.tune && f.montecarlo);
-  EXPECT_EQ(f.tune->sampled_samples, 128);
+  EXPECT_EQ(f.tune->sampled_samples, 256);
   EXPECT_EQ(f.tune->objective, tune::Objective::kCvar);
   EXPECT_TRUE(f.tune_sampled_vary.empty());  // the [montecarlo] class
   const montecarlo::Options cls = tune_sampled_class(f, *f.tune);
@@ -340,7 +340,7 @@ TEST(StudyFile, TuneSampledDrawsItsOwnStreamOfTheClassAndRoundTrips) {
   other.seed = 2;
   EXPECT_NE(tune_sampled_class(f, other).seed, cls.seed);  // keyed by the tune seed
   const std::vector<sim::Study> a = sampled_studies(t, *f.tune);
-  ASSERT_EQ(a.size(), 128u);
+  ASSERT_EQ(a.size(), 256u);
   // Sample j is the Monte Carlo sample j of that stream, drawn alone.
   const sim::Study alone = t.sample(cls, 5).study;
   EXPECT_EQ(a[5].simulation.control_period, alone.simulation.control_period);
@@ -350,7 +350,7 @@ TEST(StudyFile, TuneSampledDrawsItsOwnStreamOfTheClassAndRoundTrips) {
   // The resolved form keeps [tune.sampled] and the [montecarlo] class it draws from.
   const StudyFile g = parse_study_file(resolved_study_toml(f), "resolved.toml");
   ASSERT_TRUE(g.tune && g.montecarlo);
-  EXPECT_EQ(g.tune->sampled_samples, 128);
+  EXPECT_EQ(g.tune->sampled_samples, 256);
   EXPECT_EQ(g.montecarlo->vary.size(), f.montecarlo->vary.size());
   EXPECT_EQ(resolved_study_toml(g), resolved_study_toml(f));
   // Its own vary table.

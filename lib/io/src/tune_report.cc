@@ -171,7 +171,6 @@ json tune_json(const tune::TuneResult& r, const sim::Study& study, const tune::O
   j["evaluations"] = r.evaluations;
   j["lanes_target"] = sim::lanes_label();
   j["rounds"] = r.rounds;
-  j["wall_time_s"] = r.wall_time;
   j["termination"] = tune::to_string(r.termination);
   j["message"] = r.message;
   j["theorem_constraints"] = r.theorem_constraints;

@@ -11,6 +11,12 @@ namespace chaintune::tune {
 
 namespace {
 
+// A batch of the search's runs, where the options say (another process's share included).
+std::vector<sim::RunSummary> run_batch(const Options& o, std::span<const sim::Study> studies,
+                                       const sim::BatchOptions& batch) {
+  return o.run_batch ? o.run_batch(studies, batch) : sim::simulate_batch(studies, batch);
+}
+
 // Penalty weight, in objective seconds per unit of normalised violation, relative to the
 // horizon: a 1% breach of a constraint costs a tenth of the horizon.
 constexpr double kPenaltyPerHorizon = 10.0;
@@ -225,7 +231,7 @@ Evaluation evaluate(const sim::Study& study, const control::Theorem5Gains& gains
   // A stop ends the runs where they are: the evaluation is then a stopped one, which the
   // search does not count (the search ends at its next check).
   if (stop) batch.progress = [&stop](double) { return !stop(); };
-  e.runs = sim::simulate_batch(studies, batch);
+  e.runs = run_batch(o, studies, batch);
   e.sampled_runs.assign(e.runs.begin() + static_cast<std::ptrdiff_t>(w.size()), e.runs.end());
   e.runs.resize(w.size());
   e.simulated = true;
@@ -242,7 +248,7 @@ Evaluation evaluate(const sim::Study& study, const control::Theorem5Gains& gains
       runs.push_back(studies[j]);
     }
     batch.give_up_after = std::numeric_limits<double>::infinity();
-    const std::vector<sim::RunSummary> redone = sim::simulate_batch(runs, batch);
+    const std::vector<sim::RunSummary> redone = run_batch(o, runs, batch);
     for (std::size_t m = 0; m < again.size(); ++m)
       (again[m] < w.size() ? e.runs[again[m]] : e.sampled_runs[again[m] - w.size()]) = redone[m];
     reduce(e, study, gains, o);
@@ -271,7 +277,7 @@ std::vector<Evaluation> evaluate_generation(const sim::Study& study, std::span<c
   std::vector<std::pair<std::size_t, long>> where;
   std::vector<sim::Study> studies;
   const auto run = [&] {
-    const std::vector<sim::RunSummary> runs = sim::simulate_batch(studies, batch);
+    const std::vector<sim::RunSummary> runs = run_batch(o, studies, batch);
     for (std::size_t r = 0; r < runs.size(); ++r) {
       Evaluation& e = out[where[r].first];
       if (where[r].second < 0) e.runs[static_cast<std::size_t>(-1 - where[r].second)] = runs[r];

@@ -138,12 +138,14 @@ std::vector<io::ReportTable> tables(const fs::path& dir, json& headline) {
               {"tuned", design_json(v_tuned, tune.at("best"), tune.at("worst_case"), mc_tuned)},
               {"lower_bound", {{"subsystem1", tune.at("lower_bound").at("subsystem1")}}},
               {"tune", {{"evaluations", tune.at("evaluations")}, {"termination", tune.at("termination")},
-                        {"wall_time_s", tune.at("wall_time_s")}, {"certificate", tune.at("certificate")}}}};
+                        {"wall_time_s", read_json(dir / "tune" / "timing.json").at("wall_time_s")},
+                        {"certificate", tune.at("certificate")}}}};
   if (robust_stage) {
     headline["robust"] = design_json(v_robust, robust.at("best"), robust.at("worst_case"), mc_robust);
     headline["robust"]["sampled"] = robust.at("worst_case").at("sampled");
     headline["robust_tune"] = {{"evaluations", robust.at("evaluations")}, {"termination", robust.at("termination")},
-                               {"wall_time_s", robust.at("wall_time_s")}, {"certificate", robust.at("certificate")}};
+                               {"wall_time_s", read_json(dir / "robust_tune" / "timing.json").at("wall_time_s")},
+                               {"certificate", robust.at("certificate")}};
   }
   return out;
 }

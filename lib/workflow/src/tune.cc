@@ -2,6 +2,9 @@
 // the tuned gains on fresh samples of the study's [montecarlo] class.
 
 #include <cmath>
+#include <cstring>
+#include <span>
+#include <type_traits>
 #include <optional>
 #include <cstdio>
 #include <string>
@@ -81,9 +84,33 @@ nlohmann::json certificate(const TuneOptions& o, const Hooks& hooks, const io::S
   return c;
 }
 
+// A batch spread over the ranks: rank r makes the r-th contiguous share of the runs (neighbours
+// share lane groups, as in one process), and every rank gathers every share in rank order.
+// A run's summary does not depend on which runs share its batch, so the whole is the one
+// process's batch bit for bit.
+std::vector<sim::RunSummary> across_ranks(const Gatherer& world, std::span<const sim::Study> studies,
+                                          const sim::BatchOptions& batch) {
+  static_assert(std::is_trivially_copyable_v<sim::RunSummary>, "sent between ranks as bytes");
+  const auto size = static_cast<std::size_t>(world.size()), rank = static_cast<std::size_t>(world.rank());
+  const std::size_t n = studies.size(), from = n * rank / size, to = n * (rank + 1) / size;
+  const std::vector<sim::RunSummary> mine = sim::simulate_batch(studies.subspan(from, to - from), batch);
+  std::string bytes(mine.size() * sizeof(sim::RunSummary), '\0');
+  if (!mine.empty()) std::memcpy(bytes.data(), mine.data(), bytes.size());
+  std::vector<sim::RunSummary> all;
+  all.reserve(n);
+  for (const std::string& part : world.all_gather(bytes)) {
+    const std::size_t count = part.size() / sizeof(sim::RunSummary);
+    const std::size_t at = all.size();
+    all.resize(at + count);
+    if (count > 0) std::memcpy(static_cast<void*>(all.data() + at), part.data(), count * sizeof(sim::RunSummary));
+  }
+  if (all.size() != n) throw std::runtime_error("tune across ranks: a rank's share of a batch went missing");
+  return all;
+}
+
 }  // namespace
 
-TuneOutcome tune(const TuneOptions& o, const Hooks& hooks) {
+TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world) {
   const io::StudyTemplate base = io::StudyTemplate::load(o.common.study, overrides(o.common));
   const io::StudyFile& file = base.nominal();
   if (!file.tune)
@@ -97,29 +124,37 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks) {
   if (o.seed) options.seed = *o.seed;
   if (o.threads) options.threads = *o.threads;
   if (o.max_time) options.max_time = *o.max_time;
+  const bool ranks = world.size() > 1, root = world.rank() == 0;
+  if (ranks && options.max_time > 0.0)
+    throw InputError({"--max-time", 0, "--max-time"},
+                     "no time limit under mpirun (the ranks could reach it at different points; the budgets bound the "
+                     "search)",
+                     format_number(options.max_time));
+  if (ranks) options.run_batch = [&world](std::span<const sim::Study> s, const sim::BatchOptions& b) {
+    return across_ranks(world, s, b);
+  };
   // Everything the tuner will refuse is refused here, before anything is written.
   try {
     tune::validate_problem(file.study, options);
   } catch (const InputError& e) {
     throw InputError(o.common.study + ": " + e.what());
   }
-  const bool write = !o.common.out.empty();
+  const bool write = !o.common.out.empty() && root;
   std::optional<io::FolderLock> lock;  // one run at a time on a folder
   if (write) lock.emplace(o.common.out);
   if (write) io::OutputSet::check(o.common.out, o.common.force, input_files(o.common, file.study));
   // Where the study's period or noise leaves its tolerance out of reach for the start gains,
   // say so in one line: the search then has to find gains whose band is smaller, not faster.
-  if (file.study.simulation.mode == sim::Mode::kSampled)
-  {
+  if (file.study.simulation.mode == sim::Mode::kSampled && root) {
     const verify::BandScaling scaling = verify::band_scaling(file.study, [&hooks] { return hooks.stopped(); });
     if (hooks.stopped()) throw Interrupted();
     if (const auto why = verify::tolerance_unreachable(file.study, scaling))
       hooks.tell("tune: for the start gains, " + *why);
   }
 
-  Progress line(hooks, "tune", o.common.quiet);
+  Progress line(hooks, "tune", o.common.quiet || !root);
   tune::Callbacks callbacks;  // a stop ends the search; the best point so far is written
-  callbacks.stop = [&hooks] { return hooks.stopped(); };
+  if (!ranks) callbacks.stop = [&hooks] { return hooks.stopped(); };
   callbacks.progress = [&line, &options](const tune::Progress& p) {
     char what[300];
     const std::string generation =
@@ -135,12 +170,12 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks) {
   };
   // The sampled scenarios, drawn once (the first is checked before anything is written).
   const std::vector<sim::Study> sampled =
-      io::sampled_studies(base, options, [&line, &hooks](long done, long total) {
+      io::sampled_studies(base, options, [&line, &hooks, ranks](long done, long total) {
         line.update("drawing the sampled scenarios: " + std::to_string(done) + " of " + std::to_string(total),
                     0.0);
-        return !hooks.stopped();
+        return ranks || !hooks.stopped();
       });
-  if (hooks.stopped()) throw Interrupted();
+  if (!ranks && hooks.stopped()) throw Interrupted();
   // A scenario the tuner builds in code and the simulator refuses names the study file.
   const tune::TuneResult r = [&] {
     try {
@@ -157,6 +192,7 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks) {
 
   TuneOutcome outcome{r, io::tune_json(r, file.study, options, o.common.study)};
   nlohmann::json& tj = outcome.report;
+  if (!root) return outcome;  // rank 0 certifies, writes and prints
   if (!write) {
     tj["certificate"] = certificate(o, hooks, base, options, r, tj["worst_case"]);
     return outcome;
@@ -179,6 +215,14 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks) {
   std::string figures = drawn.empty() ? "no figures: " + why : "";
   for (const std::string& f : drawn) figures += (figures.empty() ? "" : ",") + f;
   tj["certificate"] = certificate(o, hooks, base, options, r, tj["worst_case"]);
+  // The measurements, apart: tune.json holds only what the search found, the same bytes on
+  // any thread count and any number of ranks.
+  const nlohmann::json timing = {{"wall_time_s", r.wall_time},
+                                 {"evaluations", r.evaluations},
+                                 {"evaluations_per_s", r.wall_time > 0.0 ? r.evaluations / r.wall_time : 0.0},
+                                 {"threads", options.threads},
+                                 {"ranks", world.size()}};
+  out.write("timing.json", timing.dump(2) + "\n");
   out.write("tune.json", tj.dump(2) + "\n");  // the marker
   std::vector<std::string> replaces = {"worst"};
   replaces.insert(replaces.end(), kTuneFigureFiles.begin(), kTuneFigureFiles.end());
@@ -186,7 +230,7 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks) {
   hooks.out(io::tune_text(r, options));
   hooks.out(io::certificate_text(tj["certificate"]));
   if (!o.common.quiet)
-    hooks.tell("wrote " + escape_control(out.path()) + "/{tune.json,tuned.toml,history.csv,worst/," + figures + "}");
+    hooks.tell("wrote " + escape_control(out.path()) + "/{tune.json,tuned.toml,timing.json,history.csv,worst/," + figures + "}");
   return outcome;
 }
 

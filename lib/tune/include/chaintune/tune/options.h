@@ -4,12 +4,14 @@
 // constraints, and the budgets of the outer (gains) and inner (adversary) searches.
 
 #include <array>
+#include <functional>
 #include <limits>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "chaintune/core/fields.h"
+#include "chaintune/sim/batch.h"
 
 namespace chaintune::tune {
 
@@ -98,6 +100,10 @@ struct Options {
   // certificate_confidence. 0 (or a study without [montecarlo]) = no certificate.
   long certificate_samples = 2000;       // >= 0
   double certificate_confidence = 0.95;  // in (0, 1)
+
+  // How a batch of the search's runs is made: empty = sim::simulate_batch in this process; the
+  // tune command across MPI ranks spreads each batch over them (identical results).
+  std::function<std::vector<sim::RunSummary>(std::span<const sim::Study>, const sim::BatchOptions&)> run_batch;
 
   unsigned long seed = 1;  // NLopt's random algorithms and nothing else
   int threads = 0;         // 0 = every core; results do not depend on it

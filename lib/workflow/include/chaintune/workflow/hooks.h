@@ -85,6 +85,8 @@ class Gatherer {
   [[nodiscard]] virtual long broadcast(long value) const { return value; }
   // Every rank's text, in rank order, on rank 0 (the others get an empty list).
   [[nodiscard]] virtual std::vector<std::string> gather(const std::string& text) const { return {text}; }
+  // Every rank's text, in rank order, on every rank.
+  [[nodiscard]] virtual std::vector<std::string> all_gather(const std::string& text) const { return {text}; }
 };
 
 }  // namespace chaintune::workflow

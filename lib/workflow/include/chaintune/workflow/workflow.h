@@ -60,8 +60,12 @@ struct TuneOutcome {
   tune::TuneResult result;
   nlohmann::json report;  // tune.json, with the certificate
 };
-// With an output folder: tune.json, tuned.toml, history.csv, worst/, figures.
-TuneOutcome tune(const TuneOptions& o, const Hooks& hooks = {});
+// With an output folder: tune.json, tuned.toml, history.csv, worst/, figures. Across the
+// ranks of an MPI job (`world`), every rank runs the same search and makes its share of each
+// batch's runs, which every rank then gathers: the result is the one process's, bit for bit.
+// Rank 0 writes and prints; the others return the result without the certificate. A stop and
+// a time limit could end the ranks' searches at different points: neither is taken there.
+TuneOutcome tune(const TuneOptions& o, const Hooks& hooks = {}, const Gatherer& world = Gatherer{});
 
 struct MonteCarloOptions {
   CommonOptions common;
