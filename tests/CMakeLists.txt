@@ -33,7 +33,7 @@ add_dependencies(app_tests chaintune)
 chaintune_test(verify_tests SOURCES verify/routh_test.cc verify/probes_test.cc verify/verifier_test.cc
                DEPS chaintune::verify)
 chaintune_test(tune_tests SOURCES tune/lower_bound_test.cc tune/search_test.cc tune/tuner_test.cc tune/objective_test.cc
-               tune/population_test.cc
+               tune/population_test.cc tune/front_test.cc
                DEPS chaintune::tune)
 chaintune_test(montecarlo_tests SOURCES montecarlo/statistics_test.cc montecarlo/engine_test.cc
                DEPS chaintune::montecarlo)

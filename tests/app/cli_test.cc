@@ -675,6 +675,50 @@ TEST(Cli, TuneWritesTheSameBytesOnOneAndTwoThreadsAndAcrossTwoMpiProcesses) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, TheFrontStudyWritesItsFrontWithEachDesignsVerdict) {
+  // studies/front at a tiny budget: front.csv (a design a row, its axes, value, verify verdict
+  // and gains), tune.json's "front" with the same designs, and the figure; bad [tune.front]
+  // keys are refused naming them, writing nothing.
+  REQUIRE_TOOL("gnuplot", "gnuplot-nox");
+  const fs::path dir = temp_dir("front");
+  fs::create_directories(dir);
+  const std::string study = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/front/study.toml";
+  const std::string small = " --set tune.global_evaluations=16 --set tune.population=8 --set tune.sampled.samples=8"
+                            " --set tune.certificate_samples=0 --set tune.adversary_evaluations=4 -q";
+  const Result r = run("tune " + study + small + " --out " + (dir / "out").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(read_file(dir / "out" / "tune.json"));
+  ASSERT_TRUE(j["front"].is_array());
+  ASSERT_FALSE(j["front"].empty());
+  std::stringstream csv(read_file(dir / "out" / "front.csv"));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line.rfind("point,worst_w,sampled,value,verify,k,", 0), 0u) << line;
+  std::size_t rows = 0;
+  double previous = -1.0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    const double worst = std::stod(line.substr(line.find(',') + 1));
+    EXPECT_GE(worst, previous);  // by the first axis
+    previous = worst;
+    EXPECT_TRUE(line.find(",pass,") != std::string::npos || line.find(",fail,") != std::string::npos) << line;
+  }
+  EXPECT_EQ(rows, j["front"].size());
+  EXPECT_TRUE(fs::exists(dir / "out" / "front.png"));
+  // The nominal design it includes is on the front or dominated by a design of it.
+  EXPECT_LE(j["front"][0]["axes"]["worst_w"].get<double>(), 10.96);
+  for (const auto& [set, key] : std::vector<std::pair<std::string, std::string>>{
+           {"tune.front.axes=[\"worst_w\",\"speed\"]", "tune.front.axes"},
+           {"tune.front.axes=[\"worst_w\",\"worst_w\"]", "tune.front.axes"},
+           {"tune.front.include=[\"nowhere.toml\"]", "tune.front.include"}}) {
+    const Result bad = run("tune " + study + small + " --set '" + set + "' --out " + (dir / "bad").string());
+    EXPECT_EQ(bad.code, 2) << set << bad.err;
+    EXPECT_NE(bad.err.find(key), std::string::npos) << bad.err;
+    EXPECT_FALSE(fs::exists(dir / "bad"));
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Cli, ARefusalOnOneMpiRankIsItsLineAndLeavesNothing) {
   // Seed 1 draws a valid period for sample 0 and one the loader refuses (not a whole number of
   // periods in the horizon) for sample 1, which only rank 1 of 2 makes: its refusal must reach

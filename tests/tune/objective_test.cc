@@ -11,6 +11,7 @@
 
 #include "chaintune/sim/batch.h"
 #include "chaintune/sim/lanes.h"
+#include "chaintune/tune/front.h"
 #include "chaintune/tune/tuner.h"
 #include "support/studies.h"
 
@@ -275,6 +276,43 @@ TEST(Tuner, ThePopulationSearchIsTheSameOnOneAndTwoThreads) {
   EXPECT_EQ(a.history[1].parameters, a.history[0].parameters);
   EXPECT_TRUE(a.best_eval.complete);
   EXPECT_LE(a.best_eval.objective, a.start_eval.objective);
+}
+
+// The front on the tuner: every entry is feasible, none dominates another, they are sorted by
+// the first axis, and each entry's axes are its evaluation on the final W, exact (every run to
+// the horizon); an included design is on the front or dominated by a point of it.
+TEST(Tuner, TheFrontIsNonDominatedExactAndHoldsTheIncludedDesigns) {
+  Small p = small_problem();
+  p.options.free = {{"sub2.l1", 0.2, 10.0, true}, {"sub2.l2", 0.2, 10.0, true}};
+  p.options.objective = Objective::kFront;
+  p.options.front_axes = {FrontAxis::kWorstW, FrontAxis::kSampled};
+  p.options.global_evaluations = 48;
+  p.options.population = 8;
+  p.options.local = LocalAlgorithm::kNone;
+  p.options.rounds = 1;
+  p.options.adversary_evaluations = 4;
+  p.options.front_include_values = {{0.7, 2.5}};
+  p.options.sampled_samples = static_cast<long>(p.sampled.size());
+  const TuneResult r = tune(p.study, p.options, {}, p.sampled);
+  ASSERT_FALSE(r.front.empty());
+  for (std::size_t i = 0; i < r.front.size(); ++i) {
+    const FrontEntry& e = r.front[i];
+    EXPECT_TRUE(e.eval.feasible()) << i;
+    if (i > 0) EXPECT_LE(r.front[i - 1].axes[0], e.axes[0]);
+    for (std::size_t j = 0; j < r.front.size(); ++j)
+      if (j != i) EXPECT_FALSE(dominates({{}, r.front[j].axes, 0.0}, {{}, e.axes, 0.0})) << j << " over " << i;
+    const Evaluation exact = evaluate(p.study, e.gains, r.w, p.options, INFINITY, p.sampled);
+    EXPECT_EQ(e.axes, front_axes(exact, p.options)) << i;
+    EXPECT_TRUE(exact.complete);
+  }
+  control::Theorem5Gains g = p.study.gains;
+  g.sub2.l[0] = 0.7;
+  g.sub2.l[1] = 2.5;
+  const std::vector<double> included = front_axes(evaluate(p.study, g, r.w, p.options, INFINITY, p.sampled), p.options);
+  bool covered = false;
+  for (const FrontEntry& e : r.front)
+    covered = covered || e.axes == included || dominates({{}, e.axes, 0.0}, {{}, included, 0.0});
+  EXPECT_TRUE(covered);
 }
 
 }  // namespace

@@ -343,7 +343,8 @@ void read_free(TableReader& r, const std::string& prefix,
 
 void read_vary(TableReader& r, const std::string& prefix, std::vector<montecarlo::Varied>& out);
 
-tune::Options read_tune(TableReader r, const sim::Study& s, std::vector<montecarlo::Varied>& sampled_vary) {
+tune::Options read_tune(TableReader r, const sim::Study& s, std::vector<montecarlo::Varied>& sampled_vary,
+                        const std::string& base_dir) {
   tune::Options o;
   TableReader free = r.table("free");
   read_free(free, "", control::gain_parameters(s.gains), o.free);
@@ -364,6 +365,34 @@ tune::Options read_tune(TableReader r, const sim::Study& s, std::vector<montecar
     vary.finish();
   }
   sampled.finish();
+  // [tune.front]: the axes of a front, and study files whose gains join its first generation.
+  TableReader front = r.table("front");
+  if (front.has("axes")) {
+    o.front_axes.clear();
+    for (const std::string& name : front.strings("axes", {}, false)) {
+      const auto axis = tune::front_axis(name);
+      if (!axis)
+        throw InputError(front.where("axes"), "axes among \"worst_w\", \"sampled\", \"torque_variation\"",
+                         "\"" + name + "\"");
+      o.front_axes.push_back(*axis);
+    }
+  }
+  o.front_include = front.strings("include", {}, true);
+  for (const std::string& file : o.front_include) {
+    fs::path p(file);
+    if (p.is_relative()) p = fs::path(base_dir) / p;
+    sim::Study other;
+    try {
+      other = load_study(p.string());
+    } catch (const InputError& e) {
+      throw InputError(front.where("include"), "study files that load (their gains join the front's first generation)",
+                       "'" + file + "': " + e.what());
+    }
+    std::vector<double> values;
+    for (const tune::FreeParameter& q : o.free) values.push_back(control::get_gain(other.gains, q.name));
+    o.front_include_values.push_back(std::move(values));
+  }
+  front.finish();
   r.finish();
   o.validate();
   return o;
@@ -501,7 +530,7 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
     imp.finish();
   }
   file.verify = read_verify(root.table("verify"));
-  if (root.has("tune")) file.tune = read_tune(root.table("tune"), s, file.tune_sampled_vary);
+  if (root.has("tune")) file.tune = read_tune(root.table("tune"), s, file.tune_sampled_vary, base_dir);
   if (root.has("montecarlo")) file.montecarlo = read_montecarlo(root.table("montecarlo"), s);
   if (file.tune && file.tune->sampled_samples > 0 && file.tune_sampled_vary.empty() && !file.montecarlo)
     throw InputError(root.where("tune"),

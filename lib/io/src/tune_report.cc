@@ -301,7 +301,8 @@ std::string tune_text(const tune::TuneResult& r, const tune::Options& o) {
   if (r.sampled > 0) {
     const double horizon = r.horizon;
     std::snprintf(b, sizeof b, "sampled scenarios (%zu, %s at %g, not settled counted as %g s):\n", r.sampled,
-                  tune::to_string(o.objective), o.risk_level, tune::censored_value(o, horizon));
+                  o.objective == tune::Objective::kFront ? "cvar" : tune::to_string(o.objective), o.risk_level,
+                  tune::censored_value(o, horizon));
     s << b;
     for (const auto* e : {&r.start_eval, &r.best_eval}) {
       const char* which = e == &r.start_eval ? "start" : "tuned";
@@ -316,6 +317,11 @@ std::string tune_text(const tune::TuneResult& r, const tune::Options& o) {
   s << "  tuned:";
   for (std::size_t i = 0; i < r.names.size(); ++i) s << " " << r.names[i] << " = " << format_number(r.best_values[i]);
   s << "\n";
+  if (o.objective == tune::Objective::kFront) {
+    std::snprintf(b, sizeof b, "the Pareto front: %zu designs (front.csv, front.png); tuned.toml is the one of the smallest value\n",
+                  r.front.size());
+    s << b;
+  }
   for (const auto& v : r.best_eval.violations) s << "  violated: " << v.constraint << "\n";
   std::snprintf(b, sizeof b, "%d evaluations, %d rounds, %.1f s; ", r.evaluations, r.rounds, r.wall_time);
   s << b << r.message << "\n";

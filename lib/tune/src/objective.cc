@@ -62,7 +62,8 @@ double risk_statistic(std::vector<double> c, Objective objective, double level) 
   switch (objective) {
     case Objective::kWorst: return c.back();
     case Objective::kQuantile: return c[k - 1];
-    case Objective::kCvar: {
+    case Objective::kCvar:
+    case Objective::kFront: {  // the front's sampled axis
       double tail = (static_cast<double>(k) - level * n) * c[k - 1];
       for (std::size_t j = k; j < c.size(); ++j) tail += c[j];
       return tail / ((1.0 - level) * n);
@@ -345,6 +346,24 @@ std::vector<Evaluation> evaluate_generation(const sim::Study& study, std::span<c
   }
   if (!studies.empty()) run();
   for (std::size_t i : redo) reduce(out[i], study, gains[i], o);
+  return out;
+}
+
+std::vector<double> front_axes(const Evaluation& e, const Options& o) {
+  std::vector<double> out;
+  for (FrontAxis a : o.front_axes) {
+    switch (a) {
+      case FrontAxis::kWorstW: out.push_back(e.worst_cost); break;
+      case FrontAxis::kSampled: out.push_back(e.simulated ? e.sampled_value : e.worst_cost); break;
+      case FrontAxis::kTorqueVariation: {
+        double v = e.simulated ? 0.0 : std::numeric_limits<double>::infinity();
+        for (const sim::RunSummary& r : e.runs)
+          for (const auto& m : r.sub) v = std::max(v, m.total_variation / std::max(r.t_end, 1e-12));
+        out.push_back(v);
+        break;
+      }
+    }
+  }
   return out;
 }
 

@@ -1,6 +1,7 @@
 #include "chaintune/core/threads.h"
 #include "chaintune/tune/options.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "chaintune/core/error.h"
@@ -29,6 +30,16 @@ void Options::validate() const {
   check_fields(tune_fields(), *this, "tune");
   check_fields(sampled_fields(), *this, "tune.sampled");
   require(threads_in_range(threads), "--threads", kThreadsExpected, std::to_string(threads));
+  if (objective == Objective::kFront) {
+    std::string names;
+    for (FrontAxis a : front_axes) names += std::string(names.empty() ? "" : ", ") + to_string(a);
+    bool distinct = true;
+    for (std::size_t i = 0; i < front_axes.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j) distinct = distinct && front_axes[i] != front_axes[j];
+    require(front_axes.size() >= 2 && front_axes.size() <= 3 && distinct, "tune.front.axes",
+            "two or three distinct axes of \"worst_w\", \"sampled\", \"torque_variation\"", "[" + names + "]");
+
+  }
   require(max_time >= 0.0, "--max-time", "a number of seconds >= 0 (0 = no limit)", format_number(max_time));
 }
 
@@ -38,14 +49,17 @@ constexpr std::string_view kTieBreaks[] = {"itae", "energy"};
 constexpr std::string_view kEfforts[] = {"peak", "saturate"};
 constexpr std::string_view kGlobals[] = {"direct_l", "crs2", "isres", "esch", "mlsl", "cmaes"};
 constexpr std::string_view kLocals[] = {"none", "sbplx", "neldermead", "bobyqa", "cobyla"};
-constexpr std::string_view kObjectives[] = {"worst", "quantile", "cvar"};
+constexpr std::string_view kObjectives[] = {"worst", "quantile", "cvar", "front"};
+constexpr std::string_view kFrontAxes[] = {"worst_w", "sampled", "torque_variation"};
 }  // namespace
 
 std::span<const Field<Options>> tune_fields() {
   using O = Options;
   static const Field<O> list[] = {
       field<&O::objective>({.key = "objective", .kind = Kind::kChoice, .choices = kObjectives,
-                            .meaning = "how the sampled costs combine; the value is `max(worst over W, statistic)`"}),
+                            .meaning = "how the sampled costs combine; the value is `max(worst over W, statistic)`; "
+                                       "`front`: a Pareto front of `[tune.front] axes` instead (NSGA-II; the sampled "
+                                       "axis is the CVaR at `risk_level`)"}),
       field<&O::risk_level>({.key = "risk_level", .lo = 0.0, .hi = 1.0, .hi_open = true,
                              .meaning = "the quantile's level, or the CVaR's (the mean of the worst `1 - level` "
                                         "share)"}),
@@ -149,5 +163,11 @@ const char* to_string(LocalAlgorithm a) { return kLocals[static_cast<int>(a)].da
 const char* to_string(TieBreak t) { return kTieBreaks[static_cast<int>(t)].data(); }
 const char* to_string(Effort e) { return kEfforts[static_cast<int>(e)].data(); }
 const char* to_string(Objective o) { return kObjectives[static_cast<int>(o)].data(); }
+const char* to_string(FrontAxis a) { return kFrontAxes[static_cast<int>(a)].data(); }
+std::optional<FrontAxis> front_axis(std::string_view name) {
+  for (std::size_t i = 0; i < std::size(kFrontAxes); ++i)
+    if (kFrontAxes[i] == name) return static_cast<FrontAxis>(i);
+  return std::nullopt;
+}
 
 }  // namespace chaintune::tune

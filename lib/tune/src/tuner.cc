@@ -7,6 +7,7 @@
 #include "chaintune/control/gains.h"
 #include "chaintune/core/error.h"
 #include "chaintune/sim/lanes.h"
+#include "chaintune/tune/front.h"
 #include "chaintune/tune/population.h"
 #include "chaintune/tune/search.h"
 
@@ -22,6 +23,8 @@ constexpr double kRaceKey = 1e12;
 // ranks a generation, so candidates a little worse than the incumbent must keep exact values
 // (given up at the incumbent's value, they would all tie).
 constexpr double kPopulationGiveUp = 1.5;
+// NSGA-II's population when [tune] population is 0.
+constexpr int kFrontPopulation = 20;
 // Share of the adversary's budget for its global phase (random population); the rest polishes
 // the best scenario locally.
 constexpr double kAdversaryGlobalShare = 2.0 / 3.0;
@@ -140,6 +143,10 @@ void validate_problem(const sim::Study& study, const Options& o) {
       throw InputError({"", 0, "tune.free." + p.name}, "each gain once", "twice");
   }
   require_inside(study, o.adversary);
+  if (o.objective == Objective::kFront &&
+      std::find(o.front_axes.begin(), o.front_axes.end(), FrontAxis::kSampled) != o.front_axes.end() &&
+      o.sampled_samples <= 0)
+    throw InputError({"", 0, "tune.sampled.samples"}, "sampled scenarios (> 0) for the front's axis \"sampled\"", "0");
   if (o.censored_value > 0.0 && o.censored_value < study.simulation.horizon)
     throw InputError({"", 0, "tune.censored_value"},
                      "a number of seconds >= the horizon (" + format_number(study.simulation.horizon) +
@@ -186,7 +193,8 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
     search.deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.max_time));
 
   // The evaluations planned: each round's search at its budget and the adversary's two families.
-  const bool population = o.global == GlobalAlgorithm::kCmaes;
+  const bool front_mode = o.objective == Objective::kFront;
+  const bool population = o.global == GlobalAlgorithm::kCmaes || front_mode;
   const double planned = [&] {
     const double polish = o.local == LocalAlgorithm::kNone ? 1.0 : o.local_evaluations + 1.0;
     const double first = population ? o.global_evaluations + polish
@@ -195,21 +203,23 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
     return 1.0 + first + (o.rounds - 1) * later + o.rounds * (2.0 * o.adversary_evaluations + 1.0);
   }();
   std::string races;  // the population search's races, "32/64/128/256"
-  if (population && o.racing && !sampled.empty())
+  if (population && !front_mode && o.racing && !sampled.empty())
     for (std::size_t n = std::min<std::size_t>(sampled.size(), static_cast<std::size_t>(o.racing_samples));;
          n = std::min(sampled.size(), 2 * n)) {
       races += (races.empty() ? "" : "/") + std::to_string(n);
       if (n == sampled.size()) break;
     }
   int generation = 0;
+  std::vector<FrontPoint> archive;  // objective = front: every design judged (gain values, axes)
   auto report = [&](const std::string& stage, int round, const Incumbent& inc) {
     if (!cb.progress) return;
     const double elapsed = seconds_since(t0);
     Progress p{stage, round, result.evaluations, inc.eval.value, inc.eval.feasible(), w.size(), elapsed};
     p.fraction = std::min(1.0, result.evaluations / planned);
     p.rate = elapsed > 0.0 ? result.evaluations / elapsed : 0.0;
-    p.generation = generation;
-    p.races = generation > 0 ? races : "";
+    const bool searching = stage.find("search") != std::string::npos;
+    p.generation = searching ? generation : 0;
+    p.races = searching && generation > 0 ? races : "";
     cb.progress(p);
   };
   auto record = [&](const std::string& phase, int round, std::vector<double> params, const Evaluation& e,
@@ -251,7 +261,48 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
     std::vector<double> x0(o.free.size());
     for (std::size_t i = 0; i < x0.size(); ++i) x0[i] = to_x(o.free[i], inc.values[i]);
     SearchSummary outer;
-    if (o.global == GlobalAlgorithm::kCmaes && o.global_evaluations > 0 && round == 1) {
+    if (front_mode && round == 1) {
+      // The Pareto front: NSGA-II, a generation judged as one batch, every run to the horizon
+      // (a run given up would make an axis a lower bound) and not raced (a race ranks by one value).
+      Options judge = o;
+      judge.racing = false;
+      const FrontObjective ff = [&](const std::vector<std::vector<double>>& xs) {
+        std::vector<std::vector<double>> values;
+        std::vector<control::Theorem5Gains> gains;
+        for (const auto& x : xs) {
+          values.push_back(values_of(x));
+          gains.push_back(with_values(study.gains, o.free, values.back()));
+        }
+        const std::vector<Evaluation> es = evaluate_generation(study, gains, w, judge, kInf, sampled, kInf, cb.stop);
+        std::vector<FrontPoint> points;
+        for (std::size_t k = 0; k < es.size(); ++k) {
+          const Evaluation& e = es[k];
+          points.push_back({{}, front_axes(e, o), e.feasible() ? 0.0 : e.violation()});
+          if (cb.stop && cb.stop()) continue;  // cut short by the stop: not a result
+          ++result.evaluations;
+          if (inc.beaten_by(e)) inc = {gains[k], values[k], e};
+          archive.push_back({{}, points.back().axes, points.back().violation});
+          archive.back().x = values[k];  // the archive keeps gain values
+          record("search", round, values[k], e, inc);
+        }
+        report("front search", round, inc);
+        return points;
+      };
+      std::vector<std::vector<double>> seeds = {x0};
+      for (const auto& v : o.front_include_values) {
+        std::vector<double> x(v.size());
+        for (std::size_t i = 0; i < v.size(); ++i)
+          x[i] = o.free[i].log_scale && !(v[i] > 0.0) ? lo[i] : to_x(o.free[i], v[i]);  // front_search clamps
+        seeds.push_back(x);
+      }
+      FrontOptions fo;
+      fo.evaluations = o.global_evaluations;
+      fo.population = o.population > 0 ? o.population : kFrontPopulation;
+      fo.seed = o.seed;
+      fo.deadline = search.deadline;
+      const FrontResult fr = front_search(ff, seeds, lo, hi, fo, cb.stop, [&](int g, int) { generation = g; });
+      outer.termination = fr.termination;
+    } else if (o.global == GlobalAlgorithm::kCmaes && o.global_evaluations > 0 && round == 1) {
       // The population search: a generation at a time, its candidates judged together (and
       // raced); its keys order them by the race they reached, then by objective.
       const BatchObjective fb = [&](const std::vector<std::vector<double>>& xs) {
@@ -292,7 +343,7 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
         for (std::size_t i = 0; i < x0.size(); ++i) x0[i] = to_x(o.free[i], inc.values[i]);
         outer = minimize(f, x0, lo, hi, polish, cb.stop);
       }
-    } else if (o.global == GlobalAlgorithm::kCmaes) {
+    } else if (o.global == GlobalAlgorithm::kCmaes || front_mode) {
       // Later rounds (W has grown): the polish from the incumbent.
       SearchOptions polish = search;
       polish.global_evaluations = 0;
@@ -351,6 +402,33 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
     record("search", round, inc.values, inc.eval, inc);
   }
 
+  // The front: the archive's non-dominated feasible designs, judged again on the final W (it may
+  // have grown), and those of them that stay non-dominated, by the first axis.
+  if (front_mode && !archive.empty()) {
+    std::vector<FrontPoint> feasible;
+    for (const FrontPoint& p : archive)
+      if (p.violation <= 0.0) feasible.push_back(p);
+    std::vector<FrontPoint> first = non_dominated(feasible);
+    std::vector<control::Theorem5Gains> gains;
+    for (const FrontPoint& p : first) gains.push_back(with_values(study.gains, o.free, p.x));
+    Options judge = o;
+    judge.racing = false;
+    const std::vector<Evaluation> es = evaluate_generation(study, gains, w, judge, kInf, sampled, kInf);
+    std::vector<FrontPoint> again;
+    for (std::size_t k = 0; k < es.size(); ++k) {
+      again.push_back({first[k].x, front_axes(es[k], o), es[k].feasible() ? 0.0 : es[k].violation()});
+      result.front.push_back({first[k].x, gains[k], again.back().axes, es[k]});
+    }
+    std::vector<FrontEntry> kept;
+    for (std::size_t k = 0; k < again.size(); ++k) {
+      bool beaten = again[k].violation > 0.0;
+      for (std::size_t j = 0; j < again.size() && !beaten; ++j)
+        beaten = j != k && (dominates(again[j], again[k]) || (j < k && again[j].axes == again[k].axes));  // once each
+      if (!beaten) kept.push_back(std::move(result.front[k]));
+    }
+    std::stable_sort(kept.begin(), kept.end(), [](const FrontEntry& a, const FrontEntry& b) { return a.axes[0] < b.axes[0]; });
+    result.front = std::move(kept);
+  }
   // Both designs on the final W, every run to the horizon.
   result.best = inc.gains;
   result.best_values = inc.values;

@@ -1,6 +1,7 @@
 // chaintune tune as a library call: the min-max search, its outputs, and the certificate of
 // the tuned gains on fresh samples of the study's [montecarlo] class.
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <span>
@@ -17,6 +18,7 @@
 #include "chaintune/io/tune_report.h"
 #include "chaintune/tune/tuner.h"
 #include "chaintune/verify/verifier.h"
+#include "chaintune/workflow/figure.h"
 #include "chaintune/workflow/figures.h"
 #include "chaintune/workflow/workflow.h"
 
@@ -106,6 +108,88 @@ std::vector<sim::RunSummary> across_ranks(const Gatherer& world, std::span<const
   }
   if (all.size() != n) throw std::runtime_error("tune across ranks: a rank's share of a batch went missing");
   return all;
+}
+
+// The front (objective = front): each design's axes, value, verify verdict and gains, as
+// front.csv and tune.json's "front"; verify runs on each with the study's [verify].
+struct FrontTable {
+  std::string csv;
+  nlohmann::json json = nlohmann::json::array();
+  std::vector<std::string> verdicts;
+};
+FrontTable front_table(const tune::TuneResult& r, const io::StudyFile& file, const tune::Options& options,
+                       const Hooks& hooks) {
+  FrontTable t;
+  t.csv = "point";
+  for (tune::FrontAxis a : options.front_axes) t.csv += std::string(",") + tune::to_string(a);
+  t.csv += ",value,verify";
+  for (const std::string& n : r.names) t.csv += "," + n;
+  t.csv += "\n";
+  for (std::size_t k = 0; k < r.front.size(); ++k) {
+    if (hooks.stopped()) throw Interrupted();
+    const tune::FrontEntry& e = r.front[k];
+    sim::Study s = file.study;
+    s.gains = e.gains;
+    const verify::Verification v = verify::verify(s, file.verify, {}, [&hooks] { return hooks.stopped(); });
+    const std::string verdict = v.report.passed() ? "pass" : "fail";
+    t.verdicts.push_back(verdict);
+    t.csv += std::to_string(k + 1);
+    nlohmann::json axes = nlohmann::json::object(), gains = nlohmann::json::object();
+    for (std::size_t a = 0; a < e.axes.size(); ++a) {
+      t.csv += "," + format_number(e.axes[a]);
+      axes[tune::to_string(options.front_axes[a])] = e.axes[a];
+    }
+    t.csv += "," + format_number(e.eval.value) + "," + verdict;
+    for (std::size_t i = 0; i < r.names.size(); ++i) {
+      t.csv += "," + format_number(e.values[i]);
+      gains[r.names[i]] = e.values[i];
+    }
+    t.csv += "\n";
+    t.json.push_back({{"point", k + 1}, {"axes", axes}, {"value", e.eval.value}, {"verify", verdict}, {"gains", gains}});
+  }
+  return t;
+}
+
+// The front as a figure: the first axis against each other, the tuned design (the smallest
+// value) marked.
+Figure front_figure(const tune::TuneResult& r, const tune::Options& options) {
+  const auto label = [](tune::FrontAxis a) {
+    switch (a) {
+      case tune::FrontAxis::kWorstW: return std::string("worst settling over W (s)");
+      case tune::FrontAxis::kSampled: return std::string("sampled CVaR of settling (s)");
+      case tune::FrontAxis::kTorqueVariation: return std::string("torque variation per second over W");
+    }
+    return std::string();
+  };
+  Figure f;
+  f.file = "front.png";
+  f.title = "The Pareto front: " + std::to_string(r.front.size()) + " designs no other judged one dominates";
+  f.cols = static_cast<int>(options.front_axes.size()) - 1;
+  f.width = 700 * f.cols;
+  const auto best = std::min_element(r.front.begin(), r.front.end(), [](const auto& a, const auto& b) {
+    return a.eval.value < b.eval.value;
+  });
+  for (std::size_t a = 1; a < options.front_axes.size(); ++a) {
+    Panel p;
+    p.xlabel = label(options.front_axes[0]);
+    p.ylabel = label(options.front_axes[a]);
+    Series front{.title = "front (each point a design in front.csv)", .style = Series::Style::kLinesPoints,
+                 .colour = "#1f5fbf", .width = 1.5, .mark = Series::Mark::kCircle};
+    for (const tune::FrontEntry& e : r.front) {
+      front.x.push_back(e.axes[0]);
+      front.y.push_back(e.axes[a]);
+    }
+    p.series.push_back(front);
+    if (best != r.front.end()) {
+      Series mark{.title = "tuned.toml (the smallest value)", .style = Series::Style::kPoints, .colour = "#d62728",
+                  .width = 3.0, .mark = Series::Mark::kCross};
+      mark.x = {best->axes[0]};
+      mark.y = {best->axes[a]};
+      p.series.push_back(mark);
+    }
+    f.panels.push_back(p);
+  }
+  return f;
 }
 
 }  // namespace
@@ -205,13 +289,18 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
               io::resolved_study_toml(io::scenario_study(r, file, options, order[k])));
   out.write("history.csv", io::history_csv(r));
   if (!order.empty()) out.write("worst_runs.csv", io::worst_runs_csv(r, file.study, options, order.front()));
+  const bool front = options.objective == tune::Objective::kFront;
+  if (front) {
+    const FrontTable table = front_table(r, file, options, hooks);
+    out.write("front.csv", table.csv);
+    tj["front"] = table.json;
+  }
   std::string why;
-  const std::vector<std::string> drawn = draw_figures(
-      hooks.figures, out,
-      tune_figures(out.staging_path("history.csv"), out.staging_path("worst_runs.csv"),
-                   r.w.empty() ? "" : r.w[r.best_eval.worst].label,
-                   r.best_eval.runs.empty() ? 0.01 : r.best_eval.runs.front().tolerance),
-      &why);
+  std::vector<Figure> wanted = tune_figures(out.staging_path("history.csv"), out.staging_path("worst_runs.csv"),
+                                            r.w.empty() ? "" : r.w[r.best_eval.worst].label,
+                                            r.best_eval.runs.empty() ? 0.01 : r.best_eval.runs.front().tolerance);
+  if (front && !r.front.empty()) wanted.push_back(front_figure(r, options));
+  const std::vector<std::string> drawn = draw_figures(hooks.figures, out, wanted, &why);
   std::string figures = drawn.empty() ? "no figures: " + why : "";
   for (const std::string& f : drawn) figures += (figures.empty() ? "" : ",") + f;
   tj["certificate"] = certificate(o, hooks, base, options, r, tj["worst_case"]);
@@ -224,7 +313,7 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
                                  {"ranks", world.size()}};
   out.write("timing.json", timing.dump(2) + "\n");
   out.write("tune.json", tj.dump(2) + "\n");  // the marker
-  std::vector<std::string> replaces = {"worst"};
+  std::vector<std::string> replaces = {"worst", "front.png", "front.csv"};
   replaces.insert(replaces.end(), kTuneFigureFiles.begin(), kTuneFigureFiles.end());
   out.commit(replaces);
   hooks.out(io::tune_text(r, options));

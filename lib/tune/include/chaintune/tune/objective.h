@@ -97,6 +97,10 @@ struct Evaluation {
     const Options& options, double give_up_after, std::span<const sim::Study> sampled = {},
     double rerun_below = -std::numeric_limits<double>::infinity(), const std::function<bool()>& stop = {});
 
+// A candidate's place on a front: its values of options.front_axes, in order (the worst cost
+// over W, the sampled statistic, the largest total variation of the torque per second over W).
+[[nodiscard]] std::vector<double> front_axes(const Evaluation& e, const Options& options);
+
 // The a priori conditions of Theorem 5 and Lemma 4 for the class (the study with disturbances
 // at the class's bounds, through verify::a_priori_checks): the failing ones as violations.
 [[nodiscard]] std::vector<Violation> a_priori_violations(const sim::Study& study,

@@ -6,6 +6,8 @@
 #include <array>
 #include <functional>
 #include <limits>
+#include <optional>
+#include <string_view>
 #include <span>
 #include <string>
 #include <vector>
@@ -39,7 +41,13 @@ enum class Objective {
   kWorst,     // the largest cost
   kQuantile,  // the empirical risk_level-quantile (an order statistic)
   kCvar,      // the mean of the worst (1 - risk_level) share (conditional value at risk)
+  // A Pareto front of front_axes (NSGA-II, front.h) instead of one value; the sampled axis is
+  // the CVaR at risk_level.
+  kFront,
 };
+// What a front may trade off, each minimised: the worst cost over W, the sampled statistic, and
+// the torque's largest total variation per second over W (chattering).
+enum class FrontAxis { kWorstW, kSampled, kTorqueVariation };
 // kMlsl: multi-level single linkage on a Sobol sequence (NLopt's MLSL-LDS), a multi-start
 // method: local searches (the local algorithm, local_evaluations each) from low-discrepancy
 // points that are not near a point already searched from.
@@ -87,6 +95,12 @@ struct Options {
   int population = 0;
   bool racing = true;
   long racing_samples = 32;
+  // With objective = front ([tune.front]): the axes (two or three, each once), and study files
+  // whose gains join the first generation (designs to compare with the front), with the values
+  // of the free gains the loader read from them, in [tune.free] order.
+  std::vector<FrontAxis> front_axes = {FrontAxis::kWorstW, FrontAxis::kSampled};
+  std::vector<std::string> front_include;
+  std::vector<std::vector<double>> front_include_values;
 
   int rounds = 3;                   // outer-approximation rounds (>= 1)
   int adversary_evaluations = 60;   // inner search budget per round and family (>= 0)
@@ -125,5 +139,8 @@ struct Options {
 [[nodiscard]] const char* to_string(TieBreak t);
 [[nodiscard]] const char* to_string(Effort e);
 [[nodiscard]] const char* to_string(Objective o);
+[[nodiscard]] const char* to_string(FrontAxis a);
+// The axis a name gives ("worst_w", "sampled", "torque_variation"), or none.
+[[nodiscard]] std::optional<FrontAxis> front_axis(std::string_view name);
 
 }  // namespace chaintune::tune

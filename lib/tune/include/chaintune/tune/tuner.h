@@ -62,6 +62,14 @@ struct Callbacks {
 enum class TuneEnd { kConverged, kRounds, kTimeLimit, kStopped };
 [[nodiscard]] const char* to_string(TuneEnd end);
 
+// A design on the Pareto front (objective = front), judged on the final W.
+struct FrontEntry {
+  std::vector<double> values;  // the free gains
+  control::Theorem5Gains gains;
+  std::vector<double> axes;  // options.front_axes, in order
+  Evaluation eval;
+};
+
 struct TuneResult {
   std::vector<std::string> names;          // the free gains, in [tune.free] order
   std::vector<double> best_values, start_values;
@@ -79,6 +87,9 @@ struct TuneResult {
   bool theorem_constraints = true;
   std::size_t sampled = 0;  // sampled scenarios the candidates were scored on
   double horizon = 0.0;     // s, the study's
+  // objective = front: the designs no other judged one dominates (feasible, by the first axis);
+  // `best` is the one of them with the smallest value, max(worst over W, sampled statistic).
+  std::vector<FrontEntry> front;
 };
 
 // The inner search of one round: the scenario of `family` that maximises scenario_cost for
