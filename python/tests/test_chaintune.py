@@ -240,6 +240,27 @@ def test_paths_and_seeds_are_checked_as_the_cli_checks_them():
         chaintune.montecarlo(ROBUSTNESS, samples=2, seed=-1)
 
 
+def test_input_errors_keep_file_key_and_line_when_rethrown(tmp_path):
+    (tmp_path / "bad.toml").write_text("[simulation\nhorizon = 1\n")
+    (tmp_path / "mc.toml").write_text(
+        "[simulation]\nhorizon = 4\ncontrol_period = 0.002\n[montecarlo]\nsamples = 4\nseed = 1\n"
+        "[montecarlo.vary]\n\"simulation.control_period\" = { dist = \"choice\", values = [0.002, 0.003] }\n")
+    cases = [
+        (lambda: chaintune.load_study(tmp_path / "none.toml"), str(tmp_path / "none.toml"), "STUDY", 0),
+        (lambda: chaintune.load_study(tmp_path / "bad.toml"), str(tmp_path / "bad.toml"), "", 1),
+        (lambda: chaintune.montecarlo(tmp_path / "mc.toml", samples=4), str(tmp_path / "mc.toml"),
+         "simulation.horizon", 0),
+        (lambda: chaintune.tune(TUNING, max_time=-1), TUNING, "--max-time", 0),
+        (lambda: chaintune.sweep(os.path.join(ROOT, "studies", "sampling", "sweep.toml"), ["controller.sub1.l=[1,-1]"]),
+         "--set", "controller.sub1.l", 1),
+    ]
+    for call, file, key, line in cases:
+        with pytest.raises(chaintune.InputError) as e:
+            call()
+        assert (e.value.file, e.value.key, e.value.line) == (file, key, line), str(e.value)
+        assert "<study>" not in str(e.value)
+
+
 def test_the_example_notebook_runs_and_draws_real_figures(tmp_path):
     # Executed headless as a user would run it (nbclient, the kernel of this interpreter); every
     # cell must run, and each figure must be a real image: a PNG of the size asked for, with

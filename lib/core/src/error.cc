@@ -50,13 +50,30 @@ InputError::InputError(SourceLocation where, const std::string& expected, const 
       structured_(true) {}
 
 InputError InputError::located(const std::string& file) const {
-  if (!structured_ || !(where_.file.empty() || where_.file == "<study>")) return *this;
+  if (!(where_.file.empty() || where_.file == "<study>")) return *this;
+  if (!structured_) {  // a sentence: it already says where; the file is kept for a program to read
+    InputError e(*this);
+    e.where_.file = file;
+    return e;
+  }
   SourceLocation w = where_;
   w.file = file;
   return InputError(w, expected_, got_);
 }
 
 InputError::InputError(const std::string& message) : std::runtime_error(escape_control(message)) {}
+
+InputError InputError::at(SourceLocation where, const std::string& message) {
+  InputError e(message);
+  e.where_ = std::move(where);
+  return e;
+}
+
+InputError InputError::prefixed(const std::string& context) const {
+  InputError e(context + ": " + what());
+  e.where_ = where_;
+  return e;
+}
 
 std::string format_number(double x) {
   if (std::isnan(x)) return "nan";

@@ -630,7 +630,7 @@ StudyFile StudyTemplate::sample(const montecarlo::Options& options, long index) 
   try {
     return with(keys, montecarlo::draws(options, index));
   } catch (const InputError& e) {
-    throw InputError(name_ + ": sample " + std::to_string(index) + " makes a study the loader refuses: " + e.what());
+    throw e.prefixed(name_ + ": sample " + std::to_string(index) + " makes a study the loader refuses");
   }
 }
 

@@ -195,7 +195,7 @@ std::vector<SweepRun> sweep_runs(const SweepFile& s) {
       } catch (const InputError& e) {
         std::string what = s.path + ": variant \"" + variant.name + "\"";
         if (s.axis) what += " at " + s.axis->key + " = " + s.axis->values[p];
-        throw InputError(what + ": " + e.what());
+        throw e.prefixed(what);
       }
       runs.push_back(std::move(run));
     }

@@ -29,10 +29,10 @@ std::string read_input_file(const std::string& path, const std::string& what, co
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw InputError({path, 0, key}, "a " + what + " (TOML)", "a folder");
   std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read the " + what + " (no such file or not readable)");
+  if (!in) throw InputError::at({path, 0, key}, path + ": cannot read the " + what + " (no such file or not readable)");
   std::stringstream ss;
   ss << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": cannot read the " + what + " (read error)");
+  if (in.bad()) throw InputError::at({path, 0, key}, path + ": cannot read the " + what + " (read error)");
   return ss.str();
 }
 
@@ -40,8 +40,9 @@ toml::table parse_toml(std::string_view text, const std::string& name) {
   try {
     return toml::parse(text, std::string_view(name));
   } catch (const toml::parse_error& e) {
-    throw InputError(name + ":" + std::to_string(e.source().begin.line) + ": invalid TOML: " +
-                     std::string(e.description()));
+    const int line = static_cast<int>(e.source().begin.line);
+    throw InputError::at({name, line, ""},
+                         name + ":" + std::to_string(line) + ": invalid TOML: " + std::string(e.description()));
   }
 }
 

@@ -374,6 +374,14 @@ Document tune_document(const nlohmann::json& t, const std::vector<std::string>& 
     const std::string line = certificate_text(t.at("certificate"));
     if (!line.empty()) d.paragraph(line.substr(2, line.size() - 3));  // without its indent and newline
   }
+  if (t.contains("front") && t.at("front").is_array()) {
+    std::size_t pass = 0;
+    for (const json& e : t.at("front")) pass += e.at("verify").get<std::string>() == "pass";
+    d.paragraph("The Pareto front: " + std::to_string(t.at("front").size()) +
+                " designs that no other judged design dominates (" + std::to_string(pass) +
+                " pass verify), each with its axes, value, verdict and gains in front.csv; tuned.toml is the one of "
+                "the smallest value.");
+  }
   if (!no_figures.empty()) d.note(no_figures);
   for (const auto& f : figures) d.figure(f);
   return d;

@@ -98,7 +98,7 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   try {
     options.validate();
   } catch (const InputError& e) {
-    throw InputError(o.common.study + ": " + e.what());
+    throw e.located(o.common.study);
   }
   std::vector<std::string> keys;
   for (const auto& v : options.vary) keys.push_back(v.key);
@@ -106,8 +106,8 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
     try {
       return base.with(keys, drawn);
     } catch (const InputError& e) {
-      throw InputError(o.common.study + ": montecarlo.vary: sample " + std::to_string(index) +
-                       " makes a study the loader refuses: " + e.what());
+      throw e.prefixed(o.common.study + ": montecarlo.vary: sample " + std::to_string(index) +
+                       " makes a study the loader refuses");
     }
   };
   // Every sample's study must load: check the first one before anything is written.

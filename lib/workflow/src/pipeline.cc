@@ -273,7 +273,7 @@ json pipeline(const PipelineOptions& o, const Hooks& hooks) {
   try {
     tune::validate_problem(tuning.study, *tuning.tune);
   } catch (const InputError& e) {
-    throw InputError(p.tune + ": " + e.what());
+    throw e.located(p.tune);
   }
   if (!p.robust_tune.empty()) {
     const io::StudyTemplate t = io::StudyTemplate::load(p.robust_tune);
@@ -282,7 +282,7 @@ json pipeline(const PipelineOptions& o, const Hooks& hooks) {
     try {
       tune::validate_problem(r.study, *r.tune);
     } catch (const InputError& e) {
-      throw InputError(p.robust_tune + ": " + e.what());
+      throw e.located(p.robust_tune);
     }
     // A robust stage tunes on sampled scenarios: without them it would report a nominal
     // design as robust. Its first sampled scenario loads (each is a study file the loader checks).

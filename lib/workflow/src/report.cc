@@ -70,11 +70,10 @@ void tune_report(const fs::path& dir, const Hooks& hooks) {
   const json& worst = t.at("worst_case").at("worst_scenario");
   // The figures' names, or why there are none.
   std::string why;
-  const std::vector<std::string> figures =
-      draw_figures(hooks.figures, out,
-                   tune_figures((dir / "history.csv").string(), (dir / "worst_runs.csv").string(),
-                                worst.is_string() ? worst.get<std::string>() : "", t.value("tolerance", 0.01)),
-                   &why);
+  std::vector<Figure> wanted = tune_figures((dir / "history.csv").string(), (dir / "worst_runs.csv").string(),
+                                            worst.is_string() ? worst.get<std::string>() : "", t.value("tolerance", 0.01));
+  if (t.contains("front") && !t.at("front").empty()) wanted.push_back(front_figure(t));
+  const std::vector<std::string> figures = draw_figures(hooks.figures, out, wanted, &why);
   const std::string none = figures.empty() ? "no figures: " + why : "";
   const io::Document d = io::tune_document(t, figures, none);
   out.write("report.md", io::markdown(d));

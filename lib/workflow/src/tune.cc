@@ -150,48 +150,6 @@ FrontTable front_table(const tune::TuneResult& r, const io::StudyFile& file, con
   return t;
 }
 
-// The front as a figure: the first axis against each other, the tuned design (the smallest
-// value) marked.
-Figure front_figure(const tune::TuneResult& r, const tune::Options& options) {
-  const auto label = [](tune::FrontAxis a) {
-    switch (a) {
-      case tune::FrontAxis::kWorstW: return std::string("worst settling over W (s)");
-      case tune::FrontAxis::kSampled: return std::string("sampled CVaR of settling (s)");
-      case tune::FrontAxis::kTorqueVariation: return std::string("torque variation per second over W");
-    }
-    return std::string();
-  };
-  Figure f;
-  f.file = "front.png";
-  f.title = "The Pareto front: " + std::to_string(r.front.size()) + " designs no other judged one dominates";
-  f.cols = static_cast<int>(options.front_axes.size()) - 1;
-  f.width = 700 * f.cols;
-  const auto best = std::min_element(r.front.begin(), r.front.end(), [](const auto& a, const auto& b) {
-    return a.eval.value < b.eval.value;
-  });
-  for (std::size_t a = 1; a < options.front_axes.size(); ++a) {
-    Panel p;
-    p.xlabel = label(options.front_axes[0]);
-    p.ylabel = label(options.front_axes[a]);
-    Series front{.title = "front (each point a design in front.csv)", .style = Series::Style::kLinesPoints,
-                 .colour = "#1f5fbf", .width = 1.5, .mark = Series::Mark::kCircle};
-    for (const tune::FrontEntry& e : r.front) {
-      front.x.push_back(e.axes[0]);
-      front.y.push_back(e.axes[a]);
-    }
-    p.series.push_back(front);
-    if (best != r.front.end()) {
-      Series mark{.title = "tuned.toml (the smallest value)", .style = Series::Style::kPoints, .colour = "#d62728",
-                  .width = 3.0, .mark = Series::Mark::kCross};
-      mark.x = {best->axes[0]};
-      mark.y = {best->axes[a]};
-      p.series.push_back(mark);
-    }
-    f.panels.push_back(p);
-  }
-  return f;
-}
-
 }  // namespace
 
 TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world) {
@@ -221,7 +179,7 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
   try {
     tune::validate_problem(file.study, options);
   } catch (const InputError& e) {
-    throw InputError(o.common.study + ": " + e.what());
+    throw e.located(o.common.study);
   }
   const bool write = !o.common.out.empty() && root;
   std::optional<io::FolderLock> lock;  // one run at a time on a folder
@@ -294,12 +252,14 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
     const FrontTable table = front_table(r, file, options, hooks);
     out.write("front.csv", table.csv);
     tj["front"] = table.json;
+    tj["front_axes"] = nlohmann::json::array();
+    for (tune::FrontAxis a : options.front_axes) tj["front_axes"].push_back(tune::to_string(a));
   }
   std::string why;
   std::vector<Figure> wanted = tune_figures(out.staging_path("history.csv"), out.staging_path("worst_runs.csv"),
                                             r.w.empty() ? "" : r.w[r.best_eval.worst].label,
                                             r.best_eval.runs.empty() ? 0.01 : r.best_eval.runs.front().tolerance);
-  if (front && !r.front.empty()) wanted.push_back(front_figure(r, options));
+  if (front && !r.front.empty()) wanted.push_back(front_figure(tj));
   const std::vector<std::string> drawn = draw_figures(hooks.figures, out, wanted, &why);
   std::string figures = drawn.empty() ? "no figures: " + why : "";
   for (const std::string& f : drawn) figures += (figures.empty() ? "" : ",") + f;
@@ -313,7 +273,7 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
                                  {"ranks", world.size()}};
   out.write("timing.json", timing.dump(2) + "\n");
   out.write("tune.json", tj.dump(2) + "\n");  // the marker
-  std::vector<std::string> replaces = {"worst", "front.png", "front.csv"};
+  std::vector<std::string> replaces = {"worst", "front.csv"};
   replaces.insert(replaces.end(), kTuneFigureFiles.begin(), kTuneFigureFiles.end());
   out.commit(replaces);
   hooks.out(io::tune_text(r, options));

@@ -26,8 +26,15 @@ class InputError : public std::runtime_error {
 
   [[nodiscard]] const SourceLocation& where() const { return where_; }
   // The same error placed in `file` when it names none (a value built in code, such as a Monte
-  // Carlo sample or a tuner's scenario, checked by a library that does not know the file).
+  // Carlo sample or a tuner's scenario, checked by a library that does not know the file): its
+  // key and line stay; a message that is a sentence keeps its words and gains the file.
   [[nodiscard]] InputError located(const std::string& file) const;
+  // The same error with `context: ` before its message (which run of a sweep, say), keeping
+  // its file, line and key.
+  [[nodiscard]] InputError prefixed(const std::string& context) const;
+  // A sentence about `where` (an unreadable file, a TOML syntax error): the message as given,
+  // with the file, line and key kept for a program to read.
+  [[nodiscard]] static InputError at(SourceLocation where, const std::string& message);
 
  private:
   SourceLocation where_;

@@ -4,6 +4,7 @@
 // errors of the starting and the tuned gains on the worst scenario (worst_runs.csv).
 
 #include <initializer_list>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -17,7 +18,11 @@ constexpr std::size_t kWorstScenarios = 5;
 // The files tune's figures are drawn into: a rerun or a redraw that draws none (no gnuplot,
 // --no-figures) removes the old ones rather than leave them beside a report that says so.
 inline const std::vector<std::string> kTuneFigureFiles = {"convergence.png", "worst_disturbance.png",
-                                                          "worst_errors.png"};
+                                                          "worst_errors.png", "front.png"};
+
+// The Pareto front of a tune.json with objective = "front" (its "front" and "front_axes"): the
+// first axis against each other one, the design of the smallest value (tuned.toml) marked.
+[[nodiscard]] Figure front_figure(const nlohmann::json& tune);
 
 // `worst` is the worst scenario's label, `tol` the settling band. A file that cannot be read
 // gives no figure from it.
