@@ -47,15 +47,22 @@ namespace {
 
 bool figures_off = false;  // --no-figures
 
+// CHAINTUNE_TEST_SIGNAL=N[:INT|TERM|KILL], N a whole number >= 1; anything else ("2x",
+// ":HUP", "0") injects nothing (docs/testing.md).
 std::optional<std::pair<long, int>> injected_signal() {
   const char* text = std::getenv("CHAINTUNE_TEST_SIGNAL");
   if (text == nullptr || *text == '\0') return std::nullopt;
   const std::string s(text);
   const auto colon = s.find(':');
-  const long at = std::strtol(s.substr(0, colon).c_str(), nullptr, 10);
+  const std::string count = s.substr(0, colon);
+  if (count.empty() || count.size() > 12 || count.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+  const long at = std::strtol(count.c_str(), nullptr, 10);
   const std::string name = colon == std::string::npos ? "INT" : s.substr(colon + 1);
-  const int signal = name == "KILL" ? SIGKILL : name == "TERM" ? SIGTERM : SIGINT;
-  if (at <= 0) return std::nullopt;
+  int signal = 0;
+  if (name == "INT") signal = SIGINT;
+  else if (name == "TERM") signal = SIGTERM;
+  else if (name == "KILL") signal = SIGKILL;
+  if (at <= 0 || signal == 0) return std::nullopt;
   return std::pair{at, signal};
 }
 

@@ -144,3 +144,50 @@ TEST(Safety, AFolderNameOfAnyLegalLengthIsWritten) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Safety, GarbageInTheTestSignalInjectsNothing) {
+  const fs::path dir = temp_dir("safety_signal");
+  fs::create_directories(dir);
+  std::ofstream(dir / "study.toml") << "[simulation]\nhorizon = 40\ncontrol_period = 0.002\n";
+  for (const std::string env : std::vector<std::string>{"CHAINTUNE_TEST_SIGNAL=1:HUP", "CHAINTUNE_TEST_SIGNAL=1x",
+                                                        "CHAINTUNE_TEST_SIGNAL=0", "CHAINTUNE_TEST_SIGNAL=:INT"}) {
+    const Result r = run("simulate " + (dir / "study.toml").string() + " -q", {}, env);
+    EXPECT_EQ(r.code, 0) << env << r.err;
+  }
+  // A valid one still stops the run at its first check.
+  EXPECT_EQ(run("simulate " + (dir / "study.toml").string() + " -q", {}, "CHAINTUNE_TEST_SIGNAL=1").code, 130);
+  fs::remove_all(dir);
+}
+
+TEST(Safety, TheResolvedStudyOfSimulateHoldsEverySectionTheStudyHad) {
+  const fs::path dir = temp_dir("safety_resolved");
+  fs::create_directories(dir);
+  std::ofstream(dir / "study.toml") << "[simulation]\nhorizon = 2\ncontrol_period = 0.002\n"
+                                       "[verify]\ninitial_half_width = [0.1, 0.2, 0.3, 0.4, 0.5]\n"
+                                       "[montecarlo]\nsamples = 7\n"
+                                       "[montecarlo.vary]\n\"initial.e1\" = { dist = \"uniform\", lo = 0.5, hi = 1.0 }\n";
+  ASSERT_EQ(run("simulate " + (dir / "study.toml").string() + " -q --out " + (dir / "out").string()).code, 0);
+  const std::string resolved = read_file(dir / "out" / "study.resolved.toml");
+  EXPECT_NE(resolved.find("initial_half_width = [ 0.1, 0.2, 0.3, 0.4, 0.5 ]"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("samples = 7"), std::string::npos) << resolved;
+  fs::remove_all(dir);
+}
+
+TEST(Safety, AVariedKeyWithAGarbageIndexIsRefusedNamingIt) {
+  const fs::path dir = temp_dir("safety_index");
+  fs::create_directories(dir);
+  std::ofstream(dir / "study.toml") << "[simulation]\nhorizon = 2\ncontrol_period = 0.002\n"
+                                       "[target]\ntype = \"sinusoid\"\n"
+                                       "[montecarlo]\nsamples = 3\n"
+                                       "[montecarlo.vary]\n\"target.omega[x]\" = { dist = \"uniform\", lo = 0.1, hi = 0.2 }\n";
+  const Result r = run("montecarlo " + (dir / "study.toml").string() + " -q --out " + (dir / "out").string());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("target.omega[x]: expected an index of whole-number digits"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
+}
+
+}  // namespace

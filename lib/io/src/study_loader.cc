@@ -567,7 +567,10 @@ void set_number(toml::table& root, const std::string& path, double x) {
   std::string keys = path;
   std::optional<std::size_t> index;
   if (const auto open = keys.find('['); open != std::string::npos && keys.back() == ']') {
-    index = std::stoul(keys.substr(open + 1, keys.size() - open - 2));
+    const std::string digits = keys.substr(open + 1, keys.size() - open - 2);
+    if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos)
+      throw InputError({"", 0, path}, "an index of whole-number digits, like target.omega[1]", "'[" + digits + "]'");
+    index = std::stoul(digits);
     keys = keys.substr(0, open);
   }
   toml::table* t = &root;

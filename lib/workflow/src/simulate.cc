@@ -26,7 +26,8 @@ std::vector<std::string> input_files(const CommonOptions& o, const sim::Study& s
 
 SimulateResult simulate(const CommonOptions& o, const Hooks& hooks, std::string* trajectory_csv) {
   // Everything that can be wrong with the input is found before anything is written.
-  SimulateResult result{io::load_study(o.study, overrides(o)), {}};
+  const io::StudyFile file = io::load_study_file(o.study, overrides(o));
+  SimulateResult result{file.study, {}};
   const sim::Study& study = result.study;
   std::optional<io::FolderLock> lock;  // one run at a time on a folder
   if (o.out_given) lock.emplace(o.out);
@@ -68,7 +69,7 @@ SimulateResult simulate(const CommonOptions& o, const Hooks& hooks, std::string*
   if (hooks.stopped()) throw Interrupted();  // the staging folder is removed
   csv.close();
   out.add("trajectory.csv");
-  out.write("study.resolved.toml", io::resolved_study_toml(study));
+  out.write("study.resolved.toml", io::resolved_study_toml(file));  // every section the study had
   out.write("summary.json", io::summary_json(study, result.run).dump(2) + "\n");  // last: the marker
   out.commit();
   hooks.out(io::summary_text(study, result.run));
