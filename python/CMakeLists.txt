@@ -11,7 +11,9 @@ if(NOT Python_FOUND OR NOT pybind11_FOUND)
 endif()
 message(STATUS "chaintune: Python bindings for ${Python_EXECUTABLE} (${Python_VERSION})")
 set(CHAINTUNE_PYTHON_DIR ${CMAKE_BINARY_DIR}/python PARENT_SCOPE)
-pybind11_add_module(_chaintune src/module.cc)
+# NO_EXTRAS: no link-time optimisation of the module (it only binds the static libraries, and
+# GCC's LTO link warns "using serial compilation"), no stripping.
+pybind11_add_module(_chaintune NO_EXTRAS src/module.cc)
 target_link_libraries(_chaintune PRIVATE chaintune::workflow)
 set_target_properties(_chaintune PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/chaintune)
 add_custom_command(TARGET _chaintune POST_BUILD

@@ -1,6 +1,12 @@
 // The chaintune executable end to end: exit codes, one-line messages, nothing written on bad
 // input, the three output files on success.
 
+// GCC 12 at -O3 reports -Warray-bounds inside std::map's node allocation when this file's tests
+// build and parse JSON (nlohmann::json's object type with JSON_DIAGNOSTICS, down to its SAX
+// parser): a known false positive of the middle end, no array is indexed. Silenced for this test
+// file, before its headers, so that the instantiations it makes are covered.
+#pragma GCC diagnostic ignored "-Warray-bounds"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -91,14 +97,14 @@ TEST(Cli, VerifyWritesReportsAndStrictExitsThreeOnAFailingVerdict) {
   ASSERT_EQ(r.code, 0) << r.err;  // a report: exit 0 whatever the verdict
   std::ifstream js(out / "verify.json");
   const auto j = nlohmann::json::parse(js);
-  EXPECT_EQ(j["verdict"], "fail");  // the printed l = (1, 1, 1) leave subsystem 2 unsettled
+  EXPECT_EQ(j["verdict"].get<std::string>(), "fail");  // the printed l = (1, 1, 1) leave subsystem 2 unsettled
   bool found = false;
   for (const auto& c : j["checks"]) {
     EXPECT_TRUE(c.contains("id") && c.contains("subsystem") && c.contains("source") &&
                 c.contains("status") && c.contains("value") && c.contains("bound") && c.contains("detail"));
-    if (c["id"] == "theorem5.finite_time_settling" && c["subsystem"] == 2) {
+    if (c["id"].get<std::string>() == "theorem5.finite_time_settling" && c["subsystem"] == 2) {
       found = true;
-      EXPECT_EQ(c["status"], "fail");
+      EXPECT_EQ(c["status"].get<std::string>(), "fail");
     }
   }
   EXPECT_TRUE(found);
@@ -287,7 +293,9 @@ TEST(Cli, TheTuneCertificateIsItsOwnRecountOnFreshSamples) {
   for (long i = 0; i <= k && k < 60; ++i)
     cdf += std::exp(std::lgamma(61.0) - std::lgamma(i + 1.0) - std::lgamma(61.0 - i) + i * std::log(bound) +
                     (60 - i) * std::log1p(-bound));
-  if (k < 60) EXPECT_NEAR(cdf, 1.0 - c["confidence"].get<double>(), 1e-9);
+  if (k < 60) {
+    EXPECT_NEAR(cdf, 1.0 - c["confidence"].get<double>(), 1e-9);
+  }
   const Result mc = run("montecarlo " + study.string() + small + " --gains-from " + (dir / "tune" / "tuned.toml").string() +
                         " --samples 60 --seed " + std::to_string(c["seed"].get<std::uint64_t>()) + " -q --out " +
                         (dir / "mc").string());
@@ -554,7 +562,7 @@ TEST(Cli, ReportReadsResultsThroughCheckedAccessors) {
       {"a quantile removed", "mc/summary.json", "(/settling_time/overall) key 'p90' not found",
        [](nlohmann::json& j) { j["settling_time"]["overall"].erase("p90"); }},
       {"a type changed", "tune/tune.json", "(/worst_case/peak_torque",
-       [](nlohmann::json& j) { j["worst_case"]["peak_torque"] = "high"; }},
+       [](nlohmann::json& j) { j["worst_case"]["peak_torque"] = nlohmann::json(std::string("high")); }},
       {"the checks removed", "verify/verify.json", "key 'checks' not found", [](nlohmann::json& j) { j.erase("checks"); }},
       {"a stage's key removed", "flagship/tune/tune.json", "key 'lower_bound' not found",
        [](nlohmann::json& j) { j.erase("lower_bound"); }},
@@ -613,7 +621,7 @@ TEST(Cli, CtrlCReachesTheRunsOfALongSingleChunk) {
   EXPECT_FALSE(fs::exists(dir / "early"));
   std::ifstream js(dir / "tune" / "tune.json");
   const auto j = nlohmann::json::parse(js);
-  EXPECT_EQ(j["termination"], "stopped");
+  EXPECT_EQ(j["termination"].get<std::string>(), "stopped");
   // The signal lands inside the first search candidate's runs (checks 2 to 4 are in them): only
   // the start is counted. Were the stop asked only between evaluations, there would be more.
   EXPECT_EQ(j["evaluations"].get<int>(), 1);
@@ -983,7 +991,7 @@ TEST(Cli, SimulateNamesItsEngineAndBothEnginesAgree) {
   const auto a = nlohmann::json::parse(read_file(lanes / "summary.json"));
   const auto b = nlohmann::json::parse(read_file(scalar / "summary.json"));
   EXPECT_EQ(a["engine"].get<std::string>().rfind("lanes (", 0), 0u) << a["engine"];
-  EXPECT_EQ(b["engine"], "scalar");
+  EXPECT_EQ(b["engine"].get<std::string>(), "scalar");
   EXPECT_NEAR(a["settling_time"]["subsystem1"].get<double>(), b["settling_time"]["subsystem1"].get<double>(), 1e-3);
   for (int i = 0; i < 2; ++i) EXPECT_NEAR(a["peak_torque"][i].get<double>(), b["peak_torque"][i].get<double>(), 1e-6);
   // The resolved study records the engine, and the trajectories have the same rows.

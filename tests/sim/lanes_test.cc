@@ -384,7 +384,9 @@ TEST(Lanes, ChainRunsInTheLanesAreSimulateChainsBitForBitUnderScalarMaths) {
         const ChainRun want = simulate_chain(*chain, jobs[i].z0, jobs[i].options);
         EXPECT_EQ(vector[i].diverged, want.diverged) << i;
         EXPECT_EQ(vector[i].settling_time.has_value(), want.settling_time.has_value()) << i;
-        if (want.settling_time && vector[i].settling_time) EXPECT_NEAR(*vector[i].settling_time, *want.settling_time, 1e-3) << i;
+        if (want.settling_time && vector[i].settling_time) {
+          EXPECT_NEAR(*vector[i].settling_time, *want.settling_time, 1e-3) << i;
+        }
       }
     }
   }

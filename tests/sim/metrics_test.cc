@@ -116,7 +116,9 @@ TEST(DwellRule, SettledAndResidualBandWithinTheToleranceNeverDisagree) {
   s.metrics.dwell_seconds = 6.0;
   const RunSummary longer = simulate(s);
   for (std::size_t k = 0; k < 2; ++k)
-    if (longer.sub[k].settling_time) EXPECT_EQ(base.sub[k].settling_time, longer.sub[k].settling_time);
+    if (longer.sub[k].settling_time) {
+      EXPECT_EQ(base.sub[k].settling_time, longer.sub[k].settling_time);
+    }
 }
 
 }  // namespace

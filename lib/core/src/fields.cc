@@ -59,8 +59,8 @@ std::string FieldSpec::domain() const {
   const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
   if (kind == Kind::kInteger) {
     range = "integer";
-    if (has_lo && has_hi) range += " " + integer_text(lo) + ".." + integer_text(hi);
-    else if (has_lo) range += " >= " + integer_text(lo);
+    if (has_lo && has_hi) range.append(" ").append(integer_text(lo)).append("..").append(integer_text(hi));
+    else if (has_lo) range.append(" >= ").append(integer_text(lo));
   } else if (has_lo && has_hi) {
     range = std::string(lo_open ? "(" : "[") + plain(lo) + ", " + plain(hi) + (hi_open ? ")" : "]");
   } else if (has_lo) {
@@ -84,7 +84,7 @@ std::string FieldSpec::domain() const {
 std::string FieldSpec::text(const FieldValue& v) const {
   switch (kind) {
     case Kind::kInteger: return v.is_unsigned ? std::to_string(v.u()) : std::to_string(v.n);
-    case Kind::kChoice: return "\"" + std::string(choices[static_cast<std::size_t>(v.x.at(0))]) + "\"";
+    case Kind::kChoice: return std::string("\"").append(choices[static_cast<std::size_t>(v.x.at(0))]).append("\"");
     case Kind::kBoolean: return v.x.at(0) != 0.0 ? "true" : "false";
     case Kind::kNumber: return v.x.empty() ? "none" : plain(v.x[0]);
     case Kind::kNumbers: {
@@ -121,8 +121,9 @@ void check_field(const FieldSpec& f, const FieldValue& v, std::string_view secti
   if (f.contains(v)) return;
   std::string got = f.kind == Kind::kInteger ? f.text(v) : "none";
   if (f.kind != Kind::kInteger && !v.x.empty()) {
-    got = f.kind == Kind::kNumbers ? "[" : "";
-    for (std::size_t i = 0; i < v.x.size(); ++i) got += (i ? ", " : "") + format_number(v.x[i]);
+    got.clear();
+    if (f.kind == Kind::kNumbers) got.push_back('[');
+    for (std::size_t i = 0; i < v.x.size(); ++i) got.append(i ? ", " : "").append(format_number(v.x[i]));
     if (f.kind == Kind::kNumbers) got += "]";
   }
   throw InputError({"<study>", 0, std::string(section) + "." + std::string(f.key)}, f.domain(), got);

@@ -154,7 +154,7 @@ std::string html(const Document& d) {
   for (const Block& b : d.blocks()) {
     switch (b.kind) {
       case Block::Kind::kHeading: {
-        const std::string h = "h" + std::to_string(b.level);
+        const std::string h = std::string("h").append(std::to_string(b.level));
         body += "<" + h + ">" + inline_html(b.text) + "</" + h + ">\n";
         break;
       }

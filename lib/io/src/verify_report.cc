@@ -53,7 +53,7 @@ ReportTable table(const std::vector<const json*>& checks, bool with_kind) {
   if (with_kind) t.header.push_back("kind");
   t.header.insert(t.header.end(), {"source", "status", "value, bound", "explanation"});
   for (const json* c : checks) {
-    std::vector<std::string> row = {"`" + c->at("id").get<std::string>() + "`", sub(*c)};
+    std::vector<std::string> row = {std::string("`").append(c->at("id").get<std::string>()).append("`"), sub(*c)};
     if (with_kind) row.push_back(c->at("kind").get<std::string>());
     row.insert(row.end(), {c->at("source").get<std::string>(), status_cell(c->at("status").get<std::string>()),
                            comparison(*c), c->at("detail").get<std::string>()});
@@ -132,9 +132,14 @@ Document verify_document(const json& v) {
               "evidence and the printed-parameter checks are reported beside it, not counted.");
   std::vector<std::string> failing;
   for (const json* c : fails)
-    failing.push_back("`" + c->at("id").get<std::string>() + "`" +
-                      (c->at("subsystem").is_null() ? "" : " (subsystem " + sub(*c) + ")") + ", " +
-                      c->at("source").get<std::string>() + ": " + c->at("detail").get<std::string>());
+    failing.push_back(std::string("`")
+                          .append(c->at("id").get<std::string>())
+                          .append("`")
+                          .append(c->at("subsystem").is_null() ? "" : " (subsystem " + sub(*c) + ")")
+                          .append(", ")
+                          .append(c->at("source").get<std::string>())
+                          .append(": ")
+                          .append(c->at("detail").get<std::string>()));
   if (!failing.empty()) d.list(failing);
   if (!attention.empty()) d.heading(2, "Failing and warning checks").table(table(attention, true));
   const std::pair<const char*, const char*> sections[] = {

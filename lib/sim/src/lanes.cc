@@ -48,6 +48,7 @@ using D = hn::ScalableTag<double>;
 using VD = hn::Vec<D>;
 using MD = hn::Mask<D>;
 constexpr std::size_t kMaxLanes = 16;  // room for any x86 target's lanes of double
+static_assert(kMaxLanes * sizeof(double) >= HWY_MAX_BYTES, "a vector of double fits the per-lane arrays");
 
 // A mask of lanes: what comparisons of Num give; && || ! combine lane by lane.
 struct Mask {
@@ -202,7 +203,8 @@ class PhiloxLanes {
     HWY_ALIGN std::uint64_t v[kMaxLanes], h[kMaxLanes];
     hn::Store(x, du, v);
     for (std::size_t j = 0; j < hn::Lanes(du); ++j) {
-      const unsigned __int128 p = static_cast<unsigned __int128>(m) * v[j];
+      __extension__ using u128 = unsigned __int128;  // GCC's 128-bit integer (a product's high half)
+      const u128 p = static_cast<u128>(m) * v[j];
       h[j] = static_cast<std::uint64_t>(p >> 64);
       v[j] = static_cast<std::uint64_t>(p);
     }
@@ -706,6 +708,8 @@ template <int kMaths, std::size_t N>
 void RunChains(const control::Lemma4Chain& chain, const ChainJob* jobs, std::size_t count, ChainRun* out) {
   using T = Num<kMaths>;
   const std::size_t lanes = hn::Lanes(D());
+  // The caller gives at most one job a lane; stated here, where lane j is read for j < count.
+  HWY_ASSERT(count >= 1 && count <= lanes && lanes <= kMaxLanes);
   const std::size_t n = chain.size();
   const auto job = [&](std::size_t j) -> const ChainJob& { return jobs[j < count ? j : 0]; };
   const auto per_lane = [&](auto f) {
@@ -730,8 +734,9 @@ void RunChains(const control::Lemma4Chain& chain, const ChainJob* jobs, std::siz
     std::size_t n;
     const decltype(control_of)* control;
     void operator()(const std::array<T, N>& z, std::array<T, N>& dz, double) const {
-      for (std::size_t i = 0; i + 1 < n; ++i) dz[i] = z[i + 1];
-      dz[n - 1] = (*control)(z);
+      // n <= N (RunChains' caller picks N for the chain): the loops say so where they index.
+      for (std::size_t i = 0; i + 1 < n && i + 1 < N; ++i) dz[i] = z[i + 1];
+      dz[std::min(n, N) - 1] = (*control)(z);
       for (std::size_t i = n; i < N; ++i) dz[i] = T(0.0);
     }
   };

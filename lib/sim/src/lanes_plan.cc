@@ -32,7 +32,7 @@ bool phases_in_range(const model::Target& target, double horizon) {
 
 std::string disturbance_structure(const model::Disturbance& d) {
   std::string out(d.type_name());
-  if (d.is_sine_sum()) out += "/" + std::to_string(d.amplitudes().size());
+  if (d.is_sine_sum()) out.append("/").append(std::to_string(d.amplitudes().size()));
   return out;
 }
 }  // namespace
@@ -76,8 +76,8 @@ void check_engine(const Study& s, const SourceLocation& where) {
 std::string lanes_structure(const Study& s) {
   const SimulationOptions& o = s.simulation;
   std::string key(s.target.type_name());
-  key += "|" + disturbance_structure(s.d1) + "|" + disturbance_structure(s.d2);
-  key += "|" + std::to_string(s.gains.sub1.l.size()) + "," + std::to_string(s.gains.sub2.l.size());
+  key.append("|").append(disturbance_structure(s.d1)).append("|").append(disturbance_structure(s.d2));
+  key.append("|").append(std::to_string(s.gains.sub1.l.size())).append(",").append(std::to_string(s.gains.sub2.l.size()));
   char numbers[96];
   std::snprintf(numbers, sizeof numbers, "|%a|%a|%d|%d|%d", o.control_period, o.horizon, o.substeps,
                 static_cast<int>(o.sign_estimate), static_cast<int>(o.filter_sign));

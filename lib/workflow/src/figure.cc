@@ -27,8 +27,8 @@ std::string gnuplot_path() {
   while (true) {
     const std::size_t colon = rest.find(':');
     std::string dir(rest.substr(0, colon));
-    if (dir.empty()) dir = ".";
-    const std::string candidate = dir + "/gnuplot";
+    if (dir.empty()) dir.push_back('.');
+    const std::string candidate = std::string(dir).append("/gnuplot");
     if (::access(candidate.c_str(), X_OK) == 0 && !std::filesystem::is_directory(candidate)) return candidate;
     if (colon == std::string_view::npos) return "";
     rest.remove_prefix(colon + 1);

@@ -56,11 +56,13 @@ std::string quantile(const json& q) {
 std::string verdict_line(const json& v) {
   std::string s = v.at("verdict").get<std::string>();
   std::string failing;
-  for (const json& c : v.at("checks"))
-    if (c.at("status") == "fail" && (c.at("kind") == "a priori" || c.at("kind") == "a posteriori")) {  // what decides
-      failing += (failing.empty() ? "" : ", ") + c.at("id").get<std::string>();
-      if (!c.at("subsystem").is_null()) failing += " [sub " + std::to_string(c.at("subsystem").get<int>()) + "]";
+  for (const json& c : v.at("checks")) {
+    const std::string status = c.at("status").get<std::string>(), kind = c.at("kind").get<std::string>();
+    if (status == "fail" && (kind == "a priori" || kind == "a posteriori")) {  // what decides
+      failing.append(failing.empty() ? "" : ", ").append(c.at("id").get<std::string>());
+      if (!c.at("subsystem").is_null()) failing.append(" [sub ").append(std::to_string(c.at("subsystem").get<int>())).append("]");
     }
+  }
   return failing.empty() ? s : s + " (failing: " + failing + ")";
 }
 
@@ -187,10 +189,10 @@ std::set<std::string> entries(const fs::path& dir) {
 std::string staging_name(const std::string& name, const std::string& suffix) {
   constexpr std::size_t kNameMax = 255;
   const std::size_t room = kNameMax - 1 - suffix.size();
-  if (name.size() <= room) return "." + name + suffix;
+  if (name.size() <= room) return std::string(".").append(name).append(suffix);
   char h[24];  // a cut name keeps a hash of the whole, so two cut names stay apart
   std::snprintf(h, sizeof h, "-%016zx", std::hash<std::string>{}(name));
-  return "." + name.substr(0, room - std::strlen(h)) + h + suffix;
+  return std::string(".").append(name.substr(0, room - std::strlen(h))).append(h).append(suffix);
 }
 
 }  // namespace
@@ -254,6 +256,12 @@ void write_pipeline_report(const std::string& folder, const json& meta) {
   out.commit();
 }
 
+// GCC 12 at -O3 reports -Warray-bounds inside std::map's node allocation for the JSON objects
+// built in this function ("partly outside array bounds of unsigned char[32]"): a known false
+// positive of its middle end on nlohmann::json's object type (no array is indexed here);
+// silenced for this function only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Warray-bounds"
 json pipeline(const PipelineOptions& o, const Hooks& hooks) {
   io::PipelineFile p = io::load_pipeline(o.file);
   if (o.tune_max_time) p.tune_max_time = *o.tune_max_time;
@@ -389,9 +397,18 @@ json pipeline(const PipelineOptions& o, const Hooks& hooks) {
         montecarlo("montecarlo/robust", io::gain_overrides(robust_tuned->study.gains, robust_tuned->study.law));
       });
     stages.run("report", [&] {
-      json meta = {{"title", p.title}, {"pipeline", p.path}, {"samples", p.samples}, {"tune_max_time", p.tune_max_time}};
+      json meta = json::object();
+      meta["title"] = p.title;
+      meta["pipeline"] = p.path;
+      meta["samples"] = p.samples;
+      meta["tune_max_time"] = p.tune_max_time;
       json times = json::array();
-      for (const auto& [what, s] : stages.times()) times.push_back({{"stage", what}, {"seconds", s}});
+      for (const auto& [what, s] : stages.times()) {
+        json stage_time = json::object();
+        stage_time["stage"] = what;
+        stage_time["seconds"] = s;
+        times.push_back(std::move(stage_time));
+      }
       meta["stages"] = times;
       write_pipeline_report(stage.string(), meta);
     });
@@ -422,5 +439,6 @@ json pipeline(const PipelineOptions& o, const Hooks& hooks) {
   }
   return read_json(out / "summary.json");
 }
+#pragma GCC diagnostic pop
 
 }  // namespace chaintune::workflow
