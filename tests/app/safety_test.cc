@@ -2,12 +2,19 @@
 // working directory, lose an earlier folder on a failed run. And the output folder's lock and
 // staging names, which must hold under any TMPDIR and for any legal folder name.
 
+// GCC 12 at -O3 reports -Warray-bounds inside std::map's node allocation when these tests edit
+// JSON (nlohmann::json's object type with JSON_DIAGNOSTICS): a known false positive of the middle
+// end, no array is indexed. Silenced for this test file, before its headers (docs/testing.md).
+#pragma GCC diagnostic ignored "-Warray-bounds"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "app/cli_support.h"
+#include <nlohmann/json.hpp>
+
 #include "chaintune/io/outputs.h"
 
 namespace {
@@ -60,7 +67,7 @@ TEST(Safety, APipelineNeverReplacesAFolderThatHoldsItsInputsOrTheWorkingDirector
   fs::create_directories(dir / "elsewhere");
   fs::copy(c, dir / "elsewhere", fs::copy_options::recursive);
   const fs::path pipeline = dir / "elsewhere" / "pipeline.toml";
-  for (const std::string out : std::vector<std::string>{"../case", ".", ".."}) {
+  for (const std::string& out : std::vector<std::string>{"../case", ".", ".."}) {
     const Result r = run("pipeline " + pipeline.string() + " --force -q --out " + out, c);
     EXPECT_EQ(r.code, 2) << out << r.err;
     EXPECT_NE(r.err.find("--out: expected a folder of its own (it is replaced whole), not the working directory"),
@@ -80,7 +87,7 @@ TEST(Safety, NoCommandWritesIntoAFolderThatHoldsItsStudy) {
                           "[montecarlo]\nsamples = 4\n"
                           "[montecarlo.vary]\n\"initial.e1\" = { dist = \"uniform\", lo = 0.5, hi = 3.0 }\n";
   const std::string text = read_file(study);
-  for (const std::string cmd : std::vector<std::string>{"simulate", "verify", "montecarlo"}) {
+  for (const std::string& cmd : std::vector<std::string>{"simulate", "verify", "montecarlo"}) {
     const Result r = run(cmd + " " + study.string() + " --force -q --out " + (dir / "case").string());
     EXPECT_EQ(r.code, 2) << cmd << r.err;
     EXPECT_NE(r.err.find("--out: expected a folder that holds none of the run's inputs"), std::string::npos) << r.err;
@@ -133,7 +140,7 @@ TEST(Safety, AFolderNameOfAnyLegalLengthIsWritten) {
                                        "[montecarlo.vary]\n\"initial.e1\" = { dist = \"uniform\", lo = 0.5, hi = 1.0 }\n";
   for (const std::size_t n : {240u, 255u}) {
     const fs::path out = dir / std::string(n, 'x');
-    for (const std::string cmd : std::vector<std::string>{"simulate", "montecarlo"}) {
+    for (const std::string& cmd : std::vector<std::string>{"simulate", "montecarlo"}) {
       const Result r = run(cmd + " " + (dir / "study.toml").string() + " -q --force --no-figures --out " + out.string());
       EXPECT_EQ(r.code, 0) << n << " " << cmd << r.err;
       EXPECT_TRUE(fs::exists(out / "summary.json")) << n << " " << cmd;
@@ -151,7 +158,7 @@ TEST(Safety, GarbageInTheTestSignalInjectsNothing) {
   const fs::path dir = temp_dir("safety_signal");
   fs::create_directories(dir);
   std::ofstream(dir / "study.toml") << "[simulation]\nhorizon = 40\ncontrol_period = 0.002\n";
-  for (const std::string env : std::vector<std::string>{"CHAINTUNE_TEST_SIGNAL=1:HUP", "CHAINTUNE_TEST_SIGNAL=1x",
+  for (const std::string& env : std::vector<std::string>{"CHAINTUNE_TEST_SIGNAL=1:HUP", "CHAINTUNE_TEST_SIGNAL=1x",
                                                         "CHAINTUNE_TEST_SIGNAL=0", "CHAINTUNE_TEST_SIGNAL=:INT"}) {
     const Result r = run("simulate " + (dir / "study.toml").string() + " -q", {}, env);
     EXPECT_EQ(r.code, 0) << env << r.err;
@@ -187,6 +194,97 @@ TEST(Safety, AVariedKeyWithAGarbageIndexIsRefusedNamingIt) {
   EXPECT_NE(r.err.find("target.omega[x]: expected an index of whole-number digits"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+
+namespace {
+
+// chaintune report of a folder whose files were changed by hand: each change chaintune would
+// never write is refused with exit 2 and one line naming the file and the key or row.
+TEST(Safety, ReportRefusesWhatChaintuneDidNotWrite) {
+  const fs::path dir = temp_dir("safety_report");
+  fs::create_directories(dir);
+  std::ofstream(dir / "study.toml") << "[simulation]\nhorizon = 4\ncontrol_period = 0.002\n"
+                                       "[controller.sub2]\nl = [1, 2, 3]\n"
+                                       "[montecarlo]\nsamples = 6\n"
+                                       "[montecarlo.vary]\n\"initial.e1\" = { dist = \"uniform\", lo = 0.5, hi = 1.0 }\n";
+  const std::string study = (dir / "study.toml").string();
+  ASSERT_EQ(run("montecarlo " + study + " -q --no-figures --out " + (dir / "mc").string()).code, 0);
+  ASSERT_EQ(run("verify " + study + " -q --out " + (dir / "v").string()).code, 0);
+  const std::string tuning = kStudies + "tuning/study.toml";
+  ASSERT_EQ(run("tune " + tuning +
+                " --set tune.global_evaluations=4 --set tune.local_evaluations=0 --set tune.rounds=1"
+                " --set tune.adversary_evaluations=2 --set simulation.horizon=10 -q --no-figures --out " +
+                (dir / "t").string()).code,
+            0);
+  const auto refused = [&](const fs::path& folder, const std::string& names) {
+    const Result r = run("report " + folder.string() + " -q --no-figures");
+    EXPECT_EQ(r.code, 2) << names << r.err;
+    EXPECT_NE(r.err.find(names), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  };
+  const auto copy = [&](const std::string& from, const std::string& to) {
+    fs::remove_all(dir / to);
+    fs::copy(dir / from, dir / to, fs::copy_options::recursive);
+    return dir / to;
+  };
+  // A nan cell (montecarlo writes an unsettled time as an empty cell, never nan).
+  fs::path f = copy("mc", "mc_nan");
+  {
+    std::string text = read_file(f / "samples.csv");
+    const auto row = text.find('\n') + 1;
+    const auto cell = text.find(',', row) + 1;
+    text.replace(cell, text.find(',', cell) - cell, "nan");
+    std::ofstream(f / "samples.csv", std::ios::trunc) << text;
+  }
+  refused(f, "samples.csv: expected a finite number, got 'nan'");
+  // A sample count that is not a whole number.
+  f = copy("mc", "mc_count");
+  {
+    auto j = nlohmann::json::parse(read_file(f / "summary.json"));
+    j["samples"] = 16.5;
+    std::ofstream(f / "summary.json", std::ios::trunc) << j.dump();
+  }
+  refused(f, (f / "summary.json").string() + ": samples: expected a whole number of samples, got 16.5");
+  // No checks, and a verdict its checks contradict.
+  f = copy("v", "v_empty");
+  {
+    auto j = nlohmann::json::parse(read_file(f / "verify.json"));
+    j["checks"] = nlohmann::json::object();
+    std::ofstream(f / "verify.json", std::ios::trunc) << j.dump();
+  }
+  refused(f, (f / "verify.json").string() + ": checks: expected the list of checks verify writes");
+  f = copy("v", "v_verdict");
+  {
+    auto j = nlohmann::json::parse(read_file(f / "verify.json"));
+    j["verdict"] = j["verdict"].get<std::string>() == "pass" ? "fail" : "pass";
+    std::ofstream(f / "verify.json", std::ios::trunc) << j.dump();
+  }
+  refused(f, (f / "verify.json").string() + ": verdict: expected");
+  // A cut row and a garbage cell in history.csv.
+  f = copy("t", "t_cut");
+  {
+    std::string text = read_file(f / "history.csv");
+    text.resize(text.size() - 20);
+    std::ofstream(f / "history.csv", std::ios::trunc) << text;
+  }
+  refused(f, "history.csv:");
+  f = copy("t", "t_garbage");
+  {
+    std::string text = read_file(f / "history.csv");
+    const auto row = text.find('\n') + 1;
+    text.insert(row, "x");
+    std::ofstream(f / "history.csv", std::ios::trunc) << text;
+  }
+  refused(f, "history.csv:2: evaluation: expected a finite number");
+  // A folder named tune.json, and a symlink loop.
+  fs::create_directories(dir / "odd" / "tune.json");
+  refused(dir / "odd", (dir / "odd" / "tune.json").string() + ": report: expected a JSON file chaintune wrote, got a folder");
+  fs::create_symlink(dir / "loop_b", dir / "loop_a");
+  fs::create_symlink(dir / "loop_a", dir / "loop_b");
+  refused(dir / "loop_a", "DIR: expected a results folder");
   fs::remove_all(dir);
 }
 

@@ -156,6 +156,7 @@ TEST(Simulator, IntegratorsAgree) {
   }
   // RK4 at h = 0.5 ms on a plant with smooth disturbances: local error ~ h^5 |x^(5)|, far
   // below 1e-6 over the horizon; the adaptive ones run at 1e-9 tolerances.
+  ASSERT_TRUE(runs[0].sub[0].settling_time.has_value());
   for (std::size_t i = 1; i < runs.size(); ++i) {
     ASSERT_TRUE(runs[i].sub[0].settling_time.has_value());
     EXPECT_NEAR(*runs[i].sub[0].settling_time, *runs[0].sub[0].settling_time, 1e-6);

@@ -45,8 +45,9 @@ std::vector<std::string> split(const std::string& line) {
 double number(const std::string& s, const std::string& file, int line) {
   double v = 0.0;
   const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (res.ec != std::errc() || res.ptr != s.data() + s.size())
-    throw InputError({file, line, "samples.csv"}, "a number", "'" + s + "'");
+  // montecarlo writes finite numbers only (an unsettled time is an empty cell): nan and inf are not its.
+  if (res.ec != std::errc() || res.ptr != s.data() + s.size() || !std::isfinite(v))
+    throw InputError({file, line, "samples.csv"}, "a finite number", "'" + s + "'");
   return v;
 }
 

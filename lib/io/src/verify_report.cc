@@ -1,5 +1,7 @@
 #include "chaintune/io/verify_report.h"
 
+#include "chaintune/core/error.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -113,13 +115,21 @@ std::string verify_text(const verify::Verification& v) {
 Document verify_document(const json& v) {
   Document d("Verification report");
   const json& checks = v.at("checks");
+  if (!checks.is_array() || checks.empty())
+    throw InputError({"", 0, "checks"}, "the list of checks verify writes",
+                     checks.is_array() ? "an empty list" : std::string("a ") + checks.type_name());
   std::vector<const json*> fails, attention;
   for (const json& c : checks) {
     if (deciding(c)) fails.push_back(&c);
     const std::string status = c.at("status").get<std::string>();
     if (status == "fail" || status == "warn") attention.push_back(&c);
   }
-  const bool passed = v.at("verdict").get<std::string>() == "pass";
+  const std::string said = v.at("verdict").get<std::string>();
+  const bool passed = said == "pass";
+  if ((said != "pass" && said != "fail") || passed != fails.empty())
+    throw InputError({"", 0, "verdict"},
+                     std::string("\"") + (fails.empty() ? "pass" : "fail") + "\", the verdict its checks decide",
+                     "\"" + said + "\"");
   d.heading(1, "Verification of `" + v.at("study").get<std::string>() + "`");
   std::string verdict = std::string("**Verdict: ") + (passed ? "PASS" : "FAIL") + ".** ";
   if (fails.empty())

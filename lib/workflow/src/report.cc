@@ -1,5 +1,8 @@
 // chaintune report as a library call: redraws the reports and figures of a results folder.
 
+#include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -31,6 +34,37 @@ std::string read_all(const fs::path& p) {
 
 json read_json(const fs::path& p) { return read_results_json(p.string()); }
 
+// A CSV file chaintune wrote, checked before it is drawn: every row has the header's cells, and
+// every cell outside `text` columns is empty or a finite number. Names the file, row and column.
+void check_csv(const fs::path& path, const std::vector<std::string>& text) {
+  std::ifstream in(path);
+  if (!in) return;  // an absent file gives no figure from it
+  std::string line;
+  if (!std::getline(in, line)) throw InputError({path.string(), 1, "header"}, "the header chaintune writes", "nothing");
+  std::vector<std::string> header;
+  {
+    std::stringstream h(line);
+    for (std::string c; std::getline(h, c, ',');) header.push_back(c);
+  }
+  for (int row = 2; std::getline(in, line); ++row) {
+    std::vector<std::string> cells;
+    std::stringstream r(line);
+    for (std::string c; std::getline(r, c, ',');) cells.push_back(c);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    if (cells.size() != header.size())
+      throw InputError({path.string(), row, "row"}, std::to_string(header.size()) + " cells, as the header",
+                       std::to_string(cells.size()));
+    for (std::size_t j = 0; j < cells.size(); ++j) {
+      if (cells[j].empty() || std::find(text.begin(), text.end(), header[j]) != text.end()) continue;
+      double v = 0.0;
+      const auto res = std::from_chars(cells[j].data(), cells[j].data() + cells[j].size(), v);
+      if (res.ec != std::errc() || res.ptr != cells[j].data() + cells[j].size() || !std::isfinite(v))
+        throw InputError({path.string(), row, header[j]}, "a finite number", "'" + cells[j] + "'");
+    }
+  }
+}
+
+
 // The varied keys are the columns between `index` and `settling_time_1` of samples.csv.
 montecarlo::Options options_from_samples(const std::string& text) {
   montecarlo::Options o;
@@ -50,6 +84,9 @@ void montecarlo_report(const fs::path& dir, const Hooks& hooks) {
   options.seed = summary.value("seed", 1UL);
   const auto records = io::parse_samples(text, options, (dir / "samples.csv").string());
   // The summary must describe these rows (it is drawn from them).
+  if (!summary.at("samples").is_number_integer())
+    throw InputError({(dir / "summary.json").string(), 0, "samples"}, "a whole number of samples",
+                     summary.at("samples").dump());
   const long claimed = summary.at("samples").get<long>();
   if (claimed != static_cast<long>(records.size()))
     throw InputError({(dir / "summary.json").string(), 0, "samples"},
@@ -66,6 +103,8 @@ void montecarlo_report(const fs::path& dir, const Hooks& hooks) {
 
 void tune_report(const fs::path& dir, const Hooks& hooks) {
   const json t = read_json(dir / "tune.json");
+  check_csv(dir / "history.csv", {"phase"});
+  check_csv(dir / "worst_runs.csv", {"gains"});
   io::OutputSet out(dir.string());
   const json& worst = t.at("worst_case").at("worst_scenario");
   // The figures' names, or why there are none.
@@ -91,7 +130,17 @@ void verify_report(const fs::path& dir) {
 
 }  // namespace
 
+void report_folder(const std::string& folder, bool quiet, const Hooks& hooks);
+
 void report(const std::string& folder, bool quiet, const Hooks& hooks) {
+  try {
+    report_folder(folder, quiet, hooks);
+  } catch (const fs::filesystem_error& e) {  // a symlink loop, a folder that cannot be listed, ...
+    throw InputError({folder, 0, "DIR"}, "a results folder chaintune can read", e.code().message());
+  }
+}
+
+void report_folder(const std::string& folder, bool quiet, const Hooks& hooks) {
   const fs::path dir(folder);
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw InputError({folder, 0, "DIR"}, "a results folder", "no such folder");
@@ -101,6 +150,8 @@ void report(const std::string& folder, bool quiet, const Hooks& hooks) {
   const auto checked = [](const fs::path& file, const auto& draw) {
     try {
       draw();
+    } catch (const InputError& e) {
+      throw e.located(file.string());  // a check on the values (a verdict its checks contradict, ...)
     } catch (const nlohmann::json::exception& e) {
       std::string why = e.what();
       if (why.rfind("[json.exception.", 0) == 0) why = why.substr(why.find("] ") + 2);

@@ -134,6 +134,9 @@ std::vector<Figure> figures_of(io::OutputSet& out, const montecarlo::Options& o,
 }  // namespace
 
 json read_results_json(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError({path, 0, "report"}, "a JSON file chaintune wrote", "a folder");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError({path, 0, "report"}, "a JSON file chaintune wrote", "no such file");
   try {
