@@ -20,24 +20,7 @@ int run(const workflow::MonteCarloOptions& o) {
     const workflow::MonteCarloResult r = workflow::montecarlo(o, terminal.hooks(), world);
     return world.rank() != 0 || r.complete ? 0 : workflow::kExitInterrupted;
   };
-  if (world.size() == 1) return on_rank();
-  // Across processes a failure on one rank must end them all. A sample refused on one rank (only
-  // it draws that sample) is that rank's usual line on stderr (the workflow has removed the new
-  // run's checkpoint); any other bad input is found alike by every rank, and rank 0 says it.
-  try {
-    return on_rank();
-  } catch (const workflow::SampleRefused& e) {
-    std::fprintf(stderr, "chaintune: %s\n", e.what());
-    std::fflush(stderr);
-    world.abort(2);
-  } catch (const InputError& e) {
-    if (world.rank() == 0) std::fprintf(stderr, "chaintune: %s\n", e.what());
-    std::fflush(stderr);
-    world.abort(2);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "chaintune: error (rank %d): %s\n", world.rank(), e.what());
-    world.abort(1);
-  }
+  return world.run(on_rank);
 }
 
 }  // namespace

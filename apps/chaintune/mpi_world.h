@@ -3,6 +3,7 @@
 // build time): rank, size, and the two collectives the Monte Carlo command needs. Without MPI
 // (or outside mpirun) it is one process, rank 0 of 1, and every call is trivial.
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,9 @@ class MpiWorld final : public workflow::Gatherer {
   // Every rank's text, in rank order, on every rank.
   [[nodiscard]] std::vector<std::string> all_gather(const std::string& text) const override;
   [[nodiscard]] static bool built_with_mpi();
+  // Runs a command on this rank: its exit code, or, across processes, a failure ends every rank
+  // (exit 2 for bad input, said once, 1 otherwise).
+  [[nodiscard]] int run(const std::function<int()>& command) const;
   // Ends every process of the run (a failure on one rank would leave the others waiting).
   [[noreturn]] void abort(int code) const;
 

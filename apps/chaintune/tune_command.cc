@@ -22,23 +22,10 @@ void add_tune(CLI::App& app, Action& action) {
       const MpiWorld world;  // one process, or the ranks of mpirun -np R (each makes its share of every batch)
       const Terminal terminal;
       const InterruptGuard guard;  // Ctrl-C ends the search; the best point so far is written
-      if (world.size() == 1) {
-        (void)workflow::tune(*o, terminal.hooks());
-        return 0;
-      }
-      // Across processes every rank finds bad input alike, and rank 0 says it; a failure on one
-      // rank ends them all.
-      try {
+      return world.run([&] {
         (void)workflow::tune(*o, terminal.hooks(), world);
         return 0;
-      } catch (const InputError& e) {
-        if (world.rank() == 0) std::fprintf(stderr, "chaintune: %s\n", e.what());
-        std::fflush(stderr);
-        world.abort(2);
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "chaintune: error (rank %d): %s\n", world.rank(), e.what());
-        world.abort(1);
-      }
+      });
     };
   });
 }

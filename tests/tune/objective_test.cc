@@ -298,9 +298,14 @@ TEST(Tuner, TheFrontIsNonDominatedExactAndHoldsTheIncludedDesigns) {
   for (std::size_t i = 0; i < r.front.size(); ++i) {
     const FrontEntry& e = r.front[i];
     EXPECT_TRUE(e.eval.feasible()) << i;
-    if (i > 0) EXPECT_LE(r.front[i - 1].axes[0], e.axes[0]);
-    for (std::size_t j = 0; j < r.front.size(); ++j)
-      if (j != i) EXPECT_FALSE(dominates({{}, r.front[j].axes, 0.0}, {{}, e.axes, 0.0})) << j << " over " << i;
+    if (i > 0) {
+      EXPECT_LE(r.front[i - 1].axes[0], e.axes[0]);
+    }
+    for (std::size_t j = 0; j < r.front.size(); ++j) {
+      if (j != i) {
+        EXPECT_FALSE(dominates({{}, r.front[j].axes, 0.0}, {{}, e.axes, 0.0})) << j << " over " << i;
+      }
+    }
     const Evaluation exact = evaluate(p.study, e.gains, r.w, p.options, INFINITY, p.sampled);
     EXPECT_EQ(e.axes, front_axes(exact, p.options)) << i;
     EXPECT_TRUE(exact.complete);

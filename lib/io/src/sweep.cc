@@ -1,3 +1,9 @@
+// GCC 12 at -O3 reports -Warray-bounds inside std::map's node allocation for the JSON this file
+// builds or parses (nlohmann::json's object type with JSON_DIAGNOSTICS): a known false positive
+// of the middle end, no array is indexed. Silenced for this file, before its headers, so that
+// the instantiations it makes are covered (docs/testing.md).
+#pragma GCC diagnostic ignored "-Warray-bounds"
+
 #include "chaintune/core/threads.h"
 #include "chaintune/io/sweep.h"
 
@@ -304,12 +310,6 @@ std::string sweep_csv(const SweepFile& s, const std::vector<SweepRun>& runs, con
   return out;
 }
 
-// GCC 12 at -O3 reports -Warray-bounds inside std::map's node allocation for the JSON objects
-// built here ("partly outside array bounds of unsigned char[32]"): a known false positive of its
-// middle end on nlohmann::json's object type (no array is indexed here); silenced for this
-// function only.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Warray-bounds"
 nlohmann::json sweep_json(const SweepFile& s, const std::vector<SweepRun>& runs, const std::vector<SweepResult>& results) {
   using nlohmann::json;
   const auto num = [](double x) { return std::isnan(x) ? json(nullptr) : json(x); };
@@ -358,7 +358,6 @@ nlohmann::json sweep_json(const SweepFile& s, const std::vector<SweepRun>& runs,
   j["runs"] = rows;
   return j;
 }
-#pragma GCC diagnostic pop
 
 std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<SweepRun>& runs,
                                       const std::vector<SweepResult>& results) {

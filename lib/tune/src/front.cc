@@ -5,8 +5,6 @@
 
 #include "chaintune/tune/front.h"
 
-#include <Random123/philox.h>
-#include <Random123/uniform.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -14,6 +12,7 @@
 #include <numeric>
 
 #include "chaintune/core/error.h"
+#include "draws.h"
 
 namespace chaintune::tune {
 
@@ -21,24 +20,6 @@ namespace {
 
 constexpr std::uint64_t kFrontStream = 0x6e73676132ULL;  // "nsga2"
 constexpr double kEtaCrossover = 15.0, kEtaMutation = 20.0, kCrossoverProbability = 0.9;
-
-class Uniform {
- public:
-  explicit Uniform(unsigned long seed) : key_{{seed, kFrontStream}} {}
-  double operator()() {
-    if (at_ == 4) {
-      block_ = r123::Philox4x64()({{counter_++, 0, 0, 0}}, key_);
-      at_ = 0;
-    }
-    return r123::u01<double>(block_[at_++]);
-  }
-
- private:
-  r123::Philox4x64::key_type key_;
-  r123::Philox4x64::ctr_type block_{};
-  std::uint64_t counter_ = 0;
-  int at_ = 4;
-};
 
 // Fronts of `p` by index, best first (Deb's fast non-dominated sort).
 std::vector<std::vector<std::size_t>> sort_fronts(const std::vector<FrontPoint>& p) {
@@ -117,7 +98,8 @@ FrontResult front_search(const FrontObjective& f, const std::vector<std::vector<
   if (n == 0 || hi.size() != n)
     throw InputError({"", 0, "tune.free"}, "bounds of one length >= 1", std::to_string(n));
   const auto size = static_cast<std::size_t>(std::max(4, o.population + o.population % 2));
-  Uniform u(o.seed);
+  detail::Draws draws(o.seed, kFrontStream);
+  const auto u = [&draws] { return draws.uniform(); };
   const auto to_x = [&](const std::vector<double>& v) {
     std::vector<double> x(n);
     for (std::size_t i = 0; i < n; ++i) x[i] = lo[i] + v[i] * (hi[i] - lo[i]);

@@ -10,55 +10,21 @@
 #include "chaintune/tune/population.h"
 
 #include <Eigen/Dense>
-#include <Random123/philox.h>
-#include <Random123/uniform.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 
 #include "chaintune/core/error.h"
+#include "draws.h"
 
 namespace chaintune::tune {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint64_t kPopulationStream = 0x636d61657321ULL;  // "cmaes!": its own Philox stream
 constexpr double kMinStep = 1e-4;        // of the box, in every coordinate: converged
 constexpr double kMaxCondition = 1e14;
-
-// Uniform and standard normal draws from a Philox stream keyed by the seed.
-class Draws {
- public:
-  explicit Draws(unsigned long seed) : key_{{seed, kPopulationStream}} {}
-  double uniform() {
-    if (at_ == 4) refill();
-    return r123::u01<double>(block_[at_++]);
-  }
-  double normal() {  // Box-Muller: the same numbers on every platform
-    if (spare_) {
-      const double z = *spare_;
-      spare_.reset();
-      return z;
-    }
-    const double u1 = uniform(), u2 = uniform();
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    spare_ = r * std::sin(2.0 * kPi * u2);
-    return r * std::cos(2.0 * kPi * u2);
-  }
-
- private:
-  void refill() {
-    block_ = r123::Philox4x64()({{counter_++, 0, 0, 0}}, key_);
-    at_ = 0;
-  }
-  r123::Philox4x64::key_type key_;
-  r123::Philox4x64::ctr_type block_{};
-  std::uint64_t counter_ = 0;
-  int at_ = 4;
-  std::optional<double> spare_;
-};
 
 // Into [0, 1] by reflection at the faces (a point far outside folds back and forth).
 double reflect(double u) {
@@ -78,7 +44,7 @@ SearchSummary population_search(const BatchObjective& f, const std::vector<doubl
   using Vec = Eigen::VectorXd;
   using Mat = Eigen::MatrixXd;
   const auto dim = static_cast<double>(n);
-  Draws draws(o.seed);
+  detail::Draws draws(o.seed, kPopulationStream);
   SearchSummary summary;
   summary.best_value = HUGE_VAL;
   summary.best_x.resize(n);

@@ -191,6 +191,10 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
   search.seed = o.seed;
   if (o.max_time > 0.0)
     search.deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.max_time));
+  // The local polish alone, from one point (the population searches' later rounds).
+  SearchOptions polish = search;
+  polish.global_evaluations = 0;
+  polish.local_starts = 1;
 
   // The evaluations planned: each round's search at its budget and the adversary's two families.
   const bool front_mode = o.objective == Objective::kFront;
@@ -337,17 +341,11 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
       outer = population_search(fb, x0, lo, hi, po, cb.stop);
       if (outer.termination == Termination::kBudget && o.local != LocalAlgorithm::kNone) {
         // The polish from the incumbent, one candidate at a time.
-        SearchOptions polish = search;
-        polish.global_evaluations = 0;
-        polish.local_starts = 1;
         for (std::size_t i = 0; i < x0.size(); ++i) x0[i] = to_x(o.free[i], inc.values[i]);
         outer = minimize(f, x0, lo, hi, polish, cb.stop);
       }
     } else if (o.global == GlobalAlgorithm::kCmaes || front_mode) {
       // Later rounds (W has grown): the polish from the incumbent.
-      SearchOptions polish = search;
-      polish.global_evaluations = 0;
-      polish.local_starts = 1;
       outer = minimize(f, x0, lo, hi, polish, cb.stop);
     } else {
       outer = minimize(f, x0, lo, hi, search, cb.stop);

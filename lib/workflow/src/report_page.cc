@@ -1,3 +1,9 @@
+// GCC 12 at -O3 reports -Warray-bounds inside std::map's node allocation for the JSON this file
+// builds or parses (nlohmann::json's object type with JSON_DIAGNOSTICS): a known false positive
+// of the middle end, no array is indexed. Silenced for this file, before its headers, so that
+// the instantiations it makes are covered (docs/testing.md).
+#pragma GCC diagnostic ignored "-Warray-bounds"
+
 #include "chaintune/workflow/report_page.h"
 
 #include "chaintune/workflow/figures.h"

@@ -123,7 +123,7 @@ FrontTable front_table(const tune::TuneResult& r, const io::StudyFile& file, con
   t.csv = "point";
   for (tune::FrontAxis a : options.front_axes) t.csv += std::string(",") + tune::to_string(a);
   t.csv += ",value,verify";
-  for (const std::string& n : r.names) t.csv += "," + n;
+  for (const std::string& n : r.names) t.csv.append(",").append(n);
   t.csv += "\n";
   for (std::size_t k = 0; k < r.front.size(); ++k) {
     if (hooks.stopped()) throw Interrupted();
@@ -136,12 +136,12 @@ FrontTable front_table(const tune::TuneResult& r, const io::StudyFile& file, con
     t.csv += std::to_string(k + 1);
     nlohmann::json axes = nlohmann::json::object(), gains = nlohmann::json::object();
     for (std::size_t a = 0; a < e.axes.size(); ++a) {
-      t.csv += "," + format_number(e.axes[a]);
+      t.csv.append(",").append(format_number(e.axes[a]));
       axes[tune::to_string(options.front_axes[a])] = e.axes[a];
     }
-    t.csv += "," + format_number(e.eval.value) + "," + verdict;
+    t.csv.append(",").append(format_number(e.eval.value)).append(",").append(verdict);
     for (std::size_t i = 0; i < r.names.size(); ++i) {
-      t.csv += "," + format_number(e.values[i]);
+      t.csv.append(",").append(format_number(e.values[i]));
       gains[r.names[i]] = e.values[i];
     }
     t.csv += "\n";
