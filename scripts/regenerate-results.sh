@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates every committed result in results/ from the studies (about 20 minutes on 2 cores).
+# Regenerates every committed result in results/ from the studies (about 25 minutes on 2 cores).
 # Each command is the one the study's README documents.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -28,7 +28,7 @@ step "baselines (with the tuned gains of results/tuning) and sampling (sweeps)"
 $ct sweep studies/baselines/sweep.toml --out results/baselines --force -q >/dev/null
 $ct sweep studies/sampling/sweep.toml --out results/sampling --force -q >/dev/null
 
-step "robust tuning (about 2 minutes), its report and its verification"
+step "robust tuning (about 3 minutes), its report and its verification"
 $ct tune studies/robust_tuning/study.toml --out results/robust_tuning --force -q >/dev/null
 $ct report results/robust_tuning -q
 $ct verify results/robust_tuning/tuned.toml --out results/robust_tuning/verify --force -q >/dev/null
@@ -43,7 +43,7 @@ $ct montecarlo studies/robustness/study.toml --gains-from results/tuning/tuned.t
 $ct montecarlo studies/robustness/study.toml --gains-from results/robust_tuning/tuned.toml \
   --out results/robustness/robust --force -q >/dev/null
 
-step "flagship pipeline (about 3 minutes)"
+step "flagship pipeline (about 4.5 minutes)"
 $ct pipeline studies/flagship/pipeline.toml --out results/flagship --force -q
 
 step "done: results/"
