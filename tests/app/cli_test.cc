@@ -713,8 +713,24 @@ TEST(Cli, TheFrontStudyWritesItsFrontWithEachDesignsVerdict) {
   }
   EXPECT_EQ(rows, j["front"].size());
   EXPECT_TRUE(fs::exists(dir / "out" / "front.png"));
-  // The nominal design it includes is on the front or dominated by a design of it.
-  EXPECT_LE(j["front"][0]["axes"]["worst_w"].get<double>(), 10.96);
+  // The designs it includes (history rows 3 and 4: the first generation after the start) are on
+  // the front or dominated by a design of it.
+  std::stringstream history(read_file(dir / "out" / "history.csv"));
+  std::vector<std::vector<std::string>> judged;
+  for (std::string row; std::getline(history, row);) {
+    std::vector<std::string> cells;
+    std::stringstream r(row);
+    for (std::string c; std::getline(r, c, ',');) cells.push_back(c);
+    judged.push_back(cells);
+  }
+  ASSERT_GT(judged.size(), 4u);
+  for (std::size_t i : {3u, 4u}) {
+    const double w = std::stod(judged[i][4]), sampled = std::stod(judged[i][10]);  // worst_cost, sampled_value
+    bool covered = false;
+    for (const auto& e : j["front"])
+      covered = covered || (e["axes"]["worst_w"].get<double>() <= w && e["axes"]["sampled"].get<double>() <= sampled);
+    EXPECT_TRUE(covered) << "included design " << i << ": " << w << ", " << sampled;
+  }
   for (const auto& [set, key] : std::vector<std::pair<std::string, std::string>>{
            {"tune.front.axes=[\"worst_w\",\"speed\"]", "tune.front.axes"},
            {"tune.front.axes=[\"worst_w\",\"worst_w\"]", "tune.front.axes"},

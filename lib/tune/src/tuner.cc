@@ -181,6 +181,15 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
     for (std::size_t i = 0; i < x.size(); ++i) v[i] = from_x(o.free[i], x[i]);
     return v;
   };
+  // A generation's candidates (search coordinates) as gain values and gains.
+  const auto candidates = [&](const std::vector<std::vector<double>>& xs) {
+    std::pair<std::vector<std::vector<double>>, std::vector<control::Theorem5Gains>> c;
+    for (const auto& x : xs) {
+      c.first.push_back(values_of(x));
+      c.second.push_back(with_values(study.gains, o.free, c.first.back()));
+    }
+    return c;
+  };
 
   SearchOptions search;
   search.global = o.global;
@@ -200,10 +209,10 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
   const bool front_mode = o.objective == Objective::kFront;
   const bool population = o.global == GlobalAlgorithm::kCmaes || front_mode;
   const double planned = [&] {
-    const double polish = o.local == LocalAlgorithm::kNone ? 1.0 : o.local_evaluations + 1.0;
-    const double first = population ? o.global_evaluations + polish
+    const double polished = o.local == LocalAlgorithm::kNone ? 1.0 : o.local_evaluations + 1.0;
+    const double first = population ? o.global_evaluations + polished
                                     : o.global_evaluations + 1.0 + o.local_evaluations * std::max(1, o.local_starts);
-    const double later = population ? polish : first;
+    const double later = population ? polished : first;
     return 1.0 + first + (o.rounds - 1) * later + o.rounds * (2.0 * o.adversary_evaluations + 1.0);
   }();
   std::string races;  // the population search's races, "32/64/128/256"
@@ -271,12 +280,7 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
       Options judge = o;
       judge.racing = false;
       const FrontObjective ff = [&](const std::vector<std::vector<double>>& xs) {
-        std::vector<std::vector<double>> values;
-        std::vector<control::Theorem5Gains> gains;
-        for (const auto& x : xs) {
-          values.push_back(values_of(x));
-          gains.push_back(with_values(study.gains, o.free, values.back()));
-        }
+        const auto [values, gains] = candidates(xs);
         const std::vector<Evaluation> es = evaluate_generation(study, gains, w, judge, kInf, sampled, kInf, cb.stop);
         std::vector<FrontPoint> points;
         for (std::size_t k = 0; k < es.size(); ++k) {
@@ -285,8 +289,7 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
           if (cb.stop && cb.stop()) continue;  // cut short by the stop: not a result
           ++result.evaluations;
           if (inc.beaten_by(e)) inc = {gains[k], values[k], e};
-          archive.push_back({{}, points.back().axes, points.back().violation});
-          archive.back().x = values[k];  // the archive keeps gain values
+          archive.push_back({values[k], points.back().axes, points.back().violation});  // x: gain values
           record("search", round, values[k], e, inc);
         }
         report("front search", round, inc);
@@ -310,12 +313,7 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
       // The population search: a generation at a time, its candidates judged together (and
       // raced); its keys order them by the race they reached, then by objective.
       const BatchObjective fb = [&](const std::vector<std::vector<double>>& xs) {
-        std::vector<std::vector<double>> values;
-        std::vector<control::Theorem5Gains> gains;
-        for (const auto& x : xs) {
-          values.push_back(values_of(x));
-          gains.push_back(with_values(study.gains, o.free, values.back()));
-        }
+        const auto [values, gains] = candidates(xs);
         const std::vector<Evaluation> es =
             evaluate_generation(study, gains, w, o, kPopulationGiveUp * inc.give_up_after(), sampled, inc.eval.objective, cb.stop);
         std::vector<double> keys(es.size());
