@@ -1,7 +1,7 @@
 chaintune_module(sim
   SOURCES src/batch.cc src/lanes.cc src/lanes_plan.cc src/metrics.cc src/simulator.cc src/study.cc src/study_fields.cc
           src/nominal_chain.cc
-  DEPS chaintune::control Boost::headers TBB::tbb hwy::hwy mvec)
+  DEPS chaintune::control Boost::headers TBB::tbb hwy::hwy)
 # lanes.cc is compiled once per SIMD target by Highway (foreach_target.h) and finds itself by
 # its own name.
 target_include_directories(chaintune_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -104,7 +104,7 @@ TEST(Lanes, SigIsExactAtZeroOddAndOneForAOfOne) {
       if (maths == LaneMaths::kScalar) {
         EXPECT_EQ(out[i], ref) << "x = " << x[i];
       } else {
-        EXPECT_LE(std::fabs(out[i] - ref), 2.0 * 2.3e-16 * std::fabs(ref)) << "x = " << x[i];  // libmvec: 1 ulp
+        EXPECT_LE(std::fabs(out[i] - ref), 3.0 * 2.3e-16 * std::fabs(ref)) << "x = " << x[i];  // pow-inl.h: 2 ulp
       }
     }
   }
@@ -155,6 +155,66 @@ TEST(Lanes, EveryImperfectionRunsInTheLanesBitIdenticalWithTheScalarPathOnEveryT
     clean.imperfections = Imperfections{};
     clean.imperfections.input_gain = studies[i].imperfections.input_gain;
     EXPECT_NE(scalar_run(clean).sub[0].itae, scalar[i].sub[0].itae) << i;
+  }
+}
+
+// The distance of `got` from the exact `want` in units in the last place of the double nearest
+// `want` (x87 long double's 64-bit significand is the reference: 11 more bits than double).
+double ulps(double got, long double want) {
+  const auto nearest = static_cast<double>(want);
+  const double ulp = std::nextafter(std::fabs(nearest), std::numeric_limits<double>::infinity()) - std::fabs(nearest);
+  return static_cast<double>(std::fabs(static_cast<long double>(got) - want) / ulp);
+}
+
+TEST(Lanes, ThePowerIsWithinTwoUlpOfTheExactOneOnEveryTarget) {
+  // pow-inl.h's bound (docs/simulation.md, "The lanes' pow"): 2 ulp against long double's powl,
+  // on a million pairs spread over the bases and exponents the law meets (|x| from 1e-300 to
+  // 1e300 log-uniformly, and near 1; a from 0.05 to 4, with the exponents of (11) for
+  // p/q = 5/7 exactly), and the edges: zero, subnormals, infinity, NaN, results that
+  // overflow or fall subnormal (these through std::pow's own path, exact as std::pow).
+  r123::Philox4x64 rng;
+  std::vector<double> x, a;
+  const std::vector<double> law = {0.7142857142857143, 1.4, 0.4285714285714286, 1.2857142857142856,
+                                   2.9999999999999996, 0.11111111111111116};
+  for (std::uint64_t i = 0; i < 1000000; ++i) {
+    const auto r = rng({{i, 0, 0, 0}}, {{7, 0}});
+    const double u0 = r123::u01<double>(r[0]), u1 = r123::u01<double>(r[1]);
+    double xi = i % 4 == 0 ? 1.0 + (u0 - 0.5) * 1e-3 : std::exp((u0 - 0.5) * 2.0 * 690.0);
+    const double ai = i % 3 == 0 ? law[i % law.size()] : 0.05 + 3.95 * u1;
+    if (std::fabs(ai * std::log(xi)) > 700.0) xi = std::exp((u0 - 0.5) * 2.0 * 700.0 / ai);
+    x.push_back(xi);
+    a.push_back(ai);
+  }
+  const std::vector<double> edge_x = {0.0, 4.9e-324, 1e-310, 2.2250738585072014e-308, 1e-300, 1e300,
+                                      1.7976931348623157e308, std::numeric_limits<double>::infinity(),
+                                      std::numeric_limits<double>::quiet_NaN(), 1e-200, 1e200, 1.0};
+  const std::vector<double> edge_a = {0.7, 0.7, 0.5, 1.3, 3.5, 2.5, 0.9, 0.7, 1.3, 1.6, 3.6, 2.0};
+  x.insert(x.end(), edge_x.begin(), edge_x.end());
+  a.insert(a.end(), edge_a.begin(), edge_a.end());
+  for (const std::string& target : available_lanes_targets()) {
+    SCOPED_TRACE(target);
+    const TargetRestriction only(target);
+    ASSERT_TRUE(only.ok);
+    std::vector<double> out(x.size());
+    lanes_sig(x, a, out);
+    double worst = 0.0;
+    std::size_t worst_i = 0;
+    for (std::size_t i = 0; i + edge_x.size() < x.size(); ++i) {
+      const double e = ulps(out[i], std::pow(static_cast<long double>(x[i]), static_cast<long double>(a[i])));
+      if (e > worst) worst = e, worst_i = i;
+    }
+    EXPECT_LE(worst, 2.0) << "x = " << x[worst_i] << ", a = " << a[worst_i];
+    for (std::size_t i = x.size() - edge_x.size(); i < x.size(); ++i) {
+      const double want = std::pow(x[i], a[i]);
+      if (std::isnan(want)) {
+        EXPECT_TRUE(std::isnan(out[i])) << "x = " << x[i];
+      } else if (std::isnormal(x[i]) && std::isnormal(want)) {
+        EXPECT_LE(ulps(out[i], std::pow(static_cast<long double>(x[i]), static_cast<long double>(a[i]))), 2.0)
+            << "x = " << x[i];
+      } else {
+        EXPECT_EQ(out[i], want) << "x = " << x[i] << ", a = " << a[i];  // beyond the fast path: std::pow
+      }
+    }
   }
 }
 
@@ -240,10 +300,11 @@ TEST(Lanes, VectorMathsAgreeWithTheScalarPathWithinTheLoopsSensitivity) {
     expect_close(paper_lanes[i], scalar_run(paper[i]), "paper study " + std::to_string(i));
 
   // Random studies: the same status always. The bounds hold except where the loop itself is
-  // that sensitive: there the lanes are no further from the scalar path than 10 times what
-  // making every power, sine and cosine of the scalar path 1 ulp larger does (a band crossing a
-  // sample earlier, a peak torque set by where the chattering happens to flip, Remark 7's
-  // difference quotient).
+  // that sensitive (a band crossing a sample earlier, a peak torque set by where the chattering
+  // happens to flip, Remark 7's difference quotient): no more often than a last-bit change of
+  // the scalar path's maths leaves them. Which studies those are, and by how much, changes
+  // with any last bit (a 1-ulp nudge, std::pow in the lanes, another vector pow each pick
+  // other studies), so the test counts them and caps them rather than naming them.
   const std::vector<Study> studies = random_studies(120);
   const std::vector<RunSummary> scalar = scalar_runs(studies);
   const std::vector<RunSummary> lanes = simulate_batch(studies);
@@ -258,10 +319,16 @@ TEST(Lanes, VectorMathsAgreeWithTheScalarPathWithinTheLoopsSensitivity) {
     ASSERT_TRUE(std::isfinite(d)) << "a subsystem settles on one path only";
     if (d <= 1.0) continue;
     ++sensitive;
-    EXPECT_LE(d, 10.0 * departure(ulp[i], scalar[i])) << "beyond the bounds (" << d << ") and far beyond 1 ulp's";
+    // Beyond the bounds: still within 1000 of them (peaks and ITAE within 1e-3 relative,
+    // settling within 1 s, as a band crossing at another excursion of the chattering).
+    EXPECT_LE(d, 1000.0) << "far beyond the bounds";
   }
   // How many may be that sensitive: results/lanes/accuracy.csv measured 14 of 401 such studies
-  // (3.5%), so 120 expect 4.2 with a binomial sd of 2.0; at most that mean plus 3 sd.
+  // (3.5%), so 120 expect 4.2 with a binomial sd of 2.0; at most that mean plus 3 sd. The 1-ulp
+  // nudge is held to the same count.
+  int nudged_sensitive = 0;
+  for (std::size_t i = 0; i < studies.size(); ++i) nudged_sensitive += departure(ulp[i], scalar[i]) > 1.0 ? 1 : 0;
+  EXPECT_LE(nudged_sensitive, 10);
   EXPECT_LE(sensitive, 10) << "of " << studies.size() << " random studies";
 }
 

@@ -7,6 +7,7 @@
 #include <oneapi/tbb/task_arena.h>
 
 #include <algorithm>
+#include <iterator>
 #include <boost/math/special_functions/erf.hpp>
 #include <cmath>
 
@@ -19,6 +20,8 @@ namespace chaintune::montecarlo {
 namespace {
 
 constexpr std::uint64_t kMonteCarloStream = 0x6d6f6e7465ULL;  // "monte"
+// Samples simulated as one batch (whole chunks; one chunk when a chunk is larger).
+constexpr long kWindowSamples = 2048;
 
 // Standard normal quantile.
 double probit(double u) { return std::sqrt(2.0) * boost::math::erf_inv(2.0 * u - 1.0); }
@@ -208,17 +211,22 @@ long run(const Options& o, long first, long last, const MakeStudy& make, const C
   if (last <= 0) last = o.samples;
   const int threads = o.threads > 0 ? o.threads : tbb::task_arena::automatic;
   tbb::task_arena arena(threads);
-  for (long begin = first; begin < last; begin += o.chunk) {
-    if (cb.stop && cb.stop()) return begin;
-    const long end = std::min(last, begin + o.chunk);
-    const auto n = static_cast<std::size_t>(end - begin);
+  // Chunks are simulated a window at a time: the window's runs are one batch (lane groups of
+  // one structure across its chunks, spread over the cores by work-stealing, so that no core
+  // waits at a chunk's end), then its chunks are handed on one by one, in order. Which chunk a
+  // sample is in, and its row, do not depend on the window.
+  const long window = std::max(o.chunk, kWindowSamples / o.chunk * o.chunk);
+  for (long from = first; from < last; from += window) {
+    if (cb.stop && cb.stop()) return from;
+    const long to = std::min(last, from + window);
+    const auto n = static_cast<std::size_t>(to - from);
     // Pre-sized by index: each slot is written by one task; which thread does it never matters.
-    std::vector<SampleRecord> chunk(n);
-    std::vector<std::size_t> mine;  // the chunk's samples this process makes
+    std::vector<SampleRecord> records(n);
+    std::vector<std::size_t> mine;  // the window's samples this process makes
     for (std::size_t j = 0; j < n; ++j) {
-      const long index = begin + static_cast<long>(j);
+      const long index = from + static_cast<long>(j);
       if (o.ranks > 1 && index % o.ranks != o.rank) {
-        chunk[j].index = -1;  // another process makes this one
+        records[j].index = -1;  // another process makes this one
       } else {
         mine.push_back(j);
       }
@@ -229,7 +237,7 @@ long run(const Options& o, long first, long last, const MakeStudy& make, const C
     std::vector<sim::Study> studies(mine.size());
     arena.execute([&] {
       tbb::parallel_for(std::size_t{0}, mine.size(), [&](std::size_t m) {
-        const long index = begin + static_cast<long>(mine[m]);
+        const long index = from + static_cast<long>(mine[m]);
         drawn[m] = draws(o, index);
         studies[m] = make(index, drawn[m]);
       });
@@ -243,23 +251,34 @@ long run(const Options& o, long first, long last, const MakeStudy& make, const C
         return true;
       };
     const std::vector<sim::RunSummary> runs = sim::simulate_batch(studies, batch);
-    // A stop inside the runs: the chunk is incomplete, so nothing of it is handed on.
-    if (std::any_of(runs.begin(), runs.end(), [](const sim::RunSummary& r) { return r.stopped; })) return begin;
     arena.execute([&] {
       tbb::parallel_for(std::size_t{0}, mine.size(), [&](std::size_t m) {
-        const long index = begin + static_cast<long>(mine[m]);
-        chunk[mine[m]] = make_record(index, std::move(drawn[m]), studies[m], runs[m], o);
+        if (runs[m].stopped) return;
+        const long index = from + static_cast<long>(mine[m]);
+        records[mine[m]] = make_record(index, std::move(drawn[m]), studies[m], runs[m], o);
       });
     });
-    for (std::size_t m = 0; m < mine.size(); ++m) {
-      const SampleRecord& r = chunk[mine[m]];
-      if (r.outside_bounds && !o.exceed_bounds)
-        throw InputError({"", 0, "montecarlo.disturbance_bound"},
-                         "samples whose disturbances stay within the stated bounds (or exceed_bounds = true)",
-                         "sample " + std::to_string(r.index) + " beyond them");
+    // The window's chunks in order; a stop inside the runs leaves a chunk incomplete, and
+    // nothing from it on is handed on. The stop is asked before each chunk (the window's first
+    // asked it above), so an injected stop comes at the same chunk whatever the window.
+    for (long begin = from; begin < to; begin += o.chunk) {
+      if (begin != from && cb.stop && cb.stop()) return begin;
+      const long end = std::min(to, begin + o.chunk);
+      const auto b = static_cast<std::size_t>(begin - from), e = static_cast<std::size_t>(end - from);
+      for (std::size_t m = 0; m < mine.size(); ++m)
+        if (mine[m] >= b && mine[m] < e && runs[m].stopped) return begin;
+      for (std::size_t j = b; j < e; ++j) {
+        const SampleRecord& r = records[j];
+        if (r.index >= 0 && r.outside_bounds && !o.exceed_bounds)
+          throw InputError({"", 0, "montecarlo.disturbance_bound"},
+                           "samples whose disturbances stay within the stated bounds (or exceed_bounds = true)",
+                           "sample " + std::to_string(r.index) + " beyond them");
+      }
+      const std::vector<SampleRecord> chunk(std::make_move_iterator(records.begin() + static_cast<std::ptrdiff_t>(b)),
+                                            std::make_move_iterator(records.begin() + static_cast<std::ptrdiff_t>(e)));
+      sink(chunk);
+      if (cb.progress) cb.progress(end, last);
     }
-    sink(chunk);
-    if (cb.progress) cb.progress(end, last);
   }
   return last;
 }

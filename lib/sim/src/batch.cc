@@ -23,12 +23,14 @@ BatchPlan plan_batch(std::span<const Study> studies) {
   BatchPlan plan;
   const std::size_t lanes = lanes_target().lanes;
   // Runs of one structure in index order, cut into groups of `lanes`: which runs share a group
-  // depends on the studies and their order only, never on the threads.
+  // depends on the studies and their order only, never on the threads. Runs of one delay go
+  // together (a group of one delay reads its measurements without blending delays); a lane's
+  // numbers do not depend on its group.
   std::map<std::string, std::vector<std::size_t>> by_structure;
   for (std::size_t i = 0; i < studies.size(); ++i) {
     const Study& s = studies[i];
     if (s.simulation.engine != Engine::kScalar && !lanes_unsupported(s)) {
-      by_structure[lanes_structure(s)].push_back(i);
+      by_structure[lanes_structure(s) + "; delay " + std::to_string(s.imperfections.delay_periods)].push_back(i);
     } else {
       plan.scalar.push_back(i);
     }

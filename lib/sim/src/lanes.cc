@@ -28,73 +28,105 @@
 #include "imperfection_stream.h"
 #include "run_metrics.h"
 
-HWY_BEFORE_NAMESPACE();
-// pow from glibc's libmvec, the vector variants of the C library's functions (within 1 ulp of
-// std::pow, where exp(a log|x|) with Highway's Exp and Log is 4 ulp on average and up to 70:
-// enough to move a chattering loop beyond the agreed bounds, docs/simulation.md, "Lanes engine").
-// Highway numbers its x86 targets downwards, so <= HWY_AVX3 also takes the AVX-512 targets above it.
-#if HWY_TARGET <= HWY_AVX3
-extern "C" __m512d _ZGVeN8vv_pow(__m512d, __m512d);
-#elif HWY_TARGET <= HWY_AVX2
-extern "C" __m256d _ZGVdN4vv_pow(__m256d, __m256d);
-#elif HWY_TARGET <= HWY_SSE4
-extern "C" __m128d _ZGVbN2vv_pow(__m128d, __m128d);
-#endif
+#include "pow-inl.h"
 
+HWY_BEFORE_NAMESPACE();
 namespace chaintune::sim::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
 using D = hn::ScalableTag<double>;
 using VD = hn::Vec<D>;
 using MD = hn::Mask<D>;
-constexpr std::size_t kMaxLanes = 16;  // room for any x86 target's lanes of double
-static_assert(kMaxLanes * sizeof(double) >= HWY_MAX_BYTES, "a vector of double fits the per-lane arrays");
+// A Num holds kWays vectors: a group interleaves kWays vectors of runs, so that every operation
+// has kWays independent instances and the long dependent sequences of the law (pow after pow)
+// and of RK4 overlap in the CPU (one vector per Num left the cores waiting on latencies).
+constexpr std::size_t kWays = 2;
+constexpr std::size_t kVectorLanes = HWY_MAX_BYTES / sizeof(double);  // at most, on this target
+constexpr std::size_t kMaxLanes = kWays * kVectorLanes;  // room for a group's lanes of double
+
+// Lane j of a group is lane j % L of way j / L (L = the vector's lanes).
+HWY_ATTR inline std::size_t vector_lanes() { return hn::Lanes(D()); }
 
 // A mask of lanes: what comparisons of Num give; && || ! combine lane by lane.
 struct Mask {
-  MD m;
-  friend HWY_ATTR Mask operator&&(Mask a, Mask b) { return {hn::And(a.m, b.m)}; }
-  friend HWY_ATTR Mask operator||(Mask a, Mask b) { return {hn::Or(a.m, b.m)}; }
-  friend HWY_ATTR Mask operator!(Mask a) { return {hn::Not(a.m)}; }
-  [[nodiscard]] HWY_ATTR bool lane(std::size_t j) const {
-    return hn::ExtractLane(hn::VecFromMask(D(), m), j) != 0.0;  // all-ones bits: a NaN, != 0
+  std::array<MD, kWays> m;
+  template <class F>
+  static HWY_ATTR Mask of(F f) {
+    Mask r;
+    for (std::size_t w = 0; w < kWays; ++w) r.m[w] = f(w);
+    return r;
   }
-  [[nodiscard]] HWY_ATTR bool none() const { return hn::AllFalse(D(), m); }
-  friend HWY_ATTR bool all_of(Mask a) { return hn::AllTrue(D(), a.m); }
+  friend HWY_ATTR Mask operator&&(Mask a, Mask b) { return of([&](std::size_t w) { return hn::And(a.m[w], b.m[w]); }); }
+  friend HWY_ATTR Mask operator||(Mask a, Mask b) { return of([&](std::size_t w) { return hn::Or(a.m[w], b.m[w]); }); }
+  friend HWY_ATTR Mask operator!(Mask a) { return of([&](std::size_t w) { return hn::Not(a.m[w]); }); }
+  [[nodiscard]] HWY_ATTR bool lane(std::size_t j) const {
+    const std::size_t l = vector_lanes();
+    return hn::ExtractLane(hn::VecFromMask(D(), m[j / l]), j % l) != 0.0;  // all-ones bits: a NaN, != 0
+  }
+  [[nodiscard]] HWY_ATTR bool none() const {
+    bool none = true;
+    for (std::size_t w = 0; w < kWays; ++w) none = none && hn::AllFalse(D(), m[w]);
+    return none;
+  }
+  friend HWY_ATTR bool all_of(Mask a) {
+    bool all = true;
+    for (std::size_t w = 0; w < kWays; ++w) all = all && hn::AllTrue(D(), a.m[w]);
+    return all;
+  }
 };
 
 // One double per lane, with the operations number.h lists for double (found by ADL from the
-// kernel). kMaths (a LaneMaths): libmvec's pow and Highway's Sin and Cos; or pow, sin and cos
+// kernel). kMaths (a LaneMaths): pow-inl.h's pow and Highway's Sin and Cos; or pow, sin and cos
 // lane by lane with the C library (bit-identical with the scalar path); or that with every
 // result 1 ulp larger (the loop's own sensitivity to a last-bit difference).
 template <int kMaths>
 struct Num {
   static constexpr bool kScalarMaths = kMaths != static_cast<int>(LaneMaths::kVector);
   static constexpr double kNudge = kMaths == static_cast<int>(LaneMaths::kScalarNudged) ? 0x1p-52 : 0.0;
-  VD v;
-  HWY_ATTR Num() : v(hn::Zero(D())) {}
-  HWY_ATTR Num(double x) : v(hn::Set(D(), x)) {}  // NOLINT: implicit, so that T op double reads as in the kernel
-  HWY_ATTR explicit Num(VD x) : v(x) {}
+  std::array<VD, kWays> v;
+  HWY_ATTR Num() { v.fill(hn::Zero(D())); }
+  HWY_ATTR Num(double x) { v.fill(hn::Set(D(), x)); }  // NOLINT: implicit, so that T op double reads as in the kernel
+  HWY_ATTR explicit Num(const std::array<VD, kWays>& x) : v(x) {}
 
-  [[nodiscard]] HWY_ATTR double lane(std::size_t j) const { return hn::ExtractLane(v, j); }
+  // The lanes of a group: kWays vectors.
+  [[nodiscard]] static HWY_ATTR std::size_t lanes() { return kWays * vector_lanes(); }
+  // From and to kMaxLanes-aligned arrays of lanes() doubles.
+  static HWY_ATTR Num load(const double* p) {
+    return of([&](std::size_t w) { return hn::Load(D(), p + w * vector_lanes()); });
+  }
+  HWY_ATTR void store(double* p) const {
+    for (std::size_t w = 0; w < kWays; ++w) hn::Store(v[w], D(), p + w * vector_lanes());
+  }
+  [[nodiscard]] HWY_ATTR double lane(std::size_t j) const {
+    const std::size_t l = vector_lanes();
+    return hn::ExtractLane(v[j / l], j % l);
+  }
 
-  friend HWY_ATTR Num operator+(Num a, Num b) { return Num(hn::Add(a.v, b.v)); }
-  friend HWY_ATTR Num operator-(Num a, Num b) { return Num(hn::Sub(a.v, b.v)); }
-  friend HWY_ATTR Num operator*(Num a, Num b) { return Num(hn::Mul(a.v, b.v)); }
-  friend HWY_ATTR Num operator/(Num a, Num b) { return Num(hn::Div(a.v, b.v)); }
-  friend HWY_ATTR Num operator-(Num a) { return Num(hn::Neg(a.v)); }
-  friend HWY_ATTR Mask operator<(Num a, Num b) { return {hn::Lt(a.v, b.v)}; }
-  friend HWY_ATTR Mask operator<=(Num a, Num b) { return {hn::Le(a.v, b.v)}; }
-  friend HWY_ATTR Mask operator>(Num a, Num b) { return {hn::Gt(a.v, b.v)}; }
-  friend HWY_ATTR Mask operator>=(Num a, Num b) { return {hn::Ge(a.v, b.v)}; }
-  friend HWY_ATTR Mask operator==(Num a, Num b) { return {hn::Eq(a.v, b.v)}; }
+  template <class F>
+  static HWY_ATTR Num of(F f) {
+    std::array<VD, kWays> r;
+    for (std::size_t w = 0; w < kWays; ++w) r[w] = f(w);
+    return Num(r);
+  }
+  friend HWY_ATTR Num operator+(Num a, Num b) { return of([&](std::size_t w) { return hn::Add(a.v[w], b.v[w]); }); }
+  friend HWY_ATTR Num operator-(Num a, Num b) { return of([&](std::size_t w) { return hn::Sub(a.v[w], b.v[w]); }); }
+  friend HWY_ATTR Num operator*(Num a, Num b) { return of([&](std::size_t w) { return hn::Mul(a.v[w], b.v[w]); }); }
+  friend HWY_ATTR Num operator/(Num a, Num b) { return of([&](std::size_t w) { return hn::Div(a.v[w], b.v[w]); }); }
+  friend HWY_ATTR Num operator-(Num a) { return of([&](std::size_t w) { return hn::Neg(a.v[w]); }); }
+  friend HWY_ATTR Mask operator<(Num a, Num b) { return Mask::of([&](std::size_t w) { return hn::Lt(a.v[w], b.v[w]); }); }
+  friend HWY_ATTR Mask operator<=(Num a, Num b) { return Mask::of([&](std::size_t w) { return hn::Le(a.v[w], b.v[w]); }); }
+  friend HWY_ATTR Mask operator>(Num a, Num b) { return Mask::of([&](std::size_t w) { return hn::Gt(a.v[w], b.v[w]); }); }
+  friend HWY_ATTR Mask operator>=(Num a, Num b) { return Mask::of([&](std::size_t w) { return hn::Ge(a.v[w], b.v[w]); }); }
+  friend HWY_ATTR Mask operator==(Num a, Num b) { return Mask::of([&](std::size_t w) { return hn::Eq(a.v[w], b.v[w]); }); }
 
-  friend HWY_ATTR Num select(Mask m, Num a, Num b) { return Num(hn::IfThenElse(m.m, a.v, b.v)); }
-  friend HWY_ATTR Num abs_of(Num a) { return Num(hn::Abs(a.v)); }
+  friend HWY_ATTR Num select(Mask m, Num a, Num b) {
+    return of([&](std::size_t w) { return hn::IfThenElse(m.m[w], a.v[w], b.v[w]); });
+  }
+  friend HWY_ATTR Num abs_of(Num a) { return of([&](std::size_t w) { return hn::Abs(a.v[w]); }); }
   // std::max and std::min lane by lane ((a < b) ? b : a), NaN included.
   friend HWY_ATTR Num max_of(Num a, Num b) { return select(a < b, b, a); }
   friend HWY_ATTR Num min_of(Num a, Num b) { return select(b < a, b, a); }
-  friend HWY_ATTR Mask is_finite(Num a) { return {hn::IsFinite(a.v)}; }
+  friend HWY_ATTR Mask is_finite(Num a) { return Mask::of([&](std::size_t w) { return hn::IsFinite(a.v[w]); }); }
   // math.h's sgn, sat1 and clamp_abs, with masks for its branches.
   friend HWY_ATTR Num sgn(Num x) { return select(x > 0.0, Num(1.0), Num(0.0)) - select(x < 0.0, Num(1.0), Num(0.0)); }
   friend HWY_ATTR Num sat1(Num x) { return select(x > 1.0, Num(1.0), select(x < -1.0, Num(-1.0), x)); }
@@ -103,56 +135,57 @@ struct Num {
   }
   // sig(x)^a = sign(x) |x|^a: exactly 0 at x = 0 and odd (the sign copied from x), x itself for
   // a = 1, as math.h's sig.
-  friend HWY_ATTR Num sig(Num x, Num a) {
+  friend HWY_ATTR HWY_INLINE Num sig(Num x, Num a) {
     if constexpr (kScalarMaths) {
       return lanewise(x, a, [](double xj, double aj) {
         return aj == 1.0 ? xj : chaintune::sig(xj, aj) * (1.0 + kNudge);
       });
     } else {
       const D d;
-      const VD ax = hn::Abs(x.v);
-      const VD power = pow_of(ax, a.v);
-      const VD odd = hn::CopySign(hn::IfThenZeroElse(hn::Eq(ax, hn::Zero(d)), power), x.v);
-      return Num(hn::IfThenElse(hn::Eq(a.v, hn::Set(d, 1.0)), x.v, odd));
+      const Mask linear = a == 1.0;
+      if (all_of(linear)) return x;  // a = 1 in every lane (as beta_0 e_1 is by (11)): no power
+      const Num ax = abs_of(x);
+      const std::array<VD, kWays> power = pow_of(ax.v, a.v);
+      return of([&](std::size_t w) {
+        const VD odd = hn::CopySign(hn::IfThenZeroElse(hn::Eq(ax.v[w], hn::Zero(d)), power[w]), x.v[w]);
+        return hn::IfThenElse(linear.m[w], x.v[w], odd);
+      });
     }
   }
   friend HWY_ATTR Num sin_of(Num x) {
     if constexpr (kScalarMaths) {
       return lanewise(x, x, [](double xj, double) { return std::sin(xj) * (1.0 + kNudge); });
     } else {
-      return Num(hn::Sin(D(), x.v));
+      return of([&](std::size_t w) { return hn::Sin(D(), x.v[w]); });
     }
   }
   friend HWY_ATTR Num cos_of(Num x) {
     if constexpr (kScalarMaths) {
       return lanewise(x, x, [](double xj, double) { return std::cos(xj) * (1.0 + kNudge); });
     } else {
-      return Num(hn::Cos(D(), x.v));
+      return of([&](std::size_t w) { return hn::Cos(D(), x.v[w]); });
     }
   }
 
  private:
-  // |x|^a for x >= 0: libmvec's pow on the x86 targets, std::pow lane by lane elsewhere.
-  static HWY_ATTR VD pow_of(VD x, VD a) {
-#if HWY_TARGET <= HWY_AVX3
-    return VD{_ZGVeN8vv_pow(x.raw, a.raw)};
-#elif HWY_TARGET <= HWY_AVX2
-    return VD{_ZGVdN4vv_pow(x.raw, a.raw)};
-#elif HWY_TARGET <= HWY_SSE4
-    return VD{_ZGVbN2vv_pow(x.raw, a.raw)};
-#else
+  // |x|^a for x >= 0: pow-inl.h's PowNonNegative (its error bound is stated there) on every
+  // way at once; std::pow lane by lane on the targets without vectors or without a fused
+  // multiply-add (SSE4), which PowNonNegative's exact products need.
+  static HWY_ATTR std::array<VD, kWays> pow_of(const std::array<VD, kWays>& x, const std::array<VD, kWays>& a) {
+#if HWY_TARGET == HWY_SCALAR || HWY_TARGET == HWY_EMU128 || !HWY_NATIVE_FMA
     return lanewise(Num(x), Num(a), [](double xj, double aj) { return std::pow(xj, aj); }).v;
+#else
+    return PowNonNegative<kWays>(D(), x, a);
 #endif
   }
 
   template <class F>
   static HWY_ATTR Num lanewise(Num a, Num b, F f) {
-    const D d;
     HWY_ALIGN double pa[kMaxLanes], pb[kMaxLanes];
-    hn::Store(a.v, d, pa);
-    hn::Store(b.v, d, pb);
-    for (std::size_t j = 0; j < hn::Lanes(d); ++j) pa[j] = f(pa[j], pb[j]);
-    return Num(hn::Load(d, pa));
+    a.store(pa);
+    b.store(pb);
+    for (std::size_t j = 0; j < lanes(); ++j) pa[j] = f(pa[j], pb[j]);
+    return load(pa);
   }
 };
 
@@ -169,28 +202,34 @@ class PhiloxLanes {
   using VU = hn::Vec<DU>;
 
   PhiloxLanes() = default;
-  HWY_ATTR PhiloxLanes(const std::uint64_t* seeds, std::uint64_t stream)
-      : seed_(hn::LoadU(DU(), seeds)), stream_(stream) {}
+  HWY_ATTR PhiloxLanes(const std::uint64_t* seeds, std::uint64_t stream) : stream_(stream) {
+    for (std::size_t w = 0; w < kWays; ++w) seed_[w] = hn::LoadU(DU(), seeds + w * vector_lanes());
+  }
 
   // The four outputs of block (c0, c1) as uniform draws in [-1, 1]: 2 u01(out_i) - 1, as
-  // ImperfectionStream::symmetric forms them.
-  HWY_ATTR std::array<VD, 4> symmetric(std::uint64_t c0, std::uint64_t c1) const {
+  // ImperfectionStream::symmetric forms them (T: a Num; its ways computed side by side).
+  template <class T>
+  HWY_ATTR std::array<T, 4> symmetric(std::uint64_t c0, std::uint64_t c1) const {
     const DU du;
-    std::array<VU, 4> c = {hn::Set(du, c0), hn::Set(du, c1), hn::Zero(du), hn::Zero(du)};
-    VU k0 = seed_;
+    std::array<std::array<VU, 4>, kWays> c;
+    std::array<VU, kWays> k0 = seed_;
     VU k1 = hn::Set(du, stream_);
+    for (std::size_t w = 0; w < kWays; ++w) c[w] = {hn::Set(du, c0), hn::Set(du, c1), hn::Zero(du), hn::Zero(du)};
     for (int round = 0; round < 10; ++round) {
       if (round > 0) {
-        k0 = hn::Add(k0, hn::Set(du, 0x9E3779B97F4A7C15ULL));  // PHILOX_W64_0
-        k1 = hn::Add(k1, hn::Set(du, 0xBB67AE8584CAA73BULL));  // PHILOX_W64_1
+        for (VU& k : k0) k = hn::Add(k, hn::Set(du, 0x9E3779B97F4A7C15ULL));  // PHILOX_W64_0
+        k1 = hn::Add(k1, hn::Set(du, 0xBB67AE8584CAA73BULL));                 // PHILOX_W64_1
       }
-      VU hi0, hi1;
-      const VU lo0 = mulhilo(0xD2E7470EE14C6C93ULL, c[0], hi0);  // PHILOX_M4x64_0
-      const VU lo1 = mulhilo(0xCA5A826395121157ULL, c[2], hi1);  // PHILOX_M4x64_1
-      c = {hn::Xor(hn::Xor(hi1, c[1]), k0), lo1, hn::Xor(hn::Xor(hi0, c[3]), k1), lo0};
+      for (std::size_t w = 0; w < kWays; ++w) {
+        std::array<VU, 4>& cw = c[w];
+        VU hi0, hi1;
+        const VU lo0 = mulhilo(0xD2E7470EE14C6C93ULL, cw[0], hi0);  // PHILOX_M4x64_0
+        const VU lo1 = mulhilo(0xCA5A826395121157ULL, cw[2], hi1);  // PHILOX_M4x64_1
+        cw = {hn::Xor(hn::Xor(hi1, cw[1]), k0[w]), lo1, hn::Xor(hn::Xor(hi0, cw[3]), k1), lo0};
+      }
     }
-    std::array<VD, 4> out;
-    for (std::size_t i = 0; i < 4; ++i) out[i] = symmetric_of(c[i]);
+    std::array<T, 4> out;
+    for (std::size_t i = 0; i < 4; ++i) out[i] = T::of([&](std::size_t w) { return symmetric_of(c[w][i]); });
     return out;
   }
 
@@ -241,7 +280,7 @@ class PhiloxLanes {
     return hn::Sub(hn::Mul(hn::Set(d, 2.0), u), hn::Set(d, 1.0));
   }
 
-  VU seed_;
+  std::array<VU, kWays> seed_;
   std::uint64_t stream_ = 0;
 };
 
@@ -253,7 +292,7 @@ class Group {
   using T = Num<kMaths>;
 
   Group(const Study* const* studies, std::size_t count) : studies_(studies), count_(count) {
-    lanes_ = hn::Lanes(D());
+    lanes_ = T::lanes();
     for (std::size_t j = 0; j < lanes_; ++j) {
       const Study& s = study(j);
       controllers_.emplace_back(s.gains, s.controller_options());
@@ -304,11 +343,11 @@ class Group {
     if (!jitter_ || step == 0 || step == n_) return t;
     const auto u = static_cast<std::uint64_t>(step);
     if (!jitter_block_filled_ || jitter_block_ != u / 4) {
-      jitter_draws_ = jitter_philox_.symmetric(u / 4, 0);
+      jitter_draws_ = jitter_philox_.symmetric<T>(u / 4, 0);
       jitter_block_ = u / 4;
       jitter_block_filled_ = true;
     }
-    const T draw(jitter_draws_[u % 4]);
+    const T& draw = jitter_draws_[u % 4];
     return select(jitter_amount_ == 0.0, t, t + jitter_amount_ * period_ * draw);
   }
 
@@ -355,16 +394,16 @@ class Group {
     m.x = x;
     m.ref = ref;
     m.d = d;
-    std::array<VD, 4> block{};
+    std::array<T, 4> block{};
     std::size_t have = 2;  // the block in `block` (none yet)
     for (std::size_t c = 0; c < 5; ++c) {
       if (!noisy_[c]) continue;
       // Draw (step, c) is output c % 4 of block (step, c / 4), as ImperfectionStream draws it.
       if (have != c / 4) {
-        block = noise_philox_.symmetric(static_cast<std::uint64_t>(step), c / 4);
+        block = noise_philox_.symmetric<T>(static_cast<std::uint64_t>(step), c / 4);
         have = c / 4;
       }
-      const T draw(block[c % 4]);
+      const T& draw = block[c % 4];
       m.x[c] = select(noise_[c] > 0.0, x[c] + noise_[c] * draw, x[c]);
     }
     m.z = k::to_error(m.x, ref);
@@ -433,7 +472,7 @@ class Group {
   T gather_lane(F f) const {
     HWY_ALIGN double v[kMaxLanes] = {};
     for (std::size_t j = 0; j < lanes_; ++j) v[j] = f(j);
-    return T(hn::Load(D(), v));
+    return T::load(v);
   }
 
   // A sine-sum signal of every lane: offset and terms as vectors.
@@ -608,10 +647,14 @@ class Group {
     const std::array<T, 3> z2 = {z.e2, z.xt3, z.ut2};
     const Chain& c1 = chain_[0];
     const Chain& c2 = chain_[1];
-    out.tau1h = k::lemma4_control(c1.n, z1.data(), c1.beta.data(), c1.exponent.data(), c1.l.data(),
-                                  c1.next_exponent.data(), c1.next_gain.data());
-    out.tau2h = k::lemma4_control(c2.n, z2.data(), c2.beta.data(), c2.exponent.data(), c2.l.data(),
-                                  c2.next_exponent.data(), c2.next_gain.data());
+    const std::array<T, 2> u = k::lemma4_control_pair<T>(
+        {k::ChainConstants<T>{c1.n, c1.beta.data(), c1.exponent.data(), c1.l.data(), c1.next_exponent.data(),
+                              c1.next_gain.data()},
+         k::ChainConstants<T>{c2.n, c2.beta.data(), c2.exponent.data(), c2.l.data(), c2.next_exponent.data(),
+                              c2.next_gain.data()}},
+        {z1.data(), z2.data()});
+    out.tau1h = u[0];
+    out.tau2h = u[1];
     k::theorem5_switching(filter_, mode_, history, period_, x, z, ref, d[0], d[1], out);
     return out;
   }
@@ -689,7 +732,7 @@ class Group {
   std::array<T, 5> noise_;
   PhiloxLanes noise_philox_, jitter_philox_;
   T jitter_amount_;
-  std::array<VD, 4> jitter_draws_{};
+  std::array<T, 4> jitter_draws_{};
   std::uint64_t jitter_block_ = 0;
   bool jitter_block_filled_ = false;
   std::array<long, kMaxLanes> delay_{};
@@ -707,7 +750,7 @@ class Group {
 template <int kMaths, std::size_t N>
 void RunChains(const control::Lemma4Chain& chain, const ChainJob* jobs, std::size_t count, ChainRun* out) {
   using T = Num<kMaths>;
-  const std::size_t lanes = hn::Lanes(D());
+  const std::size_t lanes = T::lanes();
   // The caller gives at most one job a lane; stated here, where lane j is read for j < count.
   HWY_ASSERT(count >= 1 && count <= lanes && lanes <= kMaxLanes);
   const std::size_t n = chain.size();
@@ -715,7 +758,7 @@ void RunChains(const control::Lemma4Chain& chain, const ChainJob* jobs, std::siz
   const auto per_lane = [&](auto f) {
     HWY_ALIGN double v[kMaxLanes] = {};
     for (std::size_t j = 0; j < lanes; ++j) v[j] = f(j);
-    return T(hn::Load(D(), v));
+    return T::load(v);
   };
   std::array<T, control::Lemma4Chain::kMaxLength> beta, exponent, l, next_exponent, next_gain, inv_r;
   for (std::size_t i = 0; i < n; ++i) {
@@ -801,7 +844,7 @@ void RunChainGroupFor(const control::Lemma4Chain& chain, const ChainJob* jobs, s
 
 void RunChainGroup(const control::Lemma4Chain& chain, const ChainJob* jobs, std::size_t count, ChainRun* out,
                    int maths) {
-  if (count == 0 || count > hn::Lanes(D())) throw std::invalid_argument("simulate_chain_group: 1 to lanes jobs");
+  if (count == 0 || count > kWays * vector_lanes()) throw std::invalid_argument("simulate_chain_group: 1 to lanes jobs");
   if (static_cast<LaneMaths>(maths) == LaneMaths::kVector) {
     RunChainGroupFor<static_cast<int>(LaneMaths::kVector)>(chain, jobs, count, out);
   } else {
@@ -811,7 +854,7 @@ void RunChainGroup(const control::Lemma4Chain& chain, const ChainJob* jobs, std:
 
 template <int kMaths>
 void RunGroup(const Study* const* studies, std::size_t count, RunSummary* out, const RunControl& control) {
-  if (count == 0 || count > hn::Lanes(D())) throw std::invalid_argument("simulate_lane_group: 1 to lanes studies");
+  if (count == 0 || count > kWays * vector_lanes()) throw std::invalid_argument("simulate_lane_group: 1 to lanes studies");
   Group<kMaths>(studies, count).run(out, control);
 }
 
@@ -827,8 +870,7 @@ void RunLaneGroup(const Study* const* studies, std::size_t count, RunSummary* ou
 
 // sig over arrays, a vector at a time (the tail padded with x = 0, a = 1).
 void EvaluateSig(const double* x, const double* a, double* out, std::size_t n, int maths) {
-  const D d;
-  const std::size_t lanes = hn::Lanes(d);
+  const std::size_t lanes = kWays * vector_lanes();
   for (std::size_t i = 0; i < n; i += lanes) {
     HWY_ALIGN double xs[kMaxLanes] = {}, as[kMaxLanes] = {}, r[kMaxLanes] = {};
     for (std::size_t j = 0; j < lanes; ++j) {
@@ -837,16 +879,16 @@ void EvaluateSig(const double* x, const double* a, double* out, std::size_t n, i
     }
     if (maths == static_cast<int>(LaneMaths::kVector)) {
       using V = Num<static_cast<int>(LaneMaths::kVector)>;
-      hn::Store(sig(V(hn::Load(d, xs)), V(hn::Load(d, as))).v, d, r);
+      sig(V::load(xs), V::load(as)).store(r);
     } else {
       using S = Num<static_cast<int>(LaneMaths::kScalar)>;
-      hn::Store(sig(S(hn::Load(d, xs)), S(hn::Load(d, as))).v, d, r);
+      sig(S::load(xs), S::load(as)).store(r);
     }
     for (std::size_t j = 0; j < lanes && i + j < n; ++j) out[i + j] = r[j];
   }
 }
 
-std::size_t LaneCount() { return hn::Lanes(D()); }
+std::size_t LaneCount() { return kWays * vector_lanes(); }
 const char* ChosenTargetName() { return hwy::TargetName(HWY_TARGET); }
 
 }  // namespace chaintune::sim::HWY_NAMESPACE

@@ -1,0 +1,148 @@
+// x^a for x >= 0 in every lane at once, inlined into the lanes engine (lanes.cc) and written
+// with Highway's operations only: ln x as an unevaluated double-double (no table), a x in double-
+// double, then e^y with Highway's exp polynomial and one correction for y's low part. Lanes the
+// fast path does not cover (x subnormal, infinite or NaN, a result outside [2^-1021, 2^1023],
+// x = 0 with a <= 0) take std::pow, so every input gives std::pow's value class.
+//
+// Error (docs/simulation.md, "The lanes' pow"): ln x is within about 2^-59 absolute of the
+// true value for every normal x (the argument is reduced to m in [sqrt(1/2), sqrt(2)), where
+// s = (m - 1) / (m + 1) is formed as s_hi + s_lo and ln m = 2 s + s R(s^2) with fdlibm's
+// minimax R, |error| < 2^-58.45); so a ln x errs by about |a| 2^-59 absolute, which is a relative
+// error of the result of that size, independent of |a ln x|. The exponential of the high part
+// is Highway's (at most 1 ulp, its documentation). Measured against long double powl: at most
+// 1.5 ulp (tests/sim/lanes_test.cc asserts 2 ulp on 10^6 random pairs and the edges), where
+// exp(a log x) in plain double errs by up to |a ln x| ulp (up to 70 on the committed studies).
+
+// Per-target include guard (Highway's convention for -inl.h headers).
+#if defined(CHAINTUNE_SIM_POW_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef CHAINTUNE_SIM_POW_INL_H_
+#undef CHAINTUNE_SIM_POW_INL_H_
+#else
+#define CHAINTUNE_SIM_POW_INL_H_
+#endif
+
+#include <hwy/highway.h>
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+HWY_BEFORE_NAMESPACE();
+namespace chaintune::sim::HWY_NAMESPACE {
+namespace pow_detail {
+namespace hn = hwy::HWY_NAMESPACE;
+
+// e^r - 1 - r for |r| <= ln(2) / 2: Highway's ExpImpl<double>::ExpPoly coefficients (Estrin).
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V ExpPolyTail(D d, V r) {
+  const auto c = [d](double v) { return hn::Set(d, v); };
+  const V r2 = hn::Mul(r, r), r4 = hn::Mul(r2, r2), r8 = hn::Mul(r4, r4);
+  const V p01 = hn::MulAdd(r, c(+0.166666666666666851703837), c(+0.5));
+  const V p23 = hn::MulAdd(r, c(+0.00833333333331652721664984), c(+0.0416666666666665047591422));
+  const V p45 = hn::MulAdd(r, c(+0.000198412698960509205564975), c(+0.00138888888889774492207962));
+  const V p67 = hn::MulAdd(r, c(+2.75572362911928827629423e-6), c(+2.4801587159235472998791e-5));
+  const V p89 = hn::MulAdd(r, c(+2.51112930892876518610661e-8), c(+2.75573911234900471893338e-7));
+  const V p03 = hn::MulAdd(r2, p23, p01);
+  const V p47 = hn::MulAdd(r2, p67, p45);
+  const V p810 = hn::MulAdd(r2, c(+2.08860621107283687536341e-9), p89);
+  const V p = hn::MulAdd(r8, p810, hn::MulAdd(r4, p47, p03));
+  return hn::Mul(p, r2);
+}
+
+// The fast path of x^a, and in `fast` the lanes it covers.
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V PowFast(D d, V x, V a, hn::Mask<D>& fast) {
+  const hn::RebindToSigned<D> di;
+  using VI = hn::Vec<decltype(di)>;
+  const V one = hn::Set(d, 1.0), two = hn::Set(d, 2.0);
+
+  // x = 2^k m with m in [sqrt(1/2), sqrt(2)): k from the bits of x over those of sqrt(1/2).
+  const VI bits = hn::BitCast(di, x);
+  const VI k = hn::ShiftRight<52>(hn::Sub(bits, hn::Set(di, 0x3fe6a09e667f3bcdLL)));
+  const V m = hn::BitCast(d, hn::Sub(bits, hn::ShiftLeft<52>(k)));
+  const V kf = hn::ConvertTo(d, k);
+
+  // s = f / (2 + f) with f = m - 1 (exact): s_hi + s_lo, the denominator as den + den_lo.
+  const V f = hn::Sub(m, one);
+  const V den = hn::Add(two, f);
+  const V den_lo = hn::Sub(f, hn::Sub(den, two));
+  const V inv = hn::Div(one, den);
+  const V s = hn::Mul(f, inv);
+  const V s_lo = hn::Mul(hn::NegMulAdd(s, den_lo, hn::NegMulAdd(s, den, f)), inv);
+
+  // ln m = 2 s + s R(s^2), R = Lg1 z + ... + Lg7 z^7 (fdlibm's e_log.c, |error| < 2^-58.45).
+  const V z = hn::Mul(s, s);
+  const V z2 = hn::Mul(z, z);
+  const auto c = [d](double v) { return hn::Set(d, v); };
+  const V odd = hn::MulAdd(z2, hn::MulAdd(z2, hn::MulAdd(z2, c(1.479819860511658591e-01), c(1.818357216161805012e-01)),
+                                          c(2.857142874366239149e-01)),
+                           c(6.666666666666735130e-01));
+  const V even = hn::MulAdd(z2, hn::MulAdd(z2, c(1.531383769920937332e-01), c(2.222219843214978396e-01)),
+                            c(3.999999999940941908e-01));
+  const V r = hn::Mul(z, hn::MulAdd(z, even, odd));
+  const V lm_hi = hn::Add(s, s);
+  const V lm_lo = hn::MulAdd(s, r, hn::Add(s_lo, s_lo));
+
+  // ln x = k ln2_hi + 2 s (exact Fast2Sum: |k ln2_hi| >= 0.69 > |2 s|, or k = 0) + the rest,
+  // renormalised to H + L.
+  const V k_ln2 = hn::Mul(kf, c(6.93147180369123816490e-01));  // ln2_hi: k ln2_hi is exact
+  const V sum = hn::Add(k_ln2, lm_hi);
+  const V rest = hn::MulAdd(kf, c(1.90821492927058770002e-10), hn::Add(hn::Sub(lm_hi, hn::Sub(sum, k_ln2)), lm_lo));
+  const V H = hn::Add(sum, rest);
+  const V L = hn::Sub(rest, hn::Sub(H, sum));
+
+  // y = a ln x = y_hi + y_lo (the product's error from one fused multiply-add).
+  const V y = hn::Mul(a, H);
+  const V y_lo = hn::MulAdd(a, L, hn::MulSub(a, H, y));
+
+  // e^y = 2^q e^t with t = y - q ln 2 (Cody-Waite, Highway's two parts of ln 2), times 1 + y_lo.
+  const V q = hn::Round(hn::Mul(y, c(1.4426950408889634074)));
+  V t = hn::MulAdd(q, c(-0.6931471805596629565116018), y);
+  t = hn::MulAdd(q, c(-0.28235290563031577122588448175e-12), t);
+  const V e = hn::Add(hn::Add(t, pow_detail::ExpPolyTail(d, t)), one);  // e^t in [0.7, 1.42]
+  const V scaled = hn::BitCast(d, hn::Add(hn::BitCast(di, e), hn::ShiftLeft<52>(hn::ConvertTo(di, q))));
+  V result = hn::MulAdd(scaled, y_lo, scaled);
+
+  // The fast path's domain: x normal and finite (or 0 with a > 0, which gives 0), and e^y with
+  // 2^q a normal number (|y| <= 708, a margin of 0.39 below where 2^q e^t leaves the normal range).
+  const V x_ok_lo = c(2.2250738585072014e-308);  // DBL_MIN
+  const auto zero = hn::And(hn::Eq(x, hn::Zero(d)), hn::Gt(a, hn::Zero(d)));
+  const auto normal = hn::And(hn::Ge(x, x_ok_lo), hn::Le(x, c(1.7976931348623157e308)));
+  const auto in_range = hn::Le(hn::Abs(y), c(708.0));
+  fast = hn::Or(zero, hn::And(normal, in_range));
+  return hn::IfThenZeroElse(zero, result);
+}
+
+}  // namespace pow_detail
+
+// x^a, lane by lane, for W vectors at once (x >= 0 or NaN; any a): the W computations are
+// independent, so that their latencies overlap. See the head of this file for its error.
+template <std::size_t W, class D, class V = hwy::HWY_NAMESPACE::Vec<D>>
+HWY_INLINE std::array<V, W> PowNonNegative(D d, const std::array<V, W>& x, const std::array<V, W>& a) {
+  namespace hn = hwy::HWY_NAMESPACE;
+  std::array<V, W> result;
+  std::array<hn::Mask<D>, W> fast;
+  bool all_fast = true;
+  for (std::size_t w = 0; w < W; ++w) result[w] = pow_detail::PowFast(d, x[w], a[w], fast[w]);
+  for (std::size_t w = 0; w < W; ++w) all_fast = all_fast && hn::AllTrue(d, fast[w]);
+  if (HWY_UNLIKELY(!all_fast)) {
+    constexpr std::size_t kMost = HWY_MAX_BYTES / sizeof(double);
+    HWY_ALIGN double xs[kMost], as[kMost], rs[kMost], fs[kMost];
+    for (std::size_t w = 0; w < W; ++w) {
+      hn::Store(x[w], d, xs);
+      hn::Store(a[w], d, as);
+      hn::Store(result[w], d, rs);
+      hn::Store(hn::IfThenElseZero(fast[w], hn::Set(d, 1.0)), d, fs);
+      for (std::size_t j = 0; j < hn::Lanes(d); ++j)
+        if (fs[j] == 0.0) rs[j] = std::pow(xs[j], as[j]);
+      result[w] = hn::Load(d, rs);
+    }
+  }
+  return result;
+}
+
+}  // namespace chaintune::sim::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#endif  // CHAINTUNE_SIM_POW_INL_H_
