@@ -35,6 +35,9 @@ void add_montecarlo(CLI::App& app, Action& action) {
   (void)add_threads(*cmd, o->threads);
   cmd->add_option("--seed", o->seed, "seed of the sample streams (default: montecarlo.seed)")->check(seed_check());
   cmd->add_flag("--resume", o->resume, "continue an interrupted run in --out");
+  cmd->add_flag_callback(
+      "--no-verify", [o] { o->verify = false; },
+      "skip the verification of the nominal study (montecarlo.verify = false; the report says so)");
   cmd->callback([&action, o] {
     o->common.out_given = true;
     action = [o] { return run(*o); };

@@ -118,9 +118,15 @@ def tune(study, seed: Optional[int] = None, threads: Optional[int] = None,
 
 
 def montecarlo(study, samples: Optional[int] = None, seed: Optional[int] = None,
-               threads: Optional[int] = None, progress: Progress = None) -> MonteCarlo:
-    """chaintune montecarlo: the study's [montecarlo] class, without an output folder."""
-    summary, rows = _c._montecarlo(*_args(study), samples, seed, threads, progress)
+               threads: Optional[int] = None, progress: Progress = None,
+               verify: Optional[bool] = None) -> MonteCarlo:
+    """chaintune montecarlo: the study's [montecarlo] class, without an output folder.
+
+    verify=False skips the verification of the nominal study (as --no-verify); its verdict is
+    then reported as not run. None: the study's montecarlo.verify (true by default)."""
+    if verify is not None and not isinstance(verify, bool):
+        raise TypeError("chaintune.montecarlo: verify must be True, False or None")
+    summary, rows = _c._montecarlo(*_args(study), samples, seed, threads, verify, progress)
     return MonteCarlo(json.loads(summary), rows)
 
 

@@ -312,13 +312,15 @@ PYBIND11_MODULE(_chaintune, m) {
   m.def(
       "_montecarlo",
       [](const std::string& path, const std::vector<std::string>& overrides, std::optional<long> samples,
-         std::optional<std::uint64_t> seed, std::optional<int> threads, Callback progress) {
+         std::optional<std::uint64_t> seed, std::optional<int> threads, std::optional<bool> verify,
+         Callback progress) {
         PyHooks h(std::move(progress));
         workflow::MonteCarloOptions o;
         o.common = common(path, overrides);
         o.samples = samples;
         o.seed = checked_seed(seed, "chaintune.montecarlo");
         o.threads = threads;
+        o.verify = verify;
         auto [summary, csv] = run(h, [&] {
           const workflow::MonteCarloResult r = workflow::montecarlo(o, h.hooks);
           if (!r.complete) throw workflow::Interrupted();
@@ -329,7 +331,7 @@ PYBIND11_MODULE(_chaintune, m) {
         return py::make_tuple(summary, columns(csv));
       },
       py::arg("path"), py::arg("overrides"), py::arg("samples") = py::none(), py::arg("seed") = py::none(),
-      py::arg("threads") = py::none(), py::arg("progress") = nullptr);
+      py::arg("threads") = py::none(), py::arg("verify") = py::none(), py::arg("progress") = nullptr);
 
   m.def(
       "_sweep",

@@ -84,6 +84,23 @@ def test_montecarlo_gives_the_rows_of_samples_csv(tmp_path):
     assert pandas.DataFrame(mc.samples).shape[0] == 200
 
 
+def test_montecarlo_verify_false_skips_the_verdict_and_keeps_the_samples(tmp_path):
+    out = tmp_path / "mc"
+    assert cli("montecarlo", ROBUSTNESS, "--samples", "16", "--no-verify", "--out", str(out), "-q").returncode == 0
+    skipped = chaintune.montecarlo(ROBUSTNESS, samples=16, verify=False)
+    assert skipped.summary["nominal_verdict"].startswith("not run")
+    assert skipped.summary == read_json(out / "summary.json")
+    verified = chaintune.montecarlo(ROBUSTNESS, samples=16)
+    assert not verified.summary["nominal_verdict"].startswith("not run")
+    assert list(verified.samples) == list(skipped.samples)
+    for name in verified.samples:
+        a, b = verified.samples[name], skipped.samples[name]
+        floats = isinstance(a, numpy.ndarray) and a.dtype.kind == "f"
+        assert numpy.array_equal(a, b, equal_nan=floats) if isinstance(a, numpy.ndarray) else a == b, name
+    with pytest.raises(TypeError):
+        chaintune.montecarlo(ROBUSTNESS, samples=2, verify="no")
+
+
 def test_verify_gives_verify_json(tmp_path):
     out = tmp_path / "verify"
     sets = ["simulation.horizon=20"]

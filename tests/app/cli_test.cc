@@ -382,6 +382,32 @@ fs::path small_montecarlo_study(const fs::path& dir) {
   return study;
 }
 
+TEST(Cli, MonteCarloWithoutVerifyHasTheSameSamplesAndSaysTheVerdictWasNotRun) {
+  // --no-verify and [montecarlo] verify = false skip the nominal study's verification: the
+  // samples are those of a verified run, byte for byte, and the summary and report say the
+  // verdict was not run instead of giving one.
+  const fs::path dir = temp_dir("mc_no_verify");
+  const fs::path study = small_montecarlo_study(dir);
+  ASSERT_EQ(run("montecarlo " + study.string() + " --out " + (dir / "verified").string() + " -q").code, 0);
+  ASSERT_EQ(run("montecarlo " + study.string() + " --no-verify --out " + (dir / "flag").string() + " -q").code, 0);
+  ASSERT_EQ(run("montecarlo " + study.string() + " --set montecarlo.verify=false --out " + (dir / "key").string() + " -q")
+                .code,
+            0);
+  const auto verdict = [&](const char* name) {
+    return nlohmann::json::parse(read_file(dir / name / "summary.json"))["nominal_verdict"].get<std::string>();
+  };
+  EXPECT_EQ(verdict("verified").rfind("pass", 0) == 0 || verdict("verified").rfind("fail", 0) == 0, true)
+      << verdict("verified");
+  for (const char* name : {"flag", "key"}) {
+    SCOPED_TRACE(name);
+    EXPECT_EQ(read_file(dir / name / "samples.csv"), read_file(dir / "verified" / "samples.csv"));
+    EXPECT_EQ(verdict(name), "not run (montecarlo.verify = false or --no-verify)");
+    EXPECT_NE(read_file(dir / name / "report.md").find("**Verification of the nominal study:** not run"),
+              std::string::npos);
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Cli, MonteCarloIsTheSameOnOneAndTwoThreadsAndAfterAKillAndResume) {
   const fs::path dir = temp_dir("mc");
   const fs::path study = small_montecarlo_study(dir);

@@ -7,6 +7,7 @@
 #include <oneapi/tbb/task_arena.h>
 
 #include <algorithm>
+#include <exception>
 #include <iterator>
 #include <boost/math/special_functions/erf.hpp>
 #include <cmath>
@@ -132,6 +133,10 @@ std::span<const Field<Options>> montecarlo_fields() {
           {.key = "exceed_bounds", .kind = Kind::kBoolean,
            .meaning = "a sample beyond the stated bounds is bad input (exit 2) unless this is true; then such samples "
                       "are counted in `summary.json` and the report says so"}),
+      field<&Options::verify>(
+          {.key = "verify", .kind = Kind::kBoolean,
+           .meaning = "verify the nominal study (as `chaintune verify`) for the report's verdict; false (or "
+                      "`--no-verify`) skips it, and the report says so"}),
   };
   return list;
 }
@@ -233,15 +238,24 @@ long run(const Options& o, long first, long last, const MakeStudy& make, const C
     }
     // The samples' studies (in parallel: each is a study file loaded and validated), then their
     // runs as one batch of sim::simulate_batch, then the records.
+    // A sample the loader refuses: the first such in sample order is the error, whichever
+    // thread met one first.
     std::vector<std::vector<double>> drawn(mine.size());
     std::vector<sim::Study> studies(mine.size());
+    std::vector<std::exception_ptr> refused(mine.size());
     arena.execute([&] {
       tbb::parallel_for(std::size_t{0}, mine.size(), [&](std::size_t m) {
         const long index = from + static_cast<long>(mine[m]);
-        drawn[m] = draws(o, index);
-        studies[m] = make(index, drawn[m]);
+        try {
+          drawn[m] = draws(o, index);
+          studies[m] = make(index, drawn[m]);
+        } catch (...) {
+          refused[m] = std::current_exception();
+        }
       });
     });
+    for (const std::exception_ptr& e : refused)
+      if (e) std::rethrow_exception(e);
     sim::BatchOptions batch;
     batch.threads = o.threads;
     if (cb.stop || cb.running)

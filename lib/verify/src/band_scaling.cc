@@ -2,6 +2,8 @@
 // period and with the measurement noise, beside the homogeneous prediction, and whether the
 // study's own period and noise leave its tolerance within reach (docs/verification.md).
 
+#include <oneapi/tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -96,7 +98,8 @@ BandScaling band_scaling(const sim::Study& study, const Stop& stop) {
   for (double f : kFractions) runs.push_back(probe(study, f * h0, 0.0));          // the period
   for (double f : kFractions) runs.push_back(probe(study, 0.25 * h0, f * b.noise));  // the noise
   std::vector<std::array<double, 5>> bands(runs.size());
-  for (std::size_t m = 0; m < runs.size(); ++m) bands[m] = component_bands(runs[m], stop);
+  // The six runs across cores (each its own slot; which thread makes one changes nothing).
+  tbb::parallel_for(std::size_t{0}, runs.size(), [&](std::size_t m) { bands[m] = component_bands(runs[m], stop); });
   std::array<double, 3> hs{}, es{};
   for (std::size_t m = 0; m < 3; ++m) {
     hs[m] = kFractions[m] * h0;

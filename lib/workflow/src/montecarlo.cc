@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <fstream>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <mutex>
@@ -48,11 +49,33 @@ std::string fingerprint(const io::StudyFile& file, const montecarlo::Options& o)
   m.threads = 0;
   m.rank = 0;
   m.ranks = 1;
+  m.verify = true;  // the samples do not depend on it: a resume may change it
   f.montecarlo = m;
   std::string s = io::resolved_study_toml(f);
   if (const auto* csv = std::get_if<model::CsvTarget>(&f.study.target.variant()))
     s += "# target.file " + csv->file + ": fnv1a64 " + file_digest(csv->file) + "\n";
   return s + io::samples_header(o);
+}
+
+// What the report says when [montecarlo] verify = false (or --no-verify).
+constexpr const char* kVerifySkipped = "not run (montecarlo.verify = false or --no-verify)";
+
+// Verdicts of nominal studies already verified in this process, by resolved study text (a
+// pipeline's stages and a Python session verify the same study once).
+std::mutex verdicts_lock;
+std::map<std::string, std::string>& verdicts() {
+  static std::map<std::string, std::string> known;
+  return known;
+}
+std::optional<std::string> cached_verdict(const std::string& key) {
+  const std::lock_guard hold(verdicts_lock);
+  const auto it = verdicts().find(key);
+  if (it == verdicts().end()) return std::nullopt;
+  return it->second;
+}
+void remember_verdict(const std::string& key, const std::string& verdict) {
+  const std::lock_guard hold(verdicts_lock);
+  verdicts()[key] = verdict;
 }
 
 // The rows of a checkpoint, each proven in place: the header exactly, then sample 0, 1, ... in
@@ -95,6 +118,7 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   if (o.samples) options.samples = *o.samples;
   if (o.threads) options.threads = *o.threads;
   if (o.seed) options.seed = *o.seed;
+  if (o.verify) options.verify = *o.verify;
   try {
     options.validate();
   } catch (const InputError& e) {
@@ -231,10 +255,21 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   }
   result.complete = true;
   nlohmann::json summary = io::montecarlo_summary_json(result.records, options, o.common.study);
-  // The nominal study's verification verdict (chaintune verify with the study's [verify]).
-  const auto nominal_verdict = [&] {
+  // The nominal study's verification verdict (chaintune verify with the study's [verify]), made
+  // once per nominal study in this process (the verdict depends on nothing else), with its
+  // progress; or skipped.
+  const auto nominal_verdict = [&]() -> std::string {
+    if (!options.verify) return std::string(kVerifySkipped);
+    const std::string key = io::resolved_study_toml(base.nominal());
+    if (const auto known = cached_verdict(key)) return *known;
+    Progress verifying(hooks, "verify", o.common.quiet);
+    const verify::Progress progress = [&verifying](const std::string& stage, int done, int total) {
+      verifying.update("nominal study: " + stage + " " + std::to_string(done) + "/" + std::to_string(total),
+                       static_cast<double>(done) / total);
+    };
     const verify::Verification v =
-        verify::verify(base.nominal().study, base.nominal().verify, {}, [&cb] { return cb.stop && cb.stop(); });
+        verify::verify(base.nominal().study, base.nominal().verify, progress, [&cb] { return cb.stop && cb.stop(); });
+    verifying.done();
     if (cb.stop && cb.stop()) throw Interrupted();  // the samples are all in the checkpoint
     std::string verdict = v.report.passed() ? "pass" : "fail";
     const auto failing = v.report.deciding_failures();
@@ -244,7 +279,9 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
         verdict += " " + c->id + (c->subsystem ? " [sub " + std::to_string(*c->subsystem) + "]" : "");
       verdict += ")";
     }
-    return verdict + "; " + std::to_string(v.runs.size()) + " runs, see chaintune verify for the report";
+    verdict += "; " + std::to_string(v.runs.size()) + " runs, see chaintune verify for the report";
+    remember_verdict(key, verdict);
+    return verdict;
   };
   if (in_memory) {
     store->discard();

@@ -76,6 +76,9 @@ struct Options {
   std::array<double, 2> disturbance_bound{INFINITY, INFINITY};
   std::array<double, 2> disturbance_rate{INFINITY, INFINITY};
   bool exceed_bounds = false;
+  // Verify the nominal study (chaintune verify with its [verify]) for the report's verdict; its
+  // samples do not depend on it.
+  bool verify = true;
   // Across processes (MPI): this process makes the samples with index % ranks == rank; the
   // chunk it hands on has index = -1 in the others' slots. One process: rank 0 of 1.
   int rank = 0, ranks = 1;

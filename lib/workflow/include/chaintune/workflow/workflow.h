@@ -72,6 +72,7 @@ struct MonteCarloOptions {
   std::optional<long> samples;
   std::optional<int> threads;
   std::optional<std::uint64_t> seed;
+  std::optional<bool> verify;  // over [montecarlo] verify
   bool resume = false;     // continue the interrupted run whose checkpoint is in the output folder
   bool resumable = true;   // an interruption may be resumed (not inside the pipeline)
 };
