@@ -5,7 +5,10 @@
 #include "chaintune/workflow/checkpoint.h"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <fstream>
+#include <future>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -180,7 +183,14 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   Progress line(hooks, "montecarlo", o.common.quiet || !root);
   montecarlo::Callbacks cb;
   // A stop must be the same on every rank; across processes Ctrl-C goes to mpirun instead.
-  if (world.size() == 1) cb.stop = [&hooks] { return hooks.stopped(); };
+  // Sticky once seen; the verification beside the samples reads what these checks saw, without
+  // checks of its own (an injected stop, CHAINTUNE_TEST_SIGNAL, then counts the samples' only).
+  std::atomic<bool> stop_seen{false};
+  if (world.size() == 1)
+    cb.stop = [&hooks, &stop_seen] {
+      if (!stop_seen && hooks.stopped()) stop_seen = true;
+      return stop_seen.load();
+    };
   long samples_done = first;
   cb.progress = [&line, &samples_done](long done, long total) {
     samples_done = done;
@@ -198,6 +208,61 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
     std::snprintf(what, sizeof what, "%ld of %ld samples (a run at t = %.0f of %g s)", samples_done, options.samples, t,
                   horizon);
     line.update(what, static_cast<double>(samples_done) / static_cast<double>(options.samples));
+  };
+  // The nominal study's verification verdict (chaintune verify with the study's [verify]), made
+  // once per nominal study in this process (the verdict depends on nothing else); or skipped.
+  // It runs on a thread of its own beside the samples (its runs are few and partly serial, so
+  // there it fills the cores' idle moments instead of adding its time after the samples), and
+  // if the samples end first its progress is shown until it is made.
+  struct VerifyProgress {
+    std::mutex lock;
+    std::string stage;
+    double fraction = 0.0;
+  } verify_progress;
+  std::atomic<bool> abandoned{false};  // the run ends without its verdict: stop the verification
+  const auto stopped = [&] { return abandoned || stop_seen; };
+  const auto nominal_verdict = [&]() -> std::string {
+    if (!options.verify) return std::string(kVerifySkipped);
+    const std::string key = io::resolved_study_toml(base.nominal());
+    if (const auto known = cached_verdict(key)) return *known;
+    const verify::Progress progress = [&verify_progress](const std::string& stage, int done, int total) {
+      const std::lock_guard hold(verify_progress.lock);
+      verify_progress.stage = "nominal study: " + stage + " " + std::to_string(done) + "/" + std::to_string(total);
+      verify_progress.fraction = static_cast<double>(done) / total;
+    };
+    const verify::Verification v =
+        verify::verify(base.nominal().study, base.nominal().verify, progress, stopped);
+    if (stopped()) throw Interrupted();  // cut short: no verdict (the samples are in the checkpoint)
+    std::string verdict = v.report.passed() ? "pass" : "fail";
+    const auto failing = v.report.deciding_failures();
+    if (!failing.empty()) {
+      verdict += " (failing:";
+      for (const verify::Check* c : failing)
+        verdict += " " + c->id + (c->subsystem ? " [sub " + std::to_string(*c->subsystem) + "]" : "");
+      verdict += ")";
+    }
+    verdict += "; " + std::to_string(v.runs.size()) + " runs, see chaintune verify for the report";
+    remember_verdict(key, verdict);
+    return verdict;
+  };
+  std::future<std::string> verdict_made;
+  if (root) verdict_made = std::async(std::launch::async, nominal_verdict);
+  // Leaving without the verdict (interrupted, a refused sample): the verification stops, and
+  // the future's destructor waits only for that.
+  struct Abandon {
+    std::atomic<bool>& flag;
+    ~Abandon() { flag = true; }
+  } const abandon_on_exit{abandoned};
+  const auto verdict_of_nominal = [&] {
+    if (verdict_made.wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
+      Progress verifying(hooks, "verify", o.common.quiet);
+      while (verdict_made.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {
+        if (cb.stop) (void)cb.stop();  // a Ctrl-C now reaches the verification
+        const std::lock_guard hold(verify_progress.lock);
+        verifying.update(verify_progress.stage, verify_progress.fraction);
+      }
+    }
+    return verdict_made.get();
   };
   long reached = 0;
   try {
@@ -255,37 +320,9 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   }
   result.complete = true;
   nlohmann::json summary = io::montecarlo_summary_json(result.records, options, o.common.study);
-  // The nominal study's verification verdict (chaintune verify with the study's [verify]), made
-  // once per nominal study in this process (the verdict depends on nothing else), with its
-  // progress; or skipped.
-  const auto nominal_verdict = [&]() -> std::string {
-    if (!options.verify) return std::string(kVerifySkipped);
-    const std::string key = io::resolved_study_toml(base.nominal());
-    if (const auto known = cached_verdict(key)) return *known;
-    Progress verifying(hooks, "verify", o.common.quiet);
-    const verify::Progress progress = [&verifying](const std::string& stage, int done, int total) {
-      verifying.update("nominal study: " + stage + " " + std::to_string(done) + "/" + std::to_string(total),
-                       static_cast<double>(done) / total);
-    };
-    const verify::Verification v =
-        verify::verify(base.nominal().study, base.nominal().verify, progress, [&cb] { return cb.stop && cb.stop(); });
-    verifying.done();
-    if (cb.stop && cb.stop()) throw Interrupted();  // the samples are all in the checkpoint
-    std::string verdict = v.report.passed() ? "pass" : "fail";
-    const auto failing = v.report.deciding_failures();
-    if (!failing.empty()) {
-      verdict += " (failing:";
-      for (const verify::Check* c : failing)
-        verdict += " " + c->id + (c->subsystem ? " [sub " + std::to_string(*c->subsystem) + "]" : "");
-      verdict += ")";
-    }
-    verdict += "; " + std::to_string(v.runs.size()) + " runs, see chaintune verify for the report";
-    remember_verdict(key, verdict);
-    return verdict;
-  };
   if (in_memory) {
     store->discard();
-    summary["nominal_verdict"] = nominal_verdict();
+    summary["nominal_verdict"] = verdict_of_nominal();
     result.summary = std::move(summary);
     return result;
   }
@@ -305,7 +342,7 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
     out.write("worst/" + std::to_string(k++) + ".toml", io::resolved_study_toml(sample));
     if (!worst) worst = sample;
   }
-  const std::string verdict = nominal_verdict();
+  const std::string verdict = verdict_of_nominal();
   summary["nominal_verdict"] = verdict;
   write_montecarlo_report(out, summary, options, result.records, worst ? &*worst : nullptr, verdict, hooks.figures);
   out.write("summary.json", summary.dump(2) + "\n");  // last: the marker
