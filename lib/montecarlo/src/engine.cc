@@ -22,7 +22,7 @@ namespace {
 
 constexpr std::uint64_t kMonteCarloStream = 0x6d6f6e7465ULL;  // "monte"
 // Samples simulated as one batch (whole chunks; one chunk when a chunk is larger).
-constexpr long kWindowSamples = 2048;
+constexpr long kWindowSamples = 8192;
 
 // Standard normal quantile.
 double probit(double u) { return std::sqrt(2.0) * boost::math::erf_inv(2.0 * u - 1.0); }
