@@ -49,13 +49,14 @@ BENCHMARK(BM_MonteCarloPaperScenario)
     ->UseRealTime();
 
 // The command a user runs, end to end: `chaintune montecarlo studies/robustness/study.toml
-// --samples N --threads 2` (all 21 varied quantities; its report and figures included), with
-// the lanes engine (arg 1) and, on fewer samples, on the scalar path (arg 0).
+// --samples N --threads T` (all 21 varied quantities; its verification, report and figures
+// included), with the lanes engine (second arg 1) on 1 and 2 threads (third arg) and, on fewer
+// samples, on the scalar path (second arg 0).
 void BM_RobustnessStudyCommand(benchmark::State& state) {
   const std::string out = "/tmp/chaintune_bench_mc_" + std::to_string(::getpid());
   const std::string cmd = std::string(CHAINTUNE_BINARY) + " montecarlo " + CHAINTUNE_SOURCE_DIR +
                           "/studies/robustness/study.toml --samples " + std::to_string(state.range(0)) +
-                          " --threads 2 -q --force --out " + out +
+                          " --threads " + std::to_string(state.range(2)) + " -q --force --out " + out +
                           (state.range(1) ? "" : " --set 'simulation.engine=\"scalar\"'") + " >/dev/null";
   for (auto _ : state)
     if (std::system(cmd.c_str()) != 0) state.SkipWithError("chaintune montecarlo failed");
@@ -63,8 +64,9 @@ void BM_RobustnessStudyCommand(benchmark::State& state) {
   std::filesystem::remove_all(out);
 }
 BENCHMARK(BM_RobustnessStudyCommand)
-    ->Args({10000, 1})
-    ->Args({2000, 0})
+    ->Args({10000, 1, 2})
+    ->Args({10000, 1, 1})
+    ->Args({2000, 0, 2})
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();

@@ -284,7 +284,7 @@ TEST(Lanes, EveryTargetTheCpuHasIsBitIdenticalUnderScalarMathsAndCloseUnderItsOw
     const std::vector<RunSummary> lanes = simulate_batch(studies, scalar_maths());
     for (std::size_t i = 0; i < studies.size(); ++i)
       expect_identical(lanes[i], scalar[i], target + ", study " + std::to_string(i));
-    // Each target's vector maths (libmvec's variant for it, Highway's Sin and Cos) on the paper
+    // Each target's vector maths (pow-inl.h's pow, Highway's Sin and Cos) on the paper
     // study: within the bounds.
     const std::vector<RunSummary> vector = simulate_batch(std::vector<Study>{paper_study()});
     expect_close(vector[0], scalar.back(), target + ", vector maths, paper study");

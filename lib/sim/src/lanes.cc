@@ -394,17 +394,17 @@ class Group {
     m.x = x;
     m.ref = ref;
     m.d = d;
-    std::array<T, 4> block{};
-    std::size_t have = 2;  // the block in `block` (none yet)
     for (std::size_t c = 0; c < 5; ++c) {
       if (!noisy_[c]) continue;
-      // Draw (step, c) is output c % 4 of block (step, c / 4), as ImperfectionStream draws it.
-      if (have != c / 4) {
-        block = noise_philox_.symmetric<T>(static_cast<std::uint64_t>(step), c / 4);
-        have = c / 4;
+      // Draw NoiseDraws::index(step, c), output i % 4 of block i / 4, as ImperfectionStream
+      // draws it (every lane of a group has the same noisy components: lanes_structure).
+      const std::uint64_t i = noise_draws_.index(step, c);
+      if (!noise_block_filled_ || noise_block_ != i / 4) {
+        noise_draws_block_ = noise_philox_.symmetric<T>(i / 4, 0);
+        noise_block_ = i / 4;
+        noise_block_filled_ = true;
       }
-      const T& draw = block[c % 4];
-      m.x[c] = select(noise_[c] > 0.0, x[c] + noise_[c] * draw, x[c]);
+      m.x[c] = x[c] + noise_[c] * noise_draws_block_[i % 4];
     }
     m.z = k::to_error(m.x, ref);
     if (same_delay_) {
@@ -454,7 +454,7 @@ class Group {
       --running_;
     }
     // A lane that has ended restarts from its initial state, so that a diverged lane's NaN or
-    // huge numbers do not send every later pow of the group down libmvec's slow path.
+    // huge numbers do not send every later pow of the group down std::pow's slow path.
     const Mask ended = gather_lane([&](std::size_t j) { return done_[j] ? 1.0 : 0.0; }) == 1.0;
     for (std::size_t c = 0; c < 5; ++c) x_[c] = select(ended, x0_[c], x_[c]);
   }
@@ -511,10 +511,11 @@ class Group {
     }
     for (std::size_t c = 0; c < 5; ++c) {
       noise_[c] = gather([c](const Study& s) { return s.imperfections.noise[c]; });
-      noisy_[c] = false;
-      for (std::size_t j = 0; j < lanes_; ++j) noisy_[c] = noisy_[c] || study(j).imperfections.noise[c] > 0.0;
+      noisy_[c] = study(0).imperfections.noise[c] > 0.0;  // the same in every lane (lanes_structure)
       measured_ = measured_ || noisy_[c];
     }
+    noise_draws_ = detail::NoiseDraws(study(0).imperfections.noise);
+    noise_block_filled_ = false;
     measured_ = measured_ || max_delay > 0;
     noise_philox_ = PhiloxLanes(seeds.data(), detail::kNoiseStream);
     jitter_philox_ = PhiloxLanes(seeds.data(), detail::kJitterStream);
@@ -731,6 +732,10 @@ class Group {
   std::array<bool, 5> noisy_{};
   std::array<T, 5> noise_;
   PhiloxLanes noise_philox_, jitter_philox_;
+  detail::NoiseDraws noise_draws_{{}};
+  std::array<T, 4> noise_draws_block_{};
+  std::uint64_t noise_block_ = 0;
+  bool noise_block_filled_ = false;
   T jitter_amount_;
   std::array<T, 4> jitter_draws_{};
   std::uint64_t jitter_block_ = 0;

@@ -78,9 +78,11 @@ std::string lanes_structure(const Study& s) {
   std::string key(s.target.type_name());
   key.append("|").append(disturbance_structure(s.d1)).append("|").append(disturbance_structure(s.d2));
   key.append("|").append(std::to_string(s.gains.sub1.l.size())).append(",").append(std::to_string(s.gains.sub2.l.size()));
-  char numbers[96];
-  std::snprintf(numbers, sizeof numbers, "|%a|%a|%d|%d|%d", o.control_period, o.horizon, o.substeps,
-                static_cast<int>(o.sign_estimate), static_cast<int>(o.filter_sign));
+  char numbers[128];
+  int noisy = 0;  // the measurement noise's components > 0 (they fix its draws, NoiseDraws)
+  for (std::size_t j = 0; j < 5; ++j) noisy |= s.imperfections.noise[j] > 0.0 ? 1 << j : 0;
+  std::snprintf(numbers, sizeof numbers, "|%a|%a|%d|%d|%d|noise %d", o.control_period, o.horizon, o.substeps,
+                static_cast<int>(o.sign_estimate), static_cast<int>(o.filter_sign), noisy);
   return key + numbers;
 }
 

@@ -185,6 +185,7 @@ class ScalarEngine {
         dist_(s.d1, s.d2),
         noise_(s.imperfections.seed, kNoiseStream),
         jitter_(s.imperfections.seed, kJitterStream),
+        noise_draws_(s.imperfections.noise),
         n_(std::lround(s.simulation.horizon / s.simulation.control_period)),
         // a delay longer than the run acts on the first sample throughout: n + 1 slots suffice
         seen_(static_cast<std::size_t>(std::min<long>(s.imperfections.delay_periods, n_)) + 1) {
@@ -223,7 +224,7 @@ class ScalarEngine {
     if (!noisy_ && imp.delay_periods == 0) return controller_->sample(in);
     if (noisy_)
       for (std::size_t j = 0; j < 5; ++j)
-        if (imp.noise[j] > 0.0) in.x.v[j] += imp.noise[j] * noise_.symmetric(static_cast<std::uint64_t>(k), j);
+        if (imp.noise[j] > 0.0) in.x.v[j] += imp.noise[j] * noise_.draw(noise_draws_.index(k, j));
     in.z = model::to_error(in.x, ref);
     const auto size = static_cast<long>(seen_.size());
     seen_[static_cast<std::size_t>(k % size)] = in;
@@ -257,6 +258,7 @@ class ScalarEngine {
   detail::SwitchingOfLaw switching_;
   DisturbanceCache dist_;
   ImperfectionStream noise_, jitter_;
+  detail::NoiseDraws noise_draws_;
   long n_;
   bool noisy_ = false;
   // Measurements the controller has seen, for the delay (allocated once, before the loop).

@@ -54,11 +54,12 @@ void check_engine(const Study& study, const SourceLocation& where);
 
 // Runs whose studies have equal structures may share a lane group: the same target and
 // disturbance kinds (and number of sine terms), mode, integrator, substeps, period, horizon,
-// sign estimate and filter sign. They may differ in any number: gains, initial state, target and
-// disturbance parameters, torque limits, input gains, metrics options.
+// sign estimate, filter sign, and which components of the measurement noise are > 0 (they fix
+// the order of its draws). They may differ in any number: gains, initial state, target and
+// disturbance parameters, the noise's amplitudes, torque limits, input gains, metrics options.
 [[nodiscard]] std::string lanes_structure(const Study& study);
 
-// How the lanes evaluate pow, sin and cos: vector functions (glibc's libmvec pow, within 1 ulp
+// How the lanes evaluate pow, sin and cos: vector functions (pow-inl.h's pow, within 2 ulp
 // of std::pow; Highway's Sin and Cos, within 3 ulp), or the C library's lane by lane, which
 // makes the lanes bit-identical with the scalar path (the test of the lane logic itself), or
 // that with every result 1 ulp larger: the loop's own sensitivity to last-bit differences,
