@@ -258,6 +258,24 @@ TEST(Studies, ThePipelineAtATinyBudgetWritesAReportWhoseStagesAgree) {
   fs::remove(out / "report.html");
   ASSERT_EQ(run("report " + out.string() + " -q").code, 0);
   EXPECT_EQ(read_file(out / "report.html"), page);
+  // A stage file emptied of its keys, or with a key of another type, is refused naming that
+  // file and the key's path in it (not the pipeline folder); restored, the report draws again.
+  const std::string tune_json = read_file(out / "tune" / "tune.json");
+  for (const auto& [text, key] : std::vector<std::pair<std::string, std::string>>{
+           {"{}\n", "tune/tune.json: scenarios"},
+           {[&] {
+              json j = json::parse(tune_json);
+              j["start"]["settling_time"]["overall"] = "high";
+              return j.dump();
+            }(),
+            "tune/tune.json: start.settling_time.overall"}}) {
+    std::ofstream(out / "tune" / "tune.json") << text;
+    const Result bad = run("report " + out.string() + " -q");
+    EXPECT_EQ(bad.code, 2) << bad.err;
+    EXPECT_NE(bad.err.find(key), std::string::npos) << bad.err;
+  }
+  std::ofstream(out / "tune" / "tune.json") << tune_json;
+  ASSERT_EQ(run("report " + out.string() + " -q").code, 0);
   // Nothing of the stages' working folder is left beside the output.
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().filename().string().find(".flagship.pipeline"), std::string::npos);

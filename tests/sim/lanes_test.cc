@@ -301,8 +301,8 @@ TEST(Lanes, VectorMathsAgreeWithTheScalarPathWithinTheLoopsSensitivity) {
 
   // Random studies: the same status always. The bounds hold except where the loop itself is
   // that sensitive (a band crossing a sample earlier, a peak torque set by where the chattering
-  // happens to flip, Remark 7's difference quotient): no more often than a last-bit change of
-  // the scalar path's maths leaves them. Which studies those are, and by how much, changes
+  // happens to flip, Remark 7's difference quotient): not much more often than a last-bit
+  // change of the scalar path's maths leaves them. Which studies those are, and by how much, changes
   // with any last bit (a 1-ulp nudge, std::pow in the lanes, another vector pow each pick
   // other studies), so the test counts them and caps them rather than naming them.
   const std::vector<Study> studies = random_studies(120);
@@ -323,13 +323,15 @@ TEST(Lanes, VectorMathsAgreeWithTheScalarPathWithinTheLoopsSensitivity) {
     // settling within 1 s, as a band crossing at another excursion of the chattering).
     EXPECT_LE(d, 1000.0) << "far beyond the bounds";
   }
-  // How many may be that sensitive: results/lanes/accuracy.csv measured 14 of 401 such studies
-  // (3.5%), so 120 expect 4.2 with a binomial sd of 2.0; at most that mean plus 3 sd. The 1-ulp
-  // nudge is held to the same count.
+  // How many may be that sensitive: as many as a last-bit change of the scalar path's maths
+  // leaves beyond the bounds on the same studies, on the same machine, within the two counts'
+  // Poisson spread (3 sd of their difference); no rate measured on one SIMD target enters.
+  // (results/lanes/accuracy.csv measured 14 of 401 on AVX-512, 3.5%.)
   int nudged_sensitive = 0;
   for (std::size_t i = 0; i < studies.size(); ++i) nudged_sensitive += departure(ulp[i], scalar[i]) > 1.0 ? 1 : 0;
-  EXPECT_LE(nudged_sensitive, 10);
-  EXPECT_LE(sensitive, 10) << "of " << studies.size() << " random studies";
+  EXPECT_LE(sensitive, nudged_sensitive + 3.0 * std::sqrt(sensitive + nudged_sensitive + 1.0))
+      << sensitive << " of " << studies.size() << " random studies beyond the bounds, against " << nudged_sensitive
+      << " under a 1-ulp nudge";
 }
 
 TEST(Lanes, LanesThatEndEarlyDoNotDisturbTheOthers) {

@@ -3,6 +3,7 @@
 // runs, a RunSummary when it ends (simulator.cc, lanes.cc).
 
 #include <array>
+#include <cstddef>
 #include <optional>
 
 #include "chaintune/kernel/kernel.h"
@@ -15,9 +16,32 @@ using Ending = kernel::Ending;
 
 using SwitchingOfLaw = std::array<std::optional<control::SwitchingGains>, 2>;
 using MetricsStates = std::array<kernel::MetricsState<double>, 2>;
-// kernel::zip_fields lists every field of MetricsState (2 masks, 14 numbers): a field added
-// there and not to zip_fields would be lost when a lane's state is taken out.
-static_assert(sizeof(kernel::MetricsState<double>) == 15 * sizeof(double));
+// kernel::zip_fields lists every field of MetricsState: a field added there and not to
+// zip_fields would be lost when a lane's state is taken out. The two counts, each found by the
+// compiler: the aggregate's members (the most initialisers it takes) and zip_fields' visits.
+struct AnyField {
+  template <class T>
+  constexpr operator T() const {  // NOLINT: converts to any member's type, to count them
+    return T{};
+  }
+};
+template <class T, class... Fields>
+constexpr std::size_t aggregate_members() {
+  if constexpr (requires { T{Fields{}..., AnyField{}}; }) {
+    return aggregate_members<T, Fields..., AnyField>();
+  } else {
+    return sizeof...(Fields);
+  }
+}
+constexpr std::size_t zip_field_visits() {
+  kernel::MetricsState<double> a{}, b{};
+  std::size_t n = 0;
+  kernel::zip_fields(a, b, [&n](auto&, auto&) { ++n; });
+  return n;
+}
+static_assert(aggregate_members<kernel::MetricsState<double>>() == zip_field_visits(),
+              "every field of kernel::MetricsState must be in kernel::zip_fields");
+static_assert(zip_field_visits() == 16, "2 masks and 14 numbers today: the counting itself works");
 
 // What subsystem i's metrics are measured against: the study's band and window, and the
 // sliding band and reaching rate of the law's switching part (none: no reaching metrics).

@@ -80,16 +80,65 @@ std::string certificate_cell(const json& tune) {
 // The headline tables from the stages' outputs: each design (the study's gains, the nominal
 // tuning's, the robust tuning's when the pipeline has that stage) on W, then on Monte Carlo
 // samples that no tuner saw.
+std::vector<io::ReportTable> tables_of(const json& stages, json& headline);
+
+// The stages' files, read into one object keyed by their paths in the folder: a key missing
+// from one, or a value of another type, is then a JSON error whose path (JSON_DIAGNOSTICS)
+// starts with the file's name, so the error names that file and the key's path in it.
 std::vector<io::ReportTable> tables(const fs::path& dir, json& headline) {
-  const json tune = read_json(dir / "tune" / "tune.json");
+  json stages = json::object();
   const bool robust_stage = fs::exists(dir / "robust_tune" / "tune.json");
-  const json robust = robust_stage ? read_json(dir / "robust_tune" / "tune.json") : json();
-  const json v_paper = read_json(dir / "verify" / "verify.json");
-  const json v_tuned = read_json(dir / "verify_tuned" / "verify.json");
-  const json v_robust = robust_stage ? read_json(dir / "verify_robust" / "verify.json") : json();
-  const json mc_paper = read_json(dir / "montecarlo" / "paper" / "summary.json");
-  const json mc_tuned = read_json(dir / "montecarlo" / "tuned" / "summary.json");
-  const json mc_robust = robust_stage ? read_json(dir / "montecarlo" / "robust" / "summary.json") : json();
+  std::vector<std::string> files = {"tune/tune.json", "tune/timing.json", "verify/verify.json",
+                                    "verify_tuned/verify.json", "montecarlo/paper/summary.json",
+                                    "montecarlo/tuned/summary.json"};
+  if (robust_stage)
+    files.insert(files.end(), {"robust_tune/tune.json", "robust_tune/timing.json", "verify_robust/verify.json",
+                               "montecarlo/robust/summary.json"});
+  for (const std::string& f : files) stages[f] = read_json(dir / f);
+  try {
+    return tables_of(stages, headline);
+  } catch (const json::exception& e) {
+    std::string why = e.what();
+    if (why.rfind("[json.exception.", 0) == 0) why = why.substr(why.find("] ") + 2);
+    // "(/tune~1tune.json/certificate) key 'bound' not found": the file, then the key's path.
+    std::string file = dir.string(), key = "report";
+    if (why.rfind("(/", 0) == 0 && why.find(") ") != std::string::npos) {
+      const std::string pointer = why.substr(1, why.find(") ") - 1);
+      why = why.substr(why.find(") ") + 2);
+      std::vector<std::string> parts;
+      for (std::size_t at = 1; at <= pointer.size();) {
+        const std::size_t end = std::min(pointer.find('/', at), pointer.size());
+        std::string part = pointer.substr(at, end - at);
+        for (std::size_t p; (p = part.find("~1")) != std::string::npos;) part.replace(p, 2, "/");
+        for (std::size_t p; (p = part.find("~0")) != std::string::npos;) part.replace(p, 2, "~");
+        parts.push_back(part);
+        at = end + 1;
+      }
+      if (!parts.empty() && stages.contains(parts[0])) {
+        file = (dir / parts[0]).string();
+        key.clear();
+        for (std::size_t i = 1; i < parts.size(); ++i) key.append(i > 1 ? "." : "").append(parts[i]);
+        // "key 'scenarios' not found": the missing key ends the path.
+        if (why.rfind("key '", 0) == 0 && why.find("' not found") != std::string::npos)
+          key.append(key.empty() ? "" : ".").append(why.substr(5, why.find("' not found") - 5));
+        if (key.empty()) key = "report";
+      }
+    }
+    throw InputError({file, 0, key}, "the keys and types chaintune writes there", why);
+  }
+}
+
+std::vector<io::ReportTable> tables_of(const json& stages, json& headline) {
+  const json& tune = stages.at("tune/tune.json");
+  const bool robust_stage = stages.contains("robust_tune/tune.json");
+  const json none;
+  const json& robust = robust_stage ? stages.at("robust_tune/tune.json") : none;
+  const json& v_paper = stages.at("verify/verify.json");
+  const json& v_tuned = stages.at("verify_tuned/verify.json");
+  const json& v_robust = robust_stage ? stages.at("verify_robust/verify.json") : none;
+  const json& mc_paper = stages.at("montecarlo/paper/summary.json");
+  const json& mc_tuned = stages.at("montecarlo/tuned/summary.json");
+  const json& mc_robust = robust_stage ? stages.at("montecarlo/robust/summary.json") : none;
   std::vector<io::ReportTable> out;
 
   io::ReportTable design;
@@ -140,13 +189,13 @@ std::vector<io::ReportTable> tables(const fs::path& dir, json& headline) {
               {"tuned", design_json(v_tuned, tune.at("best"), tune.at("worst_case"), mc_tuned)},
               {"lower_bound", {{"subsystem1", tune.at("lower_bound").at("subsystem1")}}},
               {"tune", {{"evaluations", tune.at("evaluations")}, {"termination", tune.at("termination")},
-                        {"wall_time_s", read_json(dir / "tune" / "timing.json").at("wall_time_s")},
+                        {"wall_time_s", stages.at("tune/timing.json").at("wall_time_s")},
                         {"certificate", tune.at("certificate")}}}};
   if (robust_stage) {
     headline["robust"] = design_json(v_robust, robust.at("best"), robust.at("worst_case"), mc_robust);
     headline["robust"]["sampled"] = robust.at("worst_case").at("sampled");
     headline["robust_tune"] = {{"evaluations", robust.at("evaluations")}, {"termination", robust.at("termination")},
-                               {"wall_time_s", read_json(dir / "robust_tune" / "timing.json").at("wall_time_s")},
+                               {"wall_time_s", stages.at("robust_tune/timing.json").at("wall_time_s")},
                                {"certificate", robust.at("certificate")}};
   }
   return out;

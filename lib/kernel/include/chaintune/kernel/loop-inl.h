@@ -297,7 +297,7 @@ MetricsState<T> metrics_start() {
 
 // Calls f(a_field, b_field) for every field of two states (lane extraction).
 template <class A, class B, class F>
-void zip_fields(A& a, B& b, F&& f) {
+constexpr void zip_fields(A& a, B& b, F&& f) {
   f(a.inside, b.inside);
   f(a.reached, b.reached);
   f(a.norm_prev, b.norm_prev);
