@@ -40,7 +40,13 @@ using MD = hn::Mask<D>;
 // A Num holds kWays vectors: a group interleaves kWays vectors of runs, so that every operation
 // has kWays independent instances and the long dependent sequences of the law (pow after pow)
 // and of RK4 overlap in the CPU (one vector per Num left the cores waiting on latencies).
+// The sanitizer build (-O1) keeps one: there the two ways' small functions stay calls, three
+// times slower, and a lane's numbers do not depend on the ways.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr std::size_t kWays = 1;
+#else
 constexpr std::size_t kWays = 2;
+#endif
 constexpr std::size_t kVectorLanes = HWY_MAX_BYTES / sizeof(double);  // at most, on this target
 constexpr std::size_t kMaxLanes = kWays * kVectorLanes;  // room for a group's lanes of double
 
@@ -445,8 +451,13 @@ class Group {
     log_lane0(log, t.lane(0), z, x, ref, d, u, tau, eps);
   }
 
-  void end(Mask ending, const T& t_end, k::Ending how, const std::array<k::MetricsState<T>, 2>& m, long samples) {
-    if (ending.none()) return;
+  // Asked four times a step, nearly always of no lane: the test inline, the endings out of line.
+  HWY_INLINE void end(Mask ending, const T& t_end, k::Ending how, const std::array<k::MetricsState<T>, 2>& m,
+                      long samples) {
+    if (!ending.none()) end_lanes(ending, t_end, how, m, samples);
+  }
+  HWY_NOINLINE void end_lanes(Mask ending, const T& t_end, k::Ending how, const std::array<k::MetricsState<T>, 2>& m,
+                              long samples) {
     for (std::size_t j = 0; j < count_; ++j) {
       if (done_[j] || !ending.lane(j)) continue;
       out_[j] = finish_lane(m, j, samples, t_end.lane(j), static_cast<detail::Ending>(how));
