@@ -659,14 +659,10 @@ class Group {
     const std::array<T, 3> z2 = {z.e2, z.xt3, z.ut2};
     const Chain& c1 = chain_[0];
     const Chain& c2 = chain_[1];
-    const std::array<T, 2> u = k::lemma4_control_pair<T>(
-        {k::ChainConstants<T>{c1.n, c1.beta.data(), c1.exponent.data(), c1.l.data(), c1.next_exponent.data(),
-                              c1.next_gain.data()},
-         k::ChainConstants<T>{c2.n, c2.beta.data(), c2.exponent.data(), c2.l.data(), c2.next_exponent.data(),
-                              c2.next_gain.data()}},
-        {z1.data(), z2.data()});
-    out.tau1h = u[0];
-    out.tau2h = u[1];
+    out.tau1h = k::lemma4_control(c1.n, z1.data(), c1.beta.data(), c1.exponent.data(), c1.l.data(),
+                                  c1.next_exponent.data(), c1.next_gain.data());
+    out.tau2h = k::lemma4_control(c2.n, z2.data(), c2.beta.data(), c2.exponent.data(), c2.l.data(),
+                                  c2.next_exponent.data(), c2.next_gain.data());
     k::theorem5_switching(filter_, mode_, history, period_, x, z, ref, d[0], d[1], out);
     return out;
   }

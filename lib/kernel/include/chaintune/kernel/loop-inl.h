@@ -154,38 +154,6 @@ T lemma4_control(std::size_t n, const T* z, const T* beta, const T* exponent, co
   return -l[last] * sig(w, exponent[last]);  // (8): u = v_n
 }
 
-// The constants of one chain for lemma4_control.
-template <class T>
-struct ChainConstants {
-  std::size_t n;
-  const T *beta, *exponent, *l, *next_exponent, *next_gain;
-};
-
-// lemma4_control of two chains, stage by stage: each chain's operations are those of
-// lemma4_control, in its order (the same values bit for bit), interleaved so that the two
-// chains' powers, each a long dependent sequence, overlap in the CPU.
-template <class T>
-std::array<T, 2> lemma4_control_pair(const std::array<ChainConstants<T>, 2>& c, const std::array<const T*, 2>& z) {
-  std::array<T, 2> sv = {T(0.0), T(0.0)}, u;
-  const std::size_t most = std::max(c[0].n, c[1].n);
-  for (std::size_t i = 0; i < most; ++i) {
-    for (std::size_t h = 0; h < 2; ++h) {
-      const ChainConstants<T>& k = c[h];
-      if (i >= k.n) continue;
-      if (i + 1 == k.n) {
-        const T w = sig(z[h][i], k.beta[i]) - sv[h];
-        u[h] = -k.l[i] * sig(w, k.exponent[i]);
-      } else if (i == 0) {
-        sv[h] = k.next_gain[0] * sig(z[h][0], k.beta[0] * k.next_exponent[0]);
-      } else {
-        const T w = sig(z[h][i], k.beta[i]) - sv[h];
-        sv[h] = k.next_gain[i] * sig(w, k.next_exponent[i]);
-      }
-    }
-  }
-  return u;
-}
-
 // ---- Theorem 5, (15)-(17) ----------------------------------------------------------------------
 
 // One channel's sampled filter tau_r' = -b tau_r - K s, exact over a period with s held.
