@@ -11,6 +11,7 @@
 #include "chaintune/io/study_file.h"
 #include "chaintune/tune/objective.h"
 #include "chaintune/tune/tuner.h"
+#include "chaintune/workflow/sampled.h"
 
 namespace {
 
@@ -35,7 +36,7 @@ void BM_TuneRobustStudy(benchmark::State& state) {
   chaintune::tune::Options o = *f.tune;
   o.threads = static_cast<int>(state.range(0));
   for (auto _ : state) {
-    const auto sampled = chaintune::io::sampled_studies(base, o);
+    const auto sampled = chaintune::workflow::sampled_studies(base, o);
     const auto r = chaintune::tune::tune(f.study, o, {}, sampled);
     state.counters["evaluations"] = r.evaluations;
     state.counters["value_s"] = r.best_eval.value;
@@ -55,7 +56,7 @@ void BM_RobustGenerationEvaluation(benchmark::State& state) {
   tune::Options o = *f.tune;
   o.threads = 2;
   o.racing = state.range(0) == 2;
-  const auto sampled = chaintune::io::sampled_studies(base, o);
+  const auto sampled = chaintune::workflow::sampled_studies(base, o);
   const std::vector<tune::Scenario> w = tune::deterministic_scenarios(f.study, o.adversary);
   std::vector<chaintune::control::Theorem5Gains> gains;
   for (int c = 0; c < 10; ++c) {

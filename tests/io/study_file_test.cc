@@ -333,20 +333,6 @@ TEST(StudyFile, TuneSampledDrawsItsOwnStreamOfTheClassAndRoundTrips) {
   EXPECT_EQ(f.tune->sampled_samples, 256);
   EXPECT_EQ(f.tune->objective, tune::Objective::kCvar);
   EXPECT_TRUE(f.tune_sampled_vary.empty());  // the [montecarlo] class
-  const montecarlo::Options cls = tune_sampled_class(f, *f.tune);
-  EXPECT_EQ(cls.vary.size(), f.montecarlo->vary.size());
-  EXPECT_NE(cls.seed, f.montecarlo->seed);  // a stream of its own
-  tune::Options other = *f.tune;
-  other.seed = 2;
-  EXPECT_NE(tune_sampled_class(f, other).seed, cls.seed);  // keyed by the tune seed
-  const std::vector<sim::Study> a = sampled_studies(t, *f.tune);
-  ASSERT_EQ(a.size(), 256u);
-  // Sample j is the Monte Carlo sample j of that stream, drawn alone.
-  const sim::Study alone = t.sample(cls, 5).study;
-  EXPECT_EQ(a[5].simulation.control_period, alone.simulation.control_period);
-  EXPECT_EQ(a[5].imperfections.noise, alone.imperfections.noise);
-  EXPECT_EQ(a[5].tau_max, alone.tau_max);
-  EXPECT_NE(a[5].initial.e1, a[6].initial.e1);
   // The resolved form keeps [tune.sampled] and the [montecarlo] class it draws from.
   const StudyFile g = parse_study_file(resolved_study_toml(f), "resolved.toml");
   ASSERT_TRUE(g.tune && g.montecarlo);

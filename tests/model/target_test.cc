@@ -1,5 +1,5 @@
 // Targets: f, f', f'' against finite differences of the position; the CSV spline against a
-// known smooth trajectory; strict CSV errors.
+// known smooth trajectory (the CSV reader's errors: tests/io/target_csv_test.cc).
 
 #include "chaintune/model/target.h"
 
@@ -7,8 +7,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 
 #include "chaintune/core/error.h"
 
@@ -63,35 +61,22 @@ TEST(Target, LaneChangeDerivativesAgreeAndF2DoublePrimeIsContinuous) {
   }
 }
 
-class CsvTargetTest : public ::testing::Test {
- protected:
-  std::filesystem::path dir_ = std::filesystem::temp_directory_path() /
-                               ("chaintune_csv_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                                ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  void SetUp() override { std::filesystem::create_directories(dir_); }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& text) {
-    const auto p = dir_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
-};
-
-TEST_F(CsvTargetTest, SplineReproducesAKnownSmoothTrajectory) {
+TEST(CsvTarget, SplineReproducesAKnownSmoothTrajectory) {
   SinusoidTarget truth_spec;
   truth_spec.c = {1.0, 0.0};
   truth_spec.amplitude = {0.2, 0.5};
   truth_spec.omega = {0.5, 0.3};
   const Target truth(truth_spec);
-  std::string csv = "t,x1r,x2r\n";
-  char line[128];
+  TargetSamples samples;
+  samples.file = "traj.csv";
   for (int i = 0; i <= 2000; ++i) {  // 20 s at 10 ms
     const double t = i * 0.01;
     const TargetSample s = truth.eval(t);
-    std::snprintf(line, sizeof line, "%.17g,%.17g,%.17g\n", t, s.x1r, s.x2r);
-    csv += line;
+    samples.t.push_back(t);
+    samples.x1r.push_back(s.x1r);
+    samples.x2r.push_back(s.x2r);
   }
-  const CsvTarget fitted = load_csv_target(write("traj.csv", csv), 0.0, "target.file");
+  const CsvTarget fitted = fit_csv_target(samples, 0.0, "target.file");
   // Quintic least squares with knots every 20 ms: the error in the k-th derivative is of order
   // h^(6-k) sup|x^(6)| with sup|x^(6)| <= 0.2 * 0.5^5 here: far below the tolerances used.
   for (double t = 0.5; t < 19.5; t += 0.123) {
@@ -108,28 +93,16 @@ TEST_F(CsvTargetTest, SplineReproducesAKnownSmoothTrajectory) {
   expect_consistent_derivatives(Target(fitted), 0.5, 19.5);
 }
 
-void expect_csv_error(const std::string& path, const std::string& fragment) {
-  try {
-    (void)load_csv_target(path, 0.0, "target.file");
-    FAIL() << "no error for " << path;
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("target.file"), std::string::npos) << e.what();
+TEST(CsvTarget, FitRefusesTooFewOrUnorderedSamples) {
+  TargetSamples few{"few.csv", {0.0, 1.0}, {0.0, 1.0}, {0.0, 1.0}};
+  EXPECT_THROW((void)fit_csv_target(few, 0.0, "target.file"), InputError);
+  TargetSamples unordered{"u.csv", {}, {}, {}};
+  for (int i = 0; i < 20; ++i) {
+    unordered.t.push_back(i == 7 ? 5.0 : i);
+    unordered.x1r.push_back(0.0);
+    unordered.x2r.push_back(0.0);
   }
-}
-
-TEST_F(CsvTargetTest, RejectsNonMonotoneTimeWithFileAndLine) {
-  std::string csv = "t,x1r,x2r\n";
-  for (int i = 0; i < 20; ++i) csv += std::to_string(i == 7 ? 5 : i) + ",0,0\n";
-  const auto p = write("bad.csv", csv);
-  expect_csv_error(p, p + ":9: target.file: expected strictly increasing time");
-}
-
-TEST_F(CsvTargetTest, RejectsNanHeaderMissingFileAndTooFewSamples) {
-  expect_csv_error(write("nan.csv", "t,x1r,x2r\n0,0,0\n1,nan,0\n"), "nan.csv:3:");
-  expect_csv_error(write("hdr.csv", "time,x,y\n0,0,0\n"), "expected header 't,x1r,x2r'");
-  expect_csv_error((dir_ / "missing.csv").string(), "no such file");
-  expect_csv_error(write("few.csv", "t,x1r,x2r\n0,0,0\n1,1,1\n"), "expected at least 12 samples");
+  EXPECT_THROW((void)fit_csv_target(unordered, 0.0, "target.file"), InputError);
 }
 
 TEST(Target, ScanFindsTheSmallestAbsF1) {

@@ -10,13 +10,12 @@
 #include "chaintune/io/study_file.h"
 #include "chaintune/sim/lanes.h"
 #include "chaintune/sim/nominal_chain.h"
+#include "chaintune/io/target_csv.h"
 #include "chaintune/io/toml_reader.h"
 #include "chaintune/model/fields.h"
 #include "chaintune/sim/study_fields.h"
 #include "fields_io.h"
 
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 namespace chaintune::io {
 
@@ -175,7 +174,7 @@ model::Target read_target(TableReader& r, const std::string& base_dir) {
   const fs::path abs = fs::weakly_canonical(p, ec);
   const std::string resolved = ec ? p.string() : abs.string();
   // The CSV's own errors name the CSV file and line, with this key path.
-  return model::Target(model::load_csv_target(resolved, spacing, r.key_path() + ".file"));
+  return model::Target(load_csv_target(resolved, spacing, r.key_path() + ".file"));
 }
 
 Disturbance read_disturbance(TableReader r, int channel) {
@@ -635,41 +634,6 @@ StudyFile StudyTemplate::sample(const montecarlo::Options& options, long index) 
   } catch (const InputError& e) {
     throw e.prefixed(name_ + ": sample " + std::to_string(index) + " makes a study the loader refuses");
   }
-}
-
-namespace {
-// The stream of the tuner's sampled scenarios ("tunesamp"), mixed with the tune seed.
-constexpr std::uint64_t kTuneSampledStream = 0x74756e6573616d70ULL;
-}  // namespace
-
-montecarlo::Options tune_sampled_class(const StudyFile& file, const tune::Options& o) {
-  montecarlo::Options mc = file.montecarlo ? *file.montecarlo : montecarlo::Options{};
-  if (!file.tune_sampled_vary.empty()) mc.vary = file.tune_sampled_vary;
-  mc.samples = std::max<long>(1, o.sampled_samples);
-  mc.seed = kTuneSampledStream ^ static_cast<std::uint64_t>(o.seed);
-  mc.threads = o.threads;
-  return mc;
-}
-
-std::vector<sim::Study> sampled_studies(const StudyTemplate& base, const tune::Options& o,
-                                        const std::function<bool(long done, long total)>& progress) {
-  if (o.sampled_samples <= 0) return {};
-  const montecarlo::Options mc = tune_sampled_class(base.nominal(), o);
-  const auto total = static_cast<std::size_t>(o.sampled_samples);
-  std::vector<sim::Study> out(total);
-  tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
-  constexpr std::size_t kChunk = 256;  // a stop is seen within one chunk
-  for (std::size_t from = 0; from < total; from += kChunk) {
-    const std::size_t to = std::min(total, from + kChunk);
-    arena.execute([&] {
-      tbb::parallel_for(from, to, [&](std::size_t j) { out[j] = base.sample(mc, static_cast<long>(j)).study; });
-    });
-    if (progress && !progress(static_cast<long>(to), static_cast<long>(total))) {
-      out.resize(to);
-      break;
-    }
-  }
-  return out;
 }
 
 StudyFile load_study_file(const std::string& path, const std::vector<std::string>& overrides) {

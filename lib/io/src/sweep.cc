@@ -121,7 +121,7 @@ std::string axis_value(const SweepFile& s, const SweepRun& run) {
 std::string against_claim(const SweepResult& r, int i, double claim) {
   const auto& t = r.settling[static_cast<std::size_t>(i)];
   char b[200];
-  if (r.status == "diverged") {
+  if (r.status == sim::RunStatus::kDiverged) {
     std::snprintf(b, sizeof b, "diverged at %.2f s", r.diverged_at.value_or(kNaN));
   } else if (!t) {
     if (std::isnan(r.residual[static_cast<std::size_t>(i)]))
@@ -209,89 +209,6 @@ std::vector<SweepRun> sweep_runs(const SweepFile& s) {
   return runs;
 }
 
-std::array<sim::ChainRun, 2> simulate_chains(const sim::Study& study) {
-  const control::Lemma4Chain chain1(study.gains.k(), study.gains.sub1.l, study.gains.beta(1));
-  const control::Lemma4Chain chain2(study.gains.k(), study.gains.sub2.l, study.gains.beta(2));
-  sim::ChainRunOptions o;
-  o.step = study.simulation.control_period;
-  o.horizon = study.simulation.horizon;
-  o.tolerance = study.metrics.tolerance;
-  o.divergence_limit = study.simulation.divergence_limit;
-  const auto z1 = study.initial.sub1();
-  const auto z2 = study.initial.sub2();
-  return {sim::simulate_chain(chain1, z1, o), sim::simulate_chain(chain2, z2, o)};
-}
-
-SweepResult sweep_result(const sim::Study& study, const sim::RunSummary& run) {
-  SweepResult r;
-  r.tolerance = run.tolerance;
-  r.horizon = study.simulation.horizon;
-  r.status = run.diverged ? "diverged" : (run.settled ? "settled" : "not_settled");
-  r.diverged_at = run.diverged_at;
-  r.engine = run.lanes ? "lanes" : "scalar";
-  for (std::size_t i = 0; i < 2; ++i) r.entered_too_late[i] = run.sub[i].unconfirmed_entry;
-  for (std::size_t i = 0; i < 2; ++i) {
-    const auto& m = run.sub[i];
-    r.settling[i] = m.settling_time;
-    r.peak[i] = m.peak_torque;
-    r.tv_rate[i] = m.total_variation / std::max(run.t_end, study.simulation.control_period);
-    r.residual[i] = m.residual_band;
-    r.energy[i] = m.energy;
-    r.itae[i] = m.itae;
-  }
-  r.overall = run.overall_settling_time;
-  return r;
-}
-
-SweepResult sweep_result(const sim::Study& study, const std::array<sim::ChainRun, 2>& chains) {
-  SweepResult r;
-  r.tolerance = study.metrics.tolerance;
-  r.horizon = study.simulation.horizon;
-  const bool diverged = chains[0].diverged || chains[1].diverged;
-  for (std::size_t i = 0; i < 2; ++i) {
-    r.settling[i] = chains[i].settling_time;
-    r.peak[i] = chains[i].peak_abs_u;
-    r.tv_rate[i] = r.residual[i] = r.energy[i] = r.itae[i] = kNaN;
-  }
-  if (r.settling[0] && r.settling[1]) r.overall = std::max(*r.settling[0], *r.settling[1]);
-  r.status = diverged ? "diverged" : (r.overall ? "settled" : "not_settled");
-  return r;
-}
-
-std::vector<SettlingRange> settling_ranges(const SweepFile& s, const std::vector<SweepRun>& runs,
-                                           const std::vector<SweepResult>& results) {
-  std::vector<SettlingRange> out(s.variants.size());
-  if (!s.axis) return out;
-  std::vector<bool> lost(s.variants.size(), false), slowed(s.variants.size(), false);
-  std::vector<std::optional<double>> first(s.variants.size());
-  for (std::size_t j = 0; j < runs.size(); ++j) {
-    const std::size_t v = runs[j].variant;
-    const auto& t = results[j].overall;
-    if (*runs[j].point == 0) first[v] = t;
-    if (slowed[v]) continue;
-    if (t && first[v] && *t <= 1.1 * *first[v]) {
-      out[v].unchanged_up_to = runs[j].point;
-    } else {
-      slowed[v] = true;
-    }
-  }
-  for (std::size_t j = 0; j < runs.size(); ++j) {
-    SettlingRange& range = out[runs[j].variant];
-    if (lost[runs[j].variant]) continue;
-    // Settled by the dwell rule: a run that enters the band only in the last part of the
-    // horizon, by a dip of its chattering, has not settled (entered too late to confirm).
-    const SweepResult& r = results[j];
-    const bool holds = r.status == "settled";
-    if (holds) {
-      range.settles_up_to = runs[j].point;
-    } else {
-      range.lost_from = runs[j].point;
-      lost[runs[j].variant] = true;
-    }
-  }
-  return out;
-}
-
 std::string sweep_csv(const SweepFile& s, const std::vector<SweepRun>& runs, const std::vector<SweepResult>& results) {
   std::string out = "index,variant";
   if (s.axis) out += "," + s.axis->key;
@@ -301,7 +218,7 @@ std::string sweep_csv(const SweepFile& s, const std::vector<SweepRun>& runs, con
     const SweepResult& r = results[j];
     out += std::to_string(j) + ",\"" + s.variants[runs[j].variant].name + "\"";
     if (s.axis) out += "," + axis_value(s, runs[j]);
-    out += "," + r.status + "," + cell(r.tolerance) + "," + cell(r.settling[0]) + "," + cell(r.settling[1]) + "," +
+    out += std::string(",").append(sim::status_name(r.status)).append(",") + cell(r.tolerance) + "," + cell(r.settling[0]) + "," + cell(r.settling[1]) + "," +
            cell(r.overall) + "," + cell(r.entered_too_late[0]) + "," + cell(r.entered_too_late[1]);
     for (const auto* a : {&r.peak, &r.tv_rate, &r.residual, &r.energy, &r.itae})
       for (double x : *a) out.append(",").append(cell(x));
@@ -310,7 +227,8 @@ std::string sweep_csv(const SweepFile& s, const std::vector<SweepRun>& runs, con
   return out;
 }
 
-nlohmann::json sweep_json(const SweepFile& s, const std::vector<SweepRun>& runs, const std::vector<SweepResult>& results) {
+nlohmann::json sweep_json(const SweepFile& s, const std::vector<SweepRun>& runs, const std::vector<SweepResult>& results,
+                          const std::vector<SettlingRange>& ranges) {
   using nlohmann::json;
   const auto num = [](double x) { return std::isnan(x) ? json(nullptr) : json(x); };
   const auto opt = [](const std::optional<double>& x) { return x ? json(*x) : json(nullptr); };
@@ -333,17 +251,17 @@ nlohmann::json sweep_json(const SweepFile& s, const std::vector<SweepRun>& runs,
   j["variants"] = variants;
   if (s.axis) {
     j["axis"] = {{"key", s.axis->key}, {"values", s.axis->values}, {"log", s.axis->log}};
-    json ranges = json::array();
-    for (const auto& r : settling_ranges(s, runs, results))
-      ranges.push_back({{"settles_up_to", r.settles_up_to ? json(s.axis->values[*r.settles_up_to]) : json(nullptr)},
+    json range_rows = json::array();
+    for (const auto& r : ranges)
+      range_rows.push_back({{"settles_up_to", r.settles_up_to ? json(s.axis->values[*r.settles_up_to]) : json(nullptr)},
                         {"lost_from", r.lost_from ? json(s.axis->values[*r.lost_from]) : json(nullptr)},
                         {"unchanged_up_to", r.unchanged_up_to ? json(s.axis->values[*r.unchanged_up_to]) : json(nullptr)}});
-    j["settling_range"] = ranges;
+    j["settling_range"] = range_rows;
   }
   json rows = json::array();
   for (std::size_t k = 0; k < runs.size(); ++k) {
     const SweepResult& r = results[k];
-    json row = {{"index", k}, {"variant", s.variants[runs[k].variant].name}, {"status", r.status}, {"engine", r.engine},
+    json row = {{"index", k}, {"variant", s.variants[runs[k].variant].name}, {"status", sim::status_name(r.status)}, {"engine", r.engine},
                 {"tolerance", r.tolerance}, {"entered_too_late", {opt(r.entered_too_late[0]), opt(r.entered_too_late[1])}},
                 {"settling_time", {{"subsystem1", opt(r.settling[0])}, {"subsystem2", opt(r.settling[1])}, {"overall", opt(r.overall)}}},
                 {"peak_torque", {num(r.peak[0]), num(r.peak[1])}},
@@ -360,7 +278,7 @@ nlohmann::json sweep_json(const SweepFile& s, const std::vector<SweepRun>& runs,
 }
 
 std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<SweepRun>& runs,
-                                      const std::vector<SweepResult>& results) {
+                                      const std::vector<SweepResult>& results, const std::vector<SettlingRange>& ranges) {
   std::vector<ReportTable> out;
   const std::vector<std::string> metrics = {"status", "subsystem 1", "subsystem 2", "overall", "peak |tau1|, |tau2|",
                                             "torque variation per s (tau1, tau2)", "residual band (1, 2)",
@@ -373,7 +291,7 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
   };
   const auto metric_cells = [&settled](const SweepResult& r) {
     return std::vector<std::string>{
-        r.status == "not_settled" ? "not settled" : r.status, settled(r, 0), settled(r, 1),
+        sim::status_words(r.status), settled(r, 0), settled(r, 1),
         seconds(r.overall),
         general(r.peak[0]) + ", " + general(r.peak[1]),
         general(r.tv_rate[0]) + ", " + general(r.tv_rate[1]), general(r.residual[0]) + ", " + general(r.residual[1]),
@@ -414,7 +332,6 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
     return out;
   }
   // An axis: where settling is lost per variant, then one table per variant over the axis.
-  const auto ranges = settling_ranges(s, runs, results);
   ReportTable lost;
   lost.caption = "Where finite-time settling to the study's tolerance holds along " + s.axis->key +
                  ": the last value up to which every run of the variant settles and stays inside the band over the "

@@ -97,7 +97,7 @@ json run_json(const sim::RunSummary& r, double horizon) {
   return {{"settling_time", {{"overall", optional_json(r.overall_settling_time)},
                              {"subsystem1", optional_json(r.sub[0].settling_time)},
                              {"subsystem2", optional_json(r.sub[1].settling_time)}}},
-          {"status", r.diverged ? "diverged" : r.settled ? "settled" : "not_settled"},
+          {"status", sim::status_name(sim::run_status(r.settled, r.diverged))},
           {"cost", tune::scenario_cost(r, horizon)},
           {"peak_torque", {r.sub[0].peak_torque, r.sub[1].peak_torque}},
           {"total_variation", {r.sub[0].total_variation, r.sub[1].total_variation}},
@@ -231,16 +231,7 @@ StudyFile tuned_study(const tune::TuneResult& r, const StudyFile& file, const tu
   return f;
 }
 
-std::string worst_runs_csv(const tune::TuneResult& r, const sim::Study& study, const tune::Options& o,
-                           std::size_t j) {
-  std::array<sim::TrajectoryLog, 2> logs;
-  const std::array<const control::Theorem5Gains*, 2> gains = {&r.start, &r.best};
-  for (std::size_t i = 0; i < 2; ++i) {
-    sim::Study s = tune::apply(tune::simulated_study(study, *gains[i], o), r.w[j]);
-    s.simulation.log_decimation = 10;
-    s.simulation.engine = sim::batch_engine(s);  // as the tuner ran it
-    (void)sim::simulate(s, &logs[i]);
-  }
+std::string worst_runs_csv(const std::array<sim::TrajectoryLog, 2>& logs) {
   std::string out = "t,start_z1,start_z2,tuned_z1,tuned_z2,d1,d2,start_tau1,start_tau2,tuned_tau1,tuned_tau2\n";
   const std::size_t n = std::min(logs[0].rows.size(), logs[1].rows.size());
   for (std::size_t k = 0; k < n; ++k) {

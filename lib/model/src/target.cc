@@ -2,13 +2,8 @@
 
 #include <Eigen/Sparse>
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <optional>
-#include <sstream>
 #include <unsupported/Eigen/Splines>
 #include <vector>
 
@@ -97,70 +92,16 @@ TargetSample CsvTarget::eval(double t) const {
   return r;
 }
 
-namespace {
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> split_commas(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  std::string cell;
-  while (std::getline(ss, cell, ',')) out.push_back(trim(cell));
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
-}  // namespace
-
-CsvTarget load_csv_target(const std::string& path, double knot_spacing,
-                          const std::string& key_path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw InputError({path, 0, key_path}, "a readable CSV file t,x1r,x2r", "a folder");
-  std::ifstream in(path);
-  if (!in) throw InputError({path, 0, key_path}, "a readable CSV file t,x1r,x2r", "no such file");
-
-  std::vector<double> t, x1, x2;
-  std::string line;
-  int lineno = 0;
-  bool header_seen = false;
-  while (std::getline(in, line)) {
-    ++lineno;
-    // A UTF-8 byte order mark (as spreadsheets write) is not part of the header.
-    if (lineno == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
-    const std::string l = trim(line);
-    if (l.empty() || l[0] == '#') continue;
-    const auto cells = split_commas(l);
-    if (!header_seen) {
-      header_seen = true;
-      if (cells != std::vector<std::string>{"t", "x1r", "x2r"})
-        throw InputError({path, lineno, key_path}, "header 't,x1r,x2r'", "'" + l + "'");
-      continue;
-    }
-    if (cells.size() != 3)
-      throw InputError({path, lineno, key_path}, "3 columns t,x1r,x2r",
-                       std::to_string(cells.size()) + " columns");
-    double v[3];
-    for (int i = 0; i < 3; ++i) {
-      char* end = nullptr;
-      errno = 0;
-      v[i] = std::strtod(cells[i].c_str(), &end);
-      if (cells[i].empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v[i]))
-        throw InputError({path, lineno, key_path}, "a finite number", "'" + cells[i] + "'");
-    }
-    if (!t.empty() && !(v[0] > t.back()))
-      throw InputError({path, lineno, key_path}, "strictly increasing time (> " +
-                           format_number(t.back()) + ")", format_number(v[0]));
-    t.push_back(v[0]);
-    x1.push_back(v[1]);
-    x2.push_back(v[2]);
-  }
-  if (!header_seen) throw InputError({path, 0, key_path}, "header 't,x1r,x2r'", "an empty file");
+CsvTarget fit_csv_target(const TargetSamples& samples, double knot_spacing, const std::string& key_path) {
+  const std::string& path = samples.file;
+  const std::vector<double>& t = samples.t;
+  const std::vector<double>& x1 = samples.x1r;
+  const std::vector<double>& x2 = samples.x2r;
+  if (t.size() != x1.size() || t.size() != x2.size())
+    throw InputError({path, 0, key_path}, "as many x1r and x2r as t", "columns of different lengths");
+  for (std::size_t j = 0; j < t.size(); ++j)
+    if (!std::isfinite(t[j]) || !std::isfinite(x1[j]) || !std::isfinite(x2[j]) || (j > 0 && !(t[j] > t[j - 1])))
+      throw InputError({path, 0, key_path}, "finite samples at strictly increasing times", std::string("sample ").append(std::to_string(j)));
 
   const int p = kCsvSplineDegree;
   const auto n = static_cast<Eigen::Index>(t.size());

@@ -163,10 +163,7 @@ std::vector<double> draws(const Options& o, long index) {
   return out;
 }
 
-const char* SampleRecord::status() const {
-  if (diverged) return "diverged";
-  return settling ? "settled" : "not_settled";
-}
+const char* SampleRecord::status() const { return sim::status_name(sim::run_status(settling.has_value(), diverged)); }
 
 bool SampleRecord::outside_at_horizon() const {
   return !diverged && !settling &&

@@ -109,4 +109,17 @@ std::vector<ChainRun> simulate_chains(const control::Lemma4Chain& chain, std::sp
   return out;
 }
 
+std::array<ChainRun, 2> simulate_nominal_chains(const Study& study) {
+  const control::Lemma4Chain chain1(study.gains.k(), study.gains.sub1.l, study.gains.beta(1));
+  const control::Lemma4Chain chain2(study.gains.k(), study.gains.sub2.l, study.gains.beta(2));
+  ChainRunOptions o;
+  o.step = study.simulation.control_period;
+  o.horizon = study.simulation.horizon;
+  o.tolerance = study.metrics.tolerance;
+  o.divergence_limit = study.simulation.divergence_limit;
+  const auto z1 = study.initial.sub1();
+  const auto z2 = study.initial.sub2();
+  return {simulate_chain(chain1, z1, o), simulate_chain(chain2, z2, o)};
+}
+
 }  // namespace chaintune::sim

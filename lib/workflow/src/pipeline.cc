@@ -23,6 +23,7 @@
 #include "chaintune/io/study_file.h"
 #include "chaintune/io/sweep.h"
 #include "chaintune/tune/tuner.h"
+#include "chaintune/workflow/sampled.h"
 #include "chaintune/workflow/report_page.h"
 #include "chaintune/workflow/workflow.h"
 
@@ -346,7 +347,7 @@ json pipeline(const PipelineOptions& o, const Hooks& hooks) {
     if (r.tune->sampled_samples <= 0)
       throw InputError({p.robust_tune, 0, "tune.sampled.samples"},
                        "sampled scenarios (> 0) for the pipeline's robust tune stage", "none");
-    (void)t.sample(io::tune_sampled_class(r, *r.tune), 0);
+    (void)t.sample(tune_sampled_class(r, *r.tune), 0);
   }
   const io::StudyTemplate mc_template = io::StudyTemplate::load(p.montecarlo);
   const io::StudyFile& mc = mc_template.nominal();

@@ -21,6 +21,7 @@
 #include "chaintune/sim/lanes.h"
 #include "chaintune/workflow/figures.h"
 #include "chaintune/workflow/report_page.h"
+#include "chaintune/workflow/sweep_rows.h"
 #include "chaintune/workflow/workflow.h"
 
 namespace chaintune::workflow {
@@ -56,7 +57,7 @@ std::vector<io::SweepResult> run_all(const io::SweepFile& s, const std::vector<i
     for (std::size_t j = b; j < std::min(loops.size(), b + kBatch); ++j) studies.push_back(runs[loops[j]].study.study);
     const auto summaries = sim::simulate_batch(studies, batch);
     for (std::size_t j = 0; j < summaries.size(); ++j)
-      results[loops[b + j]] = io::sweep_result(studies[j], summaries[j]);
+      results[loops[b + j]] = sweep_result(studies[j], summaries[j]);
     done += summaries.size();
     report();
   }
@@ -64,7 +65,7 @@ std::vector<io::SweepResult> run_all(const io::SweepFile& s, const std::vector<i
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, chains.size(), [&](std::size_t k) {
       const sim::Study& study = runs[chains[k]].study.study;
-      results[chains[k]] = io::sweep_result(study, io::simulate_chains(study));
+      results[chains[k]] = sweep_result(study, sim::simulate_nominal_chains(study));
     });
   });
   done += chains.size();
@@ -165,7 +166,7 @@ std::vector<Figure> sweep_figures(io::OutputSet& out, const io::SweepFile& s, co
   } else {
     // Metrics against the axis, one line per variant; not settled drawn at 1.05 T (open marks),
     // and a dotted line where each variant first fails to settle.
-    const auto ranges = io::settling_ranges(s, runs, results);
+    const auto ranges = settling_ranges(s, runs, results);
     std::optional<std::pair<double, double>> xrange;
     if (!s.axis->numbers.empty()) {
       const auto [lo, hi] = std::minmax_element(s.axis->numbers.begin(), s.axis->numbers.end());
@@ -237,9 +238,10 @@ SweepOutcome sweep(const SweepOptions& o, const Hooks& hooks) {
   Progress line(hooks, "sweep", o.common.quiet);  // a stop ends the sweep after its batch, writing nothing
   const std::vector<io::SweepResult> results = run_all(s, runs, line, hooks);
   line.done();
-  const auto tables = io::sweep_tables(s, runs, results);
+  const std::vector<io::SettlingRange> ranges = settling_ranges(s, runs, results);
+  const auto tables = io::sweep_tables(s, runs, results, ranges);
   hooks.out(io::markdown_table(tables.front()));
-  SweepOutcome outcome{s, runs, results, io::sweep_json(s, runs, results)};
+  SweepOutcome outcome{s, runs, results, ranges, io::sweep_json(s, runs, results, ranges)};
   if (!o.common.out_given) return outcome;
 
   io::OutputSet out(o.common.out);

@@ -13,11 +13,13 @@
 #include "chaintune/core/error.h"
 #include "chaintune/montecarlo/engine.h"
 #include "chaintune/montecarlo/statistics.h"
+#include "chaintune/sim/batch.h"
 #include "chaintune/io/outputs.h"
 #include "chaintune/io/study_file.h"
 #include "chaintune/io/tune_report.h"
 #include "chaintune/tune/tuner.h"
 #include "chaintune/verify/verifier.h"
+#include "chaintune/workflow/sampled.h"
 #include "chaintune/workflow/figure.h"
 #include "chaintune/workflow/figures.h"
 #include "chaintune/workflow/workflow.h"
@@ -35,6 +37,20 @@ constexpr std::uint64_t kCertificateStream = 0x6365727469667921ULL;
 // gains; a violation is a sample that does not settle (the dwell rule) by the claimed time T*,
 // the tuned worst case over W. The one-sided Clopper-Pearson bound of P(settling > T*) at the
 // stated confidence. Null with the reason when there is nothing to certify against.
+// The starting and the tuned gains on scenario j, every 10th sample, on the engine the tuner ran.
+std::array<sim::TrajectoryLog, 2> worst_runs(const tune::TuneResult& r, const sim::Study& study, const tune::Options& o,
+                                            std::size_t j) {
+  std::array<sim::TrajectoryLog, 2> logs;
+  const std::array<const control::Theorem5Gains*, 2> gains = {&r.start, &r.best};
+  for (std::size_t i = 0; i < 2; ++i) {
+    sim::Study s = tune::apply(tune::simulated_study(study, *gains[i], o), r.w[j]);
+    s.simulation.log_decimation = 10;
+    s.simulation.engine = sim::batch_engine(s);  // as the tuner ran it
+    (void)sim::simulate(s, &logs[i]);
+  }
+  return logs;
+}
+
 nlohmann::json certificate(const TuneOptions& o, const Hooks& hooks, const io::StudyTemplate& base, const tune::Options& options,
                            const tune::TuneResult& r, const nlohmann::json& tuned) {
   const io::StudyFile& file = base.nominal();
@@ -212,7 +228,7 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
   };
   // The sampled scenarios, drawn once (the first is checked before anything is written).
   const std::vector<sim::Study> sampled =
-      io::sampled_studies(base, options, [&line, &hooks, ranks](long done, long total) {
+      sampled_studies(base, options, [&line, &hooks, ranks](long done, long total) {
         line.update("drawing the sampled scenarios: " + std::to_string(done) + " of " + std::to_string(total),
                     0.0);
         return ranks || !hooks.stopped();
@@ -246,7 +262,7 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
     out.write("worst/" + std::to_string(k + 1) + ".toml",
               io::resolved_study_toml(io::scenario_study(r, file, options, order[k])));
   out.write("history.csv", io::history_csv(r));
-  if (!order.empty()) out.write("worst_runs.csv", io::worst_runs_csv(r, file.study, options, order.front()));
+  if (!order.empty()) out.write("worst_runs.csv", io::worst_runs_csv(worst_runs(r, file.study, options, order.front())));
   const bool front = options.objective == tune::Objective::kFront;
   if (front) {
     const FrontTable table = front_table(r, file, options, hooks);

@@ -49,17 +49,6 @@ class StudyTemplate {
   StudyFile nominal_;
 };
 
-// The class [tune.sampled] draws from: [tune.sampled.vary] or the [montecarlo] section's vary,
-// with a seed of its own made from the tune seed, so that neither a Monte Carlo of the study
-// nor the tuner's certificate draws the same samples.
-[[nodiscard]] montecarlo::Options tune_sampled_class(const StudyFile& file, const tune::Options& options);
-// The tuner's sampled scenarios: samples 0 .. tune.sampled.samples - 1 of that class, drawn
-// once (in parallel, each the same for any thread count).
-// `progress` is told how many are drawn (every 256); false from it stops the drawing, and
-// the list then comes back short.
-[[nodiscard]] std::vector<sim::Study> sampled_studies(const StudyTemplate& base, const tune::Options& options,
-                                                      const std::function<bool(long done, long total)>& progress = {});
-
 [[nodiscard]] StudyFile load_study_file(const std::string& path,
                                         const std::vector<std::string>& overrides = {});
 [[nodiscard]] StudyFile parse_study_file(std::string_view text, const std::string& name,

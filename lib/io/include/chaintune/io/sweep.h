@@ -12,7 +12,6 @@
 
 #include "chaintune/io/document.h"
 #include "chaintune/io/study_file.h"
-#include "chaintune/sim/nominal_chain.h"
 #include "chaintune/sim/simulator.h"
 
 namespace chaintune::io {
@@ -69,7 +68,7 @@ struct SweepRun {
 
 // What a run measured. Chain runs fill settling, peak (max |u| of the chain) and status only.
 struct SweepResult {
-  std::string status;  // "settled", "not_settled", "diverged"
+  sim::RunStatus status = sim::RunStatus::kNotSettled;
   std::array<std::optional<double>, 2> settling;
   std::optional<double> overall;
   std::array<double, 2> peak{}, tv_rate{}, residual{}, energy{}, itae{};  // NaN = not measured
@@ -83,13 +82,7 @@ struct SweepResult {
   std::array<std::optional<double>, 2> entered_too_late;
 };
 
-[[nodiscard]] SweepResult sweep_result(const sim::Study& study, const sim::RunSummary& run);
-[[nodiscard]] SweepResult sweep_result(const sim::Study& study, const std::array<sim::ChainRun, 2>& chains);
-// The chain runs of a kChains variant: each subsystem's Lemma 4 chain from the study's initial
-// error state, RK4 at the control period, over the horizon, to the study's tolerance.
-[[nodiscard]] std::array<sim::ChainRun, 2> simulate_chains(const sim::Study& study);
-
-// Per variant of an axis sweep: the last axis value up to which every run settles with its
+// Per variant of an axis sweep (workflow::settling_ranges finds them): the last axis value up to which every run settles with its
 // residual band inside the tolerance, and the first value (in axis order) at which one does not.
 struct SettlingRange {
   std::optional<std::size_t> settles_up_to;  // index into the axis values
@@ -98,9 +91,6 @@ struct SettlingRange {
   // (the practical range: beyond it settling is much slower, or lost).
   std::optional<std::size_t> unchanged_up_to;
 };
-[[nodiscard]] std::vector<SettlingRange> settling_ranges(const SweepFile& sweep,
-                                                         const std::vector<SweepRun>& runs,
-                                                         const std::vector<SweepResult>& results);
 
 // runs.csv: one row per run (index, variant, the axis value, status, settling times, peak
 // torques, torque variation per second, residual bands, energies, ITAE; empty = not settled or
@@ -108,10 +98,12 @@ struct SettlingRange {
 [[nodiscard]] std::string sweep_csv(const SweepFile& sweep, const std::vector<SweepRun>& runs,
                                     const std::vector<SweepResult>& results);
 [[nodiscard]] nlohmann::json sweep_json(const SweepFile& sweep, const std::vector<SweepRun>& runs,
-                                        const std::vector<SweepResult>& results);
+                                        const std::vector<SweepResult>& results,
+                                        const std::vector<SettlingRange>& ranges);
 
 // The report's tables, once, for report.md and report.html alike.
 [[nodiscard]] std::vector<ReportTable> sweep_tables(const SweepFile& sweep, const std::vector<SweepRun>& runs,
-                                                    const std::vector<SweepResult>& results);
+                                                    const std::vector<SweepResult>& results,
+                                                    const std::vector<SettlingRange>& ranges);
 
 }  // namespace chaintune::io

@@ -31,10 +31,10 @@ namespace chaintune::io {
 [[nodiscard]] StudyFile tuned_study(const tune::TuneResult& r, const StudyFile& file,
                                     const tune::Options& options);
 
-// worst_runs.csv: the starting and the tuned gains on scenario j, every 10th sample: t, the
-// infinity norms of both subsystems' errors for each design, d1, d2.
-[[nodiscard]] std::string worst_runs_csv(const tune::TuneResult& r, const sim::Study& study,
-                                         const tune::Options& options, std::size_t j);
+// worst_runs.csv from the trajectories of the starting and the tuned gains on one scenario
+// (logs[0], logs[1]; workflow's tune logs every 10th sample): t, the infinity norms of both
+// subsystems' errors for each design, d1, d2, the torques.
+[[nodiscard]] std::string worst_runs_csv(const std::array<sim::TrajectoryLog, 2>& logs);
 
 [[nodiscard]] std::string tune_text(const tune::TuneResult& r, const tune::Options& options);
 // One line on tune.json's certificate: its bound, or why there is none.

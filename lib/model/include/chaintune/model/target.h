@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 #include <variant>
+#include <vector>
 
 #include "chaintune/kernel/kernel.h"
 
@@ -56,10 +57,15 @@ struct CsvTarget {
   [[nodiscard]] double t_end() const;
 };
 
-// Reads and fits a CSV target. Throws InputError (naming `key_path` and the file line) on a
-// missing file, a bad header or number, non-monotone time, or too few samples.
-[[nodiscard]] CsvTarget load_csv_target(const std::string& path, double knot_spacing,
-                                        const std::string& key_path);
+// A recorded trajectory's samples (io::read_target_csv reads them from a CSV file).
+struct TargetSamples {
+  std::string file;  // where they came from, for the errors
+  std::vector<double> t, x1r, x2r;
+};
+// Fits the samples. Throws InputError (naming `key_path` and the file) on too few samples for
+// the knot spacing, a singular fit, or samples not finite at strictly increasing times.
+[[nodiscard]] CsvTarget fit_csv_target(const TargetSamples& samples, double knot_spacing,
+                                       const std::string& key_path);
 
 using TargetVariant =
     std::variant<ConstantVelocityTarget, SinusoidTarget, LaneChangeTarget, CsvTarget>;

@@ -2,6 +2,7 @@
 // The nominal continuous chain of Lemma 4 (d = 0): z1' = z2, ..., zn' = u = v_n(z).
 // Used for the homogeneity, linear-limit and minimum-time tests and by the verifier's probes.
 
+#include <array>
 #include <optional>
 #include <span>
 #include <vector>
@@ -43,5 +44,10 @@ struct ChainJob {
 // simulate_chain(chain, jobs[i].z0, jobs[i].options) up to the vector maths' last bits. Jobs of
 // one step and norm share lane groups; the results depend on the jobs and their order only.
 [[nodiscard]] std::vector<ChainRun> simulate_chains(const control::Lemma4Chain& chain, std::span<const ChainJob> jobs);
+
+struct Study;
+// The two Lemma 4 chains of a study alone (each subsystem's chain from the study's initial error
+// state, d = 0, no coupling): RK4 at the control period, over the horizon, to the tolerance.
+[[nodiscard]] std::array<ChainRun, 2> simulate_nominal_chains(const Study& study);
 
 }  // namespace chaintune::sim

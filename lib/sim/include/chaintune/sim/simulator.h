@@ -38,6 +38,20 @@ struct TrajectoryLog {
 using RunProgress = std::function<bool(double t)>;
 inline constexpr long kProgressStride = 16384;
 
+// A run's outcome, as every result file writes it (`status`).
+enum class RunStatus { kSettled, kNotSettled, kDiverged };
+[[nodiscard]] constexpr RunStatus run_status(bool settled, bool diverged) {
+  return diverged ? RunStatus::kDiverged : (settled ? RunStatus::kSettled : RunStatus::kNotSettled);
+}
+// "settled", "not_settled", "diverged": the files' spelling.
+[[nodiscard]] constexpr const char* status_name(RunStatus s) {
+  return s == RunStatus::kDiverged ? "diverged" : (s == RunStatus::kSettled ? "settled" : "not_settled");
+}
+// "settled", "not settled", "diverged": the reports' words.
+[[nodiscard]] constexpr const char* status_words(RunStatus s) {
+  return s == RunStatus::kNotSettled ? "not settled" : status_name(s);
+}
+
 struct RunSummary {
   std::array<SubsystemMetrics, 2> sub;
   std::optional<double> overall_settling_time;  // max of the two, when both settled

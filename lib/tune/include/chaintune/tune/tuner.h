@@ -114,7 +114,7 @@ struct AdversaryResult {
 // is not a gain of the study, bounds outside the gain's domain, the study's own disturbance
 // outside the class. Expected outcomes (no feasible point, budget used) are in the result.
 // `sampled`: the sampled scenarios ([tune.sampled]), whole studies drawn once by the caller
-// (io::sampled_studies) and common to every candidate; their gains are replaced by each
+// (workflow::sampled_studies) and common to every candidate; their gains are replaced by each
 // candidate's.
 [[nodiscard]] TuneResult tune(const sim::Study& study, const Options& options,
                               const Callbacks& callbacks = {}, const std::vector<sim::Study>& sampled = {});

@@ -95,6 +95,7 @@ struct SweepOutcome {
   io::SweepFile file;
   std::vector<io::SweepRun> runs;
   std::vector<io::SweepResult> results;
+  std::vector<io::SettlingRange> ranges;  // per variant, along the axis (none without one)
   nlohmann::json summary;  // summary.json
 };
 // With an output folder: runs.csv, summary.json, report.md, report.html, figures.

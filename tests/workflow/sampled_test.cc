@@ -1,0 +1,36 @@
+// The tuner's sampled scenarios: a stream of their own, keyed by the tune seed, and each the
+// Monte Carlo sample of that class drawn alone.
+
+#include "chaintune/workflow/sampled.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+namespace chaintune::workflow {
+namespace {
+
+TEST(TuneSampled, DrawsItsOwnStreamOfTheClass) {
+  const std::string robust = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/robust_tuning/study.toml";
+  const io::StudyTemplate t = io::StudyTemplate::load(robust);
+  const io::StudyFile& f = t.nominal();
+  ASSERT_TRUE(f.tune && f.montecarlo);
+  const montecarlo::Options cls = tune_sampled_class(f, *f.tune);
+  EXPECT_EQ(cls.vary.size(), f.montecarlo->vary.size());
+  EXPECT_NE(cls.seed, f.montecarlo->seed);  // a stream of its own
+  tune::Options other = *f.tune;
+  other.seed = 2;
+  EXPECT_NE(tune_sampled_class(f, other).seed, cls.seed);  // keyed by the tune seed
+  const std::vector<sim::Study> a = sampled_studies(t, *f.tune);
+  ASSERT_EQ(a.size(), 256u);
+  // Sample j is the Monte Carlo sample j of that stream, drawn alone.
+  const sim::Study alone = t.sample(cls, 5).study;
+  EXPECT_EQ(a[5].simulation.control_period, alone.simulation.control_period);
+  EXPECT_EQ(a[5].imperfections.noise, alone.imperfections.noise);
+  EXPECT_EQ(a[5].tau_max, alone.tau_max);
+  EXPECT_NE(a[5].initial.e1, a[6].initial.e1);
+}
+
+}  // namespace
+}  // namespace chaintune::workflow
