@@ -1,3 +1,3 @@
 chaintune_module(montecarlo
-  SOURCES src/engine.cc src/statistics.cc
+  SOURCES src/engine.cc src/statistics.cc src/summary.cc
   DEPS chaintune::verify TBB::tbb)

@@ -326,7 +326,7 @@ PYBIND11_MODULE(_chaintune, m) {
           if (!r.complete) throw workflow::Interrupted();
           std::string text = io::samples_header(r.options);
           for (const auto& rec : r.records) io::append_sample_row(text, rec);
-          return std::make_pair(dump(r.summary), std::move(text));
+          return std::make_pair(dump(io::montecarlo_summary_json(r.summary)), std::move(text));
         });
         return py::make_tuple(summary, columns(csv));
       },

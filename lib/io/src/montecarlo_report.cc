@@ -6,9 +6,11 @@
 #include <cstdio>
 #include <numeric>
 #include <sstream>
+#include <type_traits>
 
 #include "chaintune/core/error.h"
 #include "chaintune/montecarlo/statistics.h"
+#include "chaintune/montecarlo/summary.h"
 #include "chaintune/sim/lanes.h"
 
 namespace chaintune::io {
@@ -65,7 +67,24 @@ json proportion_json(const montecarlo::Proportion& p) {
   return {{"count", p.k}, {"samples", p.n}, {"probability", p.estimate}, {"lo", p.lo}, {"hi", p.hi}};
 }
 
-const char* const kChecks[] = {"theorem5.a_b_aposteriori", "theorem5.reaching_time", "theorem5.reaching_rate"};
+std::optional<double> optional_from(const json& x) {
+  return x.is_null() ? std::nullopt : std::optional<double>(x.get<double>());
+}
+
+// summary.json's name of the i-th settling level: p50, p90, p99.
+std::string level_name(std::size_t i) {
+  char key[32];
+  std::snprintf(key, sizeof key, "p%g", 100 * montecarlo::kSettlingLevels[i]);
+  return key;
+}
+
+// The three settling times' quantiles by their names in summary.json, in the report's order.
+template <class S>
+auto settling_quantiles(S& s) {
+  using Q = std::conditional_t<std::is_const_v<S>, const montecarlo::SettlingQuantiles, montecarlo::SettlingQuantiles>;
+  return std::array<std::pair<const char*, Q*>, 3>{
+      {{"subsystem1", &s.subsystem1}, {"subsystem2", &s.subsystem2}, {"overall", &s.overall}}};
+}
 
 }  // namespace
 
@@ -153,29 +172,14 @@ std::vector<SampleRecord> parse_samples(const std::string& text, const montecarl
   return out;
 }
 
-std::vector<std::size_t> worst_samples(const std::vector<SampleRecord>& records, std::size_t count) {
-  std::vector<std::size_t> order(records.size());
-  std::iota(order.begin(), order.end(), 0);
-  auto badness = [&](std::size_t j) {
-    const SampleRecord& r = records[j];
-    if (r.diverged) return std::pair{2, 0.0};
-    if (!r.settling) return std::pair{1, r.residual_band};  // the farthest from settling first
-    return std::pair{0, *r.settling};
-  };
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return badness(a) > badness(b); });
-  order.resize(std::min(count, order.size()));
-  return order;
-}
-
-json montecarlo_summary_json(const std::vector<SampleRecord>& records, const montecarlo::Options& o,
-                             const std::string& study_path) {
+json montecarlo_summary_json(const montecarlo::Summary& s) {
   json j;
-  j["study"] = study_path;
-  j["samples"] = records.size();
-  j["seed"] = o.seed;
-  j["lanes_target"] = sim::lanes_label();
+  j["study"] = s.study;
+  j["samples"] = s.samples;
+  j["seed"] = s.seed;
+  j["lanes_target"] = s.lanes_target;
   json varied = json::array();
-  for (const auto& v : o.vary) {
+  for (const auto& v : s.varied) {
     json d = {{"key", v.key}, {"dist", montecarlo::to_string(v.dist.kind)}};
     if (v.dist.kind == montecarlo::Kind::kChoice) {
       d["values"] = v.dist.values;
@@ -186,106 +190,128 @@ json montecarlo_summary_json(const std::vector<SampleRecord>& records, const mon
     varied.push_back(d);
   }
   j["varied"] = varied;
-  const long n = static_cast<long>(records.size());
   json st;
-  const std::array<std::pair<const char*, std::optional<double> SampleRecord::*>, 3> which = {
-      std::pair{"subsystem1", &SampleRecord::settling1}, std::pair{"subsystem2", &SampleRecord::settling2},
-      std::pair{"overall", &SampleRecord::settling}};
-  for (const auto& [name, field] : which) {
-    std::vector<double> v;
-    for (const auto& r : records) v.push_back((r.*field).value_or(INFINITY));
-    json q;
-    for (double level : {0.5, 0.9, 0.99}) {
-      char key[32];
-      std::snprintf(key, sizeof key, "p%g", 100 * level);
-      q[key] = quantile_json(montecarlo::quantile(v, level));
-    }
-    const double mx = v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
-    q["max"] = std::isfinite(mx) ? json(mx) : json(nullptr);
-    st[name] = q;
+  for (const auto& [name, q] : settling_quantiles(s)) {
+    json x;
+    for (std::size_t i = 0; i < 3; ++i) x[level_name(i)] = quantile_json(q->at[i]);
+    x["max"] = optional_json(q->max);
+    st[name] = x;
   }
   j["settling_time"] = st;
   json failure;
-  auto count = [&](auto pred) {
-    return static_cast<long>(std::count_if(records.begin(), records.end(), pred));
-  };
-  if (n > 0) {
-    failure["not_settled"] = proportion_json(montecarlo::clopper_pearson(count([](const SampleRecord& r) { return !r.settling && !r.diverged; }), n));
-    // Its two reasons (the dwell rule): a subsystem outside the band at the horizon, or none
-    // outside but one that entered too late to confirm.
-    failure["not_settled: outside band at the horizon"] =
-        proportion_json(montecarlo::clopper_pearson(count([](const SampleRecord& r) { return r.outside_at_horizon(); }), n));
-    failure["not_settled: entered too late to confirm"] =
-        proportion_json(montecarlo::clopper_pearson(count([](const SampleRecord& r) { return r.entered_too_late(); }), n));
-    failure["diverged"] = proportion_json(montecarlo::clopper_pearson(count([](const SampleRecord& r) { return r.diverged; }), n));
-    for (int i = 0; i < 2; ++i) {
-      const std::string s = " (subsystem " + std::to_string(i + 1) + ")";
-      failure[std::string(kChecks[0]) + s] = proportion_json(montecarlo::clopper_pearson(count([i](const SampleRecord& r) { return !r.a_b_ok[i]; }), n));
-      failure[std::string(kChecks[1]) + s] = proportion_json(montecarlo::clopper_pearson(count([i](const SampleRecord& r) { return !r.reaching_time_ok[i]; }), n));
-      failure[std::string(kChecks[2]) + s] = proportion_json(montecarlo::clopper_pearson(count([i](const SampleRecord& r) { return !r.reaching_rate_ok[i]; }), n));
-    }
-  }
+  for (const auto& [name, p] : s.failure) failure[name] = proportion_json(p);
   j["failure"] = failure;
-  j["confidence"] = 0.95;
-  j["disturbance_bounds"] = {{"bound", o.disturbance_bound}, {"rate", o.disturbance_rate},
-                             {"exceed_bounds", o.exceed_bounds},
-                             {"samples_outside", count([](const SampleRecord& r) { return r.outside_bounds; })}};
+  j["confidence"] = s.confidence;
+  j["disturbance_bounds"] = {{"bound", s.disturbance_bound}, {"rate", s.disturbance_rate},
+                             {"exceed_bounds", s.exceed_bounds}, {"samples_outside", s.samples_outside}};
   json worst = json::array();
-  int k = 1;
-  for (std::size_t idx : worst_samples(records, static_cast<std::size_t>(o.worst))) {
-    const SampleRecord& r = records[idx];
-    worst.push_back({{"index", r.index}, {"status", r.status()}, {"settling_time", optional_json(r.settling)},
-                     {"study", "worst/" + std::to_string(k++) + ".toml"}});
-  }
+  for (const montecarlo::WorstSample& w : s.worst)
+    worst.push_back({{"index", w.index}, {"status", sim::status_name(w.status)}, {"settling_time", optional_json(w.settling)},
+                     {"study", w.study}});
   j["worst"] = worst;
+  if (s.nominal_verdict) j["nominal_verdict"] = *s.nominal_verdict;
   return j;
 }
 
-Document montecarlo_document(const json& s, const std::string& verdict, const std::vector<std::string>& figures,
-                             const std::string& why_none) {
+montecarlo::Summary montecarlo_summary_from_json(const json& j) {
+  montecarlo::Summary s;
+  s.study = j.at("study").get<std::string>();
+  s.samples = j.at("samples").get<long>();
+  s.seed = j.at("seed").get<std::uint64_t>();
+  s.lanes_target = j.value("lanes_target", std::string("?"));
+  for (const json& d : j.at("varied")) {
+    montecarlo::Varied v;
+    v.key = d.at("key").get<std::string>();
+    const std::string kind = d.at("dist").get<std::string>();
+    for (montecarlo::Kind k : {montecarlo::Kind::kUniform, montecarlo::Kind::kNormal, montecarlo::Kind::kTruncatedNormal,
+                               montecarlo::Kind::kLogUniform, montecarlo::Kind::kChoice})
+      if (kind == montecarlo::to_string(k)) v.dist.kind = k;
+    if (v.dist.kind == montecarlo::Kind::kChoice) {
+      v.dist.values = d.at("values").get<std::vector<double>>();
+    } else {
+      v.dist.a = d.at("a").get<double>();
+      v.dist.b = d.at("b").get<double>();
+    }
+    s.varied.push_back(std::move(v));
+  }
+  for (const auto& [name, q] : settling_quantiles(s)) {
+    const json& x = j.at("settling_time").at(name);
+    for (std::size_t i = 0; i < 3; ++i) {
+      const json& e = x.at(level_name(i));
+      montecarlo::QuantileEstimate& out = q->at[i];
+      out.q = montecarlo::kSettlingLevels[i];
+      out.value = optional_from(e.at("value"));
+      out.lo = optional_from(e.at("lo"));
+      out.hi = optional_from(e.at("hi"));
+      out.rank_lo = e.at("ranks").at(0).get<long>();
+      out.rank_hi = e.at("ranks").at(1).get<long>();
+      out.coverage = e.at("coverage").get<double>();
+    }
+    q->max = optional_from(x.at("max"));
+  }
+  for (const auto& [name, p] : j.at("failure").items())
+    s.failure[name] = {p.at("count").get<long>(), p.at("samples").get<long>(), p.at("probability").get<double>(),
+                       p.at("lo").get<double>(), p.at("hi").get<double>()};
+  s.confidence = j.at("confidence").get<double>();
+  const json& db = j.at("disturbance_bounds");
+  // An infinite bound (none stated) is written as null.
+  const auto pair = [](const json& x) {
+    return std::array<double, 2>{optional_from(x.at(0)).value_or(INFINITY), optional_from(x.at(1)).value_or(INFINITY)};
+  };
+  s.disturbance_bound = pair(db.at("bound"));
+  s.disturbance_rate = pair(db.at("rate"));
+  s.exceed_bounds = db.at("exceed_bounds").get<bool>();
+  s.samples_outside = db.at("samples_outside").get<long>();
+  for (const json& w : j.at("worst")) {
+    const std::string status = w.at("status").get<std::string>();
+    sim::RunStatus st = sim::RunStatus::kNotSettled;
+    for (sim::RunStatus k : {sim::RunStatus::kSettled, sim::RunStatus::kNotSettled, sim::RunStatus::kDiverged})
+      if (status == sim::status_name(k)) st = k;
+    s.worst.push_back({w.at("index").get<long>(), st, optional_from(w.at("settling_time")), w.at("study").get<std::string>()});
+  }
+  if (j.contains("nominal_verdict")) s.nominal_verdict = j.at("nominal_verdict").get<std::string>();
+  return s;
+}
+
+Document montecarlo_document(const montecarlo::Summary& s, const std::string& verdict,
+                             const std::vector<std::string>& figures, const std::string& why_none) {
   Document d("Robustness report");
-  d.heading(1, "Monte Carlo robustness of " + s.at("study").get<std::string>());
+  d.heading(1, "Monte Carlo robustness of " + s.study);
   std::ostringstream intro;
-  intro << s.at("samples").get<long>() << " samples, seed " << s.at("seed").get<unsigned long>() << "; intervals at "
-        << 100 * s.at("confidence").get<double>() << "% (order statistics for quantiles, "
+  intro << s.samples << " samples, seed " << s.seed << "; intervals at " << 100 * s.confidence
+        << "% (order statistics for quantiles, "
         << "Clopper-Pearson for probabilities; `not settled` = not inside the band for the confirming dwell before "
-        << "the horizon, with its reason below). The lanes engine (" << s.value("lanes_target", std::string("?"))
+        << "the horizon, with its reason below). The lanes engine (" << s.lanes_target
         << ") ran the samples it can take (Theorem 5, sampled, rk4, every imperfection included), the scalar path the "
            "others.";
   d.paragraph(intro.str());
   d.paragraph("**Verification of the nominal study:** " + verdict);
-  auto t = [](const json& x) {
-    if (x.is_null()) return std::string("not settled");
+  auto t = [](const std::optional<double>& x) {
+    if (!x) return std::string("not settled");
     char b[32];
-    std::snprintf(b, sizeof b, "%.3f", x.get<double>());
+    std::snprintf(b, sizeof b, "%.3f", *x);
     return std::string(b);
   };
   ReportTable settling{"", {"", "p50 [95% CI]", "p90 [95% CI]", "p99 [95% CI]", "max"}, {}};
-  for (const char* name : {"subsystem1", "subsystem2", "overall"}) {
-    const json& q = s.at("settling_time").at(name);
+  for (const auto& [name, q] : settling_quantiles(s)) {
     std::vector<std::string> row = {name};
-    for (const char* level : {"p50", "p90", "p99"})
-      row.push_back(t(q.at(level).at("value")) + " [" + t(q.at(level).at("lo")) + ", " + t(q.at(level).at("hi")) + "]");
-    row.push_back(t(q.at("max")));
+    for (const montecarlo::QuantileEstimate& e : q->at) row.push_back(t(e.value) + " [" + t(e.lo) + ", " + t(e.hi) + "]");
+    row.push_back(t(q->max));
     settling.rows.push_back(std::move(row));
   }
   d.heading(2, "Settling time (s)").table(settling);
   ReportTable failure{"", {"mode", "samples", "probability [95% CI]"}, {}};
-  for (const auto& [name, p] : s.at("failure").items()) {
+  for (const auto& [name, p] : s.failure) {
     char b[96];
-    std::snprintf(b, sizeof b, "%.4f [%.4f, %.4f]", p.at("probability").get<double>(), p.at("lo").get<double>(),
-                  p.at("hi").get<double>());
-    failure.rows.push_back({name, std::to_string(p.at("count").get<long>()), b});
+    std::snprintf(b, sizeof b, "%.4f [%.4f, %.4f]", p.estimate, p.lo, p.hi);
+    failure.rows.push_back({name, std::to_string(p.k), b});
   }
   d.heading(2, "Failure modes").table(failure);
-  const json& db = s.at("disturbance_bounds");
-  d.note(std::to_string(db.at("samples_outside").get<long>()) + " samples have disturbances beyond the stated bounds" +
-         (db.at("exceed_bounds").get<bool>() ? " (allowed by exceed_bounds: failures there are not the design's)" : "") +
-         ".");
+  d.note(std::to_string(s.samples_outside) + " samples have disturbances beyond the stated bounds" +
+         (s.exceed_bounds ? " (allowed by exceed_bounds: failures there are not the design's)" : "") + ".");
   ReportTable worst{"", {"index", "status", "settling time", "replay"}, {}};
-  for (const json& w : s.at("worst"))
-    worst.rows.push_back({std::to_string(w.at("index").get<long>()), w.at("status").get<std::string>(),
-                          t(w.at("settling_time")), "`chaintune simulate " + w.at("study").get<std::string>() + "`"});
+  for (const montecarlo::WorstSample& w : s.worst)
+    worst.rows.push_back({std::to_string(w.index), sim::status_name(w.status), t(w.settling), "`chaintune simulate " + w.study + "`"});
   d.heading(2, "Worst samples").table(worst);
   d.heading(2, "Figures").figures(figures, why_none);
   return d;

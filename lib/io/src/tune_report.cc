@@ -21,16 +21,9 @@ json optional_json(const std::optional<double>& x) { return x ? json(*x) : json(
 
 // Worst over W of each settling time; null when any run of W did not settle.
 json settling_json(const tune::Evaluation& e) {
-  std::array<std::optional<double>, 3> worst{0.0, 0.0, 0.0};  // overall, 1, 2
-  for (const sim::RunSummary& r : e.runs) {
-    const std::array<std::optional<double>, 3> t = {r.overall_settling_time, r.sub[0].settling_time,
-                                                    r.sub[1].settling_time};
-    for (std::size_t i = 0; i < 3; ++i)
-      worst[i] = worst[i] && t[i] ? std::optional<double>(std::max(*worst[i], *t[i])) : std::nullopt;
-  }
-  if (e.runs.empty()) worst = {std::nullopt, std::nullopt, std::nullopt};
-  return {{"overall", optional_json(worst[0])}, {"subsystem1", optional_json(worst[1])},
-          {"subsystem2", optional_json(worst[2])}};
+  const tune::WorstSettling worst = tune::worst_settling(e);
+  return {{"overall", optional_json(worst.overall)}, {"subsystem1", optional_json(worst.subsystem1)},
+          {"subsystem2", optional_json(worst.subsystem2)}};
 }
 
 // The sampled scenarios' part of a design: the statistic, its inputs and the order statistics
@@ -71,13 +64,7 @@ json design_json(const tune::Evaluation& e, const std::vector<std::string>& name
   json violations = json::array();
   for (const auto& v : e.violations) violations.push_back({{"constraint", v.constraint}, {"amount", v.amount}});
   const json settling = settling_json(e);
-  // The claimed settling time T*: the worst over W, or the sampled statistic when larger; null
-  // when either is no settling time (a run of W, or the statistic's sample, did not settle).
-  json claimed = settling["overall"];
-  if (std::isfinite(e.sampled_value))
-    claimed = claimed.is_number() && e.sampled_value <= horizon
-                  ? json(std::max(claimed.get<double>(), e.sampled_value))
-                  : json(nullptr);
+  const json claimed = optional_json(tune::claimed_settling_time(e, horizon));
   return {{"parameters", params},
           {"settling_time", settling},
           {"claimed_settling_time", claimed},
@@ -256,16 +243,44 @@ std::string worst_runs_csv(const std::array<sim::TrajectoryLog, 2>& logs) {
   return out;
 }
 
-std::string certificate_text(const json& c) {
-  if (c.is_null()) return "";
-  if (c.contains("none")) return "  certificate: none (" + c.at("none").get<std::string>() + ")\n";
+json certificate_json(const tune::Certificate& c) {
+  if (!c.none.empty()) return {{"none", c.none}};
+  return {{"samples", c.samples},
+          {"violations", c.violations},
+          {"claimed_settling_time", optional_json(c.claimed_settling_time)},
+          {"confidence", c.confidence},
+          {"bound", c.bound},
+          {"seed", c.seed},
+          {"class", c.sample_class}};
+}
+
+std::optional<tune::Certificate> certificate_from_json(const json& c) {
+  if (c.is_null()) return std::nullopt;
+  tune::Certificate out;
+  if (c.contains("none")) {
+    out.none = c.at("none").get<std::string>();
+    return out;
+  }
+  out.samples = c.at("samples").get<long>();
+  out.violations = c.at("violations").get<long>();
+  const json& claimed = c.at("claimed_settling_time");
+  if (!claimed.is_null()) out.claimed_settling_time = claimed.get<double>();
+  out.confidence = c.at("confidence").get<double>();
+  out.bound = c.at("bound").get<double>();
+  out.seed = c.at("seed").get<std::uint64_t>();
+  out.sample_class = c.at("class").get<std::string>();
+  return out;
+}
+
+std::string certificate_text(const std::optional<tune::Certificate>& c) {
+  if (!c) return "";
+  if (!c->none.empty()) return "  certificate: none (" + c->none + ")\n";
   char b[400];
   const std::string claimed =
-      c.at("claimed_settling_time").is_number() ? seconds_text(c.at("claimed_settling_time").get<double>()) : "none (not settled)";
+      c->claimed_settling_time ? seconds_text(*c->claimed_settling_time) : "none (not settled)";
   std::snprintf(b, sizeof b,
                 "  certificate: P(settling > %s) <= %.4g at %g%% confidence: %ld of %ld fresh samples of %s violate it\n",
-                claimed.c_str(), c.at("bound").get<double>(), 100.0 * c.at("confidence").get<double>(),
-                c.at("violations").get<long>(), c.at("samples").get<long>(), c.at("class").get<std::string>().c_str());
+                claimed.c_str(), c->bound, 100.0 * c->confidence, c->violations, c->samples, c->sample_class.c_str());
   return b;
 }
 
@@ -362,7 +377,7 @@ Document tune_document(const nlohmann::json& t, const std::vector<std::string>& 
     d.paragraph(head + line + ".");
   }
   if (t.contains("certificate")) {
-    const std::string line = certificate_text(t.at("certificate"));
+    const std::string line = certificate_text(certificate_from_json(t.at("certificate")));
     if (!line.empty()) d.paragraph(line.substr(2, line.size() - 3));  // without its indent and newline
   }
   if (t.contains("front") && t.at("front").is_array()) {

@@ -445,4 +445,24 @@ TuneResult tune(const sim::Study& study, const Options& o, const Callbacks& cb,
   return result;
 }
 
+WorstSettling worst_settling(const Evaluation& e) {
+  if (e.runs.empty()) return {};
+  std::array<std::optional<double>, 3> worst{0.0, 0.0, 0.0};  // overall, 1, 2
+  for (const sim::RunSummary& r : e.runs) {
+    const std::array<std::optional<double>, 3> t = {r.overall_settling_time, r.sub[0].settling_time,
+                                                    r.sub[1].settling_time};
+    for (std::size_t i = 0; i < 3; ++i)
+      worst[i] = worst[i] && t[i] ? std::optional<double>(std::max(*worst[i], *t[i])) : std::nullopt;
+  }
+  return {worst[0], worst[1], worst[2]};
+}
+
+std::optional<double> claimed_settling_time(const Evaluation& e, double horizon) {
+  std::optional<double> claimed = worst_settling(e).overall;
+  if (std::isfinite(e.sampled_value))
+    claimed = claimed && e.sampled_value <= horizon ? std::optional<double>(std::max(*claimed, e.sampled_value))
+                                                    : std::nullopt;
+  return claimed;
+}
+
 }  // namespace chaintune::tune

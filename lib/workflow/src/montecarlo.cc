@@ -319,10 +319,10 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
     return result;
   }
   result.complete = true;
-  nlohmann::json summary = io::montecarlo_summary_json(result.records, options, o.common.study);
+  montecarlo::Summary summary = montecarlo::summarize(result.records, options, o.common.study);
   if (in_memory) {
     store->discard();
-    summary["nominal_verdict"] = verdict_of_nominal();
+    summary.nominal_verdict = verdict_of_nominal();
     result.summary = std::move(summary);
     return result;
   }
@@ -335,7 +335,7 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   }
   int k = 1;
   std::optional<io::StudyFile> worst;
-  for (std::size_t idx : io::worst_samples(result.records, static_cast<std::size_t>(options.worst))) {
+  for (std::size_t idx : montecarlo::worst_samples(result.records, static_cast<std::size_t>(options.worst))) {
     io::StudyFile sample = make(result.records[idx].index, result.records[idx].drawn);
     sample.montecarlo.reset();
     sample.study.simulation.engine = sim::batch_engine(sample.study);  // replays its row exactly
@@ -343,22 +343,21 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
     if (!worst) worst = sample;
   }
   const std::string verdict = verdict_of_nominal();
-  summary["nominal_verdict"] = verdict;
+  summary.nominal_verdict = verdict;
   write_montecarlo_report(out, summary, options, result.records, worst ? &*worst : nullptr, verdict, hooks.figures);
-  out.write("summary.json", summary.dump(2) + "\n");  // last: the marker
+  out.write("summary.json", io::montecarlo_summary_json(summary).dump(2) + "\n");  // last: the marker
   std::vector<std::string> replaces = {"worst", "report.html", "worst_trajectory.csv"};
   replaces.insert(replaces.end(), kMonteCarloFigureFiles.begin(), kMonteCarloFigureFiles.end());
   out.commit(replaces);
   store->discard();
   if (!o.common.quiet)
     hooks.tell("wrote " + escape_control(out.path()) + "/{samples.csv,summary.json,report.md,report.html,worst/,figures}");
-  const auto& st = summary["settling_time"]["overall"];
+  const montecarlo::SettlingQuantiles& st = summary.overall;
   // A quantile that falls on an unsettled sample is "not settled", never a number.
   char line_text[400];
   std::snprintf(line_text, sizeof line_text, "%ld samples: overall settling p50 %s, p90 %s, max %s; not settled %ld, diverged %ld\n",
-                options.samples, settling_text(st["p50"]["value"], 3).c_str(), settling_text(st["p90"]["value"], 3).c_str(),
-                settling_text(st["max"], 3).c_str(), summary["failure"]["not_settled"]["count"].get<long>(),
-                summary["failure"]["diverged"]["count"].get<long>());
+                options.samples, settling_text(st.at[0].value, 3).c_str(), settling_text(st.at[1].value, 3).c_str(),
+                settling_text(st.max, 3).c_str(), summary.failure.at("not_settled").k, summary.failure.at("diverged").k);
   hooks.out(line_text);
   result.summary = std::move(summary);
   return result;

@@ -77,17 +77,18 @@ montecarlo::Options options_from_samples(const std::string& text) {
 }
 
 void montecarlo_report(const fs::path& dir, const Hooks& hooks) {
-  const json summary = read_json(dir / "summary.json");
+  const json summary_file = read_json(dir / "summary.json");
   const std::string text = read_all(dir / "samples.csv");
   if (text.empty()) throw InputError({(dir / "samples.csv").string(), 0, "report"}, "the samples of the run", "none");
   montecarlo::Options options = options_from_samples(text);
-  options.seed = summary.value("seed", 1UL);
-  const auto records = io::parse_samples(text, options, (dir / "samples.csv").string());
   // The summary must describe these rows (it is drawn from them).
-  if (!summary.at("samples").is_number_integer())
+  if (!summary_file.contains("samples") || !summary_file.at("samples").is_number_integer())
     throw InputError({(dir / "summary.json").string(), 0, "samples"}, "a whole number of samples",
-                     summary.at("samples").dump());
-  const long claimed = summary.at("samples").get<long>();
+                     summary_file.value("samples", json()).dump());
+  const montecarlo::Summary summary = io::montecarlo_summary_from_json(summary_file);
+  options.seed = summary.seed;
+  const auto records = io::parse_samples(text, options, (dir / "samples.csv").string());
+  const long claimed = summary.samples;
   if (claimed != static_cast<long>(records.size()))
     throw InputError({(dir / "summary.json").string(), 0, "samples"},
                      std::to_string(records.size()) + ", the rows of samples.csv beside it", std::to_string(claimed));
@@ -97,7 +98,7 @@ void montecarlo_report(const fs::path& dir, const Hooks& hooks) {
   // The figures read samples.csv from the staging folder, as a fresh run does.
   out.write("samples.csv", text);
   write_montecarlo_report(out, summary, options, records, worst ? &*worst : nullptr,
-                          summary.value("nominal_verdict", std::string("not recorded in this folder")), hooks.figures);
+                          summary.nominal_verdict.value_or("not recorded in this folder"), hooks.figures);
   out.commit(kMonteCarloFigureFiles);
 }
 

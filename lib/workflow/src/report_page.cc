@@ -152,6 +152,13 @@ json read_results_json(const std::string& path) {
   }
 }
 
+std::string settling_text(const std::optional<double>& x, int digits) {
+  if (!x) return "not settled";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f s", digits, *x);
+  return b;
+}
+
 std::string settling_text(const json& x, int digits) {
   if (x.is_null()) return "not settled";
   char b[32];
@@ -159,7 +166,7 @@ std::string settling_text(const json& x, int digits) {
   return b;
 }
 
-void write_montecarlo_report(io::OutputSet& out, const json& summary, const montecarlo::Options& options,
+void write_montecarlo_report(io::OutputSet& out, const montecarlo::Summary& summary, const montecarlo::Options& options,
                              const std::vector<montecarlo::SampleRecord>& records, const io::StudyFile* worst,
                              const std::string& verdict, const FigureRenderer* renderer) {
   std::string why;

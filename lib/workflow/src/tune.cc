@@ -51,23 +51,23 @@ std::array<sim::TrajectoryLog, 2> worst_runs(const tune::TuneResult& r, const si
   return logs;
 }
 
-nlohmann::json certificate(const TuneOptions& o, const Hooks& hooks, const io::StudyTemplate& base, const tune::Options& options,
-                           const tune::TuneResult& r, const nlohmann::json& tuned) {
+tune::Certificate certificate(const TuneOptions& o, const Hooks& hooks, const io::StudyTemplate& base,
+                              const tune::Options& options, const tune::TuneResult& r) {
   const io::StudyFile& file = base.nominal();
-  nlohmann::json c;
+  tune::Certificate c;
   if (!file.montecarlo) {
-    c["none"] = "the study has no [montecarlo] section: no class to certify against";
+    c.none = "the study has no [montecarlo] section: no class to certify against";
     return c;
   }
   if (hooks.stopped()) {
-    c["none"] = "interrupted before the certificate's samples were run";
+    c.none = "interrupted before the certificate's samples were run";
     return c;
   }
   if (options.certificate_samples == 0) {
-    c["none"] = "tune.certificate_samples = 0";
+    c.none = "tune.certificate_samples = 0";
     return c;
   }
-  const nlohmann::json& claimed = tuned["claimed_settling_time"];
+  const std::optional<double> claimed = tune::claimed_settling_time(r.best_eval, file.study.simulation.horizon);
   montecarlo::Options mc = *file.montecarlo;
   mc.samples = options.certificate_samples;
   mc.seed = mc.seed ^ kCertificateStream ^ (static_cast<std::uint64_t>(options.seed) << 20);
@@ -77,28 +77,27 @@ nlohmann::json certificate(const TuneOptions& o, const Hooks& hooks, const io::S
     s.gains = r.best;
     return s;
   };
-  long violations = 0, n = 0;
-  const double t_star = claimed.is_number() ? claimed.get<double>() : INFINITY;
+  long violations = 0;
+  const double t_star = claimed.value_or(INFINITY);
   montecarlo::Callbacks cb;
   cb.stop = [&hooks] { return hooks.stopped(); };
-  n = montecarlo::run(mc, 0, 0, make,
-                      [&](const std::vector<montecarlo::SampleRecord>& chunk) {
-                        for (const auto& rec : chunk)
-                          if (!rec.settling || *rec.settling > t_star) ++violations;
-                      },
-                      cb);
+  const long n = montecarlo::run(mc, 0, 0, make,
+                                 [&](const std::vector<montecarlo::SampleRecord>& chunk) {
+                                   for (const auto& rec : chunk)
+                                     if (!rec.settling || *rec.settling > t_star) ++violations;
+                                 },
+                                 cb);
   if (n < mc.samples) {  // Ctrl-C: the tuned gains are written, uncertified
-    c = nlohmann::json::object();
-    c["none"] = "interrupted before the certificate's samples were run";
+    c.none = "interrupted before the certificate's samples were run";
     return c;
   }
-  c["samples"] = n;
-  c["violations"] = violations;
-  c["claimed_settling_time"] = claimed;
-  c["confidence"] = options.certificate_confidence;
-  c["bound"] = montecarlo::clopper_pearson_upper(violations, n, options.certificate_confidence);
-  c["seed"] = mc.seed;
-  c["class"] = "the [montecarlo] section of " + o.common.study;
+  c.samples = n;
+  c.violations = violations;
+  c.claimed_settling_time = claimed;
+  c.confidence = options.certificate_confidence;
+  c.bound = montecarlo::clopper_pearson_upper(violations, n, options.certificate_confidence);
+  c.seed = mc.seed;
+  c.sample_class = "the [montecarlo] section of " + o.common.study;
   return c;
 }
 
@@ -248,11 +247,12 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
   line.update(end, 1.0);
   line.done();
 
-  TuneOutcome outcome{r, io::tune_json(r, file.study, options, o.common.study)};
+  TuneOutcome outcome{r, std::nullopt, io::tune_json(r, file.study, options, o.common.study)};
   nlohmann::json& tj = outcome.report;
   if (!root) return outcome;  // rank 0 certifies, writes and prints
   if (!write) {
-    tj["certificate"] = certificate(o, hooks, base, options, r, tj["worst_case"]);
+    outcome.certificate = certificate(o, hooks, base, options, r);
+    tj["certificate"] = io::certificate_json(*outcome.certificate);
     return outcome;
   }
   io::OutputSet out(o.common.out);
@@ -279,7 +279,8 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
   const std::vector<std::string> drawn = draw_figures(hooks.figures, out, wanted, &why);
   std::string figures = drawn.empty() ? "no figures: " + why : "";
   for (const std::string& f : drawn) figures += (figures.empty() ? "" : ",") + f;
-  tj["certificate"] = certificate(o, hooks, base, options, r, tj["worst_case"]);
+  outcome.certificate = certificate(o, hooks, base, options, r);
+  tj["certificate"] = io::certificate_json(*outcome.certificate);
   // The measurements, apart: tune.json holds only what the search found, the same bytes on
   // any thread count and any number of ranks.
   const nlohmann::json timing = {{"wall_time_s", r.wall_time},
@@ -293,7 +294,7 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
   replaces.insert(replaces.end(), kTuneFigureFiles.begin(), kTuneFigureFiles.end());
   out.commit(replaces);
   hooks.out(io::tune_text(r, options));
-  hooks.out(io::certificate_text(tj["certificate"]));
+  hooks.out(io::certificate_text(outcome.certificate));
   if (!o.common.quiet)
     hooks.tell("wrote " + escape_control(out.path()) + "/{tune.json,tuned.toml,timing.json,history.csv,worst/," + figures + "}");
   return outcome;

@@ -9,6 +9,7 @@
 
 #include "chaintune/io/document.h"
 #include "chaintune/montecarlo/engine.h"
+#include "chaintune/montecarlo/summary.h"
 
 namespace chaintune::io {
 
@@ -20,17 +21,12 @@ void append_sample_row(std::string& out, const montecarlo::SampleRecord& r);
                                                                   const montecarlo::Options& options,
                                                                   const std::string& file);
 
-// The worst samples: diverged first, then not settled (the larger residual band first), then
-// by overall settling time; the lower index first among equals.
-[[nodiscard]] std::vector<std::size_t> worst_samples(const std::vector<montecarlo::SampleRecord>& records,
-                                                     std::size_t count);
-
-[[nodiscard]] nlohmann::json montecarlo_summary_json(const std::vector<montecarlo::SampleRecord>& records,
-                                                     const montecarlo::Options& options,
-                                                     const std::string& study_path);
-// The report of a summary.json: its tables, `verdict` (a line on the nominal study's
-// verification) and the figures drawn beside it (none: a note saying why, `why_none`).
-[[nodiscard]] Document montecarlo_document(const nlohmann::json& summary, const std::string& verdict,
+// summary.json, and back: the same summary.
+[[nodiscard]] nlohmann::json montecarlo_summary_json(const montecarlo::Summary& summary);
+[[nodiscard]] montecarlo::Summary montecarlo_summary_from_json(const nlohmann::json& summary);
+// The report of a summary: its tables, `verdict` (a line on the nominal study's verification)
+// and the figures drawn beside it (none: a note saying why, `why_none`).
+[[nodiscard]] Document montecarlo_document(const montecarlo::Summary& summary, const std::string& verdict,
                                            const std::vector<std::string>& figures,
                                            const std::string& why_none = "gnuplot is not installed here");
 

@@ -3,6 +3,7 @@
 // study files, the data of its figures, and a few lines for the terminal.
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,8 +38,11 @@ namespace chaintune::io {
 [[nodiscard]] std::string worst_runs_csv(const std::array<sim::TrajectoryLog, 2>& logs);
 
 [[nodiscard]] std::string tune_text(const tune::TuneResult& r, const tune::Options& options);
-// One line on tune.json's certificate: its bound, or why there is none.
-[[nodiscard]] std::string certificate_text(const nlohmann::json& certificate);
+// tune.json's "certificate", and back (nullopt for null: no certificate was made).
+[[nodiscard]] nlohmann::json certificate_json(const tune::Certificate& certificate);
+[[nodiscard]] std::optional<tune::Certificate> certificate_from_json(const nlohmann::json& certificate);
+// One line on the certificate: its bound, or why there is none ("" without one).
+[[nodiscard]] std::string certificate_text(const std::optional<tune::Certificate>& certificate);
 // The tuning report (report.md, report.html of `chaintune report`) from tune.json, with the
 // figures drawn beside it, or `no_figures`, why there are none.
 [[nodiscard]] Document tune_document(const nlohmann::json& tune_json, const std::vector<std::string>& figures,

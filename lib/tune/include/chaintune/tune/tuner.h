@@ -92,6 +92,27 @@ struct TuneResult {
   std::vector<FrontEntry> front;
 };
 
+// The worst settling times of an evaluation over its runs (W), overall and per subsystem:
+// nullopt where a run did not settle, and without runs.
+struct WorstSettling {
+  std::optional<double> overall, subsystem1, subsystem2;
+};
+[[nodiscard]] WorstSettling worst_settling(const Evaluation& e);
+// The settling time T* a design claims: the worst over W, or the sampled statistic when larger;
+// nullopt when either is no settling time (a run of W, or the statistic's sample, did not settle).
+[[nodiscard]] std::optional<double> claimed_settling_time(const Evaluation& e, double horizon);
+
+// A tuned design's certificate on fresh samples of the study's [montecarlo] class (workflow's
+// tune draws and runs them): the one-sided Clopper-Pearson bound of P(settling > T*).
+struct Certificate {
+  std::string none;  // why there is none; empty when there is one
+  long samples = 0, violations = 0;
+  std::optional<double> claimed_settling_time;  // T* (nullopt: the design claims none)
+  double confidence = 0.0, bound = 0.0;
+  std::uint64_t seed = 0;
+  std::string sample_class;  // what the samples were drawn from, in words
+};
+
 // The inner search of one round: the scenario of `family` that maximises scenario_cost for
 // `gains`, found by NLopt (CRS2's random population, then a Sbplx polish, within
 // options.adversary_evaluations). `on_evaluation` is called with each scenario's cost.

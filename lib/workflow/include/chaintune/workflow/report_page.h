@@ -4,6 +4,7 @@
 // readers of results files that `chaintune report` and the pipeline share.
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "chaintune/io/study_file.h"
 #include "chaintune/io/sweep.h"
 #include "chaintune/montecarlo/engine.h"
+#include "chaintune/montecarlo/summary.h"
 #include "chaintune/workflow/figure.h"
 
 namespace chaintune::workflow {
@@ -24,13 +26,14 @@ inline const std::vector<std::string> kMonteCarloFigureFiles = {
 [[nodiscard]] nlohmann::json read_results_json(const std::string& path);
 // A settling time from a results file: "12.345 s" (digits after the point), or "not settled" for null.
 [[nodiscard]] std::string settling_text(const nlohmann::json& x, int digits = 3);
+[[nodiscard]] std::string settling_text(const std::optional<double>& x, int digits = 3);
 
 
 // Writes the figures, report.md and report.html into `out` (adding them). `worst` is the worst
 // sample's study (none when there are no samples); `verdict` a line on the nominal study's
 // verification. `renderer` draws the figures (null: gnuplot); where it cannot, the report says
 // why and keeps its tables.
-void write_montecarlo_report(io::OutputSet& out, const nlohmann::json& summary,
+void write_montecarlo_report(io::OutputSet& out, const montecarlo::Summary& summary,
                              const montecarlo::Options& options,
                              const std::vector<montecarlo::SampleRecord>& records,
                              const io::StudyFile* worst, const std::string& verdict,

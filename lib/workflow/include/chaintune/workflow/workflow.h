@@ -13,6 +13,7 @@
 #include "chaintune/io/study_file.h"
 #include "chaintune/io/sweep.h"
 #include "chaintune/montecarlo/engine.h"
+#include "chaintune/montecarlo/summary.h"
 #include "chaintune/sim/simulator.h"
 #include "chaintune/tune/tuner.h"
 #include "chaintune/verify/verifier.h"
@@ -57,7 +58,8 @@ struct TuneOptions {
   std::optional<double> max_time;
 };
 struct TuneOutcome {
-  tune::TuneResult result;
+  tune::TuneResult result;  // its claimed T*: tune::claimed_settling_time(result.best_eval, horizon)
+  std::optional<tune::Certificate> certificate;  // rank 0's (none on the other ranks)
   nlohmann::json report;  // tune.json, with the certificate
 };
 // With an output folder: tune.json, tuned.toml, history.csv, worst/, figures. Across the
@@ -80,7 +82,7 @@ struct MonteCarloResult {
   montecarlo::Options options;                   // as run (samples, seed, threads resolved)
   std::vector<montecarlo::SampleRecord> records;  // in sample order, complete or not
   bool complete = false;                          // every sample ran (false: stopped)
-  nlohmann::json summary;                         // summary.json (complete runs)
+  montecarlo::Summary summary;                    // summary.json (complete runs)
 };
 // Without an output folder the checkpoint is kept in memory and nothing is written; with one:
 // samples.csv, summary.json, report.md, report.html, worst/, figures, and while it runs the
