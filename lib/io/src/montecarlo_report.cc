@@ -12,6 +12,7 @@
 #include "chaintune/montecarlo/statistics.h"
 #include "chaintune/montecarlo/summary.h"
 #include "chaintune/sim/lanes.h"
+#include "results_json.h"
 
 namespace chaintune::io {
 
@@ -172,6 +173,27 @@ std::vector<SampleRecord> parse_samples(const std::string& text, const montecarl
   return out;
 }
 
+namespace detail {
+
+json montecarlo_settling_json(const montecarlo::Summary& s) {
+  json st;
+  for (const auto& [name, q] : settling_quantiles(s)) {
+    json x;
+    for (std::size_t i = 0; i < 3; ++i) x[level_name(i)] = quantile_json(q->at[i]);
+    x["max"] = optional_json(q->max);
+    st[name] = x;
+  }
+  return st;
+}
+
+json montecarlo_failure_json(const montecarlo::Summary& s) {
+  json failure;
+  for (const auto& [name, p] : s.failure) failure[name] = proportion_json(p);
+  return failure;
+}
+
+}  // namespace detail
+
 json montecarlo_summary_json(const montecarlo::Summary& s) {
   json j;
   j["study"] = s.study;
@@ -190,17 +212,8 @@ json montecarlo_summary_json(const montecarlo::Summary& s) {
     varied.push_back(d);
   }
   j["varied"] = varied;
-  json st;
-  for (const auto& [name, q] : settling_quantiles(s)) {
-    json x;
-    for (std::size_t i = 0; i < 3; ++i) x[level_name(i)] = quantile_json(q->at[i]);
-    x["max"] = optional_json(q->max);
-    st[name] = x;
-  }
-  j["settling_time"] = st;
-  json failure;
-  for (const auto& [name, p] : s.failure) failure[name] = proportion_json(p);
-  j["failure"] = failure;
+  j["settling_time"] = detail::montecarlo_settling_json(s);
+  j["failure"] = detail::montecarlo_failure_json(s);
   j["confidence"] = s.confidence;
   j["disturbance_bounds"] = {{"bound", s.disturbance_bound}, {"rate", s.disturbance_rate},
                              {"exceed_bounds", s.exceed_bounds}, {"samples_outside", s.samples_outside}};

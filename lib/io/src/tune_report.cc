@@ -1,3 +1,9 @@
+// GCC 12 at -O3 reports -Warray-bounds inside std::map's node allocation for the JSON this file
+// builds or parses (nlohmann::json's object type with JSON_DIAGNOSTICS): a known false positive
+// of the middle end, no array is indexed. Silenced for this file, before its headers, so that
+// the instantiations it makes are covered (docs/testing.md).
+#pragma GCC diagnostic ignored "-Warray-bounds"
+
 #include "chaintune/io/tune_report.h"
 
 #include <algorithm>
@@ -10,6 +16,8 @@
 #include "chaintune/core/error.h"
 #include "chaintune/sim/lanes.h"
 #include "chaintune/sim/simulator.h"
+#include "chaintune/tune/summary.h"
+#include "results_json.h"
 
 namespace chaintune::io {
 
@@ -19,65 +27,97 @@ using nlohmann::json;
 
 json optional_json(const std::optional<double>& x) { return x ? json(*x) : json(nullptr); }
 
+std::optional<double> optional_from(const json& x) {
+  return x.is_null() ? std::nullopt : std::optional<double>(x.get<double>());
+}
+
 // Worst over W of each settling time; null when any run of W did not settle.
-json settling_json(const tune::Evaluation& e) {
-  const tune::WorstSettling worst = tune::worst_settling(e);
-  return {{"overall", optional_json(worst.overall)}, {"subsystem1", optional_json(worst.subsystem1)},
-          {"subsystem2", optional_json(worst.subsystem2)}};
+json settling_json(const tune::WorstSettling& w) { return detail::worst_settling_json(w); }
+}  // namespace
+
+namespace detail {
+json worst_settling_json(const tune::WorstSettling& w) {
+  return {{"overall", optional_json(w.overall)}, {"subsystem1", optional_json(w.subsystem1)},
+          {"subsystem2", optional_json(w.subsystem2)}};
+}
+}  // namespace detail
+
+namespace {
+json settling_json(const tune::Evaluation& e) { return settling_json(tune::worst_settling(e)); }
+tune::WorstSettling settling_from_json(const json& j) {
+  return {optional_from(j.at("overall")), optional_from(j.at("subsystem1")), optional_from(j.at("subsystem2"))};
 }
 
-// The sampled scenarios' part of a design: the statistic, its inputs and the order statistics
-// a person reads (null without sampled scenarios).
-json sampled_json(const tune::Evaluation& e, const tune::Options& o, double horizon) {
-  if (e.sampled_runs.empty()) return nullptr;
-  const double censored = tune::censored_value(o, horizon);
-  std::vector<double> costs;
-  for (const sim::RunSummary& r : e.sampled_runs) costs.push_back(tune::sampled_cost(r, censored));
-  // The q-quantile of all samples, the tuner's own order statistic: null when it falls on an
-  // unsettled sample (its censored value lies above the horizon).
-  auto quantile = [&](double q) {
-    const double v = tune::risk_statistic(costs, tune::Objective::kQuantile, q);
-    return v < horizon ? json(v) : json(nullptr);
-  };
-  return {{"samples", e.sampled_runs.size()},
-          {"objective", tune::to_string(o.objective)},
-          {"risk_level", o.risk_level},
-          {"censored_value", tune::censored_value(o, horizon)},
-          {"value", e.sampled_value},
-          {"not_settled", e.sampled_not_settled},
-          {"p50", quantile(0.5)},
-          {"p90", quantile(0.9)}};
+json sampled_json(const std::optional<tune::SampledSummary>& s) { return detail::sampled_summary_json(s); }
+}  // namespace
+
+namespace detail {
+json sampled_summary_json(const std::optional<tune::SampledSummary>& s) {
+  if (!s) return nullptr;
+  return {{"samples", s->samples},
+          {"objective", s->objective},
+          {"risk_level", s->risk_level},
+          {"censored_value", s->censored_value},
+          {"value", s->value},
+          {"not_settled", s->not_settled},
+          {"p50", optional_json(s->p50)},
+          {"p90", optional_json(s->p90)}};
+}
+}  // namespace detail
+
+namespace {
+std::optional<tune::SampledSummary> sampled_from_json(const json& j) {
+  if (j.is_null()) return std::nullopt;
+  tune::SampledSummary s;
+  s.samples = j.at("samples").get<long>();
+  s.objective = j.at("objective").get<std::string>();
+  s.risk_level = j.at("risk_level").get<double>();
+  s.censored_value = j.at("censored_value").get<double>();
+  s.value = j.at("value").get<double>();
+  s.not_settled = j.at("not_settled").get<long>();
+  s.p50 = optional_from(j.at("p50"));
+  s.p90 = optional_from(j.at("p90"));
+  return s;
 }
 
-json design_json(const tune::Evaluation& e, const std::vector<std::string>& names,
-                 const std::vector<double>& values, const std::vector<tune::Scenario>& w,
-                 const tune::Options& o, double horizon) {
-  std::array<double, 2> peak{}, variation{}, band{};
-  for (const sim::RunSummary& r : e.runs)
-    for (std::size_t i = 0; i < 2; ++i) {
-      peak[i] = std::max(peak[i], r.sub[i].peak_torque);
-      variation[i] = std::max(variation[i], r.sub[i].total_variation / std::max(r.t_end, 1e-12));
-      band[i] = std::max(band[i], r.sub[i].residual_band);
-    }
+json design_json(const tune::DesignSummary& d) {
   json params = json::object();
-  for (std::size_t i = 0; i < names.size(); ++i) params[names[i]] = values[i];
+  for (const auto& [name, value] : d.parameters) params[name] = value;
   json violations = json::array();
-  for (const auto& v : e.violations) violations.push_back({{"constraint", v.constraint}, {"amount", v.amount}});
-  const json settling = settling_json(e);
-  const json claimed = optional_json(tune::claimed_settling_time(e, horizon));
+  for (const auto& v : d.violations) violations.push_back({{"constraint", v.constraint}, {"amount", v.amount}});
   return {{"parameters", params},
-          {"settling_time", settling},
-          {"claimed_settling_time", claimed},
-          {"sampled", sampled_json(e, o, horizon)},
-          {"value", e.value},
-          {"peak_torque", {peak[0], peak[1]}},
-          {"torque_variation_per_second", {variation[0], variation[1]}},
-          {"residual_band", {band[0], band[1]}},
-          {"worst_cost", e.worst_cost},
-          {"worst_scenario", e.runs.empty() ? json(nullptr) : json(w[e.worst].label)},
-          {"objective", e.objective},
-          {"feasible", e.feasible()},
+          {"settling_time", settling_json(d.settling)},
+          {"claimed_settling_time", optional_json(d.claimed_settling_time)},
+          {"sampled", sampled_json(d.sampled)},
+          {"value", d.value},
+          {"peak_torque", d.peak_torque},
+          {"torque_variation_per_second", d.torque_variation_per_second},
+          {"residual_band", d.residual_band},
+          {"worst_cost", d.worst_cost},
+          {"worst_scenario", d.worst_scenario ? json(*d.worst_scenario) : json(nullptr)},
+          {"objective", d.objective},
+          {"feasible", d.feasible},
           {"violations", violations}};
+}
+
+std::array<double, 2> pair_from(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>()}; }
+
+tune::DesignSummary design_from_json(const json& j) {
+  tune::DesignSummary d;
+  for (const auto& [name, value] : j.at("parameters").items()) d.parameters.emplace_back(name, value.get<double>());
+  d.settling = settling_from_json(j.at("settling_time"));
+  d.claimed_settling_time = optional_from(j.at("claimed_settling_time"));
+  d.sampled = sampled_from_json(j.at("sampled"));
+  d.value = j.at("value").get<double>();
+  d.peak_torque = pair_from(j.at("peak_torque"));
+  d.torque_variation_per_second = pair_from(j.at("torque_variation_per_second"));
+  d.residual_band = pair_from(j.at("residual_band"));
+  d.worst_cost = j.at("worst_cost").get<double>();
+  if (!j.at("worst_scenario").is_null()) d.worst_scenario = j.at("worst_scenario").get<std::string>();
+  d.objective = j.at("objective").get<double>();
+  d.feasible = j.at("feasible").get<bool>();
+  for (const json& v : j.at("violations")) d.violations.push_back({v.at("constraint").get<std::string>(), v.at("amount").get<double>()});
+  return d;
 }
 
 json run_json(const sim::RunSummary& r, double horizon) {
@@ -128,8 +168,8 @@ json tune_json(const tune::TuneResult& r, const sim::Study& study, const tune::O
   json best = json::object();
   for (std::size_t i = 0; i < r.names.size(); ++i) best[r.names[i]] = r.best_values[i];
   j["best"] = best;
-  j["worst_case"] = design_json(r.best_eval, r.names, r.best_values, r.w, o, study.simulation.horizon);
-  j["start"] = design_json(r.start_eval, r.names, r.start_values, r.w, o, study.simulation.horizon);
+  j["worst_case"] = design_json(tune::summarize_design(r.best_eval, r.names, r.best_values, r.w, o, study.simulation.horizon));
+  j["start"] = design_json(tune::summarize_design(r.start_eval, r.names, r.start_values, r.w, o, study.simulation.horizon));
   const auto& tuned1 = j["worst_case"]["settling_time"]["subsystem1"];
   j["lower_bound"] = {{"subsystem1", r.lower_bound.subsystem1},
                       {"method", r.lower_bound.method},
@@ -241,6 +281,20 @@ std::string worst_runs_csv(const std::array<sim::TrajectoryLog, 2>& logs) {
     put(out, b.tau2, '\n');
   }
   return out;
+}
+
+TuneFile tune_file_from_json(const json& j) {
+  TuneFile t;
+  t.scenarios = j.at("scenarios").size();
+  t.start = design_from_json(j.at("start"));
+  t.worst_case = design_from_json(j.at("worst_case"));
+  for (const auto& [name, value] : j.at("best").items()) t.best.emplace_back(name, value.get<double>());
+  t.lower_bound_subsystem1 = j.at("lower_bound").at("subsystem1").get<double>();
+  t.evaluations = j.at("evaluations").get<long>();
+  t.termination = j.at("termination").get<std::string>();
+  t.certificate = certificate_from_json(j.at("certificate"));
+  t.study = j.at("study").get<std::string>();
+  return t;
 }
 
 json certificate_json(const tune::Certificate& c) {

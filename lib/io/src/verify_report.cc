@@ -18,6 +18,7 @@ using verify::Status;
 using nlohmann::json;
 
 std::optional<double> number(const json& x) { return x.is_null() ? std::nullopt : std::optional<double>(x.get<double>()); }
+json optional_json(const std::optional<double>& x) { return x ? json(*x) : json(nullptr); }
 
 std::string num(const std::optional<double>& x) {
   if (!x) return "-";
@@ -26,13 +27,14 @@ std::string num(const std::optional<double>& x) {
   return b;
 }
 
-std::string sub(const json& c) { return c.at("subsystem").is_null() ? "-" : std::to_string(c.at("subsystem").get<int>()); }
+std::string sub(const Check& c) { return c.subsystem ? std::to_string(*c.subsystem) : "-"; }
 
 // "value REL bound" with the relation that actually holds between the two numbers (the
 // condition a check asks for is in verify.json's "relation" and in the detail).
-std::string comparison(const json& c) {
-  const auto value = number(c.at("value")), bound = number(c.at("bound"));
-  const std::string relation = c.at("relation").get<std::string>();
+std::string comparison(const Check& c) {
+  const auto& value = c.value;
+  const auto& bound = c.bound;
+  const std::string& relation = c.relation;
   if (!value && !bound) return "";
   if (!bound) return num(value);
   if (relation.rfind("in ", 0) == 0) return num(value) + " " + relation;
@@ -43,58 +45,110 @@ std::string comparison(const json& c) {
   return num(value) + " " + rel + " " + num(bound);
 }
 
-std::string status_cell(const std::string& status) {
-  if (status == "fail") return "**FAIL**";
-  if (status == "warn") return "**warn**";
-  return status;
+std::string status_cell(Status status) {
+  if (status == Status::kFail) return "**FAIL**";
+  if (status == Status::kWarn) return "**warn**";
+  return std::string(verify::to_string(status));
 }
 
-ReportTable table(const std::vector<const json*>& checks, bool with_kind) {
+ReportTable table(const std::vector<const Check*>& checks, bool with_kind) {
   ReportTable t;
   t.header = {"check", "sub"};
   if (with_kind) t.header.push_back("kind");
   t.header.insert(t.header.end(), {"source", "status", "value, bound", "explanation"});
-  for (const json* c : checks) {
-    std::vector<std::string> row = {std::string("`").append(c->at("id").get<std::string>()).append("`"), sub(*c)};
-    if (with_kind) row.push_back(c->at("kind").get<std::string>());
-    row.insert(row.end(), {c->at("source").get<std::string>(), status_cell(c->at("status").get<std::string>()),
-                           comparison(*c), c->at("detail").get<std::string>()});
+  for (const Check* c : checks) {
+    std::vector<std::string> row = {std::string("`").append(c->id).append("`"), sub(*c)};
+    if (with_kind) row.emplace_back(verify::to_string(c->kind));
+    row.insert(row.end(), {c->source, status_cell(c->status), comparison(*c), c->detail});
     t.rows.push_back(std::move(row));
   }
   return t;
 }
 
-bool deciding(const json& c) {
-  const std::string kind = c.at("kind").get<std::string>();
-  return c.at("status").get<std::string>() == "fail" && (kind == "a priori" || kind == "a posteriori");
+template <class E>
+E enum_of(const json& x, std::initializer_list<E> all) {
+  const std::string name = x.get<std::string>();
+  for (E e : all)
+    if (name == verify::to_string(e)) return e;
+  throw InputError({"", 0, "checks"}, "a kind or status verify writes", "\"" + name + "\"");
 }
 
 }  // namespace
 
-nlohmann::json verify_json(const verify::Verification& v, const std::string& study_path) {
-  nlohmann::json checks = nlohmann::json::array();
-  for (const Check& c : v.report.checks) {
+VerifyFile verify_file(const verify::Verification& v, const std::string& study_path) {
+  VerifyFile f;
+  f.study = study_path;
+  f.passed = v.report.passed();
+  f.report = v.report;
+  for (const auto& r : v.runs)
+    f.runs.push_back({r.label, {r.summary.sub[0].settling_time, r.summary.sub[1].settling_time}, r.summary.diverged});
+  return f;
+}
+
+nlohmann::json verify_json(const VerifyFile& f) {
+  json checks = json::array();
+  for (const Check& c : f.report.checks) {
     checks.push_back({{"id", c.id},
                       {"kind", std::string(verify::to_string(c.kind))},
-                      {"subsystem", c.subsystem ? nlohmann::json(*c.subsystem) : nlohmann::json(nullptr)},
+                      {"subsystem", c.subsystem ? json(*c.subsystem) : json(nullptr)},
                       {"source", c.source},
                       {"status", std::string(verify::to_string(c.status))},
-                      {"value", c.value ? nlohmann::json(*c.value) : nlohmann::json(nullptr)},
-                      {"bound", c.bound ? nlohmann::json(*c.bound) : nlohmann::json(nullptr)},
+                      {"value", optional_json(c.value)},
+                      {"bound", optional_json(c.bound)},
                       {"relation", c.relation},
                       {"detail", c.detail}});
   }
-  nlohmann::json runs = nlohmann::json::array();
-  for (const auto& r : v.runs) {
-    auto t = [](const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); };
+  json runs = json::array();
+  for (const auto& r : f.runs)
     runs.push_back({{"label", r.label},
-                    {"settling_time", {t(r.summary.sub[0].settling_time), t(r.summary.sub[1].settling_time)}},
-                    {"diverged", r.summary.diverged}});
+                    {"settling_time", {optional_json(r.settling[0]), optional_json(r.settling[1])}},
+                    {"diverged", r.diverged}});
+  return {{"study", f.study}, {"verdict", f.passed ? "pass" : "fail"}, {"checks", checks}, {"runs", runs}};
+}
+
+nlohmann::json verify_json(const verify::Verification& v, const std::string& study_path) {
+  return verify_json(verify_file(v, study_path));
+}
+
+VerifyFile verify_from_json(const json& v) {
+  VerifyFile f;
+  const json& checks = v.at("checks");
+  if (!checks.is_array() || checks.empty())
+    throw InputError({"", 0, "checks"}, "the list of checks verify writes",
+                     checks.is_array() ? "an empty list" : std::string("a ") + checks.type_name());
+  for (const json& c : checks) {
+    Check k(c.at("id").get<std::string>(),
+            enum_of(c.at("kind"), {Kind::kAPriori, Kind::kAPosteriori, Kind::kEvidence, Kind::kPrinted}),
+            c.at("subsystem").is_null() ? std::nullopt : std::optional<int>(c.at("subsystem").get<int>()),
+            c.at("source").get<std::string>());
+    k.status = enum_of(c.at("status"), {Status::kPass, Status::kFail, Status::kWarn, Status::kInfo});
+    k.value = number(c.at("value"));
+    k.bound = number(c.at("bound"));
+    k.relation = c.at("relation").get<std::string>();
+    k.detail = c.at("detail").get<std::string>();
+    f.report.checks.push_back(std::move(k));
   }
-  return {{"study", study_path},
-          {"verdict", v.report.passed() ? "pass" : "fail"},
-          {"checks", checks},
-          {"runs", runs}};
+  const std::string said = v.at("verdict").get<std::string>();
+  f.passed = said == "pass";
+  const bool decided = f.report.passed();
+  if ((said != "pass" && said != "fail") || f.passed != decided)
+    throw InputError({"", 0, "verdict"}, std::string("\"") + (decided ? "pass" : "fail") + "\", the verdict its checks decide",
+                     "\"" + said + "\"");
+  f.study = v.at("study").get<std::string>();
+  for (const json& r : v.at("runs"))
+    f.runs.push_back({r.at("label").get<std::string>(), {number(r.at("settling_time").at(0)), number(r.at("settling_time").at(1))},
+                      r.at("diverged").get<bool>()});
+  return f;
+}
+
+std::string verdict_line(const VerifyFile& f) {
+  std::string failing;
+  for (const Check* c : f.report.deciding_failures()) {
+    failing.append(failing.empty() ? "" : ", ").append(c->id);
+    if (c->subsystem) failing.append(" [sub ").append(std::to_string(*c->subsystem)).append("]");
+  }
+  const std::string verdict = f.passed ? "pass" : "fail";
+  return failing.empty() ? verdict : verdict + " (failing: " + failing + ")";
 }
 
 std::string verify_text(const verify::Verification& v) {
@@ -112,25 +166,15 @@ std::string verify_text(const verify::Verification& v) {
   return s.str();
 }
 
-Document verify_document(const json& v) {
+Document verify_document(const VerifyFile& v) {
   Document d("Verification report");
-  const json& checks = v.at("checks");
-  if (!checks.is_array() || checks.empty())
-    throw InputError({"", 0, "checks"}, "the list of checks verify writes",
-                     checks.is_array() ? "an empty list" : std::string("a ") + checks.type_name());
-  std::vector<const json*> fails, attention;
-  for (const json& c : checks) {
-    if (deciding(c)) fails.push_back(&c);
-    const std::string status = c.at("status").get<std::string>();
-    if (status == "fail" || status == "warn") attention.push_back(&c);
-  }
-  const std::string said = v.at("verdict").get<std::string>();
-  const bool passed = said == "pass";
-  if ((said != "pass" && said != "fail") || passed != fails.empty())
-    throw InputError({"", 0, "verdict"},
-                     std::string("\"") + (fails.empty() ? "pass" : "fail") + "\", the verdict its checks decide",
-                     "\"" + said + "\"");
-  d.heading(1, "Verification of `" + v.at("study").get<std::string>() + "`");
+  const std::vector<Check>& checks = v.report.checks;
+  const std::vector<const Check*> fails = v.report.deciding_failures();
+  std::vector<const Check*> attention;
+  for (const Check& c : checks)
+    if (c.status == Status::kFail || c.status == Status::kWarn) attention.push_back(&c);
+  const bool passed = v.passed;
+  d.heading(1, "Verification of `" + v.study + "`");
   std::string verdict = std::string("**Verdict: ") + (passed ? "PASS" : "FAIL") + ".** ";
   if (fails.empty())
     verdict += "Every a priori and a posteriori check passes.";
@@ -141,40 +185,39 @@ Document verify_document(const json& v) {
               " The verdict counts the checks on the study as run (a priori, a posteriori); numerical "
               "evidence and the printed-parameter checks are reported beside it, not counted.");
   std::vector<std::string> failing;
-  for (const json* c : fails)
+  for (const Check* c : fails)
     failing.push_back(std::string("`")
-                          .append(c->at("id").get<std::string>())
+                          .append(c->id)
                           .append("`")
-                          .append(c->at("subsystem").is_null() ? "" : " (subsystem " + sub(*c) + ")")
+                          .append(c->subsystem ? " (subsystem " + sub(*c) + ")" : "")
                           .append(", ")
-                          .append(c->at("source").get<std::string>())
+                          .append(c->source)
                           .append(": ")
-                          .append(c->at("detail").get<std::string>()));
+                          .append(c->detail));
   if (!failing.empty()) d.list(failing);
   if (!attention.empty()) d.heading(2, "Failing and warning checks").table(table(attention, true));
-  const std::pair<const char*, const char*> sections[] = {
-      {"printed", "The paper's printed parameters (against (7) and each other)"},
-      {"a priori", "A priori (from the study file)"},
-      {"a posteriori", "A posteriori (on the simulated runs)"},
-      {"evidence", "Numerical evidence beyond the theorem (evidence, not proof)"}};
+  const std::pair<Kind, const char*> sections[] = {
+      {Kind::kPrinted, "The paper's printed parameters (against (7) and each other)"},
+      {Kind::kAPriori, "A priori (from the study file)"},
+      {Kind::kAPosteriori, "A posteriori (on the simulated runs)"},
+      {Kind::kEvidence, "Numerical evidence beyond the theorem (evidence, not proof)"}};
   for (const auto& [kind, title] : sections) {
-    std::vector<const json*> part;
-    for (const json& c : checks)
-      if (c.at("kind").get<std::string>() == kind) part.push_back(&c);
+    std::vector<const Check*> part;
+    for (const Check& c : checks)
+      if (c.kind == kind) part.push_back(&c);
     if (!part.empty()) d.heading(2, title).table(table(part, false));
   }
   ReportTable runs{"", {"run", "T1 (s)", "T2 (s)", "diverged"}, {}};
-  for (const json& r : v.at("runs")) {
-    const auto t = [](const json& x) { return x.is_null() ? std::string("not settled") : num(x.get<double>()); };
-    runs.rows.push_back({r.at("label").get<std::string>(), t(r.at("settling_time").at(0)), t(r.at("settling_time").at(1)),
-                         r.at("diverged").get<bool>() ? "yes" : "no"});
+  for (const VerifyFile::Run& r : v.runs) {
+    const auto t = [](const std::optional<double>& x) { return x ? num(*x) : std::string("not settled"); };
+    runs.rows.push_back({r.label, t(r.settling[0]), t(r.settling[1]), r.diverged ? "yes" : "no"});
   }
   d.heading(2, "Runs").table(runs);
   return d;
 }
 
 std::string verify_markdown(const verify::Verification& v, const std::string& study_path) {
-  return markdown(verify_document(verify_json(v, study_path)));
+  return markdown(verify_document(verify_file(v, study_path)));
 }
 
 }  // namespace chaintune::io

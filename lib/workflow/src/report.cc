@@ -122,7 +122,7 @@ void tune_report(const fs::path& dir, const Hooks& hooks) {
 }
 
 void verify_report(const fs::path& dir) {
-  const io::Document d = io::verify_document(read_json(dir / "verify.json"));
+  const io::Document d = io::verify_document(io::verify_from_json(read_json(dir / "verify.json")));
   io::OutputSet out(dir.string());
   out.write("report.html", io::html(d));
   out.write("report.md", io::markdown(d));
@@ -165,8 +165,9 @@ void report_folder(const std::string& folder, bool quiet, const Hooks& hooks) {
     checked(dir / "tune.json", [&] { tune_report(dir, hooks); });
   } else if (fs::exists(dir / "verify.json")) {
     checked(dir / "verify.json", [&] { verify_report(dir); });
-  } else if (fs::exists(dir / "summary.json") && read_json(dir / "summary.json").contains("pipeline")) {
-    checked(dir, [&] { write_pipeline_report(folder, read_json(dir / "summary.json")); });
+  } else if (const auto meta = fs::exists(dir / "summary.json") ? io::read_pipeline_meta((dir / "summary.json").string())
+                                                                : std::nullopt) {
+    write_pipeline_report(folder, *meta);
   } else {
     throw InputError({folder, 0, "DIR"}, "a folder of chaintune montecarlo, tune, verify or pipeline",
                      "none of samples.csv, tune.json, verify.json, a pipeline's summary.json");

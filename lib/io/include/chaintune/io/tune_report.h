@@ -9,6 +9,7 @@
 
 #include "chaintune/io/document.h"
 #include "chaintune/io/study_file.h"
+#include "chaintune/tune/summary.h"
 #include "chaintune/tune/tuner.h"
 
 namespace chaintune::io {
@@ -38,6 +39,21 @@ namespace chaintune::io {
 [[nodiscard]] std::string worst_runs_csv(const std::array<sim::TrajectoryLog, 2>& logs);
 
 [[nodiscard]] std::string tune_text(const tune::TuneResult& r, const tune::Options& options);
+// The parts of a tune.json the pipeline's report reads back (tune_file_from_json).
+struct TuneFile {
+  std::string study;
+  std::vector<std::pair<std::string, double>> best;  // the tuned free gains, by name
+  tune::DesignSummary start, worst_case;
+  std::size_t scenarios = 0;  // |W|
+  double lower_bound_subsystem1 = 0.0;
+  long evaluations = 0;
+  std::string termination;
+  std::optional<tune::Certificate> certificate;
+};
+// Throws nlohmann::json's exceptions on a missing key or a value of another type (the report
+// names the file and the key's path).
+[[nodiscard]] TuneFile tune_file_from_json(const nlohmann::json& tune_json);
+
 // tune.json's "certificate", and back (nullopt for null: no certificate was made).
 [[nodiscard]] nlohmann::json certificate_json(const tune::Certificate& certificate);
 [[nodiscard]] std::optional<tune::Certificate> certificate_from_json(const nlohmann::json& certificate);

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "chaintune/io/pipeline_report.h"
 #include "chaintune/io/study_file.h"
 #include "chaintune/io/sweep.h"
 #include "chaintune/montecarlo/engine.h"
@@ -111,12 +112,15 @@ struct PipelineOptions {
   std::optional<long> samples;        // per design
   std::optional<int> threads;
 };
-// Runs every stage into a folder beside `out` that replaces it once all are done; returns the
-// headline (summary.json).
-nlohmann::json pipeline(const PipelineOptions& o, const Hooks& hooks = {});
-// report.md, report.html and summary.json of a pipeline folder from its stages' outputs; `meta`
-// holds title, pipeline, samples, tune_max_time and stages ([{stage, seconds}]).
-void write_pipeline_report(const std::string& dir, const nlohmann::json& meta);
+struct PipelineOutcome {
+  io::PipelineMeta meta;      // what ran, and each stage's time
+  io::PipelineStages stages;  // every stage's results, as the folder holds them
+};
+// Runs every stage into a folder beside `out` that replaces it once all are done; returns what
+// the folder then holds.
+PipelineOutcome pipeline(const PipelineOptions& o, const Hooks& hooks = {});
+// report.md, report.html and summary.json of a pipeline folder from its stages' outputs.
+void write_pipeline_report(const std::string& dir, const io::PipelineMeta& meta);
 
 // Redraws report.md, report.html and the figures of a results folder (montecarlo, tune,
 // verify or pipeline).
