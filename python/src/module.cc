@@ -231,7 +231,6 @@ py::dict columns(const std::string& csv) {
   return out;
 }
 
-std::string dump(const nlohmann::json& j) { return j.dump(2) + "\n"; }
 
 }  // namespace
 
@@ -278,7 +277,7 @@ PYBIND11_MODULE(_chaintune, m) {
         auto [summary, csv] = run(h, [&] {
           std::string text;
           const workflow::SimulateResult r = workflow::simulate(common(path, overrides), h.hooks, &text);
-          return std::make_pair(dump(io::summary_json(r.study, r.run)), std::move(text));
+          return std::make_pair(io::summary_json_text(r.study, r.run), std::move(text));
         });
         return py::make_tuple(summary, columns(csv));
       },
@@ -290,7 +289,7 @@ PYBIND11_MODULE(_chaintune, m) {
         PyHooks h(std::move(progress));
         workflow::VerifyOptions o;
         o.common = common(path, overrides);
-        return run(h, [&] { return dump(io::verify_json(workflow::verify(o, h.hooks), path)); });
+        return run(h, [&] { return io::verify_json_text(workflow::verify(o, h.hooks), path); });
       },
       py::arg("path"), py::arg("overrides"), py::arg("progress") = nullptr);
 
@@ -304,7 +303,7 @@ PYBIND11_MODULE(_chaintune, m) {
         o.seed = checked_seed(seed, "chaintune.tune");
         o.threads = threads;
         o.max_time = max_time;
-        return run(h, [&] { return dump(workflow::tune(o, h.hooks).report); });
+        return run(h, [&] { return workflow::tune(o, h.hooks).tune_json; });
       },
       py::arg("path"), py::arg("overrides"), py::arg("seed") = py::none(), py::arg("threads") = py::none(),
       py::arg("max_time") = py::none(), py::arg("progress") = nullptr);
@@ -326,7 +325,7 @@ PYBIND11_MODULE(_chaintune, m) {
           if (!r.complete) throw workflow::Interrupted();
           std::string text = io::samples_header(r.options);
           for (const auto& rec : r.records) io::append_sample_row(text, rec);
-          return std::make_pair(dump(io::montecarlo_summary_json(r.summary)), std::move(text));
+          return std::make_pair(io::montecarlo_summary_text(r.summary), std::move(text));
         });
         return py::make_tuple(summary, columns(csv));
       },
@@ -344,7 +343,7 @@ PYBIND11_MODULE(_chaintune, m) {
         o.threads = threads;
         auto [summary, csv] = run(h, [&] {
           const workflow::SweepOutcome r = workflow::sweep(o, h.hooks);
-          return std::make_pair(dump(r.summary), io::sweep_csv(r.file, r.runs, r.results));
+          return std::make_pair(io::sweep_summary_text(r.file, r.runs, r.results, r.ranges), io::sweep_csv(r.file, r.runs, r.results));
         });
         return py::make_tuple(summary, columns(csv));
       },

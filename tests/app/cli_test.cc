@@ -585,9 +585,9 @@ TEST(Cli, ReportReadsResultsThroughCheckedAccessors) {
   const std::vector<Tamper> cases = {
       {"samples claimed", "mc/summary.json", "samples: expected 16, the rows of samples.csv beside it, got 999",
        [](nlohmann::json& j) { j["samples"] = 999; }},
-      {"a quantile removed", "mc/summary.json", "(/settling_time/overall) key 'p90' not found",
+      {"a quantile removed", "mc/summary.json", "summary.json: settling_time.overall.p90: expected the keys and types",
        [](nlohmann::json& j) { j["settling_time"]["overall"].erase("p90"); }},
-      {"a type changed", "tune/tune.json", "(/worst_case/peak_torque",
+      {"a type changed", "tune/tune.json", "tune.json: worst_case.peak_torque: expected the keys and types",
        [](nlohmann::json& j) { j["worst_case"]["peak_torque"] = nlohmann::json(std::string("high")); }},
       {"the checks removed", "verify/verify.json", "key 'checks' not found", [](nlohmann::json& j) { j.erase("checks"); }},
       {"a stage's key removed", "flagship/tune/tune.json", "key 'lower_bound' not found",

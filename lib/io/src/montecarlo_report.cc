@@ -228,6 +228,8 @@ json montecarlo_summary_json(const montecarlo::Summary& s) {
 
 montecarlo::Summary montecarlo_summary_from_json(const json& j) {
   montecarlo::Summary s;
+  if (!j.at("samples").is_number_integer())
+    throw InputError({"", 0, "samples"}, "a whole number of samples", j.at("samples").dump());
   s.study = j.at("study").get<std::string>();
   s.samples = j.at("samples").get<long>();
   s.seed = j.at("seed").get<std::uint64_t>();
@@ -284,6 +286,12 @@ montecarlo::Summary montecarlo_summary_from_json(const json& j) {
   }
   if (j.contains("nominal_verdict")) s.nominal_verdict = j.at("nominal_verdict").get<std::string>();
   return s;
+}
+
+std::string montecarlo_summary_text(const montecarlo::Summary& s) { return montecarlo_summary_json(s).dump(2) + "\n"; }
+
+montecarlo::Summary read_montecarlo_summary(const std::string& path) {
+  return detail::read_checked(path, montecarlo_summary_from_json);
 }
 
 Document montecarlo_document(const montecarlo::Summary& s, const std::string& verdict,

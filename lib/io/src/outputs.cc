@@ -256,6 +256,8 @@ nlohmann::json optional_json(const std::optional<double>& x) {
 
 }  // namespace
 
+std::string summary_json_text(const sim::Study& study, const sim::RunSummary& run) { return summary_json(study, run).dump(2) + "\n"; }
+
 nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run) {
   nlohmann::json j;
   j["settling_time"] = {{"subsystem1", optional_json(run.sub[0].settling_time)},

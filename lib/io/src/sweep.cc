@@ -277,6 +277,11 @@ nlohmann::json sweep_json(const SweepFile& s, const std::vector<SweepRun>& runs,
   return j;
 }
 
+std::string sweep_summary_text(const SweepFile& s, const std::vector<SweepRun>& runs, const std::vector<SweepResult>& results,
+                               const std::vector<SettlingRange>& ranges) {
+  return sweep_json(s, runs, results, ranges).dump(2) + "\n";
+}
+
 std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<SweepRun>& runs,
                                       const std::vector<SweepResult>& results, const std::vector<SettlingRange>& ranges) {
   std::vector<ReportTable> out;

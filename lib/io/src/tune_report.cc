@@ -162,7 +162,8 @@ std::vector<std::size_t> worst_first(const tune::TuneResult& r) {
 }
 
 json tune_json(const tune::TuneResult& r, const sim::Study& study, const tune::Options& o,
-               const std::string& study_path) {
+               const std::string& study_path, const std::optional<tune::Certificate>& certificate,
+               const std::vector<TuneFrontRow>* front) {
   json j;
   j["study"] = study_path;
   json best = json::object();
@@ -208,7 +209,49 @@ json tune_json(const tune::TuneResult& r, const sim::Study& study, const tune::O
                     {"initial_half_width", o.adversary.initial_half_width}};
   j["seed"] = o.seed;
   j["tolerance"] = study.metrics.tolerance;
+  if (certificate) j["certificate"] = certificate_json(*certificate);
+  if (front) {
+    json rows = json::array();
+    for (const TuneFrontRow& e : *front)
+      rows.push_back({{"point", e.point}, {"axes", e.axes}, {"value", e.value}, {"verify", e.passed_verify ? "pass" : "fail"},
+                      {"gains", e.gains}});
+    j["front"] = rows;
+    j["front_axes"] = json::array();
+    for (tune::FrontAxis a : o.front_axes) j["front_axes"].push_back(tune::to_string(a));
+  }
   return j;
+}
+
+std::string tune_json_text(const tune::TuneResult& r, const sim::Study& study, const tune::Options& o,
+                           const std::string& study_path, const std::optional<tune::Certificate>& certificate,
+                           const std::vector<TuneFrontRow>* front) {
+  return tune_json(r, study, o, study_path, certificate, front).dump(2) + "\n";
+}
+
+std::string front_csv(const std::vector<TuneFrontRow>& front, const std::vector<std::string>& axes,
+                      const std::vector<std::string>& gains) {
+  std::string csv = "point";
+  for (const std::string& a : axes) csv.append(",").append(a);
+  csv += ",value,verify";
+  for (const std::string& n : gains) csv.append(",").append(n);
+  csv += "\n";
+  for (const TuneFrontRow& e : front) {
+    csv += std::to_string(e.point);
+    for (const std::string& a : axes) csv.append(",").append(format_number(e.axes.at(a)));
+    csv.append(",").append(format_number(e.value)).append(",").append(e.passed_verify ? "pass" : "fail");
+    for (const std::string& n : gains) csv.append(",").append(format_number(e.gains.at(n)));
+    csv += "\n";
+  }
+  return csv;
+}
+
+std::string timing_json_text(const tune::TuneResult& r, int threads, int ranks) {
+  const json timing = {{"wall_time_s", r.wall_time},
+                       {"evaluations", r.evaluations},
+                       {"evaluations_per_s", r.wall_time > 0.0 ? r.evaluations / r.wall_time : 0.0},
+                       {"threads", threads},
+                       {"ranks", ranks}};
+  return timing.dump(2) + "\n";
 }
 
 std::string history_csv(const tune::TuneResult& r) {
@@ -292,10 +335,21 @@ TuneFile tune_file_from_json(const json& j) {
   t.lower_bound_subsystem1 = j.at("lower_bound").at("subsystem1").get<double>();
   t.evaluations = j.at("evaluations").get<long>();
   t.termination = j.at("termination").get<std::string>();
-  t.certificate = certificate_from_json(j.at("certificate"));
+  t.certificate = j.contains("certificate") ? certificate_from_json(j.at("certificate")) : std::nullopt;
   t.study = j.at("study").get<std::string>();
+  t.message = j.at("message").get<std::string>();
+  t.tolerance = j.value("tolerance", 0.01);
+  if (j.contains("front") && j.at("front").is_array()) {
+    for (const json& e : j.at("front"))
+      t.front.push_back({e.at("point").get<std::size_t>(), e.at("axes").get<std::map<std::string, double>>(),
+                         e.at("value").get<double>(), e.at("verify").get<std::string>() == "pass",
+                         e.at("gains").get<std::map<std::string, double>>()});
+    for (const json& a : j.at("front_axes")) t.front_axes.push_back(a.get<std::string>());
+  }
   return t;
 }
+
+TuneFile read_tune_file(const std::string& path) { return detail::read_checked(path, tune_file_from_json); }
 
 json certificate_json(const tune::Certificate& c) {
   if (!c.none.empty()) return {{"none", c.none}};
@@ -388,56 +442,54 @@ std::string tune_text(const tune::TuneResult& r, const tune::Options& o) {
   return s.str();
 }
 
-Document tune_document(const nlohmann::json& t, const std::vector<std::string>& figures, const std::string& no_figures) {
-  using nlohmann::json;
-  const auto seconds = [](const json& x) {
-    if (x.is_null()) return std::string("not settled");
+Document tune_document(const TuneFile& t, const std::vector<std::string>& figures, const std::string& no_figures) {
+  const auto seconds = [](const std::optional<double>& x) {
+    if (!x) return std::string("not settled");
     char b[32];
-    std::snprintf(b, sizeof b, "%.3f s", x.get<double>());
+    std::snprintf(b, sizeof b, "%.3f s", *x);
     return std::string(b);
   };
   Document d("Tuning report");
-  d.heading(1, "Tuning of " + t.at("study").get<std::string>());
+  d.heading(1, "Tuning of " + t.study);
   ReportTable designs{"", {"design", "worst-case overall", "subsystem 1", "subsystem 2", "peak torque", "feasible"}, {}};
-  for (const auto& [name, key] : {std::pair{"start", "start"}, std::pair{"tuned", "worst_case"}}) {
-    const json& x = t.at(key);
+  for (const auto& [name, x] : {std::pair<const char*, const tune::DesignSummary*>{"start", &t.start},
+                                std::pair<const char*, const tune::DesignSummary*>{"tuned", &t.worst_case}}) {
     char peak[64];
-    std::snprintf(peak, sizeof peak, "%.3f, %.3f", x.at("peak_torque").at(0).get<double>(),
-                  x.at("peak_torque").at(1).get<double>());
-    const json& st = x.at("settling_time");
-    designs.rows.push_back({name, seconds(st.at("overall")), seconds(st.at("subsystem1")), seconds(st.at("subsystem2")),
-                            peak, x.at("feasible").get<bool>() ? "yes" : "no"});
+    std::snprintf(peak, sizeof peak, "%.3f, %.3f", x->peak_torque[0], x->peak_torque[1]);
+    designs.rows.push_back({name, seconds(x->settling.overall), seconds(x->settling.subsystem1),
+                            seconds(x->settling.subsystem2), peak, x->feasible ? "yes" : "no"});
   }
-  designs.rows.push_back({"lower bound", "", seconds(t.at("lower_bound").at("subsystem1")), "", "", ""});
+  designs.rows.push_back({"lower bound", "", seconds(t.lower_bound_subsystem1), "", "", ""});
   d.table(designs);
-  d.paragraph(t.at("message").get<std::string>());
-  if (t.at("worst_case").contains("sampled") && t.at("worst_case").at("sampled").is_object()) {
+  d.paragraph(t.message);
+  if (t.worst_case.sampled) {
     // The sampled scenarios the candidates were scored on (in sample: the certificate below is
     // the out-of-sample figure).
     std::string line;
-    for (const auto& [name, key] : {std::pair{"start", "start"}, std::pair{"tuned", "worst_case"}}) {
-      const json& sm = t.at(key).at("sampled");
+    for (const auto& [name, x] : {std::pair<const char*, const tune::DesignSummary*>{"start", &t.start},
+                                  std::pair<const char*, const tune::DesignSummary*>{"tuned", &t.worst_case}}) {
+      const tune::SampledSummary sm = x->sampled.value_or(tune::SampledSummary{});
+      if (!x->sampled) throw InputError({"", 0, std::string(name == std::string("start") ? "start" : "worst_case") + ".sampled"},
+                                        "the sampled scenarios' summary beside the tuned design's", "null");
       char b[300];
       std::snprintf(b, sizeof b, "%s%s %.3f s (p50 %s, p90 %s, %ld not settled)", line.empty() ? "" : "; ", name,
-                    sm.at("value").get<double>(), seconds(sm.at("p50")).c_str(), seconds(sm.at("p90")).c_str(),
-                    sm.at("not_settled").get<long>());
+                    sm.value, seconds(sm.p50).c_str(), seconds(sm.p90).c_str(), sm.not_settled);
       line += b;
     }
-    const json& sm = t.at("worst_case").at("sampled");
+    const tune::SampledSummary& sm = *t.worst_case.sampled;
     char head[200];
     std::snprintf(head, sizeof head, "On the %ld sampled scenarios (%s at %g, an unsettled one counted as %g s): ",
-                  sm.at("samples").get<long>(), sm.at("objective").get<std::string>().c_str(),
-                  sm.at("risk_level").get<double>(), sm.at("censored_value").get<double>());
+                  sm.samples, sm.objective.c_str(), sm.risk_level, sm.censored_value);
     d.paragraph(head + line + ".");
   }
-  if (t.contains("certificate")) {
-    const std::string line = certificate_text(certificate_from_json(t.at("certificate")));
+  {
+    const std::string line = certificate_text(t.certificate);
     if (!line.empty()) d.paragraph(line.substr(2, line.size() - 3));  // without its indent and newline
   }
-  if (t.contains("front") && t.at("front").is_array()) {
+  if (!t.front_axes.empty()) {
     std::size_t pass = 0;
-    for (const json& e : t.at("front")) pass += e.at("verify").get<std::string>() == "pass";
-    d.paragraph("The Pareto front: " + std::to_string(t.at("front").size()) +
+    for (const TuneFrontRow& e : t.front) pass += e.passed_verify;
+    d.paragraph("The Pareto front: " + std::to_string(t.front.size()) +
                 " designs that no other judged design dominates (" + std::to_string(pass) +
                 " pass verify), each with its axes, value, verdict and gains in front.csv; tuned.toml is the one of "
                 "the smallest value.");

@@ -1,6 +1,7 @@
 #include "chaintune/io/verify_report.h"
 
 #include "chaintune/core/error.h"
+#include "results_json.h"
 
 #include <algorithm>
 #include <cmath>
@@ -110,6 +111,10 @@ nlohmann::json verify_json(const verify::Verification& v, const std::string& stu
   return verify_json(verify_file(v, study_path));
 }
 
+std::string verify_json_text(const verify::Verification& v, const std::string& study_path) {
+  return verify_json(v, study_path).dump(2) + "\n";
+}
+
 VerifyFile verify_from_json(const json& v) {
   VerifyFile f;
   const json& checks = v.at("checks");
@@ -140,6 +145,8 @@ VerifyFile verify_from_json(const json& v) {
                       r.at("diverged").get<bool>()});
   return f;
 }
+
+VerifyFile read_verify_file(const std::string& path) { return detail::read_checked(path, verify_from_json); }
 
 std::string verdict_line(const VerifyFile& f) {
   std::string failing;

@@ -110,14 +110,12 @@ std::vector<Figure> tune_figures(const std::string& history_csv, const std::stri
   return figures;
 }
 
-Figure front_figure(const nlohmann::json& tune) {
+Figure front_figure(const std::vector<io::TuneFrontRow>& front, const std::vector<std::string>& axes) {
   const auto label = [](const std::string& axis) {
     if (axis == "worst_w") return std::string("worst settling over W (s)");
     if (axis == "sampled") return std::string("sampled CVaR of settling (s; log)");
     return std::string("torque variation per second over W (log)");
   };
-  const nlohmann::json& front = tune.at("front");
-  const nlohmann::json& axes = tune.at("front_axes");
   Figure f;
   f.file = "front.png";
   f.title = "The Pareto front: " + std::to_string(front.size()) + " designs no other judged one dominates";
@@ -125,25 +123,26 @@ Figure front_figure(const nlohmann::json& tune) {
   f.width = 800 * f.cols;
   std::size_t best = 0;
   for (std::size_t k = 0; k < front.size(); ++k)
-    if (front[k].at("value").get<double>() < front[best].at("value").get<double>()) best = k;
+    if (front[k].value < front[best].value) best = k;
   for (std::size_t a = 1; a < axes.size(); ++a) {
-    const std::string x_axis = axes[0].get<std::string>(), y_axis = axes[a].get<std::string>();
+    const std::string& x_axis = axes[0];
+    const std::string& y_axis = axes[a];
     Panel p;
     p.xlabel = label(x_axis);
     p.ylabel = label(y_axis);
     p.log_y = y_axis != "worst_w";  // a censored sampled value (twice the horizon) beside seconds
     Series points{.title = "front: a design each (front.csv)", .style = Series::Style::kPoints, .colour = "#1f5fbf",
                   .width = 1.5, .mark = Series::Mark::kCircle};
-    for (const nlohmann::json& e : front) {
-      points.x.push_back(e.at("axes").at(x_axis).get<double>());
-      points.y.push_back(e.at("axes").at(y_axis).get<double>());
+    for (const io::TuneFrontRow& e : front) {
+      points.x.push_back(e.axes.at(x_axis));
+      points.y.push_back(e.axes.at(y_axis));
     }
     p.series.push_back(points);
     if (!front.empty()) {
       Series mark{.title = "tuned.toml (the smallest value)", .style = Series::Style::kPoints, .colour = "#d62728",
                   .width = 3.0, .mark = Series::Mark::kCross};
-      mark.x = {front[best].at("axes").at(x_axis).get<double>()};
-      mark.y = {front[best].at("axes").at(y_axis).get<double>()};
+      mark.x = {front[best].axes.at(x_axis)};
+      mark.y = {front[best].axes.at(y_axis)};
       p.series.push_back(mark);
     }
     f.panels.push_back(p);

@@ -345,7 +345,7 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   const std::string verdict = verdict_of_nominal();
   summary.nominal_verdict = verdict;
   write_montecarlo_report(out, summary, options, result.records, worst ? &*worst : nullptr, verdict, hooks.figures);
-  out.write("summary.json", io::montecarlo_summary_json(summary).dump(2) + "\n");  // last: the marker
+  out.write("summary.json", io::montecarlo_summary_text(summary));  // last: the marker
   std::vector<std::string> replaces = {"worst", "report.html", "worst_trajectory.csv"};
   replaces.insert(replaces.end(), kMonteCarloFigureFiles.begin(), kMonteCarloFigureFiles.end());
   out.commit(replaces);

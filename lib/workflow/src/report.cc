@@ -23,7 +23,6 @@ namespace chaintune::workflow {
 namespace {
 
 namespace fs = std::filesystem;
-using nlohmann::json;
 
 std::string read_all(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -32,7 +31,6 @@ std::string read_all(const fs::path& p) {
   return ss.str();
 }
 
-json read_json(const fs::path& p) { return read_results_json(p.string()); }
 
 // A CSV file chaintune wrote, checked before it is drawn: every row has the header's cells, and
 // every cell outside `text` columns is empty or a finite number. Names the file, row and column.
@@ -77,17 +75,13 @@ montecarlo::Options options_from_samples(const std::string& text) {
 }
 
 void montecarlo_report(const fs::path& dir, const Hooks& hooks) {
-  const json summary_file = read_json(dir / "summary.json");
+  const montecarlo::Summary summary = io::read_montecarlo_summary((dir / "summary.json").string());
   const std::string text = read_all(dir / "samples.csv");
   if (text.empty()) throw InputError({(dir / "samples.csv").string(), 0, "report"}, "the samples of the run", "none");
   montecarlo::Options options = options_from_samples(text);
-  // The summary must describe these rows (it is drawn from them).
-  if (!summary_file.contains("samples") || !summary_file.at("samples").is_number_integer())
-    throw InputError({(dir / "summary.json").string(), 0, "samples"}, "a whole number of samples",
-                     summary_file.value("samples", json()).dump());
-  const montecarlo::Summary summary = io::montecarlo_summary_from_json(summary_file);
   options.seed = summary.seed;
   const auto records = io::parse_samples(text, options, (dir / "samples.csv").string());
+  // The summary must describe these rows (it is drawn from them).
   const long claimed = summary.samples;
   if (claimed != static_cast<long>(records.size()))
     throw InputError({(dir / "summary.json").string(), 0, "samples"},
@@ -103,16 +97,15 @@ void montecarlo_report(const fs::path& dir, const Hooks& hooks) {
 }
 
 void tune_report(const fs::path& dir, const Hooks& hooks) {
-  const json t = read_json(dir / "tune.json");
+  const io::TuneFile t = io::read_tune_file((dir / "tune.json").string());
   check_csv(dir / "history.csv", {"phase"});
   check_csv(dir / "worst_runs.csv", {"gains"});
   io::OutputSet out(dir.string());
-  const json& worst = t.at("worst_case").at("worst_scenario");
   // The figures' names, or why there are none.
   std::string why;
   std::vector<Figure> wanted = tune_figures((dir / "history.csv").string(), (dir / "worst_runs.csv").string(),
-                                            worst.is_string() ? worst.get<std::string>() : "", t.value("tolerance", 0.01));
-  if (t.contains("front") && !t.at("front").empty()) wanted.push_back(front_figure(t));
+                                            t.worst_case.worst_scenario.value_or(""), t.tolerance);
+  if (!t.front.empty()) wanted.push_back(front_figure(t.front, t.front_axes));
   const std::vector<std::string> figures = draw_figures(hooks.figures, out, wanted, &why);
   const std::string none = figures.empty() ? "no figures: " + why : "";
   const io::Document d = io::tune_document(t, figures, none);
@@ -122,7 +115,7 @@ void tune_report(const fs::path& dir, const Hooks& hooks) {
 }
 
 void verify_report(const fs::path& dir) {
-  const io::Document d = io::verify_document(io::verify_from_json(read_json(dir / "verify.json")));
+  const io::Document d = io::verify_document(io::read_verify_file((dir / "verify.json").string()));
   io::OutputSet out(dir.string());
   out.write("report.html", io::html(d));
   out.write("report.md", io::markdown(d));
@@ -145,18 +138,14 @@ void report_folder(const std::string& folder, bool quiet, const Hooks& hooks) {
   const fs::path dir(folder);
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw InputError({folder, 0, "DIR"}, "a results folder", "no such folder");
-  // Every results file is read through checked accessors: a missing key or a value of another
-  // type is bad input naming the file (or, for a pipeline's stages, the folder) and the key's
-  // path, never a crash or a report without its table.
+  // Every results file is read through io's checked readers: a missing key or a value of
+  // another type is bad input naming the file (or, for a pipeline's stages, the stage's file)
+  // and the key's path, never a crash or a report without its table.
   const auto checked = [](const fs::path& file, const auto& draw) {
     try {
       draw();
     } catch (const InputError& e) {
-      throw e.located(file.string());  // a check on the values (a verdict its checks contradict, ...)
-    } catch (const nlohmann::json::exception& e) {
-      std::string why = e.what();
-      if (why.rfind("[json.exception.", 0) == 0) why = why.substr(why.find("] ") + 2);
-      throw InputError({file.string(), 0, "report"}, "the keys and types chaintune writes there", why);
+      throw e.located(file.string());  // a check on the values (a summary its samples contradict, ...)
     }
   };
   if (fs::exists(dir / "samples.csv") && fs::exists(dir / "summary.json")) {

@@ -1,9 +1,3 @@
-// GCC 12 at -O3 reports -Warray-bounds inside std::map's node allocation for the JSON this file
-// builds or parses (nlohmann::json's object type with JSON_DIAGNOSTICS): a known false positive
-// of the middle end, no array is indexed. Silenced for this file, before its headers, so that
-// the instantiations it makes are covered (docs/testing.md).
-#pragma GCC diagnostic ignored "-Warray-bounds"
-
 #include "chaintune/workflow/report_page.h"
 
 #include "chaintune/workflow/figures.h"
@@ -27,7 +21,6 @@ namespace chaintune::workflow {
 
 namespace {
 
-using nlohmann::json;
 
 // The figures (data only; chaintune/workflow/figure.h). The worst sample's trajectory is run
 // here and written as worst_trajectory.csv.
@@ -139,30 +132,10 @@ std::vector<Figure> figures_of(io::OutputSet& out, const montecarlo::Options& o,
 
 }  // namespace
 
-json read_results_json(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw InputError({path, 0, "report"}, "a JSON file chaintune wrote", "a folder");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError({path, 0, "report"}, "a JSON file chaintune wrote", "no such file");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw InputError({path, 0, "report"}, "a JSON file chaintune wrote", e.what());
-  }
-}
-
 std::string settling_text(const std::optional<double>& x, int digits) {
   if (!x) return "not settled";
   char b[32];
   std::snprintf(b, sizeof b, "%.*f s", digits, *x);
-  return b;
-}
-
-std::string settling_text(const json& x, int digits) {
-  if (x.is_null()) return "not settled";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.*f s", digits, x.get<double>());
   return b;
 }
 

@@ -70,7 +70,7 @@ SimulateResult simulate(const CommonOptions& o, const Hooks& hooks, std::string*
   csv.close();
   out.add("trajectory.csv");
   out.write("study.resolved.toml", io::resolved_study_toml(file));  // every section the study had
-  out.write("summary.json", io::summary_json(study, result.run).dump(2) + "\n");  // last: the marker
+  out.write("summary.json", io::summary_json_text(study, result.run));  // last: the marker
   out.commit();
   hooks.out(io::summary_text(study, result.run));
   if (!o.quiet) hooks.tell("wrote " + escape_control(out.path()) + "/{summary.json,trajectory.csv,study.resolved.toml}");
@@ -100,7 +100,7 @@ verify::Verification verify(const VerifyOptions& o, const Hooks& hooks) {
     io::OutputSet out(o.common.out);
     const std::string& name = o.name.empty() ? o.common.study : o.name;
     out.write("verify.md", io::verify_markdown(v, name));
-    out.write("verify.json", io::verify_json(v, name).dump(2) + "\n");  // last: the marker
+    out.write("verify.json", io::verify_json_text(v, name));  // last: the marker
     out.commit();
     if (!o.common.quiet) hooks.tell("wrote " + escape_control(out.path()) + "/{verify.json,verify.md}");
   }

@@ -241,7 +241,7 @@ SweepOutcome sweep(const SweepOptions& o, const Hooks& hooks) {
   const std::vector<io::SettlingRange> ranges = settling_ranges(s, runs, results);
   const auto tables = io::sweep_tables(s, runs, results, ranges);
   hooks.out(io::markdown_table(tables.front()));
-  SweepOutcome outcome{s, runs, results, ranges, io::sweep_json(s, runs, results, ranges)};
+  SweepOutcome outcome{s, runs, results, ranges};
   if (!o.common.out_given) return outcome;
 
   io::OutputSet out(o.common.out);
@@ -282,7 +282,7 @@ SweepOutcome sweep(const SweepOptions& o, const Hooks& hooks) {
   d.heading(2, "Figures").figures(figures, why);
   out.write("report.md", io::markdown(d));
   out.write("report.html", io::html(d));
-  out.write("summary.json", outcome.summary.dump(2) + "\n");  // last: the marker
+  out.write("summary.json", io::sweep_summary_text(s, runs, results, ranges));  // last: the marker
   out.commit({"trajectories", "settling.png", "errors.png", "torques.png", "vs_axis.png"});
   if (!o.common.quiet) hooks.tell("wrote " + escape_control(out.path()) + "/{summary.json,runs.csv,report.md,report.html,figures}");
   return outcome;

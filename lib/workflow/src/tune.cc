@@ -127,42 +127,25 @@ std::vector<sim::RunSummary> across_ranks(const Gatherer& world, std::span<const
 
 // The front (objective = front): each design's axes, value, verify verdict and gains, as
 // front.csv and tune.json's "front"; verify runs on each with the study's [verify].
-struct FrontTable {
-  std::string csv;
-  nlohmann::json json = nlohmann::json::array();
-  std::vector<std::string> verdicts;
-};
-FrontTable front_table(const tune::TuneResult& r, const io::StudyFile& file, const tune::Options& options,
-                       const Hooks& hooks) {
-  FrontTable t;
-  t.csv = "point";
-  for (tune::FrontAxis a : options.front_axes) t.csv += std::string(",") + tune::to_string(a);
-  t.csv += ",value,verify";
-  for (const std::string& n : r.names) t.csv.append(",").append(n);
-  t.csv += "\n";
+// The front's designs (objective = front), each with its verify verdict under the study's [verify].
+std::vector<io::TuneFrontRow> front_rows(const tune::TuneResult& r, const io::StudyFile& file,
+                                         const tune::Options& options, const Hooks& hooks) {
+  std::vector<io::TuneFrontRow> rows;
   for (std::size_t k = 0; k < r.front.size(); ++k) {
     if (hooks.stopped()) throw Interrupted();
     const tune::FrontEntry& e = r.front[k];
     sim::Study s = file.study;
     s.gains = e.gains;
     const verify::Verification v = verify::verify(s, file.verify, {}, [&hooks] { return hooks.stopped(); });
-    const std::string verdict = v.report.passed() ? "pass" : "fail";
-    t.verdicts.push_back(verdict);
-    t.csv += std::to_string(k + 1);
-    nlohmann::json axes = nlohmann::json::object(), gains = nlohmann::json::object();
-    for (std::size_t a = 0; a < e.axes.size(); ++a) {
-      t.csv.append(",").append(format_number(e.axes[a]));
-      axes[tune::to_string(options.front_axes[a])] = e.axes[a];
-    }
-    t.csv.append(",").append(format_number(e.eval.value)).append(",").append(verdict);
-    for (std::size_t i = 0; i < r.names.size(); ++i) {
-      t.csv.append(",").append(format_number(e.values[i]));
-      gains[r.names[i]] = e.values[i];
-    }
-    t.csv += "\n";
-    t.json.push_back({{"point", k + 1}, {"axes", axes}, {"value", e.eval.value}, {"verify", verdict}, {"gains", gains}});
+    io::TuneFrontRow row;
+    row.point = k + 1;
+    for (std::size_t a = 0; a < e.axes.size(); ++a) row.axes[tune::to_string(options.front_axes[a])] = e.axes[a];
+    row.value = e.eval.value;
+    row.passed_verify = v.report.passed();
+    for (std::size_t i = 0; i < r.names.size(); ++i) row.gains[r.names[i]] = e.values[i];
+    rows.push_back(std::move(row));
   }
-  return t;
+  return rows;
 }
 
 }  // namespace
@@ -247,12 +230,14 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
   line.update(end, 1.0);
   line.done();
 
-  TuneOutcome outcome{r, std::nullopt, io::tune_json(r, file.study, options, o.common.study)};
-  nlohmann::json& tj = outcome.report;
-  if (!root) return outcome;  // rank 0 certifies, writes and prints
+  TuneOutcome outcome{r, std::nullopt, {}};
+  if (!root) {  // rank 0 certifies, writes and prints
+    outcome.tune_json = io::tune_json_text(r, file.study, options, o.common.study, std::nullopt, nullptr);
+    return outcome;
+  }
   if (!write) {
     outcome.certificate = certificate(o, hooks, base, options, r);
-    tj["certificate"] = io::certificate_json(*outcome.certificate);
+    outcome.tune_json = io::tune_json_text(r, file.study, options, o.common.study, outcome.certificate, nullptr);
     return outcome;
   }
   io::OutputSet out(o.common.out);
@@ -263,33 +248,31 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
               io::resolved_study_toml(io::scenario_study(r, file, options, order[k])));
   out.write("history.csv", io::history_csv(r));
   if (!order.empty()) out.write("worst_runs.csv", io::worst_runs_csv(worst_runs(r, file.study, options, order.front())));
-  const bool front = options.objective == tune::Objective::kFront;
-  if (front) {
-    const FrontTable table = front_table(r, file, options, hooks);
-    out.write("front.csv", table.csv);
-    tj["front"] = table.json;
-    tj["front_axes"] = nlohmann::json::array();
-    for (tune::FrontAxis a : options.front_axes) tj["front_axes"].push_back(tune::to_string(a));
+  const bool has_front = options.objective == tune::Objective::kFront;
+  std::vector<io::TuneFrontRow> front;
+  if (has_front) {
+    front = front_rows(r, file, options, hooks);
+    std::vector<std::string> axes;
+    for (tune::FrontAxis a : options.front_axes) axes.emplace_back(tune::to_string(a));
+    out.write("front.csv", io::front_csv(front, axes, r.names));
   }
   std::string why;
   std::vector<Figure> wanted = tune_figures(out.staging_path("history.csv"), out.staging_path("worst_runs.csv"),
                                             r.w.empty() ? "" : r.w[r.best_eval.worst].label,
                                             r.best_eval.runs.empty() ? 0.01 : r.best_eval.runs.front().tolerance);
-  if (front && !r.front.empty()) wanted.push_back(front_figure(tj));
+  std::vector<std::string> axes;
+  for (tune::FrontAxis a : options.front_axes) axes.emplace_back(tune::to_string(a));
+  if (has_front && !r.front.empty()) wanted.push_back(front_figure(front, axes));
   const std::vector<std::string> drawn = draw_figures(hooks.figures, out, wanted, &why);
   std::string figures = drawn.empty() ? "no figures: " + why : "";
   for (const std::string& f : drawn) figures += (figures.empty() ? "" : ",") + f;
   outcome.certificate = certificate(o, hooks, base, options, r);
-  tj["certificate"] = io::certificate_json(*outcome.certificate);
+  outcome.tune_json = io::tune_json_text(r, file.study, options, o.common.study, outcome.certificate,
+                                         has_front ? &front : nullptr);
   // The measurements, apart: tune.json holds only what the search found, the same bytes on
   // any thread count and any number of ranks.
-  const nlohmann::json timing = {{"wall_time_s", r.wall_time},
-                                 {"evaluations", r.evaluations},
-                                 {"evaluations_per_s", r.wall_time > 0.0 ? r.evaluations / r.wall_time : 0.0},
-                                 {"threads", options.threads},
-                                 {"ranks", world.size()}};
-  out.write("timing.json", timing.dump(2) + "\n");
-  out.write("tune.json", tj.dump(2) + "\n");  // the marker
+  out.write("timing.json", io::timing_json_text(r, options.threads, world.size()));
+  out.write("tune.json", outcome.tune_json);  // the marker
   std::vector<std::string> replaces = {"worst", "front.csv"};
   replaces.insert(replaces.end(), kTuneFigureFiles.begin(), kTuneFigureFiles.end());
   out.commit(replaces);

@@ -23,7 +23,11 @@ void append_sample_row(std::string& out, const montecarlo::SampleRecord& r);
 
 // summary.json, and back: the same summary.
 [[nodiscard]] nlohmann::json montecarlo_summary_json(const montecarlo::Summary& summary);
+[[nodiscard]] std::string montecarlo_summary_text(const montecarlo::Summary& summary);  // the file's text
 [[nodiscard]] montecarlo::Summary montecarlo_summary_from_json(const nlohmann::json& summary);
+// summary.json of a folder; a missing key or a value of another type is an InputError naming
+// the file and the key's path.
+[[nodiscard]] montecarlo::Summary read_montecarlo_summary(const std::string& path);
 // The report of a summary: its tables, `verdict` (a line on the nominal study's verification)
 // and the figures drawn beside it (none: a note saying why, `why_none`).
 [[nodiscard]] Document montecarlo_document(const montecarlo::Summary& summary, const std::string& verdict,

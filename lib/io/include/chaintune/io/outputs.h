@@ -101,6 +101,7 @@ class BufferedFile {
 
 // summary.json of `simulate`.
 [[nodiscard]] nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run);
+[[nodiscard]] std::string summary_json_text(const sim::Study& study, const sim::RunSummary& run);  // the file's text
 
 // trajectory.csv: header row, then one row per logged sample (numbers as std::to_chars
 // writes them: the shortest text that reads back to the same double).

@@ -100,10 +100,16 @@ struct SettlingRange {
 [[nodiscard]] nlohmann::json sweep_json(const SweepFile& sweep, const std::vector<SweepRun>& runs,
                                         const std::vector<SweepResult>& results,
                                         const std::vector<SettlingRange>& ranges);
+[[nodiscard]] std::string sweep_summary_text(const SweepFile& sweep, const std::vector<SweepRun>& runs,
+                                             const std::vector<SweepResult>& results,
+                                             const std::vector<SettlingRange>& ranges);  // summary.json's text
 
 // The report's tables, once, for report.md and report.html alike.
 [[nodiscard]] std::vector<ReportTable> sweep_tables(const SweepFile& sweep, const std::vector<SweepRun>& runs,
                                                     const std::vector<SweepResult>& results,
                                                     const std::vector<SettlingRange>& ranges);
+[[nodiscard]] std::string sweep_summary_text(const SweepFile& sweep, const std::vector<SweepRun>& runs,
+                                             const std::vector<SweepResult>& results,
+                                             const std::vector<SettlingRange>& ranges);  // summary.json's text
 
 }  // namespace chaintune::io

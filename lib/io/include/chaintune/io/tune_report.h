@@ -3,6 +3,7 @@
 // study files, the data of its figures, and a few lines for the terminal.
 
 #include <nlohmann/json.hpp>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,8 +15,31 @@
 
 namespace chaintune::io {
 
+// A design of the Pareto front (objective = front), as tune.json's "front" and front.csv hold it.
+struct TuneFrontRow {
+  std::size_t point = 0;                // 1-based
+  std::map<std::string, double> axes;   // by axis name (tune::to_string(FrontAxis))
+  double value = 0.0;
+  bool passed_verify = false;
+  std::map<std::string, double> gains;  // the free gains, by name
+};
+
+// tune.json: the search's result with, when made, the certificate (rank 0's) and the front.
 [[nodiscard]] nlohmann::json tune_json(const tune::TuneResult& r, const sim::Study& study,
-                                       const tune::Options& options, const std::string& study_path);
+                                       const tune::Options& options, const std::string& study_path,
+                                       const std::optional<tune::Certificate>& certificate = std::nullopt,
+                                       const std::vector<TuneFrontRow>* front = nullptr);
+// The same as the file's text.
+[[nodiscard]] std::string tune_json_text(const tune::TuneResult& r, const sim::Study& study,
+                                         const tune::Options& options, const std::string& study_path,
+                                         const std::optional<tune::Certificate>& certificate,
+                                         const std::vector<TuneFrontRow>* front);
+// front.csv: a row per design, the axes in `axes`' order, then value, verify and the gains in
+// `gains`' order.
+[[nodiscard]] std::string front_csv(const std::vector<TuneFrontRow>& front, const std::vector<std::string>& axes,
+                                    const std::vector<std::string>& gains);
+// timing.json: the measurements apart, so that tune.json holds only what the search found.
+[[nodiscard]] std::string timing_json_text(const tune::TuneResult& r, int threads, int ranks);
 // One row per evaluation: the search's candidates and the adversary's scenarios.
 [[nodiscard]] std::string history_csv(const tune::TuneResult& r);
 
@@ -42,6 +66,10 @@ namespace chaintune::io {
 // The parts of a tune.json the pipeline's report reads back (tune_file_from_json).
 struct TuneFile {
   std::string study;
+  std::string message;     // the search's sentence for a person
+  double tolerance = 0.0;  // the study's settling band
+  std::vector<TuneFrontRow> front;     // objective = front
+  std::vector<std::string> front_axes;
   std::vector<std::pair<std::string, double>> best;  // the tuned free gains, by name
   tune::DesignSummary start, worst_case;
   std::size_t scenarios = 0;  // |W|
@@ -53,6 +81,9 @@ struct TuneFile {
 // Throws nlohmann::json's exceptions on a missing key or a value of another type (the report
 // names the file and the key's path).
 [[nodiscard]] TuneFile tune_file_from_json(const nlohmann::json& tune_json);
+// tune.json of a folder; a missing key or a value of another type is an InputError naming the
+// file and the key's path.
+[[nodiscard]] TuneFile read_tune_file(const std::string& path);
 
 // tune.json's "certificate", and back (nullopt for null: no certificate was made).
 [[nodiscard]] nlohmann::json certificate_json(const tune::Certificate& certificate);
@@ -61,7 +92,7 @@ struct TuneFile {
 [[nodiscard]] std::string certificate_text(const std::optional<tune::Certificate>& certificate);
 // The tuning report (report.md, report.html of `chaintune report`) from tune.json, with the
 // figures drawn beside it, or `no_figures`, why there are none.
-[[nodiscard]] Document tune_document(const nlohmann::json& tune_json, const std::vector<std::string>& figures,
+[[nodiscard]] Document tune_document(const TuneFile& tune, const std::vector<std::string>& figures,
                                      const std::string& no_figures);
 
 }  // namespace chaintune::io

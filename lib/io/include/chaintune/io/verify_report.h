@@ -32,7 +32,10 @@ struct VerifyFile {
 // and one whose verdict its checks contradict.
 [[nodiscard]] nlohmann::json verify_json(const VerifyFile& file);
 [[nodiscard]] nlohmann::json verify_json(const verify::Verification& v, const std::string& study_path);
+[[nodiscard]] std::string verify_json_text(const verify::Verification& v, const std::string& study_path);  // the file's text
 [[nodiscard]] VerifyFile verify_from_json(const nlohmann::json& verify_json);
+// verify.json of a folder, its errors naming the file and the key's path.
+[[nodiscard]] VerifyFile read_verify_file(const std::string& path);
 
 // The report.
 [[nodiscard]] Document verify_document(const VerifyFile& file);

@@ -4,10 +4,10 @@
 // errors of the starting and the tuned gains on the worst scenario (worst_runs.csv).
 
 #include <initializer_list>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "chaintune/io/tune_report.h"
 #include "chaintune/workflow/figure.h"
 
 namespace chaintune::workflow {
@@ -22,7 +22,7 @@ inline const std::vector<std::string> kTuneFigureFiles = {"convergence.png", "wo
 
 // The Pareto front of a tune.json with objective = "front" (its "front" and "front_axes"): the
 // first axis against each other one, the design of the smallest value (tuned.toml) marked.
-[[nodiscard]] Figure front_figure(const nlohmann::json& tune);
+[[nodiscard]] Figure front_figure(const std::vector<io::TuneFrontRow>& front, const std::vector<std::string>& axes);
 
 // `worst` is the worst scenario's label, `tol` the settling band. A file that cannot be read
 // gives no figure from it.

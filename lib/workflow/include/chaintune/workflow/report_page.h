@@ -3,7 +3,6 @@
 // trajectory, then report.md and report.html (io::montecarlo_document) beside them; and the
 // readers of results files that `chaintune report` and the pipeline share.
 
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,10 +21,7 @@ namespace chaintune::workflow {
 inline const std::vector<std::string> kMonteCarloFigureFiles = {
     "settling_hist.png", "settling_ecdf.png", "settling_vs_parameters.png", "worst_run.png", "worst_path.png"};
 
-// A JSON file of a results folder; a missing or malformed one is an InputError naming it.
-[[nodiscard]] nlohmann::json read_results_json(const std::string& path);
-// A settling time from a results file: "12.345 s" (digits after the point), or "not settled" for null.
-[[nodiscard]] std::string settling_text(const nlohmann::json& x, int digits = 3);
+// A settling time: "12.345 s" (digits after the point), or "not settled" for none.
 [[nodiscard]] std::string settling_text(const std::optional<double>& x, int digits = 3);
 
 

@@ -5,7 +5,6 @@
 // a stop throws Interrupted (Monte Carlo returns the rows it reached instead).
 
 #include <cstdint>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -61,7 +60,7 @@ struct TuneOptions {
 struct TuneOutcome {
   tune::TuneResult result;  // its claimed T*: tune::claimed_settling_time(result.best_eval, horizon)
   std::optional<tune::Certificate> certificate;  // rank 0's (none on the other ranks)
-  nlohmann::json report;  // tune.json, with the certificate
+  std::string tune_json;  // tune.json's text, with the certificate (what the binding returns)
 };
 // With an output folder: tune.json, tuned.toml, history.csv, worst/, figures. Across the
 // ranks of an MPI job (`world`), every rank runs the same search and makes its share of each
@@ -99,7 +98,6 @@ struct SweepOutcome {
   std::vector<io::SweepRun> runs;
   std::vector<io::SweepResult> results;
   std::vector<io::SettlingRange> ranges;  // per variant, along the axis (none without one)
-  nlohmann::json summary;  // summary.json
 };
 // With an output folder: runs.csv, summary.json, report.md, report.html, figures.
 SweepOutcome sweep(const SweepOptions& o, const Hooks& hooks = {});
