@@ -22,6 +22,7 @@
 #include <sstream>
 
 #include "chaintune/core/error.h"
+#include "chaintune/io/columns.h"
 #include "chaintune/io/montecarlo_report.h"
 #include "chaintune/io/outputs.h"
 #include "chaintune/io/study_file.h"
@@ -154,78 +155,15 @@ py::array_t<T> owned(std::vector<T>&& v) {
   return py::array_t<T>({static_cast<py::ssize_t>(heap->size())}, {sizeof(T)}, heap->data(), free_when_done);
 }
 
-bool parses_as_double(const std::string& c, double& x) {
-  if (c.empty()) {
-    x = std::numeric_limits<double>::quiet_NaN();
-    return true;
-  }
-  char* end = nullptr;
-  x = std::strtod(c.c_str(), &end);
-  return end == c.c_str() + c.size();
-}
-bool is_integer(const std::string& c) {
-  if (c.empty()) return false;
-  std::size_t i = c[0] == '-' ? 1 : 0;
-  return i < c.size() && c.find_first_not_of("0123456789", i) == std::string::npos && c.size() < 19;
-}
-
-// A CSV table (the exact text the CLI writes) as columns: int64 where every cell is an integer,
-// float64 where every cell is a number or empty (NaN: "not settled"), text otherwise.
-py::dict columns(const std::string& csv) {
-  std::vector<std::string> names;
-  std::vector<std::vector<std::string>> cells;
-  std::stringstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  {
-    std::stringstream h(line);
-    for (std::string c; std::getline(h, c, ',');) names.push_back(c);
-  }
-  cells.resize(names.size());
-  while (std::getline(in, line)) {
-    // RFC 4180 cells: a quoted one may hold commas, and "" is a quote.
-    std::size_t j = 0;
-    std::string cell;
-    bool quoted = false;
-    for (std::size_t k = 0; k <= line.size(); ++k) {
-      const char ch = k < line.size() ? line[k] : ',';
-      if (quoted) {
-        if (ch == '"' && k + 1 < line.size() && line[k + 1] == '"') {
-          cell += '"';
-          ++k;
-        } else if (ch == '"') {
-          quoted = false;
-        } else {
-          cell += ch;
-        }
-      } else if (ch == '"') {
-        quoted = true;
-      } else if (ch == ',') {
-        if (j < cells.size()) cells[j].push_back(cell);
-        ++j;
-        cell.clear();
-      } else {
-        cell += ch;
-      }
-    }
-  }
+py::dict columns(io::Columns&& table) {
   py::dict out;
-  for (std::size_t j = 0; j < names.size(); ++j) {
-    const auto& col = cells[j];
-    bool ints = true, numbers = true;
-    std::vector<double> xs(col.size());
-    for (std::size_t i = 0; i < col.size(); ++i) {
-      ints = ints && is_integer(col[i]);
-      numbers = numbers && parses_as_double(col[i], xs[i]);
-    }
-    if (ints && !col.empty()) {
-      std::vector<std::int64_t> v(col.size());
-      for (std::size_t i = 0; i < col.size(); ++i) v[i] = std::stoll(col[i]);
-      out[py::str(names[j])] = owned(std::move(v));
-    } else if (numbers) {
-      out[py::str(names[j])] = owned(std::move(xs));
+  for (io::Column& c : table) {
+    if (auto* x = std::get_if<std::vector<double>>(&c.values)) {
+      out[py::str(c.name)] = owned(std::move(*x));
+    } else if (auto* n = std::get_if<std::vector<std::int64_t>>(&c.values)) {
+      out[py::str(c.name)] = owned(std::move(*n));
     } else {
-      out[py::str(names[j])] = py::cast(col);
+      out[py::str(c.name)] = py::cast(std::get<std::vector<std::string>>(c.values));
     }
   }
   return out;
@@ -274,12 +212,12 @@ PYBIND11_MODULE(_chaintune, m) {
       "_simulate",
       [](const std::string& path, const std::vector<std::string>& overrides, Callback progress) {
         PyHooks h(std::move(progress));
-        auto [summary, csv] = run(h, [&] {
-          std::string text;
-          const workflow::SimulateResult r = workflow::simulate(common(path, overrides), h.hooks, &text);
-          return std::make_pair(io::summary_json_text(r.study, r.run), std::move(text));
+        auto [summary, table] = run(h, [&] {
+          std::vector<sim::TrajectoryRow> rows;
+          const workflow::SimulateResult r = workflow::simulate(common(path, overrides), h.hooks, &rows);
+          return std::make_pair(io::summary_json_text(r.study, r.run), io::trajectory_columns(rows));
         });
-        return py::make_tuple(summary, columns(csv));
+        return py::make_tuple(summary, columns(std::move(table)));
       },
       py::arg("path"), py::arg("overrides"), py::arg("progress") = nullptr);
 
@@ -320,14 +258,12 @@ PYBIND11_MODULE(_chaintune, m) {
         o.seed = checked_seed(seed, "chaintune.montecarlo");
         o.threads = threads;
         o.verify = verify;
-        auto [summary, csv] = run(h, [&] {
+        auto [summary, table] = run(h, [&] {
           const workflow::MonteCarloResult r = workflow::montecarlo(o, h.hooks);
           if (!r.complete) throw workflow::Interrupted();
-          std::string text = io::samples_header(r.options);
-          for (const auto& rec : r.records) io::append_sample_row(text, rec);
-          return std::make_pair(io::montecarlo_summary_text(r.summary), std::move(text));
+          return std::make_pair(io::montecarlo_summary_text(r.summary), io::samples_columns(r.options, r.records));
         });
-        return py::make_tuple(summary, columns(csv));
+        return py::make_tuple(summary, columns(std::move(table)));
       },
       py::arg("path"), py::arg("overrides"), py::arg("samples") = py::none(), py::arg("seed") = py::none(),
       py::arg("threads") = py::none(), py::arg("verify") = py::none(), py::arg("progress") = nullptr);
@@ -341,11 +277,12 @@ PYBIND11_MODULE(_chaintune, m) {
         o.common.study = path;
         o.common.sets = overrides;
         o.threads = threads;
-        auto [summary, csv] = run(h, [&] {
+        auto [summary, table] = run(h, [&] {
           const workflow::SweepOutcome r = workflow::sweep(o, h.hooks);
-          return std::make_pair(io::sweep_summary_text(r.file, r.runs, r.results, r.ranges), io::sweep_csv(r.file, r.runs, r.results));
+          return std::make_pair(io::sweep_summary_text(r.file, r.runs, r.results, r.ranges),
+                                io::sweep_columns(r.file, r.runs, r.results));
         });
-        return py::make_tuple(summary, columns(csv));
+        return py::make_tuple(summary, columns(std::move(table)));
       },
       py::arg("path"), py::arg("overrides") = std::vector<std::string>{}, py::arg("threads") = py::none(),
       py::arg("progress") = nullptr);

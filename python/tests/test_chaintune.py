@@ -30,7 +30,8 @@ def read_json(path):
 
 
 def same_cells(text_rows, columns):
-    """Every cell of a CSV the CLI wrote against the columns Python got."""
+    """Every cell of a CSV the CLI wrote against the columns Python got: an empty cell of a
+    number column is NaN (not settled, not measured); a column keeps one type whatever the data."""
     header, rows = text_rows[0], text_rows[1:]
     assert list(columns) == header
     for j, name in enumerate(header):
@@ -38,10 +39,10 @@ def same_cells(text_rows, columns):
         assert len(col) == len(rows), name
         for i, row in enumerate(rows):
             cell, got = row[j], col[i]
-            if cell == "":
-                assert isinstance(got, float) and math.isnan(got), (name, i)
-            elif isinstance(got, str):
+            if isinstance(got, str):  # a text column: the cell as written ("" included)
                 assert got == cell, (name, i)
+            elif cell == "":
+                assert isinstance(got, float) and math.isnan(got), (name, i)
             else:
                 assert float(got) == float(cell), (name, i, got, cell)
 

@@ -90,7 +90,7 @@ auto settling_quantiles(S& s) {
 }  // namespace
 
 // samples.csv's not_settled_i: "" (settled), "outside", "late", "ended".
-static const char* not_settled_token(sim::NotSettled why) {
+const char* not_settled_token(sim::NotSettled why) {
   switch (why) {
     case sim::NotSettled::kNone: return "";
     case sim::NotSettled::kOutsideAtHorizon: return "outside";

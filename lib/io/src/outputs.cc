@@ -304,20 +304,22 @@ std::string_view trajectory_csv_header() {
          "tau1h,tau2h,tau1_cmd,tau2_cmd,eps1_hat,eps2_hat,d1,d2,f1,f2,x,y,theta,v,w\n";
 }
 
-void append_trajectory_row(std::string& out, const sim::TrajectoryRow& r) {
+std::array<double, kTrajectoryColumns> trajectory_values(const sim::TrajectoryRow& r) {
   const model::UnicycleState q = model::unicycle_from_chained(r.x);
+  return {r.t,        r.z.e1,    r.z.ut1,   r.z.e2,    r.z.xt3,   r.z.ut2,   r.tau1,   r.tau2,   r.u.tau1r,
+          r.u.tau2r,  r.eps1,    r.eps2,    r.x.x1(),  r.x.x2(),  r.x.x3(),  r.x.u1(), r.x.u2(), r.ref.x1r,
+          r.ref.x2r,  r.u.tau1h, r.u.tau2h, r.u.tau1,  r.u.tau2,  r.u.eps1,  r.u.eps2, r.d1,     r.d2,
+          r.ref.f1,   r.ref.f2,  q.x,       q.y,       q.theta,   q.v,       q.w};
+}
+
+void append_trajectory_row(std::string& out, const sim::TrajectoryRow& r) {
   char buf[40];
-  auto put = [&](double v, char sep) {
-    const auto res = std::to_chars(buf, buf + sizeof buf - 1, v);  // shortest round trip
-    *res.ptr = sep;
+  const std::array<double, kTrajectoryColumns> values = trajectory_values(r);
+  for (std::size_t j = 0; j < values.size(); ++j) {
+    const auto res = std::to_chars(buf, buf + sizeof buf - 1, values[j]);  // shortest round trip
+    *res.ptr = j + 1 < values.size() ? ',' : '\n';
     out.append(buf, static_cast<std::size_t>(res.ptr - buf + 1));
-  };
-  for (double v : {r.t, r.z.e1, r.z.ut1, r.z.e2, r.z.xt3, r.z.ut2, r.tau1, r.tau2, r.u.tau1r,
-                   r.u.tau2r, r.eps1, r.eps2, r.x.x1(), r.x.x2(), r.x.x3(), r.x.u1(), r.x.u2(),
-                   r.ref.x1r, r.ref.x2r, r.u.tau1h, r.u.tau2h, r.u.tau1, r.u.tau2, r.u.eps1,
-                   r.u.eps2, r.d1, r.d2, r.ref.f1, r.ref.f2, q.x, q.y, q.theta, q.v})
-    put(v, ',');
-  put(q.w, '\n');
+  }
 }
 
 std::string trajectory_csv(const sim::TrajectoryLog& log) {

@@ -209,11 +209,18 @@ std::vector<SweepRun> sweep_runs(const SweepFile& s) {
   return runs;
 }
 
-std::string sweep_csv(const SweepFile& s, const std::vector<SweepRun>& runs, const std::vector<SweepResult>& results) {
+std::string sweep_csv_header(const SweepFile& s) {
   std::string out = "index,variant";
   if (s.axis) out += "," + s.axis->key;
   out += ",status,tolerance,settling_time_1,settling_time_2,settling_time,entered_too_late_1,entered_too_late_2,peak_tau1,peak_tau2,"
          "tv_per_s_1,tv_per_s_2,residual_band_1,residual_band_2,energy_1,energy_2,itae_1,itae_2\n";
+  return out;
+}
+
+std::string sweep_axis_value(const SweepFile& s, const SweepRun& run) { return axis_value(s, run); }
+
+std::string sweep_csv(const SweepFile& s, const std::vector<SweepRun>& runs, const std::vector<SweepResult>& results) {
+  std::string out = sweep_csv_header(s);
   for (std::size_t j = 0; j < runs.size(); ++j) {
     const SweepResult& r = results[j];
     out += std::to_string(j) + ",\"" + s.variants[runs[j].variant].name + "\"";

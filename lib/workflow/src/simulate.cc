@@ -24,7 +24,7 @@ std::vector<std::string> input_files(const CommonOptions& o, const sim::Study& s
   return out;
 }
 
-SimulateResult simulate(const CommonOptions& o, const Hooks& hooks, std::string* trajectory_csv) {
+SimulateResult simulate(const CommonOptions& o, const Hooks& hooks, std::vector<sim::TrajectoryRow>* trajectory) {
   // Everything that can be wrong with the input is found before anything is written.
   const io::StudyFile file = io::load_study_file(o.study, overrides(o));
   SimulateResult result{file.study, {}};
@@ -44,11 +44,8 @@ SimulateResult simulate(const CommonOptions& o, const Hooks& hooks, std::string*
 
   if (!o.out_given) {
     sim::TrajectoryLog memory;
-    if (trajectory_csv != nullptr) {
-      *trajectory_csv = io::trajectory_csv_header();
-      memory.sink = [trajectory_csv](const sim::TrajectoryRow& row) { io::append_trajectory_row(*trajectory_csv, row); };
-    }
-    result.run = sim::simulate(study, trajectory_csv != nullptr ? &memory : nullptr, progress);
+    result.run = sim::simulate(study, trajectory != nullptr ? &memory : nullptr, progress);
+    if (trajectory != nullptr) *trajectory = std::move(memory.rows);
     line.done();
     if (hooks.stopped()) throw Interrupted();
     hooks.out(io::summary_text(study, result.run));

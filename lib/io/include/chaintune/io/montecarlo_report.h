@@ -14,6 +14,8 @@
 namespace chaintune::io {
 
 [[nodiscard]] std::string samples_header(const montecarlo::Options& options);
+// samples.csv's not_settled_i: "" (settled), "outside", "late", "ended".
+[[nodiscard]] const char* not_settled_token(sim::NotSettled why);
 void append_sample_row(std::string& out, const montecarlo::SampleRecord& r);
 // Rows back into records (for a resume and for the statistics); throws InputError naming the
 // file and line on a row that does not parse.

@@ -107,6 +107,9 @@ class BufferedFile {
 // writes them: the shortest text that reads back to the same double).
 [[nodiscard]] std::string trajectory_csv(const sim::TrajectoryLog& log);
 [[nodiscard]] std::string_view trajectory_csv_header();
+// A trajectory row's cells, in the header's order.
+inline constexpr std::size_t kTrajectoryColumns = 34;
+[[nodiscard]] std::array<double, kTrajectoryColumns> trajectory_values(const sim::TrajectoryRow& row);
 void append_trajectory_row(std::string& out, const sim::TrajectoryRow& row);
 
 // A few lines for a person (what `chaintune simulate` prints).

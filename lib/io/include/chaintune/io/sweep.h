@@ -95,6 +95,9 @@ struct SettlingRange {
 // runs.csv: one row per run (index, variant, the axis value, status, settling times, peak
 // torques, torque variation per second, residual bands, energies, ITAE; empty = not settled or
 // not measured).
+[[nodiscard]] std::string sweep_csv_header(const SweepFile& sweep);
+// A run's axis value as runs.csv writes it (a string without its quotes; "" without an axis).
+[[nodiscard]] std::string sweep_axis_value(const SweepFile& sweep, const SweepRun& run);
 [[nodiscard]] std::string sweep_csv(const SweepFile& sweep, const std::vector<SweepRun>& runs,
                                     const std::vector<SweepResult>& results);
 [[nodiscard]] nlohmann::json sweep_json(const SweepFile& sweep, const std::vector<SweepRun>& runs,

@@ -41,8 +41,8 @@ struct SimulateResult {
   sim::RunSummary run;
 };
 // With an output folder: summary.json, trajectory.csv, study.resolved.toml. Without one and
-// with `trajectory_csv`, the trajectory.csv text is kept there in memory instead.
-SimulateResult simulate(const CommonOptions& o, const Hooks& hooks = {}, std::string* trajectory_csv = nullptr);
+// with `trajectory`, trajectory.csv's rows are kept there in memory instead.
+SimulateResult simulate(const CommonOptions& o, const Hooks& hooks = {}, std::vector<sim::TrajectoryRow>* trajectory = nullptr);
 
 struct VerifyOptions {
   CommonOptions common;

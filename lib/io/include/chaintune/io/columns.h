@@ -1,0 +1,30 @@
+#pragma once
+// The tables chaintune writes as CSV (trajectory.csv, samples.csv, runs.csv) as typed columns
+// built from the same records: what the Python binding hands to NumPy. Each column has the name
+// of its CSV header's cell and one type whatever the data: numbers (a missing value is NaN, an
+// empty CSV cell), integers (indices, 0/1 flags) or text.
+
+#include <cstdint>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "chaintune/io/sweep.h"
+#include "chaintune/montecarlo/engine.h"
+#include "chaintune/sim/simulator.h"
+
+namespace chaintune::io {
+
+struct Column {
+  std::string name;
+  std::variant<std::vector<double>, std::vector<std::int64_t>, std::vector<std::string>> values;
+};
+using Columns = std::vector<Column>;
+
+[[nodiscard]] Columns trajectory_columns(const std::vector<sim::TrajectoryRow>& rows);
+[[nodiscard]] Columns samples_columns(const montecarlo::Options& options,
+                                      const std::vector<montecarlo::SampleRecord>& records);
+[[nodiscard]] Columns sweep_columns(const SweepFile& sweep, const std::vector<SweepRun>& runs,
+                                    const std::vector<SweepResult>& results);
+
+}  // namespace chaintune::io
