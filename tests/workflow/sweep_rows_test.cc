@@ -82,3 +82,31 @@ TEST(SweepRows, ChainsAloneAgreeWithTheClosedLoopWhereTheyMust) {
 
 }  // namespace
 }  // namespace chaintune::workflow
+
+namespace chaintune::workflow {
+namespace {
+
+TEST(SweepRows, TheReportQuotesTheStudysResidualWindowAndDwell) {
+  // A study with its own residual window and dwell: the rows carry them, and the report's
+  // captions quote them (not the defaults' "last 10%").
+  sim::Study s;
+  s.simulation.horizon = 4.0;
+  s.metrics.residual_window = 0.25;
+  s.metrics.dwell_seconds = 0.5;
+  const io::SweepResult r = sweep_result(s, sim::simulate(s));
+  EXPECT_EQ(r.residual_window, 0.25);
+  EXPECT_EQ(r.dwell, 0.5);
+  io::SweepFile f;
+  f.variants = {{"a", "", {}, io::SweepModel::kClosedLoop}};
+  std::vector<io::SweepRun> runs(1);
+  const auto tables = io::sweep_tables(f, runs, {r}, {});
+  ASSERT_FALSE(tables.empty());
+  EXPECT_NE(tables.front().caption.find("over the last 25% of the horizon"), std::string::npos) << tables.front().caption;
+  EXPECT_NE(tables.front().caption.find("within the last 0.5 s"), std::string::npos) << tables.front().caption;
+  EXPECT_EQ(tables.front().caption.find("10%"), std::string::npos);
+  // The defaults read as before.
+  EXPECT_EQ(io::residual_window_words({io::SweepResult{}}), "the last 10% of the horizon");
+}
+
+}  // namespace
+}  // namespace chaintune::workflow

@@ -209,6 +209,27 @@ std::vector<SweepRun> sweep_runs(const SweepFile& s) {
   return runs;
 }
 
+std::string residual_window_words(const std::vector<SweepResult>& results) {
+  const double w = results.empty() ? 0.1 : results.front().residual_window;
+  for (const SweepResult& r : results)
+    if (r.residual_window != w) return "each run's residual window (metrics.residual_window)";
+  char b[64];
+  std::snprintf(b, sizeof b, "the last %g%% of the horizon", 100.0 * w);
+  return b;
+}
+
+std::string dwell_words(const std::vector<SweepResult>& results) {
+  if (results.empty()) return residual_window_words(results);
+  const SweepResult& f = results.front();
+  for (const SweepResult& r : results)
+    if (r.dwell != f.dwell || r.horizon != f.horizon) return "each run's dwell (metrics.dwell)";
+  // The default dwell is the residual window: said in the same words.
+  if (std::fabs(f.dwell - f.residual_window * f.horizon) <= 1e-12 * f.horizon) return residual_window_words(results);
+  char b[64];
+  std::snprintf(b, sizeof b, "the last %g s", f.dwell);
+  return b;
+}
+
 std::string sweep_csv_header(const SweepFile& s) {
   std::string out = "index,variant";
   if (s.axis) out += "," + s.axis->key;
@@ -223,10 +244,11 @@ std::string sweep_csv(const SweepFile& s, const std::vector<SweepRun>& runs, con
   std::string out = sweep_csv_header(s);
   for (std::size_t j = 0; j < runs.size(); ++j) {
     const SweepResult& r = results[j];
-    out += std::to_string(j) + ",\"" + s.variants[runs[j].variant].name + "\"";
-    if (s.axis) out += "," + axis_value(s, runs[j]);
-    out += std::string(",").append(sim::status_name(r.status)).append(",") + cell(r.tolerance) + "," + cell(r.settling[0]) + "," + cell(r.settling[1]) + "," +
-           cell(r.overall) + "," + cell(r.entered_too_late[0]) + "," + cell(r.entered_too_late[1]);
+    out.append(std::to_string(j)).append(",\"").append(s.variants[runs[j].variant].name).append("\"");
+    if (s.axis) out.append(",").append(axis_value(s, runs[j]));
+    out.append(",").append(sim::status_name(r.status)).append(",").append(cell(r.tolerance));
+    for (const auto& t : {r.settling[0], r.settling[1], r.overall, r.entered_too_late[0], r.entered_too_late[1]})
+      out.append(",").append(cell(t));
     for (const auto* a : {&r.peak, &r.tv_rate, &r.residual, &r.energy, &r.itae})
       for (double x : *a) out.append(",").append(cell(x));
     out += "\n";
@@ -312,10 +334,10 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
   if (!s.axis) {
     ReportTable t;
     t.caption = "Settling times to |z|_∞ <= tolerance, peak torques, chattering (total variation of the applied "
-                "torque per second), residual band (max |z|_∞ over the last 10% of the horizon) and energy "
+                "torque per second), residual band (max |z|_∞ over " + residual_window_words(results) + ") and energy "
                 "(int tau^2 dt). \"-\" = not measured: the chains alone (the continuous law by RK4 at the control period, no "
                 "sampling, no filter) have no torque history, and their peak is max |u| of the chain. (*t s) = inside the band "
-                "at the horizon, but entered it at t, too late to confirm (within the last 10% of the horizon: a dip of "
+                "at the horizon, but entered it at t, too late to confirm (within " + dwell_words(results) + ": a dip of "
                 "the chattering), so not settled.";
     t.header = {"#", "variant"};
     t.header.insert(t.header.end(), metrics.begin(), metrics.end());
@@ -347,7 +369,7 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
   ReportTable lost;
   lost.caption = "Where finite-time settling to the study's tolerance holds along " + s.axis->key +
                  ": the last value up to which every run of the variant settles and stays inside the band over the "
-                 "residual window (the last 10% of the horizon), and the first at which one does not (in the order of "
+                 "residual window (" + residual_window_words(results) + "), and the first at which one does not (in the order of "
                  "the axis). A run whose chattering only dips into the band near the end has not settled, so settling is lost there.";
   lost.header = {"variant", "settling time within 10% of the first value's, up to", "settles inside the band up to",
                  "first value that does not"};

@@ -185,7 +185,7 @@ std::vector<Figure> sweep_figures(io::OutputSet& out, const io::SweepFile& s, co
     };
     Panel settling = panel("Overall settling time (open circles at 1.05 T = not settled within " + num(horizon) + " s)",
                            "s", false, false);
-    Panel residual = panel("Residual band (max |z|∞ over the last 10% of the horizon) against the tolerance", "",
+    Panel residual = panel("Residual band (max |z|∞ over " + io::residual_window_words(results) + ") against the tolerance", "",
                            true, true);
     Panel chatter = panel("Chattering: total variation of tau2 per second", "", true, false);
     double x0 = INFINITY, x1 = -INFINITY;

@@ -15,6 +15,8 @@ io::SweepResult sweep_result(const sim::Study& study, const sim::RunSummary& run
   io::SweepResult r;
   r.tolerance = run.tolerance;
   r.horizon = study.simulation.horizon;
+  r.residual_window = study.metrics.residual_window;
+  r.dwell = study.metrics.dwell(study.simulation.horizon);
   r.status = sim::run_status(run.settled, run.diverged);
   r.diverged_at = run.diverged_at;
   r.engine = run.lanes ? "lanes" : "scalar";
@@ -36,6 +38,8 @@ io::SweepResult sweep_result(const sim::Study& study, const std::array<sim::Chai
   io::SweepResult r;
   r.tolerance = study.metrics.tolerance;
   r.horizon = study.simulation.horizon;
+  r.residual_window = study.metrics.residual_window;
+  r.dwell = study.metrics.dwell(study.simulation.horizon);
   const bool diverged = chains[0].diverged || chains[1].diverged;
   for (std::size_t i = 0; i < 2; ++i) {
     r.settling[i] = chains[i].settling_time;

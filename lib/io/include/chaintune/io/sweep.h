@@ -74,6 +74,8 @@ struct SweepResult {
   std::array<double, 2> peak{}, tv_rate{}, residual{}, energy{}, itae{};  // NaN = not measured
   std::optional<double> diverged_at;
   double tolerance = 0.0, horizon = 0.0;
+  double residual_window = 0.1;  // the study's metrics.residual_window (a fraction of the horizon)
+  double dwell = 0.0;            // s, the study's confirming dwell (metrics.dwell)
   std::string engine = "scalar";  // "lanes" or "scalar": what made the row (simulate replays it
                                   // with simulation.engine set so)
   // Per subsystem: not settled because it entered the band too late to confirm (within the
@@ -96,6 +98,10 @@ struct SettlingRange {
 // torques, torque variation per second, residual bands, energies, ITAE; empty = not settled or
 // not measured).
 [[nodiscard]] std::string sweep_csv_header(const SweepFile& sweep);
+// The residual window and the dwell in words, as the runs' studies set them: "the last 10% of
+// the horizon", "the last 2 s" ("each run's ..." where the runs differ).
+[[nodiscard]] std::string residual_window_words(const std::vector<SweepResult>& results);
+[[nodiscard]] std::string dwell_words(const std::vector<SweepResult>& results);
 // A run's axis value as runs.csv writes it (a string without its quotes; "" without an axis).
 [[nodiscard]] std::string sweep_axis_value(const SweepFile& sweep, const SweepRun& run);
 [[nodiscard]] std::string sweep_csv(const SweepFile& sweep, const std::vector<SweepRun>& runs,
