@@ -304,3 +304,39 @@ TEST(Fields, TheDocsTablesAreTheGeneratedOnes) {
 
 }  // namespace
 }  // namespace chaintune::io
+
+namespace chaintune {
+namespace {
+
+enum class Colour { kRed, kBlue };
+constexpr std::string_view kColours[] = {"red", "blue"};
+struct Derived {
+  double x = 0.0;
+  long n = 1;
+  bool on = false;
+  Colour colour = Colour::kRed;
+  std::array<double, 3> xyz{};
+  std::vector<double> many;
+  std::optional<double> maybe;
+};
+
+TEST(FieldList, KindEntriesAndAbsenceComeFromTheMembersType) {
+  using O = Derived;
+  EXPECT_EQ(field<&O::x>({.key = "x"}).kind, FieldSpec::Kind::kNumber);
+  EXPECT_EQ(field<&O::n>({.key = "n"}).kind, FieldSpec::Kind::kInteger);
+  EXPECT_EQ(field<&O::on>({.key = "on"}).kind, FieldSpec::Kind::kBoolean);
+  EXPECT_EQ(field<&O::colour>({.key = "colour", .choices = kColours}).kind, FieldSpec::Kind::kChoice);
+  const auto xyz = field<&O::xyz>({.key = "xyz"});
+  EXPECT_EQ(xyz.kind, FieldSpec::Kind::kNumbers);
+  EXPECT_EQ(xyz.size, 3);
+  EXPECT_EQ(field<&O::many>({.key = "many"}).size, -1);
+  EXPECT_TRUE(field<&O::maybe>({.key = "maybe"}).optional);
+  // What contradicts the type is refused where the list is built.
+  EXPECT_THROW((void)field<&O::xyz>({.key = "xyz", .size = 2}), std::logic_error);
+  EXPECT_THROW((void)field<&O::colour>({.key = "colour"}), std::logic_error);
+  EXPECT_THROW((void)field<&O::x>({.key = "x", .choices = kColours}), std::logic_error);
+  EXPECT_THROW((void)field<&O::x>({.key = "x", .optional = true}), std::logic_error);
+}
+
+}  // namespace
+}  // namespace chaintune

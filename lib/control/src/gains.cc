@@ -30,11 +30,10 @@ void require_length(const std::vector<double>& v, std::size_t n, const std::stri
 
 std::span<const Field<SubsystemGains>> subsystem_fields() {
   using O = SubsystemGains;
-  using Kind = FieldSpec::Kind;
   static const Field<O> list[] = {
-      field<&O::l>({.key = "l", .kind = Kind::kNumbers, .lo = 0.0, .lo_open = true, .size = -1, .size_like = "l",
+      field<&O::l>({.key = "l", .lo = 0.0, .lo_open = true, .size = -1, .size_like = "l",
                     .meaning = "Lemma 4 gains `l_1..l_n` (8)"}),
-      field<&O::beta>({.key = "beta", .kind = Kind::kNumbers, .lo = 0.0, .lo_open = true, .size = -1,
+      field<&O::beta>({.key = "beta", .lo = 0.0, .lo_open = true, .size = -1,
                        .size_like = "l", .optional = true, .meaning = "`beta_0..beta_{n-1}`; absent = relation (7)",
                        .default_doc = "from (7)"}),
       field<&O::b>({.key = "b", .unit = "1/s", .lo = 0.0, .lo_open = true, .meaning = "filter pole `b_i` (16), (17)"}),

@@ -1,5 +1,7 @@
 #include "chaintune/core/fields.h"
 
+#include <stdexcept>
+
 #include "chaintune/core/error.h"
 
 namespace chaintune {
@@ -128,5 +130,11 @@ void check_field(const FieldSpec& f, const FieldValue& v, std::string_view secti
   }
   throw InputError({"<study>", 0, std::string(section) + "." + std::string(f.key)}, f.domain(), got);
 }
+
+namespace fields_detail {
+void field_mismatch(std::string_view key, const char* what) {
+  throw std::logic_error(std::string("field list: \"").append(key).append("\" is stated as ").append(what));
+}
+}  // namespace fields_detail
 
 }  // namespace chaintune

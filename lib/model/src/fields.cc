@@ -3,9 +3,8 @@
 namespace chaintune::model {
 
 namespace {
-using Kind = FieldSpec::Kind;
 FieldSpec pair(std::string_view key, std::string_view unit, std::string_view meaning, double lo = -INFINITY) {
-  return {.key = key, .unit = unit, .kind = Kind::kNumbers, .lo = lo, .size = 2, .meaning = meaning};
+  return {.key = key, .unit = unit, .lo = lo, .size = 2, .meaning = meaning};
 }
 }  // namespace
 
@@ -76,11 +75,11 @@ std::span<const Field<MultisineDisturbance>> fields(const MultisineDisturbance&)
   using O = MultisineDisturbance;
   static const Field<O> list[] = {
       field<&O::offset>({.key = "offset", .meaning = "`d = offset + sum_j A_j sin(w_j t + phi_j)`"}),
-      field<&O::amplitude>({.key = "amplitude", .kind = Kind::kNumbers, .size = -1, .required = true,
+      field<&O::amplitude>({.key = "amplitude", .size = -1, .required = true,
                             .meaning = "`A_j`"}),
-      field<&O::omega>({.key = "omega", .unit = "rad/s", .kind = Kind::kNumbers, .lo = 0.0, .size = -1,
+      field<&O::omega>({.key = "omega", .unit = "rad/s", .lo = 0.0, .size = -1,
                         .size_like = "amplitude", .fill = 1.0, .meaning = "`w_j`", .default_doc = "`1` each"}),
-      field<&O::phase>({.key = "phase", .unit = "rad", .kind = Kind::kNumbers, .size = -1, .size_like = "amplitude",
+      field<&O::phase>({.key = "phase", .unit = "rad", .size = -1, .size_like = "amplitude",
                         .fill = 0.0, .meaning = "`phi_j`", .default_doc = "`0` each"}),
   };
   return list;
@@ -92,9 +91,9 @@ std::span<const Field<SlopeLimitedDisturbance>> fields(const SlopeLimitedDisturb
       field<&O::rate>({.key = "rate", .lo = 0.0, .lo_open = true, .meaning = "`\\|d'\\|`"}),
       field<&O::bound>({.key = "bound", .lo = 0.0, .lo_open = true, .meaning = "`\\|d\\|` (the clip)"}),
       field<&O::initial>({.key = "initial", .note = "within `bound`", .meaning = "`d(0)`"}),
-      field<&O::initial_direction>({.key = "initial_direction", .kind = Kind::kInteger, .lo = -1, .hi = 1,
+      field<&O::initial_direction>({.key = "initial_direction", .lo = -1, .hi = 1,
                                     .note = "+1 or -1", .meaning = "the sign of `d'` until the first switch"}),
-      field<&O::switch_times>({.key = "switch_times", .unit = "s", .kind = Kind::kNumbers, .lo = 0.0,
+      field<&O::switch_times>({.key = "switch_times", .unit = "s", .lo = 0.0,
                                .lo_open = true, .size = -1, .optional = true, .note = "strictly increasing",
                                .meaning = "when the sign of `d'` switches; absent = never"}),
   };
@@ -107,9 +106,9 @@ std::span<const Field<NoiseDisturbance>> fields(const NoiseDisturbance&) {
       field<&O::bound>({.key = "bound", .lo = 0.0, .meaning = "the hard bound on `\\|d\\|`"}),
       field<&O::bandwidth>({.key = "bandwidth", .unit = "rad/s", .lo = 0.0, .lo_open = true,
                             .meaning = "frequencies are stratified in `[0, bandwidth]`"}),
-      field<&O::components>({.key = "components", .kind = Kind::kInteger, .lo = 1, .hi = O::kMaxComponents,
+      field<&O::components>({.key = "components", .lo = 1, .hi = O::kMaxComponents,
                              .meaning = "the number of sinusoids, each of amplitude `bound / components`"}),
-      field<&O::seed>({.key = "seed", .kind = Kind::kInteger, .lo = 0,
+      field<&O::seed>({.key = "seed", .lo = 0,
                        .meaning = "the phases' Philox stream, keyed by (`seed`, the input: d1 or d2)"}),
   };
   return list;

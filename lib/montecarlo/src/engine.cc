@@ -111,30 +111,29 @@ void Distribution::validate(const std::string& key) const {
 }
 
 std::span<const Field<Options>> montecarlo_fields() {
-  using Kind = FieldSpec::Kind;
   static const Field<Options> list[] = {
-      field<&Options::samples>({.key = "samples", .kind = Kind::kInteger, .lo = 1, .hi = 100000000,
+      field<&Options::samples>({.key = "samples", .lo = 1, .hi = 100000000,
                                 .meaning = "number of samples (`--samples` overrides)"}),
-      field<&Options::seed>({.key = "seed", .kind = Kind::kInteger, .lo = 0,
+      field<&Options::seed>({.key = "seed", .lo = 0,
                              .meaning = "sample `i` draws from a Philox stream keyed by (seed, `i`) (`--seed` "
                                         "overrides)"}),
-      field<&Options::worst>({.key = "worst", .kind = Kind::kInteger, .lo = 0, .hi = 1000,
+      field<&Options::worst>({.key = "worst", .lo = 0, .hi = 1000,
                               .meaning = "the worst samples written as studies, `worst/1.toml` .."}),
-      field<&Options::chunk>({.key = "chunk", .kind = Kind::kInteger, .lo = 1, .hi = 1000000,
+      field<&Options::chunk>({.key = "chunk", .lo = 1, .hi = 1000000,
                               .meaning = "samples simulated together (in parallel) before their rows are written"}),
       field<&Options::disturbance_bound>(
-          {.key = "disturbance_bound", .kind = Kind::kNumbers, .lo = 0.0, .allow_infinite = true, .size = 2,
+          {.key = "disturbance_bound", .lo = 0.0, .allow_infinite = true, .size = 2,
            .meaning = "the stated bounds the theorem's premises assume (`inf`: none)",
            .default_doc = "the study's own `sup\\|d1\\|`, `sup\\|d2\\|`"}),
       field<&Options::disturbance_rate>(
-          {.key = "disturbance_rate", .kind = Kind::kNumbers, .lo = 0.0, .allow_infinite = true, .size = 2,
+          {.key = "disturbance_rate", .lo = 0.0, .allow_infinite = true, .size = 2,
            .meaning = "likewise for the rates", .default_doc = "the study's own `sup\\|d1'\\|`, `sup\\|d2'\\|`"}),
       field<&Options::exceed_bounds>(
-          {.key = "exceed_bounds", .kind = Kind::kBoolean,
+          {.key = "exceed_bounds",
            .meaning = "a sample beyond the stated bounds is bad input (exit 2) unless this is true; then such samples "
                       "are counted in `summary.json` and the report says so"}),
       field<&Options::verify>(
-          {.key = "verify", .kind = Kind::kBoolean,
+          {.key = "verify",
            .meaning = "verify the nominal study (as `chaintune verify`) for the report's verdict; false (or "
                       "`--no-verify`) skips it, and the report says so"}),
   };

@@ -4,7 +4,6 @@ namespace chaintune::sim {
 
 namespace {
 
-using Kind = FieldSpec::Kind;
 constexpr double kInf = INFINITY;
 
 // Static tables (no allocation: the lists are read inside validate(), which runs per study).
@@ -26,13 +25,13 @@ std::span<const Field<SimulationOptions>> simulation_fields() {
       field<&O::control_period>({.key = "control_period", .unit = "s", .lo = 0.0, .lo_open = true,
                                  .meaning = "sampling period theta of the digital controller (zero-order hold); "
                                             "in `continuous` mode the base step"}),
-      field<&O::mode>({.key = "mode", .kind = Kind::kChoice, .choices = kModes,
+      field<&O::mode>({.key = "mode", .choices = kModes,
                        .meaning = "sampled-data loop, or the idealised continuous-time law inside the right-hand "
                                   "side (fixed-step RK4)"}),
-      field<&O::integrator>({.key = "integrator", .kind = Kind::kChoice, .choices = kIntegrators,
+      field<&O::integrator>({.key = "integrator", .choices = kIntegrators,
                              .meaning = "plant integrator between samples (sampled mode): fixed-step RK4, or "
                                         "Boost.Odeint's controlled Dormand-Prince 5 / Fehlberg 7(8)"}),
-      field<&O::substeps>({.key = "substeps", .kind = Kind::kInteger, .lo = 1, .hi = 10000,
+      field<&O::substeps>({.key = "substeps", .lo = 1, .hi = 10000,
                            .note = "periods x substeps <= 1e9",
                            .meaning = "RK4 steps per control period (also in continuous mode)"}),
       field<&O::abs_tol>({.key = "abs_tol", .lo = kMinTolerance,
@@ -43,20 +42,20 @@ std::span<const Field<SimulationOptions>> simulation_fields() {
       field<&O::max_step>({.key = "max_step", .unit = "s", .lo = 0.0, .note = "periods x period / max_step <= 1e9",
                            .meaning = "step cap of `dopri5` / `rk78`; 0 = the control period"}),
       field<&O::sign_estimate>(
-          {.key = "sign_estimate", .kind = Kind::kChoice, .choices = kSignEstimates,
+          {.key = "sign_estimate", .choices = kSignEstimates,
            .meaning = "`sgn(eps_i)` from the exact `eps_i = tau_ir + d_i` (needs the disturbance), or Remark 7's "
                       "estimate from sampled velocities; `continuous` mode needs `\"oracle\"`"}),
-      field<&O::filter_sign>({.key = "filter_sign", .kind = Kind::kChoice, .choices = kFilterSigns,
+      field<&O::filter_sign>({.key = "filter_sign", .choices = kFilterSigns,
                               .meaning = "discretisation of the sign in the filters (16)-(17), see "
                                          "[simulation.md](simulation.md)"}),
-      field<&O::log_decimation>({.key = "log_decimation", .kind = Kind::kInteger, .lo = 1, .hi = 1000000,
+      field<&O::log_decimation>({.key = "log_decimation", .lo = 1, .hi = 1000000,
                                  .meaning = "one `trajectory.csv` row every this many samples (the last sample is "
                                             "always logged)"}),
       field<&O::divergence_limit>({.key = "divergence_limit", .lo = 0.0, .lo_open = true,
                                    .meaning = "a state component beyond this (or not finite) ends the run as "
                                               "`diverged`"}),
       field<&O::engine>(
-          {.key = "engine", .kind = Kind::kChoice, .choices = kEngines,
+          {.key = "engine", .choices = kEngines,
            .meaning = "which engine runs the study: `auto` the lanes engine "
                       "([simulation.md](simulation.md#lanes-engine)) for the runs of a batch (Monte Carlo, tune, "
                       "sweep, verify) when it can take them, the scalar path for a run alone (`simulate`) and "
@@ -81,7 +80,7 @@ std::span<const Field<model::ErrorState>> initial_fields() {
 
 std::span<const Field<Study>> actuator_fields() {
   static const Field<Study> list[] = {
-      field<&Study::tau_max>({.key = "tau_max", .kind = Kind::kNumbers, .lo = 0.0, .lo_open = true,
+      field<&Study::tau_max>({.key = "tau_max", .lo = 0.0, .lo_open = true,
                               .allow_infinite = true, .size = 2, .scalar_fills = true,
                               .meaning = "`\\|tau_i\\|` is clipped to this before it reaches the plant; the summary "
                                          "reports the fraction of saturated samples"}),
@@ -101,7 +100,7 @@ std::span<const Field<Study>> target_margin_fields() {
 
 std::span<const Field<Study>> controller_fields() {
   static const Field<Study> list[] = {
-      field<&Study::law>({.key = "law", .kind = Kind::kChoice, .choices = kLaws,
+      field<&Study::law>({.key = "law", .choices = kLaws,
                           .meaning = "the law run on these gains: Theorem 5's controller (15)-(17), or the baseline "
                                      "integral sliding mode without the filter, `tau_ir = -K_i sgn(h_i)` with `h_i` "
                                      "Remark 7's integral surface and `K_i = a_ic + a_ib + delta_i` (`b_i` unused); "
@@ -129,20 +128,20 @@ std::span<const Field<MetricsOptions>> metrics_fields() {
 std::span<const Field<Imperfections>> imperfections_fields() {
   using O = Imperfections;
   static const Field<O> list[] = {
-      field<&O::input_gain>({.key = "input_gain", .kind = Kind::kNumbers, .lo = 0.0, .lo_open = true, .size = 2,
+      field<&O::input_gain>({.key = "input_gain", .lo = 0.0, .lo_open = true, .size = 2,
                              .scalar_fills = true,
                              .meaning = "`u_i' = g_i tau_i + d_i`: an input-gain mismatch (an unknown mass or "
                                         "inertia)"}),
-      field<&O::noise>({.key = "noise", .kind = Kind::kNumbers, .lo = 0.0, .size = 5, .scalar_fills = true,
+      field<&O::noise>({.key = "noise", .lo = 0.0, .size = 5, .scalar_fills = true,
                         .meaning = "measurement noise on `(x1, x2, x3, u1, u2)`: uniform in `+-a_j`, drawn afresh "
                                    "at every sample"}),
       field<&O::jitter>({.key = "jitter", .lo = 0.0, .hi = 0.5, .hi_open = true,
                          .meaning = "sampling instants `k theta + j_k theta`, `j_k` uniform in `+-jitter` (the "
                                     "controller still assumes `theta`)"}),
-      field<&O::delay_periods>({.key = "delay_periods", .kind = Kind::kInteger, .lo = 0, .hi = 1000,
+      field<&O::delay_periods>({.key = "delay_periods", .lo = 0, .hi = 1000,
                                 .meaning = "the controller at `t_k` acts on the measurement of `t_{k-D}` (state, "
                                            "target, time); the first one until `D` samples exist"}),
-      field<&O::seed>({.key = "seed", .kind = Kind::kInteger, .lo = 0,
+      field<&O::seed>({.key = "seed", .lo = 0,
                        .meaning = "the noise and jitter streams (Philox, keyed by the seed and the stream)"}),
   };
   return list;

@@ -44,7 +44,6 @@ void Options::validate() const {
 }
 
 namespace {
-using Kind = FieldSpec::Kind;
 constexpr std::string_view kTieBreaks[] = {"itae", "energy"};
 constexpr std::string_view kEfforts[] = {"peak", "saturate"};
 constexpr std::string_view kGlobals[] = {"direct_l", "crs2", "isres", "esch", "mlsl", "cmaes"};
@@ -56,7 +55,7 @@ constexpr std::string_view kFrontAxes[] = {"worst_w", "sampled", "torque_variati
 std::span<const Field<Options>> tune_fields() {
   using O = Options;
   static const Field<O> list[] = {
-      field<&O::objective>({.key = "objective", .kind = Kind::kChoice, .choices = kObjectives,
+      field<&O::objective>({.key = "objective", .choices = kObjectives,
                             .meaning = "how the sampled costs combine; the value is `max(worst over W, statistic)`; "
                                        "`front`: a Pareto front of `[tune.front] axes` instead (NSGA-II; the sampled "
                                        "axis is the CVaR at `risk_level`)"}),
@@ -66,12 +65,12 @@ std::span<const Field<Options>> tune_fields() {
       field<&O::censored_value>({.key = "censored_value", .unit = "s", .lo = 0.0, .note = "0, or >= the horizon",
                                  .meaning = "the cost of a sampled run that does not settle; 0 = twice the "
                                             "horizon"}),
-      field<&O::tie_break>({.key = "tie_break", .kind = Kind::kChoice, .choices = kTieBreaks,
+      field<&O::tie_break>({.key = "tie_break", .choices = kTieBreaks,
                             .meaning = "the metric that orders equally fast designs"}),
       field<&O::tie_break_weight>({.key = "tie_break_weight", .lo = 0.0,
                                    .meaning = "its weight: the objective adds `weight * mean over W of (metric_1 + "
                                               "metric_2)`"}),
-      field<&O::effort>({.key = "effort", .kind = Kind::kChoice, .choices = kEfforts,
+      field<&O::effort>({.key = "effort", .choices = kEfforts,
                          .meaning = "`peak`: no saturation in the loop, and peak `\\|tau_i\\| <= tau_max_i` on every "
                                     "scenario is a constraint; `saturate`: saturation at `tau_max` in the loop, and "
                                     "the saturated fraction is capped"}),
@@ -81,54 +80,54 @@ std::span<const Field<Options>> tune_fields() {
           {.key = "max_torque_variation_rate", .lo = 0.0, .lo_open = true, .allow_infinite = true,
            .meaning = "cap on `sum \\|tau_i(t_k) - tau_i(t_{k-1})\\| / T` (chattering), per channel; `inf` = none"}),
       field<&O::theorem_constraints>(
-          {.key = "theorem_constraints", .kind = Kind::kBoolean,
+          {.key = "theorem_constraints",
            .meaning = "Theorem 5 / Lemma 4 as constraints: the a priori conditions for the class (`a_ic` covers the "
                       "rate, `b_i dbar_i <= a_ib`, `r_i > -k`, ...) and `b_i max\\|tau_ir\\| <= a_ib` on W; `false` "
                       "searches outside the theorem (tune.json says so)"}),
-      field<&O::global>({.key = "global_algorithm", .kind = Kind::kChoice, .choices = kGlobals,
+      field<&O::global>({.key = "global_algorithm", .choices = kGlobals,
                          .meaning = "the global phase: NLopt's (see below; `mlsl` is a multi-start: local searches "
                                     "of `local_evaluations` each from Sobol points), or `cmaes`, a population search "
                                     "(CMA-ES with IPOP restarts) judged a generation at a time, with racing "
                                     "([tuning.md](tuning.md))"}),
-      field<&O::global_evaluations>({.key = "global_evaluations", .kind = Kind::kInteger, .lo = 0, .hi = 1000000,
+      field<&O::global_evaluations>({.key = "global_evaluations", .lo = 0, .hi = 1000000,
                                      .meaning = "its budget per round"}),
-      field<&O::local>({.key = "local_algorithm", .kind = Kind::kChoice, .choices = kLocals,
+      field<&O::local>({.key = "local_algorithm", .choices = kLocals,
                         .meaning = "NLopt's local polish"}),
-      field<&O::local_evaluations>({.key = "local_evaluations", .kind = Kind::kInteger, .lo = 0, .hi = 1000000,
+      field<&O::local_evaluations>({.key = "local_evaluations", .lo = 0, .hi = 1000000,
                                     .meaning = "its budget per start and round"}),
-      field<&O::local_starts>({.key = "local_starts", .kind = Kind::kInteger, .lo = 1, .hi = 100,
+      field<&O::local_starts>({.key = "local_starts", .lo = 1, .hi = 100,
                                .meaning = "the polish starts from this many of the global phase's best points, a "
                                           "tenth of the box apart"}),
-      field<&O::population>({.key = "population", .kind = Kind::kInteger, .lo = 0, .hi = 4096,
+      field<&O::population>({.key = "population", .lo = 0, .hi = 4096,
                              .meaning = "with `cmaes`: the first run's population, doubled at each restart (0 = "
                                         "`4 + floor(3 ln n)`, made even)"}),
-      field<&O::racing>({.key = "racing", .kind = Kind::kBoolean,
+      field<&O::racing>({.key = "racing",
                          .meaning = "with `cmaes` and sampled scenarios: judge a generation by successive halving "
                                     "(the better half goes on to twice as many sampled scenarios); the claimed value "
                                     "is always a full evaluation"}),
-      field<&O::racing_samples>({.key = "racing_samples", .kind = Kind::kInteger, .lo = 1, .hi = 1000000,
+      field<&O::racing_samples>({.key = "racing_samples", .lo = 1, .hi = 1000000,
                                  .meaning = "the sampled scenarios every candidate is judged on first"}),
-      field<&O::rounds>({.key = "rounds", .kind = Kind::kInteger, .lo = 1, .hi = 1000,
+      field<&O::rounds>({.key = "rounds", .lo = 1, .hi = 1000,
                          .meaning = "outer-approximation rounds (search on W, then the adversary)"}),
-      field<&O::adversary_evaluations>({.key = "adversary_evaluations", .kind = Kind::kInteger, .lo = 0,
+      field<&O::adversary_evaluations>({.key = "adversary_evaluations", .lo = 0,
                                         .hi = 1000000,
                                         .meaning = "the inner search's budget per round and family"}),
       field<&O::adversary_tolerance>({.key = "adversary_tolerance", .unit = "s", .lo = 0.0,
                                       .meaning = "the search ends when the adversary raises the worst case by no "
                                                  "more"}),
-      field<&O::adversary_switches>({.key = "adversary_switches", .kind = Kind::kInteger, .lo = 1, .hi = 64,
+      field<&O::adversary_switches>({.key = "adversary_switches", .lo = 1, .hi = 64,
                                      .meaning = "free switching times per channel of the slope-limited family"}),
-      field<&O::adversary_components>({.key = "adversary_components", .kind = Kind::kInteger, .lo = 1, .hi = 16,
+      field<&O::adversary_components>({.key = "adversary_components", .lo = 1, .hi = 16,
                                        .meaning = "sinusoids per channel of the multisine family"}),
       field<&O::certificate_samples>(
-          {.key = "certificate_samples", .kind = Kind::kInteger, .lo = 0, .hi = 100000000,
+          {.key = "certificate_samples", .lo = 0, .hi = 100000000,
            .meaning = "fresh samples of the study's `[montecarlo]` class for the certificate (0 = none; a study "
                       "without `[montecarlo]` has none) ([tuning.md](tuning.md))"}),
       field<&O::certificate_confidence>({.key = "certificate_confidence", .lo = 0.0, .hi = 1.0, .lo_open = true,
                                          .hi_open = true,
                                          .meaning = "the confidence of the certificate's one-sided Clopper-Pearson "
                                                     "bound"}),
-      field<&O::seed>({.key = "seed", .kind = Kind::kInteger, .lo = 0,
+      field<&O::seed>({.key = "seed", .lo = 0,
                        .meaning = "the random algorithms' seed (`--seed` overrides it)"}),
   };
   return list;
@@ -137,12 +136,12 @@ std::span<const Field<Options>> tune_fields() {
 std::span<const Field<DisturbanceClass>> adversary_fields() {
   using O = DisturbanceClass;
   static const Field<O> list[] = {
-      field<&O::bound>({.key = "bound", .kind = Kind::kNumbers, .lo = 0.0, .size = 2,
+      field<&O::bound>({.key = "bound", .lo = 0.0, .size = 2,
                         .meaning = "`sup\\|d1\\|`, `sup\\|d2\\|`"}),
-      field<&O::rate>({.key = "rate", .kind = Kind::kNumbers, .lo = 0.0, .size = 2,
+      field<&O::rate>({.key = "rate", .lo = 0.0, .size = 2,
                        .meaning = "`sup\\|d1'\\|`, `sup\\|d2'\\|`"}),
       field<&O::initial_half_width>(
-          {.key = "initial_half_width", .kind = Kind::kNumbers, .lo = 0.0, .size = 5,
+          {.key = "initial_half_width", .lo = 0.0, .size = 5,
            .meaning = "a box around `[initial]` (e1, ut1, e2, xt3, ut2); its 32 corners start W, and the adversary "
                       "searches inside it"}),
   };
@@ -151,7 +150,7 @@ std::span<const Field<DisturbanceClass>> adversary_fields() {
 
 std::span<const Field<Options>> sampled_fields() {
   static const Field<Options> list[] = {
-      field<&Options::sampled_samples>({.key = "samples", .kind = Kind::kInteger, .lo = 0, .hi = 1000000,
+      field<&Options::sampled_samples>({.key = "samples", .lo = 0, .hi = 1000000,
                                         .meaning = "N sampled scenarios (0 = none: W alone)"}),
   };
   return list;

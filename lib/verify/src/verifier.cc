@@ -32,17 +32,16 @@ sim::ChainRunOptions probe_options(const Options& o) {
 }  // namespace
 
 std::span<const Field<Options>> verify_fields() {
-  using Kind = FieldSpec::Kind;
   static const Field<Options> fields[] = {
       field<&Options::initial_half_width>(
-          {.key = "initial_half_width", .unit = "as `[initial]`", .kind = Kind::kNumbers, .lo = 0.0, .size = 5,
+          {.key = "initial_half_width", .unit = "as `[initial]`", .lo = 0.0, .size = 5,
            .meaning = "box around `[initial]` (e1, ut1, e2, xt3, ut2); its 32 corners are run too. All zero = no "
                       "corner runs"}),
       field<&Options::disturbance_extremes>(
-          {.key = "disturbance_extremes", .kind = Kind::kBoolean,
+          {.key = "disturbance_extremes",
            .meaning = "also run with `d_i` = constants at `+-sup\\|d_i\\|` (4 runs) and with slope-limited triangle "
                       "waves at the stated `sup\\|d_i\\|`, `sup\\|d_i'\\|` (1 run)"}),
-      field<&Options::sphere_points>({.key = "sphere_points", .kind = Kind::kInteger, .lo = 1, .hi = 100000,
+      field<&Options::sphere_points>({.key = "sphere_points", .lo = 1, .hi = 100000,
                                       .meaning = "points of each chain's homogeneous unit sphere for the probe"}),
       field<&Options::probe_horizon>({.key = "probe_horizon", .unit = "s", .lo = 0.0, .lo_open = true,
                                       .meaning = "horizon of the nominal-chain (d = 0) probe runs"}),
@@ -51,7 +50,7 @@ std::span<const Field<Options>> verify_fields() {
       field<&Options::probe_tolerance>(
           {.key = "probe_tolerance", .lo = 0.0, .lo_open = true,
            .meaning = "their settling band, on the homogeneous norm `max_i \\|z_i\\|^(1/r_i)`"}),
-      field<&Options::dilations>({.key = "dilations", .kind = Kind::kNumbers, .lo = 0.0, .lo_open = true,
+      field<&Options::dilations>({.key = "dilations", .lo = 0.0, .lo_open = true,
                                   .size = -1, .note = "two or more, distinct",
                                   .meaning = "lambda of the homogeneity fit `T(lambda) = c lambda^p`"}),
   };
@@ -68,11 +67,10 @@ std::span<const Field<PrintedParameters>> printed_fields() {
 }
 
 std::span<const Field<PrintedSubsystem>> printed_subsystem_fields() {
-  using Kind = FieldSpec::Kind;
   static const Field<PrintedSubsystem> fields[] = {
-      field<&PrintedSubsystem::r>({.key = "r", .kind = Kind::kNumbers, .size = -1, .optional = true,
+      field<&PrintedSubsystem::r>({.key = "r", .size = -1, .optional = true,
                                    .meaning = "printed weights `r_i`", .default_doc = "none"}),
-      field<&PrintedSubsystem::beta>({.key = "beta", .kind = Kind::kNumbers, .size = -1, .optional = true,
+      field<&PrintedSubsystem::beta>({.key = "beta", .size = -1, .optional = true,
                                       .meaning = "printed `beta_0..beta_{n-1}`", .default_doc = "none"}),
   };
   return fields;

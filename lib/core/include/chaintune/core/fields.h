@@ -115,9 +115,66 @@ void from_value(T& out, const FieldValue& v) {
 }
 }  // namespace fields_detail
 
+namespace fields_detail {
+template <typename T>
+struct traits {
+  static constexpr bool supported = std::is_same_v<T, bool> || std::is_enum_v<T> || std::is_arithmetic_v<T>;
+  static constexpr bool optional = false;
+  static constexpr int size = 1;  // entries of a kNumbers field: fixed, or -1 for any
+  static constexpr FieldSpec::Kind kind = std::is_same_v<T, bool>       ? FieldSpec::Kind::kBoolean
+                                          : std::is_enum_v<T>           ? FieldSpec::Kind::kChoice
+                                          : std::is_floating_point_v<T> ? FieldSpec::Kind::kNumber
+                                                                        : FieldSpec::Kind::kInteger;
+};
+template <std::size_t N>
+struct traits<std::array<double, N>> {
+  static constexpr bool supported = true, optional = false;
+  static constexpr int size = static_cast<int>(N);
+  static constexpr FieldSpec::Kind kind = FieldSpec::Kind::kNumbers;
+};
+template <>
+struct traits<std::vector<double>> {
+  static constexpr bool supported = true, optional = false;
+  static constexpr int size = -1;
+  static constexpr FieldSpec::Kind kind = FieldSpec::Kind::kNumbers;
+};
+template <>
+struct traits<std::optional<double>> {
+  static constexpr bool supported = true, optional = true;
+  static constexpr int size = 1;
+  static constexpr FieldSpec::Kind kind = FieldSpec::Kind::kNumber;
+};
+template <>
+struct traits<std::optional<std::vector<double>>> {
+  static constexpr bool supported = true, optional = true;
+  static constexpr int size = -1;
+  static constexpr FieldSpec::Kind kind = FieldSpec::Kind::kNumbers;
+};
+// A list that states what its member's type already says, differently, is a programming error.
+[[noreturn]] void field_mismatch(std::string_view key, const char* what);
+}  // namespace fields_detail
+
+// The field of member M: its kind, its entries (std::array<double, N>: N; a vector: any, or as
+// many as size_like) and whether it may be absent (std::optional) come from M's type; `spec`
+// gives the rest (choices for an enum: its names, in the enum's order).
 template <auto M>
 Field<typename fields_detail::member<decltype(M)>::owner> field(FieldSpec spec) {
   using O = typename fields_detail::member<decltype(M)>::owner;
+  using T = typename fields_detail::member<decltype(M)>::type;
+  using Traits = fields_detail::traits<T>;
+  static_assert(Traits::supported, "a field's member is bool, an enum, a number, std::array<double, N>, "
+                                   "std::vector<double> or std::optional of a number or of std::vector<double>");
+  // Absent is a std::optional without a value, or an empty std::vector.
+  constexpr bool kAbsentIsEmpty = std::is_same_v<T, std::vector<double>>;
+  if (spec.optional && !Traits::optional && !kAbsentIsEmpty)
+    fields_detail::field_mismatch(spec.key, "optional, but neither a std::optional nor a std::vector");
+  if (spec.size != 1 && Traits::size > 0 && spec.size != Traits::size)
+    fields_detail::field_mismatch(spec.key, "an entry count other than its std::array's");
+  if ((Traits::kind == FieldSpec::Kind::kChoice) != !spec.choices.empty())
+    fields_detail::field_mismatch(spec.key, "choices without an enum, or an enum without choices");
+  spec.kind = Traits::kind;
+  spec.optional = spec.optional || Traits::optional;
+  if (Traits::kind == FieldSpec::Kind::kNumbers && (spec.size == 1 || Traits::size > 0)) spec.size = Traits::size;
   Field<O> f;
   static_cast<FieldSpec&>(f) = spec;
   f.get = [](const O& o) { return fields_detail::to_value(o.*M); };
