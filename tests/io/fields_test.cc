@@ -340,3 +340,23 @@ TEST(FieldList, KindEntriesAndAbsenceComeFromTheMembersType) {
 
 }  // namespace
 }  // namespace chaintune
+
+namespace chaintune::io {
+namespace {
+
+TEST(FieldList, ASeedAboveWhatAFileHoldsIsRefusedNotWrittenNegative) {
+  StudyFile f;
+  f.montecarlo = montecarlo::Options{};
+  f.montecarlo->seed = (std::uint64_t{1} << 63) + 5;  // built in code: a TOML integer holds no more
+  try {
+    (void)resolved_study_toml(f);
+    FAIL() << "written";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("seed: expected an integer below 2^63"), std::string::npos) << e.what();
+  }
+  f.montecarlo->seed = (std::uint64_t{1} << 63) - 1;  // the largest that is: written and read back
+  EXPECT_EQ(parse_study_file(resolved_study_toml(f), "s.toml").montecarlo->seed, f.montecarlo->seed);
+}
+
+}  // namespace
+}  // namespace chaintune::io

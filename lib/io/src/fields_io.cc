@@ -1,5 +1,9 @@
 #include "fields_io.h"
 
+#include <cstdint>
+
+#include "chaintune/core/error.h"
+
 #include <algorithm>
 #include <climits>
 
@@ -42,7 +46,14 @@ void write_value(toml::table& t, const FieldSpec& f, const FieldValue& v) {
     case Kind::kNumber:
       if (!v.x.empty()) t.insert(f.key, v.x[0]);
       break;
-    case Kind::kInteger: t.insert(f.key, static_cast<std::int64_t>(v.n)); break;
+    case Kind::kInteger:
+      // A TOML integer is an int64: an unsigned value above it (a seed built in code) cannot be
+      // written, and is refused rather than written as a negative number.
+      if (v.is_unsigned && v.u() > static_cast<std::uint64_t>(INT64_MAX))
+        throw InputError({"", 0, std::string(f.key)}, "an integer below 2^63 (what a study file holds)",
+                         std::to_string(v.u()));
+      t.insert(f.key, static_cast<std::int64_t>(v.n));
+      break;
     case Kind::kBoolean: t.insert(f.key, v.x.at(0) != 0.0); break;
     case Kind::kChoice: t.insert(f.key, std::string(f.choices[static_cast<std::size_t>(v.x.at(0))])); break;
     case Kind::kNumbers: {
