@@ -92,8 +92,8 @@ Terminal::Terminal() {
     if (injected && ++checks == injected->first) std::raise(injected->second);
     return InterruptGuard::interrupted();
   };
-  hooks_.print = [](const std::string& text) { std::fputs(text.c_str(), stdout); };
-  hooks_.note = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+  hooks_.on_result = [](const std::string& text) { std::fputs(text.c_str(), stdout); };
+  hooks_.on_note = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
 }
 
 }  // namespace chaintune::app

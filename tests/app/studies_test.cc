@@ -325,7 +325,7 @@ TEST(Studies, APipelineLeavesAFolderThatSomeoneElseWroteIntoMeanwhile) {
                           << "montecarlo = \"" << kStudies << "robustness/study.toml\"\nsamples = 3\n";
   const fs::path out = dir / "out";
   chaintune::workflow::Hooks hooks;
-  hooks.note = [&out](const std::string& line) {
+  hooks.on_note = [&out](const std::string& line) {
     if (line.find("stage 2 of") == std::string::npos) return;
     fs::create_directories(out / "other_run");
     std::ofstream(out / "other_run" / "result.txt") << "theirs";

@@ -66,6 +66,12 @@ FieldValue other_value(const FieldSpec& f, const FieldValue& v, std::size_t entr
       for (double x : v.x) out.x.push_back(other_number(f, x));
       return out;
     }
+    case Kind::kText:
+    case Kind::kTexts: {
+      FieldValue out;
+      out.s = {v.s.empty() || v.s[0] != "other" ? "other" : "another"};
+      return out;
+    }
   }
   return v;
 }
@@ -81,11 +87,13 @@ std::string toml_text(const FieldSpec& f, const FieldValue& v) {
       for (std::size_t i = 0; i < v.x.size(); ++i) s += (i ? ", " : "") + number_text(v.x[i]);
       return s + "]";
     }
+    case Kind::kText:
+    case Kind::kTexts: return f.text(v);
   }
   return "";
 }
 
-bool same(const FieldValue& a, const FieldValue& b) { return a.x == b.x && a.n == b.n; }
+bool same(const FieldValue& a, const FieldValue& b) { return a.x == b.x && a.n == b.n && a.s == b.s; }
 
 // One section: its TOML path, the lines it needs besides the key, the study around it, the
 // object its keys fill, and the validate() that checks it in code (none for a section only the

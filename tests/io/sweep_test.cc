@@ -161,12 +161,24 @@ TEST(PipelineFile, LoadsTheFlagshipAndRefusesBadBudgets) {
   expect("samples = 0\n", "p.toml:5: pipeline.samples: expected an integer in [1,");
   expect("tune_max_time = -1.0\n", "pipeline.tune_max_time: expected a finite number > 0");
   expect("budget = 3\n", "pipeline.budget");
-  std::ofstream(dir / "q.toml") << "[pipeline]\nverify = \"nowhere.toml\"\n";
+  std::ofstream(dir / "q.toml") << "[pipeline]\nverify = \"nowhere.toml\"\ntune = \"" << kSource
+                                << "/studies/tuning/study.toml\"\nmontecarlo = \"" << kSource
+                                << "/studies/robustness/study.toml\"\n";
   try {
     (void)load_pipeline((dir / "q.toml").string());
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("q.toml:2: pipeline.verify: expected an existing study file"), std::string::npos)
+        << e.what();
+  }
+  // A required study missing is named with what it must be (the list's note).
+  std::ofstream(dir / "r.toml") << "[pipeline]\nverify = \"" << kSource << "/studies/paper/study.toml\"\n";
+  try {
+    (void)load_pipeline((dir / "r.toml").string());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("pipeline.tune: expected a study file, relative to the pipeline file, got none"),
+              std::string::npos)
         << e.what();
   }
   fs::remove_all(dir);

@@ -14,7 +14,7 @@
 #include "app/cli_support.h"
 #include "chaintune/io/study_file.h"
 #include "chaintune/workflow/figure.h"
-#include "chaintune/workflow/figures.h"
+#include "chaintune/workflow/command_figures.h"
 #include "chaintune/workflow/workflow.h"
 
 namespace chaintune::workflow {

@@ -38,6 +38,7 @@ bool FieldSpec::contains(double x) const {
 }
 
 bool FieldSpec::contains(const FieldValue& v) const {
+  if (kind == Kind::kText || kind == Kind::kTexts) return !required || !v.s.empty();
   if (kind == Kind::kInteger && v.is_unsigned)  // never below 0; above a finite hi only if it says so
     return (!(lo > 0) || v.u() >= static_cast<std::uint64_t>(lo)) &&
            (!std::isfinite(hi) || v.u() <= static_cast<std::uint64_t>(hi));
@@ -51,6 +52,8 @@ bool FieldSpec::contains(const FieldValue& v) const {
 }
 
 std::string FieldSpec::domain() const {
+  if (kind == Kind::kText) return "a string";
+  if (kind == Kind::kTexts) return "an array of strings";
   if (kind == Kind::kChoice) {
     std::string s;
     for (std::size_t i = 0; i < choices.size(); ++i) s += (i ? ", \"" : "\"") + std::string(choices[i]) + "\"";
@@ -84,7 +87,14 @@ std::string FieldSpec::domain() const {
 }
 
 std::string FieldSpec::text(const FieldValue& v) const {
+  const auto quoted = [](const std::string& t) { return std::string("\"").append(t).append("\""); };
   switch (kind) {
+    case Kind::kText: return v.s.empty() ? "\"\"" : quoted(v.s[0]);
+    case Kind::kTexts: {
+      std::string out = "[";
+      for (std::size_t i = 0; i < v.s.size(); ++i) out.append(i ? ", " : "").append(quoted(v.s[i]));
+      return out + "]";
+    }
     case Kind::kInteger: return v.is_unsigned ? std::to_string(v.u()) : std::to_string(v.n);
     case Kind::kChoice: return std::string("\"").append(choices[static_cast<std::size_t>(v.x.at(0))]).append("\"");
     case Kind::kBoolean: return v.x.at(0) != 0.0 ? "true" : "false";
@@ -121,7 +131,7 @@ std::string fields_markdown(std::span<const FieldSpec* const> specs,
 
 void check_field(const FieldSpec& f, const FieldValue& v, std::string_view section) {
   if (f.contains(v)) return;
-  std::string got = f.kind == Kind::kInteger ? f.text(v) : "none";
+  std::string got = f.kind == Kind::kInteger || f.kind == Kind::kText || f.kind == Kind::kTexts ? f.text(v) : "none";
   if (f.kind != Kind::kInteger && !v.x.empty()) {
     got.clear();
     if (f.kind == Kind::kNumbers) got.push_back('[');

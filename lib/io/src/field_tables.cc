@@ -1,4 +1,6 @@
+#include "chaintune/io/pipeline.h"
 #include "chaintune/io/study_file.h"
+#include "chaintune/io/sweep.h"
 #include "chaintune/model/fields.h"
 #include "chaintune/sim/study_fields.h"
 
@@ -8,7 +10,7 @@ std::vector<FieldTable> field_tables() {
   const sim::Study study;
   const control::Theorem5Gains paper = control::Theorem5Gains::paper();
   auto of = [](auto list) { return fields_markdown(list); };
-  return {
+  std::vector<FieldTable> out = {
       {"simulation", of(sim::simulation_fields())},
       {"initial", fields_markdown(sim::initial_fields(), {study.initial})},
       {"target", fields_markdown(sim::target_margin_fields(), {study})},
@@ -33,7 +35,19 @@ std::vector<FieldTable> field_tables() {
       {"tune.adversary", of(tune::adversary_fields())},
       {"tune.sampled", of(tune::sampled_fields())},
       {"montecarlo", of(montecarlo::montecarlo_fields())},
+      {"pipeline", of(pipeline_fields())},
+      {"montecarlo.dist.uniform", fields_markdown(montecarlo::distribution_fields(montecarlo::Kind::kUniform),
+                                                   {montecarlo::distribution_defaults(montecarlo::Kind::kUniform)})},
+      {"montecarlo.dist.normal", fields_markdown(montecarlo::distribution_fields(montecarlo::Kind::kNormal),
+                                                  {montecarlo::distribution_defaults(montecarlo::Kind::kNormal)})},
+      {"montecarlo.dist.truncated_normal",
+       fields_markdown(montecarlo::distribution_fields(montecarlo::Kind::kTruncatedNormal),
+                       {montecarlo::distribution_defaults(montecarlo::Kind::kTruncatedNormal)})},
+      {"montecarlo.dist.choice", fields_markdown(montecarlo::distribution_fields(montecarlo::Kind::kChoice),
+                                                  {montecarlo::distribution_defaults(montecarlo::Kind::kChoice)})},
   };
+  for (FieldTable& t : sweep_field_tables()) out.push_back(std::move(t));
+  return out;
 }
 
 }  // namespace chaintune::io

@@ -19,7 +19,9 @@ long long_of(double x, long infinite) { return std::isfinite(x) ? static_cast<lo
 FieldValue read_value(TableReader& r, const FieldSpec& f, const FieldValue& fallback, int size) {
   const std::string key(f.key);
   if (f.required && !r.has(key))
-    throw InputError(r.where(key), f.kind == Kind::kNumbers ? "an array of numbers" : "a value", "nothing");
+    throw InputError(r.where(key),
+                     !f.note.empty() ? std::string(f.note) : f.kind == Kind::kNumbers ? "an array of numbers" : "a value",
+                     "none");
   if (f.optional && !r.has(key)) return {};
   switch (f.kind) {
     case Kind::kNumber:
@@ -32,6 +34,17 @@ FieldValue read_value(TableReader& r, const FieldSpec& f, const FieldValue& fall
       const std::vector<std::string> names(f.choices.begin(), f.choices.end());
       const std::string name = r.choice(key, names.at(static_cast<std::size_t>(fallback.x.at(0))), names);
       return {{static_cast<double>(std::find(names.begin(), names.end(), name) - names.begin())}};
+    }
+    case Kind::kText: {
+      FieldValue v;
+      const std::string text = r.string(key, fallback.s.empty() ? std::string() : fallback.s[0]);
+      if (!text.empty()) v.s = {text};
+      return v;
+    }
+    case Kind::kTexts: {
+      FieldValue v;
+      v.s = r.strings(key, fallback.s, true);
+      return v;
     }
     case Kind::kNumbers:
       if (f.scalar_fills && r.is_number(key))
@@ -56,6 +69,15 @@ void write_value(toml::table& t, const FieldSpec& f, const FieldValue& v) {
       break;
     case Kind::kBoolean: t.insert(f.key, v.x.at(0) != 0.0); break;
     case Kind::kChoice: t.insert(f.key, std::string(f.choices[static_cast<std::size_t>(v.x.at(0))])); break;
+    case Kind::kText:
+      if (!v.s.empty()) t.insert(f.key, v.s[0]);
+      break;
+    case Kind::kTexts: {
+      toml::array a;
+      for (const std::string& x : v.s) a.push_back(x);
+      t.insert(f.key, std::move(a));
+      break;
+    }
     case Kind::kNumbers: {
       if (v.x.empty() && f.optional) break;
       toml::array a;

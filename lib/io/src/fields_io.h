@@ -7,7 +7,7 @@
 #include <toml++/toml.h>
 
 #include "chaintune/core/fields.h"
-#include "chaintune/io/toml_reader.h"
+#include "toml_reader.h"
 
 namespace chaintune::io {
 

@@ -100,6 +100,16 @@ const char* not_settled_token(sim::NotSettled why) {
   return "";
 }
 
+montecarlo::Options samples_options(const std::string& text) {
+  montecarlo::Options o;
+  std::string header = text.substr(0, text.find('\n'));
+  std::stringstream ss(header);
+  std::string cell;
+  std::getline(ss, cell, ',');  // index
+  while (std::getline(ss, cell, ',') && cell != "settling_time_1") o.vary.push_back({cell, {}});
+  return o;
+}
+
 std::string samples_header(const montecarlo::Options& o) {
   std::string h = "index";
   for (const auto& v : o.vary) h += "," + v.key;

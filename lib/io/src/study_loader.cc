@@ -11,7 +11,7 @@
 #include "chaintune/sim/lanes.h"
 #include "chaintune/sim/nominal_chain.h"
 #include "chaintune/io/target_csv.h"
-#include "chaintune/io/toml_reader.h"
+#include "toml_reader.h"
 #include "chaintune/model/fields.h"
 #include "chaintune/sim/study_fields.h"
 #include "fields_io.h"
@@ -399,25 +399,12 @@ tune::Options read_tune(TableReader r, const sim::Study& s, std::vector<montecar
 
 montecarlo::Distribution read_distribution(TableReader r) {
   montecarlo::Distribution d;
-  const std::string kind =
-      r.choice("dist", "uniform", {"uniform", "normal", "truncated_normal", "log_uniform", "choice"});
-  const Range any = Range::any();
-  if (kind == "uniform" || kind == "log_uniform") {
-    d.kind = kind == "uniform" ? montecarlo::Kind::kUniform : montecarlo::Kind::kLogUniform;
-    d.a = r.number("lo", 0.0, any);
-    d.b = r.number("hi", 1.0, any);
-  } else if (kind == "normal" || kind == "truncated_normal") {
-    d.kind = kind == "normal" ? montecarlo::Kind::kNormal : montecarlo::Kind::kTruncatedNormal;
-    d.a = r.number("mean", 0.0, any);
-    d.b = r.number("std", 1.0, Range::positive());
-    if (d.kind == montecarlo::Kind::kTruncatedNormal) {
-      d.lo = r.number("lo", -1.0, any);
-      d.hi = r.number("hi", 1.0, any);
-    }
-  } else {
-    d.kind = montecarlo::Kind::kChoice;
-    d.values = r.numbers("values", {}, -1, any);
-  }
+  const auto kinds = montecarlo::distribution_kinds();
+  const std::vector<std::string> names(kinds.begin(), kinds.end());
+  const std::string kind = r.choice("dist", names.front(), names);
+  const auto k = static_cast<montecarlo::Kind>(std::find(names.begin(), names.end(), kind) - names.begin());
+  d = montecarlo::distribution_defaults(k);
+  read_fields(r, montecarlo::distribution_fields(k), d);  // the kind's keys, as its list states them
   r.finish();
   try {
     d.validate(r.key_path());

@@ -57,22 +57,7 @@ toml::table verify_table(const verify::Options& v) {
 // A distribution as the loader reads it ({ dist = "uniform", lo = ..., hi = ... }).
 toml::table distribution_table(const montecarlo::Distribution& d) {
   toml::table t{{"dist", montecarlo::to_string(d.kind)}};
-  switch (d.kind) {
-    case montecarlo::Kind::kUniform:
-    case montecarlo::Kind::kLogUniform:
-      t.insert("lo", d.a);
-      t.insert("hi", d.b);
-      break;
-    case montecarlo::Kind::kTruncatedNormal:
-      t.insert("lo", d.lo);
-      t.insert("hi", d.hi);
-      [[fallthrough]];
-    case montecarlo::Kind::kNormal:
-      t.insert("mean", d.a);
-      t.insert("std", d.b);
-      break;
-    case montecarlo::Kind::kChoice: t.insert("values", to_array(d.values)); break;
-  }
+  write_fields(t, montecarlo::distribution_fields(d.kind), d);
   return t;
 }
 

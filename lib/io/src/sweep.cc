@@ -15,7 +15,8 @@
 #include <sstream>
 
 #include "chaintune/control/lemma4.h"
-#include "chaintune/io/toml_reader.h"
+#include "toml_reader.h"
+#include "fields_io.h"
 #include "chaintune/sim/lanes.h"
 
 namespace chaintune::io {
@@ -49,11 +50,24 @@ std::string toml_text(const toml::node& n, const TableReader& r, const std::stri
   throw InputError(r.where(key), "numbers, strings or booleans", describe_node(n));
 }
 
+constexpr std::string_view kModels[] = {"closed_loop", "chains"};  // SweepModel's order
+
+// [sweep] itself, as its list reads it (SweepFile keeps the resolved form).
+struct SweepSection {
+  std::string study, title, note;
+  std::vector<std::string> set;
+  std::optional<std::vector<double>> claim;
+  int threads = 0;
+};
+
 SweepAxis read_axis(TableReader r) {
   SweepAxis a;
-  a.key = r.string("key", "");
-  if (a.key.empty()) throw InputError(r.where("key"), "the study key to sweep (e.g. simulation.control_period)", "none");
   const toml::node* v = r.node("values");
+  read_fields(r, sweep_axis_fields(), a);
+  if (a.key.empty()) throw InputError(r.where("key"), "the study key to sweep (e.g. simulation.control_period)", "none");
+  if (a.label.empty()) a.label = a.key;
+  // values: numbers or strings, each kept as the TOML text `key=` takes (a custom reading, the
+  // list's own row documents it).
   const toml::array* values = v != nullptr ? v->as_array() : nullptr;
   if (values == nullptr || values->empty())
     throw InputError(r.where("values"), "a non-empty array of values for " + a.key, v ? describe_node(*v) : "none");
@@ -65,27 +79,39 @@ SweepAxis read_axis(TableReader r) {
   }
   if (!a.numbers.empty() && a.numbers.size() != a.values.size())
     throw InputError(r.where("values"), "values of one kind (all numbers or none)", "a mixed array");
-  a.log = r.boolean("log", false);
   if (a.log)
     for (double x : a.numbers)
       if (!(x > 0.0)) throw InputError(r.where("log"), "positive values for a log axis", format_number(x));
-  a.label = r.string("label", a.key);
   r.finish();
   return a;
 }
 
 SweepVariant read_variant(TableReader r) {
   SweepVariant v;
-  v.name = r.string("name", "");
+  read_fields(r, sweep_variant_fields(), v);
   if (v.name.empty()) throw InputError(r.where("name"), "a name for the variant", "none");
   if (v.name.find_first_of("\"\n\r") != std::string::npos)
     throw InputError(r.where("name"), "a name without double quotes or line breaks", "\"" + escape_control(v.name) + "\"");
-  v.gains_from = r.string("gains_from", "");
-  v.set = r.strings("set", {}, true);
-  v.model = r.choice("model", "closed_loop", {"closed_loop", "chains"}) == "chains" ? SweepModel::kChains
-                                                                                   : SweepModel::kClosedLoop;
   r.finish();
   return v;
+}
+
+std::span<const Field<SweepSection>> sweep_section_fields() {
+  using O = SweepSection;
+  static const Field<O> list[] = {
+      field<&O::study>({.key = "study", .required = true, .note = "the base study file, relative to the sweep file",
+                        .meaning = "the study every run starts from"}),
+      field<&O::title>({.key = "title", .meaning = "the report's title", .default_doc = "the folder name"}),
+      field<&O::note>({.key = "note", .meaning = "a paragraph the report prints under the title"}),
+      field<&O::set>({.key = "set", .meaning = "overrides of every run (strings `'key.path=value'`)"}),
+      field<&O::claim>({.key = "claim", .unit = "s", .lo = 0.0, .lo_open = true, .size = 2,
+                        .meaning = "two settling times a publication claims for subsystems 1 and 2; the report "
+                                   "says per run whether it meets each, and why not",
+                        .default_doc = "none"}),
+      field<&O::threads>({.key = "threads", .lo = 0, .hi = kMaxThreads,
+                          .meaning = "worker threads, 0 = every core (results do not depend on it)"}),
+  };
+  return list;
 }
 
 std::string cell(double x) {
@@ -140,24 +166,62 @@ std::string against_claim(const SweepResult& r, int i, double claim) {
 
 }  // namespace
 
+std::span<const Field<SweepVariant>> sweep_variant_fields() {
+  using O = SweepVariant;
+  static const Field<O> list[] = {
+      field<&O::name>({.key = "name", .required = true, .note = "a name for the variant, unique, without double quotes or line breaks",
+                       .meaning = "the variant's name in the report and runs.csv"}),
+      field<&O::gains_from>({.key = "gains_from", .note = "a study file, relative to the sweep file",
+                             .meaning = "a study whose gains and law the variant runs, e.g. a `tuned.toml`"}),
+      field<&O::set>({.key = "set", .meaning = "its overrides"}),
+      field<&O::model>({.key = "model", .choices = kModels,
+                        .meaning = "`\"closed_loop\"`: the study's loop (plant, target, disturbances, `controller.law`); "
+                                   "`\"chains\"`: each subsystem's Lemma 4 chain alone from the study's initial error "
+                                   "state (no coupling term `x3 ut1`, no disturbance, no filter; RK4 at the control "
+                                   "period; only settling times and `max \\|u\\|` are measured)"}),
+  };
+  return list;
+}
+
+std::span<const Field<SweepAxis>> sweep_axis_fields() {
+  using O = SweepAxis;
+  static const Field<O> list[] = {
+      field<&O::key>({.key = "key", .required = true, .note = "the study key to sweep (e.g. simulation.control_period)",
+                      .meaning = "the study key to sweep; its values are `values`, a non-empty array of numbers or of "
+                                 "strings (each as `--set key=value` takes it)"}),
+      field<&O::log>({.key = "log", .meaning = "log scale in the figure (positive values only)"}),
+      field<&O::label>({.key = "label", .meaning = "the figure's axis label", .default_doc = "the key"}),
+  };
+  return list;
+}
+
+std::vector<FieldTable> sweep_field_tables() {
+  return {{"sweep", fields_markdown(sweep_section_fields())},
+          {"sweep.variant", fields_markdown(sweep_variant_fields())},
+          {"sweep.axis", fields_markdown(sweep_axis_fields())}};
+}
+
 SweepFile load_sweep(const std::string& path, const std::vector<std::string>& overrides) {
   const toml::table root = parse_toml(read_input_file(path, "sweep file", "SWEEP"), path);
   TableReader top(&root, "", path);
   TableReader r = top.table("sweep");
   if (!top.has("sweep")) throw InputError({path, 0, "sweep"}, "a [sweep] section (see docs/study-file.md)", "none");
   top.finish();
+  SweepSection section;
+  read_fields(r, sweep_section_fields(), section);
+  if (section.study.empty())
+    throw InputError(r.where("study"), "the base study file, relative to the sweep file", "none");
   SweepFile s;
   s.path = path;
-  const std::string study = r.string("study", "");
-  if (study.empty()) throw InputError(r.where("study"), "the base study file, relative to the sweep file", "none");
   const fs::path base = fs::path(path).parent_path();
+  const std::string& study = section.study;
   s.study = fs::path(study).is_absolute() || base.empty() ? study : (base / study).lexically_normal().string();
-  s.title = r.string("title", fs::path(path).parent_path().filename().string());
-  s.note = r.string("note", "");
+  s.title = section.title.empty() ? fs::path(path).parent_path().filename().string() : section.title;
+  s.note = section.note;
   std::error_code ec;
   if (!fs::is_regular_file(s.study, ec))
     throw InputError(r.where("study"), "an existing study file", "'" + escape_control(s.study) + "'");
-  s.set = r.strings("set", {}, true);
+  s.set = section.set;
   s.command_set = overrides;
   for (TableReader& v : r.tables("variant")) {
     const SourceLocation at = v.where("name");
@@ -174,8 +238,8 @@ SweepFile load_sweep(const std::string& path, const std::vector<std::string>& ov
   }
   if (s.variants.empty()) s.variants.push_back({"study", "", {}, SweepModel::kClosedLoop});
   if (r.has("axis")) s.axis = read_axis(r.table("axis"));
-  if (auto c = r.optional_numbers("claim", 2, Range::positive())) s.claim = {(*c)[0], (*c)[1]};
-  s.threads = static_cast<int>(r.integer("threads", 0, 0, kMaxThreads));
+  if (section.claim) s.claim = {(*section.claim)[0], (*section.claim)[1]};
+  s.threads = section.threads;
   r.finish();
   return s;
 }

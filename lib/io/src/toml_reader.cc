@@ -1,4 +1,4 @@
-#include "chaintune/io/toml_reader.h"
+#include "toml_reader.h"
 
 #include <cmath>
 #include <filesystem>

@@ -35,16 +35,7 @@ void require(bool ok, const std::string& key, const std::string& expected, const
 
 }  // namespace
 
-const char* to_string(Kind k) {
-  switch (k) {
-    case Kind::kUniform: return "uniform";
-    case Kind::kNormal: return "normal";
-    case Kind::kTruncatedNormal: return "truncated_normal";
-    case Kind::kLogUniform: return "log_uniform";
-    case Kind::kChoice: return "choice";
-  }
-  return "uniform";
-}
+const char* to_string(Kind k) { return distribution_kinds()[static_cast<std::size_t>(k)].data(); }
 
 double Distribution::draw(double u1, double /*u2*/) const {
   switch (kind) {
@@ -108,6 +99,56 @@ void Distribution::validate(const std::string& key) const {
       for (double v : values) require(std::isfinite(v), key, "finite values", format_number(v));
       break;
   }
+}
+
+std::span<const std::string_view> distribution_kinds() {
+  static constexpr std::string_view kKinds[] = {"uniform", "normal", "truncated_normal", "log_uniform", "choice"};
+  return kKinds;
+}
+
+std::span<const Field<Distribution>> distribution_fields(Kind k) {
+  using D = Distribution;
+  static const Field<D> interval[] = {
+      field<&D::a>({.key = "lo", .meaning = "the interval's lower end (`log_uniform`: > 0)"}),
+      field<&D::b>({.key = "hi", .meaning = "its upper end (> lo)"}),
+  };
+  static const Field<D> normal[] = {
+      field<&D::a>({.key = "mean", .meaning = "the mean"}),
+      field<&D::b>({.key = "std", .lo = 0.0, .lo_open = true, .meaning = "the standard deviation"}),
+  };
+  static const Field<D> truncated[] = {
+      field<&D::a>({.key = "mean", .meaning = "the mean"}),
+      field<&D::b>({.key = "std", .lo = 0.0, .lo_open = true, .meaning = "the standard deviation"}),
+      field<&D::lo>({.key = "lo", .meaning = "the support's lower end"}),
+      field<&D::hi>({.key = "hi", .meaning = "its upper end (> lo)"}),
+  };
+  static const Field<D> choice[] = {
+      field<&D::values>({.key = "values", .required = true, .note = "a non-empty array of numbers",
+                         .meaning = "equally likely values"}),
+  };
+  switch (k) {
+    case Kind::kUniform:
+    case Kind::kLogUniform: return interval;
+    case Kind::kNormal: return normal;
+    case Kind::kTruncatedNormal: return truncated;
+    case Kind::kChoice: return choice;
+  }
+  return interval;
+}
+
+Distribution distribution_defaults(Kind k) {
+  Distribution d;
+  d.kind = k;
+  if (k == Kind::kTruncatedNormal) {  // mean 0, std 1 on [-1, 1]
+    d.a = 0.0;
+    d.b = 1.0;
+    d.lo = -1.0;
+    d.hi = 1.0;
+  } else if (k == Kind::kNormal) {
+    d.a = 0.0;
+    d.b = 1.0;
+  }
+  return d;
 }
 
 std::span<const Field<Options>> montecarlo_fields() {

@@ -160,7 +160,7 @@ class Group {
       return law(a.z, a.x, a.ref, a.d, step > 0);
     }
     // Lanes with different delays: for each delay the group holds, the slot it reads, blended
-    // into the lanes of that delay (a gather per field is slower on this machine's cores).
+    // into the lanes of that delay (a gather per field measured slower on the AVX-512 EPYC cores).
     Measurement a = seen_[static_cast<std::size_t>(std::max(0L, step - delays_[0]) % size)];
     for (std::size_t v = 1; v < distinct_delays_; ++v) {
       const Measurement& b = seen_[static_cast<std::size_t>(std::max(0L, step - delays_[v]) % size)];

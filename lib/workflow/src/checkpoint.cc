@@ -1,4 +1,4 @@
-#include "chaintune/workflow/checkpoint.h"
+#include "checkpoint.h"
 
 #include <fstream>
 #include <sstream>

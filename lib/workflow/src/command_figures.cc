@@ -1,4 +1,4 @@
-#include "chaintune/workflow/figures.h"
+#include "chaintune/workflow/command_figures.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,36 +8,6 @@
 #include <sstream>
 
 namespace chaintune::workflow {
-
-const std::vector<double>& CsvColumns::operator[](const std::string& name) const {
-  for (std::size_t j = 0; j < names.size(); ++j)
-    if (names[j] == name) return columns[j];
-  return missing;
-}
-
-CsvColumns read_csv_columns(const std::string& path, const std::string& text_column) {
-  CsvColumns c;
-  std::ifstream in(path);
-  std::string line;
-  if (!std::getline(in, line)) return c;
-  std::stringstream header(line);
-  for (std::string name; std::getline(header, name, ',');) c.names.push_back(name);
-  c.columns.resize(c.names.size());
-  while (std::getline(in, line)) {
-    std::stringstream row(line);
-    std::string cell;
-    for (std::size_t j = 0; j < c.names.size(); ++j) {
-      if (!std::getline(row, cell, ',')) cell.clear();
-      if (c.names[j] == text_column) c.text.push_back(cell);
-      char* end = nullptr;
-      const double x = std::strtod(cell.c_str(), &end);
-      c.columns[j].push_back(!cell.empty() && end == cell.c_str() + cell.size() ? x : NAN);
-    }
-    c.missing.push_back(NAN);
-  }
-  if (!text_column.empty() && c.text.size() != c.missing.size()) c.text.assign(c.missing.size(), "");
-  return c;
-}
 
 std::vector<double> max_abs(const CsvColumns& c, std::initializer_list<const char*> names) {
   std::vector<double> out(c["t"].size(), 0.0);

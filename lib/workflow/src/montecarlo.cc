@@ -2,7 +2,7 @@
 // chunks (across the ranks of a Gatherer), kept in a checkpoint store until the last one, then
 // samples.csv, summary.json, the report and worst/.
 
-#include "chaintune/workflow/checkpoint.h"
+#include "checkpoint.h"
 
 #include <algorithm>
 #include <atomic>
@@ -107,16 +107,8 @@ std::vector<montecarlo::SampleRecord> checked_rows(const std::string& text, cons
   return rows;
 }
 
-}  // namespace
-
-MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, const Gatherer& world) {
-  const io::StudyTemplate base = io::StudyTemplate::load(o.common.study, overrides(o.common));
-  if (!base.nominal().montecarlo)
-    throw InputError({o.common.study, 0, "montecarlo"}, "a [montecarlo] section (see docs/study-file.md)", "none");
-  // The samples' a posteriori columns are Theorem 5's conditions on its filter.
-  if (base.nominal().study.law != control::Law::kTheorem5)
-    throw InputError({o.common.study, 0, "controller.law"},
-                     "\"theorem5\" (montecarlo checks Theorem 5's conditions on every sample)", "\"ism\"");
+// The run's options: the study's [montecarlo] with the request's overrides, validated.
+montecarlo::Options resolved_options(const MonteCarloOptions& o, const io::StudyTemplate& base) {
   montecarlo::Options options = *base.nominal().montecarlo;
   if (o.samples) options.samples = *o.samples;
   if (o.threads) options.threads = *o.threads;
@@ -127,6 +119,85 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   } catch (const InputError& e) {
     throw e.located(o.common.study);
   }
+  return options;
+}
+
+// The nominal study's verification in one line: the verdict, the checks that decide it.
+std::string verdict_text(const verify::Verification& v) {
+  std::string verdict = v.report.passed() ? "pass" : "fail";
+  const auto failing = v.report.deciding_failures();
+  if (!failing.empty()) {
+    verdict += " (failing:";
+    for (const verify::Check* c : failing)
+      verdict += " " + c->id + (c->subsystem ? " [sub " + std::to_string(*c->subsystem) + "]" : "");
+    verdict += ")";
+  }
+  return verdict + "; " + std::to_string(v.runs.size()) + " runs, see chaintune verify for the report";
+}
+
+// The ranks' rows of a chunk, merged back into sample order (each row starts with its index).
+std::string in_sample_order(const std::vector<std::string>& parts) {
+  std::vector<std::pair<long, std::string>> lines;
+  for (const std::string& part : parts) {
+    std::stringstream ss(part);
+    for (std::string l; std::getline(ss, l);) lines.emplace_back(std::stol(l.substr(0, l.find(','))), l + "\n");
+  }
+  std::sort(lines.begin(), lines.end());
+  std::string text;
+  for (const auto& [index, l] : lines) text += l;
+  return text;
+}
+
+// A complete run's folder: samples.csv, the worst samples as studies, the figures, the report,
+// summary.json (last: the marker); then the line for the terminal.
+template <class Make>
+void write_outputs(const MonteCarloOptions& o, const Hooks& hooks, const std::string& text,
+                   const std::vector<montecarlo::SampleRecord>& records, const montecarlo::Options& options,
+                   const Make& make, const montecarlo::Summary& summary) {
+  io::OutputSet out(o.common.out);
+  {
+    io::BufferedFile f(out.staging_path("samples.csv"));
+    f.buffer() = text;
+    f.close();
+    out.add("samples.csv");
+  }
+  int k = 1;
+  std::optional<io::StudyFile> worst;
+  for (std::size_t idx : montecarlo::worst_samples(records, static_cast<std::size_t>(options.worst))) {
+    io::StudyFile sample = make(records[idx].index, records[idx].drawn);
+    sample.montecarlo.reset();
+    sample.study.simulation.engine = sim::batch_engine(sample.study);  // replays its row exactly
+    out.write("worst/" + std::to_string(k++) + ".toml", io::resolved_study_toml(sample));
+    if (!worst) worst = sample;
+  }
+  write_montecarlo_report(out, summary, options, records, worst ? &*worst : nullptr, *summary.nominal_verdict,
+                          hooks.figures);
+  out.write("summary.json", io::montecarlo_summary_text(summary));  // last: the marker
+  std::vector<std::string> replaces = {"worst", "report.html", "worst_trajectory.csv"};
+  replaces.insert(replaces.end(), kMonteCarloFigureFiles.begin(), kMonteCarloFigureFiles.end());
+  out.commit(replaces);
+  if (!o.common.quiet)
+    hooks.note("wrote " + escape_control(out.path()) + "/{samples.csv,summary.json,report.md,report.html,worst/,figures}");
+  const montecarlo::SettlingQuantiles& st = summary.overall;
+  // A quantile that falls on an unsettled sample is "not settled", never a number.
+  char line_text[400];
+  std::snprintf(line_text, sizeof line_text, "%ld samples: overall settling p50 %s, p90 %s, max %s; not settled %ld, diverged %ld\n",
+                options.samples, settling_text(st.at[0].value, 3).c_str(), settling_text(st.at[1].value, 3).c_str(),
+                settling_text(st.max, 3).c_str(), summary.failure.at("not_settled").k, summary.failure.at("diverged").k);
+  hooks.result(line_text);
+}
+
+}  // namespace
+
+MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, const Gatherer& world) {
+  const io::StudyTemplate base = io::StudyTemplate::load(o.common.study, overrides(o.common));
+  if (!base.nominal().montecarlo)
+    throw InputError({o.common.study, 0, "montecarlo"}, "a [montecarlo] section (see docs/study-file.md)", "none");
+  // The samples' a posteriori columns are Theorem 5's conditions on its filter.
+  if (base.nominal().study.law != control::Law::kTheorem5)
+    throw InputError({o.common.study, 0, "controller.law"},
+                     "\"theorem5\" (montecarlo checks Theorem 5's conditions on every sample)", "\"ism\"");
+  montecarlo::Options options = resolved_options(o, base);
   std::vector<std::string> keys;
   for (const auto& v : options.vary) keys.push_back(v.key);
   const auto make = [&](long index, const std::vector<double>& drawn) {
@@ -233,15 +304,7 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
     const verify::Verification v =
         verify::verify(base.nominal().study, base.nominal().verify, progress, stopped);
     if (stopped()) throw Interrupted();  // cut short: no verdict (the samples are in the checkpoint)
-    std::string verdict = v.report.passed() ? "pass" : "fail";
-    const auto failing = v.report.deciding_failures();
-    if (!failing.empty()) {
-      verdict += " (failing:";
-      for (const verify::Check* c : failing)
-        verdict += " " + c->id + (c->subsystem ? " [sub " + std::to_string(*c->subsystem) + "]" : "");
-      verdict += ")";
-    }
-    verdict += "; " + std::to_string(v.runs.size()) + " runs, see chaintune verify for the report";
+    const std::string verdict = verdict_text(v);
     remember_verdict(key, verdict);
     return verdict;
   };
@@ -276,16 +339,7 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
             (void)world.gather(mine);
             return;
           }
-          // The ranks' rows, merged back into sample order (each row starts with its index).
-          std::vector<std::pair<long, std::string>> lines;
-          for (const std::string& part : world.gather(mine)) {
-            std::stringstream ss(part);
-            for (std::string l; std::getline(ss, l);) lines.emplace_back(std::stol(l.substr(0, l.find(','))), l + "\n");
-          }
-          std::sort(lines.begin(), lines.end());
-          std::string text;
-          for (const auto& [index, l] : lines) text += l;
-          store->append(text);
+          store->append(in_sample_order(world.gather(mine)));
         },
         cb);
   } catch (const InputError& e) {
@@ -313,7 +367,7 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   result.records = io::parse_samples(text, options, rows_name);
   if (reached < options.samples) {
     if (o.resumable && !in_memory)
-      hooks.tell("chaintune: interrupted after " + std::to_string(reached) + " of " + std::to_string(options.samples) +
+      hooks.note("chaintune: interrupted after " + std::to_string(reached) + " of " + std::to_string(options.samples) +
                  " samples; continue with --resume");
     if (in_memory) store->discard();
     return result;
@@ -326,39 +380,9 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
     result.summary = std::move(summary);
     return result;
   }
-  io::OutputSet out(o.common.out);
-  {
-    io::BufferedFile f(out.staging_path("samples.csv"));
-    f.buffer() = text;
-    f.close();
-    out.add("samples.csv");
-  }
-  int k = 1;
-  std::optional<io::StudyFile> worst;
-  for (std::size_t idx : montecarlo::worst_samples(result.records, static_cast<std::size_t>(options.worst))) {
-    io::StudyFile sample = make(result.records[idx].index, result.records[idx].drawn);
-    sample.montecarlo.reset();
-    sample.study.simulation.engine = sim::batch_engine(sample.study);  // replays its row exactly
-    out.write("worst/" + std::to_string(k++) + ".toml", io::resolved_study_toml(sample));
-    if (!worst) worst = sample;
-  }
-  const std::string verdict = verdict_of_nominal();
-  summary.nominal_verdict = verdict;
-  write_montecarlo_report(out, summary, options, result.records, worst ? &*worst : nullptr, verdict, hooks.figures);
-  out.write("summary.json", io::montecarlo_summary_text(summary));  // last: the marker
-  std::vector<std::string> replaces = {"worst", "report.html", "worst_trajectory.csv"};
-  replaces.insert(replaces.end(), kMonteCarloFigureFiles.begin(), kMonteCarloFigureFiles.end());
-  out.commit(replaces);
+  summary.nominal_verdict = verdict_of_nominal();
+  write_outputs(o, hooks, text, result.records, options, make, summary);
   store->discard();
-  if (!o.common.quiet)
-    hooks.tell("wrote " + escape_control(out.path()) + "/{samples.csv,summary.json,report.md,report.html,worst/,figures}");
-  const montecarlo::SettlingQuantiles& st = summary.overall;
-  // A quantile that falls on an unsettled sample is "not settled", never a number.
-  char line_text[400];
-  std::snprintf(line_text, sizeof line_text, "%ld samples: overall settling p50 %s, p90 %s, max %s; not settled %ld, diverged %ld\n",
-                options.samples, settling_text(st.at[0].value, 3).c_str(), settling_text(st.at[1].value, 3).c_str(),
-                settling_text(st.max, 3).c_str(), summary.failure.at("not_settled").k, summary.failure.at("diverged").k);
-  hooks.out(line_text);
   result.summary = std::move(summary);
   return result;
 }

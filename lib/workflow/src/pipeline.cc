@@ -42,7 +42,7 @@ class Stages {
   template <typename F>
   void run(const std::string& what, F&& f) {
     ++n_;
-    if (!quiet_) hooks_.tell("pipeline: stage " + std::to_string(n_) + " of " + std::to_string(total_) + ": " + what);
+    if (!quiet_) hooks_.note("pipeline: stage " + std::to_string(n_) + " of " + std::to_string(total_) + ": " + what);
     const auto start = std::chrono::steady_clock::now();
     f();
     if (hooks_.stopped()) throw Interrupted();
@@ -56,6 +56,33 @@ class Stages {
   int total_;
   int n_ = 0;
   std::vector<std::pair<std::string, double>> times_;
+};
+
+// The folder the stages write into, beside the output: made (with any parents a deep --out
+// needs) at construction, and removed with those parents at destruction unless it moved into
+// place. An exception or a stop anywhere in the pipeline leaves nothing of it.
+class StagingFolder {
+ public:
+  explicit StagingFolder(fs::path path) : path_(std::move(path)) {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+    for (fs::path p = path_.parent_path(); !p.empty() && !fs::exists(p); p = p.parent_path()) created_.push_back(p);
+    fs::create_directories(path_);
+  }
+  StagingFolder(const StagingFolder&) = delete;
+  StagingFolder& operator=(const StagingFolder&) = delete;
+  ~StagingFolder() {
+    if (moved_) return;
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+    for (const fs::path& p : created_) fs::remove(p, ec);  // deepest first, only while empty
+  }
+  void moved_into_place() { moved_ = true; }
+
+ private:
+  fs::path path_;
+  std::vector<fs::path> created_;  // the parents it made, deepest first
+  bool moved_ = false;
 };
 
 // The names in folder `dir` (none when it does not exist).
@@ -170,15 +197,11 @@ PipelineOutcome pipeline(const PipelineOptions& o, const Hooks& hooks) {
   const std::string tag = staging_name(out.filename().string(), ".pipeline-" + std::to_string(::getpid()));
   const fs::path stage = parent / tag, old = parent / staging_name(out.filename().string(), ".pipeline-" + std::to_string(::getpid()) + ".old");
   std::error_code ec;
-  fs::remove_all(stage, ec);
-  // The parents this run creates (a deep --out), deepest first: a failed run removes them again.
-  std::vector<fs::path> created;
-  for (fs::path p = parent; !p.empty() && !fs::exists(p); p = p.parent_path()) created.push_back(p);
-  fs::create_directories(stage);
+  StagingFolder staging(stage);  // removed, with the parents it made, unless it moves into place
   const auto total_start = std::chrono::steady_clock::now();
   const bool robust = !p.robust_tune.empty();
   Stages stages(hooks, o.quiet, robust ? 9 : 6);
-  try {
+  {
     const auto common = [&](const std::string& study, const std::string& sub, std::vector<std::string> sets = {}) {
       CommonOptions c;
       c.study = study;
@@ -261,17 +284,14 @@ PipelineOutcome pipeline(const PipelineOptions& o, const Hooks& hooks) {
       if (had) fs::rename(old, out);  // put the earlier folder back
       throw std::runtime_error(out.string() + ": cannot move the pipeline's outputs into place: " + ec.message());
     }
-  } catch (...) {
-    fs::remove_all(stage, ec);
-    for (const fs::path& p : created) fs::remove(p, ec);  // only while empty
-    throw;
+    staging.moved_into_place();
   }
   fs::remove_all(old, ec);
   if (!o.quiet) {
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - total_start).count();
     char done[64];
     std::snprintf(done, sizeof done, "pipeline: done in %.0f s; wrote ", total);
-    hooks.tell(done + escape_control(out.string()) + "/report.html");
+    hooks.note(done + escape_control(out.string()) + "/report.html");
   }
   return {*io::read_pipeline_meta((out / "summary.json").string()), io::read_pipeline_stages(out.string())};
 }

@@ -9,12 +9,13 @@
 #include <sstream>
 
 #include "chaintune/core/error.h"
+#include "chaintune/io/csv_columns.h"
 #include "chaintune/io/montecarlo_report.h"
 #include "chaintune/io/outputs.h"
 #include "chaintune/io/study_file.h"
 #include "chaintune/io/tune_report.h"
 #include "chaintune/io/verify_report.h"
-#include "chaintune/workflow/figures.h"
+#include "chaintune/workflow/command_figures.h"
 #include "chaintune/workflow/report_page.h"
 #include "chaintune/workflow/workflow.h"
 
@@ -32,53 +33,11 @@ std::string read_all(const fs::path& p) {
 }
 
 
-// A CSV file chaintune wrote, checked before it is drawn: every row has the header's cells, and
-// every cell outside `text` columns is empty or a finite number. Names the file, row and column.
-void check_csv(const fs::path& path, const std::vector<std::string>& text) {
-  std::ifstream in(path);
-  if (!in) return;  // an absent file gives no figure from it
-  std::string line;
-  if (!std::getline(in, line)) throw InputError({path.string(), 1, "header"}, "the header chaintune writes", "nothing");
-  std::vector<std::string> header;
-  {
-    std::stringstream h(line);
-    for (std::string c; std::getline(h, c, ',');) header.push_back(c);
-  }
-  for (int row = 2; std::getline(in, line); ++row) {
-    std::vector<std::string> cells;
-    std::stringstream r(line);
-    for (std::string c; std::getline(r, c, ',');) cells.push_back(c);
-    if (!line.empty() && line.back() == ',') cells.emplace_back();
-    if (cells.size() != header.size())
-      throw InputError({path.string(), row, "row"}, std::to_string(header.size()) + " cells, as the header",
-                       std::to_string(cells.size()));
-    for (std::size_t j = 0; j < cells.size(); ++j) {
-      if (cells[j].empty() || std::find(text.begin(), text.end(), header[j]) != text.end()) continue;
-      double v = 0.0;
-      const auto res = std::from_chars(cells[j].data(), cells[j].data() + cells[j].size(), v);
-      if (res.ec != std::errc() || res.ptr != cells[j].data() + cells[j].size() || !std::isfinite(v))
-        throw InputError({path.string(), row, header[j]}, "a finite number", "'" + cells[j] + "'");
-    }
-  }
-}
-
-
-// The varied keys are the columns between `index` and `settling_time_1` of samples.csv.
-montecarlo::Options options_from_samples(const std::string& text) {
-  montecarlo::Options o;
-  std::string header = text.substr(0, text.find('\n'));
-  std::stringstream ss(header);
-  std::string cell;
-  std::getline(ss, cell, ',');  // index
-  while (std::getline(ss, cell, ',') && cell != "settling_time_1") o.vary.push_back({cell, {}});
-  return o;
-}
-
 void montecarlo_report(const fs::path& dir, const Hooks& hooks) {
   const montecarlo::Summary summary = io::read_montecarlo_summary((dir / "summary.json").string());
   const std::string text = read_all(dir / "samples.csv");
   if (text.empty()) throw InputError({(dir / "samples.csv").string(), 0, "report"}, "the samples of the run", "none");
-  montecarlo::Options options = options_from_samples(text);
+  montecarlo::Options options = io::samples_options(text);
   options.seed = summary.seed;
   const auto records = io::parse_samples(text, options, (dir / "samples.csv").string());
   // The summary must describe these rows (it is drawn from them).
@@ -98,8 +57,8 @@ void montecarlo_report(const fs::path& dir, const Hooks& hooks) {
 
 void tune_report(const fs::path& dir, const Hooks& hooks) {
   const io::TuneFile t = io::read_tune_file((dir / "tune.json").string());
-  check_csv(dir / "history.csv", {"phase"});
-  check_csv(dir / "worst_runs.csv", {"gains"});
+  io::check_csv((dir / "history.csv").string(), {"phase"});
+  io::check_csv((dir / "worst_runs.csv").string(), {"gains"});
   io::OutputSet out(dir.string());
   // The figures' names, or why there are none.
   std::string why;
@@ -161,7 +120,7 @@ void report_folder(const std::string& folder, bool quiet, const Hooks& hooks) {
     throw InputError({folder, 0, "DIR"}, "a folder of chaintune montecarlo, tune, verify or pipeline",
                      "none of samples.csv, tune.json, verify.json, a pipeline's summary.json");
   }
-  if (!quiet) hooks.tell("wrote " + escape_control(folder) + "/{report.md,report.html}");
+  if (!quiet) hooks.note("wrote " + escape_control(folder) + "/{report.md,report.html}");
 }
 
 }  // namespace chaintune::workflow

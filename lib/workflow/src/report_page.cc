@@ -1,6 +1,6 @@
 #include "chaintune/workflow/report_page.h"
 
-#include "chaintune/workflow/figures.h"
+#include "chaintune/workflow/command_figures.h"
 
 #include <algorithm>
 #include <map>

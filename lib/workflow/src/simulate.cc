@@ -48,7 +48,7 @@ SimulateResult simulate(const CommonOptions& o, const Hooks& hooks, std::vector<
     if (trajectory != nullptr) *trajectory = std::move(memory.rows);
     line.done();
     if (hooks.stopped()) throw Interrupted();
-    hooks.out(io::summary_text(study, result.run));
+    hooks.result(io::summary_text(study, result.run));
     return result;
   }
   // The trajectory streams into the staging folder as the run makes it (constant memory);
@@ -69,8 +69,8 @@ SimulateResult simulate(const CommonOptions& o, const Hooks& hooks, std::vector<
   out.write("study.resolved.toml", io::resolved_study_toml(file));  // every section the study had
   out.write("summary.json", io::summary_json_text(study, result.run));  // last: the marker
   out.commit();
-  hooks.out(io::summary_text(study, result.run));
-  if (!o.quiet) hooks.tell("wrote " + escape_control(out.path()) + "/{summary.json,trajectory.csv,study.resolved.toml}");
+  hooks.result(io::summary_text(study, result.run));
+  if (!o.quiet) hooks.note("wrote " + escape_control(out.path()) + "/{summary.json,trajectory.csv,study.resolved.toml}");
   return result;
 }
 
@@ -92,14 +92,14 @@ verify::Verification verify(const VerifyOptions& o, const Hooks& hooks) {
   line.done();
   if (hooks.stopped()) throw Interrupted();  // its runs ended early: nothing of it is reported
 
-  hooks.out(io::verify_text(v));
+  hooks.result(io::verify_text(v));
   if (o.common.out_given) {
     io::OutputSet out(o.common.out);
     const std::string& name = o.name.empty() ? o.common.study : o.name;
     out.write("verify.md", io::verify_markdown(v, name));
     out.write("verify.json", io::verify_json_text(v, name));  // last: the marker
     out.commit();
-    if (!o.common.quiet) hooks.tell("wrote " + escape_control(out.path()) + "/{verify.json,verify.md}");
+    if (!o.common.quiet) hooks.note("wrote " + escape_control(out.path()) + "/{verify.json,verify.md}");
   }
   return v;
 }

@@ -19,7 +19,7 @@
 #include "chaintune/io/sweep.h"
 #include "chaintune/sim/batch.h"
 #include "chaintune/sim/lanes.h"
-#include "chaintune/workflow/figures.h"
+#include "chaintune/workflow/command_figures.h"
 #include "chaintune/workflow/report_page.h"
 #include "chaintune/workflow/sweep_rows.h"
 #include "chaintune/workflow/workflow.h"
@@ -240,7 +240,7 @@ SweepOutcome sweep(const SweepOptions& o, const Hooks& hooks) {
   line.done();
   const std::vector<io::SettlingRange> ranges = settling_ranges(s, runs, results);
   const auto tables = io::sweep_tables(s, runs, results, ranges);
-  hooks.out(io::markdown_table(tables.front()));
+  hooks.result(io::markdown_table(tables.front()));
   SweepOutcome outcome{s, runs, results, ranges};
   if (!o.common.out_given) return outcome;
 
@@ -284,7 +284,7 @@ SweepOutcome sweep(const SweepOptions& o, const Hooks& hooks) {
   out.write("report.html", io::html(d));
   out.write("summary.json", io::sweep_summary_text(s, runs, results, ranges));  // last: the marker
   out.commit({"trajectories", "settling.png", "errors.png", "torques.png", "vs_axis.png"});
-  if (!o.common.quiet) hooks.tell("wrote " + escape_control(out.path()) + "/{summary.json,runs.csv,report.md,report.html,figures}");
+  if (!o.common.quiet) hooks.note("wrote " + escape_control(out.path()) + "/{summary.json,runs.csv,report.md,report.html,figures}");
   return outcome;
 }
 

@@ -21,7 +21,7 @@
 #include "chaintune/verify/verifier.h"
 #include "chaintune/workflow/sampled.h"
 #include "chaintune/workflow/figure.h"
-#include "chaintune/workflow/figures.h"
+#include "chaintune/workflow/command_figures.h"
 #include "chaintune/workflow/workflow.h"
 
 namespace chaintune::workflow {
@@ -189,7 +189,7 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
     const verify::BandScaling scaling = verify::band_scaling(file.study, [&hooks] { return hooks.stopped(); });
     if (hooks.stopped()) throw Interrupted();
     if (const auto why = verify::tolerance_unreachable(file.study, scaling))
-      hooks.tell("tune: for the start gains, " + *why);
+      hooks.note("tune: for the start gains, " + *why);
   }
 
   Progress line(hooks, "tune", o.common.quiet || !root);
@@ -276,10 +276,10 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
   std::vector<std::string> replaces = {"worst", "front.csv"};
   replaces.insert(replaces.end(), kTuneFigureFiles.begin(), kTuneFigureFiles.end());
   out.commit(replaces);
-  hooks.out(io::tune_text(r, options));
-  hooks.out(io::certificate_text(outcome.certificate));
+  hooks.result(io::tune_text(r, options));
+  hooks.result(io::certificate_text(outcome.certificate));
   if (!o.common.quiet)
-    hooks.tell("wrote " + escape_control(out.path()) + "/{tune.json,tuned.toml,timing.json,history.csv,worst/," + figures + "}");
+    hooks.note("wrote " + escape_control(out.path()) + "/{tune.json,tuned.toml,timing.json,history.csv,worst/," + figures + "}");
   return outcome;
 }
 

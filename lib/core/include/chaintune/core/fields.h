@@ -26,11 +26,12 @@ struct FieldValue {
   std::vector<double> x;
   long n = 0;
   bool is_unsigned = false;
+  std::vector<std::string> s;  // a text field's text (none: absent), a list's entries
   [[nodiscard]] std::uint64_t u() const { return static_cast<std::uint64_t>(n); }
 };
 
 struct FieldSpec {
-  enum class Kind { kNumber, kInteger, kChoice, kBoolean, kNumbers };
+  enum class Kind { kNumber, kInteger, kChoice, kBoolean, kNumbers, kText, kTexts };
   std::string_view key;
   std::string_view unit = "";
   Kind kind = Kind::kNumber;
@@ -84,6 +85,14 @@ FieldValue to_value(const T& v) {
     return {{v}};
   } else if constexpr (std::is_integral_v<T>) {
     return {{}, static_cast<long>(v), std::is_unsigned_v<T>};
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    FieldValue f;
+    if (!v.empty()) f.s = {v};
+    return f;
+  } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+    FieldValue f;
+    f.s = v;
+    return f;
   } else if constexpr (std::is_same_v<T, std::optional<double>>) {
     return v ? FieldValue{{*v}} : FieldValue{};
   } else if constexpr (std::is_same_v<T, std::optional<std::vector<double>>>) {
@@ -103,6 +112,10 @@ void from_value(T& out, const FieldValue& v) {
     out = v.x.at(0);
   } else if constexpr (std::is_integral_v<T>) {
     out = static_cast<T>(v.n);
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    out = v.s.empty() ? std::string() : v.s[0];
+  } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+    out = v.s;
   } else if constexpr (std::is_same_v<T, std::optional<double>>) {
     out = v.x.empty() ? std::nullopt : std::optional<double>(v.x[0]);
   } else if constexpr (std::is_same_v<T, std::optional<std::vector<double>>>) {
@@ -139,6 +152,18 @@ struct traits<std::vector<double>> {
   static constexpr FieldSpec::Kind kind = FieldSpec::Kind::kNumbers;
 };
 template <>
+struct traits<std::string> {
+  static constexpr bool supported = true, optional = false;
+  static constexpr int size = 1;
+  static constexpr FieldSpec::Kind kind = FieldSpec::Kind::kText;
+};
+template <>
+struct traits<std::vector<std::string>> {
+  static constexpr bool supported = true, optional = false;
+  static constexpr int size = -1;
+  static constexpr FieldSpec::Kind kind = FieldSpec::Kind::kTexts;
+};
+template <>
 struct traits<std::optional<double>> {
   static constexpr bool supported = true, optional = true;
   static constexpr int size = 1;
@@ -163,9 +188,11 @@ Field<typename fields_detail::member<decltype(M)>::owner> field(FieldSpec spec) 
   using T = typename fields_detail::member<decltype(M)>::type;
   using Traits = fields_detail::traits<T>;
   static_assert(Traits::supported, "a field's member is bool, an enum, a number, std::array<double, N>, "
-                                   "std::vector<double> or std::optional of a number or of std::vector<double>");
-  // Absent is a std::optional without a value, or an empty std::vector.
-  constexpr bool kAbsentIsEmpty = std::is_same_v<T, std::vector<double>>;
+                                   "std::vector<double>, std::string, std::vector<std::string> or std::optional "
+                                   "of a number or of std::vector<double>");
+  // Absent is a std::optional without a value, or an empty vector or text.
+  constexpr bool kAbsentIsEmpty = std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::string> ||
+                                  std::is_same_v<T, std::vector<std::string>>;
   if (spec.optional && !Traits::optional && !kAbsentIsEmpty)
     fields_detail::field_mismatch(spec.key, "optional, but neither a std::optional nor a std::vector");
   if (spec.size != 1 && Traits::size > 0 && spec.size != Traits::size)

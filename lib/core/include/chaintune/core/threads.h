@@ -1,6 +1,6 @@
 #pragma once
 // The worker-thread count a user may ask for. oneTBB's task_arena crashes on counts in the tens
-// of thousands (a segfault at 70000 on this machine), so every reader of a thread count bounds it
+// of thousands (oneTBB's arena crashed at 70000 threads in a test), so every reader of a thread count bounds it
 // here, before oneTBB sees it. 0 means every core.
 
 namespace chaintune {

@@ -14,6 +14,9 @@
 namespace chaintune::io {
 
 [[nodiscard]] std::string samples_header(const montecarlo::Options& options);
+// The varied keys of a samples.csv (the columns between `index` and `settling_time_1` of its
+// header), as Options::vary with no distribution: what parse_samples needs to read the rows.
+[[nodiscard]] montecarlo::Options samples_options(const std::string& samples_csv);
 // samples.csv's not_settled_i: "" (settled), "outside", "late", "ended".
 [[nodiscard]] const char* not_settled_token(sim::NotSettled why);
 void append_sample_row(std::string& out, const montecarlo::SampleRecord& r);

@@ -3,13 +3,16 @@
 // three study files (the study to verify, the tuning study, the Monte Carlo study) and a budget.
 // Keys: docs/study-file.md.
 
+#include <span>
 #include <string>
+
+#include "chaintune/core/fields.h"
 
 namespace chaintune::io {
 
 struct PipelineFile {
   std::string path;
-  std::string title;
+  std::string title = "chaintune flagship";
   std::string verify, tune, montecarlo;  // study files, resolved against the pipeline file's folder
   // The robust tuning study (tuned against its [montecarlo] class, started from the nominal
   // stage's gains); empty = no robust stage.
@@ -18,6 +21,9 @@ struct PipelineFile {
   long samples = 2000;                   // Monte Carlo samples for each design (>= 1)
   int threads = 0;                       // 0 = every core; results do not depend on it
 };
+
+// The keys of [pipeline] (docs/study-file.md's table is generated from them).
+[[nodiscard]] std::span<const Field<PipelineFile>> pipeline_fields();
 
 // Strict: unknown keys, missing study files and out-of-range budgets are errors naming file,
 // line and key.

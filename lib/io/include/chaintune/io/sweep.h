@@ -7,6 +7,7 @@
 #include <array>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,12 @@ struct SweepFile {
   std::array<std::optional<double>, 2> claim;
   int threads = 0;  // 0 = every core; results do not depend on it
 };
+
+// The keys of [[sweep.variant]] and [sweep.axis] ([sweep]'s own are private to the reader), and
+// the three tables docs/study-file.md holds, generated from the lists.
+[[nodiscard]] std::span<const Field<SweepVariant>> sweep_variant_fields();
+[[nodiscard]] std::span<const Field<SweepAxis>> sweep_axis_fields();
+[[nodiscard]] std::vector<FieldTable> sweep_field_tables();
 
 // Loads a sweep file strictly (unknown keys, wrong types and empty lists are errors naming file,
 // line and key). `overrides` (--set) apply to every run, after the file's own.

@@ -88,6 +88,12 @@ struct Options {
 // The keys of [montecarlo], each defined once (chaintune/core/fields.h); [montecarlo.vary] is
 // read by the loader (its keys are study key paths).
 [[nodiscard]] std::span<const Field<Options>> montecarlo_fields();
+// The keys of a distribution of kind `k` ({ dist = "normal", mean = ..., std = ... }), each on
+// its member; `distribution_defaults(k)` holds the defaults the reader falls back to.
+[[nodiscard]] std::span<const Field<Distribution>> distribution_fields(Kind k);
+[[nodiscard]] Distribution distribution_defaults(Kind k);
+// The names of the kinds, in Kind's order ("uniform", ..., "choice").
+[[nodiscard]] std::span<const std::string_view> distribution_kinds();
 
 // Sample `index`'s values of options.vary, in order.
 [[nodiscard]] std::vector<double> draws(const Options& options, long index);

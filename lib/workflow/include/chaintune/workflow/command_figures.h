@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "chaintune/io/csv_columns.h"
 #include "chaintune/io/tune_report.h"
 #include "chaintune/workflow/figure.h"
 
@@ -29,17 +30,8 @@ inline const std::vector<std::string> kTuneFigureFiles = {"convergence.png", "wo
 [[nodiscard]] std::vector<Figure> tune_figures(const std::string& history_csv, const std::string& runs_csv,
                                                const std::string& worst, double tol);
 
-// The columns of a CSV file chaintune wrote (a header, then numbers; an empty or non-numeric
-// cell is NaN), by name; the text of column `text_column` is kept apart in `text`. A column the
-// file lacks (a hand-edited folder given to `chaintune report`) reads as NaN in every row.
-struct CsvColumns {
-  std::vector<std::string> names;
-  std::vector<std::vector<double>> columns;
-  std::vector<std::string> text;
-  std::vector<double> missing;  // the rows' count of NaN
-  [[nodiscard]] const std::vector<double>& operator[](const std::string& name) const;
-};
-[[nodiscard]] CsvColumns read_csv_columns(const std::string& path, const std::string& text_column = "");
+using io::CsvColumns;
+using io::read_csv_columns;
 
 // A subsystem's |z|_inf row by row, from a trajectory.csv: the largest |value| of the named
 // columns ("e1", "ut1").

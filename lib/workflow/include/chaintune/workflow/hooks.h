@@ -22,18 +22,18 @@ struct Hooks {
   std::function<void(const std::string& label)> progress_done;
   // Polled at every progress check; true stops the work (the stop of Ctrl-C).
   std::function<bool()> stop;
-  // A result for the user (the CLI's stdout) and a note about the work (its stderr).
-  std::function<void(const std::string& text)> print;
-  std::function<void(const std::string& line)> note;
+  // Where a result for the user goes (the CLI's stdout), and a note about the work (its stderr).
+  std::function<void(const std::string& text)> on_result;
+  std::function<void(const std::string& line)> on_note;
   // What draws the figures (no_renderer(): none); null is gnuplot when it is installed.
   const FigureRenderer* figures = nullptr;
 
   [[nodiscard]] bool stopped() const { return stop && stop(); }
-  void out(const std::string& text) const {
-    if (print) print(text);
+  void result(const std::string& text) const {
+    if (on_result) on_result(text);
   }
-  void tell(const std::string& line) const {
-    if (note) note(line);
+  void note(const std::string& line) const {
+    if (on_note) on_note(line);
   }
 };
 
