@@ -152,8 +152,8 @@ model::ErrorState read_initial(TableReader r, const model::ErrorState& fallback)
 }
 
 model::Target read_target(TableReader& r, const std::string& base_dir) {
-  const std::string type =
-      r.choice("type", "constant_velocity", {"constant_velocity", "sinusoid", "lane_change", "csv"});
+  const auto types = model::target_types();
+  const std::string type = r.choice("type", std::string(types.front()), {types.begin(), types.end()});
   // The keys of the type, as its list defines them (chaintune/model/fields.h).
   auto read = [&r]<typename T>(T t) {
     read_fields(r, model::fields(t), t);
@@ -178,8 +178,8 @@ model::Target read_target(TableReader& r, const std::string& base_dir) {
 }
 
 Disturbance read_disturbance(TableReader r, int channel) {
-  const std::string type = r.choice(
-      "type", "none", {"none", "constant", "sine", "multisine", "slope_limited", "noise"});
+  const auto types = model::disturbance_types();
+  const std::string type = r.choice("type", std::string(types.front()), {types.begin(), types.end()});
   // The keys of the type, as its list defines them (chaintune/model/fields.h).
   auto read = [&r]<typename T>(T d) {
     read_fields(r, model::fields(d), d);

@@ -179,17 +179,14 @@ double Disturbance::rate(double t) const {
   return r;
 }
 
-std::string_view Disturbance::type_name() const {
-  struct Names {
-    std::string_view operator()(const NoDisturbance&) const { return "none"; }
-    std::string_view operator()(const ConstantDisturbance&) const { return "constant"; }
-    std::string_view operator()(const SineDisturbance&) const { return "sine"; }
-    std::string_view operator()(const MultisineDisturbance&) const { return "multisine"; }
-    std::string_view operator()(const SlopeLimitedDisturbance&) const { return "slope_limited"; }
-    std::string_view operator()(const NoiseDisturbance&) const { return "noise"; }
-  };
-  return std::visit(Names{}, spec_);
+std::span<const std::string_view> disturbance_types() {
+  // DisturbanceVariant's order: a type's index in the variant is its name's here.
+  static constexpr std::string_view kNames[] = {"none", "constant", "sine", "multisine", "slope_limited", "noise"};
+  static_assert(std::size(kNames) == std::variant_size_v<DisturbanceVariant>);
+  return kNames;
 }
+
+std::string_view Disturbance::type_name() const { return disturbance_types()[spec_.index()]; }
 
 Disturbance triangle_wave(double bound, double rate, double horizon) {
   require(finite_positive(bound) && finite_positive(rate), "triangle.bound",

@@ -169,15 +169,14 @@ CsvTarget fit_csv_target(const TargetSamples& samples, double knot_spacing, cons
 
 // ---- variant helpers ----------------------------------------------------------------------
 
-std::string_view Target::type_name() const {
-  struct Names {
-    std::string_view operator()(const ConstantVelocityTarget&) const { return "constant_velocity"; }
-    std::string_view operator()(const SinusoidTarget&) const { return "sinusoid"; }
-    std::string_view operator()(const LaneChangeTarget&) const { return "lane_change"; }
-    std::string_view operator()(const CsvTarget&) const { return "csv"; }
-  };
-  return std::visit(Names{}, v_);
+std::span<const std::string_view> target_types() {
+  // TargetVariant's order: a type's index in the variant is its name's here.
+  static constexpr std::string_view kNames[] = {"constant_velocity", "sinusoid", "lane_change", "csv"};
+  static_assert(std::size(kNames) == std::variant_size_v<TargetVariant>);
+  return kNames;
 }
+
+std::string_view Target::type_name() const { return target_types()[v_.index()]; }
 
 namespace {
 

@@ -3,6 +3,7 @@
 // (Assumption 1 (4)); the verifier compares them with the filter gains.
 
 #include <cstdint>
+#include <span>
 #include <string_view>
 #include <variant>
 #include <vector>
@@ -54,6 +55,8 @@ struct NoiseDisturbance {
 using DisturbanceVariant = std::variant<NoDisturbance, ConstantDisturbance, SineDisturbance,
                                         MultisineDisturbance, SlopeLimitedDisturbance,
                                         NoiseDisturbance>;
+// The names of the disturbance types (`disturbance.dN.type`), in DisturbanceVariant's order.
+[[nodiscard]] std::span<const std::string_view> disturbance_types();
 
 class Disturbance {
  public:

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -69,6 +70,8 @@ struct TargetSamples {
 
 using TargetVariant =
     std::variant<ConstantVelocityTarget, SinusoidTarget, LaneChangeTarget, CsvTarget>;
+// The names of the target types (`target.type`), in TargetVariant's order.
+[[nodiscard]] std::span<const std::string_view> target_types();
 
 class Target {
  public:
