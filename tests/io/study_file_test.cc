@@ -11,6 +11,7 @@
 #include "chaintune/control/lemma4.h"
 #include "chaintune/core/error.h"
 #include "chaintune/sim/simulator.h"
+#include "chaintune/tune/tuner.h"
 
 namespace chaintune::io {
 namespace {
@@ -466,6 +467,36 @@ TEST(StudyFile, TheDwellIsSecondsOrAPercentageOfTheHorizonAndRoundTrips) {
   }
   expect_error(base + "[metrics]\ndwell = \"0%\"\n", {"s.toml:4: metrics.dwell: expected"});
   expect_error(base + "[metrics]\ndwell = \"x%\"\n", {"s.toml:4: metrics.dwell: expected"});
+}
+
+}  // namespace
+}  // namespace chaintune::io
+
+namespace chaintune::io {
+namespace {
+
+TEST(StudyFile, TheLoaderAndTheTunerHoldFreeGainsToOneRule) {
+  // Bounds the wrong way round: the loader names the line, the tuner (a study built in code)
+  // the key, and both state the same expectation, from tune::check_free.
+  try {
+    (void)parse_study_file("[tune.free]\nk = [-0.1, -0.3]\n", "s.toml");
+    FAIL() << "loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.toml:2: tune.free.k: expected bounds [lo, hi] with lo < hi inside the gain's domain"),
+              std::string::npos)
+        << e.what();
+  }
+  sim::Study s;
+  tune::Options o;
+  o.free = {{"k", -0.1, -0.3, false}};
+  try {
+    tune::validate_problem(s, o);
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("tune.free.k: expected bounds [lo, hi] with lo < hi inside the gain's domain"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

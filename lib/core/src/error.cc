@@ -63,6 +63,11 @@ InputError InputError::located(const std::string& file) const {
 
 InputError::InputError(const std::string& message) : std::runtime_error(escape_control(message)) {}
 
+InputError InputError::relocated(SourceLocation where) const {
+  if (!structured_) return InputError::at(std::move(where), what());
+  return InputError(std::move(where), expected_, got_);
+}
+
 InputError InputError::at(SourceLocation where, const std::string& message) {
   InputError e(message);
   e.where_ = std::move(where);

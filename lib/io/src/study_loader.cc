@@ -325,18 +325,19 @@ void read_free(TableReader& r, const std::string& prefix,
     }
     const auto it = std::find_if(domain.begin(), domain.end(),
                                  [&name](const control::GainParameter& g) { return g.name == name; });
-    if (it == domain.end())
-      throw InputError(r.where(key),
-                       "a gain of the study (k, sub1.l1, sub2.l3, sub1.b, sub2.a_c, ...; beta only when "
-                       "given explicitly)",
-                       "unknown gain '" + name + "'");
-    const std::vector<double> b = r.numbers(key, {}, 2, Range::any());
-    if (!(b[0] < b[1]) || !(b[0] > it->lo) || !(b[1] <= it->hi))
-      throw InputError(r.where(key),
-                       "bounds [lo, hi] with lo < hi inside the gain's domain (" + format_number(it->lo) +
-                           ", " + format_number(it->hi) + "]",
-                       "[" + format_number(b[0]) + ", " + format_number(b[1]) + "]");
-    out.push_back({name, b[0], b[1], it->log_scale});
+    // An unknown gain is refused before its value is read; the bounds are tune's rule.
+    tune::FreeParameter p{name, 0.0, 1.0, it != domain.end() && it->log_scale};
+    if (it != domain.end()) {
+      const std::vector<double> b = r.numbers(key, {}, 2, Range::any());
+      p.lo = b[0];
+      p.hi = b[1];
+    }
+    try {
+      tune::check_free(p, domain);
+    } catch (const InputError& e) {
+      throw e.relocated(r.where(key));
+    }
+    out.push_back(p);
   }
 }
 

@@ -114,7 +114,23 @@ control::Theorem5Gains with_values(const control::Theorem5Gains& gains,
   return g;
 }
 
+void check_free(const FreeParameter& p, std::span<const control::GainParameter> domain) {
+  const auto it = std::find_if(domain.begin(), domain.end(),
+                               [&p](const control::GainParameter& g) { return g.name == p.name; });
+  if (it == domain.end())
+    throw InputError({"", 0, "tune.free." + p.name},
+                     "a gain of the study (k, sub1.l1, sub2.l3, sub1.b, sub2.a_c, ...; beta only when given explicitly)",
+                     "unknown gain '" + p.name + "'");
+  if (!(p.lo < p.hi) || !(p.lo > it->lo) || !(p.hi <= it->hi))
+    throw InputError({"", 0, "tune.free." + p.name},
+                     "bounds [lo, hi] with lo < hi inside the gain's domain (" + format_number(it->lo) + ", " +
+                         format_number(it->hi) + "]",
+                     "[" + format_number(p.lo) + ", " + format_number(p.hi) + "]");
+}
+
 void validate_problem(const sim::Study& study, const Options& o) {
+  // The free gains against the study's domains first: the loader's rule, with its words.
+  for (const FreeParameter& p : o.free) check_free(p, control::gain_parameters(study.gains));
   o.validate();
   sim::validate(study);
   if (study.law != control::Law::kTheorem5)
@@ -127,18 +143,7 @@ void validate_problem(const sim::Study& study, const Options& o) {
                        format_number(study.tau_max[i]));
   const auto domain = control::gain_parameters(study.gains);
   for (const FreeParameter& p : o.free) {
-    const auto it = std::find_if(domain.begin(), domain.end(),
-                                 [&p](const control::GainParameter& g) { return g.name == p.name; });
-    if (it == domain.end())
-      throw InputError({"", 0, "tune.free." + p.name},
-                       "a gain of the study (k, sub1.l1, sub2.l3, sub1.b, sub2.a_c, ...; beta only "
-                       "when given explicitly)",
-                       "unknown gain '" + p.name + "'");
-    if (!(p.lo > it->lo && p.hi <= it->hi))
-      throw InputError({"", 0, "tune.free." + p.name},
-                       "bounds inside the gain's domain (" + format_number(it->lo) + ", " +
-                           format_number(it->hi) + "]",
-                       "[" + format_number(p.lo) + ", " + format_number(p.hi) + "]");
+    check_free(p, domain);
     if (std::count_if(o.free.begin(), o.free.end(), [&p](const FreeParameter& q) { return q.name == p.name; }) > 1)
       throw InputError({"", 0, "tune.free." + p.name}, "each gain once", "twice");
   }

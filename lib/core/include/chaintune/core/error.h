@@ -32,6 +32,8 @@ class InputError : public std::runtime_error {
   // The same error with `context: ` before its message (which run of a sweep, say), keeping
   // its file, line and key.
   [[nodiscard]] InputError prefixed(const std::string& context) const;
+  // The same expected and got at `where` (a check made in code, placed at the file's line).
+  [[nodiscard]] InputError relocated(SourceLocation where) const;
   // A sentence about `where` (an unreadable file, a TOML syntax error): the message as given,
   // with the file, line and key kept for a program to read.
   [[nodiscard]] static InputError at(SourceLocation where, const std::string& message);

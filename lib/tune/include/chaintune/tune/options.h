@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "chaintune/control/gains.h"
 #include "chaintune/core/fields.h"
 #include "chaintune/sim/batch.h"
 
@@ -23,6 +24,11 @@ struct FreeParameter {
   double lo = 0.0, hi = 0.0;
   bool log_scale = false;  // from the flat view: positive gains are searched in log scale
 };
+
+// A free gain of the study (a name of control::gain_parameters) with bounds lo < hi inside its
+// domain; throws InputError naming tune.free.NAME otherwise. The loader and validate_problem
+// both hold the free gains to this one rule.
+void check_free(const FreeParameter& p, std::span<const control::GainParameter> domain);
 
 // The class W is drawn from, stated by its bounds (Assumption 1).
 struct DisturbanceClass {
