@@ -501,3 +501,30 @@ TEST(StudyFile, TheLoaderAndTheTunerHoldFreeGainsToOneRule) {
 
 }  // namespace
 }  // namespace chaintune::io
+
+namespace chaintune::io {
+namespace {
+
+TEST(StudyFile, TheLoaderAndTheSimulatorHoldTheSimulationToOneRule) {
+  // A horizon that is no whole number of periods: the loader names the line, sim::validate (a
+  // study built in code) the key, with the same words (sim::check_simulation).
+  const std::string expected = "simulation.horizon: expected a whole number of control periods (0.003 s)";
+  try {
+    (void)parse_study_file("[simulation]\nhorizon = 1.0\ncontrol_period = 0.003\n", "s.toml");
+    FAIL() << "loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.toml:2: " + expected), std::string::npos) << e.what();
+  }
+  sim::Study s;
+  s.simulation.horizon = 1.0;
+  s.simulation.control_period = 0.003;
+  try {
+    sim::validate(s);
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace chaintune::io

@@ -112,34 +112,13 @@ sim::SimulationOptions read_simulation(TableReader r, SourceLocation& engine_whe
   read_fields(r, sim::simulation_fields(), o);
   engine_where = r.where("engine");
 
-  const double periods = o.horizon / o.control_period;
-  // Counts derived from floats are range-checked before anything becomes an integer.
-  if (!(periods <= sim::kMaxControlPeriods))
-    throw InputError(r.where("horizon"),
-                     "at most " + format_number(sim::kMaxControlPeriods) + " control periods",
-                     format_number(o.horizon) + " s = " + format_number(periods) + " periods of " +
-                         format_number(o.control_period) + " s");
-  const bool adaptive = o.integrator != sim::Integrator::kRk4 && o.mode == sim::Mode::kSampled;
-  const double steps = periods * (adaptive ? (o.max_step > 0.0 ? o.control_period / o.max_step : 1.0)
-                                           : static_cast<double>(o.substeps));
-  if (!(steps <= sim::kMaxSteps))
-    throw InputError(r.where(adaptive ? "max_step" : "substeps"),
-                     "at most " + format_number(sim::kMaxSteps) + " integrator steps in the run",
-                     format_number(steps));
-  const double scan = o.horizon / std::min(sim::kTargetScanStep, o.control_period);
-  if (!(scan <= model::kMaxScanSamples))
-    throw InputError(r.where("horizon"),
-                     "at most " + format_number(model::kMaxScanSamples) +
-                         " target scan samples (horizon / min(1 ms, control_period))",
-                     format_number(scan));
-  if (std::fabs(periods - std::round(periods)) > sim::kWholePeriodsTolerance * periods)
-    throw InputError(r.where("horizon"),
-                     "a whole number of control periods (" + format_number(o.control_period) +
-                         " s)",
-                     format_number(o.horizon) + " s = " + format_number(periods) + " periods");
-  if (o.mode == sim::Mode::kContinuous && o.sign_estimate != control::SignEstimate::kOracle)
-    throw InputError(r.where("sign_estimate"), "\"oracle\" with mode = \"continuous\"",
-                     "\"remark7\" (a sampled-data estimate)");
+  // The rules between the keys are the simulator's, placed at the key's line.
+  try {
+    sim::check_simulation(o);
+  } catch (const InputError& e) {
+    const std::string& key = e.where().key_path;
+    throw e.relocated(r.where(key.substr(key.find('.') + 1)));
+  }
   r.finish();
   return o;
 }

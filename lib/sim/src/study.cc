@@ -41,6 +41,34 @@ void MetricsOptions::validate() const {
             *dwell_fraction);
 }
 
+void check_simulation(const SimulationOptions& o) {
+  const auto fail = [](const char* key, const std::string& expected, const std::string& got) {
+    throw InputError({"<study>", 0, std::string("simulation.").append(key)}, expected, got);
+  };
+  const double periods = o.horizon / o.control_period;
+  // Counts derived from floats are range-checked before anything becomes an integer.
+  if (!(periods <= kMaxControlPeriods))
+    fail("horizon", "at most " + format_number(kMaxControlPeriods) + " control periods",
+         format_number(o.horizon) + " s = " + format_number(periods) + " periods of " + format_number(o.control_period) +
+             " s");
+  const bool adaptive = o.integrator != Integrator::kRk4 && o.mode == Mode::kSampled;
+  const double steps = periods * (adaptive ? (o.max_step > 0.0 ? o.control_period / o.max_step : 1.0)
+                                           : static_cast<double>(o.substeps));
+  if (!(steps <= kMaxSteps))
+    fail(adaptive ? "max_step" : "substeps", "at most " + format_number(kMaxSteps) + " integrator steps in the run",
+         format_number(steps));
+  const double scan = o.horizon / std::min(kTargetScanStep, o.control_period);
+  if (!(scan <= model::kMaxScanSamples))
+    fail("horizon",
+         "at most " + format_number(model::kMaxScanSamples) + " target scan samples (horizon / min(1 ms, control_period))",
+         format_number(scan));
+  if (std::fabs(periods - std::round(periods)) > kWholePeriodsTolerance * periods)
+    fail("horizon", "a whole number of control periods (" + format_number(o.control_period) + " s)",
+         format_number(o.horizon) + " s = " + format_number(periods) + " periods");
+  if (o.mode == Mode::kContinuous && o.sign_estimate != control::SignEstimate::kOracle)
+    fail("sign_estimate", "\"oracle\" with mode = \"continuous\"", "\"remark7\" (a sampled-data estimate)");
+}
+
 void validate(const Study& s) {
   const SimulationOptions& o = s.simulation;
   // Each key's own domain, as the loader reads it (chaintune/sim/study_fields.h).
@@ -51,29 +79,11 @@ void validate(const Study& s) {
   if (s.metrics.dwell_seconds)
     require(*s.metrics.dwell_seconds <= o.horizon, "metrics.dwell", "at most the horizon " + format_number(o.horizon) + " s",
             *s.metrics.dwell_seconds);
-  const double periods = o.horizon / o.control_period;
-  // Counts are range-checked as floats first: beyond these they would overflow or never end.
-  require(periods <= kMaxControlPeriods, "simulation.horizon",
-          "at most " + format_number(kMaxControlPeriods) + " control periods", periods);
-  require(o.horizon / std::min(kTargetScanStep, o.control_period) <= model::kMaxScanSamples,
-          "simulation.horizon",
-          "at most " + format_number(model::kMaxScanSamples) +
-              " target scan samples (horizon / min(1 ms, control_period))",
-          o.horizon / std::min(kTargetScanStep, o.control_period));
-  require(std::fabs(periods - std::round(periods)) <= kWholePeriodsTolerance * periods, "simulation.horizon",
-          "a whole number of control periods", o.horizon);
-  const bool adaptive = o.integrator != Integrator::kRk4 && o.mode == Mode::kSampled;
-  const double steps_per_period =
-      adaptive ? (o.max_step > 0.0 ? o.control_period / o.max_step : 1.0) : o.substeps;
-  require(periods * steps_per_period <= kMaxSteps, adaptive ? "simulation.max_step" : "simulation.substeps",
-          "at most " + format_number(kMaxSteps) + " integrator steps in the run",
-          periods * steps_per_period);
+  check_simulation(o);
   s.metrics.validate();
   s.imperfections.validate();
   require(o.mode == Mode::kSampled || !s.imperfections.active(), "imperfections",
           "none in continuous mode (they model the sampled implementation)", 1.0);
-  require(o.mode == Mode::kSampled || o.sign_estimate == control::SignEstimate::kOracle,
-          "simulation.sign_estimate", "oracle with mode = continuous", 1.0);
   s.gains.validate();
   for (int i = 1; i <= 2; ++i) {
     const auto* noise = std::get_if<model::NoiseDisturbance>(&(i == 1 ? s.d1 : s.d2).spec());

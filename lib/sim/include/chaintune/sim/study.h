@@ -109,5 +109,9 @@ struct Study {
 // loader checks the same with file and line; this guards studies built in code. It does not
 // scan the target (the loader does: `target.f1_margin`).
 void validate(const Study& study);
+// The rules between [simulation]'s keys (a whole number of periods, the run's step and scan
+// counts, the continuous mode's oracle sign): InputError naming simulation.KEY. validate() and
+// the loader (at the file's line) both hold the options to it.
+void check_simulation(const SimulationOptions& options);
 
 }  // namespace chaintune::sim
