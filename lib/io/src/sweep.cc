@@ -66,8 +66,9 @@ SweepAxis read_axis(TableReader r) {
   read_fields(r, sweep_axis_fields(), a);
   if (a.key.empty()) throw InputError(r.where("key"), "the study key to sweep (e.g. simulation.control_period)", "none");
   if (a.label.empty()) a.label = a.key;
-  // values: numbers or strings, each kept as the TOML text `key=` takes (a custom reading, the
-  // list's own row documents it).
+  // values: numbers or strings, each kept as the TOML text `key=` takes. A custom reading outside
+  // the list (it has no field kind for a mixed array); the `key` row and docs/study-file.md's
+  // prose document it.
   const toml::array* values = v != nullptr ? v->as_array() : nullptr;
   if (values == nullptr || values->empty())
     throw InputError(r.where("values"), "a non-empty array of values for " + a.key, v ? describe_node(*v) : "none");
