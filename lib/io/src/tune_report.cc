@@ -150,27 +150,16 @@ void put(std::string& out, double v, char sep) {
 
 }  // namespace
 
-std::vector<std::size_t> worst_first(const tune::TuneResult& r) {
-  std::vector<std::size_t> order(r.w.size());
-  std::iota(order.begin(), order.end(), 0);
-  if (r.best_eval.runs.size() != r.w.size()) return order;
-  const double h = r.best_eval.runs.empty() ? 0.0 : r.best_eval.runs.front().t_end;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return tune::scenario_cost(r.best_eval.runs[a], h) > tune::scenario_cost(r.best_eval.runs[b], h);
-  });
-  return order;
-}
-
-json tune_json(const tune::TuneResult& r, const sim::Study& study, const tune::Options& o,
-               const std::string& study_path, const std::optional<tune::Certificate>& certificate,
-               const std::vector<TuneFrontRow>* front) {
+json tune_json(const tune::TuneResult& r, const tune::Designs& designs, const sim::Study& study,
+               const tune::Options& o, const std::string& study_path,
+               const std::optional<tune::Certificate>& certificate, const std::vector<TuneFrontRow>* front) {
   json j;
   j["study"] = study_path;
   json best = json::object();
   for (std::size_t i = 0; i < r.names.size(); ++i) best[r.names[i]] = r.best_values[i];
   j["best"] = best;
-  j["worst_case"] = design_json(tune::summarize_design(r.best_eval, r.names, r.best_values, r.w, o, study.simulation.horizon));
-  j["start"] = design_json(tune::summarize_design(r.start_eval, r.names, r.start_values, r.w, o, study.simulation.horizon));
+  j["worst_case"] = design_json(designs.worst_case);
+  j["start"] = design_json(designs.start);
   const auto& tuned1 = j["worst_case"]["settling_time"]["subsystem1"];
   j["lower_bound"] = {{"subsystem1", r.lower_bound.subsystem1},
                       {"method", r.lower_bound.method},
@@ -222,10 +211,10 @@ json tune_json(const tune::TuneResult& r, const sim::Study& study, const tune::O
   return j;
 }
 
-std::string tune_json_text(const tune::TuneResult& r, const sim::Study& study, const tune::Options& o,
-                           const std::string& study_path, const std::optional<tune::Certificate>& certificate,
-                           const std::vector<TuneFrontRow>* front) {
-  return tune_json(r, study, o, study_path, certificate, front).dump(2) + "\n";
+std::string tune_json_text(const tune::TuneResult& r, const tune::Designs& designs, const sim::Study& study,
+                           const tune::Options& o, const std::string& study_path,
+                           const std::optional<tune::Certificate>& certificate, const std::vector<TuneFrontRow>* front) {
+  return tune_json(r, designs, study, o, study_path, certificate, front).dump(2) + "\n";
 }
 
 std::string front_csv(const std::vector<TuneFrontRow>& front, const std::vector<std::string>& axes,

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "chaintune/tune/objective.h"
 
@@ -56,6 +57,22 @@ DesignSummary summarize_design(const Evaluation& e, const std::vector<std::strin
   d.feasible = e.feasible();
   d.violations = e.violations;
   return d;
+}
+
+Designs summarize_designs(const TuneResult& r, const Options& o, double horizon) {
+  return {summarize_design(r.start_eval, r.names, r.start_values, r.w, o, horizon),
+          summarize_design(r.best_eval, r.names, r.best_values, r.w, o, horizon)};
+}
+
+std::vector<std::size_t> worst_first(const TuneResult& r) {
+  std::vector<std::size_t> order(r.w.size());
+  std::iota(order.begin(), order.end(), 0);
+  if (r.best_eval.runs.size() != r.w.size()) return order;
+  const double h = r.best_eval.runs.empty() ? 0.0 : r.best_eval.runs.front().t_end;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return scenario_cost(r.best_eval.runs[a], h) > scenario_cost(r.best_eval.runs[b], h);
+  });
+  return order;
 }
 
 }  // namespace chaintune::tune

@@ -231,18 +231,19 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
   line.done();
 
   TuneOutcome outcome{r, std::nullopt, {}};
+  const tune::Designs designs = tune::summarize_designs(r, options, file.study.simulation.horizon);
   if (!root) {  // rank 0 certifies, writes and prints
-    outcome.tune_json = io::tune_json_text(r, file.study, options, o.common.study, std::nullopt, nullptr);
+    outcome.tune_json = io::tune_json_text(r, designs, file.study, options, o.common.study, std::nullopt, nullptr);
     return outcome;
   }
   if (!write) {
     outcome.certificate = certificate(o, hooks, base, options, r);
-    outcome.tune_json = io::tune_json_text(r, file.study, options, o.common.study, outcome.certificate, nullptr);
+    outcome.tune_json = io::tune_json_text(r, designs, file.study, options, o.common.study, outcome.certificate, nullptr);
     return outcome;
   }
   io::OutputSet out(o.common.out);
   out.write("tuned.toml", io::resolved_study_toml(io::tuned_study(r, file, options)));
-  const auto order = io::worst_first(r);
+  const auto order = tune::worst_first(r);
   for (std::size_t k = 0; k < order.size() && k < kWorstScenarios; ++k)
     out.write("worst/" + std::to_string(k + 1) + ".toml",
               io::resolved_study_toml(io::scenario_study(r, file, options, order[k])));
@@ -267,7 +268,7 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
   std::string figures = drawn.empty() ? "no figures: " + why : "";
   for (const std::string& f : drawn) figures += (figures.empty() ? "" : ",") + f;
   outcome.certificate = certificate(o, hooks, base, options, r);
-  outcome.tune_json = io::tune_json_text(r, file.study, options, o.common.study, outcome.certificate,
+  outcome.tune_json = io::tune_json_text(r, designs, file.study, options, o.common.study, outcome.certificate,
                                          has_front ? &front : nullptr);
   // The measurements, apart: tune.json holds only what the search found, the same bytes on
   // any thread count and any number of ranks.

@@ -25,13 +25,16 @@ struct TuneFrontRow {
 };
 
 // tune.json: the search's result with, when made, the certificate (rank 0's) and the front.
-[[nodiscard]] nlohmann::json tune_json(const tune::TuneResult& r, const sim::Study& study,
+// tune.json: the search's result, its designs (tune::summarize_designs) and, when made, the
+// certificate (rank 0's) and the front.
+[[nodiscard]] nlohmann::json tune_json(const tune::TuneResult& r, const tune::Designs& designs, const sim::Study& study,
                                        const tune::Options& options, const std::string& study_path,
                                        const std::optional<tune::Certificate>& certificate = std::nullopt,
                                        const std::vector<TuneFrontRow>* front = nullptr);
 // The same as the file's text.
-[[nodiscard]] std::string tune_json_text(const tune::TuneResult& r, const sim::Study& study,
-                                         const tune::Options& options, const std::string& study_path,
+[[nodiscard]] std::string tune_json_text(const tune::TuneResult& r, const tune::Designs& designs,
+                                         const sim::Study& study, const tune::Options& options,
+                                         const std::string& study_path,
                                          const std::optional<tune::Certificate>& certificate,
                                          const std::vector<TuneFrontRow>* front);
 // front.csv: a row per design, the axes in `axes`' order, then value, verify and the gains in
@@ -43,8 +46,6 @@ struct TuneFrontRow {
 // One row per evaluation: the search's candidates and the adversary's scenarios.
 [[nodiscard]] std::string history_csv(const tune::TuneResult& r);
 
-// The scenarios of W ordered by the tuned design's cost, worst first (indices into r.w).
-[[nodiscard]] std::vector<std::size_t> worst_first(const tune::TuneResult& r);
 
 // Scenario j of W as a study that `chaintune simulate` replays exactly: the tuned gains, as
 // the tuner ran it (with effort = peak the actuator limit is lifted, so the peak torque is the

@@ -42,4 +42,13 @@ struct DesignSummary {
                                              const std::vector<double>& values, const std::vector<Scenario>& w,
                                              const Options& options, double horizon);
 
+// The start's and the tuned design's summaries, on the final W.
+struct Designs {
+  DesignSummary start, worst_case;
+};
+[[nodiscard]] Designs summarize_designs(const TuneResult& r, const Options& options, double horizon);
+
+// The scenarios of W ordered by the tuned design's cost, worst first (indices into r.w).
+[[nodiscard]] std::vector<std::size_t> worst_first(const TuneResult& r);
+
 }  // namespace chaintune::tune
