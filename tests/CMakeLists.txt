@@ -22,7 +22,7 @@ chaintune_test(sim_tests SOURCES sim/simulator_test.cc sim/metrics_test.cc sim/r
                DEPS chaintune::sim)
 # Separate binary: it replaces the global operator new to count allocations.
 chaintune_test(alloc_tests SOURCES sim/alloc_test.cc DEPS chaintune::sim)
-chaintune_test(io_tests SOURCES io/study_file_test.cc io/sweep_test.cc io/document_test.cc io/fields_test.cc io/target_csv_test.cc io/columns_test.cc DEPS chaintune::io)
+chaintune_test(io_tests SOURCES io/study_file_test.cc io/sweep_test.cc io/document_test.cc io/fields_test.cc io/target_csv_test.cc io/columns_test.cc io/words_test.cc DEPS chaintune::io)
 chaintune_test(workflow_tests SOURCES workflow/figure_test.cc workflow/sampled_test.cc workflow/sweep_rows_test.cc DEPS chaintune::workflow)
 # Not a test: rewrites docs/study-file.md's key tables from the field lists (fields_test checks them).
 add_executable(field_tables io/field_tables.cc)

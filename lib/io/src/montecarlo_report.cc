@@ -1,4 +1,5 @@
 #include "chaintune/io/montecarlo_report.h"
+#include "chaintune/io/words.h"
 
 #include <algorithm>
 #include <charconv>
@@ -317,12 +318,7 @@ Document montecarlo_document(const montecarlo::Summary& s, const std::string& ve
            "others.";
   d.paragraph(intro.str());
   d.paragraph("**Verification of the nominal study:** " + verdict);
-  auto t = [](const std::optional<double>& x) {
-    if (!x) return std::string("not settled");
-    char b[32];
-    std::snprintf(b, sizeof b, "%.3f", *x);
-    return std::string(b);
-  };
+  const auto t = [](const std::optional<double>& x) { return settling_words(x, 3, ""); };
   ReportTable settling{"", {"", "p50 [95% CI]", "p90 [95% CI]", "p99 [95% CI]", "max"}, {}};
   for (const auto& [name, q] : settling_quantiles(s)) {
     std::vector<std::string> row = {name};

@@ -1,4 +1,5 @@
 #include "chaintune/io/outputs.h"
+#include "chaintune/io/words.h"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -330,12 +331,7 @@ std::string trajectory_csv(const sim::TrajectoryLog& log) {
 }
 
 std::string summary_text(const sim::Study& study, const sim::RunSummary& run) {
-  auto time = [](const std::optional<double>& t) {
-    if (!t) return std::string("not settled");
-    char b[32];
-    std::snprintf(b, sizeof b, "%.3f s", *t);
-    return std::string(b);
-  };
+  const auto time = [](const std::optional<double>& t) { return settling_words(t); };
   std::ostringstream s;
   s << "tolerance " << format_number(run.tolerance) << " on |z|_inf, horizon "
     << format_number(study.simulation.horizon) << " s, control period "

@@ -5,6 +5,7 @@
 #pragma GCC diagnostic ignored "-Warray-bounds"
 
 #include "chaintune/io/pipeline_report.h"
+#include "chaintune/io/words.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -19,12 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string seconds(const std::optional<double>& x) {
-  if (!x) return "not settled";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.2f s", *x);
-  return b;
-}
+std::string seconds(const std::optional<double>& x) { return settling_words(x, 2); }
 std::string two(const std::array<double, 2>& a) {
   char b[64];
   std::snprintf(b, sizeof b, "%.3g, %.3g", a[0], a[1]);

@@ -6,6 +6,7 @@
 
 #include "chaintune/core/threads.h"
 #include "chaintune/io/sweep.h"
+#include "chaintune/io/words.h"
 
 #include <charconv>
 #include <cmath>
@@ -136,7 +137,7 @@ std::string general(double x) {
   std::snprintf(b, sizeof b, "%.3g", x);
   return b;
 }
-std::string seconds(const std::optional<double>& x) { return x ? fixed(*x, 2) + " s" : "not settled"; }
+std::string seconds(const std::optional<double>& x) { return settling_words(x, 2); }
 
 std::string axis_value(const SweepFile& s, const SweepRun& run) {
   if (!s.axis || !run.point) return "";

@@ -5,6 +5,7 @@
 #pragma GCC diagnostic ignored "-Warray-bounds"
 
 #include "chaintune/io/tune_report.h"
+#include "chaintune/io/words.h"
 
 #include <algorithm>
 #include <charconv>
@@ -133,12 +134,6 @@ json run_json(const sim::RunSummary& r, double horizon) {
 
 json disturbance_json(const model::Disturbance& d) {
   return {{"type", d.type_name()}, {"sup_abs", d.sup_abs()}, {"sup_rate", d.sup_rate()}};
-}
-
-std::string seconds_text(double s) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.3f s", s);
-  return b;
 }
 
 void put(std::string& out, double v, char sep) {
@@ -374,7 +369,7 @@ std::string certificate_text(const std::optional<tune::Certificate>& c) {
   if (!c->none.empty()) return "  certificate: none (" + c->none + ")\n";
   char b[400];
   const std::string claimed =
-      c->claimed_settling_time ? seconds_text(*c->claimed_settling_time) : "none (not settled)";
+      c->claimed_settling_time ? settling_words(c->claimed_settling_time) : "none (not settled)";
   std::snprintf(b, sizeof b,
                 "  certificate: P(settling > %s) <= %.4g at %g%% confidence: %ld of %ld fresh samples of %s violate it\n",
                 claimed.c_str(), c->bound, 100.0 * c->confidence, c->violations, c->samples, c->sample_class.c_str());
@@ -382,11 +377,8 @@ std::string certificate_text(const std::optional<tune::Certificate>& c) {
 }
 
 std::string tune_text(const tune::TuneResult& r, const tune::Options& o) {
-  auto t = [](const nlohmann::json& x) {
-    if (x.is_null()) return std::string("not settled");
-    char b[32];
-    std::snprintf(b, sizeof b, "%.3f s", x.get<double>());
-    return std::string(b);
+  const auto t = [](const nlohmann::json& x) {
+    return settling_words(x.is_null() ? std::nullopt : std::optional<double>(x.get<double>()));
   };
   const json tuned = settling_json(r.best_eval), start = settling_json(r.start_eval);
   std::ostringstream s;
@@ -432,12 +424,7 @@ std::string tune_text(const tune::TuneResult& r, const tune::Options& o) {
 }
 
 Document tune_document(const TuneFile& t, const std::vector<std::string>& figures, const std::string& no_figures) {
-  const auto seconds = [](const std::optional<double>& x) {
-    if (!x) return std::string("not settled");
-    char b[32];
-    std::snprintf(b, sizeof b, "%.3f s", *x);
-    return std::string(b);
-  };
+  const auto seconds = [](const std::optional<double>& x) { return settling_words(x); };
   Document d("Tuning report");
   d.heading(1, "Tuning of " + t.study);
   ReportTable designs{"", {"design", "worst-case overall", "subsystem 1", "subsystem 2", "peak torque", "feasible"}, {}};

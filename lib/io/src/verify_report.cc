@@ -148,15 +148,19 @@ VerifyFile verify_from_json(const json& v) {
 
 VerifyFile read_verify_file(const std::string& path) { return detail::read_checked(path, verify_from_json); }
 
-std::string verdict_line(const VerifyFile& f) {
+std::string check_name(const Check& c) {
+  return c.subsystem ? std::string(c.id).append(" [sub ").append(std::to_string(*c.subsystem)).append("]") : c.id;
+}
+
+std::string verdict_line(const verify::Report& report) {
   std::string failing;
-  for (const Check* c : f.report.deciding_failures()) {
-    failing.append(failing.empty() ? "" : ", ").append(c->id);
-    if (c->subsystem) failing.append(" [sub ").append(std::to_string(*c->subsystem)).append("]");
-  }
-  const std::string verdict = f.passed ? "pass" : "fail";
+  for (const Check* c : report.deciding_failures()) failing.append(failing.empty() ? "" : ", ").append(check_name(*c));
+  const std::string verdict = report.passed() ? "pass" : "fail";
   return failing.empty() ? verdict : verdict + " (failing: " + failing + ")";
 }
+
+// The reader refused a file whose verdict its checks contradict, so the checks decide here too.
+std::string verdict_line(const VerifyFile& f) { return verdict_line(f.report); }
 
 std::string verify_text(const verify::Verification& v) {
   std::ostringstream s;
@@ -164,12 +168,10 @@ std::string verify_text(const verify::Verification& v) {
   s << "verdict: " << (v.report.passed() ? "PASS" : "FAIL") << " (" << fails.size()
     << " failing of " << v.report.checks.size() << " checks; " << v.runs.size() << " runs)\n";
   for (const Check* c : fails)
-    s << "  FAIL " << c->id << (c->subsystem ? " [sub " + std::to_string(*c->subsystem) + "]" : "")
-      << ": " << c->detail << "\n";
+    s << "  FAIL " << check_name(*c) << ": " << c->detail << "\n";
   for (const Check& c : v.report.checks)
     if (c.status == Status::kWarn || (c.status == Status::kFail && c.kind == Kind::kPrinted))
-      s << "  " << (c.status == Status::kWarn ? "warn " : "printed FAIL ") << c.id
-        << (c.subsystem ? " [sub " + std::to_string(*c.subsystem) + "]" : "") << ": " << c.detail << "\n";
+      s << "  " << (c.status == Status::kWarn ? "warn " : "printed FAIL ") << check_name(c) << ": " << c.detail << "\n";
   return s.str();
 }
 

@@ -20,6 +20,8 @@
 #include "chaintune/io/montecarlo_report.h"
 #include "chaintune/io/outputs.h"
 #include "chaintune/io/study_file.h"
+#include "chaintune/io/verify_report.h"
+#include "chaintune/io/words.h"
 #include "chaintune/sim/lanes.h"
 #include "chaintune/verify/verifier.h"
 #include "chaintune/workflow/report_page.h"
@@ -124,15 +126,7 @@ montecarlo::Options resolved_options(const MonteCarloOptions& o, const io::Study
 
 // The nominal study's verification in one line: the verdict, the checks that decide it.
 std::string verdict_text(const verify::Verification& v) {
-  std::string verdict = v.report.passed() ? "pass" : "fail";
-  const auto failing = v.report.deciding_failures();
-  if (!failing.empty()) {
-    verdict += " (failing:";
-    for (const verify::Check* c : failing)
-      verdict += " " + c->id + (c->subsystem ? " [sub " + std::to_string(*c->subsystem) + "]" : "");
-    verdict += ")";
-  }
-  return verdict + "; " + std::to_string(v.runs.size()) + " runs, see chaintune verify for the report";
+  return io::verdict_line(v.report) + "; " + std::to_string(v.runs.size()) + " runs, see chaintune verify for the report";
 }
 
 // The ranks' rows of a chunk, merged back into sample order (each row starts with its index).
@@ -182,8 +176,8 @@ void write_outputs(const MonteCarloOptions& o, const Hooks& hooks, const std::st
   // A quantile that falls on an unsettled sample is "not settled", never a number.
   char line_text[400];
   std::snprintf(line_text, sizeof line_text, "%ld samples: overall settling p50 %s, p90 %s, max %s; not settled %ld, diverged %ld\n",
-                options.samples, settling_text(st.at[0].value, 3).c_str(), settling_text(st.at[1].value, 3).c_str(),
-                settling_text(st.max, 3).c_str(), summary.failure.at("not_settled").k, summary.failure.at("diverged").k);
+                options.samples, io::settling_words(st.at[0].value).c_str(), io::settling_words(st.at[1].value).c_str(),
+                io::settling_words(st.max).c_str(), summary.failure.at("not_settled").k, summary.failure.at("diverged").k);
   hooks.result(line_text);
 }
 

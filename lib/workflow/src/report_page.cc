@@ -132,13 +132,6 @@ std::vector<Figure> figures_of(io::OutputSet& out, const montecarlo::Options& o,
 
 }  // namespace
 
-std::string settling_text(const std::optional<double>& x, int digits) {
-  if (!x) return "not settled";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.*f s", digits, *x);
-  return b;
-}
-
 void write_montecarlo_report(io::OutputSet& out, const montecarlo::Summary& summary, const montecarlo::Options& options,
                              const std::vector<montecarlo::SampleRecord>& records, const io::StudyFile* worst,
                              const std::string& verdict, const FigureRenderer* renderer) {

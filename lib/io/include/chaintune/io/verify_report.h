@@ -42,7 +42,10 @@ struct VerifyFile {
 [[nodiscard]] std::string verify_markdown(const verify::Verification& v, const std::string& study_path);
 // The verdict and the failing checks, for the terminal.
 [[nodiscard]] std::string verify_text(const verify::Verification& v);
+// A check as the reports name it: its id, and "[sub 2]" for a subsystem's.
+[[nodiscard]] std::string check_name(const verify::Check& check);
 // The verdict and the checks that decide it, in one line: "pass", or "fail (failing: id [sub 2], ...)".
+[[nodiscard]] std::string verdict_line(const verify::Report& report);
 [[nodiscard]] std::string verdict_line(const VerifyFile& file);
 
 }  // namespace chaintune::io

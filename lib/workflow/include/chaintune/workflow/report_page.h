@@ -21,10 +21,6 @@ namespace chaintune::workflow {
 inline const std::vector<std::string> kMonteCarloFigureFiles = {
     "settling_hist.png", "settling_ecdf.png", "settling_vs_parameters.png", "worst_run.png", "worst_path.png"};
 
-// A settling time: "12.345 s" (digits after the point), or "not settled" for none.
-[[nodiscard]] std::string settling_text(const std::optional<double>& x, int digits = 3);
-
-
 // Writes the figures, report.md and report.html into `out` (adding them). `worst` is the worst
 // sample's study (none when there are no samples); `verdict` a line on the nominal study's
 // verification. `renderer` draws the figures (null: gnuplot); where it cannot, the report says
