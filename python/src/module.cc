@@ -215,7 +215,7 @@ PYBIND11_MODULE(_chaintune, m) {
         auto [summary, table] = run(h, [&] {
           std::vector<sim::TrajectoryRow> rows;
           const workflow::SimulateResult r = workflow::simulate(common(path, overrides), h.hooks, &rows);
-          return std::make_pair(io::summary_json_text(r.study, r.run), io::trajectory_columns(rows));
+          return std::make_pair(io::summary_json_text(r.study, r.run, r.warnings), io::trajectory_columns(rows));
         });
         return py::make_tuple(summary, columns(std::move(table)));
       },

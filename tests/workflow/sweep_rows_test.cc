@@ -24,6 +24,22 @@ io::SweepResult result(const std::string& status, double residual, double settli
   return r;
 }
 
+TEST(SweepRows, AClaimIsMetOnlyByARunThatSettledByIt) {
+  // Subsystem 2 (settling 10 s) against a claim of 10 s (met: settled by it, boundary included)
+  // and of 9.99 s (missed); a run that did not settle never meets a claim; subsystem 1 has none.
+  io::SweepFile s;
+  s.claim = {std::nullopt, 10.0};
+  std::vector<io::SweepResult> rows = {result("settled", 0.001), result("not_settled", 0.02), result("late", 0.03)};
+  judge_claims(s, rows);
+  EXPECT_EQ(rows[0].meets_claim[1], true);
+  EXPECT_EQ(rows[1].meets_claim[1], false);
+  EXPECT_EQ(rows[2].meets_claim[1], false);
+  for (const io::SweepResult& r : rows) EXPECT_FALSE(r.meets_claim[0].has_value());
+  s.claim[1] = 9.99;
+  judge_claims(s, rows);
+  EXPECT_EQ(rows[0].meets_claim[1], false);
+}
+
 TEST(SweepRows, SettlingIsLostAtTheFirstRunOutsideTheBand) {
   io::SweepFile s;
   s.variants = {{"a", "", {}, io::SweepModel::kClosedLoop}, {"b", "", {}, io::SweepModel::kClosedLoop}};

@@ -257,9 +257,12 @@ nlohmann::json optional_json(const std::optional<double>& x) {
 
 }  // namespace
 
-std::string summary_json_text(const sim::Study& study, const sim::RunSummary& run) { return summary_json(study, run).dump(2) + "\n"; }
+std::string summary_json_text(const sim::Study& study, const sim::RunSummary& run,
+                              const std::vector<std::string>& warnings) {
+  return summary_json(study, run, warnings).dump(2) + "\n";
+}
 
-nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run) {
+nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run, const std::vector<std::string>& warnings) {
   nlohmann::json j;
   j["settling_time"] = {{"subsystem1", optional_json(run.sub[0].settling_time)},
                         {"subsystem2", optional_json(run.sub[1].settling_time)},
@@ -296,7 +299,7 @@ nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run)
                     {"saturated_fraction", m.saturated_fraction}});
   }
   j["subsystems"] = subs;
-  j["warnings"] = sim::diagnose(study, run);
+  j["warnings"] = warnings;
   return j;
 }
 
@@ -330,7 +333,7 @@ std::string trajectory_csv(const sim::TrajectoryLog& log) {
   return out;
 }
 
-std::string summary_text(const sim::Study& study, const sim::RunSummary& run) {
+std::string summary_text(const sim::Study& study, const sim::RunSummary& run, const std::vector<std::string>& warnings) {
   const auto time = [](const std::optional<double>& t) { return settling_words(t); };
   std::ostringstream s;
   s << "tolerance " << format_number(run.tolerance) << " on |z|_inf, horizon "
@@ -355,7 +358,7 @@ std::string summary_text(const sim::Study& study, const sim::RunSummary& run) {
                 run.sub[0].peak_torque, run.sub[1].peak_torque, run.sub[0].residual_band,
                 run.sub[1].residual_band);
   s << b;
-  for (const auto& w : sim::diagnose(study, run)) s << "warning: " << w << "\n";
+  for (const auto& w : warnings) s << "warning: " << w << "\n";
   return s.str();
 }
 

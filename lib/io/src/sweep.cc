@@ -157,7 +157,7 @@ std::string against_claim(const SweepResult& r, int i, double claim) {
     else
       std::snprintf(b, sizeof b, "subsystem %d does not settle within %.0f s (residual band %.3g against %.3g)", i + 1,
                     r.horizon, r.residual[static_cast<std::size_t>(i)], r.tolerance);
-  } else if (*t <= claim) {
+  } else if (r.meets_claim[static_cast<std::size_t>(i)].value_or(false)) {
     std::snprintf(b, sizeof b, "subsystem %d settles at %.2f s <= %.0f s", i + 1, *t, claim);
   } else {
     std::snprintf(b, sizeof b, "subsystem %d settles at %.2f s, %.2f s after the claimed %.0f s", i + 1, *t,
@@ -421,8 +421,7 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
       for (int i = 0; i < 2; ++i) {
         const auto& c = s.claim[static_cast<std::size_t>(i)];
         if (!c) continue;
-        const auto& t_i = r.settling[static_cast<std::size_t>(i)];
-        row.push_back(t_i && *t_i <= *c ? "yes" : "no");
+        row.push_back(r.meets_claim[static_cast<std::size_t>(i)].value_or(false) ? "yes" : "no");
         why += (why.empty() ? "" : "; ") + against_claim(r, i, *c);
       }
       if (claims) row.push_back(why);

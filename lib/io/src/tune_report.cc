@@ -285,27 +285,13 @@ StudyFile tuned_study(const tune::TuneResult& r, const StudyFile& file, const tu
   return f;
 }
 
-std::string worst_runs_csv(const std::array<sim::TrajectoryLog, 2>& logs) {
+std::string worst_runs_csv(const std::vector<WorstRunRow>& rows) {
   std::string out = "t,start_z1,start_z2,tuned_z1,tuned_z2,d1,d2,start_tau1,start_tau2,tuned_tau1,tuned_tau2\n";
-  const std::size_t n = std::min(logs[0].rows.size(), logs[1].rows.size());
-  for (std::size_t k = 0; k < n; ++k) {
-    const auto& a = logs[0].rows[k];
-    const auto& b = logs[1].rows[k];
-    auto z1 = [](const sim::TrajectoryRow& x) { return std::max(std::fabs(x.z.e1), std::fabs(x.z.ut1)); };
-    auto z2 = [](const sim::TrajectoryRow& x) {
-      return std::max({std::fabs(x.z.e2), std::fabs(x.z.xt3), std::fabs(x.z.ut2)});
-    };
-    put(out, a.t, ',');
-    put(out, z1(a), ',');
-    put(out, z2(a), ',');
-    put(out, z1(b), ',');
-    put(out, z2(b), ',');
-    put(out, b.d1, ',');
-    put(out, b.d2, ',');
-    put(out, a.tau1, ',');
-    put(out, a.tau2, ',');
-    put(out, b.tau1, ',');
-    put(out, b.tau2, '\n');
+  for (const WorstRunRow& r : rows) {
+    for (double v : {r.t, r.start_norm[0], r.start_norm[1], r.tuned_norm[0], r.tuned_norm[1], r.d1, r.d2,
+                     r.start_tau[0], r.start_tau[1], r.tuned_tau[0]})
+      put(out, v, ',');
+    put(out, r.tuned_tau[1], '\n');
   }
   return out;
 }

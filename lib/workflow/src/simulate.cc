@@ -48,7 +48,8 @@ SimulateResult simulate(const CommonOptions& o, const Hooks& hooks, std::vector<
     if (trajectory != nullptr) *trajectory = std::move(memory.rows);
     line.done();
     if (hooks.stopped()) throw Interrupted();
-    hooks.result(io::summary_text(study, result.run));
+    result.warnings = sim::diagnose(study, result.run);
+    hooks.result(io::summary_text(study, result.run, result.warnings));
     return result;
   }
   // The trajectory streams into the staging folder as the run makes it (constant memory);
@@ -67,9 +68,10 @@ SimulateResult simulate(const CommonOptions& o, const Hooks& hooks, std::vector<
   csv.close();
   out.add("trajectory.csv");
   out.write("study.resolved.toml", io::resolved_study_toml(file));  // every section the study had
-  out.write("summary.json", io::summary_json_text(study, result.run));  // last: the marker
+  result.warnings = sim::diagnose(study, result.run);
+  out.write("summary.json", io::summary_json_text(study, result.run, result.warnings));  // last: the marker
   out.commit();
-  hooks.result(io::summary_text(study, result.run));
+  hooks.result(io::summary_text(study, result.run, result.warnings));
   if (!o.quiet) hooks.note("wrote " + escape_control(out.path()) + "/{summary.json,trajectory.csv,study.resolved.toml}");
   return result;
 }

@@ -70,6 +70,7 @@ std::vector<io::SweepResult> run_all(const io::SweepFile& s, const std::vector<i
   });
   done += chains.size();
   report();
+  judge_claims(s, results);
   return results;
 }
 

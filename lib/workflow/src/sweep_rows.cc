@@ -51,6 +51,12 @@ io::SweepResult sweep_result(const sim::Study& study, const std::array<sim::Chai
   return r;
 }
 
+void judge_claims(const io::SweepFile& s, std::vector<io::SweepResult>& results) {
+  for (io::SweepResult& r : results)
+    for (std::size_t i = 0; i < 2; ++i)
+      if (s.claim[i]) r.meets_claim[i] = r.settling[i] && *r.settling[i] <= *s.claim[i];
+}
+
 std::vector<io::SettlingRange> settling_ranges(const io::SweepFile& s, const std::vector<io::SweepRun>& runs,
                                            const std::vector<io::SweepResult>& results) {
   std::vector<io::SettlingRange> out(s.variants.size());

@@ -17,6 +17,7 @@
 #include "chaintune/io/outputs.h"
 #include "chaintune/io/study_file.h"
 #include "chaintune/io/tune_report.h"
+#include "chaintune/kernel/kernel.h"
 #include "chaintune/tune/tuner.h"
 #include "chaintune/verify/verifier.h"
 #include "chaintune/workflow/sampled.h"
@@ -37,9 +38,10 @@ constexpr std::uint64_t kCertificateStream = 0x6365727469667921ULL;
 // gains; a violation is a sample that does not settle (the dwell rule) by the claimed time T*,
 // the tuned worst case over W. The one-sided Clopper-Pearson bound of P(settling > T*) at the
 // stated confidence. Null with the reason when there is nothing to certify against.
-// The starting and the tuned gains on scenario j, every 10th sample, on the engine the tuner ran.
-std::array<sim::TrajectoryLog, 2> worst_runs(const tune::TuneResult& r, const sim::Study& study, const tune::Options& o,
-                                            std::size_t j) {
+// The starting and the tuned gains on scenario j, every 10th sample, on the engine the tuner
+// ran, with the error norms the settling metrics use.
+std::vector<io::WorstRunRow> worst_runs(const tune::TuneResult& r, const sim::Study& study, const tune::Options& o,
+                                        std::size_t j) {
   std::array<sim::TrajectoryLog, 2> logs;
   const std::array<const control::Theorem5Gains*, 2> gains = {&r.start, &r.best};
   for (std::size_t i = 0; i < 2; ++i) {
@@ -48,7 +50,18 @@ std::array<sim::TrajectoryLog, 2> worst_runs(const tune::TuneResult& r, const si
     s.simulation.engine = sim::batch_engine(s);  // as the tuner ran it
     (void)sim::simulate(s, &logs[i]);
   }
-  return logs;
+  const auto norms = [](const model::ErrorState& z) {
+    std::array<double, 2> norm, l1;
+    kernel::error_norms(z, norm, l1);
+    return norm;
+  };
+  std::vector<io::WorstRunRow> rows(std::min(logs[0].rows.size(), logs[1].rows.size()));
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const sim::TrajectoryRow &a = logs[0].rows[k], &b = logs[1].rows[k];
+    rows[k] = {.t = a.t, .start_norm = norms(a.z), .tuned_norm = norms(b.z), .d1 = b.d1, .d2 = b.d2,
+               .start_tau = {a.tau1, a.tau2}, .tuned_tau = {b.tau1, b.tau2}};
+  }
+  return rows;
 }
 
 tune::Certificate certificate(const TuneOptions& o, const Hooks& hooks, const io::StudyTemplate& base,

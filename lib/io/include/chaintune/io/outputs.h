@@ -99,9 +99,11 @@ class BufferedFile {
   bool failed_ = false;
 };
 
-// summary.json of `simulate`.
-[[nodiscard]] nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run);
-[[nodiscard]] std::string summary_json_text(const sim::Study& study, const sim::RunSummary& run);  // the file's text
+// summary.json of `simulate`, with the run's warnings (sim::diagnose).
+[[nodiscard]] nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run,
+                                          const std::vector<std::string>& warnings);
+[[nodiscard]] std::string summary_json_text(const sim::Study& study, const sim::RunSummary& run,
+                                            const std::vector<std::string>& warnings);  // the file's text
 
 // trajectory.csv: header row, then one row per logged sample (numbers as std::to_chars
 // writes them: the shortest text that reads back to the same double).
@@ -113,6 +115,7 @@ inline constexpr std::size_t kTrajectoryColumns = 34;
 void append_trajectory_row(std::string& out, const sim::TrajectoryRow& row);
 
 // A few lines for a person (what `chaintune simulate` prints).
-[[nodiscard]] std::string summary_text(const sim::Study& study, const sim::RunSummary& run);
+[[nodiscard]] std::string summary_text(const sim::Study& study, const sim::RunSummary& run,
+                                       const std::vector<std::string>& warnings);
 
 }  // namespace chaintune::io

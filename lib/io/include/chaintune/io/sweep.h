@@ -89,6 +89,9 @@ struct SweepResult {
   // dwell before the horizon, typically a dip of the chattering): when it entered. Never for the
   // chains alone.
   std::array<std::optional<double>, 2> entered_too_late;
+  // Per subsystem the sweep claims a settling time for (its `claim`): whether this run settled
+  // by it (workflow::judge_claims). None where there is no claim.
+  std::array<std::optional<bool>, 2> meets_claim;
 };
 
 // Per variant of an axis sweep (workflow::settling_ranges finds them): the last axis value up to which every run settles with its

@@ -2,6 +2,7 @@
 // What `chaintune tune` writes: tune.json (docs/outputs.md), history.csv, the worst scenarios as
 // study files, the data of its figures, and a few lines for the terminal.
 
+#include <array>
 #include <nlohmann/json.hpp>
 #include <map>
 #include <optional>
@@ -58,10 +59,16 @@ struct TuneFrontRow {
 [[nodiscard]] StudyFile tuned_study(const tune::TuneResult& r, const StudyFile& file,
                                     const tune::Options& options);
 
-// worst_runs.csv from the trajectories of the starting and the tuned gains on one scenario
-// (logs[0], logs[1]; workflow's tune logs every 10th sample): t, the infinity norms of both
-// subsystems' errors for each design, d1, d2, the torques.
-[[nodiscard]] std::string worst_runs_csv(const std::array<sim::TrajectoryLog, 2>& logs);
+// One line of worst_runs.csv: the starting and the tuned gains on one scenario at time t, each
+// with the infinity norms of both subsystems' errors and the applied torques, and the
+// disturbances (the tuned run's; both runs see the same).
+struct WorstRunRow {
+  double t = 0.0;
+  std::array<double, 2> start_norm{}, tuned_norm{};
+  double d1 = 0.0, d2 = 0.0;
+  std::array<double, 2> start_tau{}, tuned_tau{};
+};
+[[nodiscard]] std::string worst_runs_csv(const std::vector<WorstRunRow>& rows);
 
 [[nodiscard]] std::string tune_text(const tune::TuneResult& r, const tune::Options& options);
 // The parts of a tune.json the pipeline's report reads back (tune_file_from_json).

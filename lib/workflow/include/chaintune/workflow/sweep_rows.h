@@ -16,6 +16,9 @@ namespace chaintune::workflow {
 // A kChains variant's row (sim::simulate_nominal_chains): settling, peak |u| and status only.
 [[nodiscard]] io::SweepResult sweep_result(const sim::Study& study, const std::array<sim::ChainRun, 2>& chains);
 
+// Each row's meets_claim against the sweep's claimed settling times: settled, by the claim.
+void judge_claims(const io::SweepFile& sweep, std::vector<io::SweepResult>& results);
+
 // Per variant of an axis sweep (none without an axis): see io::SettlingRange.
 [[nodiscard]] std::vector<io::SettlingRange> settling_ranges(const io::SweepFile& sweep,
                                                              const std::vector<io::SweepRun>& runs,

@@ -39,6 +39,7 @@ struct CommonOptions {
 struct SimulateResult {
   sim::Study study;
   sim::RunSummary run;
+  std::vector<std::string> warnings;  // sim::diagnose: what in the run a person should know
 };
 // With an output folder: summary.json, trajectory.csv, study.resolved.toml. Without one and
 // with `trajectory`, trajectory.csv's rows are kept there in memory instead.
