@@ -25,7 +25,7 @@ TEST(TuneSampled, DrawsItsOwnStreamOfTheClass) {
   const std::vector<sim::Study> a = sampled_studies(t, *f.tune);
   ASSERT_EQ(a.size(), 256u);
   // Sample j is the Monte Carlo sample j of that stream, drawn alone.
-  const sim::Study alone = t.sample(cls, 5).study;
+  const sim::Study alone = sample_study(t, cls, 5).study;
   EXPECT_EQ(a[5].simulation.control_period, alone.simulation.control_period);
   EXPECT_EQ(a[5].imperfections.noise, alone.imperfections.noise);
   EXPECT_EQ(a[5].tau_max, alone.tau_max);

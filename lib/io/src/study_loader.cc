@@ -592,16 +592,6 @@ StudyFile StudyTemplate::with(const std::vector<std::string>& keys, const std::v
   return read_study(root, name_, base_dir_);
 }
 
-StudyFile StudyTemplate::sample(const montecarlo::Options& options, long index) const {
-  std::vector<std::string> keys;
-  keys.reserve(options.vary.size());
-  for (const montecarlo::Varied& v : options.vary) keys.push_back(v.key);
-  try {
-    return with(keys, montecarlo::draws(options, index));
-  } catch (const InputError& e) {
-    throw e.prefixed(name_ + ": sample " + std::to_string(index) + " makes a study the loader refuses");
-  }
-}
 
 StudyFile load_study_file(const std::string& path, const std::vector<std::string>& overrides) {
   return parse_study_file(read_text(path), path, overrides, parent_of(path));

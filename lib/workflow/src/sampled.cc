@@ -22,6 +22,17 @@ montecarlo::Options tune_sampled_class(const io::StudyFile& file, const tune::Op
   return mc;
 }
 
+io::StudyFile sample_study(const io::StudyTemplate& base, const montecarlo::Options& options, long index) {
+  std::vector<std::string> keys;
+  keys.reserve(options.vary.size());
+  for (const montecarlo::Varied& v : options.vary) keys.push_back(v.key);
+  try {
+    return base.with(keys, montecarlo::draws(options, index));
+  } catch (const InputError& e) {
+    throw e.prefixed(base.name() + ": sample " + std::to_string(index) + " makes a study the loader refuses");
+  }
+}
+
 std::vector<sim::Study> sampled_studies(const io::StudyTemplate& base, const tune::Options& o,
                                         const std::function<bool(long done, long total)>& progress) {
   if (o.sampled_samples <= 0) return {};
@@ -33,7 +44,7 @@ std::vector<sim::Study> sampled_studies(const io::StudyTemplate& base, const tun
   for (std::size_t from = 0; from < total; from += kChunk) {
     const std::size_t to = std::min(total, from + kChunk);
     arena.execute([&] {
-      tbb::parallel_for(from, to, [&](std::size_t j) { out[j] = base.sample(mc, static_cast<long>(j)).study; });
+      tbb::parallel_for(from, to, [&](std::size_t j) { out[j] = sample_study(base, mc, static_cast<long>(j)).study; });
     });
     if (progress && !progress(static_cast<long>(to), static_cast<long>(total))) {
       out.resize(to);

@@ -86,7 +86,7 @@ tune::Certificate certificate(const TuneOptions& o, const Hooks& hooks, const io
   mc.seed = mc.seed ^ kCertificateStream ^ (static_cast<std::uint64_t>(options.seed) << 20);
   mc.threads = options.threads;
   const auto make = [&](long index, const std::vector<double>& /*drawn*/) {
-    sim::Study s = base.sample(mc, index).study;
+    sim::Study s = sample_study(base, mc, index).study;
     s.gains = r.best;
     return s;
   };

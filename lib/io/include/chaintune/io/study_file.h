@@ -35,13 +35,10 @@ class StudyTemplate {
   [[nodiscard]] static StudyTemplate load(const std::string& path,
                                           const std::vector<std::string>& overrides = {});
   [[nodiscard]] const StudyFile& nominal() const { return nominal_; }
+  [[nodiscard]] const std::string& name() const { return name_; }  // the file, as messages name it
   // keys: "initial.e1", "actuator.tau_max[1]", ... Throws InputError when the values make a
   // study the loader refuses (a draw outside a key's domain, an unknown key).
   [[nodiscard]] StudyFile with(const std::vector<std::string>& keys, const std::vector<double>& values) const;
-  // Sample `index` of a class: the file with every key of options.vary set to its draws
-  // (montecarlo::draws). Throws InputError naming the file and the sample when the loader
-  // refuses the study it makes.
-  [[nodiscard]] StudyFile sample(const montecarlo::Options& options, long index) const;
 
  private:
   std::shared_ptr<const void> root_;  // the parsed TOML (toml::table), shared between copies

@@ -12,6 +12,11 @@
 
 namespace chaintune::workflow {
 
+// Sample `index` of a class: the template with every key of options.vary set to its draws
+// (montecarlo::draws). Throws InputError naming the file and the sample when the loader refuses
+// the study it makes.
+[[nodiscard]] io::StudyFile sample_study(const io::StudyTemplate& base, const montecarlo::Options& options, long index);
+
 // The class [tune.sampled] draws from: [tune.sampled.vary] or the [montecarlo] section's vary,
 // with a seed of its own made from the tune seed, so that neither a Monte Carlo of the study
 // nor the tuner's certificate draws the same samples.
