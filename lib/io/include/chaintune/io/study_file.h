@@ -3,18 +3,16 @@
 // form (every default filled in) that repeats a run exactly. Keys: docs/study-file.md.
 
 #include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include <optional>
-
-#include <memory>
-
-#include "chaintune/montecarlo/engine.h"
+#include "chaintune/montecarlo/options.h"
 #include "chaintune/sim/study.h"
 #include "chaintune/tune/options.h"
-#include "chaintune/verify/verifier.h"
+#include "chaintune/verify/options.h"
 
 namespace chaintune::io {
 
