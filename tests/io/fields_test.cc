@@ -160,11 +160,19 @@ void check_refusals(const Section<O>& s) {
     const std::optional<FieldValue> bad = outside_value(f, s.entries(f, base));
     if (!bad) continue;
     ASSERT_FALSE(f.contains(*bad));
+    // A number's domain in the words of an error, the same from the loader and from validate().
+    const bool number = f.kind == FieldSpec::Kind::kNumber || f.kind == FieldSpec::Kind::kNumbers;
+    const std::string words = f.kind == FieldSpec::Kind::kNumber    ? f.expected_number()
+                              : f.kind == FieldSpec::Kind::kNumbers ? f.expected_numbers(f.size)
+                                                                    : f.domain();
     try {
       (void)parse_study_file(s.text(std::string(f.key) + " = " + toml_text(f, *bad) + "\n"), "s.toml");
       ADD_FAILURE() << "the loader accepted " << f.text(*bad);
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+      if (number && f.size_like.empty() && !f.scalar_fills) {
+        EXPECT_NE(std::string(e.what()).find("expected " + words + ", got"), std::string::npos) << e.what();
+      }
     }
     if (!s.validate) continue;
     f.set(s.object(base), *bad);
@@ -174,7 +182,7 @@ void check_refusals(const Section<O>& s) {
       ADD_FAILURE() << "validate accepted " << f.text(*bad);
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(f.domain()), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("expected " + words), std::string::npos) << e.what();
     }
   }
 }

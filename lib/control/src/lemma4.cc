@@ -24,6 +24,11 @@ std::vector<double> Lemma4Chain::beta_from_relation(std::size_t n, double k) {
   return beta;
 }
 
+const FieldSpec& Lemma4Chain::k_domain() {
+  static const FieldSpec domain{.key = "k", .lo = -1.0, .hi = 0.0, .lo_open = true};
+  return domain;
+}
+
 Lemma4Chain::Lemma4Chain(double k, std::vector<double> l, std::vector<double> beta)
     : k_(k), l_(std::move(l)), beta_(std::move(beta)) {
   const std::size_t n = l_.size();
@@ -33,8 +38,7 @@ Lemma4Chain::Lemma4Chain(double k, std::vector<double> l, std::vector<double> be
   if (beta_.size() != n)
     throw InputError({"", 0, "lemma4.beta"}, std::to_string(n) + " entries (one per gain)",
                      std::to_string(beta_.size()));
-  if (!(k > -1.0 && k <= 0.0))
-    throw InputError({"", 0, "lemma4.k"}, "a number in (-1, 0]", format_number(k));
+  if (!k_domain().contains(k)) throw InputError({"", 0, "lemma4.k"}, k_domain().expected_number(), format_number(k));
   r_ = weights(n, k);
   exponent_.resize(n);
   next_exponent_.assign(n, 0.0);

@@ -86,6 +86,23 @@ std::string FieldSpec::domain() const {
   return s;
 }
 
+std::string FieldSpec::expected_number() const {
+  const std::string what = allow_infinite ? "a number" : "a finite number";
+  const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
+  if (!has_lo && !has_hi) return what;
+  if (!has_hi) return what + (lo_open ? " > " : " >= ") + format_number(lo);
+  if (!has_lo) return what + (hi_open ? " < " : " <= ") + format_number(hi);
+  return what + " in " + (lo_open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) + (hi_open ? ")" : "]");
+}
+
+std::string FieldSpec::expected_numbers(int count) const {
+  const std::string one = expected_number();  // "a finite number > 0" -> "finite numbers > 0"
+  const std::size_t at = one.find("number") + 6;
+  std::string out = "an array";
+  if (count >= 0) out.append(" of ").append(std::to_string(count));
+  return out.append(" of ").append(one, 2, at - 2).append("s").append(one, at, std::string::npos);
+}
+
 std::string FieldSpec::text(const FieldValue& v) const {
   const auto quoted = [](const std::string& t) { return std::string("\"").append(t).append("\""); };
   switch (kind) {
@@ -138,7 +155,10 @@ void check_field(const FieldSpec& f, const FieldValue& v, std::string_view secti
     for (std::size_t i = 0; i < v.x.size(); ++i) got.append(i ? ", " : "").append(format_number(v.x[i]));
     if (f.kind == Kind::kNumbers) got += "]";
   }
-  throw InputError({"<study>", 0, std::string(section) + "." + std::string(f.key)}, f.domain(), got);
+  const std::string expected = f.kind == Kind::kNumber    ? f.expected_number()
+                               : f.kind == Kind::kNumbers ? f.expected_numbers(f.size)
+                                                          : f.domain();
+  throw InputError({"<study>", 0, std::string(section) + "." + std::string(f.key)}, expected, got);
 }
 
 namespace fields_detail {

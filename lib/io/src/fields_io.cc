@@ -12,7 +12,6 @@ namespace chaintune::io {
 namespace {
 using Kind = FieldSpec::Kind;
 
-Range range_of(const FieldSpec& f) { return Range{f.lo, f.hi, f.lo_open, f.hi_open, f.allow_infinite}; }
 long long_of(double x, long infinite) { return std::isfinite(x) ? static_cast<long>(x) : infinite; }
 }  // namespace
 
@@ -25,7 +24,7 @@ FieldValue read_value(TableReader& r, const FieldSpec& f, const FieldValue& fall
   if (f.optional && !r.has(key)) return {};
   switch (f.kind) {
     case Kind::kNumber:
-      return {{r.number(key, f.optional ? 0.0 : fallback.x.at(0), range_of(f))}};
+      return {{r.number(key, f.optional ? 0.0 : fallback.x.at(0), f)}};
     case Kind::kInteger:
       return {{}, r.integer(key, fallback.n, long_of(f.lo, LONG_MIN), long_of(f.hi, LONG_MAX))};
     case Kind::kBoolean:
@@ -48,8 +47,8 @@ FieldValue read_value(TableReader& r, const FieldSpec& f, const FieldValue& fall
     }
     case Kind::kNumbers:
       if (f.scalar_fills && r.is_number(key))
-        return {std::vector<double>(static_cast<std::size_t>(std::max(size, 1)), r.number(key, 0.0, range_of(f)))};
-      return {r.numbers(key, fallback.x, size, range_of(f))};
+        return {std::vector<double>(static_cast<std::size_t>(std::max(size, 1)), r.number(key, 0.0, f))};
+      return {r.numbers(key, fallback.x, size, f)};
   }
   return fallback;
 }

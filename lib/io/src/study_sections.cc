@@ -137,7 +137,7 @@ control::Theorem5Gains read_controller(TableReader r, sim::Study& s) {
                        std::to_string(p) + " > " + std::to_string(q));
     g.set_pq(p, q);
   } else {
-    g.set_k(r.number("k", paper.k(), Range::open_closed(-1.0, 0.0)));
+    g.set_k(r.number("k", paper.k(), control::Lemma4Chain::k_domain()));
   }
   // Every weight r_i = 1 + (i-1) k of the 3-chain must be positive for (8) to be defined.
   // (Lemma 4 asks more, r_i > -k; the verifier reports that.)
@@ -224,7 +224,7 @@ void read_free(TableReader& r, const std::string& prefix,
     // An unknown gain is refused before its value is read; the bounds are tune's rule.
     tune::FreeParameter p{name, 0.0, 1.0, it != domain.end() && it->log_scale};
     if (it != domain.end()) {
-      const std::vector<double> b = r.numbers(key, {}, 2, Range::any());
+      const std::vector<double> b = r.numbers(key, {}, 2, FieldSpec{});
       p.lo = b[0];
       p.hi = b[1];
     }
@@ -383,7 +383,7 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
   if (met.has("dwell")) {
     // Seconds (a number), or a fraction of the horizon as a percentage ("10%").
     if (met.is_number("dwell")) {
-      s.metrics.dwell_seconds = met.number("dwell", 0.0, Range::positive());
+      s.metrics.dwell_seconds = met.number("dwell", 0.0, FieldSpec{.key = "dwell", .unit = "s", .lo = 0.0, .lo_open = true});
       if (*s.metrics.dwell_seconds > s.simulation.horizon)
         throw InputError(met.where("dwell"), "at most the horizon " + format_number(s.simulation.horizon) + " s",
                          format_number(*s.metrics.dwell_seconds));

@@ -7,24 +7,6 @@
 
 namespace chaintune::io {
 
-bool Range::contains(double x) const {
-  if (std::isnan(x)) return false;
-  if (std::isinf(x) && !allow_infinite) return false;
-  if (lo_open ? !(x > lo) : !(x >= lo)) return false;
-  if (hi_open ? !(x < hi) : !(x <= hi)) return false;
-  return true;
-}
-
-std::string Range::describe() const {
-  const std::string what = allow_infinite ? "a number" : "a finite number";
-  const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
-  if (!has_lo && !has_hi) return what;
-  if (has_lo && !has_hi) return what + (lo_open ? " > " : " >= ") + format_number(lo);
-  if (!has_lo) return what + (hi_open ? " < " : " <= ") + format_number(hi);
-  return what + " in " + (lo_open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) +
-         (hi_open ? ")" : "]");
-}
-
 std::string read_input_file(const std::string& path, const std::string& what, const std::string& key) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw InputError({path, 0, key}, "a " + what + " (TOML)", "a folder");
@@ -107,7 +89,7 @@ const toml::node* TableReader::get(std::string_view key) {
   return n;
 }
 
-std::optional<double> TableReader::optional_number(std::string_view key, const Range& range) {
+std::optional<double> TableReader::optional_number(std::string_view key, const FieldSpec& domain) {
   const toml::node* n = get(key);
   if (n == nullptr) return std::nullopt;
   double x;
@@ -116,14 +98,14 @@ std::optional<double> TableReader::optional_number(std::string_view key, const R
   } else if (auto i = n->as_integer()) {
     x = static_cast<double>(i->get());
   } else {
-    throw InputError(where_node(*n, key), range.describe(), describe_node(*n));
+    throw InputError(where_node(*n, key), domain.expected_number(), describe_node(*n));
   }
-  if (!range.contains(x)) throw InputError(where_node(*n, key), range.describe(), format_number(x));
+  if (!domain.contains(x)) throw InputError(where_node(*n, key), domain.expected_number(), format_number(x));
   return x;
 }
 
-double TableReader::number(std::string_view key, double fallback, const Range& range) {
-  return optional_number(key, range).value_or(fallback);
+double TableReader::number(std::string_view key, double fallback, const FieldSpec& domain) {
+  return optional_number(key, domain).value_or(fallback);
 }
 
 std::optional<long> TableReader::optional_integer(std::string_view key, long lo, long hi) {
@@ -174,15 +156,10 @@ std::string TableReader::choice(std::string_view key, std::string fallback,
 }
 
 std::optional<std::vector<double>> TableReader::optional_numbers(std::string_view key, int size,
-                                                                 const Range& range) {
+                                                                 const FieldSpec& domain) {
   const toml::node* n = get(key);
   if (n == nullptr) return std::nullopt;
-  const std::string count = size < 0 ? "an array" : "an array of " + std::to_string(size);
-  // "a finite number > 0" -> "finite numbers > 0"
-  std::string each = range.describe();
-  if (each.rfind("a ", 0) == 0) each.erase(0, 2);
-  if (const auto at = each.find("number"); at != std::string::npos) each.insert(at + 6, "s");
-  const std::string expected = count + " of " + each;
+  const std::string expected = domain.expected_numbers(size);
   auto a = n->as_array();
   if (!a) throw InputError(where_node(*n, key), expected, describe_node(*n));
   if ((size >= 0 && a->size() != static_cast<std::size_t>(size)) || a->empty())
@@ -199,7 +176,7 @@ std::optional<std::vector<double>> TableReader::optional_numbers(std::string_vie
       throw InputError(where_node(*n, key), expected, "entry " + std::to_string(i) + " = " +
                                                           describe_node(e));
     }
-    if (!range.contains(x))
+    if (!domain.contains(x))
       throw InputError(where_node(*n, key), expected,
                        "entry " + std::to_string(i) + " = " + format_number(x));
     out.push_back(x);
@@ -208,8 +185,8 @@ std::optional<std::vector<double>> TableReader::optional_numbers(std::string_vie
 }
 
 std::vector<double> TableReader::numbers(std::string_view key, std::vector<double> fallback,
-                                         int size, const Range& range) {
-  auto v = optional_numbers(key, size, range);
+                                         int size, const FieldSpec& domain) {
+  auto v = optional_numbers(key, size, domain);
   return v ? *v : fallback;
 }
 

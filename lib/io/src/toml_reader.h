@@ -12,23 +12,9 @@
 #include <toml++/toml.h>
 
 #include "chaintune/core/error.h"
+#include "chaintune/core/fields.h"
 
 namespace chaintune::io {
-
-// An allowed interval for a number, with its description for messages ("> 0", "in (-1, 0]").
-struct Range {
-  double lo = -INFINITY, hi = INFINITY;
-  bool lo_open = false, hi_open = false;
-  bool allow_infinite = false;
-  [[nodiscard]] bool contains(double x) const;
-  [[nodiscard]] std::string describe() const;
-
-  static Range any() { return {}; }
-  static Range positive() { return {0.0, INFINITY, true, false}; }
-  static Range non_negative() { return {0.0, INFINITY, false, false}; }
-  static Range open_closed(double lo, double hi) { return {lo, hi, true, false}; }
-  static Range closed(double lo, double hi) { return {lo, hi, false, false}; }
-};
 
 class TableReader {
  public:
@@ -36,8 +22,8 @@ class TableReader {
   TableReader(const toml::table* table, std::string key_path, std::string file);
 
   [[nodiscard]] bool has(std::string_view key) const;
-  [[nodiscard]] double number(std::string_view key, double fallback, const Range& range);
-  [[nodiscard]] std::optional<double> optional_number(std::string_view key, const Range& range);
+  [[nodiscard]] double number(std::string_view key, double fallback, const FieldSpec& domain);
+  [[nodiscard]] std::optional<double> optional_number(std::string_view key, const FieldSpec& domain);
   [[nodiscard]] long integer(std::string_view key, long fallback, long lo, long hi);
   [[nodiscard]] std::optional<long> optional_integer(std::string_view key, long lo, long hi);
   [[nodiscard]] std::string string(std::string_view key, std::string fallback);
@@ -47,13 +33,13 @@ class TableReader {
                                    const std::vector<std::string>& names);
   // A number array; `size` < 0 means any length >= 1.
   [[nodiscard]] std::optional<std::vector<double>> optional_numbers(std::string_view key, int size,
-                                                                    const Range& range);
+                                                                    const FieldSpec& domain);
   [[nodiscard]] std::vector<double> numbers(std::string_view key, std::vector<double> fallback,
-                                            int size, const Range& range);
+                                            int size, const FieldSpec& domain);
   template <std::size_t N>
   [[nodiscard]] std::array<double, N> pair_or_array(std::string_view key, std::array<double, N> fb,
-                                                    const Range& range) {
-    auto v = numbers(key, std::vector<double>(fb.begin(), fb.end()), static_cast<int>(N), range);
+                                                    const FieldSpec& domain) {
+    auto v = numbers(key, std::vector<double>(fb.begin(), fb.end()), static_cast<int>(N), domain);
     std::array<double, N> out{};
     for (std::size_t i = 0; i < N; ++i) out[i] = v[i];
     return out;
@@ -61,14 +47,14 @@ class TableReader {
   // As pair_or_array, but a single number is accepted too and applies to every entry.
   template <std::size_t N>
   [[nodiscard]] std::array<double, N> array_or_scalar(std::string_view key, std::array<double, N> fb,
-                                                      const Range& range) {
+                                                      const FieldSpec& domain) {
     if (is_number(key)) {
-      const double x = number(key, 0.0, range);
+      const double x = number(key, 0.0, domain);
       std::array<double, N> out;
       out.fill(x);
       return out;
     }
-    return pair_or_array(key, fb, range);
+    return pair_or_array(key, fb, domain);
   }
   [[nodiscard]] bool is_number(std::string_view key) const;
   [[nodiscard]] bool is_table(std::string_view key) const;

@@ -6,6 +6,8 @@
 #include <span>
 #include <vector>
 
+#include "chaintune/core/fields.h"
+
 namespace chaintune::control {
 
 class Lemma4Chain {
@@ -17,6 +19,10 @@ class Lemma4Chain {
   // beta_0..beta_{n-1} > 0. Requires every weight r_i > 0 so that the exponents exist.
   // Throws InputError (key lemma4.k, lemma4.l or lemma4.beta) on a violated precondition.
   Lemma4Chain(double k, std::vector<double> l, std::vector<double> beta);
+
+  // k's domain, (-1, 0] (k = 0: the asymptotic limit of the homogeneous family): the
+  // constructor's check, and the loader's for controller.k.
+  [[nodiscard]] static const FieldSpec& k_domain();
 
   // (7): r_1 = 1, r_{i+1} = r_i + k.
   [[nodiscard]] static std::vector<double> weights(std::size_t n, double k);

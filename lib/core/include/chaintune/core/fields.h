@@ -52,8 +52,13 @@ struct FieldSpec {
   // One number (an entry of kNumbers) inside the domain.
   [[nodiscard]] bool contains(double x) const;
   [[nodiscard]] bool contains(const FieldValue& v) const;
-  // The domain as the docs and validate() state it: "> 0", "integer 1..10000", "\"a\", \"b\"".
+  // The domain as the docs' tables state it: "> 0", "integer 1..10000", "\"a\", \"b\"".
   [[nodiscard]] std::string domain() const;
+  // A number of the domain as an error says what was expected, the same from the loader and
+  // from validate(): "a finite number > 0", "a number >= 0" (inf allowed), "a finite number in
+  // (-1, 0]"; and `size` of them (-1: any count >= 1), "an array of 2 of finite numbers > 0".
+  [[nodiscard]] std::string expected_number() const;
+  [[nodiscard]] std::string expected_numbers(int size) const;
   // A value as a study file writes it: 1e-9, [1, 1], "rk4", true.
   [[nodiscard]] std::string text(const FieldValue& v) const;
 };
