@@ -2,6 +2,8 @@
 // derivative of value().
 
 #include "chaintune/model/disturbance.h"
+#include "chaintune/model/fields.h"
+#include "chaintune/model/target.h"
 
 #include <gtest/gtest.h>
 
@@ -152,6 +154,65 @@ TEST(Disturbance, ConstructorsRefuseInconsistentSpecsAndNameTheField) {
   EXPECT_NE(refusal(SineDisturbance{NAN, 0.1, 1.0, 0.0}).find("sine.offset"), std::string::npos);
   EXPECT_NE(refusal(ConstantDisturbance{INFINITY}).find("constant.value"), std::string::npos);
   EXPECT_EQ(refusal(SineDisturbance{0.0, 0.1, 1.0, 0.0}), "");
+}
+
+}  // namespace
+}  // namespace chaintune::model
+
+namespace chaintune::model {
+namespace {
+
+// Every number of a type's field list set just outside its domain (below lo, or NaN where the
+// domain is all finite numbers): the constructor refuses it with the list's own words, the
+// words the loader uses, so a domain is stated once.
+template <typename Spec, typename Make>
+void refuses_outside_its_list(const Spec& valid, std::string_view type, Make make) {
+  int checked = 0;
+  for (const auto& f : fields(valid)) {
+    if (f.kind != FieldSpec::Kind::kNumber && f.kind != FieldSpec::Kind::kNumbers) continue;
+    SCOPED_TRACE(std::string(type) + "." + std::string(f.key));
+    const double bad = std::isfinite(f.lo) ? f.lo - 1.0 : NAN;
+    Spec s = valid;
+    FieldValue v = f.get(s);
+    if (v.x.empty()) v.x = {bad};
+    for (double& x : v.x) x = bad;
+    f.set(s, v);
+    ++checked;
+    try {
+      make(s);
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const InputError& e) {
+      const std::string words = f.kind == FieldSpec::Kind::kNumber ? f.expected_number() : f.expected_numbers(f.size);
+      EXPECT_NE(std::string(e.what()).find(std::string(type) + "." + std::string(f.key) + ": expected " + words),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_GT(checked, 0) << type;
+}
+
+TEST(Disturbance, TheConstructorsRefuseWhatTheFieldListsRefuseInTheirWords) {
+  const auto make = [](const auto& s) { (void)Disturbance(s); };
+  refuses_outside_its_list(ConstantDisturbance{0.1}, "constant", make);
+  refuses_outside_its_list(SineDisturbance{0.0, 0.1, 1.0, 0.0}, "sine", make);
+  SlopeLimitedDisturbance sl;
+  sl.rate = 0.2;
+  sl.bound = 0.1;
+  refuses_outside_its_list(sl, "slope_limited", make);
+  NoiseDisturbance n;
+  n.bound = 0.1;
+  n.bandwidth = 5.0;
+  refuses_outside_its_list(n, "noise", make);
+}
+
+TEST(Target, TheConstructorsRefuseWhatTheFieldListsRefuseInTheirWords) {
+  const auto make = [](const auto& s) { (void)Target(s); };
+  refuses_outside_its_list(ConstantVelocityTarget{}, "constant_velocity", make);
+  SinusoidTarget sin;
+  sin.c = {1.0, 0.0};
+  refuses_outside_its_list(sin, "sinusoid", make);
+  LaneChangeTarget lc;
+  refuses_outside_its_list(lc, "lane_change", make);
 }
 
 }  // namespace

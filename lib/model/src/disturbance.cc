@@ -6,9 +6,12 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <type_traits>
+#include <variant>
 
 #include "chaintune/core/error.h"
 #include "chaintune/kernel/kernel.h"
+#include "chaintune/model/fields.h"
 
 namespace chaintune::model {
 
@@ -20,68 +23,48 @@ constexpr std::uint64_t kNoiseTag = 0x6e6f697365ULL;
 void require(bool ok, const char* key, const std::string& expected, const std::string& got) {
   if (!ok) throw InputError({"", 0, key}, expected, got);
 }
-void require_finite(double x, const char* key) {
-  require(std::isfinite(x), key, "a finite number", format_number(x));
-}
-void require_all(const std::vector<double>& v, const char* key, bool (*ok)(double),
-                 const char* expected) {
-  for (std::size_t j = 0; j < v.size(); ++j)
-    require(ok(v[j]), key, expected, "entry " + std::to_string(j) + " = " + format_number(v[j]));
-}
-bool finite(double x) { return std::isfinite(x); }
-bool finite_non_negative(double x) { return std::isfinite(x) && x >= 0.0; }
 bool finite_positive(double x) { return std::isfinite(x) && x > 0.0; }
 
+// The index of alternative T in a std::variant type, at compile time.
+template <class T, class... Ts>
+constexpr std::size_t alternative_index(const std::variant<Ts...>*) {
+  std::size_t i = 0;
+  (void)((std::is_same_v<T, Ts> ? false : (++i, true)) && ...);
+  return i;
+}
+
+// Each type's keys against its field list (model/fields.h), the loader's domains, then the
+// rules between keys the lists only note.
 struct Validate {
-  void operator()(const NoDisturbance&) const {}
-  void operator()(const ConstantDisturbance& s) const { require_finite(s.value, "constant.value"); }
-  void operator()(const SineDisturbance& s) const {
-    require_finite(s.offset, "sine.offset");
-    require_finite(s.amplitude, "sine.amplitude");
-    require(finite_non_negative(s.omega), "sine.omega", "a finite number >= 0",
-            format_number(s.omega));
-    require_finite(s.phase, "sine.phase");
+  template <class T>
+  void operator()(const T& s) const {
+    check_fields(fields(s), s, disturbance_types()[alternative_index<T>(static_cast<const DisturbanceVariant*>(nullptr))]);
+    between_keys(s);
   }
-  void operator()(const MultisineDisturbance& s) const {
-    require_finite(s.offset, "multisine.offset");
+  static void between_keys(const NoDisturbance&) {}
+  static void between_keys(const ConstantDisturbance&) {}
+  static void between_keys(const SineDisturbance&) {}
+  static void between_keys(const MultisineDisturbance& s) {
     const std::string n = std::to_string(s.amplitude.size());
     require(s.omega.size() == s.amplitude.size(), "multisine.omega",
             n + " entries (one per amplitude)", std::to_string(s.omega.size()) + " entries");
     require(s.phase.size() == s.amplitude.size(), "multisine.phase",
             n + " entries (one per amplitude)", std::to_string(s.phase.size()) + " entries");
-    require_all(s.amplitude, "multisine.amplitude", finite, "finite numbers");
-    require_all(s.omega, "multisine.omega", finite_non_negative, "finite numbers >= 0");
-    require_all(s.phase, "multisine.phase", finite, "finite numbers");
   }
-  void operator()(const SlopeLimitedDisturbance& s) const {
-    require(finite_positive(s.rate), "slope_limited.rate", "a finite number > 0",
-            format_number(s.rate));
-    require(finite_positive(s.bound), "slope_limited.bound", "a finite number > 0",
-            format_number(s.bound));
+  static void between_keys(const SlopeLimitedDisturbance& s) {
     require(std::fabs(s.initial) <= s.bound, "slope_limited.initial",
             "a number in [-bound, bound] = [" + format_number(-s.bound) + ", " +
                 format_number(s.bound) + "]",
             format_number(s.initial));
     require(s.initial_direction == 1 || s.initial_direction == -1,
             "slope_limited.initial_direction", "+1 or -1", std::to_string(s.initial_direction));
-    require_all(s.switch_times, "slope_limited.switch_times", finite_positive,
-                "finite times > 0");
     for (std::size_t i = 1; i < s.switch_times.size(); ++i)
       require(s.switch_times[i] > s.switch_times[i - 1], "slope_limited.switch_times",
               "strictly increasing times",
               format_number(s.switch_times[i]) + " after " + format_number(s.switch_times[i - 1]));
   }
-  void operator()(const NoiseDisturbance& s) const {
-    require(finite_non_negative(s.bound), "noise.bound", "a finite number >= 0",
-            format_number(s.bound));
-    require(finite_positive(s.bandwidth), "noise.bandwidth", "a finite number > 0",
-            format_number(s.bandwidth));
-    require(s.components >= 1 && s.components <= NoiseDisturbance::kMaxComponents,
-            "noise.components",
-            "an integer in [1, " + std::to_string(NoiseDisturbance::kMaxComponents) + "]",
-            std::to_string(s.components));
-    require(s.channel == 1 || s.channel == 2, "noise.channel", "1 (d1) or 2 (d2)",
-            std::to_string(s.channel));
+  static void between_keys(const NoiseDisturbance& s) {
+    require(s.channel == 1 || s.channel == 2, "noise.channel", "1 (d1) or 2 (d2)", std::to_string(s.channel));
   }
 };
 

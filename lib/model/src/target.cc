@@ -5,10 +5,13 @@
 #include <cmath>
 #include <optional>
 #include <unsupported/Eigen/Splines>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "chaintune/core/error.h"
 #include "chaintune/kernel/kernel.h"
+#include "chaintune/model/fields.h"
 
 namespace chaintune::model {
 
@@ -180,34 +183,23 @@ std::string_view Target::type_name() const { return target_types()[v_.index()]; 
 
 namespace {
 
-void require_finite(std::initializer_list<double> values, const char* key) {
-  for (double x : values)
-    if (!std::isfinite(x)) throw InputError({"", 0, key}, "finite numbers", format_number(x));
+// The index of alternative T in a std::variant type, at compile time.
+template <class T, class... Ts>
+constexpr std::size_t alternative_index(const std::variant<Ts...>*) {
+  std::size_t i = 0;
+  (void)((std::is_same_v<T, Ts> ? false : (++i, true)) && ...);
+  return i;
 }
 
+// Each type's keys against its field list (model/fields.h), the loader's domains; what the
+// lists cannot state (a fitted CSV trajectory) after them.
 struct ValidateTarget {
-  void operator()(const ConstantVelocityTarget& t) const {
-    require_finite({t.x0[0], t.x0[1]}, "constant_velocity.x0");
-    require_finite({t.velocity[0], t.velocity[1]}, "constant_velocity.velocity");
-  }
-  void operator()(const SinusoidTarget& t) const {
-    require_finite({t.x0[0], t.x0[1]}, "sinusoid.x0");
-    require_finite({t.c[0], t.c[1]}, "sinusoid.c");
-    require_finite({t.amplitude[0], t.amplitude[1]}, "sinusoid.amplitude");
-    require_finite({t.phase[0], t.phase[1]}, "sinusoid.phase");
-    for (double w : t.omega)
-      if (!(w >= 0.0) || !std::isfinite(w))
-        throw InputError({"", 0, "sinusoid.omega"}, "finite numbers >= 0", format_number(w));
-  }
-  void operator()(const LaneChangeTarget& t) const {
-    require_finite({t.x0[0], t.x0[1], t.speed, t.offset, t.start}, "lane_change");
-    if (!(t.duration > 0.0) || !std::isfinite(t.duration))
-      throw InputError({"", 0, "lane_change.duration"}, "a finite number > 0",
-                       format_number(t.duration));
-  }
-  void operator()(const CsvTarget& t) const {
-    if (!t.spline)
-      throw InputError({"", 0, "csv.file"}, "a fitted trajectory (load_csv_target)", "none");
+  template <class T>
+  void operator()(const T& t) const {
+    check_fields(fields(t), t, target_types()[alternative_index<T>(static_cast<const TargetVariant*>(nullptr))]);
+    if constexpr (std::is_same_v<T, CsvTarget>) {
+      if (!t.spline) throw InputError({"", 0, "csv.file"}, "a fitted trajectory (load_csv_target)", "none");
+    }
   }
 };
 
