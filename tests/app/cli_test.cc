@@ -1009,7 +1009,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadStudy{"enum", "[simulation]\nintegrator = \"euler\"\n", "expected one of \"rk4\", \"dopri5\", \"rk78\", got \"euler\""},
         BadStudy{"dwell_text", "[metrics]\ndwell = \"10\"\n", ":2: metrics.dwell: expected a number of seconds > 0, or a percentage of the horizon in (0, 100] such as \"10%\", got \"10\""},
         BadStudy{"dwell_percent", "[metrics]\ndwell = \"150%\"\n", ":2: metrics.dwell: expected a number of seconds > 0, or a percentage"},
-        BadStudy{"dwell_negative", "[metrics]\ndwell = -1\n", ":2: metrics.dwell: expected a finite number > 0, got -1"},
+        BadStudy{"dwell_negative", "[metrics]\ndwell = -1\n", ":2: metrics.dwell: expected a number of seconds > 0, or a percentage of the horizon in (0, 100] such as \"10%\", got -1"},
         BadStudy{"dwell_long", "[simulation]\nhorizon = 5\n[metrics]\ndwell = 6\n", "metrics.dwell: expected at most the horizon 5 s, got 6"},
         BadStudy{"toml", "[simulation\n", ":1: invalid TOML"},
         BadStudy{"engine", "[simulation]\nengine = \"gpu\"\n", "simulation.engine: expected one of \"auto\", \"scalar\", \"lanes\", got \"gpu\""},

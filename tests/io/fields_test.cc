@@ -72,6 +72,12 @@ FieldValue other_value(const FieldSpec& f, const FieldValue& v, std::size_t entr
       out.s = {v.s.empty() || v.s[0] != "other" ? "other" : "another"};
       return out;
     }
+    case Kind::kNumberOrText: {  // metrics.dwell: seconds, or a percentage
+      FieldValue out;
+      if (v.x.empty()) out.x = {3.0};
+      else out.s = {"25%"};
+      return out;
+    }
   }
   return v;
 }
@@ -89,6 +95,7 @@ std::string toml_text(const FieldSpec& f, const FieldValue& v) {
     }
     case Kind::kText:
     case Kind::kTexts: return f.text(v);
+    case Kind::kNumberOrText: return v.x.empty() ? f.text(v) : number_text(v.x[0]);
   }
   return "";
 }
@@ -142,6 +149,11 @@ void check_round_trips(const Section<O>& s) {
 // A value just outside the domain, or none if the domain has no end to step over.
 std::optional<FieldValue> outside_value(const FieldSpec& f, std::size_t entries) {
   if (f.kind == Kind::kChoice || f.kind == Kind::kBoolean) return std::nullopt;
+  if (f.kind == Kind::kNumberOrText) {
+    FieldValue out;
+    out.s = {"0%"};
+    return out;
+  }
   const double bad = std::isfinite(f.lo) ? f.lo - 1 : (std::isfinite(f.hi) ? f.hi + 1 : NAN);
   if (std::isnan(bad)) return std::nullopt;
   if (f.kind == Kind::kInteger) return FieldValue{{}, static_cast<long>(bad)};

@@ -38,6 +38,7 @@ bool FieldSpec::contains(double x) const {
 }
 
 bool FieldSpec::contains(const FieldValue& v) const {
+  if (kind == Kind::kNumberOrText) return v.x.empty() && v.s.empty() ? optional : accepts == nullptr || accepts(v);
   if (kind == Kind::kText || kind == Kind::kTexts) return !required || !v.s.empty();
   if (kind == Kind::kInteger && v.is_unsigned)  // never below 0; above a finite hi only if it says so
     return (!(lo > 0) || v.u() >= static_cast<std::uint64_t>(lo)) &&
@@ -52,6 +53,7 @@ bool FieldSpec::contains(const FieldValue& v) const {
 }
 
 std::string FieldSpec::domain() const {
+  if (kind == Kind::kNumberOrText) return std::string(expected);
   if (kind == Kind::kText) return "a string";
   if (kind == Kind::kTexts) return "an array of strings";
   if (kind == Kind::kChoice) {
@@ -116,6 +118,7 @@ std::string FieldSpec::text(const FieldValue& v) const {
     case Kind::kChoice: return std::string("\"").append(choices[static_cast<std::size_t>(v.x.at(0))]).append("\"");
     case Kind::kBoolean: return v.x.at(0) != 0.0 ? "true" : "false";
     case Kind::kNumber: return v.x.empty() ? "none" : plain(v.x[0]);
+    case Kind::kNumberOrText: return !v.x.empty() ? plain(v.x[0]) : v.s.empty() ? "none" : quoted(v.s[0]);
     case Kind::kNumbers: {
       std::string s = "[";
       for (std::size_t i = 0; i < v.x.size(); ++i) s += (i ? ", " : "") + plain(v.x[i]);
@@ -148,8 +151,11 @@ std::string fields_markdown(std::span<const FieldSpec* const> specs,
 
 void check_field(const FieldSpec& f, const FieldValue& v, std::string_view section) {
   if (f.contains(v)) return;
-  std::string got = f.kind == Kind::kInteger || f.kind == Kind::kText || f.kind == Kind::kTexts ? f.text(v) : "none";
-  if (f.kind != Kind::kInteger && !v.x.empty()) {
+  std::string got = f.kind == Kind::kInteger || f.kind == Kind::kText || f.kind == Kind::kTexts ||
+                            f.kind == Kind::kNumberOrText
+                        ? f.text(v)
+                        : "none";
+  if (f.kind != Kind::kInteger && f.kind != Kind::kNumberOrText && !v.x.empty()) {
     got.clear();
     if (f.kind == Kind::kNumbers) got.push_back('[');
     for (std::size_t i = 0; i < v.x.size(); ++i) got.append(i ? ", " : "").append(format_number(v.x[i]));

@@ -45,6 +45,16 @@ FieldValue read_value(TableReader& r, const FieldSpec& f, const FieldValue& fall
       v.s = r.strings(key, fallback.s, true);
       return v;
     }
+    case Kind::kNumberOrText: {
+      if (!r.has(key)) return fallback;
+      FieldValue v;
+      if (r.is_number(key))
+        v.x = {r.number(key, 0.0, FieldSpec{.allow_infinite = true})};
+      else
+        v.s = {r.string(key, "")};
+      if (!f.contains(v)) throw InputError(r.where(key), std::string(f.expected), f.text(v));
+      return v;
+    }
     case Kind::kNumbers:
       if (f.scalar_fills && r.is_number(key))
         return {std::vector<double>(static_cast<std::size_t>(std::max(size, 1)), r.number(key, 0.0, f))};
@@ -70,6 +80,10 @@ void write_value(toml::table& t, const FieldSpec& f, const FieldValue& v) {
     case Kind::kChoice: t.insert(f.key, std::string(f.choices[static_cast<std::size_t>(v.x.at(0))])); break;
     case Kind::kText:
       if (!v.s.empty()) t.insert(f.key, v.s[0]);
+      break;
+    case Kind::kNumberOrText:
+      if (!v.x.empty()) t.insert(f.key, v.x[0]);
+      else if (!v.s.empty()) t.insert(f.key, v.s[0]);
       break;
     case Kind::kTexts: {
       toml::array a;

@@ -380,29 +380,10 @@ StudyFile read_study(const toml::table& root_table, const std::string& name,
 
   TableReader met = root.table("metrics");
   read_fields(met, sim::metrics_fields(), s.metrics);
-  if (met.has("dwell")) {
-    // Seconds (a number), or a fraction of the horizon as a percentage ("10%").
-    if (met.is_number("dwell")) {
-      s.metrics.dwell_seconds = met.number("dwell", 0.0, FieldSpec{.key = "dwell", .unit = "s", .lo = 0.0, .lo_open = true});
-      if (*s.metrics.dwell_seconds > s.simulation.horizon)
-        throw InputError(met.where("dwell"), "at most the horizon " + format_number(s.simulation.horizon) + " s",
-                         format_number(*s.metrics.dwell_seconds));
-    } else {
-      const std::string text = met.string("dwell", "");
-      double percent = 0.0;
-      std::size_t used = 0;
-      bool ok = text.size() > 1 && text.back() == '%';
-      try {
-        if (ok) percent = std::stod(text.substr(0, text.size() - 1), &used);
-      } catch (const std::exception&) {
-        ok = false;
-      }
-      ok = ok && used == text.size() - 1 && percent > 0.0 && percent <= 100.0;
-      if (!ok)
-        throw InputError(met.where("dwell"), "a number of seconds > 0, or a percentage of the horizon in (0, 100] such as \"10%\"",
-                         "\"" + escape_control(text) + "\"");
-      s.metrics.dwell_fraction = percent / 100.0;
-    }
+  try {
+    sim::check_dwell(s.metrics, s.simulation.horizon);
+  } catch (const InputError& e) {
+    throw e.relocated(met.where("dwell"));
   }
   met.finish();
   {

@@ -136,10 +136,7 @@ std::string resolved_study_toml(const StudyFile& file) {
               toml::table{{"d1", disturbance_table(s.d1)}, {"d2", disturbance_table(s.d2)}});
   root.insert("controller", std::move(controller));
   root.insert("actuator", fields_table(sim::actuator_fields(), s));
-  toml::table metrics = fields_table(sim::metrics_fields(), s.metrics);
-  if (s.metrics.dwell_seconds) metrics.insert("dwell", *s.metrics.dwell_seconds);
-  if (s.metrics.dwell_fraction) metrics.insert("dwell", format_number(100.0 * *s.metrics.dwell_fraction) + "%");
-  root.insert("metrics", std::move(metrics));
+  root.insert("metrics", fields_table(sim::metrics_fields(), s.metrics));
   const sim::Imperfections& imp = s.imperfections;
   root.insert("imperfections", fields_table(sim::imperfections_fields(), imp));
   root.insert("verify", verify_table(file.verify));

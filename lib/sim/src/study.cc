@@ -31,14 +31,12 @@ bool Imperfections::active() const {
 
 void Imperfections::validate() const { check_fields(imperfections_fields(), *this, "imperfections"); }
 
-void MetricsOptions::validate() const {
-  check_fields(metrics_fields(), *this, "metrics");
-  if (dwell_seconds)
-    require(*dwell_seconds > 0 && std::isfinite(*dwell_seconds), "metrics.dwell", "a number of seconds > 0",
-            *dwell_seconds);
-  if (dwell_fraction)
-    require(*dwell_fraction > 0 && *dwell_fraction <= 1, "metrics.dwell", "a fraction of the horizon in (0, 1]",
-            *dwell_fraction);
+void MetricsOptions::validate() const { check_fields(metrics_fields(), *this, "metrics"); }
+
+void check_dwell(const MetricsOptions& m, double horizon) {
+  if (m.dwell_seconds)
+    require(*m.dwell_seconds <= horizon, "metrics.dwell", "at most the horizon " + format_number(horizon) + " s",
+            *m.dwell_seconds);
 }
 
 void check_simulation(const SimulationOptions& o) {
@@ -76,11 +74,9 @@ void validate(const Study& s) {
   check_fields(initial_fields(), s.initial, "initial");
   check_fields(target_margin_fields(), s, "target");
   check_fields(actuator_fields(), s, "actuator");
-  if (s.metrics.dwell_seconds)
-    require(*s.metrics.dwell_seconds <= o.horizon, "metrics.dwell", "at most the horizon " + format_number(o.horizon) + " s",
-            *s.metrics.dwell_seconds);
   check_simulation(o);
   s.metrics.validate();
+  check_dwell(s.metrics, o.horizon);
   s.imperfections.validate();
   require(o.mode == Mode::kSampled || !s.imperfections.active(), "imperfections",
           "none in continuous mode (they model the sampled implementation)", 1.0);

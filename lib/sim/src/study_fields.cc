@@ -1,5 +1,12 @@
 #include "chaintune/sim/study_fields.h"
 
+#include <cmath>
+#include <exception>
+#include <optional>
+#include <string>
+
+#include "chaintune/core/error.h"
+
 namespace chaintune::sim {
 
 namespace {
@@ -109,6 +116,53 @@ std::span<const Field<Study>> controller_fields() {
   return list;
 }
 
+namespace {
+
+// metrics.dwell's text form: a percentage of the horizon in (0, 100], "10%"; none otherwise.
+std::optional<double> dwell_percent(const std::string& text) {
+  if (text.size() < 2 || text.back() != '%') return std::nullopt;
+  double percent = 0.0;
+  std::size_t used = 0;
+  try {
+    percent = std::stod(text.substr(0, text.size() - 1), &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (used != text.size() - 1 || !(percent > 0.0 && percent <= 100.0)) return std::nullopt;
+  return percent;
+}
+
+// metrics.dwell: seconds (a number), or a percentage of the horizon ("10%").
+Field<MetricsOptions> dwell_field() {
+  using O = MetricsOptions;
+  const auto get = [](const O& o) {
+    FieldValue v;
+    if (o.dwell_seconds) v.x = {*o.dwell_seconds};
+    if (o.dwell_fraction) v.s = {format_number(100.0 * *o.dwell_fraction) + "%"};
+    return v;
+  };
+  const auto set = [](O& o, const FieldValue& v) {
+    o.dwell_seconds = v.x.empty() ? std::nullopt : std::optional<double>(v.x[0]);
+    o.dwell_fraction = v.s.empty() ? std::nullopt : std::optional<double>(*dwell_percent(v.s[0]) / 100.0);
+  };
+  const auto accepts = [](const FieldValue& v) {
+    if (v.x.size() + v.s.size() != 1) return false;
+    return v.x.empty() ? dwell_percent(v.s[0]).has_value() : std::isfinite(v.x[0]) && v.x[0] > 0.0;
+  };
+  return codec_field<O>(
+      {.key = "dwell",
+       .unit = "s or %",
+       .note = "at most the horizon",
+       .meaning = "the confirming dwell: a subsystem counts as settled only if it stays in the band over the "
+                  "last `dwell` of the horizon (seconds, or a percentage of the horizon such as \"10%\")",
+       .default_doc = "`residual_window` of the horizon",
+       .accepts = accepts,
+       .expected = "a number of seconds > 0, or a percentage of the horizon in (0, 100] such as \"10%\""},
+      get, set);
+}
+
+}  // namespace
+
 std::span<const Field<MetricsOptions>> metrics_fields() {
   using O = MetricsOptions;
   static const Field<O> list[] = {
@@ -121,6 +175,7 @@ std::span<const Field<MetricsOptions>> metrics_fields() {
           {.key = "sliding_band_periods", .lo = 0.0, .lo_open = true,
            .meaning = "`eps_i` counts as reached when `\\|eps_i\\| <= sliding_band_periods * control_period * K_i` "
                       "(the band sampled switching leaves)"}),
+      dwell_field(),
   };
   return list;
 }

@@ -31,7 +31,9 @@ struct FieldValue {
 };
 
 struct FieldSpec {
-  enum class Kind { kNumber, kInteger, kChoice, kBoolean, kNumbers, kText, kTexts };
+  // kNumberOrText: a field with a codec of its own (codec_field): a number, or a text its set()
+  // parses ("10%"); `accepts` decides the domain and `expected` states it.
+  enum class Kind { kNumber, kInteger, kChoice, kBoolean, kNumbers, kText, kTexts, kNumberOrText };
   std::string_view key;
   std::string_view unit = "";
   Kind kind = Kind::kNumber;
@@ -48,6 +50,8 @@ struct FieldSpec {
   std::string_view note = "";         // what the domain column adds (conditions between keys)
   std::string_view meaning = "";      // the docs' description (Markdown)
   std::string_view default_doc = "";  // the docs' default, where it is not the struct's own
+  bool (*accepts)(const FieldValue&) = nullptr;  // kNumberOrText: a given value in the domain
+  std::string_view expected = "";                // kNumberOrText: the domain, as errors and docs state it
 
   // One number (an entry of kNumbers) inside the domain.
   [[nodiscard]] bool contains(double x) const;
@@ -211,6 +215,19 @@ Field<typename fields_detail::member<decltype(M)>::owner> field(FieldSpec spec) 
   static_cast<FieldSpec&>(f) = spec;
   f.get = [](const O& o) { return fields_detail::to_value(o.*M); };
   f.set = [](O& o, const FieldValue& v) { fields_detail::from_value(o.*M, v); };
+  return f;
+}
+
+// A field whose value is read and written by its own functions (kind kNumberOrText): `get`
+// gives the number, or the text, or nothing when absent; `set` takes a value `accepts` passed.
+template <typename O>
+Field<O> codec_field(FieldSpec spec, FieldValue (*get)(const O&), void (*set)(O&, const FieldValue&)) {
+  spec.kind = FieldSpec::Kind::kNumberOrText;
+  spec.optional = true;
+  Field<O> f;
+  static_cast<FieldSpec&>(f) = spec;
+  f.get = get;
+  f.set = set;
   return f;
 }
 

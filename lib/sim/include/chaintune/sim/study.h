@@ -113,5 +113,7 @@ void validate(const Study& study);
 // counts, the continuous mode's oracle sign): InputError naming simulation.KEY. validate() and
 // the loader (at the file's line) both hold the options to it.
 void check_simulation(const SimulationOptions& options);
+// metrics.dwell in seconds at most the horizon: validate() and the loader (at the key's line).
+void check_dwell(const MetricsOptions& metrics, double horizon);
 
 }  // namespace chaintune::sim
