@@ -72,6 +72,12 @@ FieldValue other_value(const FieldSpec& f, const FieldValue& v, std::size_t entr
       out.s = {v.s.empty() || v.s[0] != "other" ? "other" : "another"};
       return out;
     }
+    case Kind::kChoices: {  // the last name, then the first
+      FieldValue out;
+      out.x = {static_cast<double>(f.choices.size() - 1), 0.0};
+      if (v.x == out.x) out.x = {0.0, 1.0};
+      return out;
+    }
     case Kind::kNumberOrText: {  // metrics.dwell: seconds, or a percentage
       FieldValue out;
       if (v.x.empty()) out.x = {3.0};
@@ -96,6 +102,7 @@ std::string toml_text(const FieldSpec& f, const FieldValue& v) {
     case Kind::kText:
     case Kind::kTexts: return f.text(v);
     case Kind::kNumberOrText: return v.x.empty() ? f.text(v) : number_text(v.x[0]);
+    case Kind::kChoices: return f.text(v);
   }
   return "";
 }
@@ -246,6 +253,9 @@ TEST(Fields, EverySectionOfTheStudyFileFollowsItsList) {
                                         validate_tune});
   check(Section<tune::Options>{"tune.sampled", tune::sampled_fields(), [](StudyFile& f) -> auto& { return *f.tune; },
                                "", std::string(kTune) + "[montecarlo]\n", validate_tune});
+  // [tune.front]'s axes (its include names files, which the loader loads: tested in the CLI's).
+  check(Section<tune::Options>{"tune.front", tune::front_fields().first(1), [](StudyFile& f) -> auto& { return *f.tune; },
+                               "", kTune, validate_tune});
   check(Section<montecarlo::Options>{"montecarlo", montecarlo::montecarlo_fields(),
                                      [](StudyFile& f) -> auto& { return *f.montecarlo; }, "", "",
                                      [](const StudyFile& f) { f.montecarlo->validate(); }});
@@ -346,6 +356,7 @@ struct Derived {
   std::array<double, 3> xyz{};
   std::vector<double> many;
   std::optional<double> maybe;
+  std::vector<Colour> colours;
 };
 
 TEST(FieldList, KindEntriesAndAbsenceComeFromTheMembersType) {
@@ -354,6 +365,12 @@ TEST(FieldList, KindEntriesAndAbsenceComeFromTheMembersType) {
   EXPECT_EQ(field<&O::n>({.key = "n"}).kind, FieldSpec::Kind::kInteger);
   EXPECT_EQ(field<&O::on>({.key = "on"}).kind, FieldSpec::Kind::kBoolean);
   EXPECT_EQ(field<&O::colour>({.key = "colour", .choices = kColours}).kind, FieldSpec::Kind::kChoice);
+  const auto colours = field<&O::colours>({.key = "colours", .choices = kColours});
+  EXPECT_EQ(colours.kind, FieldSpec::Kind::kChoices);
+  O o;
+  o.colours = {Colour::kBlue, Colour::kRed};
+  EXPECT_EQ(colours.text(colours.get(o)), "[\"blue\", \"red\"]");
+  EXPECT_THROW((void)field<&O::colours>({.key = "colours"}), std::logic_error);
   const auto xyz = field<&O::xyz>({.key = "xyz"});
   EXPECT_EQ(xyz.kind, FieldSpec::Kind::kNumbers);
   EXPECT_EQ(xyz.size, 3);

@@ -30,7 +30,7 @@ std::string integer_text(double x) {
 }  // namespace
 
 bool FieldSpec::contains(double x) const {
-  if (kind == Kind::kChoice) return x >= 0 && x < static_cast<double>(choices.size()) && x == std::floor(x);
+  if (kind == Kind::kChoice || kind == Kind::kChoices) return x >= 0 && x < static_cast<double>(choices.size()) && x == std::floor(x);
   if (kind == Kind::kBoolean) return x == 0.0 || x == 1.0;
   if (std::isnan(x) || (std::isinf(x) && !(allow_infinite && x > 0))) return false;
   if (kind == Kind::kInteger && x != std::floor(x)) return false;
@@ -56,8 +56,8 @@ std::string FieldSpec::domain() const {
   if (kind == Kind::kNumberOrText) return std::string(expected);
   if (kind == Kind::kText) return "a string";
   if (kind == Kind::kTexts) return "an array of strings";
-  if (kind == Kind::kChoice) {
-    std::string s;
+  if (kind == Kind::kChoice || kind == Kind::kChoices) {
+    std::string s = kind == Kind::kChoices ? "names among " : "";
     for (std::size_t i = 0; i < choices.size(); ++i) s += (i ? ", \"" : "\"") + std::string(choices[i]) + "\"";
     return s;
   }
@@ -116,6 +116,15 @@ std::string FieldSpec::text(const FieldValue& v) const {
     }
     case Kind::kInteger: return v.is_unsigned ? std::to_string(v.u()) : std::to_string(v.n);
     case Kind::kChoice: return std::string("\"").append(choices[static_cast<std::size_t>(v.x.at(0))]).append("\"");
+    case Kind::kChoices: {
+      std::string out = "[";
+      for (std::size_t i = 0; i < v.x.size(); ++i) {
+        const double x = v.x[i];
+        const bool named = x >= 0 && x < static_cast<double>(choices.size());
+        out.append(i ? ", " : "").append(named ? quoted(std::string(choices[static_cast<std::size_t>(x)])) : format_number(x));
+      }
+      return out + "]";
+    }
     case Kind::kBoolean: return v.x.at(0) != 0.0 ? "true" : "false";
     case Kind::kNumber: return v.x.empty() ? "none" : plain(v.x[0]);
     case Kind::kNumberOrText: return !v.x.empty() ? plain(v.x[0]) : v.s.empty() ? "none" : quoted(v.s[0]);
@@ -152,10 +161,10 @@ std::string fields_markdown(std::span<const FieldSpec* const> specs,
 void check_field(const FieldSpec& f, const FieldValue& v, std::string_view section) {
   if (f.contains(v)) return;
   std::string got = f.kind == Kind::kInteger || f.kind == Kind::kText || f.kind == Kind::kTexts ||
-                            f.kind == Kind::kNumberOrText
+                            f.kind == Kind::kNumberOrText || f.kind == Kind::kChoices
                         ? f.text(v)
                         : "none";
-  if (f.kind != Kind::kInteger && f.kind != Kind::kNumberOrText && !v.x.empty()) {
+  if (f.kind != Kind::kInteger && f.kind != Kind::kNumberOrText && f.kind != Kind::kChoices && !v.x.empty()) {
     got.clear();
     if (f.kind == Kind::kNumbers) got.push_back('[');
     for (std::size_t i = 0; i < v.x.size(); ++i) got.append(i ? ", " : "").append(format_number(v.x[i]));

@@ -34,6 +34,7 @@ std::vector<FieldTable> field_tables() {
       {"tune", of(tune::tune_fields())},
       {"tune.adversary", of(tune::adversary_fields())},
       {"tune.sampled", of(tune::sampled_fields())},
+      {"tune.front", of(tune::front_fields())},
       {"montecarlo", of(montecarlo::montecarlo_fields())},
       {"pipeline", of(pipeline_fields())},
       {"montecarlo.dist.uniform", fields_markdown(montecarlo::distribution_fields(montecarlo::Kind::kUniform),

@@ -45,6 +45,16 @@ FieldValue read_value(TableReader& r, const FieldSpec& f, const FieldValue& fall
       v.s = r.strings(key, fallback.s, true);
       return v;
     }
+    case Kind::kChoices: {
+      if (!r.has(key)) return fallback;
+      FieldValue v;
+      for (const std::string& name : r.strings(key, {}, f.optional)) {
+        const auto at = std::find(f.choices.begin(), f.choices.end(), name);
+        if (at == f.choices.end()) throw InputError(r.where(key), f.domain(), "\"" + escape_control(name) + "\"");
+        v.x.push_back(static_cast<double>(at - f.choices.begin()));
+      }
+      return v;
+    }
     case Kind::kNumberOrText: {
       if (!r.has(key)) return fallback;
       FieldValue v;
@@ -81,6 +91,12 @@ void write_value(toml::table& t, const FieldSpec& f, const FieldValue& v) {
     case Kind::kText:
       if (!v.s.empty()) t.insert(f.key, v.s[0]);
       break;
+    case Kind::kChoices: {
+      toml::array a;
+      for (double x : v.x) a.push_back(std::string(f.choices[static_cast<std::size_t>(x)]));
+      t.insert(f.key, std::move(a));
+      break;
+    }
     case Kind::kNumberOrText:
       if (!v.x.empty()) t.insert(f.key, v.x[0]);
       else if (!v.s.empty()) t.insert(f.key, v.s[0]);

@@ -263,17 +263,7 @@ tune::Options read_tune(TableReader r, const sim::Study& s, std::vector<montecar
   sampled.finish();
   // [tune.front]: the axes of a front, and study files whose gains join its first generation.
   TableReader front = r.table("front");
-  if (front.has("axes")) {
-    o.front_axes.clear();
-    for (const std::string& name : front.strings("axes", {}, false)) {
-      const auto axis = tune::front_axis(name);
-      if (!axis)
-        throw InputError(front.where("axes"), "axes among \"worst_w\", \"sampled\", \"torque_variation\"",
-                         "\"" + name + "\"");
-      o.front_axes.push_back(*axis);
-    }
-  }
-  o.front_include = front.strings("include", {}, true);
+  read_fields(front, tune::front_fields(), o);
   for (const std::string& file : o.front_include) {
     fs::path p(file);
     if (p.is_relative()) p = fs::path(base_dir) / p;

@@ -94,13 +94,7 @@ toml::table tune_table(const tune::Options& o, const std::vector<montecarlo::Var
   toml::table sampled = fields_table(tune::sampled_fields(), o);
   if (!sampled_vary.empty()) sampled.insert("vary", vary_table(sampled_vary));
   t.insert("sampled", std::move(sampled));
-  toml::table front;
-  toml::array axes, include;
-  for (tune::FrontAxis a : o.front_axes) axes.push_back(std::string(tune::to_string(a)));
-  for (const std::string& f : o.front_include) include.push_back(f);
-  front.insert("axes", std::move(axes));
-  front.insert("include", std::move(include));
-  t.insert("front", std::move(front));
+  t.insert("front", fields_table(tune::front_fields(), o));
   return t;
 }
 

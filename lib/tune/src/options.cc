@@ -156,6 +156,21 @@ std::span<const Field<Options>> sampled_fields() {
   return list;
 }
 
+std::span<const Field<Options>> front_fields() {
+  static const Field<Options> list[] = {
+      field<&Options::front_axes>(
+          {.key = "axes", .choices = kFrontAxes, .note = "two or three, distinct",
+           .meaning = "what the front trades off, each minimised: the worst settling cost over W, the sampled CVaR at "
+                      "`risk_level` (needs `[tune.sampled] samples > 0`), the torque's largest total variation per "
+                      "second over W"}),
+      field<&Options::front_include>(
+          {.key = "include", .optional = true, .note = "study files (relative to this one) that load",
+           .meaning = "designs whose gains join the first generation, to read the front against (a file that does not "
+                      "load is refused naming it)"}),
+  };
+  return list;
+}
+
 // The names are the choices of the lists above (literals, so null-terminated).
 const char* to_string(GlobalAlgorithm a) { return kGlobals[static_cast<int>(a)].data(); }
 const char* to_string(LocalAlgorithm a) { return kLocals[static_cast<int>(a)].data(); }

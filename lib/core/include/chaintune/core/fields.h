@@ -33,7 +33,8 @@ struct FieldValue {
 struct FieldSpec {
   // kNumberOrText: a field with a codec of its own (codec_field): a number, or a text its set()
   // parses ("10%"); `accepts` decides the domain and `expected` states it.
-  enum class Kind { kNumber, kInteger, kChoice, kBoolean, kNumbers, kText, kTexts, kNumberOrText };
+  // kChoices: a list of names (a std::vector of an enum), each one of `choices`.
+  enum class Kind { kNumber, kInteger, kChoice, kBoolean, kNumbers, kText, kTexts, kNumberOrText, kChoices };
   std::string_view key;
   std::string_view unit = "";
   Kind kind = Kind::kNumber;
@@ -85,6 +86,11 @@ struct member<T C::*> {
 };
 
 template <typename T>
+struct is_enum_vector : std::false_type {};
+template <typename E>
+struct is_enum_vector<std::vector<E>> : std::bool_constant<std::is_enum_v<E>> {};
+
+template <typename T>
 FieldValue to_value(const T& v) {
   if constexpr (std::is_same_v<T, bool>) {
     return {{v ? 1.0 : 0.0}};
@@ -104,6 +110,10 @@ FieldValue to_value(const T& v) {
     return f;
   } else if constexpr (std::is_same_v<T, std::optional<double>>) {
     return v ? FieldValue{{*v}} : FieldValue{};
+  } else if constexpr (is_enum_vector<T>::value) {
+    FieldValue f;
+    for (const auto e : v) f.x.push_back(static_cast<double>(static_cast<int>(e)));
+    return f;
   } else if constexpr (std::is_same_v<T, std::optional<std::vector<double>>>) {
     return v ? FieldValue{*v} : FieldValue{};
   } else {  // std::array<double, N>, std::vector<double>
@@ -131,6 +141,9 @@ void from_value(T& out, const FieldValue& v) {
     out = v.x.empty() ? std::nullopt : std::optional<std::vector<double>>(v.x);
   } else if constexpr (std::is_same_v<T, std::vector<double>>) {
     out = v.x;
+  } else if constexpr (is_enum_vector<T>::value) {
+    out.clear();
+    for (double x : v.x) out.push_back(static_cast<typename T::value_type>(static_cast<int>(x)));
   } else {  // std::array<double, N>
     for (std::size_t i = 0; i < out.size(); ++i) out[i] = v.x.at(i);
   }
@@ -166,6 +179,13 @@ struct traits<std::string> {
   static constexpr int size = 1;
   static constexpr FieldSpec::Kind kind = FieldSpec::Kind::kText;
 };
+template <typename E>
+  requires std::is_enum_v<E>
+struct traits<std::vector<E>> {
+  static constexpr bool supported = true, optional = false;
+  static constexpr int size = -1;
+  static constexpr FieldSpec::Kind kind = FieldSpec::Kind::kChoices;
+};
 template <>
 struct traits<std::vector<std::string>> {
   static constexpr bool supported = true, optional = false;
@@ -196,7 +216,7 @@ Field<typename fields_detail::member<decltype(M)>::owner> field(FieldSpec spec) 
   using O = typename fields_detail::member<decltype(M)>::owner;
   using T = typename fields_detail::member<decltype(M)>::type;
   using Traits = fields_detail::traits<T>;
-  static_assert(Traits::supported, "a field's member is bool, an enum, a number, std::array<double, N>, "
+  static_assert(Traits::supported, "a field's member is bool, an enum, a std::vector of an enum, a number, std::array<double, N>, "
                                    "std::vector<double>, std::string, std::vector<std::string> or std::optional "
                                    "of a number or of std::vector<double>");
   // Absent is a std::optional without a value, or an empty vector or text.
@@ -206,7 +226,7 @@ Field<typename fields_detail::member<decltype(M)>::owner> field(FieldSpec spec) 
     fields_detail::field_mismatch(spec.key, "optional, but neither a std::optional nor a std::vector");
   if (spec.size != 1 && Traits::size > 0 && spec.size != Traits::size)
     fields_detail::field_mismatch(spec.key, "an entry count other than its std::array's");
-  if ((Traits::kind == FieldSpec::Kind::kChoice) != !spec.choices.empty())
+  if ((Traits::kind == FieldSpec::Kind::kChoice || Traits::kind == FieldSpec::Kind::kChoices) != !spec.choices.empty())
     fields_detail::field_mismatch(spec.key, "choices without an enum, or an enum without choices");
   spec.kind = Traits::kind;
   spec.optional = spec.optional || Traits::optional;

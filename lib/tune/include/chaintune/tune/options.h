@@ -139,6 +139,9 @@ struct Options {
 [[nodiscard]] std::span<const Field<Options>> tune_fields();
 [[nodiscard]] std::span<const Field<DisturbanceClass>> adversary_fields();
 [[nodiscard]] std::span<const Field<Options>> sampled_fields();
+// [tune.front]: the front's axes (names) and the study files whose gains join its first
+// generation (the loader loads them, relative to the study).
+[[nodiscard]] std::span<const Field<Options>> front_fields();
 
 [[nodiscard]] const char* to_string(GlobalAlgorithm a);
 [[nodiscard]] const char* to_string(LocalAlgorithm a);
