@@ -161,6 +161,7 @@ std::optional<FieldValue> outside_value(const FieldSpec& f, std::size_t entries)
     out.s = {"0%"};
     return out;
   }
+  if (f.kind == Kind::kChoices) return FieldValue{{static_cast<double>(f.choices.size())}};  // no name
   const double bad = std::isfinite(f.lo) ? f.lo - 1 : (std::isfinite(f.hi) ? f.hi + 1 : NAN);
   if (std::isnan(bad)) return std::nullopt;
   if (f.kind == Kind::kInteger) return FieldValue{{}, static_cast<long>(bad)};
@@ -358,6 +359,18 @@ struct Derived {
   std::optional<double> maybe;
   std::vector<Colour> colours;
 };
+
+TEST(FieldList, ANumbersDomainIsStatedInOneWording) {
+  // What the loader and validate() both say (the loader's wording, kept from before the lists).
+  EXPECT_EQ((FieldSpec{.key = "x", .lo = 0.0, .lo_open = true}.expected_number()), "a finite number > 0");
+  EXPECT_EQ((FieldSpec{.key = "x", .lo = 0.0, .allow_infinite = true}.expected_number()), "a number >= 0");
+  EXPECT_EQ((FieldSpec{.key = "x", .lo = -1.0, .hi = 0.0, .lo_open = true}.expected_number()),
+            "a finite number in (-1, 0]");
+  EXPECT_EQ((FieldSpec{.key = "x", .hi = 0.5, .hi_open = true}.expected_number()), "a finite number < 0.5");
+  EXPECT_EQ(FieldSpec{}.expected_number(), "a finite number");
+  EXPECT_EQ((FieldSpec{.key = "x", .lo = 0.0}.expected_numbers(2)), "an array of 2 of finite numbers >= 0");
+  EXPECT_EQ((FieldSpec{.key = "x", .lo = 0.0, .lo_open = true}.expected_numbers(-1)), "an array of finite numbers > 0");
+}
 
 TEST(FieldList, KindEntriesAndAbsenceComeFromTheMembersType) {
   using O = Derived;

@@ -467,6 +467,29 @@ TEST(StudyFile, TheDwellIsSecondsOrAPercentageOfTheHorizonAndRoundTrips) {
   }
   expect_error(base + "[metrics]\ndwell = \"0%\"\n", {"s.toml:4: metrics.dwell: expected"});
   expect_error(base + "[metrics]\ndwell = \"x%\"\n", {"s.toml:4: metrics.dwell: expected"});
+  // Longer than the horizon: the loader at the line and sim::validate in code, one rule
+  // (sim::check_dwell) and the same words; a percentage's domain likewise from the field list.
+  const std::string longer = "metrics.dwell: expected at most the horizon 20 s, got 25";
+  expect_error(base + "[metrics]\ndwell = 25\n", {"s.toml:4: " + longer});
+  sim::Study s = seconds;
+  s.metrics.dwell_seconds = 25.0;
+  EXPECT_THROW(
+      try { sim::validate(s); } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(longer), std::string::npos) << e.what();
+        throw;
+      },
+      InputError);
+  s.metrics.dwell_seconds.reset();
+  s.metrics.dwell_fraction = 0.0;
+  EXPECT_THROW(
+      try { sim::validate(s); } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("metrics.dwell: expected a number of seconds > 0, or a percentage of the "
+                                             "horizon in (0, 100]"),
+                  std::string::npos)
+            << e.what();
+        throw;
+      },
+      InputError);
 }
 
 }  // namespace

@@ -45,7 +45,7 @@ bool FieldSpec::contains(const FieldValue& v) const {
            (!std::isfinite(hi) || v.u() <= static_cast<std::uint64_t>(hi));
   if (kind == Kind::kInteger) return contains(static_cast<double>(v.n));
   if (v.x.empty()) return optional;
-  if (kind != Kind::kNumbers && v.x.size() != 1) return false;
+  if (kind != Kind::kNumbers && kind != Kind::kChoices && v.x.size() != 1) return false;
   if (kind == Kind::kNumbers && size > 0 && static_cast<int>(v.x.size()) != size) return false;
   for (double x : v.x)
     if (!contains(x)) return false;

@@ -58,10 +58,15 @@ FieldValue read_value(TableReader& r, const FieldSpec& f, const FieldValue& fall
     case Kind::kNumberOrText: {
       if (!r.has(key)) return fallback;
       FieldValue v;
-      if (r.is_number(key))
-        v.x = {r.number(key, 0.0, FieldSpec{.allow_infinite = true})};
-      else
+      if (r.is_number(key)) {
+        try {
+          v.x = {r.number(key, 0.0, FieldSpec{.allow_infinite = true})};
+        } catch (const InputError&) {  // NaN or -inf, which no codec field takes
+          throw InputError(r.where(key), std::string(f.expected), "a number that is not finite");
+        }
+      } else {
         v.s = {r.string(key, "")};
+      }
       if (!f.contains(v)) throw InputError(r.where(key), std::string(f.expected), f.text(v));
       return v;
     }

@@ -54,7 +54,6 @@ StudyFile StudyTemplate::with(const std::vector<std::string>& keys, const std::v
   return read_study(root, name_, base_dir_);
 }
 
-
 StudyFile load_study_file(const std::string& path, const std::vector<std::string>& overrides) {
   return parse_study_file(read_text(path), path, overrides, parent_of(path));
 }

@@ -34,7 +34,6 @@ void merge(toml::table& into, toml::table&& from) {
   }
 }
 
-
 }  // namespace
 
 // --set key.path=value: the value is exactly one TOML value (a bare word is a string), so

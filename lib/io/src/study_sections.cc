@@ -1,7 +1,6 @@
 // The sections of a study file read into a StudyFile (study_edits.h): each from its field list
 // where it has one, the rules between keys placed at the key's line.
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <filesystem>
 
@@ -77,35 +76,30 @@ Disturbance read_disturbance(TableReader r, int channel) {
   const auto types = model::disturbance_types();
   const std::string type = r.choice("type", std::string(types.front()), {types.begin(), types.end()});
   // The keys of the type, as its list defines them (chaintune/model/fields.h).
-  auto read = [&r]<typename T>(T d) {
-    read_fields(r, model::fields(d), d);
-    return d;
+  // The type's rules between keys are the constructor's, placed at the line of the key they
+  // name ("slope_limited.initial" at `initial`).
+  auto make = [&r]<typename T>(T spec) {
+    read_fields(r, model::fields(spec), spec);
+    try {
+      return Disturbance(std::move(spec));
+    } catch (const InputError& e) {
+      const std::string& key = e.where().key_path;
+      throw e.relocated(r.where(key.substr(key.find('.') + 1)));
+    }
   };
   Disturbance d;
   if (type == "constant") {
-    d = Disturbance(read(model::ConstantDisturbance{}));
+    d = make(model::ConstantDisturbance{});
   } else if (type == "sine") {
-    d = Disturbance(read(model::SineDisturbance{}));
+    d = make(model::SineDisturbance{});
   } else if (type == "multisine") {
-    d = Disturbance(read(model::MultisineDisturbance{}));
+    d = make(model::MultisineDisturbance{});
   } else if (type == "slope_limited") {
-    const model::SlopeLimitedDisturbance s = read(model::SlopeLimitedDisturbance{});
-    if (!(std::fabs(s.initial) <= s.bound))
-      throw InputError(r.where("initial"), "a finite number in [" + format_number(-s.bound) + ", " +
-                                               format_number(s.bound) + "] (within bound)",
-                       format_number(s.initial));
-    if (s.initial_direction == 0)
-      throw InputError(r.where("initial_direction"), "+1 or -1", "0");
-    for (std::size_t i = 1; i < s.switch_times.size(); ++i)
-      if (!(s.switch_times[i] > s.switch_times[i - 1]))
-        throw InputError(r.where("switch_times"), "strictly increasing times",
-                         format_number(s.switch_times[i]) + " after " +
-                             format_number(s.switch_times[i - 1]));
-    d = Disturbance(s);
+    d = make(model::SlopeLimitedDisturbance{});
   } else if (type == "noise") {
-    model::NoiseDisturbance s = read(model::NoiseDisturbance{});
+    model::NoiseDisturbance s;
     s.channel = channel;  // keys the stream with the seed: d1 and d2 are independent
-    d = Disturbance(s);
+    d = make(s);
   }
   r.finish();
   return d;

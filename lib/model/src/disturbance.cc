@@ -25,20 +25,13 @@ void require(bool ok, const char* key, const std::string& expected, const std::s
 }
 bool finite_positive(double x) { return std::isfinite(x) && x > 0.0; }
 
-// The index of alternative T in a std::variant type, at compile time.
-template <class T, class... Ts>
-constexpr std::size_t alternative_index(const std::variant<Ts...>*) {
-  std::size_t i = 0;
-  (void)((std::is_same_v<T, Ts> ? false : (++i, true)) && ...);
-  return i;
-}
-
 // Each type's keys against its field list (model/fields.h), the loader's domains, then the
 // rules between keys the lists only note.
 struct Validate {
+  std::string_view type;  // the alternative's name (disturbance_types())
   template <class T>
   void operator()(const T& s) const {
-    check_fields(fields(s), s, disturbance_types()[alternative_index<T>(static_cast<const DisturbanceVariant*>(nullptr))]);
+    check_fields(fields(s), s, type);
     between_keys(s);
   }
   static void between_keys(const NoDisturbance&) {}
@@ -71,7 +64,7 @@ struct Validate {
 }  // namespace
 
 Disturbance::Disturbance(DisturbanceVariant spec) : spec_(std::move(spec)) {
-  std::visit(Validate{}, spec_);
+  std::visit(Validate{disturbance_types()[spec_.index()]}, spec_);
   std::visit(
       [this](const auto& s) {
         using T = std::decay_t<decltype(s)>;

@@ -183,20 +183,13 @@ std::string_view Target::type_name() const { return target_types()[v_.index()]; 
 
 namespace {
 
-// The index of alternative T in a std::variant type, at compile time.
-template <class T, class... Ts>
-constexpr std::size_t alternative_index(const std::variant<Ts...>*) {
-  std::size_t i = 0;
-  (void)((std::is_same_v<T, Ts> ? false : (++i, true)) && ...);
-  return i;
-}
-
 // Each type's keys against its field list (model/fields.h), the loader's domains; what the
 // lists cannot state (a fitted CSV trajectory) after them.
 struct ValidateTarget {
+  std::string_view type;  // the alternative's name (target_types())
   template <class T>
   void operator()(const T& t) const {
-    check_fields(fields(t), t, target_types()[alternative_index<T>(static_cast<const TargetVariant*>(nullptr))]);
+    check_fields(fields(t), t, type);
     if constexpr (std::is_same_v<T, CsvTarget>) {
       if (!t.spline) throw InputError({"", 0, "csv.file"}, "a fitted trajectory (load_csv_target)", "none");
     }
@@ -205,7 +198,7 @@ struct ValidateTarget {
 
 }  // namespace
 
-Target::Target(TargetVariant v) : v_(std::move(v)) { std::visit(ValidateTarget{}, v_); }
+Target::Target(TargetVariant v) : v_(std::move(v)) { std::visit(ValidateTarget{target_types()[v_.index()]}, v_); }
 
 namespace {
 

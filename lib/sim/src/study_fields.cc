@@ -143,7 +143,9 @@ Field<MetricsOptions> dwell_field() {
   };
   const auto set = [](O& o, const FieldValue& v) {
     o.dwell_seconds = v.x.empty() ? std::nullopt : std::optional<double>(v.x[0]);
-    o.dwell_fraction = v.s.empty() ? std::nullopt : std::optional<double>(*dwell_percent(v.s[0]) / 100.0);
+    // A text outside the domain becomes NaN, which validate() refuses (the loader refuses it first).
+    const std::optional<double> percent = v.s.empty() ? std::nullopt : dwell_percent(v.s[0]);
+    o.dwell_fraction = v.s.empty() ? std::nullopt : std::optional<double>(percent ? *percent / 100.0 : NAN);
   };
   const auto accepts = [](const FieldValue& v) {
     if (v.x.size() + v.s.size() != 1) return false;

@@ -29,6 +29,7 @@ void Options::validate() const {
   check_fields(adversary_fields(), adversary, "tune.adversary");
   check_fields(tune_fields(), *this, "tune");
   check_fields(sampled_fields(), *this, "tune.sampled");
+  check_fields(front_fields(), *this, "tune.front");
   require(threads_in_range(threads), "--threads", kThreadsExpected, std::to_string(threads));
   if (objective == Objective::kFront) {
     std::string names;
@@ -178,10 +179,5 @@ const char* to_string(TieBreak t) { return kTieBreaks[static_cast<int>(t)].data(
 const char* to_string(Effort e) { return kEfforts[static_cast<int>(e)].data(); }
 const char* to_string(Objective o) { return kObjectives[static_cast<int>(o)].data(); }
 const char* to_string(FrontAxis a) { return kFrontAxes[static_cast<int>(a)].data(); }
-std::optional<FrontAxis> front_axis(std::string_view name) {
-  for (std::size_t i = 0; i < std::size(kFrontAxes); ++i)
-    if (kFrontAxes[i] == name) return static_cast<FrontAxis>(i);
-  return std::nullopt;
-}
 
 }  // namespace chaintune::tune

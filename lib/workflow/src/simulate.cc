@@ -27,7 +27,7 @@ std::vector<std::string> input_files(const CommonOptions& o, const sim::Study& s
 SimulateResult simulate(const CommonOptions& o, const Hooks& hooks, std::vector<sim::TrajectoryRow>* trajectory) {
   // Everything that can be wrong with the input is found before anything is written.
   const io::StudyFile file = io::load_study_file(o.study, overrides(o));
-  SimulateResult result{file.study, {}};
+  SimulateResult result{file.study, {}, {}};
   const sim::Study& study = result.study;
   std::optional<io::FolderLock> lock;  // one run at a time on a folder
   if (o.out_given) lock.emplace(o.out);

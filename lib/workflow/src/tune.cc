@@ -17,7 +17,6 @@
 #include "chaintune/io/outputs.h"
 #include "chaintune/io/study_file.h"
 #include "chaintune/io/tune_report.h"
-#include "chaintune/kernel/kernel.h"
 #include "chaintune/tune/tuner.h"
 #include "chaintune/verify/verifier.h"
 #include "chaintune/workflow/sampled.h"
@@ -39,7 +38,8 @@ constexpr std::uint64_t kCertificateStream = 0x6365727469667921ULL;
 // the tuned worst case over W. The one-sided Clopper-Pearson bound of P(settling > T*) at the
 // stated confidence. Null with the reason when there is nothing to certify against.
 // The starting and the tuned gains on scenario j, every 10th sample, on the engine the tuner
-// ran, with the error norms the settling metrics use.
+// ran, with the infinity norms of each subsystem's error (NaN where a coordinate is: a
+// diverged run shows as one).
 std::vector<io::WorstRunRow> worst_runs(const tune::TuneResult& r, const sim::Study& study, const tune::Options& o,
                                         std::size_t j) {
   std::array<sim::TrajectoryLog, 2> logs;
@@ -51,9 +51,8 @@ std::vector<io::WorstRunRow> worst_runs(const tune::TuneResult& r, const sim::St
     (void)sim::simulate(s, &logs[i]);
   }
   const auto norms = [](const model::ErrorState& z) {
-    std::array<double, 2> norm, l1;
-    kernel::error_norms(z, norm, l1);
-    return norm;
+    return std::array<double, 2>{std::max(std::fabs(z.e1), std::fabs(z.ut1)),
+                                 std::max({std::fabs(z.e2), std::fabs(z.xt3), std::fabs(z.ut2)})};
   };
   std::vector<io::WorstRunRow> rows(std::min(logs[0].rows.size(), logs[1].rows.size()));
   for (std::size_t k = 0; k < rows.size(); ++k) {

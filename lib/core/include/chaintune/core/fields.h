@@ -47,7 +47,7 @@ struct FieldSpec {
   bool scalar_fills = false;    // kNumbers: one number applies to every entry
   bool optional = false;        // may be absent: no value, and written as no key
   bool required = false;        // must be given
-  std::span<const std::string_view> choices = {};  // kChoice: the names, in the enum's order
+  std::span<const std::string_view> choices = {};  // kChoice, kChoices: the names, in the enum's order
   std::string_view note = "";         // what the domain column adds (conditions between keys)
   std::string_view meaning = "";      // the docs' description (Markdown)
   std::string_view default_doc = "";  // the docs' default, where it is not the struct's own

@@ -22,7 +22,7 @@ namespace chaintune::model {
 [[nodiscard]] std::span<const Field<SineDisturbance>> fields(const SineDisturbance&);
 [[nodiscard]] std::span<const Field<MultisineDisturbance>> fields(const MultisineDisturbance&);
 // Without the cross-key conditions |initial| <= bound, initial_direction != 0 and increasing
-// switch times, which the loader checks.
+// switch times, which the loader (at their lines) and the constructor check.
 [[nodiscard]] std::span<const Field<SlopeLimitedDisturbance>> fields(const SlopeLimitedDisturbance&);
 [[nodiscard]] std::span<const Field<NoiseDisturbance>> fields(const NoiseDisturbance&);
 

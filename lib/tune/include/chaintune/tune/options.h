@@ -149,7 +149,5 @@ struct Options {
 [[nodiscard]] const char* to_string(Effort e);
 [[nodiscard]] const char* to_string(Objective o);
 [[nodiscard]] const char* to_string(FrontAxis a);
-// The axis a name gives ("worst_w", "sampled", "torque_variation"), or none.
-[[nodiscard]] std::optional<FrontAxis> front_axis(std::string_view name);
 
 }  // namespace chaintune::tune
