@@ -181,9 +181,11 @@ void check_refusals(const Section<O>& s) {
     if (!bad) continue;
     ASSERT_FALSE(f.contains(*bad));
     // A number's domain in the words of an error, the same from the loader and from validate().
-    const bool number = f.kind == FieldSpec::Kind::kNumber || f.kind == FieldSpec::Kind::kNumbers;
+    const bool number = f.kind == FieldSpec::Kind::kNumber || f.kind == FieldSpec::Kind::kNumbers ||
+                        f.kind == FieldSpec::Kind::kInteger;
     const std::string words = f.kind == FieldSpec::Kind::kNumber    ? f.expected_number()
                               : f.kind == FieldSpec::Kind::kNumbers ? f.expected_numbers(f.size)
+                              : f.kind == FieldSpec::Kind::kInteger ? f.expected_integer()
                                                                     : f.domain();
     try {
       (void)parse_study_file(s.text(std::string(f.key) + " = " + toml_text(f, *bad) + "\n"), "s.toml");
@@ -370,6 +372,9 @@ TEST(FieldList, ANumbersDomainIsStatedInOneWording) {
   EXPECT_EQ(FieldSpec{}.expected_number(), "a finite number");
   EXPECT_EQ((FieldSpec{.key = "x", .lo = 0.0}.expected_numbers(2)), "an array of 2 of finite numbers >= 0");
   EXPECT_EQ((FieldSpec{.key = "x", .lo = 0.0, .lo_open = true}.expected_numbers(-1)), "an array of finite numbers > 0");
+  EXPECT_EQ((FieldSpec{.key = "n", .kind = FieldSpec::Kind::kInteger, .lo = 1, .hi = 10000}.expected_integer()),
+            "an integer in [1, 10000]");
+  EXPECT_EQ((FieldSpec{.key = "n", .kind = FieldSpec::Kind::kInteger, .lo = 0}.expected_integer()), "an integer >= 0");
 }
 
 TEST(FieldList, KindEntriesAndAbsenceComeFromTheMembersType) {

@@ -27,7 +27,7 @@ TEST(Study, DefaultsAreValidAndABadFieldIsNamed) {
     validate(s);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "<study>: simulation.substeps: expected integer 1..10000, got 0");
+    EXPECT_STREQ(e.what(), "<study>: simulation.substeps: expected an integer in [1, 10000], got 0");
   }
   s = Study{};
   s.gains.sub2.l = {1.0, 1.0};

@@ -97,6 +97,15 @@ std::string FieldSpec::expected_number() const {
   return what + " in " + (lo_open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) + (hi_open ? ")" : "]");
 }
 
+std::string FieldSpec::expected_integer() const {
+  const auto whole = [](double x) { return std::to_string(static_cast<long long>(x)); };
+  const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
+  if (has_lo && has_hi) return "an integer in [" + whole(lo) + ", " + whole(hi) + "]";
+  if (has_lo) return "an integer >= " + whole(lo);
+  if (has_hi) return "an integer <= " + whole(hi);
+  return "an integer";
+}
+
 std::string FieldSpec::expected_numbers(int count) const {
   const std::string one = expected_number();  // "a finite number > 0" -> "finite numbers > 0"
   const std::size_t at = one.find("number") + 6;
@@ -172,6 +181,7 @@ void check_field(const FieldSpec& f, const FieldValue& v, std::string_view secti
   }
   const std::string expected = f.kind == Kind::kNumber    ? f.expected_number()
                                : f.kind == Kind::kNumbers ? f.expected_numbers(f.size)
+                               : f.kind == Kind::kInteger ? f.expected_integer()
                                                           : f.domain();
   throw InputError({"<study>", 0, std::string(section) + "." + std::string(f.key)}, expected, got);
 }

@@ -1,5 +1,6 @@
 #include "toml_reader.h"
 
+#include <climits>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -111,8 +112,11 @@ double TableReader::number(std::string_view key, double fallback, const FieldSpe
 std::optional<long> TableReader::optional_integer(std::string_view key, long lo, long hi) {
   const toml::node* n = get(key);
   if (n == nullptr) return std::nullopt;
-  const std::string expected =
-      "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  // An end at the type's limit is no end: "an integer >= 0", not "in [0, 9223372036854775807]".
+  const FieldSpec domain{.kind = FieldSpec::Kind::kInteger,
+                         .lo = lo == LONG_MIN ? -INFINITY : static_cast<double>(lo),
+                         .hi = hi == LONG_MAX ? INFINITY : static_cast<double>(hi)};
+  const std::string expected = domain.expected_integer();
   auto i = n->as_integer();
   if (!i && n->is_floating_point())  // 1.0 is a float in TOML: say so, not "got 1"
     throw InputError(where_node(*n, key), expected, "the float " + describe_float(n->as_floating_point()->get()));

@@ -64,6 +64,8 @@ struct FieldSpec {
   // (-1, 0]"; and `size` of them (-1: any count >= 1), "an array of 2 of finite numbers > 0".
   [[nodiscard]] std::string expected_number() const;
   [[nodiscard]] std::string expected_numbers(int size) const;
+  // An integer of the domain, likewise: "an integer in [1, 10000]", "an integer >= 0".
+  [[nodiscard]] std::string expected_integer() const;
   // A value as a study file writes it: 1e-9, [1, 1], "rk4", true.
   [[nodiscard]] std::string text(const FieldValue& v) const;
 };
