@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "chaintune/control/gains.h"
 #include "chaintune/control/lemma4.h"
 #include "chaintune/core/error.h"
 #include "chaintune/sim/simulator.h"
@@ -381,9 +382,27 @@ TEST(StudyFile, OutOfRangeValueIsAnError) {
 
 TEST(StudyFile, KOutsideItsRangeIsAnError) {
   expect_error("[controller]\nk = 0.1\n",
-               {"s.toml:2: controller.k: expected a finite number in (-1, 0], got 0.1"});
-  expect_error("[controller]\nk = -1\n", {"got -1"});
-  expect_error("[controller]\nk = -0.6\n", {"controller.k: expected k > -1/2"});
+               {"s.toml:2: controller.k: expected a finite k in (-0.5, 0], so that every weight r_i = 1 + (i-1) k of the 3-chain is positive, got k = 0.1"});
+  expect_error("[controller]\nk = -1\n", {"got k = -1"});
+  // The one rule (Theorem5Gains::check_k): the same words from validate() in code, from the
+  // tuner's free k, and for a p/q whose k leaves the range (placed at p).
+  const std::string words = "controller.k: expected a finite k in (-0.5, 0], so that every weight r_i";
+  control::Theorem5Gains g = control::Theorem5Gains::paper();
+  g.set_k(0.1);
+  EXPECT_THROW(
+      try { g.validate(); } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+        throw;
+      },
+      InputError);
+  EXPECT_THROW(
+      try { control::set_gain(g, "k", -0.6); } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("k: expected a finite k in (-0.5, 0]"), std::string::npos) << e.what();
+        throw;
+      },
+      InputError);
+  expect_error("[controller]\np = 1\nq = 3\n", {"s.toml:2: controller.p: expected a finite k in (-0.5, 0]"});
+  expect_error("[controller]\nk = -0.6\n", {"s.toml:2: controller.k: expected a finite k in (-0.5, 0], so that every weight r_i = 1 + (i-1) k of the 3-chain is positive, got k = -0.6"});
   expect_error("[controller]\nk = -0.2\np = 5\nq = 7\n", {"either k or p, q"});
 }
 

@@ -108,12 +108,21 @@ std::vector<double> Theorem5Gains::beta(int i) const {
   return s.beta ? *s.beta : Lemma4Chain::beta_from_relation(s.l.size(), k_);
 }
 
+const FieldSpec& Theorem5Gains::k_domain() {
+  static const FieldSpec domain{.key = "k", .lo = kMinK, .hi = 0.0, .lo_open = true};
+  return domain;
+}
+
+void Theorem5Gains::check_k(double k, const std::string& key) {
+  if (!k_domain().contains(k))
+    throw InputError({"", 0, key},
+                     "a finite k in (" + format_number(kMinK) + ", 0], so that every weight r_i = 1 + (i-1) k of the "
+                     "3-chain is positive",
+                     "k = " + format_number(k));
+}
+
 void Theorem5Gains::validate() const {
-  if (!(k_ > kMinK && k_ <= 0.0))
-    throw InputError({"", 0, has_pq() ? "controller.p" : "controller.k"},
-                     "k in (-1/2, 0], so that the weights r_i = 1 + (i-1) k of the 3-chain are "
-                     "positive",
-                     "k = " + format_number(k_));
+  check_k(k_, has_pq() ? "controller.p" : "controller.k");
   for (int i = 1; i <= 2; ++i) {
     const SubsystemGains& s = subsystem(i);
     const std::size_t n = i == 1 ? 2 : 3;
@@ -162,8 +171,7 @@ double get_gain(const Theorem5Gains& g, std::string_view name) {
 void set_gain(Theorem5Gains& g, std::string_view name, double value) {
   const std::string key(name);
   if (name == "k") {
-    if (!(value > kMinK && value <= 0.0))
-      throw InputError({"", 0, key}, "a number in (-0.5, 0]", format_number(value));
+    Theorem5Gains::check_k(value, key);
     g.set_k(value);
     return;
   }

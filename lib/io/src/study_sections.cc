@@ -131,14 +131,15 @@ control::Theorem5Gains read_controller(TableReader r, sim::Study& s) {
                        std::to_string(p) + " > " + std::to_string(q));
     g.set_pq(p, q);
   } else {
-    g.set_k(r.number("k", paper.k(), control::Lemma4Chain::k_domain()));
+    g.set_k(r.number("k", paper.k(), FieldSpec{}));
   }
-  // Every weight r_i = 1 + (i-1) k of the 3-chain must be positive for (8) to be defined.
-  // (Lemma 4 asks more, r_i > -k; the verifier reports that.)
-  if (!(1.0 + 2.0 * g.k() > 0.0))
-    throw InputError(r.where(has_pq ? "p" : "k"),
-                     "k > -1/2, so that the weights r_i = 1 + (i-1) k of the 3-chain are positive",
-                     "k = " + format_number(g.k()));
+  // Every weight r_i = 1 + (i-1) k of the 3-chain must be positive for (8) to be defined
+  // (Lemma 4 asks more, r_i > -k; the verifier reports that): the controller's one rule.
+  try {
+    control::Theorem5Gains::check_k(g.k(), "controller.k");
+  } catch (const InputError& e) {
+    throw e.relocated(r.where(has_pq ? "p" : "k"));
+  }
   g.sub1 = read_subsystem(r.table("sub1"), paper.sub1);
   g.sub2 = read_subsystem(r.table("sub2"), paper.sub2);
   r.finish();

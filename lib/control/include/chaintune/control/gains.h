@@ -45,6 +45,11 @@ class Theorem5Gains {
   void set_k(double k);
   // p, q >= 1 (the verifier checks that they are odd; the loader refuses even ones).
   void set_pq(long p, long q);
+  // k's domain for Theorem 5's chains, (-1/2, 0]: every weight r_i = 1 + (i-1) k of the 3-chain
+  // positive. check_k is the one rule: validate(), the tuner's free k and the loader (at the
+  // line of k, or of p) use it; InputError naming `key`.
+  [[nodiscard]] static const FieldSpec& k_domain();
+  static void check_k(double k, const std::string& key);
 
   // Subsystem 1 (chain on (e1, ut1), n = 2) or 2 (chain on (e2, xt3, ut2), n = 3).
   [[nodiscard]] const SubsystemGains& subsystem(int i) const { return i == 1 ? sub1 : sub2; }
