@@ -441,7 +441,7 @@ TEST(StudyFile, MissingOrBrokenFilesAreErrors) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/study.toml: cannot read"), std::string::npos);
   }
   expect_error("[simulation\nhorizon = 1\n", {"s.toml:1: invalid TOML"});
-  expect_error("[target]\ntype = \"csv\"\n", {"target.file: expected a CSV file path"});
+  expect_error("[target]\ntype = \"csv\"\n", {"target.file: expected a CSV file path (relative to the study), got none"});
   expect_error("[target]\ntype = \"csv\"\nfile = \"no_such.csv\"\n",
                {"no_such.csv", "target.file", "no such file"});
 }

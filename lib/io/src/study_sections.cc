@@ -57,13 +57,10 @@ model::Target read_target(TableReader& r, const std::string& base_dir) {
   if (type == "constant_velocity") return read(model::ConstantVelocityTarget{});
   if (type == "sinusoid") return read(model::SinusoidTarget{});
   if (type == "lane_change") return read(model::LaneChangeTarget{});
-  if (!r.has("file"))
-    throw InputError(r.where("file"), "a CSV file path for type = \"csv\"", "nothing");
-  const std::string file = r.string("file", "");
   model::CsvTarget csv;
-  read_fields(r, model::fields(csv), csv);
+  read_fields(r, model::fields(csv), csv);  // `file` is required
   const double spacing = csv.knot_spacing;
-  fs::path p(file);
+  fs::path p(csv.file);
   if (p.is_relative()) p = fs::path(base_dir) / p;
   std::error_code ec;
   const fs::path abs = fs::weakly_canonical(p, ec);

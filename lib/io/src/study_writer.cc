@@ -23,7 +23,6 @@ toml::table target_table(const sim::Study& s) {
   toml::table t;
   t.insert("type", std::string(s.target.type_name()));
   std::visit([&t](const auto& x) { write_fields(t, model::fields(x), x); }, s.target.variant());
-  if (const auto* csv = std::get_if<model::CsvTarget>(&s.target.variant())) t.insert("file", csv->file);
   write_fields(t, sim::target_margin_fields(), s);
   return t;
 }

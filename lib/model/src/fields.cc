@@ -45,6 +45,9 @@ std::span<const Field<LaneChangeTarget>> fields(const LaneChangeTarget&) {
 std::span<const Field<CsvTarget>> fields(const CsvTarget&) {
   using O = CsvTarget;
   static const Field<O> list[] = {
+      field<&O::file>({.key = "file", .required = true, .note = "a CSV file path (relative to the study)",
+                       .meaning = "the recorded trajectory: header `t,x1r,x2r`, strictly increasing `t`, finite "
+                                  "numbers, at least 12 rows, covering `[0, horizon]`; `#` lines are comments"}),
       field<&O::knot_spacing>({.key = "knot_spacing", .unit = "s", .lo = 0.0,
                                .meaning = "spline knot spacing; 0 = twice the mean sample interval. Larger = "
                                           "smoother"}),

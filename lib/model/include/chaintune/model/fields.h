@@ -1,7 +1,8 @@
 #pragma once
 // The keys of each target type ([target] with its `type`) and of each disturbance type
-// ([disturbance.d1], [disturbance.d2]), defined once (chaintune/core/fields.h). `type` itself,
-// and a CSV target's `file`, are read by the loader: they choose what the other keys mean.
+// ([disturbance.d1], [disturbance.d2]), defined once (chaintune/core/fields.h). `type` itself
+// is read by the loader, from target_types() and disturbance_types(): it chooses the list. A CSV
+// target's `file` is in its list; the loader resolves it and fits the samples it names.
 // fields(x) takes a value of the type only to choose the list.
 
 #include <span>
@@ -15,7 +16,7 @@ namespace chaintune::model {
 [[nodiscard]] std::span<const Field<ConstantVelocityTarget>> fields(const ConstantVelocityTarget&);
 [[nodiscard]] std::span<const Field<SinusoidTarget>> fields(const SinusoidTarget&);
 [[nodiscard]] std::span<const Field<LaneChangeTarget>> fields(const LaneChangeTarget&);
-[[nodiscard]] std::span<const Field<CsvTarget>> fields(const CsvTarget&);  // without `file`
+[[nodiscard]] std::span<const Field<CsvTarget>> fields(const CsvTarget&);
 
 [[nodiscard]] std::span<const Field<NoDisturbance>> fields(const NoDisturbance&);
 [[nodiscard]] std::span<const Field<ConstantDisturbance>> fields(const ConstantDisturbance&);
