@@ -23,6 +23,13 @@ namespace {
 namespace fs = std::filesystem;
 using model::Disturbance;
 
+// An error a library raised on "section.key" (a rule checked in code), placed at that key's line
+// in the section `r` reads.
+InputError at_named_key(const InputError& e, TableReader& r) {
+  const std::string& key = e.where().key_path;
+  return e.relocated(r.where(key.substr(key.find('.') + 1)));
+}
+
 sim::SimulationOptions read_simulation(TableReader r, SourceLocation& engine_where) {
   sim::SimulationOptions o;
   read_fields(r, sim::simulation_fields(), o);
@@ -32,8 +39,7 @@ sim::SimulationOptions read_simulation(TableReader r, SourceLocation& engine_whe
   try {
     sim::check_simulation(o);
   } catch (const InputError& e) {
-    const std::string& key = e.where().key_path;
-    throw e.relocated(r.where(key.substr(key.find('.') + 1)));
+    throw at_named_key(e, r);
   }
   r.finish();
   return o;
@@ -80,8 +86,7 @@ Disturbance read_disturbance(TableReader r, int channel) {
     try {
       return Disturbance(std::move(spec));
     } catch (const InputError& e) {
-      const std::string& key = e.where().key_path;
-      throw e.relocated(r.where(key.substr(key.find('.') + 1)));
+      throw at_named_key(e, r);
     }
   };
   Disturbance d;

@@ -25,7 +25,6 @@ struct TuneFrontRow {
   std::map<std::string, double> gains;  // the free gains, by name
 };
 
-// tune.json: the search's result with, when made, the certificate (rank 0's) and the front.
 // tune.json: the search's result, its designs (tune::summarize_designs) and, when made, the
 // certificate (rank 0's) and the front.
 [[nodiscard]] nlohmann::json tune_json(const tune::TuneResult& r, const tune::Designs& designs, const sim::Study& study,
@@ -46,7 +45,6 @@ struct TuneFrontRow {
 [[nodiscard]] std::string timing_json_text(const tune::TuneResult& r, int threads, int ranks);
 // One row per evaluation: the search's candidates and the adversary's scenarios.
 [[nodiscard]] std::string history_csv(const tune::TuneResult& r);
-
 
 // Scenario j of W as a study that `chaintune simulate` replays exactly: the tuned gains, as
 // the tuner ran it (with effort = peak the actuator limit is lifted, so the peak torque is the
