@@ -121,7 +121,7 @@ TEST(Cli, BadInputExitsTwoWithOneLineAndWritesNothing) {
   const fs::path out = temp_dir("bad");
   const Result r = run("simulate " + kPaper + " --set controller.k=0.5 --out " + out.string());
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("--set:1: controller.k: expected a finite k in (-0.5, 0], so that every weight r_i = 1 + (i-1) k of the 3-chain is positive, got k = 0.5"),
+  EXPECT_NE(r.err.find("--set:1: controller.k: expected a finite number in (-0.5, 0], got 0.5"),
             std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_FALSE(fs::exists(out));
@@ -1001,9 +1001,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadStudy{"unknown_key", "[metrics]\ntolerence = 0.1\n", ":2: metrics.tolerence: expected a known key"},
         BadStudy{"wrong_type", "[simulation]\nhorizon = \"40\"\n", ":2: simulation.horizon: expected a finite number > 0, got \"40\""},
         BadStudy{"out_of_range", "[simulation]\ncontrol_period = -0.001\n", ":2: simulation.control_period: expected a finite number > 0, got -0.001"},
-        BadStudy{"k_range", "[controller]\nk = 0.3\n", ":2: controller.k: expected a finite k in (-0.5, 0], so that every weight r_i = 1 + (i-1) k of the 3-chain is positive, got k = 0.3"},
+        BadStudy{"k_range", "[controller]\nk = 0.3\n", ":2: controller.k: expected a finite number in (-0.5, 0], got 0.3"},
         BadStudy{"gain", "[controller.sub1]\nb = 0\n", ":2: controller.sub1.b: expected a finite number > 0, got 0"},
-        BadStudy{"p_even", "[controller]\np = 6\nq = 7\n", ":2: controller.p: expected a positive odd integer, got 6"},
+        BadStudy{"p_even", "[controller]\np = 6\nq = 7\n", ":2: controller.p: expected an odd integer in [1, 1000001], got 6"},
         BadStudy{"nan", "[initial]\nut1 = nan\n", ":2: initial.ut1: expected a finite number, got nan"},
         BadStudy{"f1_zero", "[target]\ntype = \"sinusoid\"\nc = [0.2, 0]\namplitude = [0.5, 0]\n", ":2: target.type: expected |f1| > f1_margin"},
         BadStudy{"enum", "[simulation]\nintegrator = \"euler\"\n", "expected one of \"rk4\", \"dopri5\", \"rk78\", got \"euler\""},

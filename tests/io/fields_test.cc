@@ -78,6 +78,12 @@ FieldValue other_value(const FieldSpec& f, const FieldValue& v, std::size_t entr
       if (v.x == out.x) out.x = {0.0, 1.0};
       return out;
     }
+    case Kind::kLiterals: {  // a sweep axis' values
+      FieldValue out;
+      out.s = {v.s.empty() || v.s[0] != "1.0" ? "1.0" : "2.0"};
+      out.x = {v.s.empty() || v.s[0] != "1.0" ? 1.0 : 2.0};
+      return out;
+    }
     case Kind::kNumberOrText: {  // metrics.dwell: seconds, or a percentage
       FieldValue out;
       if (v.x.empty()) out.x = {3.0};
@@ -102,7 +108,8 @@ std::string toml_text(const FieldSpec& f, const FieldValue& v) {
     case Kind::kText:
     case Kind::kTexts: return f.text(v);
     case Kind::kNumberOrText: return v.x.empty() ? f.text(v) : number_text(v.x[0]);
-    case Kind::kChoices: return f.text(v);
+    case Kind::kChoices:
+    case Kind::kLiterals: return f.text(v);
   }
   return "";
 }
@@ -360,6 +367,8 @@ struct Derived {
   std::vector<double> many;
   std::optional<double> maybe;
   std::vector<Colour> colours;
+  std::optional<long> odd;
+  std::vector<Literal> values;
 };
 
 TEST(FieldList, ANumbersDomainIsStatedInOneWording) {
@@ -399,6 +408,66 @@ TEST(FieldList, KindEntriesAndAbsenceComeFromTheMembersType) {
   EXPECT_THROW((void)field<&O::colour>({.key = "colour"}), std::logic_error);
   EXPECT_THROW((void)field<&O::x>({.key = "x", .choices = kColours}), std::logic_error);
   EXPECT_THROW((void)field<&O::x>({.key = "x", .optional = true}), std::logic_error);
+}
+
+// A sweep axis' values: TOML texts, all numbers or none, and back.
+TEST(FieldList, LiteralsAreAllNumbersOrNone) {
+  using O = Derived;
+  const auto f = field<&O::values>({.key = "values", .required = true});
+  EXPECT_EQ(f.kind, FieldSpec::Kind::kLiterals);
+  O o;
+  EXPECT_FALSE(f.contains(f.get(o)));  // required: none is not a value
+  o.values = {{"0.001", 0.001}, {"2", 2.0}};
+  EXPECT_TRUE(f.contains(f.get(o)));
+  EXPECT_EQ(f.text(f.get(o)), "[0.001, 2]");
+  O back;
+  f.set(back, f.get(o));
+  EXPECT_EQ(back.values, o.values);
+  o.values = {{"\"continuous\"", std::nullopt}, {"true", std::nullopt}};
+  EXPECT_TRUE(f.contains(f.get(o)));
+  f.set(back, f.get(o));
+  EXPECT_EQ(back.values, o.values);
+  o.values = {{"1", 1.0}, {"\"x\"", std::nullopt}};
+  EXPECT_FALSE(f.contains(f.get(o)));
+}
+
+// An optional integer (controller.p, .q): absent is a value, present is held to [lo, hi] and to
+// its `accepts`, in its `expected` words.
+TEST(FieldList, AnOptionalIntegerIsAbsentOrInItsDomain) {
+  using O = Derived;
+  const auto f = field<&O::odd>({.key = "odd", .lo = 1, .hi = 9, .accepts = [](const FieldValue& v) { return v.n % 2 != 0; },
+                                 .expected = "an odd integer in [1, 9]"});
+  EXPECT_EQ(f.kind, FieldSpec::Kind::kInteger);
+  EXPECT_TRUE(f.optional);
+  O o;
+  EXPECT_TRUE(f.contains(f.get(o)));
+  EXPECT_EQ(f.text(f.get(o)), "none");
+  EXPECT_EQ(f.domain(), "an odd integer in [1, 9]");
+  for (long n : {1L, 3L, 9L}) {
+    o.odd = n;
+    EXPECT_TRUE(f.contains(f.get(o))) << n;
+    O back;
+    f.set(back, f.get(o));
+    EXPECT_EQ(back.odd, n);
+  }
+  o.odd = 7;
+  EXPECT_EQ(f.text(f.get(o)), "7");
+  for (long n : {-1L, 0L, 4L, 11L}) {
+    o.odd = n;
+    EXPECT_FALSE(f.contains(f.get(o))) << n;
+    try {
+      check_field(f, f.get(o), "s");
+      FAIL() << n;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("s.odd: expected an odd integer in [1, 9], got " + std::to_string(n)),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  O absent;
+  absent.odd = 5;
+  f.set(absent, FieldValue{});
+  EXPECT_FALSE(absent.odd);
 }
 
 }  // namespace

@@ -381,12 +381,11 @@ TEST(StudyFile, OutOfRangeValueIsAnError) {
 }
 
 TEST(StudyFile, KOutsideItsRangeIsAnError) {
-  expect_error("[controller]\nk = 0.1\n",
-               {"s.toml:2: controller.k: expected a finite k in (-0.5, 0], so that every weight r_i = 1 + (i-1) k of the 3-chain is positive, got k = 0.1"});
-  expect_error("[controller]\nk = -1\n", {"got k = -1"});
-  // The one rule (Theorem5Gains::check_k): the same words from validate() in code, from the
-  // tuner's free k, and for a p/q whose k leaves the range (placed at p).
-  const std::string words = "controller.k: expected a finite k in (-0.5, 0], so that every weight r_i";
+  expect_error("[controller]\nk = 0.1\n", {"s.toml:2: controller.k: expected a finite number in (-0.5, 0], got 0.1"});
+  expect_error("[controller]\nk = -1\n", {"got -1"});
+  // One domain (degree_fields()' k, Theorem5Gains::k_domain()): the same words from validate()
+  // in code, from the tuner's free k, and for a p/q whose k leaves it (placed at p).
+  const std::string words = "controller.k: expected a finite number in (-0.5, 0], got 0.1";
   control::Theorem5Gains g = control::Theorem5Gains::paper();
   g.set_k(0.1);
   EXPECT_THROW(
@@ -397,13 +396,42 @@ TEST(StudyFile, KOutsideItsRangeIsAnError) {
       InputError);
   EXPECT_THROW(
       try { control::set_gain(g, "k", -0.6); } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("k: expected a finite k in (-0.5, 0]"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("k: expected a finite number in (-0.5, 0], got -0.6"), std::string::npos)
+            << e.what();
         throw;
       },
       InputError);
-  expect_error("[controller]\np = 1\nq = 3\n", {"s.toml:2: controller.p: expected a finite k in (-0.5, 0]"});
-  expect_error("[controller]\nk = -0.6\n", {"s.toml:2: controller.k: expected a finite k in (-0.5, 0], so that every weight r_i = 1 + (i-1) k of the 3-chain is positive, got k = -0.6"});
-  expect_error("[controller]\nk = -0.2\np = 5\nq = 7\n", {"either k or p, q"});
+  EXPECT_THROW(
+      try { control::set_degree(g, {0.2, std::nullopt, std::nullopt}); } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("controller.k: expected a finite number in (-0.5, 0], got 0.2"),
+                  std::string::npos)
+            << e.what();
+        throw;
+      },
+      InputError);
+  expect_error("[controller]\np = 1\nq = 3\n",
+               {"s.toml:2: controller.p: expected p, q such that k = p/q - 1 is a finite number in (-0.5, 0], got 1/3 - 1 = -0.6666666666666667"});
+  expect_error("[controller]\nk = -0.6\n", {"s.toml:2: controller.k: expected a finite number in (-0.5, 0], got -0.6"});
+  expect_error("[controller]\nk = -0.2\np = 5\nq = 7\n", {"s.toml:2: controller.k: expected either k or p, q"});
+  // The edges: k = 0 (p = q) is the linear limit, inside.
+  EXPECT_NO_THROW(control::set_degree(g, {std::nullopt, 7, 7}));
+  EXPECT_EQ(g.k(), 0.0);
+}
+
+// The degree's spelling round-trips: a file's p, q stay p, q; a k stays k.
+TEST(StudyFile, DegreeKeysKeepTheirSpelling) {
+  control::Theorem5Gains g = control::Theorem5Gains::paper();
+  control::DegreeKeys d = control::degree_keys(g);
+  EXPECT_FALSE(d.k);
+  EXPECT_EQ(d.p, 5);
+  EXPECT_EQ(d.q, 7);
+  g.set_k(-0.25);
+  d = control::degree_keys(g);
+  EXPECT_EQ(d.k, -0.25);
+  EXPECT_FALSE(d.p || d.q);
+  const sim::Study s = parse_study("[controller]\np = 3\nq = 5\n", "s.toml", {}, ".");
+  EXPECT_EQ(s.gains.p(), 3);
+  EXPECT_DOUBLE_EQ(s.gains.k(), 3.0 / 5.0 - 1.0);
 }
 
 TEST(StudyFile, NonPositiveGainIsAnError) {
@@ -416,8 +444,10 @@ TEST(StudyFile, NonPositiveGainIsAnError) {
 
 TEST(StudyFile, EvenPOrQIsAnError) {
   expect_error("[controller]\np = 4\nq = 7\n",
-               {"s.toml:2: controller.p: expected a positive odd integer, got 4"});
-  expect_error("[controller]\np = 5\nq = 8\n", {"controller.q: expected a positive odd integer"});
+               {"s.toml:2: controller.p: expected an odd integer in [1, 1000001], got 4"});
+  expect_error("[controller]\np = 5\nq = 8\n", {"s.toml:3: controller.q: expected an odd integer in [1, 1000001], got 8"});
+  expect_error("[controller]\np = 0\nq = 7\n", {"controller.p: expected an odd integer in [1, 1000001], got 0"});
+  expect_error("[controller]\np = 5.0\nq = 7\n", {"controller.p: expected an odd integer in [1, 1000001], got the float 5.0"});
   expect_error("[controller]\np = 9\nq = 7\n", {"controller.p: expected p <= q"});
   expect_error("[controller]\np = 5\n", {"controller.q: expected p and q together"});
 }

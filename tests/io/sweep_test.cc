@@ -48,6 +48,9 @@ TEST(SweepFile, BadSweepsAreRefusedNamingFileLineAndKey) {
   expect_sweep_error("[[sweep.variant]]\nset = []\n", {"sweep.variant[0].name", "a name"});
   expect_sweep_error("[sweep.axis]\nkey = \"simulation.control_period\"\nvalues = []\n", {"sweep.axis.values", "non-empty"});
   expect_sweep_error("[sweep.axis]\nkey = \"simulation.control_period\"\nvalues = [0.001, \"x\"]\n", {"one kind"});
+  expect_sweep_error("[sweep.axis]\nkey = \"simulation.mode\"\nvalues = [true, 1]\n", {"sweep.axis.values", "one kind", "got a mixed array [true, 1]"});
+  expect_sweep_error("[sweep.axis]\nkey = \"\"\nvalues = [1.0]\n", {"sweep.axis.key: expected the study key to sweep", "got \"\""});
+  expect_sweep_error("[sweep.axis]\nkey = \"simulation.mode\"\n", {"sweep.axis.values: expected a non-empty array of values of one kind", "got none"});
   expect_sweep_error("[sweep.axis]\nkey = \"simulation.control_period\"\nlog = true\nvalues = [0.0, 0.001]\n",
                      {"sweep.axis.log", "positive values"});
   expect_sweep_error("claim = [7.0]\n", {"sweep.claim", "an array of 2"});

@@ -43,7 +43,7 @@ TEST(SweepRows, AClaimIsMetOnlyByARunThatSettledByIt) {
 TEST(SweepRows, SettlingIsLostAtTheFirstRunOutsideTheBand) {
   io::SweepFile s;
   s.variants = {{"a", "", {}, io::SweepModel::kClosedLoop}, {"b", "", {}, io::SweepModel::kClosedLoop}};
-  s.axis = io::SweepAxis{"simulation.control_period", {"1", "2", "3", "4"}, {1, 2, 3, 4}, false, ""};
+  s.axis = io::SweepAxis{"simulation.control_period", {{"1", 1.0}, {"2", 2.0}, {"3", 3.0}, {"4", 4.0}}, {1, 2, 3, 4}, false, ""};
   std::vector<io::SweepRun> runs(8);
   for (std::size_t j = 0; j < 8; ++j) {
     runs[j].variant = j / 4;

@@ -108,17 +108,54 @@ std::vector<double> Theorem5Gains::beta(int i) const {
   return s.beta ? *s.beta : Lemma4Chain::beta_from_relation(s.l.size(), k_);
 }
 
-const FieldSpec& Theorem5Gains::k_domain() {
-  static const FieldSpec domain{.key = "k", .lo = kMinK, .hi = 0.0, .lo_open = true};
-  return domain;
+std::span<const Field<DegreeKeys>> degree_fields() {
+  using O = DegreeKeys;
+  static const Field<O> list[] = {
+      field<&O::k>({.key = "k", .lo = kMinK, .hi = 0.0, .lo_open = true,
+                    .note = "not with `p`, `q`",
+                    .meaning = "homogeneity degree of both chains (7); `0` is the linear limit (beta = 1)",
+                    .default_doc = "`-2/7` (`p = 5`, `q = 7`)"}),
+      field<&O::p>({.key = "p", .lo = 1, .hi = 1000001, .note = "`p <= q`, `p/q - 1` in `k`'s domain; with `q`",
+                    .meaning = "`k = p/q - 1` (Lemma 4)", .default_doc = "`5`",
+                    .accepts = [](const FieldValue& v) { return v.n % 2 != 0; },
+                    .expected = "an odd integer in [1, 1000001]"}),
+      field<&O::q>({.key = "q", .lo = 1, .hi = 1000001, .note = "with `p`", .meaning = "`k = p/q - 1` (Lemma 4)",
+                    .default_doc = "`7`", .accepts = [](const FieldValue& v) { return v.n % 2 != 0; },
+                    .expected = "an odd integer in [1, 1000001]"}),
+  };
+  return list;
 }
 
+DegreeKeys degree_keys(const Theorem5Gains& g) {
+  if (g.has_pq()) return {std::nullopt, g.p(), g.q()};
+  return {g.k(), std::nullopt, std::nullopt};
+}
+
+void set_degree(Theorem5Gains& g, const DegreeKeys& d) {
+  check_fields(degree_fields(), d, "controller");
+  const bool pq = d.p || d.q;
+  if (pq && d.k) throw InputError({"", 0, "controller.k"}, "either k or p, q (k = p/q - 1), not both", "both");
+  if (d.k) {
+    g.set_k(*d.k);
+    return;
+  }
+  if (!pq) return;
+  if (!d.p || !d.q)
+    throw InputError({"", 0, d.p ? "controller.q" : "controller.p"}, "p and q together", "only one of them");
+  if (*d.p > *d.q)
+    throw InputError({"", 0, "controller.p"}, "p <= q (so that k = p/q - 1 <= 0)",
+                     std::to_string(*d.p) + " > " + std::to_string(*d.q));
+  const double k = static_cast<double>(*d.p) / static_cast<double>(*d.q) - 1.0;
+  if (!Theorem5Gains::k_domain().contains(k))
+    throw InputError({"", 0, "controller.p"}, "p, q such that k = p/q - 1 is " + Theorem5Gains::k_domain().expected_number(),
+                     std::to_string(*d.p) + "/" + std::to_string(*d.q) + " - 1 = " + format_number(k));
+  g.set_pq(*d.p, *d.q);
+}
+
+const FieldSpec& Theorem5Gains::k_domain() { return degree_fields()[0]; }
+
 void Theorem5Gains::check_k(double k, const std::string& key) {
-  if (!k_domain().contains(k))
-    throw InputError({"", 0, key},
-                     "a finite k in (" + format_number(kMinK) + ", 0], so that every weight r_i = 1 + (i-1) k of the "
-                     "3-chain is positive",
-                     "k = " + format_number(k));
+  if (!k_domain().contains(k)) throw InputError({"", 0, key}, k_domain().expected_number(), format_number(k));
 }
 
 void Theorem5Gains::validate() const {

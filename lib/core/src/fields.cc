@@ -1,5 +1,6 @@
 #include "chaintune/core/fields.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "chaintune/core/error.h"
@@ -40,10 +41,15 @@ bool FieldSpec::contains(double x) const {
 bool FieldSpec::contains(const FieldValue& v) const {
   if (kind == Kind::kNumberOrText) return v.x.empty() && v.s.empty() ? optional : accepts == nullptr || accepts(v);
   if (kind == Kind::kText || kind == Kind::kTexts) return !required || !v.s.empty();
+  if (kind == Kind::kLiterals) {  // all numbers or none
+    const auto numbers = std::count_if(v.x.begin(), v.x.end(), [](double x) { return !std::isnan(x); });
+    return (!required || !v.s.empty()) && (numbers == 0 || numbers == static_cast<long>(v.s.size()));
+  }
   if (kind == Kind::kInteger && v.is_unsigned)  // never below 0; above a finite hi only if it says so
     return (!(lo > 0) || v.u() >= static_cast<std::uint64_t>(lo)) &&
            (!std::isfinite(hi) || v.u() <= static_cast<std::uint64_t>(hi));
-  if (kind == Kind::kInteger) return contains(static_cast<double>(v.n));
+  if (kind == Kind::kInteger && optional && v.x.empty()) return true;  // an optional integer, absent
+  if (kind == Kind::kInteger) return contains(static_cast<double>(v.n)) && (accepts == nullptr || accepts(v));
   if (v.x.empty()) return optional;
   if (kind != Kind::kNumbers && kind != Kind::kChoices && v.x.size() != 1) return false;
   if (kind == Kind::kNumbers && size > 0 && static_cast<int>(v.x.size()) != size) return false;
@@ -53,9 +59,12 @@ bool FieldSpec::contains(const FieldValue& v) const {
 }
 
 std::string FieldSpec::domain() const {
-  if (kind == Kind::kNumberOrText) return std::string(expected);
+  if (kind == Kind::kNumberOrText || !expected.empty()) return std::string(expected);
   if (kind == Kind::kText) return "a string";
   if (kind == Kind::kTexts) return "an array of strings";
+  if (kind == Kind::kLiterals)
+    return std::string(required ? "a non-empty array" : "an array") +
+           " of values of one kind: numbers, or strings and booleans (each as `--set key=value` takes it)";
   if (kind == Kind::kChoice || kind == Kind::kChoices) {
     std::string s = kind == Kind::kChoices ? "names among " : "";
     for (std::size_t i = 0; i < choices.size(); ++i) s += (i ? ", \"" : "\"") + std::string(choices[i]) + "\"";
@@ -98,6 +107,7 @@ std::string FieldSpec::expected_number() const {
 }
 
 std::string FieldSpec::expected_integer() const {
+  if (!expected.empty()) return std::string(expected);
   const auto whole = [](double x) { return std::to_string(static_cast<long long>(x)); };
   const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
   if (has_lo && has_hi) return "an integer in [" + whole(lo) + ", " + whole(hi) + "]";
@@ -123,7 +133,14 @@ std::string FieldSpec::text(const FieldValue& v) const {
       for (std::size_t i = 0; i < v.s.size(); ++i) out.append(i ? ", " : "").append(quoted(v.s[i]));
       return out + "]";
     }
-    case Kind::kInteger: return v.is_unsigned ? std::to_string(v.u()) : std::to_string(v.n);
+    case Kind::kLiterals: {
+      std::string out = "[";
+      for (std::size_t i = 0; i < v.s.size(); ++i) out.append(i ? ", " : "").append(v.s[i]);
+      return out + "]";
+    }
+    case Kind::kInteger:
+      if (optional && v.x.empty()) return "none";
+      return v.is_unsigned ? std::to_string(v.u()) : std::to_string(v.n);
     case Kind::kChoice: return std::string("\"").append(choices[static_cast<std::size_t>(v.x.at(0))]).append("\"");
     case Kind::kChoices: {
       std::string out = "[";
@@ -170,10 +187,11 @@ std::string fields_markdown(std::span<const FieldSpec* const> specs,
 void check_field(const FieldSpec& f, const FieldValue& v, std::string_view section) {
   if (f.contains(v)) return;
   std::string got = f.kind == Kind::kInteger || f.kind == Kind::kText || f.kind == Kind::kTexts ||
-                            f.kind == Kind::kNumberOrText || f.kind == Kind::kChoices
+                            f.kind == Kind::kNumberOrText || f.kind == Kind::kChoices || f.kind == Kind::kLiterals
                         ? f.text(v)
                         : "none";
-  if (f.kind != Kind::kInteger && f.kind != Kind::kNumberOrText && f.kind != Kind::kChoices && !v.x.empty()) {
+  if (f.kind != Kind::kInteger && f.kind != Kind::kNumberOrText && f.kind != Kind::kChoices &&
+      f.kind != Kind::kLiterals && !v.x.empty()) {
     got.clear();
     if (f.kind == Kind::kNumbers) got.push_back('[');
     for (std::size_t i = 0; i < v.x.size(); ++i) got.append(i ? ", " : "").append(format_number(v.x[i]));

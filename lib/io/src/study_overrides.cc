@@ -8,6 +8,7 @@
 #include <string>
 #include <string_view>
 
+#include "chaintune/control/gains.h"
 #include "study_edits.h"
 #include "toml_reader.h"
 
@@ -83,14 +84,15 @@ void apply_override(toml::table& root, const std::string& text) {
     snippet = parse_one("\"" + value + "\"");  // a bare word: --set simulation.mode=continuous
   }
   if (!snippet) throw InputError({"--set", 1, path}, "one TOML value", "'" + value + "'");
-  // k and p, q are one quantity: overriding one form replaces the other the file may give.
-  if (toml::table* c = root["controller"].as_table()) {
-    if (path == "controller.k") {
-      c->erase("p");
-      c->erase("q");
-    } else if (path == "controller.p" || path == "controller.q") {
-      c->erase("k");
-    }
+  // k and p, q are one quantity in two spellings (control::degree_fields(), k first): overriding
+  // one spelling drops the other the file may give.
+  constexpr std::string_view kController = "controller.";
+  const auto degree = control::degree_fields();
+  toml::table* c = root["controller"].as_table();
+  if (c != nullptr && path.starts_with(kController) && find_field(degree, path.substr(kController.size())) != nullptr) {
+    const bool is_k = path.substr(kController.size()) == degree[0].key;
+    for (const Field<control::DegreeKeys>& f : degree)
+      if ((f.key == degree[0].key) != is_k) c->erase(f.key);
   }
   merge(root, std::move(*snippet));
 }

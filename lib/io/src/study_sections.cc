@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <utility>
+#include <variant>
 
 #include "chaintune/control/gains.h"
 #include "chaintune/control/lemma4.h"
@@ -52,56 +54,51 @@ model::ErrorState read_initial(TableReader r, const model::ErrorState& fallback)
   return z;
 }
 
+// The default value of alternative `index` of variant V.
+template <typename V, std::size_t... I>
+V alternative(std::size_t index, std::index_sequence<I...>) {
+  V v;
+  ((index == I ? (void)v.template emplace<I>() : (void)0), ...);
+  return v;
+}
+template <typename V>
+V alternative(model::TypeKey key) {
+  return alternative<V>(static_cast<std::size_t>(key.type), std::make_index_sequence<std::variant_size_v<V>>{});
+}
+
 model::Target read_target(TableReader& r, const std::string& base_dir) {
-  const auto types = model::target_types();
-  const std::string type = r.choice("type", std::string(types.front()), {types.begin(), types.end()});
+  model::TypeKey key;
+  read_fields(r, model::target_type_fields(), key);
+  auto v = alternative<model::TargetVariant>(key);
   // The keys of the type, as its list defines them (chaintune/model/fields.h).
-  auto read = [&r]<typename T>(T t) {
-    read_fields(r, model::fields(t), t);
-    return model::Target(t);
-  };
-  if (type == "constant_velocity") return read(model::ConstantVelocityTarget{});
-  if (type == "sinusoid") return read(model::SinusoidTarget{});
-  if (type == "lane_change") return read(model::LaneChangeTarget{});
-  model::CsvTarget csv;
-  read_fields(r, model::fields(csv), csv);  // `file` is required
-  const double spacing = csv.knot_spacing;
-  fs::path p(csv.file);
+  std::visit([&r](auto& t) { read_fields(r, model::fields(t), t); }, v);
+  const auto* csv = std::get_if<model::CsvTarget>(&v);
+  if (csv == nullptr) return model::Target(std::move(v));
+  // `file` is required; resolved against the study's folder.
+  fs::path p(csv->file);
   if (p.is_relative()) p = fs::path(base_dir) / p;
   std::error_code ec;
   const fs::path abs = fs::weakly_canonical(p, ec);
   const std::string resolved = ec ? p.string() : abs.string();
   // The CSV's own errors name the CSV file and line, with this key path.
-  return model::Target(load_csv_target(resolved, spacing, r.key_path() + ".file"));
+  return model::Target(load_csv_target(resolved, csv->knot_spacing, r.key_path() + ".file"));
 }
 
 Disturbance read_disturbance(TableReader r, int channel) {
-  const auto types = model::disturbance_types();
-  const std::string type = r.choice("type", std::string(types.front()), {types.begin(), types.end()});
-  // The keys of the type, as its list defines them (chaintune/model/fields.h).
-  // The type's rules between keys are the constructor's, placed at the line of the key they
-  // name ("slope_limited.initial" at `initial`).
-  auto make = [&r]<typename T>(T spec) {
-    read_fields(r, model::fields(spec), spec);
-    try {
-      return Disturbance(std::move(spec));
-    } catch (const InputError& e) {
-      throw at_named_key(e, r);
-    }
-  };
+  model::TypeKey key;
+  read_fields(r, model::disturbance_type_fields(), key);
+  auto v = alternative<model::DisturbanceVariant>(key);
+  // noise: the input keys the stream with the seed, so that d1 and d2 are independent
+  if (auto* noise = std::get_if<model::NoiseDisturbance>(&v)) noise->channel = channel;
+  // The keys of the type, as its list defines them (chaintune/model/fields.h). The type's rules
+  // between keys are the constructor's, placed at the line of the key they name
+  // ("slope_limited.initial" at `initial`).
+  std::visit([&r](auto& spec) { read_fields(r, model::fields(spec), spec); }, v);
   Disturbance d;
-  if (type == "constant") {
-    d = make(model::ConstantDisturbance{});
-  } else if (type == "sine") {
-    d = make(model::SineDisturbance{});
-  } else if (type == "multisine") {
-    d = make(model::MultisineDisturbance{});
-  } else if (type == "slope_limited") {
-    d = make(model::SlopeLimitedDisturbance{});
-  } else if (type == "noise") {
-    model::NoiseDisturbance s;
-    s.channel = channel;  // keys the stream with the seed: d1 and d2 are independent
-    d = make(s);
+  try {
+    d = Disturbance(std::move(v));
+  } catch (const InputError& e) {
+    throw at_named_key(e, r);
   }
   r.finish();
   return d;
@@ -118,29 +115,13 @@ control::Theorem5Gains read_controller(TableReader r, sim::Study& s) {
   const control::Theorem5Gains paper = control::Theorem5Gains::paper();
   control::Theorem5Gains g = paper;
   read_fields(r, sim::controller_fields(), s);
-  const bool has_pq = r.has("p") || r.has("q");
-  if (has_pq && r.has("k"))
-    throw InputError(r.where("k"), "either k or p, q (k = p/q - 1), not both", "both");
-  if (has_pq) {
-    if (!r.has("p") || !r.has("q"))
-      throw InputError(r.where(r.has("p") ? "q" : "p"), "p and q together", "only one of them");
-    const long p = r.integer("p", 0, 1, 1000001);
-    const long q = r.integer("q", 0, 1, 1000001);
-    if (p % 2 == 0) throw InputError(r.where("p"), "a positive odd integer", std::to_string(p));
-    if (q % 2 == 0) throw InputError(r.where("q"), "a positive odd integer", std::to_string(q));
-    if (p > q)
-      throw InputError(r.where("p"), "p <= q (so that k = p/q - 1 <= 0)",
-                       std::to_string(p) + " > " + std::to_string(q));
-    g.set_pq(p, q);
-  } else {
-    g.set_k(r.number("k", paper.k(), FieldSpec{}));
-  }
-  // Every weight r_i = 1 + (i-1) k of the 3-chain must be positive for (8) to be defined
-  // (Lemma 4 asks more, r_i > -k; the verifier reports that): the controller's one rule.
+  // k, or p and q: their list, then their rules between keys at the line of the key named.
+  control::DegreeKeys degree;
+  read_fields(r, control::degree_fields(), degree);
   try {
-    control::Theorem5Gains::check_k(g.k(), "controller.k");
+    control::set_degree(g, degree);
   } catch (const InputError& e) {
-    throw e.relocated(r.where(has_pq ? "p" : "k"));
+    throw at_named_key(e, r);
   }
   g.sub1 = read_subsystem(r.table("sub1"), paper.sub1);
   g.sub2 = read_subsystem(r.table("sub2"), paper.sub2);
@@ -158,7 +139,7 @@ void check_target(const sim::Study& s, const TableReader& r) {
   }
   const model::TargetBounds b = s.target_bounds();
   if (!(b.inf_abs_f1 > s.f1_margin))
-    throw InputError(r.where("type"),
+    throw InputError(r.where(model::target_type_fields()[0].key),
                      "|f1| > f1_margin = " + format_number(s.f1_margin) +
                          " m/s over the horizon (tau2 divides by f1, Assumption 2)",
                      "|f1| = " + format_number(b.inf_abs_f1) + " at t = " +
@@ -283,17 +264,15 @@ tune::Options read_tune(TableReader r, const sim::Study& s, std::vector<montecar
 
 montecarlo::Distribution read_distribution(TableReader r) {
   montecarlo::Distribution d;
-  const auto kinds = montecarlo::distribution_kinds();
-  const std::vector<std::string> names(kinds.begin(), kinds.end());
-  const std::string kind = r.choice("dist", names.front(), names);
-  const auto k = static_cast<montecarlo::Kind>(std::find(names.begin(), names.end(), kind) - names.begin());
+  read_fields(r, montecarlo::distribution_kind_fields(), d);
+  const montecarlo::Kind k = d.kind;
   d = montecarlo::distribution_defaults(k);
   read_fields(r, montecarlo::distribution_fields(k), d);  // the kind's keys, as its list states them
   r.finish();
   try {
     d.validate(r.key_path());
   } catch (const InputError& e) {
-    throw InputError(r.where("dist"), "a valid distribution", std::string(e.what()));
+    throw InputError(r.where(montecarlo::distribution_kind_fields()[0].key), "a valid distribution", std::string(e.what()));
   }
   return d;
 }
@@ -313,7 +292,7 @@ void read_vary(TableReader& r, const std::string& prefix, std::vector<montecarlo
   for (const std::string& key : r.keys()) {
     const std::string path = prefix.empty() ? key : prefix + "." + key;
     TableReader sub = r.table(key);
-    if (sub.has("dist")) {
+    if (sub.has(montecarlo::distribution_kind_fields()[0].key)) {  // a distribution, not a table of them
       for (const montecarlo::Varied& v : out)
         if (canonical_key(v.key) == canonical_key(path))
           throw InputError(r.where(key), "each quantity varied once ('" + v.key + "' varies it too)", "'" + path + "'");

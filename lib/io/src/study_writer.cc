@@ -21,7 +21,7 @@ toml::array to_array(const Range& values) {
 // A target or a disturbance: its type, then the keys of its type's list.
 toml::table target_table(const sim::Study& s) {
   toml::table t;
-  t.insert("type", std::string(s.target.type_name()));
+  write_fields(t, model::target_type_fields(), model::type_key(s.target));
   std::visit([&t](const auto& x) { write_fields(t, model::fields(x), x); }, s.target.variant());
   write_fields(t, sim::target_margin_fields(), s);
   return t;
@@ -29,7 +29,7 @@ toml::table target_table(const sim::Study& s) {
 
 toml::table disturbance_table(const model::Disturbance& d) {
   toml::table t;
-  t.insert("type", std::string(d.type_name()));
+  write_fields(t, model::disturbance_type_fields(), model::type_key(d));
   std::visit([&t](const auto& x) { write_fields(t, model::fields(x), x); }, d.spec());
   return t;
 }
@@ -55,7 +55,7 @@ toml::table verify_table(const verify::Options& v) {
 
 // A distribution as the loader reads it ({ dist = "uniform", lo = ..., hi = ... }).
 toml::table distribution_table(const montecarlo::Distribution& d) {
-  toml::table t{{"dist", montecarlo::to_string(d.kind)}};
+  toml::table t = fields_table(montecarlo::distribution_kind_fields(), d);
   write_fields(t, montecarlo::distribution_fields(d.kind), d);
   return t;
 }
@@ -112,12 +112,7 @@ std::string resolved_study_toml(const StudyFile& file) {
   toml::table initial = fields_table(sim::initial_fields(), s.initial);
   toml::table controller;
   write_fields(controller, sim::controller_fields(), s);
-  if (s.gains.has_pq()) {
-    controller.insert("p", s.gains.p());
-    controller.insert("q", s.gains.q());
-  } else {
-    controller.insert("k", s.gains.k());
-  }
+  write_fields(controller, control::degree_fields(), control::degree_keys(s.gains));
   controller.insert("sub1", fields_table(control::subsystem_fields(), s.gains.sub1));
   controller.insert("sub2", fields_table(control::subsystem_fields(), s.gains.sub2));
 
@@ -147,11 +142,10 @@ std::vector<std::string> gain_overrides(const control::Theorem5Gains& g, control
   with_law.law = law;
   const Field<sim::Study>& f = sim::controller_fields()[0];
   std::vector<std::string> out = {"controller.law=" + f.text(f.get(with_law))};
-  if (g.has_pq()) {
-    out.push_back("controller.p=" + std::to_string(g.p()));
-    out.push_back("controller.q=" + std::to_string(g.q()));
-  } else {
-    out.push_back("controller.k=" + format_number(g.k()));
+  const control::DegreeKeys degree = control::degree_keys(g);
+  for (const Field<control::DegreeKeys>& d : control::degree_fields()) {
+    const FieldValue v = d.get(degree);
+    if (!v.x.empty()) out.push_back("controller." + std::string(d.key) + "=" + d.text(v));
   }
   for (int i = 1; i <= 2; ++i) {
     const control::SubsystemGains& s = g.subsystem(i);

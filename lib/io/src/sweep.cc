@@ -27,30 +27,6 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// A number as a TOML value that reads back to the same double (a float stays a float).
-std::string toml_float(double x) {
-  char b[64];
-  const auto r = std::to_chars(b, b + sizeof b, x);
-  std::string s(b, r.ptr);
-  if (s.find_first_of(".eEni") == std::string::npos) s += ".0";  // "1" would be an integer
-  return s;
-}
-
-// An axis value as the text `key=` takes, from its node in the sweep file.
-std::string toml_text(const toml::node& n, const TableReader& r, const std::string& key) {
-  if (auto i = n.as_integer()) return std::to_string(i->get());
-  if (auto f = n.as_floating_point()) return toml_float(f->get());
-  if (auto s = n.as_string()) {
-    for (char c : s->get())
-      if (c == '"' || c == '\\' || static_cast<unsigned char>(c) < 0x20)
-        throw InputError(r.where(key), "strings without quotes, backslashes or control characters",
-                         describe_node(n));
-    return "\"" + s->get() + "\"";
-  }
-  if (auto b = n.as_boolean()) return b->get() ? "true" : "false";
-  throw InputError(r.where(key), "numbers, strings or booleans", describe_node(n));
-}
-
 constexpr std::string_view kModels[] = {"closed_loop", "chains"};  // SweepModel's order
 
 // [sweep] itself, as its list reads it (SweepFile keeps the resolved form).
@@ -63,24 +39,10 @@ struct SweepSection {
 
 SweepAxis read_axis(TableReader r) {
   SweepAxis a;
-  const toml::node* v = r.node("values");
   read_fields(r, sweep_axis_fields(), a);
-  if (a.key.empty()) throw InputError(r.where("key"), "the study key to sweep (e.g. simulation.control_period)", "none");
   if (a.label.empty()) a.label = a.key;
-  // values: numbers or strings, each kept as the TOML text `key=` takes. A custom reading outside
-  // the list (it has no field kind for a mixed array); the `key` row and docs/study-file.md's
-  // prose document it.
-  const toml::array* values = v != nullptr ? v->as_array() : nullptr;
-  if (values == nullptr || values->empty())
-    throw InputError(r.where("values"), "a non-empty array of values for " + a.key, v ? describe_node(*v) : "none");
-  for (std::size_t i = 0; i < values->size(); ++i) {
-    const toml::node& e = *values->get(i);
-    a.values.push_back(toml_text(e, r, "values"));
-    if (e.is_number()) a.numbers.push_back(e.is_integer() ? static_cast<double>(e.as_integer()->get())
-                                                          : e.as_floating_point()->get());
-  }
-  if (!a.numbers.empty() && a.numbers.size() != a.values.size())
-    throw InputError(r.where("values"), "values of one kind (all numbers or none)", "a mixed array");
+  for (const Literal& v : a.values)
+    if (v.number) a.numbers.push_back(*v.number);
   if (a.log)
     for (double x : a.numbers)
       if (!(x > 0.0)) throw InputError(r.where("log"), "positive values for a log axis", format_number(x));
@@ -91,7 +53,6 @@ SweepAxis read_axis(TableReader r) {
 SweepVariant read_variant(TableReader r) {
   SweepVariant v;
   read_fields(r, sweep_variant_fields(), v);
-  if (v.name.empty()) throw InputError(r.where("name"), "a name for the variant", "none");
   if (v.name.find_first_of("\"\n\r") != std::string::npos)
     throw InputError(r.where("name"), "a name without double quotes or line breaks", "\"" + escape_control(v.name) + "\"");
   r.finish();
@@ -141,7 +102,7 @@ std::string seconds(const std::optional<double>& x) { return settling_words(x, 2
 
 std::string axis_value(const SweepFile& s, const SweepRun& run) {
   if (!s.axis || !run.point) return "";
-  const std::string& v = s.axis->values[*run.point];
+  const std::string& v = s.axis->values[*run.point].text;
   return v.front() == '"' ? v.substr(1, v.size() - 2) : v;
 }
 
@@ -189,8 +150,9 @@ std::span<const Field<SweepAxis>> sweep_axis_fields() {
   using O = SweepAxis;
   static const Field<O> list[] = {
       field<&O::key>({.key = "key", .required = true, .note = "the study key to sweep (e.g. simulation.control_period)",
-                      .meaning = "the study key to sweep; its values are `values`, a non-empty array of numbers or of "
-                                 "strings (each as `--set key=value` takes it)"}),
+                      .meaning = "the study key to sweep"}),
+      field<&O::values>({.key = "values", .required = true,
+                         .meaning = "the key's values, one run each"}),
       field<&O::log>({.key = "log", .meaning = "log scale in the figure (positive values only)"}),
       field<&O::label>({.key = "label", .meaning = "the figure's axis label", .default_doc = "the key"}),
   };
@@ -260,13 +222,13 @@ std::vector<SweepRun> sweep_runs(const SweepFile& s) {
       if (!variant.gains_from.empty())
         for (auto& o : gain_overrides_from(variant.gains_from)) set.push_back(std::move(o));
       set.insert(set.end(), variant.set.begin(), variant.set.end());
-      if (s.axis) set.push_back(s.axis->key + "=" + s.axis->values[p]);
+      if (s.axis) set.push_back(s.axis->key + "=" + s.axis->values[p].text);
       set.insert(set.end(), s.command_set.begin(), s.command_set.end());
       try {
         run.study = load_study_file(s.study, set);
       } catch (const InputError& e) {
         std::string what = s.path + ": variant \"" + variant.name + "\"";
-        if (s.axis) what += " at " + s.axis->key + " = " + s.axis->values[p];
+        if (s.axis) what += " at " + s.axis->key + " = " + s.axis->values[p].text;
         throw e.prefixed(what);
       }
       runs.push_back(std::move(run));
@@ -345,12 +307,14 @@ nlohmann::json sweep_json(const SweepFile& s, const std::vector<SweepRun>& runs,
                         {"model", v.model == SweepModel::kChains ? "chains" : "closed_loop"}});
   j["variants"] = variants;
   if (s.axis) {
-    j["axis"] = {{"key", s.axis->key}, {"values", s.axis->values}, {"log", s.axis->log}};
+    std::vector<std::string> values;
+    for (const Literal& v : s.axis->values) values.push_back(v.text);
+    j["axis"] = {{"key", s.axis->key}, {"values", values}, {"log", s.axis->log}};
     json range_rows = json::array();
     for (const auto& r : ranges)
-      range_rows.push_back({{"settles_up_to", r.settles_up_to ? json(s.axis->values[*r.settles_up_to]) : json(nullptr)},
-                        {"lost_from", r.lost_from ? json(s.axis->values[*r.lost_from]) : json(nullptr)},
-                        {"unchanged_up_to", r.unchanged_up_to ? json(s.axis->values[*r.unchanged_up_to]) : json(nullptr)}});
+      range_rows.push_back({{"settles_up_to", r.settles_up_to ? json(s.axis->values[*r.settles_up_to].text) : json(nullptr)},
+                        {"lost_from", r.lost_from ? json(s.axis->values[*r.lost_from].text) : json(nullptr)},
+                        {"unchanged_up_to", r.unchanged_up_to ? json(s.axis->values[*r.unchanged_up_to].text) : json(nullptr)}});
     j["settling_range"] = range_rows;
   }
   json rows = json::array();
@@ -365,7 +329,7 @@ nlohmann::json sweep_json(const SweepFile& s, const std::vector<SweepRun>& runs,
                 {"energy", {num(r.energy[0]), num(r.energy[1])}},
                 {"itae", {num(r.itae[0]), num(r.itae[1])}},
                 {"diverged_at", opt(r.diverged_at)}};
-    if (s.axis) row["value"] = s.axis->values[*runs[k].point];
+    if (s.axis) row["value"] = s.axis->values[*runs[k].point].text;
     rows.push_back(std::move(row));
   }
   j["runs"] = rows;
@@ -440,9 +404,9 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
                  "first value that does not"};
   for (std::size_t v = 0; v < s.variants.size(); ++v)
     lost.rows.push_back({s.variants[v].name,
-                         ranges[v].unchanged_up_to ? s.axis->values[*ranges[v].unchanged_up_to] : "none",
-                         ranges[v].settles_up_to ? s.axis->values[*ranges[v].settles_up_to] : "none",
-                         ranges[v].lost_from ? s.axis->values[*ranges[v].lost_from] : "none (settles everywhere)"});
+                         ranges[v].unchanged_up_to ? s.axis->values[*ranges[v].unchanged_up_to].text : "none",
+                         ranges[v].settles_up_to ? s.axis->values[*ranges[v].settles_up_to].text : "none",
+                         ranges[v].lost_from ? s.axis->values[*ranges[v].lost_from].text : "none (settles everywhere)"});
   out.push_back(std::move(lost));
   for (std::size_t v = 0; v < s.variants.size(); ++v) {
     ReportTable t;

@@ -109,25 +109,22 @@ double TableReader::number(std::string_view key, double fallback, const FieldSpe
   return optional_number(key, domain).value_or(fallback);
 }
 
-std::optional<long> TableReader::optional_integer(std::string_view key, long lo, long hi) {
+std::optional<long> TableReader::optional_integer(std::string_view key, const FieldSpec& domain) {
   const toml::node* n = get(key);
   if (n == nullptr) return std::nullopt;
-  // An end at the type's limit is no end: "an integer >= 0", not "in [0, 9223372036854775807]".
-  const FieldSpec domain{.kind = FieldSpec::Kind::kInteger,
-                         .lo = lo == LONG_MIN ? -INFINITY : static_cast<double>(lo),
-                         .hi = hi == LONG_MAX ? INFINITY : static_cast<double>(hi)};
   const std::string expected = domain.expected_integer();
   auto i = n->as_integer();
   if (!i && n->is_floating_point())  // 1.0 is a float in TOML: say so, not "got 1"
     throw InputError(where_node(*n, key), expected, "the float " + describe_float(n->as_floating_point()->get()));
   if (!i) throw InputError(where_node(*n, key), expected, describe_node(*n));
-  if (i->get() < lo || i->get() > hi)
-    throw InputError(where_node(*n, key), expected, std::to_string(i->get()));
-  return static_cast<long>(i->get());
+  const long x = static_cast<long>(i->get());
+  if (!domain.contains(static_cast<double>(x)) || (domain.accepts != nullptr && !domain.accepts({{static_cast<double>(x)}, x})))
+    throw InputError(where_node(*n, key), expected, std::to_string(x));
+  return x;
 }
 
-long TableReader::integer(std::string_view key, long fallback, long lo, long hi) {
-  return optional_integer(key, lo, hi).value_or(fallback);
+long TableReader::integer(std::string_view key, long fallback, const FieldSpec& domain) {
+  return optional_integer(key, domain).value_or(fallback);
 }
 
 std::string TableReader::string(std::string_view key, std::string fallback) {

@@ -24,8 +24,9 @@ class TableReader {
   [[nodiscard]] bool has(std::string_view key) const;
   [[nodiscard]] double number(std::string_view key, double fallback, const FieldSpec& domain);
   [[nodiscard]] std::optional<double> optional_number(std::string_view key, const FieldSpec& domain);
-  [[nodiscard]] long integer(std::string_view key, long fallback, long lo, long hi);
-  [[nodiscard]] std::optional<long> optional_integer(std::string_view key, long lo, long hi);
+  // An integer of `domain` (kInteger: its [lo, hi], an infinite end none, and its `accepts`).
+  [[nodiscard]] long integer(std::string_view key, long fallback, const FieldSpec& domain);
+  [[nodiscard]] std::optional<long> optional_integer(std::string_view key, const FieldSpec& domain);
   [[nodiscard]] std::string string(std::string_view key, std::string fallback);
   [[nodiscard]] bool boolean(std::string_view key, bool fallback);
   // One of `names`; a bad value lists the valid ones.

@@ -8,6 +8,23 @@ FieldSpec pair(std::string_view key, std::string_view unit, std::string_view mea
 }
 }  // namespace
 
+std::span<const Field<TypeKey>> target_type_fields() {
+  static const Field<TypeKey> list[] = {
+      field<&TypeKey::type>({.key = "type", .choices = target_types(), .meaning = "the kind of moving target"}),
+  };
+  return list;
+}
+
+std::span<const Field<TypeKey>> disturbance_type_fields() {
+  static const Field<TypeKey> list[] = {
+      field<&TypeKey::type>({.key = "type", .choices = disturbance_types(), .meaning = "the kind of disturbance signal"}),
+  };
+  return list;
+}
+
+TypeKey type_key(const Target& t) { return {static_cast<TypeIndex>(t.variant().index())}; }
+TypeKey type_key(const Disturbance& d) { return {static_cast<TypeIndex>(d.spec().index())}; }
+
 std::span<const Field<ConstantVelocityTarget>> fields(const ConstantVelocityTarget&) {
   using O = ConstantVelocityTarget;
   static const Field<O> list[] = {

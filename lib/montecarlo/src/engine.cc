@@ -106,6 +106,13 @@ std::span<const std::string_view> distribution_kinds() {
   return kKinds;
 }
 
+std::span<const Field<Distribution>> distribution_kind_fields() {
+  static const Field<Distribution> list[] = {
+      field<&Distribution::kind>({.key = "dist", .choices = distribution_kinds(), .meaning = "the distribution drawn from"}),
+  };
+  return list;
+}
+
 std::span<const Field<Distribution>> distribution_fields(Kind k) {
   using D = Distribution;
   static const Field<D> interval[] = {

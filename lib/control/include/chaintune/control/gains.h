@@ -31,6 +31,23 @@ struct SubsystemGains {
 // (chaintune/core/fields.h); `l` and `beta` have n entries, as many as the subsystem's default.
 [[nodiscard]] std::span<const Field<SubsystemGains>> subsystem_fields();
 
+class Theorem5Gains;
+
+// [controller]'s homogeneity degree as a file spells it: k, or p and q with k = p/q - 1 (all
+// absent: the degree a study already has).
+struct DegreeKeys {
+  std::optional<double> k;
+  std::optional<long> p, q;
+};
+// Their list (chaintune/core/fields.h): k in Theorem5Gains::k_domain(), p and q odd integers.
+[[nodiscard]] std::span<const Field<DegreeKeys>> degree_fields();
+// The spelling `g` has: p and q where it was given so, else k.
+[[nodiscard]] DegreeKeys degree_keys(const Theorem5Gains& g);
+// The list's domains, then the rules between the keys (k or p, q, not both; p and q together;
+// p <= q; k = p/q - 1 in k's domain), then the degree into `g`: InputError naming
+// controller.k, .p or .q.
+void set_degree(Theorem5Gains& g, const DegreeKeys& d);
+
 class Theorem5Gains {
  public:
   // The paper's printed gains (docs/model.md section 7) read consistently: k = -2/7 (p/q = 5/7, from
@@ -43,11 +60,11 @@ class Theorem5Gains {
   [[nodiscard]] long q() const { return q_; }
   [[nodiscard]] bool has_pq() const { return p_ > 0; }
   void set_k(double k);
-  // p, q >= 1 (the verifier checks that they are odd; the loader refuses even ones).
+  // p, q >= 1 (the verifier checks that they are odd; a file's are, degree_fields()).
   void set_pq(long p, long q);
   // k's domain for Theorem 5's chains, (-1/2, 0]: every weight r_i = 1 + (i-1) k of the 3-chain
-  // positive. check_k is the one rule: validate(), the tuner's free k and the loader (at the
-  // line of k, or of p) use it; InputError naming `key`.
+  // positive (degree_fields()' k). check_k is the one rule: validate(), the tuner's free k and
+  // set_degree use it; InputError naming `key`.
   [[nodiscard]] static const FieldSpec& k_domain();
   static void check_k(double k, const std::string& key);
 

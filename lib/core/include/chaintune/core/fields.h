@@ -21,7 +21,8 @@ namespace chaintune {
 
 // A field's value: its numbers (a number, the entries of an array, a choice's index, a
 // boolean's 0 or 1; none for an optional field that is absent), or an integer (an unsigned one,
-// a seed, kept as its bit pattern: seeds built in code may exceed what a file can hold).
+// a seed, kept as its bit pattern: seeds built in code may exceed what a file can hold; an
+// optional integer, std::optional<long>, also holds it in x, and none there when absent).
 struct FieldValue {
   std::vector<double> x;
   long n = 0;
@@ -30,11 +31,20 @@ struct FieldValue {
   [[nodiscard]] std::uint64_t u() const { return static_cast<std::uint64_t>(n); }
 };
 
+// A value as a TOML file writes it, kept as that text (what `--set key=` takes): a number, a
+// string (in its quotes) or a boolean; `number` when it is a number.
+struct Literal {
+  std::string text;
+  std::optional<double> number;
+  bool operator==(const Literal&) const = default;
+};
+
 struct FieldSpec {
+  // kLiterals: an array of Literal (a sweep axis' values), all numbers or none.
   // kNumberOrText: a field with a codec of its own (codec_field): a number, or a text its set()
   // parses ("10%"); `accepts` decides the domain and `expected` states it.
   // kChoices: a list of names (a std::vector of an enum), each one of `choices`.
-  enum class Kind { kNumber, kInteger, kChoice, kBoolean, kNumbers, kText, kTexts, kNumberOrText, kChoices };
+  enum class Kind { kNumber, kInteger, kChoice, kBoolean, kNumbers, kText, kTexts, kNumberOrText, kChoices, kLiterals };
   std::string_view key;
   std::string_view unit = "";
   Kind kind = Kind::kNumber;
@@ -51,8 +61,9 @@ struct FieldSpec {
   std::string_view note = "";         // what the domain column adds (conditions between keys)
   std::string_view meaning = "";      // the docs' description (Markdown)
   std::string_view default_doc = "";  // the docs' default, where it is not the struct's own
-  bool (*accepts)(const FieldValue&) = nullptr;  // kNumberOrText: a given value in the domain
-  std::string_view expected = "";                // kNumberOrText: the domain, as errors and docs state it
+  // kNumberOrText, kInteger: a given value in the domain (kInteger: besides [lo, hi], an odd p)
+  bool (*accepts)(const FieldValue&) = nullptr;
+  std::string_view expected = "";  // with `accepts`: the domain, as errors and docs state it
 
   // One number (an entry of kNumbers) inside the domain.
   [[nodiscard]] bool contains(double x) const;
@@ -94,7 +105,14 @@ struct is_enum_vector<std::vector<E>> : std::bool_constant<std::is_enum_v<E>> {}
 
 template <typename T>
 FieldValue to_value(const T& v) {
-  if constexpr (std::is_same_v<T, bool>) {
+  if constexpr (std::is_same_v<T, std::vector<Literal>>) {  // texts in s, numbers (or NaN) in x
+    FieldValue f;
+    for (const Literal& l : v) {
+      f.s.push_back(l.text);
+      f.x.push_back(l.number.value_or(NAN));
+    }
+    return f;
+  } else if constexpr (std::is_same_v<T, bool>) {
     return {{v ? 1.0 : 0.0}};
   } else if constexpr (std::is_enum_v<T>) {
     return {{static_cast<double>(static_cast<int>(v))}};
@@ -112,6 +130,8 @@ FieldValue to_value(const T& v) {
     return f;
   } else if constexpr (std::is_same_v<T, std::optional<double>>) {
     return v ? FieldValue{{*v}} : FieldValue{};
+  } else if constexpr (std::is_same_v<T, std::optional<long>>) {
+    return v ? FieldValue{{static_cast<double>(*v)}, *v} : FieldValue{};
   } else if constexpr (is_enum_vector<T>::value) {
     FieldValue f;
     for (const auto e : v) f.x.push_back(static_cast<double>(static_cast<int>(e)));
@@ -125,7 +145,11 @@ FieldValue to_value(const T& v) {
 
 template <typename T>
 void from_value(T& out, const FieldValue& v) {
-  if constexpr (std::is_same_v<T, bool>) {
+  if constexpr (std::is_same_v<T, std::vector<Literal>>) {
+    out.clear();
+    for (std::size_t i = 0; i < v.s.size(); ++i)
+      out.push_back({v.s[i], i < v.x.size() && !std::isnan(v.x[i]) ? std::optional<double>(v.x[i]) : std::nullopt});
+  } else if constexpr (std::is_same_v<T, bool>) {
     out = v.x.at(0) != 0.0;
   } else if constexpr (std::is_enum_v<T>) {
     out = static_cast<T>(static_cast<int>(v.x.at(0)));
@@ -139,6 +163,8 @@ void from_value(T& out, const FieldValue& v) {
     out = v.s;
   } else if constexpr (std::is_same_v<T, std::optional<double>>) {
     out = v.x.empty() ? std::nullopt : std::optional<double>(v.x[0]);
+  } else if constexpr (std::is_same_v<T, std::optional<long>>) {
+    out = v.x.empty() ? std::nullopt : std::optional<long>(v.n);
   } else if constexpr (std::is_same_v<T, std::optional<std::vector<double>>>) {
     out = v.x.empty() ? std::nullopt : std::optional<std::vector<double>>(v.x);
   } else if constexpr (std::is_same_v<T, std::vector<double>>) {
@@ -189,6 +215,12 @@ struct traits<std::vector<E>> {
   static constexpr FieldSpec::Kind kind = FieldSpec::Kind::kChoices;
 };
 template <>
+struct traits<std::vector<Literal>> {
+  static constexpr bool supported = true, optional = false;
+  static constexpr int size = -1;
+  static constexpr FieldSpec::Kind kind = FieldSpec::Kind::kLiterals;
+};
+template <>
 struct traits<std::vector<std::string>> {
   static constexpr bool supported = true, optional = false;
   static constexpr int size = -1;
@@ -199,6 +231,12 @@ struct traits<std::optional<double>> {
   static constexpr bool supported = true, optional = true;
   static constexpr int size = 1;
   static constexpr FieldSpec::Kind kind = FieldSpec::Kind::kNumber;
+};
+template <>
+struct traits<std::optional<long>> {
+  static constexpr bool supported = true, optional = true;
+  static constexpr int size = 1;
+  static constexpr FieldSpec::Kind kind = FieldSpec::Kind::kInteger;
 };
 template <>
 struct traits<std::optional<std::vector<double>>> {
@@ -219,11 +257,11 @@ Field<typename fields_detail::member<decltype(M)>::owner> field(FieldSpec spec) 
   using T = typename fields_detail::member<decltype(M)>::type;
   using Traits = fields_detail::traits<T>;
   static_assert(Traits::supported, "a field's member is bool, an enum, a std::vector of an enum, a number, std::array<double, N>, "
-                                   "std::vector<double>, std::string, std::vector<std::string> or std::optional "
-                                   "of a number or of std::vector<double>");
+                                   "std::vector<double>, std::string, std::vector<std::string>, std::vector<Literal> "
+                                   "or std::optional of a double, a long or a std::vector<double>");
   // Absent is a std::optional without a value, or an empty vector or text.
   constexpr bool kAbsentIsEmpty = std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::string> ||
-                                  std::is_same_v<T, std::vector<std::string>>;
+                                  std::is_same_v<T, std::vector<std::string>> || std::is_same_v<T, std::vector<Literal>>;
   if (spec.optional && !Traits::optional && !kAbsentIsEmpty)
     fields_detail::field_mismatch(spec.key, "optional, but neither a std::optional nor a std::vector");
   if (spec.size != 1 && Traits::size > 0 && spec.size != Traits::size)

@@ -31,8 +31,8 @@ struct SweepVariant {
 
 struct SweepAxis {
   std::string key;                  // a study key, e.g. simulation.control_period
-  std::vector<std::string> values;  // each as a TOML value (what `key=` takes)
-  std::vector<double> numbers;      // the same values when they are numbers (else empty)
+  std::vector<Literal> values;  // each as a TOML value (what `key=` takes), all numbers or none
+  std::vector<double> numbers;  // the same values when they are numbers (else empty)
   bool log = false;                 // draw the axis on a log scale
   std::string label;                // axis label for figures (default: the key)
 };

@@ -1,9 +1,8 @@
 #pragma once
 // The keys of each target type ([target] with its `type`) and of each disturbance type
-// ([disturbance.d1], [disturbance.d2]), defined once (chaintune/core/fields.h). `type` itself
-// is read by the loader, from target_types() and disturbance_types(): it chooses the list. A CSV
-// target's `file` is in its list; the loader resolves it and fits the samples it names.
-// fields(x) takes a value of the type only to choose the list.
+// ([disturbance.d1], [disturbance.d2]), defined once (chaintune/core/fields.h), and `type`, the
+// key that chooses the list. A CSV target's `file` is in its list; the loader resolves it and
+// fits the samples it names. fields(x) takes a value of the type only to choose the list.
 
 #include <span>
 
@@ -12,6 +11,18 @@
 #include "chaintune/model/target.h"
 
 namespace chaintune::model {
+
+// `type`: the index of a target's (a disturbance's) alternative in TargetVariant
+// (DisturbanceVariant), named by target_types() (disturbance_types()).
+enum class TypeIndex : int {};
+struct TypeKey {
+  TypeIndex type{};
+};
+[[nodiscard]] std::span<const Field<TypeKey>> target_type_fields();
+[[nodiscard]] std::span<const Field<TypeKey>> disturbance_type_fields();
+// The key of a target's or a disturbance's own type.
+[[nodiscard]] TypeKey type_key(const Target& t);
+[[nodiscard]] TypeKey type_key(const Disturbance& d);
 
 [[nodiscard]] std::span<const Field<ConstantVelocityTarget>> fields(const ConstantVelocityTarget&);
 [[nodiscard]] std::span<const Field<SinusoidTarget>> fields(const SinusoidTarget&);

@@ -83,6 +83,8 @@ struct Options {
 // The keys of [montecarlo], each defined once (chaintune/core/fields.h); [montecarlo.vary] is
 // read by the loader (its keys are study key paths).
 [[nodiscard]] std::span<const Field<Options>> montecarlo_fields();
+// `dist`, the key that names a distribution's kind and so chooses its list.
+[[nodiscard]] std::span<const Field<Distribution>> distribution_kind_fields();
 // The keys of a distribution of kind `k` ({ dist = "normal", mean = ..., std = ... }), each on
 // its member; `distribution_defaults(k)` holds the defaults the reader falls back to.
 [[nodiscard]] std::span<const Field<Distribution>> distribution_fields(Kind k);
