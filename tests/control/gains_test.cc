@@ -69,6 +69,15 @@ TEST(GainParameters, ListEveryScalarAndWriteThroughTheInvariants) {
   for (const auto& p : params) EXPECT_EQ(get_gain(g, p.name), p.value) << p.name;
   EXPECT_EQ(params[1].name, "sub1.l1");
   EXPECT_TRUE(params[1].log_scale);
+  // The flat names, in the list's order, each with its key's domain.
+  std::vector<std::string> names;
+  for (const auto& p : params) names.push_back(p.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"k", "sub1.l1", "sub1.l2", "sub1.b", "sub1.a_b", "sub1.a_c", "sub1.delta",
+                                             "sub2.l1", "sub2.l2", "sub2.l3", "sub2.b", "sub2.a_b", "sub2.a_c",
+                                             "sub2.delta"}));
+  EXPECT_EQ(params[0].domain, &Theorem5Gains::k_domain());
+  EXPECT_EQ(params[1].domain, find_field(subsystem_fields(), "l"));
+  EXPECT_EQ(params[13].domain, find_field(subsystem_fields(), "delta"));
 
   set_gain(g, "sub2.l3", 3.0);
   EXPECT_EQ(g.sub2.l[2], 3.0);
@@ -80,8 +89,10 @@ TEST(GainParameters, ListEveryScalarAndWriteThroughTheInvariants) {
 
   g.sub1.beta = std::vector<double>{0.8, 1.0};
   EXPECT_EQ(gain_parameters(g).size(), 16u);  // explicit beta becomes a parameter
+  EXPECT_EQ(gain_parameters(g)[3].name, "sub1.beta0");
   set_gain(g, "sub1.beta1", 1.25);
   EXPECT_EQ((*g.sub1.beta)[1], 1.25);
+  EXPECT_EQ(get_gain(g, "sub1.beta1"), 1.25);
 }
 
 TEST(GainParameters, UnknownNamesAndValuesOutsideTheDomainAreRefused) {

@@ -318,7 +318,7 @@ TEST(StudyFile, BadTuneSectionsNameTheKey) {
   expect_error("[tune.free]\nsub1.beta0 = [0.5, 1]\n", {"tune.free.sub1.beta0", "beta only when given explicitly"});
   expect_error("[tune.free]\nsub2.l1 = [3, 1]\n",
                {"s.toml:2: tune.free.sub2.l1: expected bounds [lo, hi] with lo < hi", "got [3, 1]"});
-  expect_error("[tune.free]\nsub2.l1 = [0, 1]\n", {"tune.free.sub2.l1: expected bounds", "domain (0, inf]"});
+  expect_error("[tune.free]\nsub2.l1 = [0, 1]\n", {"tune.free.sub2.l1: expected bounds", "each a finite number > 0, got [0, 1]"});
   expect_error("[tune.free]\nk = [-0.6, -0.1]\n", {"tune.free.k: expected bounds"});
   expect_error("[tune]\nglobal_algorithm = \"annealing\"\n[tune.free]\nk = [-0.3, -0.1]\n",
                {"tune.global_algorithm: expected one of \"direct_l\""});
@@ -554,7 +554,7 @@ TEST(StudyFile, TheLoaderAndTheTunerHoldFreeGainsToOneRule) {
     (void)parse_study_file("[tune.free]\nk = [-0.1, -0.3]\n", "s.toml");
     FAIL() << "loaded";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("s.toml:2: tune.free.k: expected bounds [lo, hi] with lo < hi inside the gain's domain"),
+    EXPECT_NE(std::string(e.what()).find("s.toml:2: tune.free.k: expected bounds [lo, hi] with lo < hi, each a finite number in (-0.5, 0], got [-0.1, -0.3]"),
               std::string::npos)
         << e.what();
   }
@@ -565,7 +565,16 @@ TEST(StudyFile, TheLoaderAndTheTunerHoldFreeGainsToOneRule) {
     tune::validate_problem(s, o);
     FAIL() << "accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("tune.free.k: expected bounds [lo, hi] with lo < hi inside the gain's domain"),
+    EXPECT_NE(std::string(e.what()).find("tune.free.k: expected bounds [lo, hi] with lo < hi, each a finite number in (-0.5, 0], got [-0.1, -0.3]"),
+              std::string::npos)
+        << e.what();
+  }
+  // A positive gain's bounds are held to its key's domain (subsystem_fields(): > 0, finite).
+  try {
+    (void)parse_study_file("[tune.free]\nsub2.l1 = [0.0, 3.0]\n", "s.toml");
+    FAIL() << "loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.toml:2: tune.free.sub2.l1: expected bounds [lo, hi] with lo < hi, each a finite number > 0, got [0, 3]"),
               std::string::npos)
         << e.what();
   }

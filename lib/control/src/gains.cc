@@ -11,7 +11,6 @@ namespace chaintune::control {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 // k must exceed this so that every weight r_i = 1 + (i-1) k of the 3-chain is positive and the
 // exponents of (8) exist (Lemma 4 asks more, r_i > -k, which the verifier reports).
 constexpr double kMinK = -0.5;
@@ -48,15 +47,6 @@ std::span<const Field<SubsystemGains>> subsystem_fields() {
 
 namespace {
 
-// The fields of one subsystem the flat view exposes, by their short names.
-double* scalar_field(SubsystemGains& g, std::string_view field) {
-  if (field == "b") return &g.b;
-  if (field == "a_b") return &g.a_b;
-  if (field == "a_c") return &g.a_c;
-  if (field == "delta") return &g.delta;
-  return nullptr;
-}
-
 // "l2" -> index 1 of l (1-based as l_i); "beta0" -> index 0 of beta (0-based as beta_i).
 std::optional<std::size_t> indexed(std::string_view field, std::string_view stem, int base) {
   if (field.substr(0, stem.size()) != stem) return std::nullopt;
@@ -67,17 +57,28 @@ std::optional<std::size_t> indexed(std::string_view field, std::string_view stem
     return std::nullopt;
   return static_cast<std::size_t>(index - base);
 }
+int first_index(std::string_view key) { return key == "beta" ? 0 : 1; }
 
-// Resolves a flat name to the double it designates (null when unknown).
-double* resolve(Theorem5Gains& g, std::string_view name) {
-  if (name.size() < 6 || name.substr(0, 3) != "sub" || name[4] != '.') return nullptr;
-  if (name[3] != '1' && name[3] != '2') return nullptr;
-  SubsystemGains& s = g.subsystem(name[3] - '0');
-  const std::string_view field = name.substr(5);
-  if (double* x = scalar_field(s, field)) return x;
-  if (auto j = indexed(field, "l", 1); j && *j < s.l.size()) return &s.l[*j];
-  if (auto j = indexed(field, "beta", 0); j && s.beta && *j < s.beta->size()) return &(*s.beta)[*j];
-  return nullptr;
+// Where a flat name ("sub2.l3", "sub1.b") sits: a subsystem, its field of subsystem_fields()
+// (a scalar by its key, an entry of an array by its key and index) and the entry.
+struct Place {
+  int sub = 0;
+  const Field<SubsystemGains>* field = nullptr;
+  std::size_t entry = 0;
+};
+std::optional<Place> place(const Theorem5Gains& g, std::string_view name) {
+  if (name.size() < 6 || name.substr(0, 3) != "sub" || name[4] != '.') return std::nullopt;
+  if (name[3] != '1' && name[3] != '2') return std::nullopt;
+  const int i = name[3] - '0';
+  const std::string_view rest = name.substr(5);
+  for (const Field<SubsystemGains>& f : subsystem_fields()) {
+    if (f.kind != FieldSpec::Kind::kNumbers) {
+      if (rest == f.key) return Place{i, &f, 0};
+    } else if (const auto j = indexed(rest, f.key, first_index(f.key)); j && *j < f.get(g.subsystem(i)).x.size()) {
+      return Place{i, &f, *j};  // an entry the gains have (an absent beta has none)
+    }
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -179,30 +180,27 @@ void Theorem5Gains::validate() const {
 
 std::vector<GainParameter> gain_parameters(const Theorem5Gains& g) {
   std::vector<GainParameter> out;
-  out.push_back({"k", g.k(), kMinK, 0.0, false});
+  out.push_back({"k", g.k(), &Theorem5Gains::k_domain(), false});
   for (int i = 1; i <= 2; ++i) {
-    const SubsystemGains& s = g.subsystem(i);
     const std::string sub = "sub" + std::to_string(i) + ".";
-    for (std::size_t j = 0; j < s.l.size(); ++j)
-      out.push_back({sub + "l" + std::to_string(j + 1), s.l[j], 0.0, kInf, true});
-    if (s.beta)
-      for (std::size_t j = 0; j < s.beta->size(); ++j)
-        out.push_back({sub + "beta" + std::to_string(j), (*s.beta)[j], 0.0, kInf, true});
-    out.push_back({sub + "b", s.b, 0.0, kInf, true});
-    out.push_back({sub + "a_b", s.a_b, 0.0, kInf, true});
-    out.push_back({sub + "a_c", s.a_c, 0.0, kInf, true});
-    out.push_back({sub + "delta", s.delta, 0.0, kInf, true});
+    for (const Field<SubsystemGains>& f : subsystem_fields()) {
+      const std::vector<double> x = f.get(g.subsystem(i)).x;
+      const bool array = f.kind == FieldSpec::Kind::kNumbers;
+      for (std::size_t j = 0; j < x.size(); ++j)
+        out.push_back({sub + std::string(f.key) + (array ? std::to_string(j + static_cast<std::size_t>(first_index(f.key))) : ""),
+                       x[j], &f, f.lo >= 0.0});  // a positive gain: log scale
+    }
   }
   return out;
 }
 
 double get_gain(const Theorem5Gains& g, std::string_view name) {
   if (name == "k") return g.k();
-  double* x = resolve(const_cast<Theorem5Gains&>(g), name);  // read only
-  if (x == nullptr)
+  const auto at = place(g, name);
+  if (!at)
     throw InputError({"", 0, std::string(name)}, "a gain name (k, sub1.l1, sub2.a_b, ...)",
                      "unknown gain '" + std::string(name) + "'");
-  return *x;
+  return at->field->get(g.subsystem(at->sub)).x[at->entry];
 }
 
 void set_gain(Theorem5Gains& g, std::string_view name, double value) {
@@ -212,13 +210,15 @@ void set_gain(Theorem5Gains& g, std::string_view name, double value) {
     g.set_k(value);
     return;
   }
-  double* x = resolve(g, name);
-  if (x == nullptr)
+  const auto at = place(g, name);
+  if (!at)
     throw InputError({"", 0, key}, "a gain name (k, sub1.l1, sub2.a_b, ...)",
                      "unknown gain '" + key + "'");
-  if (!(value > 0.0) || !std::isfinite(value))
-    throw InputError({"", 0, key}, "a finite number > 0", format_number(value));
-  *x = value;
+  if (!at->field->contains(value)) throw InputError({"", 0, key}, at->field->expected_number(), format_number(value));
+  SubsystemGains& s = g.subsystem(at->sub);
+  FieldValue v = at->field->get(s);
+  v.x[at->entry] = value;
+  at->field->set(s, v);
 }
 
 }  // namespace chaintune::control

@@ -121,10 +121,9 @@ void check_free(const FreeParameter& p, std::span<const control::GainParameter> 
     throw InputError({"", 0, "tune.free." + p.name},
                      "a gain of the study (k, sub1.l1, sub2.l3, sub1.b, sub2.a_c, ...; beta only when given explicitly)",
                      "unknown gain '" + p.name + "'");
-  if (!(p.lo < p.hi) || !(p.lo > it->lo) || !(p.hi <= it->hi))
-    throw InputError({"", 0, "tune.free." + p.name},
-                     "bounds [lo, hi] with lo < hi inside the gain's domain (" + format_number(it->lo) + ", " +
-                         format_number(it->hi) + "]",
+  const FieldSpec& d = *it->domain;  // the gain's key's list entry
+  if (!(p.lo < p.hi) || !d.contains(p.lo) || !d.contains(p.hi))
+    throw InputError({"", 0, "tune.free." + p.name}, "bounds [lo, hi] with lo < hi, each " + d.expected_number(),
                      "[" + format_number(p.lo) + ", " + format_number(p.hi) + "]");
 }
 

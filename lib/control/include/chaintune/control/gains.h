@@ -95,15 +95,15 @@ class Theorem5Gains {
 struct GainParameter {
   std::string name;
   double value = 0.0;
-  double lo = 0.0, hi = 0.0;  // the domain the controller accepts: lo < value <= hi
-  bool log_scale = false;     // positive gains are searched in log scale
+  const FieldSpec* domain = nullptr;  // its key's list entry: Theorem5Gains::k_domain(), subsystem_fields()
+  bool log_scale = false;             // positive gains are searched in log scale
 };
 
 // Every scalar gain of `gains`, in a fixed order (k first, then sub1, sub2).
 [[nodiscard]] std::vector<GainParameter> gain_parameters(const Theorem5Gains& gains);
 // Reads or writes one gain by name; writing keeps the invariants (writing "k" forgets p/q and
-// moves a derived beta with it). Throws InputError for an unknown name or a value outside the
-// domain of gain_parameters().
+// moves a derived beta with it). Throws InputError for an unknown name or a value outside its
+// domain.
 [[nodiscard]] double get_gain(const Theorem5Gains& gains, std::string_view name);
 void set_gain(Theorem5Gains& gains, std::string_view name, double value);
 
