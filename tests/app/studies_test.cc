@@ -375,7 +375,7 @@ TEST(Studies, ThePipelineRefusesBadInputBeforeWritingAnything) {
                                 << "tuning/study.toml\"\nmontecarlo = \"mc.toml\"\n";
   r = run("pipeline " + (dir / "p.toml").string() + " --out " + (dir / "deep" / "er" / "out").string());
   EXPECT_EQ(r.code, 2) << r.err;
-  EXPECT_NE(r.err.find("mc.toml: sample 0 makes a study the loader refuses"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("mc.toml: montecarlo.vary: sample 0 makes a study the loader refuses"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("target.bogus"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("stage 1"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

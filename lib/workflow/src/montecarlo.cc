@@ -25,6 +25,7 @@
 #include "chaintune/sim/lanes.h"
 #include "chaintune/verify/verifier.h"
 #include "chaintune/workflow/report_page.h"
+#include "chaintune/workflow/sampled.h"
 #include "chaintune/workflow/workflow.h"
 
 namespace chaintune::workflow {
@@ -192,15 +193,8 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
     throw InputError({o.common.study, 0, "controller.law"},
                      "\"theorem5\" (montecarlo checks Theorem 5's conditions on every sample)", "\"ism\"");
   montecarlo::Options options = resolved_options(o, base);
-  std::vector<std::string> keys;
-  for (const auto& v : options.vary) keys.push_back(v.key);
   const auto make = [&](long index, const std::vector<double>& drawn) {
-    try {
-      return base.with(keys, drawn);
-    } catch (const InputError& e) {
-      throw e.prefixed(o.common.study + ": montecarlo.vary: sample " + std::to_string(index) +
-                       " makes a study the loader refuses");
-    }
+    return sample_study(base, options, index, drawn, kMonteCarloVary);
   };
   // Every sample's study must load: check the first one before anything is written.
   (void)make(0, montecarlo::draws(options, 0));

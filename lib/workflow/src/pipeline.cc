@@ -167,7 +167,7 @@ PipelineOutcome pipeline(const PipelineOptions& o, const Hooks& hooks) {
     if (r.tune->sampled_samples <= 0)
       throw InputError({p.robust_tune, 0, "tune.sampled.samples"},
                        "sampled scenarios (> 0) for the pipeline's robust tune stage", "none");
-    (void)sample_study(t, tune_sampled_class(r, *r.tune), 0);
+    (void)sample_study(t, tune_sampled_class(r, *r.tune), 0, tune_sampled_vary_key(r));
   }
   const io::StudyTemplate mc_template = io::StudyTemplate::load(p.montecarlo);
   const io::StudyFile& mc = mc_template.nominal();
@@ -175,7 +175,7 @@ PipelineOutcome pipeline(const PipelineOptions& o, const Hooks& hooks) {
     throw InputError({p.montecarlo, 0, "montecarlo"}, "a [montecarlo] section (the pipeline's montecarlo stage)", "none");
   theorem5(mc, p.montecarlo);
   // Its first sample loads, as the montecarlo stage would check it, but before any stage runs.
-  (void)sample_study(mc_template, *mc.montecarlo, 0);
+  (void)sample_study(mc_template, *mc.montecarlo, 0, kMonteCarloVary);
   // The folder the pipeline owns and replaces whole: not the working directory or one that
   // holds it, and none of the pipeline's inputs, compared as real paths.
   fs::path out = fs::path(o.out).lexically_normal();

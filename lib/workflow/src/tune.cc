@@ -84,8 +84,8 @@ tune::Certificate certificate(const TuneOptions& o, const Hooks& hooks, const io
   mc.samples = options.certificate_samples;
   mc.seed = mc.seed ^ kCertificateStream ^ (static_cast<std::uint64_t>(options.seed) << 20);
   mc.threads = options.threads;
-  const auto make = [&](long index, const std::vector<double>& /*drawn*/) {
-    sim::Study s = sample_study(base, mc, index).study;
+  const auto make = [&](long index, const std::vector<double>& drawn) {
+    sim::Study s = sample_study(base, mc, index, drawn, kMonteCarloVary).study;
     s.gains = r.best;
     return s;
   };
