@@ -145,6 +145,49 @@ TEST(StudyFile, SetOverridesAValueWithTheSameValidation) {
   }
 }
 
+// One element of an array, in one convention for every array (key[i], 0-based), and a gain's
+// entry by its flat name (l_i 1-based, beta_i 0-based, as in the paper and [tune.free]).
+TEST(StudyFile, SetOverridesOneElementOfAnArray) {
+  const sim::Study paper = load_study(kPaper);
+  sim::Study s = load_study(kPaper, {"controller.sub2.l1=2.0"});
+  EXPECT_EQ(s.gains.sub2.l, (std::vector<double>{2.0, 1.0, 1.0}));
+  EXPECT_EQ(s.gains.sub1.l, paper.gains.sub1.l);
+  s = load_study(kPaper, {"controller.sub2.l[2]=3.5", "target.omega[1]=0.25"});
+  EXPECT_EQ(s.gains.sub2.l, (std::vector<double>{1.0, 1.0, 3.5}));
+  EXPECT_EQ(std::get<model::SinusoidTarget>(s.target.variant()).omega[1], 0.25);
+  // The two spellings agree, and an element of a default array (not in the file) starts from
+  // the default: a file without [controller] has the paper's l = [1, 1, 1].
+  EXPECT_EQ(load_study(kPaper, {"controller.sub1.l2=4"}).gains.sub1.l, load_study(kPaper, {"controller.sub1.l[1]=4"}).gains.sub1.l);
+  EXPECT_EQ(parse_study("", "s.toml", {"controller.sub2.l3=2.5"}).gains.sub2.l, (std::vector<double>{1.0, 1.0, 2.5}));
+  EXPECT_EQ(parse_study("", "s.toml", {"actuator.tau_max[1]=7"}).tau_max[1], 7.0);
+  // An element is checked as the whole array is.
+  expect_error("", {"--set:1: controller.sub2.l: expected an array of 3 of finite numbers > 0", "entry 0 = -1"},
+               {"controller.sub2.l1=-1"});
+  expect_error("", {"--set:1: controller.sub1.l[2]: expected an index below 2 (controller.sub1.l has 2 entries), got 2"},
+               {"controller.sub1.l[2]=1"});
+  expect_error("", {"--set:1: controller.sub1.l[x]: expected an index of whole-number digits"}, {"controller.sub1.l[x]=1"});
+  // beta follows (7) unless given: there is no array to index until it is.
+  expect_error("", {"--set:1: controller.sub1.beta0: expected an array in the study to index, got nothing"},
+               {"controller.sub1.beta0=0.8"});
+  EXPECT_EQ(*parse_study("", "s.toml", {"controller.sub1.beta=[0.7, 1.0]", "controller.sub1.beta0=0.8"}).gains.sub1.beta,
+            (std::vector<double>{0.8, 1.0}));
+}
+
+// A study's target or disturbance changes type: the old type's keys go with it.
+TEST(StudyFile, SettingATypeDropsTheOldTypesKeys) {
+  const sim::Study s = load_study(kPaper, {"target.type=lane_change", "disturbance.d2.type=constant"});
+  EXPECT_EQ(s.target.type_name(), "lane_change");
+  EXPECT_EQ(s.d2.type_name(), "constant");
+  EXPECT_EQ(s.f1_margin, load_study(kPaper).f1_margin);  // a key of every type stays
+  // The same type keeps its keys; the new type's keys may follow.
+  EXPECT_EQ(std::get<model::SinusoidTarget>(load_study(kPaper, {"target.type=sinusoid"}).target.variant()).omega[1], 0.3);
+  const sim::Study t = load_study(kPaper, {"disturbance.d1.type=constant", "disturbance.d1.value=0.2"});
+  EXPECT_EQ(t.d1.sup_abs(), 0.2);
+  // A file's keys of the default type (no `type` written) are the default type's.
+  EXPECT_EQ(parse_study("[target]\nvelocity = [1.0, 0.5]\n", "s.toml", {"target.type=lane_change"}).target.type_name(),
+            "lane_change");
+}
+
 TEST(StudyFile, SettingKReplacesPAndQAndTheOtherWayRound) {
   // The paper study gives p = 5, q = 7; --set controller.k replaces them (one quantity).
   const sim::Study s = load_study(kPaper, {"controller.k=-0.2"});
@@ -243,6 +286,18 @@ TEST(StudyFile, CountsThatWouldOverflowAndRunsThatNeverEndAreRefused) {
 TEST(StudyFile, AFloatWhereAnIntegerBelongsIsCalledAFloat) {
   expect_error("[simulation]\nsubsteps = 1.0\n",
                {"s.toml:2: simulation.substeps: expected an integer in [1, 10000], got the float 1.0"});
+}
+
+TEST(StudyFile, ATemplateSetsOneElementOfADefaultArray) {
+  const StudyTemplate t = StudyTemplate::load(kPaper);
+  EXPECT_EQ(t.with({"controller.sub2.l1", "target.omega[0]"}, {2.5, 0.75}).study.gains.sub2.l,
+            (std::vector<double>{2.5, 1.0, 1.0}));
+  const StudyTemplate bare = StudyTemplate::load(kPaper, {"controller.sub2.l=[1.0, 1.0, 1.0]"});
+  EXPECT_EQ(bare.with({"controller.sub2.l[2]"}, {4.0}).study.gains.sub2.l, (std::vector<double>{1.0, 1.0, 4.0}));
+  // One quantity under two spellings is varied once.
+  expect_error("[montecarlo.vary]\n\"controller.sub2.l1\" = { dist = \"uniform\", lo = 1.0, hi = 2.0 }\n"
+               "\"controller.sub2.l[0]\" = { dist = \"uniform\", lo = 1.0, hi = 2.0 }\n",
+               {"each quantity varied once"});
 }
 
 TEST(StudyFile, SetTakesOneValueAndBlamesItselfForWhatItBrings) {

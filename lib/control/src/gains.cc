@@ -178,6 +178,13 @@ void Theorem5Gains::validate() const {
   }
 }
 
+std::optional<GainEntry> gain_entry(std::string_view field) {
+  for (const Field<SubsystemGains>& f : subsystem_fields())
+    if (f.kind == FieldSpec::Kind::kNumbers)
+      if (const auto j = indexed(field, f.key, first_index(f.key))) return GainEntry{f.key, *j};
+  return std::nullopt;
+}
+
 std::vector<GainParameter> gain_parameters(const Theorem5Gains& g) {
   std::vector<GainParameter> out;
   out.push_back({"k", g.k(), &Theorem5Gains::k_domain(), false});

@@ -1,11 +1,13 @@
 #include "chaintune/io/columns.h"
 
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <string_view>
 
 #include "chaintune/io/montecarlo_report.h"
 #include "chaintune/io/outputs.h"
+#include "chaintune/io/tune_report.h"
 
 namespace chaintune::io {
 
@@ -106,6 +108,34 @@ Columns sweep_columns(const SweepFile& s, const std::vector<SweepRun>& runs, con
     b.end_row();
   }
   return b.take();
+}
+
+Columns history_columns(const tune::TuneResult& r) {
+  Builder b(history_csv_header(r));
+  for (const tune::HistoryRow& h : r.history) {
+    b.integer(h.evaluation);
+    b.integer(h.round);
+    b.text(h.phase);
+    b.number(h.objective);
+    b.number(h.worst_cost);
+    b.integer(h.feasible ? 1 : 0);
+    b.number(h.violation);
+    b.number(h.best_worst_cost);
+    b.integer(static_cast<std::int64_t>(h.w_size));
+    b.number(h.elapsed);
+    b.number(std::isfinite(h.sampled_value) ? h.sampled_value : kNaN);  // NaN without sampled scenarios
+    for (std::size_t i = 0; i < r.names.size(); ++i) b.number(i < h.parameters.size() ? h.parameters[i] : kNaN);
+    b.end_row();
+  }
+  Columns out = b.take();
+  if (r.history.empty()) {  // each column's type, without a row to take it from
+    for (std::size_t j = 0; j < out.size(); ++j) {
+      if (j == 0 || j == 1 || j == 5 || j == 8) out[j].values = std::vector<std::int64_t>{};
+      else if (j == 2) out[j].values = std::vector<std::string>{};
+      else out[j].values = std::vector<double>{};
+    }
+  }
+  return out;
 }
 
 }  // namespace chaintune::io

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <string_view>
 
@@ -35,55 +36,133 @@ void merge(toml::table& into, toml::table&& from) {
   }
 }
 
+// The element a path names: an entry of any array by its 0-based index, "target.omega[1]", or
+// a gain's entry by its flat name, "controller.sub2.l1" (l_i 1-based, beta_i 0-based, as the
+// paper writes them; control::gain_entry).
+struct Element {
+  std::string keys;  // the array's key path
+  std::size_t index = 0;
+};
+std::optional<Element> element_of(const std::string& path, const SourceLocation& where) {
+  if (const auto open = path.find('['); open != std::string::npos) {
+    const std::string digits = path.back() == ']' ? path.substr(open + 1, path.size() - open - 2) : "";
+    if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos)
+      throw InputError(where, "an index of whole-number digits at the end, like target.omega[1]", "'" + path + "'");
+    return Element{path.substr(0, open), std::stoul(digits)};
+  }
+  for (const std::string_view sub : {std::string_view("controller.sub1."), std::string_view("controller.sub2.")})
+    if (path.starts_with(sub))
+      if (const auto e = control::gain_entry(std::string_view(path).substr(sub.size())))
+        return Element{std::string(sub).append(e->key), e->entry};
+  return std::nullopt;
+}
+
+void require_bare_keys(const std::string& keys, const SourceLocation& where, const std::string& path) {
+  std::string_view rest = keys;
+  while (true) {
+    const auto dot = rest.find('.');
+    if (!is_bare_key(rest.substr(0, dot)))
+      throw InputError(where, "a dotted key path of bare keys (letters, digits, _ and -)", "'" + path + "'");
+    if (dot == std::string_view::npos) return;
+    rest = rest.substr(dot + 1);
+  }
+}
+
+// The array an element indexes, tables made on the way; absent from the file, it is the study's
+// default (`defaults`), so that one entry of a default array can be set.
+toml::array& array_at(toml::table& root, const Element& e, const ArrayDefaults& defaults, const SourceLocation& where) {
+  toml::table* t = &root;
+  std::string_view rest = e.keys;
+  while (true) {
+    const auto dot = rest.find('.');
+    const std::string key(rest.substr(0, dot));
+    if (dot == std::string_view::npos) {
+      if (!t->contains(key) && defaults)
+        if (std::optional<toml::array> d = defaults(e.keys)) t->insert(key, std::move(*d));
+      toml::node* existing = t->get(key);
+      if (existing == nullptr || !existing->is_array())
+        throw InputError(where, "an array in the study to index", existing ? describe_node(*existing) : "nothing");
+      toml::array& a = *existing->as_array();
+      if (e.index >= a.size())
+        throw InputError(where, "an index below " + std::to_string(a.size()) + " (" + e.keys + " has " +
+                                    std::to_string(a.size()) + " entries)",
+                         std::to_string(e.index));
+      return a;
+    }
+    rest = rest.substr(dot + 1);
+    if (!t->contains(key)) t->insert(key, toml::table{});
+    toml::node* next = t->get(key);
+    if (!next->is_table()) throw InputError(where, "'" + key + "' to be a table", describe_node(*next));
+    t = next->as_table();
+  }
+}
+
+// `value` as exactly one TOML value (a bare word is a string: --set simulation.mode=continuous),
+// so that nothing else (a newline and a table header, a second key) rides along: the literal
+// and its parse ("v = literal"); none when it is not one.
+std::optional<std::pair<std::string, toml::table>> one_value(const std::string& value) {
+  const auto parse = [](const std::string& literal) -> std::optional<std::pair<std::string, toml::table>> {
+    try {
+      toml::table t = toml::parse("v = " + literal, std::string_view("--set"));
+      if (t.size() == 1) return std::make_pair(literal, std::move(t));
+    } catch (const toml::parse_error&) {
+    }
+    return std::nullopt;
+  };
+  if (auto v = parse(value)) return v;
+  if (is_bare_key(value)) return parse("\"" + value + "\"");
+  return std::nullopt;
+}
+
+// Setting a table's `type` to another type drops the keys of the old one (its list's), so that
+// a study's target or disturbance can change type: target.type="lane_change" on a sinusoid.
+void drop_old_type_keys(toml::table& root, const std::string& path, const toml::node& value) {
+  const auto dot = path.rfind('.');
+  if (dot == std::string::npos || path.substr(dot + 1) != "type" || !value.is_string()) return;
+  const std::string section = path.substr(0, dot);
+  toml::node* table = root.at_path(section).node();
+  if (table == nullptr || !table->is_table()) return;
+  toml::table& t = *table->as_table();
+  const std::optional<std::string> old = t["type"].value<std::string>();
+  if (old && *old == value.as_string()->get()) return;
+  for (const std::string_view key : type_keys(section, old))
+    if (key != "type") t.erase(key);
+}
+
 }  // namespace
 
-// --set key.path=value: the value is exactly one TOML value (a bare word is a string), so
-// nothing else (a newline and a table header, a second key) can ride along.
-void apply_override(toml::table& root, const std::string& text) {
+void apply_override(toml::table& root, const std::string& text, const ArrayDefaults& defaults) {
   const auto eq = text.find('=');
   if (eq == std::string::npos)
     throw InputError({"--set", 1, text}, "key.path=value", "'" + text + "' (no '=')");
   const std::string path = text.substr(0, eq);
   const std::string value = text.substr(eq + 1);
-  std::string_view rest = path;
+  const SourceLocation where{"--set", 1, path};
+  auto single = one_value(value);
+  if (!single) throw InputError(where, "one TOML value", "'" + value + "'");
+  toml::node& parsed = *single->second.get("v");
+  if (const std::optional<Element> e = element_of(path, where)) {
+    require_bare_keys(e->keys, where, path);
+    toml::array a = array_at(root, *e, defaults, where);
+    a.replace(a.begin() + static_cast<std::ptrdiff_t>(e->index), std::move(parsed));
+    // The whole array is the override's now: merged as `keys = [...]` from "--set", so that
+    // errors about it name the override.
+    std::ostringstream literal;
+    literal << toml::table{{"v", std::move(a)}};
+    merge(root, toml::parse(e->keys + literal.str().substr(literal.str().find(" = ")), std::string_view("--set")));
+    return;
+  }
+  require_bare_keys(path, where, path);
   toml::node* at = &root;  // where the path leads in the study so far (null once it leaves)
-  while (true) {
+  std::string_view rest = path;
+  while (at != nullptr) {
     const auto dot = rest.find('.');
-    const std::string_view key = rest.substr(0, dot);
-    if (!is_bare_key(key))
-      throw InputError({"--set", 1, path}, "a dotted key path of bare keys (letters, digits, _ and -)",
-                       "'" + path + "'");
-    if (at != nullptr) {
-      if (!at->is_table())
-        throw InputError({"--set", 1, path}, "a table on the way to the key", describe_node(*at));
-      at = at->as_table()->get(key);
-    }
+    if (!at->is_table()) throw InputError(where, "a table on the way to the key", describe_node(*at));
+    at = at->as_table()->get(rest.substr(0, dot));
     if (dot == std::string_view::npos) break;
     rest = rest.substr(dot + 1);
   }
-  if (at != nullptr && at->is_table())
-    throw InputError({"--set", 1, path}, "a key that holds a value, not a table", "a table");
-  auto parse_one = [&path](const std::string& literal) -> std::optional<toml::table> {
-    try {
-      toml::table t = toml::parse(path + " = " + literal, std::string_view("--set"));
-      return t;
-    } catch (const toml::parse_error&) {
-      return std::nullopt;
-    }
-  };
-  // The value alone must parse as "v = value" into exactly one key: one value, nothing else.
-  std::optional<toml::table> single;
-  try {
-    single = toml::parse("v = " + value, std::string_view("--set"));
-  } catch (const toml::parse_error&) {
-  }
-  std::optional<toml::table> snippet;
-  if (single && single->size() == 1) {
-    snippet = parse_one(value);
-  } else if (!single && is_bare_key(value)) {
-    snippet = parse_one("\"" + value + "\"");  // a bare word: --set simulation.mode=continuous
-  }
-  if (!snippet) throw InputError({"--set", 1, path}, "one TOML value", "'" + value + "'");
+  if (at != nullptr && at->is_table()) throw InputError(where, "a key that holds a value, not a table", "a table");
   // k and p, q are one quantity in two spellings (control::degree_fields(), k first): overriding
   // one spelling drops the other the file may give.
   constexpr std::string_view kController = "controller.";
@@ -94,46 +173,44 @@ void apply_override(toml::table& root, const std::string& text) {
     for (const Field<control::DegreeKeys>& f : degree)
       if ((f.key == degree[0].key) != is_k) c->erase(f.key);
   }
-  merge(root, std::move(*snippet));
+  drop_old_type_keys(root, path, parsed);
+  // The value under its key path, as the file would nest it; new nodes keep their source
+  // (file "--set", line 1), so later errors about them name the override.
+  merge(root, toml::parse(path + " = " + single->first, std::string_view("--set")));
 }
 
-// Sets root[path] (dotted, with an optional [i] at the end) to x, creating tables as needed.
-void set_number(toml::table& root, const std::string& path, double x) {
-  std::string keys = path;
-  std::optional<std::size_t> index;
-  if (const auto open = keys.find('['); open != std::string::npos && keys.back() == ']') {
-    const std::string digits = keys.substr(open + 1, keys.size() - open - 2);
-    if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos)
-      throw InputError({"", 0, path}, "an index of whole-number digits, like target.omega[1]", "'[" + digits + "]'");
-    index = std::stoul(digits);
-    keys = keys.substr(0, open);
+std::string canonical_key(const std::string& path) {
+  try {
+    if (const std::optional<Element> e = element_of(path, {})) return e->keys + "[" + std::to_string(e->index) + "]";
+  } catch (const InputError&) {  // not an element: the loader names it
+  }
+  return path;
+}
+
+void set_number(toml::table& root, const std::string& path, double x, const ArrayDefaults& defaults) {
+  const SourceLocation where{"", 0, path};
+  if (const std::optional<Element> e = element_of(path, where)) {
+    toml::array& a = array_at(root, *e, defaults, where);
+    a.replace(a.begin() + static_cast<std::ptrdiff_t>(e->index), x);
+    return;
   }
   toml::table* t = &root;
-  std::string_view rest = keys;
+  std::string_view rest = path;
   while (true) {
     const auto dot = rest.find('.');
     const std::string key(rest.substr(0, dot));
     if (dot == std::string_view::npos) {
       toml::node* existing = t->get(key);
-      const bool integer = existing != nullptr && existing->is_integer() && x == std::floor(x);
-      if (!index) {
-        if (integer)
-          t->insert_or_assign(key, static_cast<std::int64_t>(x));
-        else
-          t->insert_or_assign(key, x);
-        return;
-      }
-      if (existing == nullptr || !existing->is_array())
-        throw InputError({"", 0, path}, "an array in the study to index", existing ? describe_node(*existing) : "nothing");
-      toml::array& a = *existing->as_array();
-      if (*index >= a.size()) throw InputError({"", 0, path}, "an index below " + std::to_string(a.size()), std::to_string(*index));
-      a.replace(a.begin() + static_cast<std::ptrdiff_t>(*index), x);
+      if (existing != nullptr && existing->is_integer() && x == std::floor(x))
+        t->insert_or_assign(key, static_cast<std::int64_t>(x));  // an integer stays an integer
+      else
+        t->insert_or_assign(key, x);
       return;
     }
     rest = rest.substr(dot + 1);
     if (!t->contains(key)) t->insert(key, toml::table{});
     toml::node* next = t->get(key);
-    if (!next->is_table()) throw InputError({"", 0, path}, "'" + key + "' to be a table", describe_node(*next));
+    if (!next->is_table()) throw InputError(where, "'" + key + "' to be a table", describe_node(*next));
     t = next->as_table();
   }
 }

@@ -66,6 +66,29 @@ V alternative(model::TypeKey key) {
   return alternative<V>(static_cast<std::size_t>(key.type), std::make_index_sequence<std::variant_size_v<V>>{});
 }
 
+}  // namespace
+
+std::vector<std::string_view> type_keys(std::string_view section, const std::optional<std::string>& type) {
+  std::vector<std::string_view> keys;
+  const auto collect = [&keys]<typename V>(V variant, std::span<const std::string_view> names,
+                                           const std::optional<std::string>& name) {
+    std::size_t index = 0;  // the default type
+    if (name) {
+      const auto at = std::find(names.begin(), names.end(), *name);
+      if (at == names.end()) return;  // an unknown type: the loader names it
+      index = static_cast<std::size_t>(at - names.begin());
+    }
+    variant = alternative<V>(model::TypeKey{static_cast<model::TypeIndex>(index)});
+    std::visit([&keys](const auto& x) { for (const auto& f : model::fields(x)) keys.push_back(f.key); }, variant);
+  };
+  if (section == "target") collect(model::TargetVariant{}, model::target_types(), type);
+  if (section == "disturbance.d1" || section == "disturbance.d2")
+    collect(model::DisturbanceVariant{}, model::disturbance_types(), type);
+  return keys;
+}
+
+namespace {
+
 model::Target read_target(TableReader& r, const std::string& base_dir) {
   model::TypeKey key;
   read_fields(r, model::target_type_fields(), key);
@@ -275,15 +298,6 @@ montecarlo::Distribution read_distribution(TableReader r) {
     throw InputError(r.where(montecarlo::distribution_kind_fields()[0].key), "a valid distribution", std::string(e.what()));
   }
   return d;
-}
-
-// A varied key in one spelling: "target.omega[01]" and "target.omega[1]" vary one quantity.
-std::string canonical_key(const std::string& path) {
-  const auto open = path.find('[');
-  if (open == std::string::npos || path.back() != ']') return path;
-  const std::string digits = path.substr(open + 1, path.size() - open - 2);
-  if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 9) return path;
-  return path.substr(0, open) + "[" + std::to_string(std::stoul(digits)) + "]";
 }
 
 // [montecarlo.vary]: study key paths (quoted, "initial.e1", or nested) to distributions. A

@@ -238,10 +238,14 @@ std::string timing_json_text(const tune::TuneResult& r, int threads, int ranks) 
   return timing.dump(2) + "\n";
 }
 
-std::string history_csv(const tune::TuneResult& r) {
+std::string history_csv_header(const tune::TuneResult& r) {
   std::string out = "evaluation,round,phase,objective,worst_cost,feasible,violation,best_worst_cost,w_size,elapsed_s,sampled_value";
-  for (const auto& n : r.names) out += "," + n;
-  out += "\n";
+  for (const auto& n : r.names) out.append(",").append(n);
+  return out.append("\n");
+}
+
+std::string history_csv(const tune::TuneResult& r) {
+  std::string out = history_csv_header(r);
   for (const tune::HistoryRow& h : r.history) {
     out += std::to_string(h.evaluation) + "," + std::to_string(h.round) + "," + h.phase + ",";
     put(out, h.objective, ',');

@@ -99,6 +99,15 @@ struct GainParameter {
   bool log_scale = false;             // positive gains are searched in log scale
 };
 
+// An array entry's name within a subsystem, as the flat view spells it ("l2": entry 1 of l, as
+// l_i is 1-based; "beta0": entry 0 of beta): the key of subsystem_fields() and the 0-based
+// entry. None for a scalar's name or an unknown one.
+struct GainEntry {
+  std::string_view key;
+  std::size_t entry = 0;
+};
+[[nodiscard]] std::optional<GainEntry> gain_entry(std::string_view field);
+
 // Every scalar gain of `gains`, in a fixed order (k first, then sub1, sub2).
 [[nodiscard]] std::vector<GainParameter> gain_parameters(const Theorem5Gains& gains);
 // Reads or writes one gain by name; writing keeps the invariants (writing "k" forgets p/q and

@@ -12,6 +12,7 @@
 #include "chaintune/io/sweep.h"
 #include "chaintune/montecarlo/engine.h"
 #include "chaintune/sim/simulator.h"
+#include "chaintune/tune/tuner.h"
 
 namespace chaintune::io {
 
@@ -24,6 +25,8 @@ using Columns = std::vector<Column>;
 [[nodiscard]] Columns trajectory_columns(const std::vector<sim::TrajectoryRow>& rows);
 [[nodiscard]] Columns samples_columns(const montecarlo::Options& options,
                                       const std::vector<montecarlo::SampleRecord>& records);
+// history.csv: one row per evaluation of the search.
+[[nodiscard]] Columns history_columns(const tune::TuneResult& r);
 [[nodiscard]] Columns sweep_columns(const SweepFile& sweep, const std::vector<SweepRun>& runs,
                                     const std::vector<SweepResult>& results);
 

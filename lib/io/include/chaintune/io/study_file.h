@@ -32,20 +32,27 @@ class StudyTemplate {
  public:
   [[nodiscard]] static StudyTemplate load(const std::string& path,
                                           const std::vector<std::string>& overrides = {});
+  // From a study's text: `name` is the file messages name, relative paths resolve from base_dir.
+  [[nodiscard]] static StudyTemplate parse(std::string_view text, const std::string& name,
+                                           const std::vector<std::string>& overrides, const std::string& base_dir);
   [[nodiscard]] const StudyFile& nominal() const { return nominal_; }
   [[nodiscard]] const std::string& name() const { return name_; }  // the file, as messages name it
-  // keys: "initial.e1", "actuator.tau_max[1]", ... Throws InputError when the values make a
-  // study the loader refuses (a draw outside a key's domain, an unknown key).
+  // keys: "initial.e1", "actuator.tau_max[1]", "controller.sub2.l1", ... (an element of an
+  // array the file does not give starts from its default). Throws InputError when the values
+  // make a study the loader refuses (a draw outside a key's domain, an unknown key).
   [[nodiscard]] StudyFile with(const std::vector<std::string>& keys, const std::vector<double>& values) const;
 
  private:
-  std::shared_ptr<const void> root_;  // the parsed TOML (toml::table), shared between copies
+  std::shared_ptr<const void> root_;      // the parsed TOML (toml::table), shared between copies
+  std::shared_ptr<const void> resolved_;  // the nominal study resolved (toml::table)
   std::string name_, base_dir_;
   StudyFile nominal_;
 };
 
 [[nodiscard]] StudyFile load_study_file(const std::string& path,
                                         const std::vector<std::string>& overrides = {});
+// A study file's text, as load_study_file reads it (InputError naming the file when it cannot).
+[[nodiscard]] std::string read_study_text(const std::string& path);
 [[nodiscard]] StudyFile parse_study_file(std::string_view text, const std::string& name,
                                          const std::vector<std::string>& overrides = {},
                                          const std::string& base_dir = ".");

@@ -45,6 +45,7 @@ struct TuneFrontRow {
 [[nodiscard]] std::string timing_json_text(const tune::TuneResult& r, int threads, int ranks);
 // One row per evaluation: the search's candidates and the adversary's scenarios.
 [[nodiscard]] std::string history_csv(const tune::TuneResult& r);
+[[nodiscard]] std::string history_csv_header(const tune::TuneResult& r);
 
 // Scenario j of W as a study that `chaintune simulate` replays exactly: the tuned gains, as
 // the tuner ran it (with effort = peak the actuator limit is lifted, so the peak torque is the
