@@ -16,25 +16,31 @@ set(CHAINTUNE_PYTHON_DIR ${CMAKE_BINARY_DIR}/python PARENT_SCOPE)
 pybind11_add_module(_chaintune NO_EXTRAS src/module.cc)
 target_link_libraries(_chaintune PRIVATE chaintune::workflow)
 set_target_properties(_chaintune PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/chaintune)
+target_compile_definitions(_chaintune PRIVATE CHAINTUNE_VERSION="${PROJECT_VERSION}")
+# The package's Python files (sources, stubs, py.typed) beside the module.
+file(GLOB chaintune_package_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/chaintune/*.py
+     ${CMAKE_CURRENT_SOURCE_DIR}/chaintune/*.pyi ${CMAKE_CURRENT_SOURCE_DIR}/chaintune/py.typed)
 add_custom_command(TARGET _chaintune POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/chaintune/__init__.py
-          ${CMAKE_BINARY_DIR}/python/chaintune/__init__.py)
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${chaintune_package_files} ${CMAKE_BINARY_DIR}/python/chaintune/)
 
 if(CHAINTUNE_BUILD_TESTS)
   # pytest: the bindings against the CLI, the example notebook executed headless, the docs'
-  # links (three CTest entries, so that CTest runs them beside the others).
-  foreach(part bindings notebook docs)
+  # links, `pip install .` into a fresh virtual environment (CTest entries, so that CTest runs
+  # them beside the others).
+  foreach(part bindings notebook docs install)
     if(part STREQUAL "bindings")
       set(select -k "not notebook" ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_chaintune.py)
     elseif(part STREQUAL "notebook")
       set(select -k notebook ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_chaintune.py)
+    elseif(part STREQUAL "install")
+      set(select ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_install.py)
     else()
       set(select ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_docs.py)
     endif()
     add_test(NAME python_${part} COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${select}
              WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
     set_tests_properties(python_${part} PROPERTIES
-      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CHAINTUNE_CLI=$<TARGET_FILE:chaintune>;MPLBACKEND=Agg;PYDEVD_DISABLE_FILE_VALIDATION=1"
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CHAINTUNE_CLI=$<TARGET_FILE:chaintune>;CHAINTUNE_BUILD_DIR=${CMAKE_BINARY_DIR};MPLBACKEND=Agg;PYDEVD_DISABLE_FILE_VALIDATION=1"
       TIMEOUT 600)
   endforeach()
 endif()

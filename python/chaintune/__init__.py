@@ -15,31 +15,220 @@ callable (label, what, fraction). See docs/python.md.
 """
 
 import json
+import math
+import numbers
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Callable, Dict, Optional, Sequence, Tuple
 
-from ._chaintune import InputError, gains_of
+import numpy
+
+from ._chaintune import InputError, gains_of, __version__
 from . import _chaintune as _c
 
-__all__ = ["InputError", "Study", "gains_of", "load_study", "simulate", "verify", "tune", "montecarlo", "sweep",
-           "Run", "MonteCarlo", "Sweep"]
+__all__ = ["__version__", "InputError", "Study", "gains_of", "load_study", "simulate", "verify", "tune", "montecarlo",
+           "sweep", "SimulateResult", "Verification", "TuneResult", "MonteCarloResult", "Sweep", "Run", "MonteCarlo"]
 
 Progress = Optional[Callable[[str, str, float], None]]
 
 
-@dataclass
-class Run:
-    """One closed-loop run: summary.json as a dict, trajectory.csv as columns."""
-    summary: dict
-    trajectory: Dict[str, object]
+def _number(x) -> float:
+    """A JSON number as a float: None ("not settled", "not measured") is NaN."""
+    return math.nan if x is None else float(x)
 
 
-@dataclass
-class MonteCarlo:
-    """A Monte Carlo study: summary.json as a dict, samples.csv as columns."""
-    summary: dict
-    samples: Dict[str, object]
+def _seconds(x: float) -> str:
+    return "not settled" if math.isnan(x) else "%.3g s" % x
+
+
+def _rows(table: Dict[str, object]) -> int:
+    return len(next(iter(table.values()))) if table else 0
+
+
+class SimulateResult:
+    """One closed-loop run (``chaintune simulate``).
+
+    Attributes
+    ----------
+    summary : dict
+        summary.json: settling times (s; None: not settled), peak torques, residual bands.
+    trajectory : dict of str to numpy.ndarray
+        trajectory.csv as columns (``t`` in s, the error state, the torques), one dtype each.
+    """
+
+    __slots__ = ("summary", "trajectory")
+
+    def __init__(self, summary: dict, trajectory: Dict[str, object]):
+        self.summary, self.trajectory = summary, trajectory
+
+    @property
+    def settling_time(self) -> float:
+        """Overall settling time in s: the later subsystem's; NaN when not settled."""
+        return _number(self.summary["settling_time"]["overall"])
+
+    @property
+    def settling_times(self) -> Tuple[float, float]:
+        """Settling times of subsystems 1 and 2 in s (NaN: not settled)."""
+        st = self.summary["settling_time"]
+        return _number(st["subsystem1"]), _number(st["subsystem2"])
+
+    @property
+    def diverged(self) -> bool:
+        return bool(self.summary["diverged"])
+
+    def __repr__(self):
+        s1, s2 = self.settling_times
+        return "<chaintune.SimulateResult settling_time=%s (subsystems: %s, %s)%s, %d rows>" % (
+            _seconds(self.settling_time), _seconds(s1), _seconds(s2), ", diverged" if self.diverged else "",
+            _rows(self.trajectory))
+
+
+Run = SimulateResult  # the name before 0.2
+
+
+_CHECK_COLUMNS = ("id", "kind", "status", "subsystem", "value", "bound", "relation", "source", "detail")
+
+
+class Verification:
+    """Theorem 5's conditions on a study (``chaintune verify``): a priori from the gains, a
+    posteriori on simulated runs.
+
+    Attributes
+    ----------
+    summary : dict
+        verify.json as a dict.
+    passed : bool
+        The verdict: every deciding check (kind "a priori" or "a posteriori") passes.
+    verdict : str
+        "pass" or "fail".
+    checks : dict of str to numpy.ndarray
+        One row per check: ``id``, ``kind``, ``status`` ("pass", "fail", "warn", "info"),
+        ``subsystem`` (1, 2, or 0 for none), ``value`` and ``bound`` (NaN where the check has
+        none), ``relation``, ``source`` (the paper's equation), ``detail``.
+    """
+
+    __slots__ = ("summary", "checks")
+
+    def __init__(self, summary: dict):
+        self.summary = summary
+        rows = summary["checks"]
+        table = {}
+        for c in _CHECK_COLUMNS:
+            if c in ("value", "bound"):
+                table[c] = numpy.array([_number(r.get(c)) for r in rows], dtype=numpy.float64)
+            elif c == "subsystem":
+                table[c] = numpy.array([int(r.get(c) or 0) for r in rows], dtype=numpy.int64)
+            else:
+                table[c] = numpy.array([str(r.get(c) or "") for r in rows], dtype=object)
+        self.checks = table
+
+    @property
+    def verdict(self) -> str:
+        return self.summary["verdict"]
+
+    @property
+    def passed(self) -> bool:
+        return self.summary["verdict"] == "pass"
+
+    def failing(self) -> list:
+        """The checks that decide the verdict and fail (dicts, as verify.json has them)."""
+        return [c for c in self.summary["checks"] if c["kind"] in ("a priori", "a posteriori") and c["status"] == "fail"]
+
+    def __repr__(self):
+        f = self.failing()
+        return "<chaintune.Verification %s: %d checks%s>" % (
+            self.verdict, len(self.summary["checks"]), "" if not f else ", failing " + ", ".join(c["id"] for c in f))
+
+
+class TuneResult:
+    """A gain search (``chaintune tune``).
+
+    Attributes
+    ----------
+    summary : dict
+        tune.json as a dict.
+    best : dict of str to float
+        The tuned gains, named as :attr:`Study.gains` names them.
+    objective : float
+        The best design's objective (s): its worst settling cost over the scenarios W.
+    claimed_settling_time : float
+        The worst settling time over W the design claims (s; NaN: not settled).
+    history : dict of str to numpy.ndarray
+        history.csv: one row per evaluation (``evaluation``, ``phase``, ``objective``, the free
+        gains, ...), one dtype per column; NaN where a value does not apply.
+    certificate : dict or None
+        The Monte Carlo certificate of the claimed settling time, when the study has a class.
+    study : Study
+        The study with the tuned gains (tuned.toml): ``study.save(path)`` writes it.
+    front : list or None
+        The Pareto front's designs, for ``objective = "front"``.
+    """
+
+    __slots__ = ("summary", "history", "study")
+
+    def __init__(self, summary: dict, history: Dict[str, object], study: "Study"):
+        self.summary, self.history, self.study = summary, history, study
+
+    @property
+    def best(self) -> Dict[str, float]:
+        return dict(self.summary["best"])
+
+    @property
+    def objective(self) -> float:
+        return _number(self.summary["worst_case"]["objective"])
+
+    @property
+    def claimed_settling_time(self) -> float:
+        return _number(self.summary["worst_case"].get("claimed_settling_time"))
+
+    @property
+    def certificate(self) -> Optional[dict]:
+        return self.summary.get("certificate")
+
+    @property
+    def front(self) -> Optional[list]:
+        return self.summary.get("front")
+
+    def __repr__(self):
+        return "<chaintune.TuneResult objective=%s, %d evaluations, best %s>" % (
+            _seconds(self.objective), _rows(self.history),
+            ", ".join("%s=%.4g" % kv for kv in self.best.items()))
+
+
+class MonteCarloResult:
+    """A Monte Carlo study (``chaintune montecarlo``).
+
+    Attributes
+    ----------
+    summary : dict
+        summary.json as a dict.
+    samples : dict of str to numpy.ndarray
+        samples.csv: one row per sample, one dtype per column; NaN is "not settled".
+    not_settled : tuple of (float, (float, float))
+        The fraction of samples that did not settle, with its confidence interval (Clopper-Pearson).
+    worst : list of Study
+        The worst samples as studies (worst/N.toml), worst first: ``simulate`` replays each.
+    """
+
+    __slots__ = ("summary", "samples", "worst")
+
+    def __init__(self, summary: dict, samples: Dict[str, object], worst: list):
+        self.summary, self.samples, self.worst = summary, samples, worst
+
+    @property
+    def not_settled(self) -> Tuple[float, Tuple[float, float]]:
+        f = self.summary["failure"]["not_settled"]
+        return float(f["probability"]), (float(f["lo"]), float(f["hi"]))
+
+    def __repr__(self):
+        p, (lo, hi) = self.not_settled
+        p50 = self.summary["settling_time"]["overall"]["p50"]["value"]
+        return "<chaintune.MonteCarloResult %d samples: settling p50 %s, not settled %.1f%% [%.1f, %.1f]>" % (
+            _rows(self.samples), _seconds(_number(p50)), 100 * p, 100 * lo, 100 * hi)
+
+
+MonteCarlo = MonteCarloResult  # the name before 0.2
 
 
 @dataclass
@@ -47,18 +236,6 @@ class Sweep:
     """A sweep: summary.json as a dict, runs.csv as columns."""
     summary: dict
     runs: Dict[str, object]
-
-
-@dataclass(frozen=True)
-class Study:
-    """A study file that loaded, with its overrides: what each call runs (the file is read
-    again by each call, as the CLI does). resolved_toml is the study with every default."""
-    path: str
-    overrides: Tuple[str, ...] = ()
-    resolved_toml: str = ""
-
-    def __repr__(self):
-        return "<chaintune.Study " + str(getattr(self, "path", "?")) + ">"
 
 
 def _path(path) -> str:
@@ -73,9 +250,40 @@ def _path(path) -> str:
     return text
 
 
-def _overrides(overrides) -> Tuple[str, ...]:
+def _toml_value(key: str, value) -> str:
+    """A Python value as the TOML value an override takes: numbers, booleans, strings and
+    (nested) sequences of them, NumPy scalars and arrays included."""
+    if isinstance(value, (bool, numpy.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, numbers.Integral):
+        return str(int(value))
+    if isinstance(value, numbers.Real):
+        x = float(value)
+        if math.isnan(x):
+            return "nan"  # refused by the loader, which names the key
+        if math.isinf(x):
+            return "inf" if x > 0 else "-inf"
+        return repr(x)
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)  # a TOML basic string
+    if isinstance(value, (list, tuple, numpy.ndarray)):
+        return "[" + ", ".join(_toml_value(key, v) for v in value) + "]"
+    raise TypeError(key + ": a number, a boolean, a string or a list of them, got " + type(value).__name__)
+
+
+def _override_strings(overrides) -> Tuple[str, ...]:
+    """Overrides as --set takes them: a mapping of key paths to Python values, or a sequence of
+    "key.path=value" strings (a TOML value after the =)."""
+    if isinstance(overrides, Mapping):
+        out = []
+        for key, value in overrides.items():
+            if not isinstance(key, str):
+                raise TypeError("an override's key must be a str key path, got " + type(key).__name__)
+            out.append(key + "=" + _toml_value(key, value))
+        return tuple(out)
     if isinstance(overrides, str):
-        raise TypeError("overrides must be a sequence of \"key.path=value\" strings, not one string")
+        raise TypeError("overrides must be a mapping {\"key.path\": value} or a sequence of \"key.path=value\" "
+                        "strings, not one string")
     out = tuple(overrides)
     for o in out:
         if not isinstance(o, str):
@@ -83,55 +291,293 @@ def _overrides(overrides) -> Tuple[str, ...]:
     return out
 
 
-def load_study(path, overrides: Sequence[str] = ()) -> Study:
-    """Loads and checks a study file; overrides are "key.path=value" strings, as --set takes
-    (gains_of(tuned_toml) gives those of --gains-from)."""
-    path, overrides = _path(path), _overrides(overrides)
-    return Study(path, overrides, _c._load_study(path, list(overrides)))
+class Study:
+    """A study: a study file's TOML, read once, with overrides.
+
+    A value: every change gives a new Study, and every call runs exactly what the CLI runs on
+    the same file with the same ``--set`` overrides. Make one with :meth:`Study.load` (a file),
+    :meth:`Study.from_toml` (a text) or :func:`load_study`; change it with
+    :meth:`with_overrides` and :meth:`with_gains`; write it with :meth:`save`.
+
+    Attributes
+    ----------
+    path : str or None
+        The study file (None for a study made from a text).
+    overrides : tuple of str
+        The overrides so far, as ``--set`` takes them (``"simulation.horizon=20.0"``).
+    gains : dict of str to float
+        The controller's gains in the flat spelling of ``[tune.free]``:
+        ``{"k": ..., "sub1.l1": ..., "sub2.delta": ...}`` (``l_i`` 1-based, ``beta_i`` 0-based,
+        beta only when given explicitly).
+    """
+
+    __slots__ = ("_name", "_path", "_text", "_dir", "_overrides", "_resolved")
+
+    def __init__(self, *args, **kwargs):
+        raise TypeError("make a Study with Study.load(path), Study.from_toml(text) or chaintune.load_study(path)")
+
+    @classmethod
+    def _make(cls, name: str, path: Optional[str], text: str, folder: str, overrides: Tuple[str, ...]) -> "Study":
+        s = object.__new__(cls)
+        s._name, s._path, s._text, s._dir, s._overrides = name, path, text, folder, overrides
+        s._resolved = _c._resolve(name, text, folder, list(overrides))  # checked now, as the CLI checks
+        return s
+
+    @classmethod
+    def load(cls, path, overrides=()) -> "Study":
+        """Reads and checks a study file (once).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The study file.
+        overrides : mapping or sequence of str, optional
+            ``{"simulation.horizon": 20.0}``, or ``["simulation.horizon=20.0"]`` as ``--set`` takes.
+
+        Returns
+        -------
+        Study
+
+        Raises
+        ------
+        InputError
+            The file cannot be read, or the study is refused (the CLI's one-line message).
+        """
+        path = _path(path)
+        return cls._make(path, path, _c._read(path), os.path.dirname(path) or ".", _override_strings(overrides))
+
+    @classmethod
+    def from_toml(cls, text: str, base_dir=".", name: str = "<toml>") -> "Study":
+        """A study from its TOML text.
+
+        Parameters
+        ----------
+        text : str
+            A study file's content.
+        base_dir : str or os.PathLike, optional
+            The folder relative paths in it (a CSV target's ``file``) resolve from.
+        name : str, optional
+            What error messages call it.
+
+        Returns
+        -------
+        Study
+        """
+        if not isinstance(text, str):
+            raise TypeError("Study.from_toml takes the TOML as a str, got " + type(text).__name__)
+        return cls._make(name, None, text, _path(base_dir), ())
+
+    @property
+    def path(self) -> Optional[str]:
+        return self._path
+
+    @property
+    def overrides(self) -> Tuple[str, ...]:
+        return self._overrides
+
+    @property
+    def resolved_toml(self) -> str:
+        """The study with every key filled in (the same as :meth:`to_toml`)."""
+        return self._resolved
+
+    def to_toml(self) -> str:
+        """The study as a study file with every key filled in (the CLI's ``study.resolved.toml``):
+        loading it gives the same study, and the same runs."""
+        return self._resolved
+
+    def save(self, path) -> None:
+        """Writes :meth:`to_toml` to ``path``; ``chaintune simulate PATH`` then runs this study."""
+        with open(_path(path), "w", encoding="utf-8") as f:
+            f.write(self._resolved)
+
+    def with_overrides(self, overrides) -> "Study":
+        """A new study with these keys set.
+
+        Parameters
+        ----------
+        overrides : mapping of str to value, or sequence of str
+            Key paths to Python values: ``{"simulation.horizon": 20.0, "target.c": [1.5, 0.0]}``.
+            An element of an array is ``"target.omega[1]"`` (0-based), a gain's entry also
+            ``"controller.sub2.l1"``; setting a ``type`` to another drops the old type's keys.
+
+        Returns
+        -------
+        Study
+        """
+        return Study._make(self._name, self._path, self._text, self._dir, self._overrides + _override_strings(overrides))
+
+    @property
+    def gains(self) -> Dict[str, float]:
+        return dict(_c._gains(self._name, self._text, self._dir, list(self._overrides)))
+
+    def with_gains(self, gains: Mapping[str, float]) -> "Study":
+        """A new study with these gains, named as :attr:`gains` names them
+        (``{"sub2.l1": 2.0, "k": -0.25}``); writing ``k`` replaces ``p``, ``q``.
+
+        Returns
+        -------
+        Study
+        """
+        known = self.gains
+        for name in gains:
+            if name not in known:
+                e = InputError("with_gains: " + str(name) + ": expected a gain of the study (" + ", ".join(known) +
+                               "), got unknown gain")
+                e.file, e.key, e.line = "with_gains", str(name), 0
+                raise e
+        return self.with_overrides({"controller." + name: float(value) for name, value in gains.items()})
+
+    def _request(self):
+        return self._name, self._text, self._dir, list(self._overrides)
+
+    def __repr__(self):
+        try:
+            where = self._path if self._path is not None else self._name
+            n = len(self._overrides)
+        except AttributeError:
+            return "<chaintune.Study (not made)>"
+        return "<chaintune.Study " + where + ("" if n == 0 else " with %d override%s" % (n, "" if n == 1 else "s")) + ">"
+
+    def __eq__(self, other):
+        return isinstance(other, Study) and self._resolved == other._resolved
+
+    def __hash__(self):
+        return hash(self._resolved)
+
+
+def load_study(path, overrides=()) -> Study:
+    """Reads and checks a study file: :meth:`Study.load`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The study file.
+    overrides : mapping or sequence of str, optional
+        ``{"simulation.horizon": 20.0}``, or ``"key.path=value"`` strings as ``--set`` takes them
+        (:func:`gains_of` gives those of ``--gains-from``).
+
+    Returns
+    -------
+    Study
+    """
+    return Study.load(path, overrides)
 
 
 def _study(study) -> Study:
-    return study if isinstance(study, Study) else load_study(study)
+    if isinstance(study, Study):
+        return study
+    if isinstance(study, (str, os.PathLike)):
+        return Study.load(study)
+    raise TypeError("a study must be a chaintune.Study, a str or an os.PathLike, got " + type(study).__name__)
 
 
 def _args(study):
-    s = _study(study)
-    return _path(s.path), list(_overrides(s.overrides))
+    return _study(study)._request()
 
 
-def simulate(study, progress: Progress = None) -> Run:
-    """chaintune simulate: one closed-loop run."""
+def _ours(threads, name):
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, numbers.Integral)):
+        raise TypeError(name + ": threads must be an int or None")
+    return None if threads is None else int(threads)
+
+
+def simulate(study, progress: Progress = None) -> SimulateResult:
+    """One closed-loop run (``chaintune simulate``).
+
+    Parameters
+    ----------
+    study : Study, str or os.PathLike
+        The study (a path is loaded as :meth:`Study.load` loads it).
+    progress : callable, optional
+        Called as ``progress(label, what, fraction)`` while the run goes.
+
+    Returns
+    -------
+    SimulateResult
+    """
     summary, trajectory = _c._simulate(*_args(study), progress)
-    return Run(json.loads(summary), trajectory)
+    return SimulateResult(json.loads(summary), trajectory)
 
 
-def verify(study, progress: Progress = None) -> dict:
-    """chaintune verify: Theorem 5's conditions, a priori and on simulated runs (verify.json)."""
-    return json.loads(_c._verify(*_args(study), progress))
+def verify(study, progress: Progress = None) -> Verification:
+    """Theorem 5's conditions, a priori and on simulated runs (``chaintune verify``).
+
+    Parameters
+    ----------
+    study : Study, str or os.PathLike
+        The study; its ``[verify]`` section sets the runs.
+    progress : callable, optional
+        Called as ``progress(label, what, fraction)``.
+
+    Returns
+    -------
+    Verification
+    """
+    return Verification(json.loads(_c._verify(*_args(study), progress)))
 
 
 def tune(study, seed: Optional[int] = None, threads: Optional[int] = None,
-         max_time: Optional[float] = None, progress: Progress = None) -> dict:
-    """chaintune tune: the gain search of the study's [tune] section (tune.json, with the
-    tuned gains under "best" and the certificate)."""
-    return json.loads(_c._tune(*_args(study), seed, threads, max_time, progress))
+         max_time: Optional[float] = None, progress: Progress = None) -> TuneResult:
+    """The gain search of the study's ``[tune]`` section (``chaintune tune``).
+
+    Parameters
+    ----------
+    study : Study, str or os.PathLike
+        A study with a ``[tune]`` section and finite ``actuator.tau_max``.
+    seed : int, optional
+        The search's seed (default: ``tune.seed``).
+    threads : int, optional
+        Worker threads (0: every core); the result does not depend on it.
+    max_time : float, optional
+        A wall-time limit in s; the best design so far is kept.
+    progress : callable, optional
+        Called as ``progress(label, what, fraction)``.
+
+    Returns
+    -------
+    TuneResult
+    """
+    s = _study(study)
+    summary, history, tuned = _c._tune(*s._request(), seed, _ours(threads, "chaintune.tune"), max_time, progress)
+    return TuneResult(json.loads(summary), history, Study._make(s._name + " (tuned)", None, tuned, s._dir, ()))
 
 
 def montecarlo(study, samples: Optional[int] = None, seed: Optional[int] = None,
                threads: Optional[int] = None, progress: Progress = None,
-               verify: Optional[bool] = None) -> MonteCarlo:
-    """chaintune montecarlo: the study's [montecarlo] class, without an output folder.
+               verify: Optional[bool] = None) -> MonteCarloResult:
+    """The study's ``[montecarlo]`` class (``chaintune montecarlo``), without an output folder.
 
-    verify=False skips the verification of the nominal study (as --no-verify); its verdict is
-    then reported as not run. None: the study's montecarlo.verify (true by default)."""
+    Parameters
+    ----------
+    study : Study, str or os.PathLike
+        A study with a ``[montecarlo]`` section.
+    samples : int, optional
+        Samples to run (default: ``montecarlo.samples``).
+    seed : int, optional
+        The sample streams' seed (default: ``montecarlo.seed``).
+    threads : int, optional
+        Worker threads (0: every core); the samples do not depend on it.
+    progress : callable, optional
+        Called as ``progress(label, what, fraction)``.
+    verify : bool, optional
+        False skips the verification of the nominal study (as ``--no-verify``); None: the
+        study's ``montecarlo.verify``.
+
+    Returns
+    -------
+    MonteCarloResult
+    """
     if verify is not None and not isinstance(verify, bool):
         raise TypeError("chaintune.montecarlo: verify must be True, False or None")
-    summary, rows = _c._montecarlo(*_args(study), samples, seed, threads, verify, progress)
-    return MonteCarlo(json.loads(summary), rows)
+    s = _study(study)
+    summary, rows, worst = _c._montecarlo(*s._request(), samples, seed, _ours(threads, "chaintune.montecarlo"), verify,
+                                          progress)
+    studies = [Study._make(s._name + " (worst %d)" % (k + 1), None, text, s._dir, ()) for k, text in enumerate(worst)]
+    return MonteCarloResult(json.loads(summary), rows, studies)
 
 
 def sweep(path: str, overrides: Sequence[str] = (), threads: Optional[int] = None,
           progress: Progress = None) -> Sweep:
     """chaintune sweep: the runs of a sweep file."""
-    summary, runs = _c._sweep(_path(path), list(_overrides(overrides)), threads, progress)
+    summary, runs = _c._sweep(_path(path), list(_override_strings(overrides)), threads, progress)
     return Sweep(json.loads(summary), runs)

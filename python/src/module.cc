@@ -4,7 +4,7 @@
 // Every call releases the GIL while the library runs. Progress goes to a Python callable and
 // Ctrl-C is noticed at the library's stop checks (a flag that a SIGINT handler sets, readable
 // on every worker thread), so a run stops cleanly and KeyboardInterrupt is raised. Tables come back as
-// columns: a 1-D NumPy array per column (float64, int64, or a list of str for text columns),
+// columns: a 1-D NumPy array per column (float64, int64, or object holding str for text columns),
 // each owning its buffer, so pandas.DataFrame(columns) takes them directly.
 
 #include <pybind11/functional.h>
@@ -34,13 +34,16 @@ using namespace chaintune;
 
 namespace {
 
-// A study as a request names it: the file and the overrides (the loader reads the file again
-// for each call, as the CLI does, so a call's numbers are the CLI's). The Python class Study
-// (chaintune/__init__.py) holds them; no C++ object stands behind it, so nothing Python can
-// make of it reaches an unconstructed value.
-workflow::CommonOptions common(const std::string& path, const std::vector<std::string>& overrides) {
+// A study as Python's Study value holds it: the name messages give it (its file, or "<toml>"),
+// its text (read once), the folder relative paths in it resolve from, and the overrides (TOML
+// values under key paths, as --set takes them). Each call loads it again from those, as the CLI
+// loads its file, so a call's numbers are the CLI's.
+workflow::CommonOptions common(const std::string& name, const std::string& text, const std::string& dir,
+                               const std::vector<std::string>& overrides) {
   workflow::CommonOptions c;
-  c.study = path;
+  c.study = name;
+  c.study_text = text;
+  c.study_dir = dir;
   c.sets = overrides;
   return c;
 }
@@ -163,7 +166,9 @@ py::dict columns(io::Columns&& table) {
     } else if (auto* n = std::get_if<std::vector<std::int64_t>>(&c.values)) {
       out[py::str(c.name)] = owned(std::move(*n));
     } else {
-      out[py::str(c.name)] = py::cast(std::get<std::vector<std::string>>(c.values));
+      // text: an array of Python str (dtype object), so that every column is an ndarray
+      out[py::str(c.name)] = py::module_::import("numpy").attr("array")(
+          py::cast(std::get<std::vector<std::string>>(c.values)), py::arg("dtype") = "object");
     }
   }
   return out;
@@ -174,17 +179,26 @@ py::dict columns(io::Columns&& table) {
 
 PYBIND11_MODULE(_chaintune, m) {
   m.doc() = "chaintune's workflows: load_study, simulate, verify, tune, montecarlo, sweep";
-  static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
+  m.attr("__version__") = CHAINTUNE_VERSION;  // the project's (CMakeLists.txt), as the CLI's --version
+  // The exception type lives as long as the process: never destroyed, so nothing decrefs it after
+  // the interpreter is finalised (what a function-local static py::exception would do at exit).
+  // The module holds it as InputError; the translator reads it through this pointer.
+  static const auto* const input_error_type = new py::exception<InputError>(m, "InputError", PyExc_ValueError);
+  const py::exception<InputError>& input_error = *input_error_type;
+  input_error.attr("__doc__") = py::str(
+      "Bad input: a study, sweep or pipeline file, an override or an argument that chaintune refuses.\n\n"
+      "A ValueError. str(e) is the command line's one-line message, FILE:LINE: key.path: expected ..., got ...;\n"
+      "the attributes .file, .line and .key hold its parts.");
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const InputError& e) {
       // The message is the CLI's one line; the key and file are attributes as well.
-      py::object value = py::reinterpret_borrow<py::object>(input_error.ptr())(py::str(e.what()));
+      py::object value = py::reinterpret_borrow<py::object>(input_error_type->ptr())(py::str(e.what()));
       value.attr("file") = e.where().file;
       value.attr("key") = e.where().key_path;
       value.attr("line") = e.where().line;
-      PyErr_SetObject(input_error.ptr(), value.ptr());
+      PyErr_SetObject(input_error_type->ptr(), value.ptr());
     }
   });
 
@@ -197,12 +211,23 @@ PYBIND11_MODULE(_chaintune, m) {
   (void)py::dtype::of<double>();
   SigintRecorder::main_thread_ident() = PyThread_get_thread_ident();
 
+  m.def("_read", &io::read_study_text, py::arg("path"), "A study file's text (InputError when it cannot be read).");
   m.def(
-      "_load_study",
-      [](const std::string& path, const std::vector<std::string>& overrides) {
-        return io::resolved_study_toml(io::load_study_file(path, overrides));
+      "_resolve",
+      [](const std::string& name, const std::string& text, const std::string& dir, const std::vector<std::string>& overrides) {
+        return io::resolved_study_toml(workflow::request_study(common(name, text, dir, overrides)));
       },
-      py::arg("path"), py::arg("overrides") = std::vector<std::string>{});
+      py::arg("name"), py::arg("text"), py::arg("dir"), py::arg("overrides"));
+  m.def(
+      "_gains",
+      [](const std::string& name, const std::string& text, const std::string& dir, const std::vector<std::string>& overrides) {
+        std::vector<std::pair<std::string, double>> out;  // in the flat view's order
+        for (const control::GainParameter& g :
+             control::gain_parameters(workflow::request_study(common(name, text, dir, overrides)).study.gains))
+          out.emplace_back(g.name, g.value);
+        return out;
+      },
+      py::arg("name"), py::arg("text"), py::arg("dir"), py::arg("overrides"));
 
   m.def("gains_of", &io::gain_overrides_from, py::arg("path"),
         "The overrides that set another study's gains (every controller key), as --gains-from does.");
@@ -210,63 +235,72 @@ PYBIND11_MODULE(_chaintune, m) {
   using Callback = std::function<void(std::string, std::string, double)>;
   m.def(
       "_simulate",
-      [](const std::string& path, const std::vector<std::string>& overrides, Callback progress) {
+      [](const std::string& name, const std::string& text, const std::string& dir,
+         const std::vector<std::string>& overrides, Callback progress) {
         PyHooks h(std::move(progress));
         auto [summary, table] = run(h, [&] {
           std::vector<sim::TrajectoryRow> rows;
-          const workflow::SimulateResult r = workflow::simulate(common(path, overrides), h.hooks, &rows);
+          const workflow::SimulateResult r = workflow::simulate(common(name, text, dir, overrides), h.hooks, &rows);
           return std::make_pair(io::summary_json_text(r.study, r.run, r.warnings), io::trajectory_columns(rows));
         });
         return py::make_tuple(summary, columns(std::move(table)));
       },
-      py::arg("path"), py::arg("overrides"), py::arg("progress") = nullptr);
+      py::arg("name"), py::arg("text"), py::arg("dir"), py::arg("overrides"), py::arg("progress") = nullptr);
 
   m.def(
       "_verify",
-      [](const std::string& path, const std::vector<std::string>& overrides, Callback progress) {
+      [](const std::string& name, const std::string& text, const std::string& dir,
+         const std::vector<std::string>& overrides, Callback progress) {
         PyHooks h(std::move(progress));
         workflow::VerifyOptions o;
-        o.common = common(path, overrides);
-        return run(h, [&] { return io::verify_json_text(workflow::verify(o, h.hooks), path); });
+        o.common = common(name, text, dir, overrides);
+        return run(h, [&] { return io::verify_json_text(workflow::verify(o, h.hooks), name); });
       },
-      py::arg("path"), py::arg("overrides"), py::arg("progress") = nullptr);
+      py::arg("name"), py::arg("text"), py::arg("dir"), py::arg("overrides"), py::arg("progress") = nullptr);
 
   m.def(
       "_tune",
-      [](const std::string& path, const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed,
-         std::optional<int> threads, std::optional<double> max_time, Callback progress) {
+      [](const std::string& name, const std::string& text, const std::string& dir,
+         const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed, std::optional<int> threads,
+         std::optional<double> max_time, Callback progress) {
         PyHooks h(std::move(progress));
         workflow::TuneOptions o;
-        o.common = common(path, overrides);
+        o.common = common(name, text, dir, overrides);
         o.seed = checked_seed(seed, "chaintune.tune");
         o.threads = threads;
         o.max_time = max_time;
-        return run(h, [&] { return workflow::tune(o, h.hooks).tune_json; });
+        auto [json, history, tuned] = run(h, [&] {
+          const workflow::TuneOutcome r = workflow::tune(o, h.hooks);
+          return std::make_tuple(r.tune_json, io::history_columns(r.result), r.tuned_toml);
+        });
+        return py::make_tuple(json, columns(std::move(history)), tuned);
       },
-      py::arg("path"), py::arg("overrides"), py::arg("seed") = py::none(), py::arg("threads") = py::none(),
-      py::arg("max_time") = py::none(), py::arg("progress") = nullptr);
+      py::arg("name"), py::arg("text"), py::arg("dir"), py::arg("overrides"), py::arg("seed") = py::none(),
+      py::arg("threads") = py::none(), py::arg("max_time") = py::none(), py::arg("progress") = nullptr);
 
   m.def(
       "_montecarlo",
-      [](const std::string& path, const std::vector<std::string>& overrides, std::optional<long> samples,
-         std::optional<std::uint64_t> seed, std::optional<int> threads, std::optional<bool> verify,
-         Callback progress) {
+      [](const std::string& name, const std::string& text, const std::string& dir,
+         const std::vector<std::string>& overrides, std::optional<long> samples, std::optional<std::uint64_t> seed,
+         std::optional<int> threads, std::optional<bool> verify, Callback progress) {
         PyHooks h(std::move(progress));
         workflow::MonteCarloOptions o;
-        o.common = common(path, overrides);
+        o.common = common(name, text, dir, overrides);
         o.samples = samples;
         o.seed = checked_seed(seed, "chaintune.montecarlo");
         o.threads = threads;
         o.verify = verify;
-        auto [summary, table] = run(h, [&] {
+        auto [summary, table, worst] = run(h, [&] {
           const workflow::MonteCarloResult r = workflow::montecarlo(o, h.hooks);
           if (!r.complete) throw workflow::Interrupted();
-          return std::make_pair(io::montecarlo_summary_text(r.summary), io::samples_columns(r.options, r.records));
+          return std::make_tuple(io::montecarlo_summary_text(r.summary), io::samples_columns(r.options, r.records),
+                                 r.worst);
         });
-        return py::make_tuple(summary, columns(std::move(table)));
+        return py::make_tuple(summary, columns(std::move(table)), worst);
       },
-      py::arg("path"), py::arg("overrides"), py::arg("samples") = py::none(), py::arg("seed") = py::none(),
-      py::arg("threads") = py::none(), py::arg("verify") = py::none(), py::arg("progress") = nullptr);
+      py::arg("name"), py::arg("text"), py::arg("dir"), py::arg("overrides"), py::arg("samples") = py::none(),
+      py::arg("seed") = py::none(), py::arg("threads") = py::none(), py::arg("verify") = py::none(),
+      py::arg("progress") = nullptr);
 
   m.def(
       "_sweep",

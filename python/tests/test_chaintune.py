@@ -6,6 +6,7 @@ import math
 import os
 import signal
 import subprocess
+import tomllib
 
 import numpy
 import pandas
@@ -83,6 +84,16 @@ def test_montecarlo_gives_the_rows_of_samples_csv(tmp_path):
     assert mc.samples["index"].dtype == numpy.int64
     assert mc.summary == read_json(out / "summary.json")
     assert pandas.DataFrame(mc.samples).shape[0] == 200
+    assert mc.not_settled[0] == mc.summary["failure"]["not_settled"]["probability"]
+    assert len(repr(mc)) < 200, repr(mc)
+    # The worst samples are the CLI's worst/N.toml, and replay their rows.
+    assert len(mc.worst) == len(read_json(out / "summary.json")["worst"]) > 0
+    assert mc.worst[0].to_toml() == open(out / "worst" / "1.toml").read()
+    first = read_json(out / "summary.json")["worst"][0]
+    replay = chaintune.simulate(mc.worst[0])
+    row = list(mc.samples["index"]).index(first["index"])
+    assert replay.settling_time == mc.samples["settling_time"][row] or (
+        math.isnan(replay.settling_time) and math.isnan(mc.samples["settling_time"][row]))
 
 
 def test_montecarlo_verify_false_skips_the_verdict_and_keeps_the_samples(tmp_path):
@@ -106,7 +117,15 @@ def test_verify_gives_verify_json(tmp_path):
     out = tmp_path / "verify"
     sets = ["simulation.horizon=20"]
     assert cli("verify", PAPER, "--set", sets[0], "--out", str(out), "-q").returncode == 0
-    assert chaintune.verify(chaintune.load_study(PAPER, sets)) == read_json(out / "verify.json")
+    v = chaintune.verify(chaintune.load_study(PAPER, sets))
+    want = read_json(out / "verify.json")
+    assert v.summary == want
+    assert v.passed == (want["verdict"] == "pass") and v.verdict == want["verdict"]
+    deciding = [c for c in want["checks"] if c["kind"] in ("a priori", "a posteriori") and c["status"] == "fail"]
+    assert v.failing() == deciding and (not v.passed) == bool(deciding)
+    assert v.checks["value"].dtype == numpy.float64 and v.checks["subsystem"].dtype == numpy.int64
+    assert len(v.checks["id"]) == len(want["checks"])
+    assert pandas.DataFrame(v.checks).shape == (len(want["checks"]), 9)
 
 
 def test_tune_gives_the_cli_gains(tmp_path):
@@ -120,7 +139,20 @@ def test_tune_gives_the_cli_gains(tmp_path):
     got = chaintune.tune(chaintune.load_study(TUNING, sets), threads=1)
     want = read_json(out / "tune.json")
     for key in ("best", "worst_case", "evaluations", "certificate", "lower_bound"):
-        assert got[key] == want[key], key
+        assert got.summary[key] == want[key], key
+    assert got.best == want["best"] and got.objective == want["worst_case"]["objective"]
+    # history.csv as columns, and the tuned study as tuned.toml: saved and run by the CLI, it
+    # gives what Python gives.
+    rows = read_csv(out / "history.csv")
+    timing = rows[0].index("elapsed_s")  # a measurement: the only column that differs
+    same_cells([r[:timing] + r[timing + 1:] for r in rows], {k: v for k, v in got.history.items() if k != "elapsed_s"})
+    assert got.history["evaluation"].dtype == numpy.int64 and got.history["phase"].dtype == object
+    assert got.study.to_toml() == open(out / "tuned.toml").read()
+    got.study.save(tmp_path / "tuned.toml")
+    sim = tmp_path / "sim"
+    assert cli("simulate", str(tmp_path / "tuned.toml"), "-q", "--out", str(sim)).returncode == 0
+    assert chaintune.simulate(got.study).summary == read_json(sim / "summary.json")
+    assert got.study.gains["sub2.l3"] == got.best["sub2.l3"]
 
 
 def test_sweep_gives_runs_csv(tmp_path):
@@ -304,3 +336,77 @@ def test_the_example_notebook_runs_and_draws_real_figures(tmp_path):
         assert pixels.shape[0] > 300 and pixels.shape[1] > 600
         colours = numpy.unique(pixels.reshape(-1, pixels.shape[-1]).round(2), axis=0)
         assert len(colours) > 20, len(colours)
+
+
+# ---- studies and gains as values ---------------------------------------------------------------
+
+def test_a_study_is_read_once_and_is_a_value(tmp_path):
+    copy = tmp_path / "paper.toml"
+    copy.write_text(open(PAPER).read())
+    s = chaintune.Study.load(copy)
+    before = chaintune.simulate(s).summary
+    copy.write_text("[simulation\n")  # the file changes after loading: the study does not
+    assert chaintune.simulate(s).summary == before
+    assert s.path == str(copy) and s.overrides == ()
+    with pytest.raises(TypeError):
+        chaintune.Study()  # made by load or from_toml only
+    t = s.with_overrides({"simulation.horizon": 20.0})
+    assert s.overrides == () and t.overrides == ("simulation.horizon=20.0",)  # a new value
+    assert "horizon = 20.0" in t.to_toml() and "horizon = 40.0" in s.to_toml()
+    assert repr(t) == "<chaintune.Study " + str(copy) + " with 1 override>"
+
+
+def test_overrides_are_python_values_and_match_the_cli(tmp_path):
+    s = chaintune.load_study(PAPER).with_overrides({"simulation.horizon": 20, "target.c": numpy.array([1.5, 0.0]),
+                                                     "simulation.mode": "continuous", "verify.disturbance_extremes": False,
+                                                     "imperfections.delay_periods": numpy.int64(0)})
+    same = chaintune.load_study(PAPER, ["simulation.horizon=20", "target.c=[1.5, 0.0]", "simulation.mode=continuous",
+                                        "verify.disturbance_extremes=false", "imperfections.delay_periods=0"])
+    assert s == same
+    out = tmp_path / "cli"
+    r = cli("simulate", PAPER, "-q", "--out", str(out), "--set", "simulation.horizon=20", "--set", "target.c=[1.5, 0.0]",
+            "--set", "simulation.mode=continuous", "--set", "verify.disturbance_extremes=false")
+    assert r.returncode == 0, r.stderr
+    assert chaintune.simulate(s).summary == read_json(out / "summary.json")
+    with pytest.raises(TypeError, match="simulation.horizon"):
+        chaintune.load_study(PAPER).with_overrides({"simulation.horizon": object()})
+    with pytest.raises(chaintune.InputError, match="simulation.horizon: expected a finite number > 0"):
+        chaintune.load_study(PAPER).with_overrides({"simulation.horizon": float("nan")})
+
+
+def test_a_type_change_drops_the_old_types_keys():
+    s = chaintune.load_study(PAPER).with_overrides({"target.type": "lane_change"})
+    target = tomllib.loads(s.to_toml())["target"]
+    assert target["type"] == "lane_change" and "amplitude" not in target and target["duration"] > 0
+    assert chaintune.simulate(s).summary["t_end"] == 40.0
+
+
+def test_gains_have_one_flat_spelling_everywhere(tmp_path):
+    s = chaintune.load_study(PAPER)
+    g = s.gains
+    assert list(g)[:4] == ["k", "sub1.l1", "sub1.l2", "sub1.b"]
+    assert g["k"] == pytest.approx(-2 / 7) and g["sub2.l3"] == 1.0
+    t = s.with_gains({"sub2.l1": 2.0, "sub1.delta": 1.5})
+    assert t.gains["sub2.l1"] == 2.0 and t.gains["sub1.delta"] == 1.5 and t.gains["sub2.l2"] == 1.0
+    # The same element keys on the command line, and the same numbers.
+    out = tmp_path / "cli"
+    r = cli("simulate", PAPER, "-q", "--out", str(out), "--set", "controller.sub2.l1=2.0", "--set",
+            "controller.sub1.delta=1.5")
+    assert r.returncode == 0, r.stderr
+    assert chaintune.simulate(t).summary == read_json(out / "summary.json")
+    assert t == s.with_overrides({"controller.sub2.l[0]": 2.0, "controller.sub1.delta": 1.5})
+    with pytest.raises(chaintune.InputError, match="sub2.l4: expected a gain of the study"):
+        s.with_gains({"sub2.l4": 1.0})
+
+
+def test_a_saved_study_runs_the_same_through_the_cli(tmp_path):
+    s = chaintune.load_study(PAPER).with_gains({"sub2.l2": 1.7}).with_overrides({"simulation.horizon": 12.0})
+    s.save(tmp_path / "s.toml")
+    out = tmp_path / "cli"
+    r = cli("simulate", str(tmp_path / "s.toml"), "-q", "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    assert chaintune.simulate(s).summary == read_json(out / "summary.json")
+    text = open(PAPER).read()
+    assert chaintune.Study.from_toml(text) == chaintune.load_study(PAPER)
+    with pytest.raises(chaintune.InputError, match="<toml>:1"):
+        chaintune.Study.from_toml("[simulation\n")

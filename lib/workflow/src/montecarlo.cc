@@ -145,10 +145,23 @@ std::string in_sample_order(const std::vector<std::string>& parts) {
 
 // A complete run's folder: samples.csv, the worst samples as studies, the figures, the report,
 // summary.json (last: the marker); then the line for the terminal.
+// The worst samples as studies that replay their rows (worst/N.toml), worst first.
 template <class Make>
+std::vector<io::StudyFile> worst_studies(const std::vector<montecarlo::SampleRecord>& records,
+                                         const montecarlo::Options& options, const Make& make) {
+  std::vector<io::StudyFile> out;
+  for (std::size_t idx : montecarlo::worst_samples(records, static_cast<std::size_t>(options.worst))) {
+    io::StudyFile sample = make(records[idx].index, records[idx].drawn);
+    sample.montecarlo.reset();
+    sample.study.simulation.engine = sim::batch_engine(sample.study);  // replays its row exactly
+    out.push_back(std::move(sample));
+  }
+  return out;
+}
+
 void write_outputs(const MonteCarloOptions& o, const Hooks& hooks, const std::string& text,
                    const std::vector<montecarlo::SampleRecord>& records, const montecarlo::Options& options,
-                   const Make& make, const montecarlo::Summary& summary) {
+                   const std::vector<io::StudyFile>& worst_files, const montecarlo::Summary& summary) {
   io::OutputSet out(o.common.out);
   {
     io::BufferedFile f(out.staging_path("samples.csv"));
@@ -156,17 +169,10 @@ void write_outputs(const MonteCarloOptions& o, const Hooks& hooks, const std::st
     f.close();
     out.add("samples.csv");
   }
-  int k = 1;
-  std::optional<io::StudyFile> worst;
-  for (std::size_t idx : montecarlo::worst_samples(records, static_cast<std::size_t>(options.worst))) {
-    io::StudyFile sample = make(records[idx].index, records[idx].drawn);
-    sample.montecarlo.reset();
-    sample.study.simulation.engine = sim::batch_engine(sample.study);  // replays its row exactly
-    out.write("worst/" + std::to_string(k++) + ".toml", io::resolved_study_toml(sample));
-    if (!worst) worst = sample;
-  }
-  write_montecarlo_report(out, summary, options, records, worst ? &*worst : nullptr, *summary.nominal_verdict,
-                          hooks.figures);
+  for (std::size_t k = 0; k < worst_files.size(); ++k)
+    out.write("worst/" + std::to_string(k + 1) + ".toml", io::resolved_study_toml(worst_files[k]));
+  write_montecarlo_report(out, summary, options, records, worst_files.empty() ? nullptr : &worst_files.front(),
+                          *summary.nominal_verdict, hooks.figures);
   out.write("summary.json", io::montecarlo_summary_text(summary));  // last: the marker
   std::vector<std::string> replaces = {"worst", "report.html", "worst_trajectory.csv"};
   replaces.insert(replaces.end(), kMonteCarloFigureFiles.begin(), kMonteCarloFigureFiles.end());
@@ -185,7 +191,7 @@ void write_outputs(const MonteCarloOptions& o, const Hooks& hooks, const std::st
 }  // namespace
 
 MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, const Gatherer& world) {
-  const io::StudyTemplate base = io::StudyTemplate::load(o.common.study, overrides(o.common));
+  const io::StudyTemplate base = request_template(o.common);
   if (!base.nominal().montecarlo)
     throw InputError({o.common.study, 0, "montecarlo"}, "a [montecarlo] section (see docs/study-file.md)", "none");
   // The samples' a posteriori columns are Theorem 5's conditions on its filter.
@@ -362,6 +368,8 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   }
   result.complete = true;
   montecarlo::Summary summary = montecarlo::summarize(result.records, options, o.common.study);
+  const std::vector<io::StudyFile> worst = worst_studies(result.records, options, make);
+  for (const io::StudyFile& w : worst) result.worst.push_back(io::resolved_study_toml(w));
   if (in_memory) {
     store->discard();
     summary.nominal_verdict = verdict_of_nominal();
@@ -369,7 +377,7 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
     return result;
   }
   summary.nominal_verdict = verdict_of_nominal();
-  write_outputs(o, hooks, text, result.records, options, make, summary);
+  write_outputs(o, hooks, text, result.records, options, worst, summary);
   store->discard();
   result.summary = std::move(summary);
   return result;

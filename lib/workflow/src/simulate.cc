@@ -18,6 +18,16 @@ std::vector<std::string> overrides(const CommonOptions& o) {
   return out;
 }
 
+io::StudyFile request_study(const CommonOptions& o) {
+  if (o.study_text) return io::parse_study_file(*o.study_text, o.study, overrides(o), o.study_dir);
+  return io::load_study_file(o.study, overrides(o));
+}
+
+io::StudyTemplate request_template(const CommonOptions& o) {
+  if (o.study_text) return io::StudyTemplate::parse(*o.study_text, o.study, overrides(o), o.study_dir);
+  return io::StudyTemplate::load(o.study, overrides(o));
+}
+
 std::vector<std::string> input_files(const CommonOptions& o, const sim::Study& study) {
   std::vector<std::string> out = {o.study, o.gains_from};
   if (const auto* csv = std::get_if<model::CsvTarget>(&study.target.variant())) out.push_back(csv->file);
@@ -26,7 +36,7 @@ std::vector<std::string> input_files(const CommonOptions& o, const sim::Study& s
 
 SimulateResult simulate(const CommonOptions& o, const Hooks& hooks, std::vector<sim::TrajectoryRow>* trajectory) {
   // Everything that can be wrong with the input is found before anything is written.
-  const io::StudyFile file = io::load_study_file(o.study, overrides(o));
+  const io::StudyFile file = request_study(o);
   SimulateResult result{file.study, {}, {}};
   const sim::Study& study = result.study;
   std::optional<io::FolderLock> lock;  // one run at a time on a folder
@@ -77,7 +87,7 @@ SimulateResult simulate(const CommonOptions& o, const Hooks& hooks, std::vector<
 }
 
 verify::Verification verify(const VerifyOptions& o, const Hooks& hooks) {
-  const io::StudyFile file = io::load_study_file(o.common.study, overrides(o.common));
+  const io::StudyFile file = request_study(o.common);
   if (file.study.law != control::Law::kTheorem5)
     throw InputError({o.common.study, 0, "controller.law"},
                      "\"theorem5\" (verify checks Theorem 5's conditions)", "\"ism\"");

@@ -163,7 +163,7 @@ std::vector<io::TuneFrontRow> front_rows(const tune::TuneResult& r, const io::St
 }  // namespace
 
 TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world) {
-  const io::StudyTemplate base = io::StudyTemplate::load(o.common.study, overrides(o.common));
+  const io::StudyTemplate base = request_template(o.common);
   const io::StudyFile& file = base.nominal();
   if (!file.tune)
     throw InputError({o.common.study, 0, "tune"}, "a [tune] section (see docs/study-file.md)", "none");
@@ -242,7 +242,7 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
   line.update(end, 1.0);
   line.done();
 
-  TuneOutcome outcome{r, std::nullopt, {}};
+  TuneOutcome outcome{r, std::nullopt, {}, io::resolved_study_toml(io::tuned_study(r, file, options))};
   const tune::Designs designs = tune::summarize_designs(r, options, file.study.simulation.horizon);
   if (!root) {  // rank 0 certifies, writes and prints
     outcome.tune_json = io::tune_json_text(r, designs, file.study, options, o.common.study, std::nullopt, nullptr);
@@ -254,7 +254,7 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
     return outcome;
   }
   io::OutputSet out(o.common.out);
-  out.write("tuned.toml", io::resolved_study_toml(io::tuned_study(r, file, options)));
+  out.write("tuned.toml", outcome.tuned_toml);
   const auto order = tune::worst_first(r);
   for (std::size_t k = 0; k < order.size() && k < kWorstScenarios; ++k)
     out.write("worst/" + std::to_string(k + 1) + ".toml",

@@ -22,7 +22,11 @@
 namespace chaintune::workflow {
 
 struct CommonOptions {
-  std::string study;                // STUDY file
+  std::string study;                // STUDY file (with study_text: the name messages give it)
+  // The study's text, read instead of the file (Python's Study values); relative paths in it
+  // (a CSV target) resolve from study_dir.
+  std::optional<std::string> study_text;
+  std::string study_dir = ".";
   std::string out;                  // output folder
   bool out_given = false;           // an output folder was asked for (an empty one is then an error)
   std::vector<std::string> sets;    // overrides key.path=value
@@ -32,6 +36,9 @@ struct CommonOptions {
 };
 // The overrides of a request: the gains of gains_from (every controller key), then sets.
 [[nodiscard]] std::vector<std::string> overrides(const CommonOptions& o);
+// The request's study (its file or its text, with the overrides), loaded and checked.
+[[nodiscard]] io::StudyFile request_study(const CommonOptions& o);
+[[nodiscard]] io::StudyTemplate request_template(const CommonOptions& o);
 // The files a request reads (the study, gains_from, the study's CSV target): an output folder
 // may not hold them (io::OutputSet::check).
 [[nodiscard]] std::vector<std::string> input_files(const CommonOptions& o, const sim::Study& study);
@@ -62,6 +69,7 @@ struct TuneOutcome {
   tune::TuneResult result;  // its claimed T*: tune::claimed_settling_time(result.best_eval, horizon)
   std::optional<tune::Certificate> certificate;  // rank 0's (none on the other ranks)
   std::string tune_json;  // tune.json's text, with the certificate (what the binding returns)
+  std::string tuned_toml;  // tuned.toml's text: the study with the best gains
 };
 // With an output folder: tune.json, tuned.toml, history.csv, worst/, figures. Across the
 // ranks of an MPI job (`world`), every rank runs the same search and makes its share of each
@@ -84,6 +92,7 @@ struct MonteCarloResult {
   std::vector<montecarlo::SampleRecord> records;  // in sample order, complete or not
   bool complete = false;                          // every sample ran (false: stopped)
   montecarlo::Summary summary;                    // summary.json (complete runs)
+  std::vector<std::string> worst;                 // worst/N.toml: the worst samples' studies, worst first
 };
 // Without an output folder the checkpoint is kept in memory and nothing is written; with one:
 // samples.csv, summary.json, report.md, report.html, worst/, figures, and while it runs the
