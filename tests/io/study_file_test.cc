@@ -11,6 +11,7 @@
 #include "chaintune/control/gains.h"
 #include "chaintune/control/lemma4.h"
 #include "chaintune/core/error.h"
+#include "chaintune/montecarlo/options.h"
 #include "chaintune/sim/simulator.h"
 #include "chaintune/tune/tuner.h"
 
@@ -186,6 +187,37 @@ TEST(StudyFile, SettingATypeDropsTheOldTypesKeys) {
   // A file's keys of the default type (no `type` written) are the default type's.
   EXPECT_EQ(parse_study("[target]\nvelocity = [1.0, 0.5]\n", "s.toml", {"target.type=lane_change"}).target.type_name(),
             "lane_change");
+}
+
+// Quoted keys in a path reach a vary entry; a table value replaces the table there whole.
+TEST(StudyFile, SetTakesQuotedKeysAndReplacesATableWhole) {
+  const std::string robustness = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/robustness/study.toml";
+  const std::string tuning = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/tuning/study.toml";
+  const auto varied = [](const StudyFile& f, const std::string& key) {
+    for (const montecarlo::Varied& v : f.montecarlo->vary)
+      if (v.key == key) return v.dist;
+    ADD_FAILURE() << key << " not varied";
+    return montecarlo::Distribution{};
+  };
+  StudyFile f = load_study_file(robustness, {"montecarlo.vary.\"initial.e1\".hi=3.5"});
+  EXPECT_EQ(varied(f, "initial.e1").b, 3.5);
+  EXPECT_EQ(varied(f, "initial.e1").a, 2.0);
+  f = load_study_file(robustness, {"montecarlo.vary.\"initial.e1\"={ dist = \"normal\", mean = 2.5, std = 0.1 }"});
+  EXPECT_EQ(varied(f, "initial.e1").kind, montecarlo::Kind::kNormal);  // no lo, hi left of the uniform
+  EXPECT_EQ(varied(f, "initial.e1").b, 0.1);
+  const std::size_t count = load_study_file(robustness).montecarlo->vary.size();
+  EXPECT_EQ(f.montecarlo->vary.size(), count);
+  f = load_study_file(tuning, {"tune.free={ k = [-0.3, -0.1], sub2.l1 = [0.5, 5.0] }"});
+  ASSERT_EQ(f.tune->free.size(), 2u);
+  EXPECT_EQ(f.tune->free[0].name, "k");
+  EXPECT_EQ(f.tune->free[1].name, "sub2.l1");
+  EXPECT_EQ(f.tune->free[1].hi, 5.0);
+  // A table replaced by a table; a table is not replaced by a number, nor a number walked into.
+  EXPECT_EQ(load_study(robustness, {"simulation={ horizon = 3.0, control_period = 0.001 }"}).simulation.horizon, 3.0);
+  expect_error("", {"--set:1: simulation.horizon.x: expected a table on the way to the key, got 3"},
+               {"simulation={ horizon = 3.0 }", "simulation.horizon.x=1"});
+  expect_error("[simulation]\nhorizon = 3.0\n", {"--set:1: simulation: expected a key that holds a value, not a table"},
+               {"simulation=3"});
 }
 
 TEST(StudyFile, SettingKReplacesPAndQAndTheOtherWayRound) {

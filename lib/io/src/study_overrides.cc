@@ -114,19 +114,39 @@ std::optional<std::pair<std::string, toml::table>> one_value(const std::string& 
   return std::nullopt;
 }
 
+// A key path's keys, bare or quoted ('montecarlo.vary."initial.e1".hi'), as TOML reads them;
+// none when it is not one.
+std::optional<std::vector<std::string>> key_segments(const std::string& path) {
+  toml::table t;
+  try {
+    t = toml::parse(path + " = 0", std::string_view("--set"));
+  } catch (const toml::parse_error&) {
+    return std::nullopt;
+  }
+  std::vector<std::string> keys;
+  const toml::table* at = &t;
+  while (true) {
+    if (at->size() != 1) return std::nullopt;
+    const toml::table* next = nullptr;
+    for (const auto& [key, node] : *at) {  // the one key (toml++'s iterator holds the pair)
+      keys.emplace_back(key.str());
+      next = node.as_table();
+    }
+    if (next == nullptr) return keys;
+    at = next;
+  }
+}
+
 // Setting a table's `type` to another type drops the keys of the old one (its list's), so that
 // a study's target or disturbance can change type: target.type="lane_change" on a sinusoid.
-void drop_old_type_keys(toml::table& root, const std::string& path, const toml::node& value) {
-  const auto dot = path.rfind('.');
-  if (dot == std::string::npos || path.substr(dot + 1) != "type" || !value.is_string()) return;
-  const std::string section = path.substr(0, dot);
-  toml::node* table = root.at_path(section).node();
-  if (table == nullptr || !table->is_table()) return;
-  toml::table& t = *table->as_table();
-  const std::optional<std::string> old = t["type"].value<std::string>();
+void drop_old_type_keys(toml::table* table, const std::vector<std::string>& keys, const toml::node& value) {
+  if (table == nullptr || keys.back() != "type" || !value.is_string()) return;
+  std::string section;
+  for (std::size_t i = 0; i + 1 < keys.size(); ++i) section.append(i ? "." : "").append(keys[i]);
+  const std::optional<std::string> old = (*table)["type"].value<std::string>();
   if (old && *old == value.as_string()->get()) return;
   for (const std::string_view key : type_keys(section, old))
-    if (key != "type") t.erase(key);
+    if (key != "type") table->erase(key);
 }
 
 }  // namespace
@@ -152,28 +172,35 @@ void apply_override(toml::table& root, const std::string& text, const ArrayDefau
     merge(root, toml::parse(e->keys + literal.str().substr(literal.str().find(" = ")), std::string_view("--set")));
     return;
   }
-  require_bare_keys(path, where, path);
-  toml::node* at = &root;  // where the path leads in the study so far (null once it leaves)
-  std::string_view rest = path;
-  while (at != nullptr) {
-    const auto dot = rest.find('.');
+  const std::optional<std::vector<std::string>> keys = key_segments(path);
+  if (!keys) throw InputError(where, "a dotted key path of bare keys (letters, digits, _ and -) or quoted keys", "'" + path + "'");
+  // Where the path leads in the study so far: the table that holds its last key, and the node
+  // there (null once the path leaves the study).
+  toml::table* parent = nullptr;
+  toml::node* at = &root;
+  for (const std::string& key : *keys) {
     if (!at->is_table()) throw InputError(where, "a table on the way to the key", describe_node(*at));
-    at = at->as_table()->get(rest.substr(0, dot));
-    if (dot == std::string_view::npos) break;
-    rest = rest.substr(dot + 1);
+    parent = at->as_table();
+    at = parent->get(key);
+    if (at == nullptr) {
+      if (&key != &keys->back()) parent = nullptr;
+      break;
+    }
   }
-  if (at != nullptr && at->is_table()) throw InputError(where, "a key that holds a value, not a table", "a table");
+  if (at != nullptr && at->is_table() && !parsed.is_table())
+    throw InputError(where, "a key that holds a value, not a table", "a table");
   // k and p, q are one quantity in two spellings (control::degree_fields(), k first): overriding
   // one spelling drops the other the file may give.
-  constexpr std::string_view kController = "controller.";
   const auto degree = control::degree_fields();
-  toml::table* c = root["controller"].as_table();
-  if (c != nullptr && path.starts_with(kController) && find_field(degree, path.substr(kController.size())) != nullptr) {
-    const bool is_k = path.substr(kController.size()) == degree[0].key;
+  if (keys->size() == 2 && (*keys)[0] == "controller" && parent != nullptr && find_field(degree, (*keys)[1]) != nullptr) {
+    const bool is_k = (*keys)[1] == degree[0].key;
     for (const Field<control::DegreeKeys>& f : degree)
-      if ((f.key == degree[0].key) != is_k) c->erase(f.key);
+      if ((f.key == degree[0].key) != is_k) parent->erase(f.key);
   }
-  drop_old_type_keys(root, path, parsed);
+  drop_old_type_keys(parent, *keys, parsed);
+  // A table value (an inline table) replaces the table there whole: `tune.free={ k = [...] }`
+  // frees only k, `montecarlo.vary."initial.e1"={ dist = "normal", ... }` is that distribution.
+  if (at != nullptr && parsed.is_table()) parent->erase(keys->back());
   // The value under its key path, as the file would nest it; new nodes keep their source
   // (file "--set", line 1), so later errors about them name the override.
   merge(root, toml::parse(path + " = " + single->first, std::string_view("--set")));
