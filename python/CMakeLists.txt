@@ -20,8 +20,13 @@ target_compile_definitions(_chaintune PRIVATE CHAINTUNE_VERSION="${PROJECT_VERSI
 # The package's Python files (sources, stubs, py.typed) beside the module.
 file(GLOB chaintune_package_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/chaintune/*.py
      ${CMAKE_CURRENT_SOURCE_DIR}/chaintune/*.pyi ${CMAKE_CURRENT_SOURCE_DIR}/chaintune/py.typed)
-add_custom_command(TARGET _chaintune POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${chaintune_package_files} ${CMAKE_BINARY_DIR}/python/chaintune/)
+# A target of every build (copy_if_different: nothing when they are the same), so that an edit of
+# a .py file reaches build/python without relinking the module.
+add_custom_target(chaintune_python_files ALL
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/python/chaintune
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${chaintune_package_files} ${CMAKE_BINARY_DIR}/python/chaintune/
+  COMMENT "" VERBATIM)
+add_dependencies(_chaintune chaintune_python_files)
 
 if(CHAINTUNE_BUILD_TESTS)
   # pytest: the bindings against the CLI, the example notebook executed headless, the docs'

@@ -31,6 +31,7 @@ void add_verify(CLI::App& app, Action& action) {
       "verify", "Theorem 5 / Lemma 4 conditions, a priori and on simulated runs: verify.json, verify.md");
   auto* out = add_common_options(*cmd, o->common, false);
   cmd->add_flag("--strict", *strict, "exit with code 3 when the verdict fails");
+  (void)add_threads(*cmd, o->threads);
   cmd->callback([&action, o, out, strict] {
     o->common.out_given = out->count() > 0;
     action = [o, strict] {

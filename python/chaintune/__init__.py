@@ -1,17 +1,19 @@
 """chaintune from Python: the finite-time switching tracking controller's workflows.
 
     import chaintune, pandas
-    study = chaintune.load_study("studies/paper/study.toml")
-    run = chaintune.simulate(study)            # run.summary (dict), run.trajectory (columns)
+    study = chaintune.Study.load("studies/paper/study.toml").with_overrides({"simulation.horizon": 20.0})
+    run = chaintune.simulate(study)               # run.settling_time (s), run.trajectory (columns)
     pandas.DataFrame(run.trajectory).plot(x="t", y=["e1", "e2"])
-    mc = chaintune.montecarlo(chaintune.load_study("studies/robustness/study.toml"), samples=200)
+    mc = chaintune.montecarlo("studies/robustness/study.toml", samples=200, progress=True)
+    mc.not_settled                                # (fraction, (lo, hi))
 
 Every call runs the same code as the chaintune command of the same name and gives the same
-numbers. Tables (trajectories, Monte Carlo samples, sweep runs) are dicts of 1-D NumPy arrays,
-one per column, with the CLI's CSV column names; NaN is "not settled". Bad input raises
+numbers. Studies are values (Study); each call returns a result object (SimulateResult,
+Verification, TuneResult, MonteCarloResult, Sweep). Tables are dicts of 1-D NumPy arrays, one
+per column with one dtype, named as the CLI's CSV columns; NaN is "not settled". Bad input raises
 chaintune.InputError (a ValueError) with the CLI's one-line message and .file, .key, .line.
-Ctrl-C stops a run at its next progress check and raises KeyboardInterrupt. `progress` is a
-callable (label, what, fraction). See docs/python.md.
+Ctrl-C stops a run at its next progress check and raises KeyboardInterrupt. ``progress=True``
+shows a progress bar; a callable is called as (label, what, fraction). See docs/python.md.
 """
 
 import json
@@ -19,7 +21,6 @@ import math
 import numbers
 import os
 from collections.abc import Mapping
-from dataclasses import dataclass
 from typing import Callable, Dict, Optional, Sequence, Tuple
 
 import numpy
@@ -231,11 +232,25 @@ class MonteCarloResult:
 MonteCarlo = MonteCarloResult  # the name before 0.2
 
 
-@dataclass
 class Sweep:
-    """A sweep: summary.json as a dict, runs.csv as columns."""
-    summary: dict
-    runs: Dict[str, object]
+    """Runs of one study across variants and the values of one key (``chaintune sweep``).
+
+    Attributes
+    ----------
+    summary : dict
+        summary.json as a dict.
+    runs : dict of str to numpy.ndarray
+        runs.csv: one row per run (variant, value, settling times in s with NaN for not
+        settled, peak torques), one dtype per column.
+    """
+
+    __slots__ = ("summary", "runs")
+
+    def __init__(self, summary: dict, runs: Dict[str, object]):
+        self.summary, self.runs = summary, runs
+
+    def __repr__(self):
+        return "<chaintune.Sweep %d runs>" % _rows(self.runs)
 
 
 def _path(path) -> str:
@@ -268,7 +283,9 @@ def _toml_value(key: str, value) -> str:
         return json.dumps(value, ensure_ascii=False)  # a TOML basic string
     if isinstance(value, (list, tuple, numpy.ndarray)):
         return "[" + ", ".join(_toml_value(key, v) for v in value) + "]"
-    raise TypeError(key + ": a number, a boolean, a string or a list of them, got " + type(value).__name__)
+    if isinstance(value, Mapping):
+        return _inline_table(key, value)
+    raise TypeError(key + ": a number, a boolean, a string, a list or a mapping of them, got " + type(value).__name__)
 
 
 def _override_strings(overrides) -> Tuple[str, ...]:
@@ -481,6 +498,56 @@ def _ours(threads, name):
     return None if threads is None else int(threads)
 
 
+class _Bar:
+    """progress=True: a tqdm bar (tqdm.auto: a widget in a notebook, text in a terminal) that
+    follows the run's fraction and ends at 100% when the call returns."""
+
+    def __init__(self, label: str):
+        from tqdm.auto import tqdm  # Debian's python3-tqdm
+        self._bar = tqdm(total=1000, desc=label, bar_format="{desc}: {percentage:3.0f}%|{bar}|{postfix}")
+
+    def __call__(self, label, what, fraction):
+        self._bar.set_description_str(label, refresh=False)
+        self._bar.n = max(self._bar.n, min(1000, int(round(1000 * fraction))))
+        self._bar.set_postfix_str(what, refresh=False)
+        self._bar.refresh()
+
+    def close(self, finished: bool):
+        if finished:
+            self._bar.n = 1000
+            self._bar.refresh()
+        self._bar.close()
+
+
+def _with_progress(progress, call, label: str):
+    """Runs call(callback): progress is None, True (a tqdm bar) or a callable
+    (label, what, fraction)."""
+    if progress is None or progress is False:
+        return call(None)
+    if progress is True:
+        bar = _Bar(label)
+        finished = False
+        try:
+            out = call(bar)
+            finished = True
+            return out
+        finally:
+            bar.close(finished)
+    if not callable(progress):
+        raise TypeError("progress must be None, True (a progress bar) or a callable (label, what, fraction)")
+    return call(progress)
+
+
+def _inline_table(key: str, mapping: Mapping) -> str:
+    """A mapping as a TOML inline table, its keys quoted (a key path stays one key)."""
+    items = []
+    for k, v in mapping.items():
+        if not isinstance(k, str):
+            raise TypeError(key + ": keys must be str, got " + type(k).__name__)
+        items.append(json.dumps(k, ensure_ascii=False) + " = " + _toml_value(key + "." + k, v))
+    return "{ " + ", ".join(items) + " }"
+
+
 def simulate(study, progress: Progress = None) -> SimulateResult:
     """One closed-loop run (``chaintune simulate``).
 
@@ -488,80 +555,109 @@ def simulate(study, progress: Progress = None) -> SimulateResult:
     ----------
     study : Study, str or os.PathLike
         The study (a path is loaded as :meth:`Study.load` loads it).
-    progress : callable, optional
-        Called as ``progress(label, what, fraction)`` while the run goes.
+    progress : bool or callable, optional
+        True shows a progress bar (tqdm); a callable is called as ``progress(label, what,
+        fraction)`` with fraction in [0, 1].
 
     Returns
     -------
     SimulateResult
     """
-    summary, trajectory = _c._simulate(*_args(study), progress)
+    request = _args(study)
+    summary, trajectory = _with_progress(progress, lambda cb: _c._simulate(*request, cb), "simulate")
     return SimulateResult(json.loads(summary), trajectory)
 
 
-def verify(study, progress: Progress = None) -> Verification:
+def verify(study, threads: Optional[int] = None, progress: Progress = None) -> Verification:
     """Theorem 5's conditions, a priori and on simulated runs (``chaintune verify``).
 
     Parameters
     ----------
     study : Study, str or os.PathLike
         The study; its ``[verify]`` section sets the runs.
-    progress : callable, optional
-        Called as ``progress(label, what, fraction)``.
+    threads : int, optional
+        Worker threads (0 or None: every core); the result does not depend on it.
+    progress : bool or callable, optional
+        True shows a progress bar; a callable is called as ``progress(label, what, fraction)``.
 
     Returns
     -------
     Verification
     """
-    return Verification(json.loads(_c._verify(*_args(study), progress)))
+    request, threads = _args(study), _ours(threads, "chaintune.verify")
+    return Verification(json.loads(_with_progress(progress, lambda cb: _c._verify(*request, threads, cb), "verify")))
 
 
-def tune(study, seed: Optional[int] = None, threads: Optional[int] = None,
-         max_time: Optional[float] = None, progress: Progress = None) -> TuneResult:
+def tune(study, free: Optional[Mapping] = None, sampled=None, seed: Optional[int] = None,
+         threads: Optional[int] = None, max_time: Optional[float] = None, progress: Progress = None) -> TuneResult:
     """The gain search of the study's ``[tune]`` section (``chaintune tune``).
 
     Parameters
     ----------
     study : Study, str or os.PathLike
-        A study with a ``[tune]`` section and finite ``actuator.tau_max``.
+        A study with finite ``actuator.tau_max`` (and a ``[tune]`` section, or ``free``).
+    free : mapping of str to (float, float), optional
+        The free gains and their search bounds, replacing ``[tune.free]``:
+        ``{"sub2.l1": (0.2, 20.0), "k": (-0.32, -0.05)}`` (names as :attr:`Study.gains`).
+    sampled : int or mapping, optional
+        Sampled scenarios of the robust search: their number (``tune.sampled.samples``), or the
+        whole ``[tune.sampled]`` table as a mapping (``{"samples": 64, "risk_level": 0.9}``).
     seed : int, optional
         The search's seed (default: ``tune.seed``).
     threads : int, optional
         Worker threads (0: every core); the result does not depend on it.
     max_time : float, optional
         A wall-time limit in s; the best design so far is kept.
-    progress : callable, optional
-        Called as ``progress(label, what, fraction)``.
+    progress : bool or callable, optional
+        True shows a progress bar; a callable is called as ``progress(label, what, fraction)``.
 
     Returns
     -------
     TuneResult
     """
     s = _study(study)
-    summary, history, tuned = _c._tune(*s._request(), seed, _ours(threads, "chaintune.tune"), max_time, progress)
+    extra = []
+    if free is not None:
+        if not isinstance(free, Mapping) or not free:
+            raise TypeError("chaintune.tune: free must be a non-empty mapping {gain: (lo, hi)}")
+        extra.append("tune.free=" + _inline_table("tune.free", {k: list(v) for k, v in free.items()}))
+    if sampled is not None:
+        if isinstance(sampled, Mapping):
+            extra.append("tune.sampled=" + _inline_table("tune.sampled", sampled))
+        elif isinstance(sampled, numbers.Integral) and not isinstance(sampled, bool):
+            extra.append("tune.sampled.samples=" + str(int(sampled)))
+        else:
+            raise TypeError("chaintune.tune: sampled must be an int or a mapping of [tune.sampled] keys")
+    if extra:
+        s = s.with_overrides(extra)
+    request, threads = s._request(), _ours(threads, "chaintune.tune")
+    summary, history, tuned = _with_progress(progress, lambda cb: _c._tune(*request, seed, threads, max_time, cb), "tune")
     return TuneResult(json.loads(summary), history, Study._make(s._name + " (tuned)", None, tuned, s._dir, ()))
 
 
-def montecarlo(study, samples: Optional[int] = None, seed: Optional[int] = None,
-               threads: Optional[int] = None, progress: Progress = None,
-               verify: Optional[bool] = None) -> MonteCarloResult:
-    """The study's ``[montecarlo]`` class (``chaintune montecarlo``), without an output folder.
+def montecarlo(study, samples: Optional[int] = None, vary: Optional[Mapping] = None, seed: Optional[int] = None,
+               threads: Optional[int] = None, verify: Optional[bool] = None,
+               progress: Progress = None) -> MonteCarloResult:
+    """The study's Monte Carlo class (``chaintune montecarlo``), without an output folder.
 
     Parameters
     ----------
     study : Study, str or os.PathLike
-        A study with a ``[montecarlo]`` section.
+        A study with a ``[montecarlo]`` section, or any study with ``vary``.
     samples : int, optional
         Samples to run (default: ``montecarlo.samples``).
+    vary : mapping of str to mapping, optional
+        The class, replacing ``[montecarlo.vary]``: study key paths to distributions,
+        ``{"initial.e1": {"dist": "uniform", "lo": 2.0, "hi": 3.0}, "target.omega[1]": {...}}``.
     seed : int, optional
         The sample streams' seed (default: ``montecarlo.seed``).
     threads : int, optional
         Worker threads (0: every core); the samples do not depend on it.
-    progress : callable, optional
-        Called as ``progress(label, what, fraction)``.
     verify : bool, optional
         False skips the verification of the nominal study (as ``--no-verify``); None: the
         study's ``montecarlo.verify``.
+    progress : bool or callable, optional
+        True shows a progress bar; a callable is called as ``progress(label, what, fraction)``.
 
     Returns
     -------
@@ -570,14 +666,58 @@ def montecarlo(study, samples: Optional[int] = None, seed: Optional[int] = None,
     if verify is not None and not isinstance(verify, bool):
         raise TypeError("chaintune.montecarlo: verify must be True, False or None")
     s = _study(study)
-    summary, rows, worst = _c._montecarlo(*s._request(), samples, seed, _ours(threads, "chaintune.montecarlo"), verify,
-                                          progress)
+    if vary is not None:
+        if not isinstance(vary, Mapping) or not all(isinstance(d, Mapping) for d in vary.values()):
+            raise TypeError("chaintune.montecarlo: vary must be a mapping {key path: {\"dist\": ..., ...}}")
+        s = s.with_overrides(["montecarlo.vary=" + _inline_table("montecarlo.vary", vary)])
+    request, threads = s._request(), _ours(threads, "chaintune.montecarlo")
+    summary, rows, worst = _with_progress(
+        progress, lambda cb: _c._montecarlo(*request, samples, seed, threads, verify, cb), "montecarlo")
     studies = [Study._make(s._name + " (worst %d)" % (k + 1), None, text, s._dir, ()) for k, text in enumerate(worst)]
     return MonteCarloResult(json.loads(summary), rows, studies)
 
 
-def sweep(path: str, overrides: Sequence[str] = (), threads: Optional[int] = None,
-          progress: Progress = None) -> Sweep:
-    """chaintune sweep: the runs of a sweep file."""
-    summary, runs = _c._sweep(_path(path), list(_override_strings(overrides)), threads, progress)
+def sweep(study, axis: Optional[Mapping] = None, overrides=(), threads: Optional[int] = None,
+          progress: Progress = None) -> "Sweep":
+    """Runs of one study at several values of one key (``chaintune sweep``).
+
+    Parameters
+    ----------
+    study : Study, str or os.PathLike
+        A study, with ``axis``; or, without it, a sweep file (``[sweep]``).
+    axis : mapping of one str to a sequence, optional
+        The key and its values, ``{"sub2.l1": [0.5, 1.0, 2.0]}``: any study key, an element
+        (``"target.omega[1]"``) or a gain as :attr:`Study.gains` names it.
+    overrides : mapping or sequence of str, optional
+        With a sweep file: overrides of every run, as ``--set`` takes them.
+    threads : int, optional
+        Worker threads (0: every core); the runs do not depend on it.
+    progress : bool or callable, optional
+        True shows a progress bar; a callable is called as ``progress(label, what, fraction)``.
+
+    Returns
+    -------
+    Sweep
+    """
+    threads = _ours(threads, "chaintune.sweep")
+    if axis is not None and not isinstance(axis, Mapping):  # sweep(file, overrides), as before 0.2
+        axis, overrides = None, axis
+    if axis is None:
+        path, sets = _path(study), list(_override_strings(overrides))
+        summary, runs = _with_progress(progress, lambda cb: _c._sweep(path, sets, threads, cb), "sweep")
+        return Sweep(json.loads(summary), runs)
+    s = _study(study)
+    if not isinstance(axis, Mapping) or len(axis) != 1:
+        raise TypeError("chaintune.sweep: axis must be a mapping of one key to its values, {\"sub2.l1\": [0.5, 1, 2]}")
+    (key, values), = axis.items()
+    if key in s.gains:
+        key = "controller." + key
+    import tempfile
+    with tempfile.TemporaryDirectory(prefix="chaintune-sweep-") as folder:
+        s.save(os.path.join(folder, "study.toml"))
+        with open(os.path.join(folder, "sweep.toml"), "w", encoding="utf-8") as f:
+            f.write("[sweep]\nstudy = \"study.toml\"\ntitle = " + json.dumps(str(s)) + "\n[sweep.axis]\nkey = " +
+                    json.dumps(key) + "\nvalues = " + _toml_value("axis", list(values)) + "\n")
+        path = os.path.join(folder, "sweep.toml")
+        summary, runs = _with_progress(progress, lambda cb: _c._sweep(path, [], threads, cb), "sweep")
     return Sweep(json.loads(summary), runs)

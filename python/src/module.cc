@@ -250,13 +250,15 @@ PYBIND11_MODULE(_chaintune, m) {
   m.def(
       "_verify",
       [](const std::string& name, const std::string& text, const std::string& dir,
-         const std::vector<std::string>& overrides, Callback progress) {
+         const std::vector<std::string>& overrides, std::optional<int> threads, Callback progress) {
         PyHooks h(std::move(progress));
         workflow::VerifyOptions o;
         o.common = common(name, text, dir, overrides);
+        o.threads = threads;
         return run(h, [&] { return io::verify_json_text(workflow::verify(o, h.hooks), name); });
       },
-      py::arg("name"), py::arg("text"), py::arg("dir"), py::arg("overrides"), py::arg("progress") = nullptr);
+      py::arg("name"), py::arg("text"), py::arg("dir"), py::arg("overrides"), py::arg("threads") = py::none(),
+      py::arg("progress") = nullptr);
 
   m.def(
       "_tune",

@@ -410,3 +410,111 @@ def test_a_saved_study_runs_the_same_through_the_cli(tmp_path):
     assert chaintune.Study.from_toml(text) == chaintune.load_study(PAPER)
     with pytest.raises(chaintune.InputError, match="<toml>:1"):
         chaintune.Study.from_toml("[simulation\n")
+
+
+# ---- the class, the search and the sweep in code -----------------------------------------------
+
+def test_a_sweep_in_code_is_the_sweep_file_of_the_cli(tmp_path):
+    s = chaintune.load_study(PAPER, {"simulation.horizon": 10.0})
+    got = chaintune.sweep(s, {"sub2.l1": [0.5, 1.0, 2.0]})
+    s.save(tmp_path / "study.toml")
+    (tmp_path / "sweep.toml").write_text('[sweep]\nstudy = "study.toml"\n[sweep.axis]\nkey = "controller.sub2.l1"\n'
+                                         "values = [0.5, 1.0, 2.0]\n")
+    out = tmp_path / "cli"
+    r = cli("sweep", str(tmp_path / "sweep.toml"), "-q", "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    same_cells(read_csv(out / "runs.csv"), got.runs)
+    assert list(got.runs["controller.sub2.l1"]) == ["0.5", "1.0", "2.0"] or \
+        list(got.runs["controller.sub2.l1"]) == [0.5, 1.0, 2.0]
+    # An array element is an axis too.
+    el = chaintune.sweep(s, {"target.omega[1]": [0.2, 0.4]})
+    assert len(el.runs["index"]) == 2 and repr(el) == "<chaintune.Sweep 2 runs>"
+
+
+def test_the_class_and_the_search_are_python_values(tmp_path):
+    vary = {"initial.e1": {"dist": "uniform", "lo": 2.0, "hi": 3.0},
+            "target.omega[1]": {"dist": "choice", "values": [0.2, 0.3]}}
+    got = chaintune.montecarlo(PAPER, samples=12, vary=vary, verify=False, threads=1)
+    (tmp_path / "mc.toml").write_text(open(PAPER).read() + '\n[montecarlo]\n[montecarlo.vary]\n'
+                                      '"initial.e1" = { dist = "uniform", lo = 2.0, hi = 3.0 }\n'
+                                      '"target.omega[1]" = { dist = "choice", values = [0.2, 0.3] }\n')
+    out = tmp_path / "mc"
+    r = cli("montecarlo", str(tmp_path / "mc.toml"), "--samples", "12", "--no-verify", "-q", "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    same_cells(read_csv(out / "samples.csv"), got.samples)
+    # The search: free gains replace [tune.free]; a wrong shape is a TypeError.
+    t = chaintune.tune(TUNING, free={"sub2.l1": (0.5, 3.0)}, max_time=2, threads=1,
+                       sampled=0)
+    assert list(t.best) == ["sub2.l1"] and 0.5 <= t.best["sub2.l1"] <= 3.0
+    with pytest.raises(TypeError):
+        chaintune.tune(TUNING, free=[("sub2.l1", 0.5, 3.0)])
+    with pytest.raises(TypeError):
+        chaintune.montecarlo(PAPER, vary={"initial.e1": 2.0})
+
+
+def test_progress_true_shows_a_bar_that_ends_at_100_percent(capsys):
+    run = chaintune.simulate(chaintune.load_study(PAPER, {"simulation.horizon": 3.0}), progress=True)
+    assert run.summary["t_end"] == 3.0
+    err = capsys.readouterr().err
+    assert "simulate: 100%" in err, err[-300:]
+    with pytest.raises(TypeError):
+        chaintune.simulate(PAPER, progress="yes")
+    v = chaintune.verify(chaintune.load_study(PAPER, {"simulation.horizon": 5.0}), threads=1, progress=True)
+    assert "verify: 100%" in capsys.readouterr().err and v.verdict in ("pass", "fail")
+
+
+# ---- stubs and docstrings ------------------------------------------------------------------------
+
+def _stub():
+    import ast
+    path = os.path.join(os.path.dirname(chaintune.__file__), "__init__.pyi")
+    return ast.parse(open(path).read())
+
+
+def _params(args):
+    names = [a.arg for a in args.posonlyargs + args.args + args.kwonlyargs]
+    return names
+
+
+def test_the_stubs_match_the_module():
+    import ast
+    import inspect
+    tree = _stub()
+    functions = {n.name: n for n in tree.body if isinstance(n, ast.FunctionDef)}
+    classes = {n.name: n for n in tree.body if isinstance(n, ast.ClassDef)}
+    assigned = {t.id for n in tree.body if isinstance(n, (ast.Assign, ast.AnnAssign))
+                for t in (n.targets if isinstance(n, ast.Assign) else [n.target]) if isinstance(t, ast.Name)}
+    for name in chaintune.__all__:
+        assert name in functions or name in classes or name in assigned, name + " has no stub"
+    for name, node in functions.items():
+        real = getattr(chaintune, name)
+        if name == "gains_of":  # the extension's: pybind11 gives no signature to inspect
+            continue
+        assert _params(node.args) == list(inspect.signature(real).parameters), name
+    for name, node in classes.items():
+        real = getattr(chaintune, name)
+        stubbed = {m.name for m in node.body if isinstance(m, ast.FunctionDef)} - {"__init__"}
+        public = {m for m in dir(real) if not m.startswith("_") and m not in getattr(real, "__slots__", ())}
+        if name == "InputError":
+            public = set()  # a ValueError: its attributes are set per instance
+        assert stubbed == public, (name, stubbed ^ public)
+        for m in node.body:
+            if isinstance(m, ast.FunctionDef) and m.name != "__init__" and not any(
+                    isinstance(d, ast.Name) and d.id == "property" for d in m.decorator_list):
+                target = inspect.unwrap(getattr(real, m.name))
+                expected = list(inspect.signature(target).parameters)
+                got = _params(m.args)
+                assert got[1:] == expected[1:] if expected and expected[0] in ("self", "cls") else got[1:] == expected, \
+                    (name, m.name, got, expected)
+
+
+def test_every_public_call_documents_its_parameters_and_returns():
+    for name in ("load_study", "simulate", "verify", "tune", "montecarlo", "sweep"):
+        doc = getattr(chaintune, name).__doc__
+        assert "Parameters\n    ----------" in doc and "Returns\n    -------" in doc, name
+    for cls in (chaintune.Study, chaintune.SimulateResult, chaintune.Verification, chaintune.TuneResult,
+                chaintune.MonteCarloResult, chaintune.Sweep, chaintune.InputError):
+        assert cls.__doc__ and len(cls.__doc__) > 40, cls
+    import pydoc
+    text = pydoc.render_doc(chaintune.tune, renderer=pydoc.plaintext)
+    assert "Parameters" in text and "Returns" in text and "max_time" in text

@@ -37,7 +37,7 @@ def test_pip_install_into_a_fresh_venv_and_import_from_elsewhere(tmp_path):
     assert got["version"] == cmake_version
     cli = subprocess.run([CLI, "--version"], capture_output=True, text=True, check=True)
     assert cmake_version in cli.stdout
-    assert got["typed"]
+    assert got["typed"] and got["stub"]
     # The run itself, against the CLI's summary of the same study.
     cli_run = subprocess.run([CLI, "simulate", str(ROOT / "studies" / "paper" / "study.toml"), "-q", "--out",
                               str(tmp_path / "cli")], capture_output=True, text=True)

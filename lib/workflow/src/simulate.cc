@@ -1,6 +1,8 @@
 // chaintune simulate and verify as library calls.
 
 #include <cstdio>
+
+#include <tbb/task_arena.h>
 #include <optional>
 
 #include "chaintune/core/error.h"
@@ -100,7 +102,9 @@ verify::Verification verify(const VerifyOptions& o, const Hooks& hooks) {
     line.update(stage + " " + std::to_string(done) + "/" + std::to_string(total),
                 static_cast<double>(done) / total);
   };
-  verify::Verification v = verify::verify(file.study, file.verify, progress, [&hooks] { return hooks.stopped(); });
+  tbb::task_arena arena(o.threads.value_or(0) > 0 ? *o.threads : tbb::task_arena::automatic);
+  verify::Verification v = arena.execute(
+      [&] { return verify::verify(file.study, file.verify, progress, [&hooks] { return hooks.stopped(); }); });
   line.done();
   if (hooks.stopped()) throw Interrupted();  // its runs ended early: nothing of it is reported
 

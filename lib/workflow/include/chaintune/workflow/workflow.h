@@ -54,7 +54,8 @@ SimulateResult simulate(const CommonOptions& o, const Hooks& hooks = {}, std::ve
 
 struct VerifyOptions {
   CommonOptions common;
-  std::string name;  // the study's name in the reports (default: the STUDY path)
+  std::string name;            // the study's name in the reports (default: the STUDY path)
+  std::optional<int> threads;  // worker threads, 0 or none = every core (results do not depend on it)
 };
 // With an output folder: verify.json, verify.md.
 verify::Verification verify(const VerifyOptions& o, const Hooks& hooks = {});
