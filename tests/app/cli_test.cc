@@ -89,6 +89,18 @@ TEST(Cli, ARedrawWithoutFiguresLeavesNoOldOnes) {
   EXPECT_TRUE(fs::exists(dir / "tune.json"));
 }
 
+// verify's runs on one worker thread or two: the same report, byte for byte.
+TEST(Cli, VerifyGivesTheSameReportOnAnyThreadCount) {
+  const fs::path one = temp_dir("verify1"), two = temp_dir("verify2");
+  ASSERT_EQ(run("verify " + kPaper + " --set simulation.horizon=20 --threads 1 -q --out " + one.string()).code, 0);
+  ASSERT_EQ(run("verify " + kPaper + " --set simulation.horizon=20 --threads 2 -q --out " + two.string()).code, 0);
+  EXPECT_EQ(read_file(one / "verify.json"), read_file(two / "verify.json"));
+  EXPECT_FALSE(read_file(one / "verify.json").empty());
+  EXPECT_EQ(run("verify " + kPaper + " --threads -1 -q").code, 2);
+  fs::remove_all(one);
+  fs::remove_all(two);
+}
+
 TEST(Cli, VerifyWritesReportsAndStrictExitsThreeOnAFailingVerdict) {
   const fs::path out = temp_dir("verify");
   // Fewer probe points and no corner runs keep this quick; the checks are the same.
