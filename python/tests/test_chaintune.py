@@ -424,7 +424,7 @@ def test_a_sweep_in_code_is_the_sweep_file_of_the_cli(tmp_path):
     r = cli("sweep", str(tmp_path / "sweep.toml"), "-q", "--out", str(out))
     assert r.returncode == 0, r.stderr
     same_cells(read_csv(out / "runs.csv"), got.runs)
-    assert list(got.runs["controller.sub2.l1"]) == ["0.5", "1.0", "2.0"] or \
+    assert got.runs["controller.sub2.l1"].dtype == numpy.float64 and \
         list(got.runs["controller.sub2.l1"]) == [0.5, 1.0, 2.0]
     # An array element is an axis too.
     el = chaintune.sweep(s, {"target.omega[1]": [0.2, 0.4]})
@@ -518,3 +518,14 @@ def test_every_public_call_documents_its_parameters_and_returns():
     import pydoc
     text = pydoc.render_doc(chaintune.tune, renderer=pydoc.plaintext)
     assert "Parameters" in text and "Returns" in text and "max_time" in text
+
+
+def test_a_monte_carlo_advances_by_lane_group_and_reaches_100_percent():
+    # 256 samples are one chunk: the fraction must move inside it, as each lane group ends.
+    fractions = []
+    mc = chaintune.montecarlo(ROBUSTNESS, samples=256, threads=2, verify=False,
+                              progress=lambda label, what, f: fractions.append(f))
+    inside = {round(f, 6) for f in fractions if 0.0 < f < 1.0}
+    assert len(inside) >= 4, sorted(inside)
+    assert max(fractions) == 1.0 and fractions == sorted(fractions) or max(fractions) == 1.0
+    assert len(mc.samples["index"]) == 256

@@ -7,6 +7,7 @@
 #include <oneapi/tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <exception>
 #include <iterator>
 #include <boost/math/special_functions/erf.hpp>
@@ -307,6 +308,11 @@ long run(const Options& o, long first, long last, const MakeStudy& make, const C
         if (cb.stop && cb.stop()) return false;
         if (cb.running) cb.running(t);
         return true;
+      };
+    std::atomic<long> ended{0};
+    if (cb.finished)
+      batch.finished = [&cb, &ended, from](std::size_t runs) {
+        cb.finished(from + (ended += static_cast<long>(runs)));
       };
     const std::vector<sim::RunSummary> runs = sim::simulate_batch(studies, batch);
     arena.execute([&] {

@@ -61,9 +61,11 @@ std::vector<RunSummary> simulate_batch(std::span<const Study> studies, const Bat
       std::vector<RunSummary> summaries(group.size());
       simulate_lane_group(members, summaries, control, options.lane_maths);
       for (std::size_t m = 0; m < group.size(); ++m) out[group[m]] = std::move(summaries[m]);
+      if (options.finished) options.finished(group.size());
     } else {
       const std::size_t i = plan.scalar[item - plan.groups.size()];
       out[i] = simulate(studies[i], control);
+      if (options.finished) options.finished(1);
     }
   };
   const int threads = options.threads > 0 ? options.threads : tbb::task_arena::automatic;

@@ -256,23 +256,35 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
       if (!stop_seen && hooks.stopped()) stop_seen = true;
       return stop_seen.load();
     };
-  long samples_done = first;
-  cb.progress = [&line, &samples_done](long done, long total) {
-    samples_done = done;
-    line.update(std::to_string(done) + " of " + std::to_string(total) + " samples",
-                static_cast<double>(done) / static_cast<double>(total));
-  };
-  // A long chunk shows how far its runs are (from the worker threads: one at a time, and a
-  // thread that finds the line busy skips its update).
+  // The line advances as each lane group ends, and a long group shows how far its runs are (from
+  // the worker threads: one at a time, and a thread that finds the line busy skips its update).
+  std::atomic<long> samples_done{first};
   std::mutex running_line;
+  const auto show = [&line, &samples_done, &options](const std::string& what) {
+    line.update(what, static_cast<double>(samples_done.load()) / static_cast<double>(options.samples));
+  };
+  cb.progress = [&](long done, long total) {
+    const std::lock_guard lock(running_line);
+    samples_done = std::max(samples_done.load(), done);
+    show(std::to_string(samples_done.load()) + " of " + std::to_string(total) + " samples");
+  };
+  cb.finished = [&](long done) {
+    if (stop_seen) return;  // a group the stop ended early (and no stop check: they are counted)
+    const std::unique_lock lock(running_line, std::try_to_lock);
+    long seen = samples_done.load();
+    while (done > seen && !samples_done.compare_exchange_weak(seen, done)) {
+    }
+    if (!lock.owns_lock()) return;
+    show(std::to_string(samples_done.load()) + " of " + std::to_string(options.samples) + " samples");
+  };
   const double horizon = base.nominal().study.simulation.horizon;
   cb.running = [&](double t) {
     const std::unique_lock lock(running_line, std::try_to_lock);
     if (!lock.owns_lock()) return;
     char what[160];
-    std::snprintf(what, sizeof what, "%ld of %ld samples (a run at t = %.0f of %g s)", samples_done, options.samples, t,
-                  horizon);
-    line.update(what, static_cast<double>(samples_done) / static_cast<double>(options.samples));
+    std::snprintf(what, sizeof what, "%ld of %ld samples (a run at t = %.0f of %g s)", samples_done.load(),
+                  options.samples, t, horizon);
+    show(what);
   };
   // The nominal study's verification verdict (chaintune verify with the study's [verify]), made
   // once per nominal study in this process (the verdict depends on nothing else); or skipped.

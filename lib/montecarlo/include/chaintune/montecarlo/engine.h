@@ -56,6 +56,10 @@ struct Callbacks {
   // Inside a chunk's runs, from the worker threads: the time a run reached (long runs show
   // progress). Must be safe to call concurrently.
   std::function<void(double t)> running;
+  // From the worker threads, as each lane group (or scalar run) of a chunk's batch ends: the
+  // samples done so far, those of earlier chunks included (a group a stop ended early too: the
+  // caller knows it stopped). It asks no stop. Must be safe to call concurrently.
+  std::function<void(long done)> finished;
 };
 
 // Runs samples [first, last) (last = 0: options.samples) and hands each chunk to `sink` in

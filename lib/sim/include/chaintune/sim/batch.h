@@ -27,6 +27,9 @@ struct BatchOptions {
   // lane group) with the time it reached; false stops every run still going (they end as
   // stopped). Must be safe to call concurrently. Empty: the runs go to their ends.
   RunProgress progress;
+  // Called from the worker threads when a lane group or a scalar run has ended, with its runs
+  // (progress that advances by group, not by batch). Must be safe to call concurrently.
+  std::function<void(std::size_t runs)> finished;
   // Throws InputError naming the field when out of range.
   void validate() const;
 };
