@@ -212,10 +212,25 @@ class MonteCarloResult:
         The worst samples as studies (worst/N.toml), worst first: ``simulate`` replays each.
     """
 
-    __slots__ = ("summary", "samples", "worst")
+    __slots__ = ("summary", "samples", "worst", "_run")
 
-    def __init__(self, summary: dict, samples: Dict[str, object], worst: list):
-        self.summary, self.samples, self.worst = summary, samples, worst
+    def __init__(self, summary: dict, samples: Dict[str, object], worst: list, run=None):
+        self.summary, self.samples, self.worst, self._run = summary, samples, worst, run
+
+    def save(self, path, force: bool = False) -> None:
+        """Writes what ``chaintune montecarlo --out PATH`` writes for this run: samples.csv,
+        summary.json, report.md, report.html, worst/ and the figures.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The output folder (made if absent; a non-empty one needs ``force``).
+        force : bool, optional
+            Replace the outputs of a folder that holds some.
+        """
+        if self._run is None:
+            raise TypeError("this MonteCarloResult was not made by chaintune.montecarlo")
+        _c._save_montecarlo(self._run, _path(path), bool(force))
 
     @property
     def not_settled(self) -> Tuple[float, Tuple[float, float]]:
@@ -492,10 +507,21 @@ def _args(study):
     return _study(study)._request()
 
 
+def _int(value, name, what="threads"):
+    """An optional int argument, checked here so that a wrong type names the public call."""
+    if value is not None and (isinstance(value, bool) or not isinstance(value, numbers.Integral)):
+        raise TypeError(name + ": " + what + " must be an int or None, got " + type(value).__name__)
+    return None if value is None else int(value)
+
+
 def _ours(threads, name):
-    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, numbers.Integral)):
-        raise TypeError(name + ": threads must be an int or None")
-    return None if threads is None else int(threads)
+    return _int(threads, name)
+
+
+def _real(value, name, what):
+    if value is not None and (isinstance(value, bool) or not isinstance(value, numbers.Real)):
+        raise TypeError(name + ": " + what + " must be a number or None, got " + type(value).__name__)
+    return None if value is None else float(value)
 
 
 class _Bar:
@@ -631,6 +657,7 @@ def tune(study, free: Optional[Mapping] = None, sampled=None, seed: Optional[int
     if extra:
         s = s.with_overrides(extra)
     request, threads = s._request(), _ours(threads, "chaintune.tune")
+    seed, max_time = _int(seed, "chaintune.tune", "seed"), _real(max_time, "chaintune.tune", "max_time")
     summary, history, tuned = _with_progress(progress, lambda cb: _c._tune(*request, seed, threads, max_time, cb), "tune")
     return TuneResult(json.loads(summary), history, Study._make(s._name + " (tuned)", None, tuned, s._dir, ()))
 
@@ -671,10 +698,11 @@ def montecarlo(study, samples: Optional[int] = None, vary: Optional[Mapping] = N
             raise TypeError("chaintune.montecarlo: vary must be a mapping {key path: {\"dist\": ..., ...}}")
         s = s.with_overrides(["montecarlo.vary=" + _inline_table("montecarlo.vary", vary)])
     request, threads = s._request(), _ours(threads, "chaintune.montecarlo")
-    summary, rows, worst = _with_progress(
+    samples, seed = _int(samples, "chaintune.montecarlo", "samples"), _int(seed, "chaintune.montecarlo", "seed")
+    summary, rows, worst, run = _with_progress(
         progress, lambda cb: _c._montecarlo(*request, samples, seed, threads, verify, cb), "montecarlo")
     studies = [Study._make(s._name + " (worst %d)" % (k + 1), None, text, s._dir, ()) for k, text in enumerate(worst)]
-    return MonteCarloResult(json.loads(summary), rows, studies)
+    return MonteCarloResult(json.loads(summary), rows, studies, run)
 
 
 def sweep(study, axis: Optional[Mapping] = None, overrides=(), threads: Optional[int] = None,

@@ -150,6 +150,12 @@ std::optional<std::uint64_t> checked_seed(std::optional<std::uint64_t> seed, con
   return seed;
 }
 
+// A finished Monte Carlo run as Python keeps it (opaque): what MonteCarloResult.save writes from.
+struct MonteCarloRun {
+  std::shared_ptr<const workflow::MonteCarloResult> result;
+  std::string study;
+};
+
 // A 1-D array that owns its buffer (no copy).
 template <typename T>
 py::array_t<T> owned(std::vector<T>&& v) {
@@ -292,17 +298,35 @@ PYBIND11_MODULE(_chaintune, m) {
         o.seed = checked_seed(seed, "chaintune.montecarlo");
         o.threads = threads;
         o.verify = verify;
-        auto [summary, table, worst] = run(h, [&] {
-          const workflow::MonteCarloResult r = workflow::montecarlo(o, h.hooks);
-          if (!r.complete) throw workflow::Interrupted();
-          return std::make_tuple(io::montecarlo_summary_text(r.summary), io::samples_columns(r.options, r.records),
-                                 r.worst);
+        auto [summary, table, worst, kept] = run(h, [&] {
+          auto r = std::make_shared<workflow::MonteCarloResult>(workflow::montecarlo(o, h.hooks));
+          if (!r->complete) throw workflow::Interrupted();
+          return std::make_tuple(io::montecarlo_summary_text(r->summary), io::samples_columns(r->options, r->records),
+                                 r->worst, r);
         });
-        return py::make_tuple(summary, columns(std::move(table)), worst);
+        return py::make_tuple(summary, columns(std::move(table)), worst, MonteCarloRun{std::move(kept), name});
       },
       py::arg("name"), py::arg("text"), py::arg("dir"), py::arg("overrides"), py::arg("samples") = py::none(),
       py::arg("seed") = py::none(), py::arg("threads") = py::none(), py::arg("verify") = py::none(),
       py::arg("progress") = nullptr);
+
+  py::class_<MonteCarloRun>(m, "_MonteCarloRun", "A finished Monte Carlo run, kept for MonteCarloResult.save.");
+  m.def(
+      "_save_montecarlo",
+      [](const MonteCarloRun& run_, const std::string& out, bool force) {
+        workflow::CommonOptions c;
+        c.study = run_.study;
+        c.out = out;
+        c.out_given = true;
+        c.force = force;
+        c.quiet = true;
+        PyHooks h(nullptr);
+        run(h, [&] {
+          workflow::save_montecarlo(*run_.result, c, h.hooks);
+          return true;
+        });
+      },
+      py::arg("run"), py::arg("out"), py::arg("force") = false);
 
   m.def(
       "_sweep",

@@ -94,6 +94,14 @@ def test_montecarlo_gives_the_rows_of_samples_csv(tmp_path):
     row = list(mc.samples["index"]).index(first["index"])
     assert replay.settling_time == mc.samples["settling_time"][row] or (
         math.isnan(replay.settling_time) and math.isnan(mc.samples["settling_time"][row]))
+    # save() writes what the CLI writes.
+    mc.save(tmp_path / "py")
+    for f in ("samples.csv", "summary.json", "report.md", "worst/1.toml", "worst/5.toml"):
+        assert open(tmp_path / "py" / f).read() == open(out / f).read(), f
+    assert os.path.exists(tmp_path / "py" / "report.html")
+    with pytest.raises(chaintune.InputError):
+        mc.save(tmp_path / "py")  # not empty: force=True replaces
+    mc.save(tmp_path / "py", force=True)
 
 
 def test_montecarlo_verify_false_skips_the_verdict_and_keeps_the_samples(tmp_path):
@@ -288,6 +296,14 @@ def test_paths_and_seeds_are_checked_as_the_cli_checks_them():
         assert e.value.key == "seed"
     with pytest.raises((TypeError, OverflowError)):
         chaintune.montecarlo(ROBUSTNESS, samples=2, seed=-1)
+    # A wrong type names the public call and the argument, never the extension's own functions.
+    for call, words in ((lambda: chaintune.montecarlo(ROBUSTNESS, samples="2"), "chaintune.montecarlo: samples"),
+                        (lambda: chaintune.tune(TUNING, max_time="1"), "chaintune.tune: max_time"),
+                        (lambda: chaintune.verify(PAPER, threads=1.5), "chaintune.verify: threads"),
+                        (lambda: chaintune.simulate(123), "a study must be a chaintune.Study")):
+        with pytest.raises(TypeError) as e:
+            call()
+        assert words in str(e.value) and "_chaintune" not in str(e.value) and "_montecarlo" not in str(e.value)
 
 
 def test_input_errors_keep_file_key_and_line_when_rethrown(tmp_path):

@@ -395,4 +395,20 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   return result;
 }
 
+void save_montecarlo(const MonteCarloResult& r, const CommonOptions& common, const Hooks& hooks) {
+  if (!r.complete || !r.summary.nominal_verdict)
+    throw InputError({common.out, 0, "out"}, "a complete Monte Carlo run to save", "a run that stopped");
+  const io::FolderLock lock(common.out);
+  io::OutputSet::check(common.out, common.force, {});
+  std::string text = io::samples_header(r.options);
+  for (const montecarlo::SampleRecord& record : r.records)
+    if (record.index >= 0) io::append_sample_row(text, record);
+  std::vector<io::StudyFile> worst;
+  for (std::size_t k = 0; k < r.worst.size(); ++k)
+    worst.push_back(io::parse_study_file(r.worst[k], common.study + ": worst/" + std::to_string(k + 1) + ".toml"));
+  MonteCarloOptions o;
+  o.common = common;
+  write_outputs(o, hooks, text, r.records, r.options, worst, r.summary);
+}
+
 }  // namespace chaintune::workflow

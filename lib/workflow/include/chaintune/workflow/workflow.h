@@ -99,6 +99,10 @@ struct MonteCarloResult {
 // samples.csv, summary.json, report.md, report.html, worst/, figures, and while it runs the
 // checkpoint that resume continues.
 MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks = {}, const Gatherer& world = Gatherer{});
+// A complete run's outputs in common.out, as `chaintune montecarlo --out` writes them
+// (samples.csv, summary.json, report.md, report.html, worst/, figures), from its result: for a
+// run made without a folder (Python's MonteCarloResult.save). common.study names the study.
+void save_montecarlo(const MonteCarloResult& r, const CommonOptions& common, const Hooks& hooks = {});
 
 struct SweepOptions {
   CommonOptions common;        // study is the sweep file; sets apply to every run
