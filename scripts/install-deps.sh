@@ -9,13 +9,14 @@ packages=(cmake ninja-build g++ pkg-config
           chromium libopenmpi-dev openmpi-bin
           pybind11-dev python3-dev python3-numpy python3-pytest python3-pandas python3-matplotlib
           python3-nbclient python3-nbformat python3-ipykernel jupyter-nbconvert
-          python3-venv python3-setuptools python3-tqdm)
+          python3-venv python3-setuptools python3-wheel python3-tqdm)
 # chromium: the report test opens report.html in a real (headless) browser;
 # libhwy-dev: Google Highway, the vector maths of the lanes engine (runtime dispatch);
 # OpenMPI: the multi-process mode of montecarlo (mpirun -np R chaintune montecarlo ...);
 # pybind11 and python3-*: the Python package (python/) and its tests, the example notebook run
 # headless (nbclient, ipykernel) and its figures (matplotlib); pandas takes the tables as they are;
-# venv and setuptools: `pip install .` into a virtual environment, offline, tested; tqdm: progress bars.
+# venv, setuptools and wheel: `pip install .` into a virtual environment, offline (setuptools 66 builds the
+# wheel with the wheel package), tested; tqdm: progress bars.
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
