@@ -21,7 +21,7 @@ import math
 import numbers
 import os
 from collections.abc import Mapping
-from typing import Callable, Dict, Optional, Sequence, Tuple
+from typing import Callable, Dict, Optional, Sequence, Tuple, Union
 
 import numpy
 
@@ -31,7 +31,7 @@ from . import _chaintune as _c
 __all__ = ["__version__", "InputError", "Study", "gains_of", "load_study", "simulate", "verify", "tune", "montecarlo",
            "sweep", "SimulateResult", "Verification", "TuneResult", "MonteCarloResult", "Sweep", "Run", "MonteCarlo"]
 
-Progress = Optional[Callable[[str, str, float], None]]
+Progress = Union[None, bool, Callable[[str, str, float], None]]
 
 
 def _number(x) -> float:
@@ -295,7 +295,9 @@ def _toml_value(key: str, value) -> str:
             return "inf" if x > 0 else "-inf"
         return repr(x)
     if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)  # a TOML basic string
+        return json.dumps(value, ensure_ascii=False).replace("\x7f", "\\u007f")  # a TOML basic string (no raw DEL)
+    if isinstance(value, numpy.ndarray) and value.ndim == 0:
+        return _toml_value(key, value.item())
     if isinstance(value, (list, tuple, numpy.ndarray)):
         return "[" + ", ".join(_toml_value(key, v) for v in value) + "]"
     if isinstance(value, Mapping):
@@ -534,7 +536,7 @@ class _Bar:
 
     def __call__(self, label, what, fraction):
         self._bar.set_description_str(label, refresh=False)
-        self._bar.n = max(self._bar.n, min(1000, int(round(1000 * fraction))))
+        self._bar.n = min(1000, max(0, int(round(1000 * fraction))))  # a stage's own fraction (verify's stages)
         self._bar.set_postfix_str(what, refresh=False)
         self._bar.refresh()
 

@@ -220,6 +220,44 @@ TEST(StudyFile, SetTakesQuotedKeysAndReplacesATableWhole) {
                {"simulation=3"});
 }
 
+// The review's cases: a type the file leaves to its default, keys two types share, a quoted key
+// with brackets, one number standing for a whole array, a drawn k on a study given p, q, and
+// flat names with a sign or a leading zero.
+TEST(StudyFile, OverridesKeepWhatTheyDoNotChange) {
+  // The same type as the default the file leaves unwritten: its keys stay.
+  EXPECT_EQ(std::get<model::ConstantVelocityTarget>(
+                parse_study("[target]\nvelocity = [2.0, 0.0]\n", "s.toml", {"target.type=constant_velocity"}).target.variant())
+                .velocity[0],
+            2.0);
+  // A key both types have stays, whichever override comes first.
+  const auto x0 = [](const sim::Study& s) { return std::get<model::LaneChangeTarget>(s.target.variant()).x0[0]; };
+  EXPECT_EQ(x0(load_study(kPaper, {"target.x0=[1.0, 0.0]", "target.type=lane_change"})), 1.0);
+  EXPECT_EQ(x0(load_study(kPaper, {"target.type=lane_change", "target.x0=[1.0, 0.0]"})), 1.0);
+  // A quoted key may hold brackets.
+  const std::string robust = std::string(CHAINTUNE_SOURCE_DIR) + "/studies/robust_tuning/study.toml";
+  const StudyFile f = load_study_file(robust, {"montecarlo.vary.\"actuator.tau_max[0]\".hi=9.0"});
+  bool found = false;
+  for (const montecarlo::Varied& v : f.montecarlo->vary)
+    if (v.key == "actuator.tau_max[0]") found = v.dist.b == 9.0;
+  EXPECT_TRUE(found);
+  // One number for every entry: an element starts from the array it stands for.
+  EXPECT_EQ(parse_study("[actuator]\ntau_max = 6.0\n", "s.toml", {"actuator.tau_max[1]=3.0"}).tau_max,
+            (std::array<double, 2>{6.0, 3.0}));
+  const StudyTemplate scalar = StudyTemplate::parse("[actuator]\ntau_max = 6.0\n", "s.toml", {}, ".");
+  EXPECT_EQ(scalar.with({"actuator.tau_max[0]"}, {5.0}).study.tau_max, (std::array<double, 2>{5.0, 6.0}));
+  // A drawn k replaces the file's p, q, as --set controller.k does.
+  const sim::Study k = StudyTemplate::load(kPaper).with({"controller.k"}, {-0.2}).study;
+  EXPECT_EQ(k.gains.k(), -0.2);
+  EXPECT_FALSE(k.gains.has_pq());
+  // Flat names are plain: no sign, no leading zero.
+  expect_error("", {"controller.sub1.l01", "unknown key"}, {"controller.sub1.l01=2.0"});
+  control::Theorem5Gains g = control::Theorem5Gains::paper();
+  g.sub1.beta = std::vector<double>{0.7, 1.0};
+  EXPECT_THROW(control::set_gain(g, "sub1.beta-0", 1.0), InputError);
+  EXPECT_THROW(control::set_gain(g, "sub1.beta+1", 1.0), InputError);
+  EXPECT_NO_THROW(control::set_gain(g, "sub1.beta1", 1.1));
+}
+
 TEST(StudyFile, SettingKReplacesPAndQAndTheOtherWayRound) {
   // The paper study gives p = 5, q = 7; --set controller.k replaces them (one quantity).
   const sim::Study s = load_study(kPaper, {"controller.k=-0.2"});

@@ -51,6 +51,10 @@ namespace {
 std::optional<std::size_t> indexed(std::string_view field, std::string_view stem, int base) {
   if (field.substr(0, stem.size()) != stem) return std::nullopt;
   const std::string_view digits = field.substr(stem.size());
+  // Plain digits only: no sign, no leading zero ("l01" is not l1).
+  if (digits.empty() || digits.find_first_not_of("0123456789") != std::string_view::npos ||
+      (digits.size() > 1 && digits[0] == '0'))
+    return std::nullopt;
   int index = 0;
   const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), index);
   if (digits.empty() || ec != std::errc() || end != digits.data() + digits.size() || index < base)

@@ -44,6 +44,8 @@ struct Element {
   std::size_t index = 0;
 };
 std::optional<Element> element_of(const std::string& path, const SourceLocation& where) {
+  // A quoted key may hold brackets: 'vary."actuator.tau_max[0]".hi' names a key, not an element.
+  if (path.find_first_of("\"'") != std::string::npos) return std::nullopt;
   if (const auto open = path.find('['); open != std::string::npos) {
     const std::string digits = path.back() == ']' ? path.substr(open + 1, path.size() - open - 2) : "";
     if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos)
@@ -77,8 +79,10 @@ toml::array& array_at(toml::table& root, const Element& e, const ArrayDefaults& 
     const auto dot = rest.find('.');
     const std::string key(rest.substr(0, dot));
     if (dot == std::string_view::npos) {
-      if (!t->contains(key) && defaults)
-        if (std::optional<toml::array> d = defaults(e.keys)) t->insert(key, std::move(*d));
+      // Absent, or one number for every entry (tau_max = 6.0): the array as the study has it.
+      const toml::node* given = t->get(key);
+      if ((given == nullptr || given->is_number()) && defaults)
+        if (std::optional<toml::array> d = defaults(e.keys)) t->insert_or_assign(key, std::move(*d));
       toml::node* existing = t->get(key);
       if (existing == nullptr || !existing->is_array())
         throw InputError(where, "an array in the study to index", existing ? describe_node(*existing) : "nothing");
@@ -137,16 +141,27 @@ std::optional<std::vector<std::string>> key_segments(const std::string& path) {
   }
 }
 
-// Setting a table's `type` to another type drops the keys of the old one (its list's), so that
-// a study's target or disturbance can change type: target.type="lane_change" on a sinusoid.
+// Setting a table's `type` to another type drops the keys of the old one (its list's) that the
+// new one does not have, so that a study's target or disturbance can change type
+// (target.type="lane_change" on a sinusoid) and keys both types share stay, whatever the order
+// of the overrides. The old type is the file's, or the default type when it writes none.
 void drop_old_type_keys(toml::table* table, const std::vector<std::string>& keys, const toml::node& value) {
   if (table == nullptr || keys.back() != "type" || !value.is_string()) return;
   std::string section;
   for (std::size_t i = 0; i + 1 < keys.size(); ++i) section.append(i ? "." : "").append(keys[i]);
-  const std::optional<std::string> old = (*table)["type"].value<std::string>();
-  if (old && *old == value.as_string()->get()) return;
-  for (const std::string_view key : type_keys(section, old))
-    if (key != "type") table->erase(key);
+  const std::vector<std::string_view> kept = type_keys(section, value.as_string()->get());
+  for (const std::string_view key : type_keys(section, (*table)["type"].value<std::string>()))
+    if (key != "type" && std::find(kept.begin(), kept.end(), key) == kept.end()) table->erase(key);
+}
+
+// k and p, q are one quantity in two spellings (control::degree_fields(), k first): setting one
+// spelling in `controller` drops the other the file may give.
+void one_degree_spelling(toml::table* controller, std::string_view key) {
+  const auto degree = control::degree_fields();
+  if (controller == nullptr || find_field(degree, key) == nullptr) return;
+  const bool is_k = key == degree[0].key;
+  for (const Field<control::DegreeKeys>& f : degree)
+    if ((f.key == degree[0].key) != is_k) controller->erase(f.key);
 }
 
 }  // namespace
@@ -189,14 +204,7 @@ void apply_override(toml::table& root, const std::string& text, const ArrayDefau
   }
   if (at != nullptr && at->is_table() && !parsed.is_table())
     throw InputError(where, "a key that holds a value, not a table", "a table");
-  // k and p, q are one quantity in two spellings (control::degree_fields(), k first): overriding
-  // one spelling drops the other the file may give.
-  const auto degree = control::degree_fields();
-  if (keys->size() == 2 && (*keys)[0] == "controller" && parent != nullptr && find_field(degree, (*keys)[1]) != nullptr) {
-    const bool is_k = (*keys)[1] == degree[0].key;
-    for (const Field<control::DegreeKeys>& f : degree)
-      if ((f.key == degree[0].key) != is_k) parent->erase(f.key);
-  }
+  if (keys->size() == 2 && (*keys)[0] == "controller") one_degree_spelling(parent, (*keys)[1]);
   drop_old_type_keys(parent, *keys, parsed);
   // A table value (an inline table) replaces the table there whole: `tune.free={ k = [...] }`
   // frees only k, `montecarlo.vary."initial.e1"={ dist = "normal", ... }` is that distribution.
@@ -227,6 +235,7 @@ void set_number(toml::table& root, const std::string& path, double x, const Arra
     const auto dot = rest.find('.');
     const std::string key(rest.substr(0, dot));
     if (dot == std::string_view::npos) {
+      if (t != &root && path == "controller." + key) one_degree_spelling(t, key);  // a drawn k replaces p, q
       toml::node* existing = t->get(key);
       if (existing != nullptr && existing->is_integer() && x == std::floor(x))
         t->insert_or_assign(key, static_cast<std::int64_t>(x));  // an integer stays an integer
