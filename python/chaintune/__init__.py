@@ -516,10 +516,6 @@ def _int(value, name, what="threads"):
     return None if value is None else int(value)
 
 
-def _ours(threads, name):
-    return _int(threads, name)
-
-
 def _real(value, name, what):
     if value is not None and (isinstance(value, bool) or not isinstance(value, numbers.Real)):
         raise TypeError(name + ": " + what + " must be a number or None, got " + type(value).__name__)
@@ -612,7 +608,7 @@ def verify(study, threads: Optional[int] = None, progress: Progress = None) -> V
     -------
     Verification
     """
-    request, threads = _args(study), _ours(threads, "chaintune.verify")
+    request, threads = _args(study), _int(threads, "chaintune.verify")
     return Verification(json.loads(_with_progress(progress, lambda cb: _c._verify(*request, threads, cb), "verify")))
 
 
@@ -658,7 +654,7 @@ def tune(study, free: Optional[Mapping] = None, sampled=None, seed: Optional[int
             raise TypeError("chaintune.tune: sampled must be an int or a mapping of [tune.sampled] keys")
     if extra:
         s = s.with_overrides(extra)
-    request, threads = s._request(), _ours(threads, "chaintune.tune")
+    request, threads = s._request(), _int(threads, "chaintune.tune")
     seed, max_time = _int(seed, "chaintune.tune", "seed"), _real(max_time, "chaintune.tune", "max_time")
     summary, history, tuned = _with_progress(progress, lambda cb: _c._tune(*request, seed, threads, max_time, cb), "tune")
     return TuneResult(json.loads(summary), history, Study._make(s._name + " (tuned)", None, tuned, s._dir, ()))
@@ -699,7 +695,7 @@ def montecarlo(study, samples: Optional[int] = None, vary: Optional[Mapping] = N
         if not isinstance(vary, Mapping) or not all(isinstance(d, Mapping) for d in vary.values()):
             raise TypeError("chaintune.montecarlo: vary must be a mapping {key path: {\"dist\": ..., ...}}")
         s = s.with_overrides(["montecarlo.vary=" + _inline_table("montecarlo.vary", vary)])
-    request, threads = s._request(), _ours(threads, "chaintune.montecarlo")
+    request, threads = s._request(), _int(threads, "chaintune.montecarlo")
     samples, seed = _int(samples, "chaintune.montecarlo", "samples"), _int(seed, "chaintune.montecarlo", "seed")
     summary, rows, worst, run = _with_progress(
         progress, lambda cb: _c._montecarlo(*request, samples, seed, threads, verify, cb), "montecarlo")
@@ -729,7 +725,7 @@ def sweep(study, axis: Optional[Mapping] = None, overrides=(), threads: Optional
     -------
     Sweep
     """
-    threads = _ours(threads, "chaintune.sweep")
+    threads = _int(threads, "chaintune.sweep")
     if axis is not None and not isinstance(axis, Mapping):  # sweep(file, overrides), as before 0.2
         axis, overrides = None, axis
     if axis is None:

@@ -543,5 +543,5 @@ def test_a_monte_carlo_advances_by_lane_group_and_reaches_100_percent():
                               progress=lambda label, what, f: fractions.append(f))
     inside = {round(f, 6) for f in fractions if 0.0 < f < 1.0}
     assert len(inside) >= 4, sorted(inside)
-    assert max(fractions) == 1.0 and fractions == sorted(fractions) or max(fractions) == 1.0
+    assert max(fractions) == 1.0 and fractions == sorted(fractions)  # never backwards
     assert len(mc.samples["index"]) == 256

@@ -17,14 +17,18 @@ namespace {
 namespace fs = std::filesystem;
 using detail::read_study;
 
+// The array at `keys` in a resolved study (none when it holds none there).
+std::optional<toml::array> array_in(const toml::table& resolved, const std::string& keys) {
+  const toml::node* n = resolved.at_path(keys).node();
+  if (n == nullptr || !n->is_array()) return std::nullopt;
+  return *n->as_array();
+}
+
 // An array's value in a study (`root` read and written resolved): the default an element
 // override of an array the file does not give starts from.
 std::optional<toml::array> resolved_array(const toml::table& root, const std::string& name, const std::string& base_dir,
                                           const std::string& keys) {
-  const toml::table resolved = toml::parse(resolved_study_toml(read_study(root, name, base_dir)));
-  const toml::node* n = resolved.at_path(keys).node();
-  if (n == nullptr || !n->is_array()) return std::nullopt;
-  return *n->as_array();
+  return array_in(toml::parse(resolved_study_toml(read_study(root, name, base_dir))), keys);
 }
 
 toml::table parse_root(std::string_view text, const std::string& name, const std::vector<std::string>& overrides,
@@ -69,11 +73,7 @@ StudyTemplate StudyTemplate::load(const std::string& path, const std::vector<std
 StudyFile StudyTemplate::with(const std::vector<std::string>& keys, const std::vector<double>& values) const {
   toml::table root = *static_cast<const toml::table*>(root_.get());
   const auto& resolved = *static_cast<const toml::table*>(resolved_.get());
-  const detail::ArrayDefaults defaults = [&resolved](const std::string& path) -> std::optional<toml::array> {
-    const toml::node* n = resolved.at_path(path).node();
-    if (n == nullptr || !n->is_array()) return std::nullopt;
-    return *n->as_array();
-  };
+  const detail::ArrayDefaults defaults = [&resolved](const std::string& path) { return array_in(resolved, path); };
   for (std::size_t j = 0; j < keys.size(); ++j) detail::set_number(root, keys[j], values[j], defaults);
   return read_study(root, name_, base_dir_);
 }
