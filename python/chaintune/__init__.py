@@ -35,7 +35,7 @@ Progress = Union[None, bool, Callable[[str, str, float], None]]
 
 
 def _number(x) -> float:
-    """A JSON number as a float: None ("not settled", "not measured") is NaN."""
+    """A result's number as a float (NaN: not settled, not measured)."""
     return math.nan if x is None else float(x)
 
 
@@ -53,7 +53,8 @@ class SimulateResult:
     Attributes
     ----------
     summary : dict
-        summary.json: settling times (s; None: not settled), peak torques, residual bands.
+        summary.json as a dict: settling times (s; NaN: not settled), peak torques, residual
+        bands (names as docs/outputs.md's table of quantities).
     trajectory : dict of str to numpy.ndarray
         trajectory.csv as columns (``t`` in s, the error state, the torques), one dtype each.
     """
@@ -88,9 +89,6 @@ class SimulateResult:
 Run = SimulateResult  # the name before 0.2
 
 
-_CHECK_COLUMNS = ("id", "kind", "status", "subsystem", "value", "bound", "relation", "source", "detail")
-
-
 class Verification:
     """Theorem 5's conditions on a study (``chaintune verify``): a priori from the gains, a
     posteriori on simulated runs.
@@ -98,31 +96,21 @@ class Verification:
     Attributes
     ----------
     summary : dict
-        verify.json as a dict.
+        verify.json as a dict (a missing value or bound is NaN).
     passed : bool
         The verdict: every deciding check (kind "a priori" or "a posteriori") passes.
     verdict : str
         "pass" or "fail".
     checks : dict of str to numpy.ndarray
         One row per check: ``id``, ``kind``, ``status`` ("pass", "fail", "warn", "info"),
-        ``subsystem`` (1, 2, or 0 for none), ``value`` and ``bound`` (NaN where the check has
-        none), ``relation``, ``source`` (the paper's equation), ``detail``.
+        ``subsystem`` (int64: 1, 2, or 0 for none), ``value`` and ``bound`` (float64, NaN where
+        the check has none), ``relation``, ``source`` (the paper's equation), ``detail``.
     """
 
     __slots__ = ("summary", "checks")
 
-    def __init__(self, summary: dict):
-        self.summary = summary
-        rows = summary["checks"]
-        table = {}
-        for c in _CHECK_COLUMNS:
-            if c in ("value", "bound"):
-                table[c] = numpy.array([_number(r.get(c)) for r in rows], dtype=numpy.float64)
-            elif c == "subsystem":
-                table[c] = numpy.array([int(r.get(c) or 0) for r in rows], dtype=numpy.int64)
-            else:
-                table[c] = numpy.array([str(r.get(c) or "") for r in rows], dtype=object)
-        self.checks = table
+    def __init__(self, summary: dict, checks: Dict[str, object]):
+        self.summary, self.checks = summary, checks
 
     @property
     def verdict(self) -> str:
@@ -148,7 +136,7 @@ class TuneResult:
     Attributes
     ----------
     summary : dict
-        tune.json as a dict.
+        tune.json as a dict (a missing number is NaN; an absent table, None).
     best : dict of str to float
         The tuned gains, named as :attr:`Study.gains` names them.
     objective : float
@@ -203,7 +191,7 @@ class MonteCarloResult:
     Attributes
     ----------
     summary : dict
-        summary.json as a dict.
+        summary.json as a dict (a settling percentile not reached is NaN).
     samples : dict of str to numpy.ndarray
         samples.csv: one row per sample, one dtype per column; NaN is "not settled".
     not_settled : tuple of (float, (float, float))
@@ -589,7 +577,7 @@ def simulate(study, progress: Progress = None) -> SimulateResult:
     """
     request = _args(study)
     summary, trajectory = _with_progress(progress, lambda cb: _c._simulate(*request, cb), "simulate")
-    return SimulateResult(json.loads(summary), trajectory)
+    return SimulateResult(summary, trajectory)
 
 
 def verify(study, threads: Optional[int] = None, progress: Progress = None) -> Verification:
@@ -609,7 +597,8 @@ def verify(study, threads: Optional[int] = None, progress: Progress = None) -> V
     Verification
     """
     request, threads = _args(study), _int(threads, "chaintune.verify")
-    return Verification(json.loads(_with_progress(progress, lambda cb: _c._verify(*request, threads, cb), "verify")))
+    summary, checks = _with_progress(progress, lambda cb: _c._verify(*request, threads, cb), "verify")
+    return Verification(summary, checks)
 
 
 def tune(study, free: Optional[Mapping] = None, sampled=None, seed: Optional[int] = None,
@@ -657,7 +646,7 @@ def tune(study, free: Optional[Mapping] = None, sampled=None, seed: Optional[int
     request, threads = s._request(), _int(threads, "chaintune.tune")
     seed, max_time = _int(seed, "chaintune.tune", "seed"), _real(max_time, "chaintune.tune", "max_time")
     summary, history, tuned = _with_progress(progress, lambda cb: _c._tune(*request, seed, threads, max_time, cb), "tune")
-    return TuneResult(json.loads(summary), history, Study._make(s._name + " (tuned)", None, tuned, s._dir, ()))
+    return TuneResult(summary, history, Study._make(s._name + " (tuned)", None, tuned, s._dir, ()))
 
 
 def montecarlo(study, samples: Optional[int] = None, vary: Optional[Mapping] = None, seed: Optional[int] = None,
@@ -700,7 +689,7 @@ def montecarlo(study, samples: Optional[int] = None, vary: Optional[Mapping] = N
     summary, rows, worst, run = _with_progress(
         progress, lambda cb: _c._montecarlo(*request, samples, seed, threads, verify, cb), "montecarlo")
     studies = [Study._make(s._name + " (worst %d)" % (k + 1), None, text, s._dir, ()) for k, text in enumerate(worst)]
-    return MonteCarloResult(json.loads(summary), rows, studies, run)
+    return MonteCarloResult(summary, rows, studies, run)
 
 
 def sweep(study, axis: Optional[Mapping] = None, overrides=(), threads: Optional[int] = None,
@@ -731,7 +720,7 @@ def sweep(study, axis: Optional[Mapping] = None, overrides=(), threads: Optional
     if axis is None:
         path, sets = _path(study), list(_override_strings(overrides))
         summary, runs = _with_progress(progress, lambda cb: _c._sweep(path, sets, threads, cb), "sweep")
-        return Sweep(json.loads(summary), runs)
+        return Sweep(summary, runs)
     s = _study(study)
     if not isinstance(axis, Mapping) or len(axis) != 1:
         raise TypeError("chaintune.sweep: axis must be a mapping of one key to its values, {\"sub2.l1\": [0.5, 1, 2]}")
@@ -746,4 +735,4 @@ def sweep(study, axis: Optional[Mapping] = None, overrides=(), threads: Optional
                     json.dumps(key) + "\nvalues = " + _toml_value("axis", list(values)) + "\n")
         path = os.path.join(folder, "sweep.toml")
         summary, runs = _with_progress(progress, lambda cb: _c._sweep(path, [], threads, cb), "sweep")
-    return Sweep(json.loads(summary), runs)
+    return Sweep(summary, runs)

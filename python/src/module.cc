@@ -26,6 +26,8 @@
 #include "chaintune/io/montecarlo_report.h"
 #include "chaintune/io/outputs.h"
 #include "chaintune/io/study_file.h"
+#include "chaintune/io/sweep.h"
+#include "chaintune/io/tune_report.h"
 #include "chaintune/io/verify_report.h"
 #include "chaintune/workflow/workflow.h"
 
@@ -164,6 +166,35 @@ py::array_t<T> owned(std::vector<T>&& v) {
   return py::array_t<T>({static_cast<py::ssize_t>(heap->size())}, {sizeof(T)}, heap->data(), free_when_done);
 }
 
+// A result's document (summary.json, verify.json, tune.json as the library builds them from its
+// structs, before any text) as Python values: a missing number, which the document holds as
+// NaN, is NaN; an absent text or table (null) is None.
+py::object python_of(const nlohmann::json& j) {
+  using V = nlohmann::json::value_t;
+  switch (j.type()) {
+    case V::boolean: return py::bool_(j.get<bool>());
+    case V::number_integer: return py::int_(j.get<std::int64_t>());
+    case V::number_unsigned: return py::int_(j.get<std::uint64_t>());
+    case V::number_float: return py::float_(j.get<double>());
+    case V::string: return py::str(j.get_ref<const std::string&>());
+    case V::array: {
+      py::list out;
+      for (const nlohmann::json& x : j) out.append(python_of(x));
+      return std::move(out);
+    }
+    case V::object: {
+      py::dict out;
+      for (const auto& [key, x] : j.items()) out[py::str(key)] = python_of(x);
+      return std::move(out);
+    }
+    case V::null:
+    case V::binary:     // never in a result
+    case V::discarded:  // never in a result
+      break;
+  }
+  return py::none();
+}
+
 py::dict columns(io::Columns&& table) {
   py::dict out;
   for (io::Column& c : table) {
@@ -247,9 +278,9 @@ PYBIND11_MODULE(_chaintune, m) {
         auto [summary, table] = run(h, [&] {
           std::vector<sim::TrajectoryRow> rows;
           const workflow::SimulateResult r = workflow::simulate(common(name, text, dir, overrides), h.hooks, &rows);
-          return std::make_pair(io::summary_json_text(r.study, r.run, r.warnings), io::trajectory_columns(rows));
+          return std::make_pair(io::summary_json(r.study, r.run, r.warnings), io::trajectory_columns(rows));
         });
-        return py::make_tuple(summary, columns(std::move(table)));
+        return py::make_tuple(python_of(summary), columns(std::move(table)));
       },
       py::arg("name"), py::arg("text"), py::arg("dir"), py::arg("overrides"), py::arg("progress") = nullptr);
 
@@ -261,7 +292,11 @@ PYBIND11_MODULE(_chaintune, m) {
         workflow::VerifyOptions o;
         o.common = common(name, text, dir, overrides);
         o.threads = threads;
-        return run(h, [&] { return io::verify_json_text(workflow::verify(o, h.hooks), name); });
+        auto [document, checks] = run(h, [&] {
+          const verify::Verification v = workflow::verify(o, h.hooks);
+          return std::make_pair(io::verify_json(v, name), io::checks_columns(v.report));
+        });
+        return py::make_tuple(python_of(document), columns(std::move(checks)));
       },
       py::arg("name"), py::arg("text"), py::arg("dir"), py::arg("overrides"), py::arg("threads") = py::none(),
       py::arg("progress") = nullptr);
@@ -281,7 +316,7 @@ PYBIND11_MODULE(_chaintune, m) {
           const workflow::TuneOutcome r = workflow::tune(o, h.hooks);
           return std::make_tuple(r.tune_json, io::history_columns(r.result), r.tuned_toml);
         });
-        return py::make_tuple(json, columns(std::move(history)), tuned);
+        return py::make_tuple(python_of(json), columns(std::move(history)), tuned);
       },
       py::arg("name"), py::arg("text"), py::arg("dir"), py::arg("overrides"), py::arg("seed") = py::none(),
       py::arg("threads") = py::none(), py::arg("max_time") = py::none(), py::arg("progress") = nullptr);
@@ -301,10 +336,10 @@ PYBIND11_MODULE(_chaintune, m) {
         auto [summary, table, worst, kept] = run(h, [&] {
           auto r = std::make_shared<workflow::MonteCarloResult>(workflow::montecarlo(o, h.hooks));
           if (!r->complete) throw workflow::Interrupted();
-          return std::make_tuple(io::montecarlo_summary_text(r->summary), io::samples_columns(r->options, r->records),
+          return std::make_tuple(io::montecarlo_summary_json(r->summary), io::samples_columns(r->options, r->records),
                                  r->worst, r);
         });
-        return py::make_tuple(summary, columns(std::move(table)), worst, MonteCarloRun{std::move(kept), name});
+        return py::make_tuple(python_of(summary), columns(std::move(table)), worst, MonteCarloRun{std::move(kept), name});
       },
       py::arg("name"), py::arg("text"), py::arg("dir"), py::arg("overrides"), py::arg("samples") = py::none(),
       py::arg("seed") = py::none(), py::arg("threads") = py::none(), py::arg("verify") = py::none(),
@@ -339,10 +374,10 @@ PYBIND11_MODULE(_chaintune, m) {
         o.threads = threads;
         auto [summary, table] = run(h, [&] {
           const workflow::SweepOutcome r = workflow::sweep(o, h.hooks);
-          return std::make_pair(io::sweep_summary_text(r.file, r.runs, r.results, r.ranges),
+          return std::make_pair(io::sweep_json(r.file, r.runs, r.results, r.ranges),
                                 io::sweep_columns(r.file, r.runs, r.results));
         });
-        return py::make_tuple(summary, columns(std::move(table)));
+        return py::make_tuple(python_of(summary), columns(std::move(table)));
       },
       py::arg("path"), py::arg("overrides") = std::vector<std::string>{}, py::arg("threads") = py::none(),
       py::arg("progress") = nullptr);

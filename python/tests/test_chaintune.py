@@ -30,6 +30,18 @@ def read_json(path):
         return json.load(f)
 
 
+def as_file(doc):
+    """A result's summary as its JSON file holds it: a missing number (NaN), like an infinite one,
+    is written null."""
+    if isinstance(doc, dict):
+        return {k: as_file(v) for k, v in doc.items()}
+    if isinstance(doc, list):
+        return [as_file(v) for v in doc]
+    if isinstance(doc, float) and not math.isfinite(doc):
+        return None
+    return doc
+
+
 def same_cells(text_rows, columns):
     """Every cell of a CSV the CLI wrote against the columns Python got: an empty cell of a
     number column is NaN (not settled, not measured); a column keeps one type whatever the data."""
@@ -53,12 +65,47 @@ def read_csv(path):
         return list(csv.reader(f))
 
 
+def numbers_and_nones(doc, path=""):
+    """Every (key path, value) of a summary whose value is a number or None."""
+    if isinstance(doc, dict):
+        for k, v in doc.items():
+            yield from numbers_and_nones(v, path + "." + k)
+    elif isinstance(doc, list):
+        for i, v in enumerate(doc):
+            yield from numbers_and_nones(v, path + "[%d]" % i)
+    elif doc is None or isinstance(doc, (int, float)):
+        yield path, doc
+
+
+def test_not_settled_is_nan_in_a_summary_and_none_is_only_an_absent_text():
+    # 3 s is too short to settle: every settling time is missing, which a summary says with NaN,
+    # as the tables do; None is left for a text or table that is absent (why a settled subsystem
+    # did not settle), never for a number.
+    run = chaintune.simulate(chaintune.load_study(PAPER, {"simulation.horizon": 3.0}))
+    st = run.summary["settling_time"]
+    assert all(isinstance(st[k], float) and math.isnan(st[k]) for k in ("subsystem1", "subsystem2", "overall"))
+    assert math.isnan(run.settling_time)
+    assert isinstance(run.summary["subsystems"][0]["not_settled"], str)
+    assert isinstance(run.summary["diverged_at"], float) and math.isnan(run.summary["diverged_at"])
+    nones = [p for p, v in numbers_and_nones(run.summary) if v is None]
+    assert nones == [], nones
+    settled = chaintune.simulate(chaintune.load_study(PAPER))
+    assert settled.summary["subsystems"][0]["not_settled"] is None
+    assert all(p.endswith(".not_settled") for p, v in numbers_and_nones(settled.summary) if v is None)
+    # verify.json's checks: a check without a bound has NaN, and the table agrees.
+    v = chaintune.verify(chaintune.load_study(PAPER, {"simulation.horizon": 3.0}))
+    bounds = [c["bound"] for c in v.summary["checks"]]
+    assert any(isinstance(b, float) and math.isnan(b) for b in bounds)
+    assert all(isinstance(b, float) for b in bounds)
+    numpy.testing.assert_array_equal(v.checks["bound"], numpy.array(bounds))
+
+
 def test_simulate_gives_the_cli_summary_and_trajectory(tmp_path):
     out = tmp_path / "sim"
     r = cli("simulate", PAPER, "--out", str(out), "-q")
     assert r.returncode == 0, r.stderr
     run = chaintune.simulate(chaintune.load_study(PAPER))
-    assert run.summary == read_json(out / "summary.json")
+    assert as_file(run.summary) == read_json(out / "summary.json")
     same_cells(read_csv(out / "trajectory.csv"), run.trajectory)
     # The columns are NumPy arrays over the library's buffer, and pandas takes them as they are.
     t = run.trajectory["t"]
@@ -72,7 +119,7 @@ def test_overrides_are_the_cli_set_values(tmp_path):
     sets = ["simulation.horizon=12", "controller.sub1.l=[2,1.5]"]
     args = [a for s in sets for a in ("--set", s)]
     assert cli("simulate", PAPER, *args, "--out", str(out), "-q").returncode == 0
-    assert chaintune.simulate(chaintune.load_study(PAPER, sets)).summary == read_json(out / "summary.json")
+    assert as_file(chaintune.simulate(chaintune.load_study(PAPER, sets)).summary) == read_json(out / "summary.json")
 
 
 def test_montecarlo_gives_the_rows_of_samples_csv(tmp_path):
@@ -82,7 +129,7 @@ def test_montecarlo_gives_the_rows_of_samples_csv(tmp_path):
     mc = chaintune.montecarlo(ROBUSTNESS, samples=200, threads=1)
     same_cells(read_csv(out / "samples.csv"), mc.samples)
     assert mc.samples["index"].dtype == numpy.int64
-    assert mc.summary == read_json(out / "summary.json")
+    assert as_file(mc.summary) == read_json(out / "summary.json")
     assert pandas.DataFrame(mc.samples).shape[0] == 200
     assert mc.not_settled[0] == mc.summary["failure"]["not_settled"]["probability"]
     assert len(repr(mc)) < 200, repr(mc)
@@ -109,7 +156,7 @@ def test_montecarlo_verify_false_skips_the_verdict_and_keeps_the_samples(tmp_pat
     assert cli("montecarlo", ROBUSTNESS, "--samples", "16", "--no-verify", "--out", str(out), "-q").returncode == 0
     skipped = chaintune.montecarlo(ROBUSTNESS, samples=16, verify=False)
     assert skipped.summary["nominal_verdict"].startswith("not run")
-    assert skipped.summary == read_json(out / "summary.json")
+    assert as_file(skipped.summary) == read_json(out / "summary.json")
     verified = chaintune.montecarlo(ROBUSTNESS, samples=16)
     assert not verified.summary["nominal_verdict"].startswith("not run")
     assert list(verified.samples) == list(skipped.samples)
@@ -127,10 +174,10 @@ def test_verify_gives_verify_json(tmp_path):
     assert cli("verify", PAPER, "--set", sets[0], "--out", str(out), "-q").returncode == 0
     v = chaintune.verify(chaintune.load_study(PAPER, sets))
     want = read_json(out / "verify.json")
-    assert v.summary == want
+    assert as_file(v.summary) == want
     assert v.passed == (want["verdict"] == "pass") and v.verdict == want["verdict"]
     deciding = [c for c in want["checks"] if c["kind"] in ("a priori", "a posteriori") and c["status"] == "fail"]
-    assert v.failing() == deciding and (not v.passed) == bool(deciding)
+    assert as_file(v.failing()) == deciding and (not v.passed) == bool(deciding)
     assert v.checks["value"].dtype == numpy.float64 and v.checks["subsystem"].dtype == numpy.int64
     assert len(v.checks["id"]) == len(want["checks"])
     assert pandas.DataFrame(v.checks).shape == (len(want["checks"]), 9)
@@ -147,7 +194,7 @@ def test_tune_gives_the_cli_gains(tmp_path):
     got = chaintune.tune(chaintune.load_study(TUNING, sets), threads=1)
     want = read_json(out / "tune.json")
     for key in ("best", "worst_case", "evaluations", "certificate", "lower_bound"):
-        assert got.summary[key] == want[key], key
+        assert as_file(got.summary[key]) == want[key], key
     assert got.best == want["best"] and got.objective == want["worst_case"]["objective"]
     # history.csv as columns, and the tuned study as tuned.toml: saved and run by the CLI, it
     # gives what Python gives.
@@ -159,7 +206,7 @@ def test_tune_gives_the_cli_gains(tmp_path):
     got.study.save(tmp_path / "tuned.toml")
     sim = tmp_path / "sim"
     assert cli("simulate", str(tmp_path / "tuned.toml"), "-q", "--out", str(sim)).returncode == 0
-    assert chaintune.simulate(got.study).summary == read_json(sim / "summary.json")
+    assert as_file(chaintune.simulate(got.study).summary) == read_json(sim / "summary.json")
     assert got.study.gains["sub2.l3"] == got.best["sub2.l3"]
 
 
@@ -173,7 +220,7 @@ def test_sweep_gives_runs_csv(tmp_path):
     assert r.returncode == 0, r.stderr
     s = chaintune.sweep(str(sweep))
     same_cells(read_csv(out / "runs.csv"), s.runs)
-    assert s.summary == read_json(out / "summary.json")
+    assert as_file(s.summary) == read_json(out / "summary.json")
 
 
 def test_bad_input_raises_the_cli_line_with_its_key():
@@ -362,7 +409,7 @@ def test_a_study_is_read_once_and_is_a_value(tmp_path):
     s = chaintune.Study.load(copy)
     before = chaintune.simulate(s).summary
     copy.write_text("[simulation\n")  # the file changes after loading: the study does not
-    assert chaintune.simulate(s).summary == before
+    assert as_file(chaintune.simulate(s).summary) == as_file(before)
     assert s.path == str(copy) and s.overrides == ()
     with pytest.raises(TypeError):
         chaintune.Study()  # made by load or from_toml only
@@ -383,7 +430,7 @@ def test_overrides_are_python_values_and_match_the_cli(tmp_path):
     r = cli("simulate", PAPER, "-q", "--out", str(out), "--set", "simulation.horizon=20", "--set", "target.c=[1.5, 0.0]",
             "--set", "simulation.mode=continuous", "--set", "verify.disturbance_extremes=false")
     assert r.returncode == 0, r.stderr
-    assert chaintune.simulate(s).summary == read_json(out / "summary.json")
+    assert as_file(chaintune.simulate(s).summary) == read_json(out / "summary.json")
     with pytest.raises(TypeError, match="simulation.horizon"):
         chaintune.load_study(PAPER).with_overrides({"simulation.horizon": object()})
     with pytest.raises(chaintune.InputError, match="simulation.horizon: expected a finite number > 0"):
@@ -409,7 +456,7 @@ def test_gains_have_one_flat_spelling_everywhere(tmp_path):
     r = cli("simulate", PAPER, "-q", "--out", str(out), "--set", "controller.sub2.l1=2.0", "--set",
             "controller.sub1.delta=1.5")
     assert r.returncode == 0, r.stderr
-    assert chaintune.simulate(t).summary == read_json(out / "summary.json")
+    assert as_file(chaintune.simulate(t).summary) == read_json(out / "summary.json")
     assert t == s.with_overrides({"controller.sub2.l[0]": 2.0, "controller.sub1.delta": 1.5})
     with pytest.raises(chaintune.InputError, match="sub2.l4: expected a gain of the study"):
         s.with_gains({"sub2.l4": 1.0})
@@ -421,7 +468,7 @@ def test_a_saved_study_runs_the_same_through_the_cli(tmp_path):
     out = tmp_path / "cli"
     r = cli("simulate", str(tmp_path / "s.toml"), "-q", "--out", str(out))
     assert r.returncode == 0, r.stderr
-    assert chaintune.simulate(s).summary == read_json(out / "summary.json")
+    assert as_file(chaintune.simulate(s).summary) == read_json(out / "summary.json")
     text = open(PAPER).read()
     assert chaintune.Study.from_toml(text) == chaintune.load_study(PAPER)
     with pytest.raises(chaintune.InputError, match="<toml>:1"):

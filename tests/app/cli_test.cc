@@ -821,7 +821,7 @@ TEST(Cli, AReplayedWorstMonteCarloSampleReproducesItsRow) {
   std::ifstream rs(dir / "replay" / "summary.json");
   const auto replay = nlohmann::json::parse(rs);
   // The row of that sample in samples.csv: settling_time_1 is column 1 + 2 varied keys, then
-  // settling_time_2, settling_time, peak_tau1.
+  // settling_time_2, settling_time, peak_torque_1.
   std::ifstream csv(dir / "out" / "samples.csv");
   std::string line;
   std::getline(csv, line);
@@ -884,8 +884,8 @@ TEST(Cli, AReplayedRobustnessSampleWithEveryImperfectionReproducesItsRow) {
     const auto r = nlohmann::json::parse(rs);
     const std::vector<std::string>& row = rows.at(index);
     EXPECT_NE(r["engine"].get<std::string>().find("lanes"), std::string::npos) << "replayed in the lanes, as in the batch";
-    EXPECT_EQ(std::stod(row[column("peak_tau1")]), r["peak_torque"][0].get<double>()) << index;
-    EXPECT_EQ(std::stod(row[column("peak_tau2")]), r["peak_torque"][1].get<double>()) << index;
+    EXPECT_EQ(std::stod(row[column("peak_torque_1")]), r["peak_torque"][0].get<double>()) << index;
+    EXPECT_EQ(std::stod(row[column("peak_torque_2")]), r["peak_torque"][1].get<double>()) << index;
     for (int i = 1; i <= 2; ++i) {
       const auto& t = r["settling_time"]["subsystem" + std::to_string(i)];
       const std::string& cell = row[column("settling_time_" + std::to_string(i))];

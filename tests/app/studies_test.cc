@@ -240,8 +240,8 @@ TEST(Studies, ThePipelineAtATinyBudgetWritesAReportWhoseStagesAgree) {
   for (const auto& row : samples) {
     if (row[0] != std::to_string(index)) continue;
     found = true;
-    EXPECT_EQ(std::stod(row[column("peak_tau1")]), one["peak_torque"][0].get<double>());
-    EXPECT_EQ(std::stod(row[column("peak_tau2")]), one["peak_torque"][1].get<double>());
+    EXPECT_EQ(std::stod(row[column("peak_torque_1")]), one["peak_torque"][0].get<double>());
+    EXPECT_EQ(std::stod(row[column("peak_torque_2")]), one["peak_torque"][1].get<double>());
     const json& t2 = one["settling_time"]["subsystem2"];
     if (t2.is_null()) {
       EXPECT_EQ(row[column("settling_time_2")], "");

@@ -78,7 +78,7 @@ TEST(IntegralSlidingMode, ChattersWhereTheFilteredLawDoesNot) {
   // under sampling with either switching part; see docs/results.md, "Baselines".)
   const sim::RunSummary ism = sim::simulate(constant_disturbance_study(Law::kIntegralSlidingMode));
   const sim::RunSummary filtered = sim::simulate(constant_disturbance_study(Law::kTheorem5));
-  EXPECT_GT(ism.sub[0].total_variation, 20.0 * filtered.sub[0].total_variation);
+  EXPECT_GT(ism.sub[0].torque_variation, 20.0 * filtered.sub[0].torque_variation);
   // Both reject the disturbance: subsystem 1 settles under either law.
   EXPECT_TRUE(ism.sub[0].settling_time.has_value());
   EXPECT_TRUE(filtered.sub[0].settling_time.has_value());

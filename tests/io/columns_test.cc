@@ -86,7 +86,7 @@ TEST(Columns, SamplesAgreeWithSamplesCsvWhateverTheirValues) {
     r.index = static_cast<long>(i);
     r.drawn = {0.25 * static_cast<double>(i)};
     r.settling1 = 1.5;
-    r.peak = {1.0, 2.0};
+    r.peak_torque = {1.0, 2.0};
     r.a_b_ok = {true, i != 1};
   }
   records[0].settling2 = 2.5;
@@ -104,6 +104,62 @@ TEST(Columns, SamplesAgreeWithSamplesCsvWhateverTheirValues) {
       EXPECT_TRUE(std::holds_alternative<std::vector<std::string>>(c.values)) << c.name;
     }
   }
+}
+
+// Each column's type (its variant's index), in order.
+std::vector<std::size_t> types_of(const Columns& table) {
+  std::vector<std::size_t> out;
+  for (const Column& c : table) out.push_back(c.values.index());
+  return out;
+}
+
+// A table without rows has the columns and the types of one with rows: a dtype never depends on
+// the data, not even on there being none.
+TEST(Columns, ATableWithoutRowsHasTheTypesOfOneWithRows) {
+  constexpr std::size_t kNumber = 0, kInteger = 1, kText = 2;
+  montecarlo::Options o;
+  o.vary = {{"initial.e1", montecarlo::Distribution::uniform(0.0, 1.0)}};
+  montecarlo::SampleRecord sample;
+  sample.drawn = {0.5};
+  const auto samples = types_of(samples_columns(o, {sample}));
+  EXPECT_EQ(types_of(samples_columns(o, {})), samples);
+  EXPECT_EQ(samples.front(), kInteger);
+  EXPECT_EQ(samples.back(), kText);  // status
+  EXPECT_EQ(samples[1], kNumber);    // the drawn initial.e1
+
+  tune::TuneResult r;
+  r.names = {"k", "sub2.l1"};
+  r.history.push_back({});
+  r.history.back().phase = "global";
+  r.history.back().parameters = {-0.25, 1.0};
+  const auto history = types_of(history_columns(r));
+  r.history.clear();
+  EXPECT_EQ(types_of(history_columns(r)), history);
+  EXPECT_EQ(history.size(), 13u);
+  EXPECT_EQ(history[2], kText);  // phase
+
+  SweepFile s;
+  s.variants.push_back({.name = "paper"});
+  SweepAxis axis;
+  axis.key = "simulation.control_period";
+  axis.numbers = {0.01};
+  s.axis = axis;
+  SweepRun run;
+  run.point = 0;
+  const auto sweep = types_of(sweep_columns(s, {run}, {SweepResult{}}));
+  EXPECT_EQ(types_of(sweep_columns(s, {}, {})), sweep);
+  EXPECT_EQ(sweep[1], kText);    // variant
+  EXPECT_EQ(sweep[2], kNumber);  // a numeric axis
+
+  verify::Report report;
+  report.checks.push_back(verify::Check("lemma4.k_range", verify::Kind::kAPriori, std::nullopt, "(7)"));
+  const auto checks = types_of(checks_columns(report));
+  EXPECT_EQ(types_of(checks_columns(verify::Report{})), checks);
+  EXPECT_EQ(checks, (std::vector<std::size_t>{kText, kText, kText, kInteger, kNumber, kNumber, kText, kText, kText}));
+
+  const auto trajectory = types_of(trajectory_columns({}));
+  EXPECT_EQ(trajectory.size(), types_of(trajectory_columns({sim::TrajectoryRow{}})).size());
+  for (std::size_t t : trajectory) EXPECT_EQ(t, kNumber);
 }
 
 }  // namespace

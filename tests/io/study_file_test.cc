@@ -115,7 +115,7 @@ TEST(StudyFile, GainsChangedInCodeSurviveTheResolvedFileBitForBit) {
   const sim::RunSummary ra = sim::simulate(a), rb = sim::simulate(b);
   EXPECT_EQ(ra.sub[0].itae, rb.sub[0].itae);
   EXPECT_EQ(ra.sub[1].itae, rb.sub[1].itae);
-  EXPECT_EQ(ra.sub[1].total_variation, rb.sub[1].total_variation);
+  EXPECT_EQ(ra.sub[1].torque_variation, rb.sub[1].torque_variation);
   EXPECT_EQ(ra.sub[1].settling_time, rb.sub[1].settling_time);
 }
 

@@ -138,7 +138,7 @@ TEST(Engine, RecordsAreTheSameForAnyThreadCountAndAnySplit) {
     for (const auto* other : others) {
       EXPECT_EQ((*other)[i].index, one[i].index);
       EXPECT_EQ((*other)[i].drawn, one[i].drawn);
-      EXPECT_EQ((*other)[i].peak, one[i].peak);
+      EXPECT_EQ((*other)[i].peak_torque, one[i].peak_torque);
       EXPECT_EQ((*other)[i].settling1, one[i].settling1);
     }
   }

@@ -55,7 +55,7 @@ TEST(ClosedForm, ItaeOfAConstantErrorIsTSquaredOverTwo) {
   EXPECT_EQ(r.sub[1].itae, 0.0);
   EXPECT_FALSE(r.sub[0].settling_time.has_value());  // |z| = 1 > tolerance throughout
   EXPECT_EQ(r.sub[0].energy, 0.0);
-  EXPECT_EQ(r.sub[0].total_variation, 0.0);
+  EXPECT_EQ(r.sub[0].torque_variation, 0.0);
 }
 
 TEST(ClosedForm, EnergyAndTotalVariationOfASineTorque) {
@@ -70,7 +70,7 @@ TEST(ClosedForm, EnergyAndTotalVariationOfASineTorque) {
   const double T = s.simulation.horizon;
   EXPECT_NEAR(r.sub[0].energy, A * A * T / 2, 1e-9);
   const double M = P / s.simulation.control_period;
-  EXPECT_NEAR(r.sub[0].total_variation, 4 * A * T / P - A * std::sin(2 * std::numbers::pi / M),
+  EXPECT_NEAR(r.sub[0].torque_variation, 4 * A * T / P - A * std::sin(2 * std::numbers::pi / M),
               1e-9);
   EXPECT_NEAR(r.sub[0].peak_torque, A, 1e-12);
   EXPECT_EQ(r.sub[1].energy, 0.0);

@@ -40,7 +40,7 @@ void expect_identical(const RunSummary& a, const RunSummary& b, const std::strin
     EXPECT_EQ(x.residual_band, y.residual_band);
     EXPECT_EQ(x.peak_torque, y.peak_torque);
     EXPECT_EQ(x.energy, y.energy);
-    EXPECT_EQ(x.total_variation, y.total_variation);
+    EXPECT_EQ(x.torque_variation, y.torque_variation);
     EXPECT_EQ(x.reaching_time, y.reaching_time);
     EXPECT_EQ(x.eps0, y.eps0);
     EXPECT_EQ(x.sliding_band, y.sliding_band);

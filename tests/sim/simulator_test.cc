@@ -261,7 +261,7 @@ TEST(Simulator, SummaryOnlyAndLoggedRunsGiveIdenticalMetrics) {
   const RunSummary a = simulate(s), b = simulate(s, &log);
   EXPECT_EQ(a.sub[1].settling_time, b.sub[1].settling_time);
   EXPECT_EQ(a.sub[0].itae, b.sub[0].itae);
-  EXPECT_EQ(a.sub[1].total_variation, b.sub[1].total_variation);
+  EXPECT_EQ(a.sub[1].torque_variation, b.sub[1].torque_variation);
   EXPECT_EQ(log.rows.size(), 4001u);  // every 10th of 40000 samples, plus T_end
 }
 
@@ -281,8 +281,8 @@ TEST(Simulator, ImplicitFilterSignReducesChattering) {
   // measured drop, and several times the mean's own spread (a 10% range between runs moves a
   // mean of 16 by about 1%).
   for (std::size_t k = 0; k < im.size(); ++k)
-    EXPECT_LT(7.0 * im[k].sub[0].total_variation, ex[k].sub[0].total_variation) << k;
-  const auto tv2 = [](const RunSummary& r) { return r.sub[1].total_variation; };
+    EXPECT_LT(7.0 * im[k].sub[0].torque_variation, ex[k].sub[0].torque_variation) << k;
+  const auto tv2 = [](const RunSummary& r) { return r.sub[1].torque_variation; };
   EXPECT_LT(mean_of(im, tv2), 0.97 * mean_of(ex, tv2));
 }
 

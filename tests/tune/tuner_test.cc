@@ -96,7 +96,7 @@ TEST(Tuner, SaturationAndChatteringCapsHoldOnTheReturnedGains) {
     const sim::RunSummary x = sim::simulate(run);
     for (int i = 0; i < 2; ++i) {
       EXPECT_LE(x.sub[i].saturated_fraction, 0.02) << sc.label;
-      EXPECT_LE(x.sub[i].total_variation / x.t_end, 300.0) << sc.label;
+      EXPECT_LE(x.sub[i].torque_variation / x.t_end, 300.0) << sc.label;
     }
   }
 }

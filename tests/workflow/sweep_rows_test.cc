@@ -16,7 +16,7 @@ namespace {
 io::SweepResult result(const std::string& status, double residual, double settling = 10.0) {
   io::SweepResult r;
   r.status = status == "settled" ? sim::RunStatus::kSettled : sim::RunStatus::kNotSettled;
-  r.residual = {0.0, residual};
+  r.residual_band = {0.0, residual};
   r.tolerance = 0.01;
   if (status == "settled") r.settling = {1.0, settling}, r.overall = settling;
   // A band entered only by a dip: not settled by the dwell rule, entered too late to confirm.
@@ -92,7 +92,7 @@ TEST(SweepRows, ChainsAloneAgreeWithTheClosedLoopWhereTheyMust) {
   ASSERT_TRUE(chains[0].settling_time && loop.sub[0].settling_time);
   EXPECT_NEAR(*chains[0].settling_time, *loop.sub[0].settling_time, 2.0 * s.simulation.control_period);
   const io::SweepResult r = sweep_result(s, chains);
-  EXPECT_TRUE(std::isnan(r.tv_rate[0]));  // not measured for chains
+  EXPECT_TRUE(std::isnan(r.torque_variation_rate[0]));  // not measured for chains
   EXPECT_EQ(r.settling[0], chains[0].settling_time);
 }
 

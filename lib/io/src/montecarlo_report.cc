@@ -55,12 +55,11 @@ double number(const std::string& s, const std::string& file, int line) {
   return v;
 }
 
-json optional_json(const std::optional<double>& x) { return x ? json(*x) : json(nullptr); }
 
 json quantile_json(const montecarlo::QuantileEstimate& q) {
-  return {{"value", optional_json(q.value)},
-          {"lo", optional_json(q.lo)},
-          {"hi", optional_json(q.hi)},
+  return {{"value", detail::number_json(q.value)},
+          {"lo", detail::number_json(q.lo)},
+          {"hi", detail::number_json(q.hi)},
           {"ranks", {q.rank_lo, q.rank_hi}},
           {"coverage", q.coverage}};
 }
@@ -69,9 +68,6 @@ json proportion_json(const montecarlo::Proportion& p) {
   return {{"count", p.k}, {"samples", p.n}, {"probability", p.estimate}, {"lo", p.lo}, {"hi", p.hi}};
 }
 
-std::optional<double> optional_from(const json& x) {
-  return x.is_null() ? std::nullopt : std::optional<double>(x.get<double>());
-}
 
 // summary.json's name of the i-th settling level: p50, p90, p99.
 std::string level_name(std::size_t i) {
@@ -114,7 +110,8 @@ montecarlo::Options samples_options(const std::string& text) {
 std::string samples_header(const montecarlo::Options& o) {
   std::string h = "index";
   for (const auto& v : o.vary) h += "," + v.key;
-  h += ",settling_time_1,settling_time_2,settling_time,peak_tau1,peak_tau2,variation_1,variation_2,residual_band,"
+  h += ",settling_time_1,settling_time_2,settling_time,peak_torque_1,peak_torque_2,"
+       "torque_variation_rate_1,torque_variation_rate_2,residual_band,"
        "a_b_aposteriori_1,a_b_aposteriori_2,reaching_time_1,reaching_time_2,reaching_rate_1,reaching_rate_2,"
        "not_settled_1,not_settled_2,outside_bounds,status\n";
   return h;
@@ -130,7 +127,7 @@ void append_sample_row(std::string& out, const SampleRecord& r) {
     out += ',';
     put(out, t);
   }
-  for (double v : {r.peak[0], r.peak[1], r.variation[0], r.variation[1], r.residual_band}) {
+  for (double v : {r.peak_torque[0], r.peak_torque[1], r.torque_variation_rate[0], r.torque_variation_rate[1], r.residual_band}) {
     out += ',';
     put(out, v);
   }
@@ -166,7 +163,7 @@ std::vector<SampleRecord> parse_samples(const std::string& text, const montecarl
       const std::string& cell = c[at++];
       if (!cell.empty()) *t = number(cell, file, lineno);
     }
-    for (double* v : {&r.peak[0], &r.peak[1], &r.variation[0], &r.variation[1], &r.residual_band})
+    for (double* v : {&r.peak_torque[0], &r.peak_torque[1], &r.torque_variation_rate[0], &r.torque_variation_rate[1], &r.residual_band})
       *v = number(c[at++], file, lineno);
     for (auto* pair : {&r.a_b_ok, &r.reaching_time_ok, &r.reaching_rate_ok})
       for (bool& ok : *pair) ok = c[at++] == "1";
@@ -191,7 +188,7 @@ json montecarlo_settling_json(const montecarlo::Summary& s) {
   for (const auto& [name, q] : settling_quantiles(s)) {
     json x;
     for (std::size_t i = 0; i < 3; ++i) x[level_name(i)] = quantile_json(q->at[i]);
-    x["max"] = optional_json(q->max);
+    x["max"] = detail::number_json(q->max);
     st[name] = x;
   }
   return st;
@@ -230,7 +227,7 @@ json montecarlo_summary_json(const montecarlo::Summary& s) {
                              {"exceed_bounds", s.exceed_bounds}, {"samples_outside", s.samples_outside}};
   json worst = json::array();
   for (const montecarlo::WorstSample& w : s.worst)
-    worst.push_back({{"index", w.index}, {"status", sim::status_name(w.status)}, {"settling_time", optional_json(w.settling)},
+    worst.push_back({{"index", w.index}, {"status", sim::status_name(w.status)}, {"settling_time", detail::number_json(w.settling)},
                      {"study", w.study}});
   j["worst"] = worst;
   if (s.nominal_verdict) j["nominal_verdict"] = *s.nominal_verdict;
@@ -266,14 +263,14 @@ montecarlo::Summary montecarlo_summary_from_json(const json& j) {
       const json& e = x.at(level_name(i));
       montecarlo::QuantileEstimate& out = q->at[i];
       out.q = montecarlo::kSettlingLevels[i];
-      out.value = optional_from(e.at("value"));
-      out.lo = optional_from(e.at("lo"));
-      out.hi = optional_from(e.at("hi"));
+      out.value = detail::number_from(e.at("value"));
+      out.lo = detail::number_from(e.at("lo"));
+      out.hi = detail::number_from(e.at("hi"));
       out.rank_lo = e.at("ranks").at(0).get<long>();
       out.rank_hi = e.at("ranks").at(1).get<long>();
       out.coverage = e.at("coverage").get<double>();
     }
-    q->max = optional_from(x.at("max"));
+    q->max = detail::number_from(x.at("max"));
   }
   for (const auto& [name, p] : j.at("failure").items())
     s.failure[name] = {p.at("count").get<long>(), p.at("samples").get<long>(), p.at("probability").get<double>(),
@@ -282,7 +279,7 @@ montecarlo::Summary montecarlo_summary_from_json(const json& j) {
   const json& db = j.at("disturbance_bounds");
   // An infinite bound (none stated) is written as null.
   const auto pair = [](const json& x) {
-    return std::array<double, 2>{optional_from(x.at(0)).value_or(INFINITY), optional_from(x.at(1)).value_or(INFINITY)};
+    return std::array<double, 2>{detail::number_from(x.at(0)).value_or(INFINITY), detail::number_from(x.at(1)).value_or(INFINITY)};
   };
   s.disturbance_bound = pair(db.at("bound"));
   s.disturbance_rate = pair(db.at("rate"));
@@ -293,7 +290,7 @@ montecarlo::Summary montecarlo_summary_from_json(const json& j) {
     sim::RunStatus st = sim::RunStatus::kNotSettled;
     for (sim::RunStatus k : {sim::RunStatus::kSettled, sim::RunStatus::kNotSettled, sim::RunStatus::kDiverged})
       if (status == sim::status_name(k)) st = k;
-    s.worst.push_back({w.at("index").get<long>(), st, optional_from(w.at("settling_time")), w.at("study").get<std::string>()});
+    s.worst.push_back({w.at("index").get<long>(), st, detail::number_from(w.at("settling_time")), w.at("study").get<std::string>()});
   }
   if (j.contains("nominal_verdict")) s.nominal_verdict = j.at("nominal_verdict").get<std::string>();
   return s;

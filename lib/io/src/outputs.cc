@@ -21,6 +21,7 @@
 
 #include "chaintune/core/error.h"
 #include "chaintune/sim/lanes.h"
+#include "results_json.h"
 
 namespace chaintune::io {
 
@@ -251,9 +252,6 @@ void BufferedFile::close() {
 
 namespace {
 
-nlohmann::json optional_json(const std::optional<double>& x) {
-  return x ? nlohmann::json(*x) : nlohmann::json(nullptr);
-}
 
 }  // namespace
 
@@ -264,15 +262,15 @@ std::string summary_json_text(const sim::Study& study, const sim::RunSummary& ru
 
 nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run, const std::vector<std::string>& warnings) {
   nlohmann::json j;
-  j["settling_time"] = {{"subsystem1", optional_json(run.sub[0].settling_time)},
-                        {"subsystem2", optional_json(run.sub[1].settling_time)},
-                        {"overall", optional_json(run.overall_settling_time)},
+  j["settling_time"] = {{"subsystem1", detail::number_json(run.sub[0].settling_time)},
+                        {"subsystem2", detail::number_json(run.sub[1].settling_time)},
+                        {"overall", detail::number_json(run.overall_settling_time)},
                         {"tolerance", run.tolerance},
                         {"dwell", study.metrics.dwell(study.simulation.horizon)}};
   j["settled"] = run.settled;
   j["peak_torque"] = {run.sub[0].peak_torque, run.sub[1].peak_torque};
   j["diverged"] = run.diverged;
-  j["diverged_at"] = optional_json(run.diverged_at);
+  j["diverged_at"] = detail::number_json(run.diverged_at);
   j["t_end"] = run.t_end;
   j["samples"] = run.samples;
   j["engine"] = sim::engine_label(run);
@@ -280,11 +278,11 @@ nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run,
   for (std::size_t i = 0; i < 2; ++i) {
     const sim::SubsystemMetrics& m = run.sub[i];
     subs.push_back({{"subsystem", i + 1},
-                    {"settling_time", optional_json(m.settling_time)},
+                    {"settling_time", detail::number_json(m.settling_time)},
                     {"not_settled", m.not_settled == sim::NotSettled::kNone ? nlohmann::json(nullptr)
                                                                             : nlohmann::json(sim::describe(m.not_settled))},
-                    {"entered_too_late", optional_json(m.unconfirmed_entry)},
-                    {"reaching_time", optional_json(m.reaching_time)},
+                    {"entered_too_late", detail::number_json(m.unconfirmed_entry)},
+                    {"reaching_time", detail::number_json(m.reaching_time)},
                     {"sliding_band", m.sliding_band},
                     {"eps0", m.eps0},
                     {"reaching_margin", m.reaching_margin},
@@ -292,10 +290,10 @@ nlohmann::json summary_json(const sim::Study& study, const sim::RunSummary& run,
                     {"itae", m.itae},
                     {"peak_torque", m.peak_torque},
                     {"energy", m.energy},
-                    {"total_variation", m.total_variation},
+                    {"torque_variation", m.torque_variation},
                     {"max_abs_tau_r", m.max_abs_tau_r},
-                    {"b_max_abs_tau_r", m.switching ? nlohmann::json(m.switching->b * m.max_abs_tau_r) : nlohmann::json(nullptr)},
-                    {"a_b", m.switching ? nlohmann::json(m.switching->a_b) : nlohmann::json(nullptr)},
+                    {"b_max_abs_tau_r", detail::number_json(m.switching ? std::optional<double>(m.switching->b * m.max_abs_tau_r) : std::nullopt)},
+                    {"a_b", detail::number_json(m.switching ? std::optional<double>(m.switching->a_b) : std::nullopt)},
                     {"saturated_fraction", m.saturated_fraction}});
   }
   j["subsystems"] = subs;

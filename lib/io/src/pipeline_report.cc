@@ -65,7 +65,7 @@ std::vector<ReportTable> tables(const PipelineStages& s) {
                    "peak |tau1|, |tau2|", "torque variation per s", "Theorem 5 constraints"};
   const auto row = [&](const std::string& name, const tune::DesignSummary& w, const VerifyFile& v) {
     design.rows.push_back({name, verdict_line(v), seconds(w.settling.overall), seconds(w.settling.subsystem1),
-                           seconds(w.settling.subsystem2), two(w.peak_torque), two(w.torque_variation_per_second),
+                           seconds(w.settling.subsystem2), two(w.peak_torque), two(w.torque_variation_rate),
                            w.violations.empty() ? "hold" : "violated"});
   };
   row("paper's gains", s.tune.start, s.verify_paper);

@@ -4,6 +4,8 @@
 // results file. Private to io.
 
 #include <nlohmann/json.hpp>
+#include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -12,6 +14,20 @@
 #include "chaintune/tune/summary.h"
 
 namespace chaintune::io::detail {
+
+// A number a result may lack (a settling time not reached, a value a law does not have): NaN in
+// the document, which nlohmann's dump writes as null. So the file says null, and the document in
+// memory still tells a missing number (NaN) from an absent text or table (null): the Python
+// binding gives NaN for the one and None for the other.
+[[nodiscard]] inline nlohmann::json number_json(const std::optional<double>& x) {
+  return x ? nlohmann::json(*x) : nlohmann::json(std::numeric_limits<double>::quiet_NaN());
+}
+// Reading one back: null (a file) or NaN (a document in memory) is none.
+[[nodiscard]] inline std::optional<double> number_from(const nlohmann::json& x) {
+  if (x.is_null()) return std::nullopt;
+  const double v = x.get<double>();
+  return std::isnan(v) ? std::nullopt : std::optional<double>(v);
+}
 
 // summary.json's "settling_time" and "failure".
 [[nodiscard]] nlohmann::json montecarlo_settling_json(const montecarlo::Summary& s);

@@ -18,6 +18,7 @@
 #include "chaintune/control/lemma4.h"
 #include "toml_reader.h"
 #include "fields_io.h"
+#include "results_json.h"
 #include "chaintune/sim/lanes.h"
 
 namespace chaintune::io {
@@ -113,11 +114,11 @@ std::string against_claim(const SweepResult& r, int i, double claim) {
   if (r.status == sim::RunStatus::kDiverged) {
     std::snprintf(b, sizeof b, "diverged at %.2f s", r.diverged_at.value_or(kNaN));
   } else if (!t) {
-    if (std::isnan(r.residual[static_cast<std::size_t>(i)]))
+    if (std::isnan(r.residual_band[static_cast<std::size_t>(i)]))
       std::snprintf(b, sizeof b, "subsystem %d does not settle within %.0f s", i + 1, r.horizon);
     else
       std::snprintf(b, sizeof b, "subsystem %d does not settle within %.0f s (residual band %.3g against %.3g)", i + 1,
-                    r.horizon, r.residual[static_cast<std::size_t>(i)], r.tolerance);
+                    r.horizon, r.residual_band[static_cast<std::size_t>(i)], r.tolerance);
   } else if (r.meets_claim[static_cast<std::size_t>(i)].value_or(false)) {
     std::snprintf(b, sizeof b, "subsystem %d settles at %.2f s <= %.0f s", i + 1, *t, claim);
   } else {
@@ -261,8 +262,8 @@ std::string dwell_words(const std::vector<SweepResult>& results) {
 std::string sweep_csv_header(const SweepFile& s) {
   std::string out = "index,variant";
   if (s.axis) out += "," + s.axis->key;
-  out += ",status,tolerance,settling_time_1,settling_time_2,settling_time,entered_too_late_1,entered_too_late_2,peak_tau1,peak_tau2,"
-         "tv_per_s_1,tv_per_s_2,residual_band_1,residual_band_2,energy_1,energy_2,itae_1,itae_2\n";
+  out += ",status,tolerance,settling_time_1,settling_time_2,settling_time,entered_too_late_1,entered_too_late_2,"
+         "peak_torque_1,peak_torque_2,torque_variation_rate_1,torque_variation_rate_2,residual_band_1,residual_band_2,energy_1,energy_2,itae_1,itae_2\n";
   return out;
 }
 
@@ -277,7 +278,7 @@ std::string sweep_csv(const SweepFile& s, const std::vector<SweepRun>& runs, con
     out.append(",").append(sim::status_name(r.status)).append(",").append(cell(r.tolerance));
     for (const auto& t : {r.settling[0], r.settling[1], r.overall, r.entered_too_late[0], r.entered_too_late[1]})
       out.append(",").append(cell(t));
-    for (const auto* a : {&r.peak, &r.tv_rate, &r.residual, &r.energy, &r.itae})
+    for (const auto* a : {&r.peak_torque, &r.torque_variation_rate, &r.residual_band, &r.energy, &r.itae})
       for (double x : *a) out.append(",").append(cell(x));
     out += "\n";
   }
@@ -287,8 +288,8 @@ std::string sweep_csv(const SweepFile& s, const std::vector<SweepRun>& runs, con
 nlohmann::json sweep_json(const SweepFile& s, const std::vector<SweepRun>& runs, const std::vector<SweepResult>& results,
                           const std::vector<SettlingRange>& ranges) {
   using nlohmann::json;
-  const auto num = [](double x) { return std::isnan(x) ? json(nullptr) : json(x); };
-  const auto opt = [](const std::optional<double>& x) { return x ? json(*x) : json(nullptr); };
+  const auto num = [](double x) { return json(x); };  // NaN (not measured) is written null
+  const auto opt = [](const std::optional<double>& x) { return detail::number_json(x); };
   json j;
   j["sweep"] = s.path;
   j["study"] = s.study;
@@ -323,9 +324,9 @@ nlohmann::json sweep_json(const SweepFile& s, const std::vector<SweepRun>& runs,
     json row = {{"index", k}, {"variant", s.variants[runs[k].variant].name}, {"status", sim::status_name(r.status)}, {"engine", r.engine},
                 {"tolerance", r.tolerance}, {"entered_too_late", {opt(r.entered_too_late[0]), opt(r.entered_too_late[1])}},
                 {"settling_time", {{"subsystem1", opt(r.settling[0])}, {"subsystem2", opt(r.settling[1])}, {"overall", opt(r.overall)}}},
-                {"peak_torque", {num(r.peak[0]), num(r.peak[1])}},
-                {"torque_variation_per_s", {num(r.tv_rate[0]), num(r.tv_rate[1])}},
-                {"residual_band", {num(r.residual[0]), num(r.residual[1])}},
+                {"peak_torque", {num(r.peak_torque[0]), num(r.peak_torque[1])}},
+                {"torque_variation_rate", {num(r.torque_variation_rate[0]), num(r.torque_variation_rate[1])}},
+                {"residual_band", {num(r.residual_band[0]), num(r.residual_band[1])}},
                 {"energy", {num(r.energy[0]), num(r.energy[1])}},
                 {"itae", {num(r.itae[0]), num(r.itae[1])}},
                 {"diverged_at", opt(r.diverged_at)}};
@@ -357,8 +358,8 @@ std::vector<ReportTable> sweep_tables(const SweepFile& s, const std::vector<Swee
     return std::vector<std::string>{
         sim::status_words(r.status), settled(r, 0), settled(r, 1),
         seconds(r.overall),
-        general(r.peak[0]) + ", " + general(r.peak[1]),
-        general(r.tv_rate[0]) + ", " + general(r.tv_rate[1]), general(r.residual[0]) + ", " + general(r.residual[1]),
+        general(r.peak_torque[0]) + ", " + general(r.peak_torque[1]),
+        general(r.torque_variation_rate[0]) + ", " + general(r.torque_variation_rate[1]), general(r.residual_band[0]) + ", " + general(r.residual_band[1]),
         general(r.energy[0]) + ", " + general(r.energy[1])};
   };
   if (!s.axis) {

@@ -26,11 +26,7 @@ namespace {
 
 using nlohmann::json;
 
-json optional_json(const std::optional<double>& x) { return x ? json(*x) : json(nullptr); }
 
-std::optional<double> optional_from(const json& x) {
-  return x.is_null() ? std::nullopt : std::optional<double>(x.get<double>());
-}
 
 // Worst over W of each settling time; null when any run of W did not settle.
 json settling_json(const tune::WorstSettling& w) { return detail::worst_settling_json(w); }
@@ -38,15 +34,15 @@ json settling_json(const tune::WorstSettling& w) { return detail::worst_settling
 
 namespace detail {
 json worst_settling_json(const tune::WorstSettling& w) {
-  return {{"overall", optional_json(w.overall)}, {"subsystem1", optional_json(w.subsystem1)},
-          {"subsystem2", optional_json(w.subsystem2)}};
+  return {{"overall", detail::number_json(w.overall)}, {"subsystem1", detail::number_json(w.subsystem1)},
+          {"subsystem2", detail::number_json(w.subsystem2)}};
 }
 }  // namespace detail
 
 namespace {
 json settling_json(const tune::Evaluation& e) { return settling_json(tune::worst_settling(e)); }
 tune::WorstSettling settling_from_json(const json& j) {
-  return {optional_from(j.at("overall")), optional_from(j.at("subsystem1")), optional_from(j.at("subsystem2"))};
+  return {detail::number_from(j.at("overall")), detail::number_from(j.at("subsystem1")), detail::number_from(j.at("subsystem2"))};
 }
 
 json sampled_json(const std::optional<tune::SampledSummary>& s) { return detail::sampled_summary_json(s); }
@@ -61,8 +57,8 @@ json sampled_summary_json(const std::optional<tune::SampledSummary>& s) {
           {"censored_value", s->censored_value},
           {"value", s->value},
           {"not_settled", s->not_settled},
-          {"p50", optional_json(s->p50)},
-          {"p90", optional_json(s->p90)}};
+          {"p50", detail::number_json(s->p50)},
+          {"p90", detail::number_json(s->p90)}};
 }
 }  // namespace detail
 
@@ -76,8 +72,8 @@ std::optional<tune::SampledSummary> sampled_from_json(const json& j) {
   s.censored_value = j.at("censored_value").get<double>();
   s.value = j.at("value").get<double>();
   s.not_settled = j.at("not_settled").get<long>();
-  s.p50 = optional_from(j.at("p50"));
-  s.p90 = optional_from(j.at("p90"));
+  s.p50 = detail::number_from(j.at("p50"));
+  s.p90 = detail::number_from(j.at("p90"));
   return s;
 }
 
@@ -88,11 +84,11 @@ json design_json(const tune::DesignSummary& d) {
   for (const auto& v : d.violations) violations.push_back({{"constraint", v.constraint}, {"amount", v.amount}});
   return {{"parameters", params},
           {"settling_time", settling_json(d.settling)},
-          {"claimed_settling_time", optional_json(d.claimed_settling_time)},
+          {"claimed_settling_time", detail::number_json(d.claimed_settling_time)},
           {"sampled", sampled_json(d.sampled)},
           {"value", d.value},
           {"peak_torque", d.peak_torque},
-          {"torque_variation_per_second", d.torque_variation_per_second},
+          {"torque_variation_rate", d.torque_variation_rate},
           {"residual_band", d.residual_band},
           {"worst_cost", d.worst_cost},
           {"worst_scenario", d.worst_scenario ? json(*d.worst_scenario) : json(nullptr)},
@@ -107,11 +103,11 @@ tune::DesignSummary design_from_json(const json& j) {
   tune::DesignSummary d;
   for (const auto& [name, value] : j.at("parameters").items()) d.parameters.emplace_back(name, value.get<double>());
   d.settling = settling_from_json(j.at("settling_time"));
-  d.claimed_settling_time = optional_from(j.at("claimed_settling_time"));
+  d.claimed_settling_time = detail::number_from(j.at("claimed_settling_time"));
   d.sampled = sampled_from_json(j.at("sampled"));
   d.value = j.at("value").get<double>();
   d.peak_torque = pair_from(j.at("peak_torque"));
-  d.torque_variation_per_second = pair_from(j.at("torque_variation_per_second"));
+  d.torque_variation_rate = pair_from(j.at("torque_variation_rate"));
   d.residual_band = pair_from(j.at("residual_band"));
   d.worst_cost = j.at("worst_cost").get<double>();
   if (!j.at("worst_scenario").is_null()) d.worst_scenario = j.at("worst_scenario").get<std::string>();
@@ -122,13 +118,13 @@ tune::DesignSummary design_from_json(const json& j) {
 }
 
 json run_json(const sim::RunSummary& r, double horizon) {
-  return {{"settling_time", {{"overall", optional_json(r.overall_settling_time)},
-                             {"subsystem1", optional_json(r.sub[0].settling_time)},
-                             {"subsystem2", optional_json(r.sub[1].settling_time)}}},
+  return {{"settling_time", {{"overall", detail::number_json(r.overall_settling_time)},
+                             {"subsystem1", detail::number_json(r.sub[0].settling_time)},
+                             {"subsystem2", detail::number_json(r.sub[1].settling_time)}}},
           {"status", sim::status_name(sim::run_status(r.settled, r.diverged))},
           {"cost", tune::scenario_cost(r, horizon)},
           {"peak_torque", {r.sub[0].peak_torque, r.sub[1].peak_torque}},
-          {"total_variation", {r.sub[0].total_variation, r.sub[1].total_variation}},
+          {"torque_variation", {r.sub[0].torque_variation, r.sub[1].torque_variation}},
           {"itae", {r.sub[0].itae, r.sub[1].itae}}};
 }
 
@@ -160,11 +156,11 @@ json tune_json(const tune::TuneResult& r, const tune::Designs& designs, const si
                       {"method", r.lower_bound.method},
                       {"u_max", r.lower_bound.u_max},
                       {"scenario", r.lower_bound.scenario},
-                      {"subsystem2", nullptr},
+                      {"subsystem2", detail::number_json(std::nullopt)},
                       {"ratio_tuned_subsystem1",
                        tuned1.is_number() && r.lower_bound.subsystem1 > 0.0
                            ? json(tuned1.get<double>() / r.lower_bound.subsystem1)
-                           : json(nullptr)}};
+                           : detail::number_json(std::nullopt)}};
   const double horizon = study.simulation.horizon;
   json scenarios = json::array();
   for (std::size_t k = 0; k < r.w.size(); ++k) {
@@ -329,7 +325,7 @@ json certificate_json(const tune::Certificate& c) {
   if (!c.none.empty()) return {{"none", c.none}};
   return {{"samples", c.samples},
           {"violations", c.violations},
-          {"claimed_settling_time", optional_json(c.claimed_settling_time)},
+          {"claimed_settling_time", detail::number_json(c.claimed_settling_time)},
           {"confidence", c.confidence},
           {"bound", c.bound},
           {"seed", c.seed},
@@ -346,7 +342,7 @@ std::optional<tune::Certificate> certificate_from_json(const json& c) {
   out.samples = c.at("samples").get<long>();
   out.violations = c.at("violations").get<long>();
   const json& claimed = c.at("claimed_settling_time");
-  if (!claimed.is_null()) out.claimed_settling_time = claimed.get<double>();
+  out.claimed_settling_time = detail::number_from(claimed);
   out.confidence = c.at("confidence").get<double>();
   out.bound = c.at("bound").get<double>();
   out.seed = c.at("seed").get<std::uint64_t>();
@@ -368,7 +364,7 @@ std::string certificate_text(const std::optional<tune::Certificate>& c) {
 
 std::string tune_text(const tune::TuneResult& r, const tune::Options& o) {
   const auto t = [](const nlohmann::json& x) {
-    return settling_words(x.is_null() ? std::nullopt : std::optional<double>(x.get<double>()));
+    return settling_words(detail::number_from(x));
   };
   const json tuned = settling_json(r.best_eval), start = settling_json(r.start_eval);
   std::ostringstream s;

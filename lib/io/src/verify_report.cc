@@ -18,8 +18,6 @@ using verify::Status;
 
 using nlohmann::json;
 
-std::optional<double> number(const json& x) { return x.is_null() ? std::nullopt : std::optional<double>(x.get<double>()); }
-json optional_json(const std::optional<double>& x) { return x ? json(*x) : json(nullptr); }
 
 std::string num(const std::optional<double>& x) {
   if (!x) return "-";
@@ -94,15 +92,15 @@ nlohmann::json verify_json(const VerifyFile& f) {
                       {"subsystem", c.subsystem ? json(*c.subsystem) : json(nullptr)},
                       {"source", c.source},
                       {"status", std::string(verify::to_string(c.status))},
-                      {"value", optional_json(c.value)},
-                      {"bound", optional_json(c.bound)},
+                      {"value", detail::number_json(c.value)},
+                      {"bound", detail::number_json(c.bound)},
                       {"relation", c.relation},
                       {"detail", c.detail}});
   }
   json runs = json::array();
   for (const auto& r : f.runs)
     runs.push_back({{"label", r.label},
-                    {"settling_time", {optional_json(r.settling[0]), optional_json(r.settling[1])}},
+                    {"settling_time", {detail::number_json(r.settling[0]), detail::number_json(r.settling[1])}},
                     {"diverged", r.diverged}});
   return {{"study", f.study}, {"verdict", f.passed ? "pass" : "fail"}, {"checks", checks}, {"runs", runs}};
 }
@@ -127,8 +125,8 @@ VerifyFile verify_from_json(const json& v) {
             c.at("subsystem").is_null() ? std::nullopt : std::optional<int>(c.at("subsystem").get<int>()),
             c.at("source").get<std::string>());
     k.status = enum_of(c.at("status"), {Status::kPass, Status::kFail, Status::kWarn, Status::kInfo});
-    k.value = number(c.at("value"));
-    k.bound = number(c.at("bound"));
+    k.value = detail::number_from(c.at("value"));
+    k.bound = detail::number_from(c.at("bound"));
     k.relation = c.at("relation").get<std::string>();
     k.detail = c.at("detail").get<std::string>();
     f.report.checks.push_back(std::move(k));
@@ -141,7 +139,7 @@ VerifyFile verify_from_json(const json& v) {
                      "\"" + said + "\"");
   f.study = v.at("study").get<std::string>();
   for (const json& r : v.at("runs"))
-    f.runs.push_back({r.at("label").get<std::string>(), {number(r.at("settling_time").at(0)), number(r.at("settling_time").at(1))},
+    f.runs.push_back({r.at("label").get<std::string>(), {detail::number_from(r.at("settling_time").at(0)), detail::number_from(r.at("settling_time").at(1))},
                       r.at("diverged").get<bool>()});
   return f;
 }

@@ -240,8 +240,8 @@ SampleRecord make_record(long index, std::vector<double> drawn, const sim::Study
   r.diverged = run.diverged;
   r.residual_band = std::max(run.sub[0].residual_band, run.sub[1].residual_band);
   for (std::size_t i = 0; i < 2; ++i) {
-    r.peak[i] = run.sub[i].peak_torque;
-    r.variation[i] = run.sub[i].total_variation / std::max(run.t_end, 1e-12);
+    r.peak_torque[i] = run.sub[i].peak_torque;
+    r.torque_variation_rate[i] = run.torque_variation_rate(i);
   }
   const std::vector<verify::LabelledRun> runs = {{"sample", study, run}};
   for (const verify::Check& c : verify::a_posteriori_checks(study, runs, /*residual_band=*/false)) {

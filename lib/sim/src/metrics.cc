@@ -73,7 +73,7 @@ RunSummary finish_run(const Study& s, const SwitchingOfLaw& sw, const MetricsSta
     m.residual_band = k.residual_band;
     m.peak_torque = k.peak_torque;
     m.energy = k.energy;
-    m.total_variation = k.total_variation;
+    m.torque_variation = k.torque_variation;
     if (k.reached) m.reaching_time = k.reaching_time;
     m.eps0 = k.eps0;
     m.max_abs_tau_r = k.max_abs_tau_r;

@@ -166,7 +166,7 @@ void reduce(Evaluation& e, const sim::Study& study, const control::Theorem5Gains
       tie_sum += o.tie_break == TieBreak::kItae ? m.itae : m.energy;
       peak[i] = std::max(peak[i], m.peak_torque);
       saturated[i] = std::max(saturated[i], m.saturated_fraction);
-      variation[i] = std::max(variation[i], m.total_variation / std::max(r.t_end, 1e-12));
+      variation[i] = std::max(variation[i], r.torque_variation_rate(i));
       b_tau_r[i] = std::max(b_tau_r[i], gains.subsystem(static_cast<int>(i) + 1).b * m.max_abs_tau_r);
     }
   }
@@ -355,10 +355,10 @@ std::vector<double> front_axes(const Evaluation& e, const Options& o) {
     switch (a) {
       case FrontAxis::kWorstW: out.push_back(e.worst_cost); break;
       case FrontAxis::kSampled: out.push_back(e.simulated ? e.sampled_value : e.worst_cost); break;
-      case FrontAxis::kTorqueVariation: {
+      case FrontAxis::kTorqueVariationRate: {
         double v = e.simulated ? 0.0 : std::numeric_limits<double>::infinity();
         for (const sim::RunSummary& r : e.runs)
-          for (const auto& m : r.sub) v = std::max(v, m.total_variation / std::max(r.t_end, 1e-12));
+          for (std::size_t i = 0; i < 2; ++i) v = std::max(v, r.torque_variation_rate(i));
         out.push_back(v);
         break;
       }

@@ -38,7 +38,7 @@ void Options::validate() const {
     for (std::size_t i = 0; i < front_axes.size(); ++i)
       for (std::size_t j = 0; j < i; ++j) distinct = distinct && front_axes[i] != front_axes[j];
     require(front_axes.size() >= 2 && front_axes.size() <= 3 && distinct, "tune.front.axes",
-            "two or three distinct axes of \"worst_w\", \"sampled\", \"torque_variation\"", "[" + names + "]");
+            "two or three distinct axes of \"worst_w\", \"sampled\", \"torque_variation_rate\"", "[" + names + "]");
 
   }
   require(max_time >= 0.0, "--max-time", "a number of seconds >= 0 (0 = no limit)", format_number(max_time));
@@ -50,7 +50,7 @@ constexpr std::string_view kEfforts[] = {"peak", "saturate"};
 constexpr std::string_view kGlobals[] = {"direct_l", "crs2", "isres", "esch", "mlsl", "cmaes"};
 constexpr std::string_view kLocals[] = {"none", "sbplx", "neldermead", "bobyqa", "cobyla"};
 constexpr std::string_view kObjectives[] = {"worst", "quantile", "cvar", "front"};
-constexpr std::string_view kFrontAxes[] = {"worst_w", "sampled", "torque_variation"};
+constexpr std::string_view kFrontAxes[] = {"worst_w", "sampled", "torque_variation_rate"};
 }  // namespace
 
 std::span<const Field<Options>> tune_fields() {

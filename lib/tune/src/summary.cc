@@ -42,8 +42,7 @@ DesignSummary summarize_design(const Evaluation& e, const std::vector<std::strin
   for (const sim::RunSummary& r : e.runs)
     for (std::size_t i = 0; i < 2; ++i) {
       d.peak_torque[i] = std::max(d.peak_torque[i], r.sub[i].peak_torque);
-      d.torque_variation_per_second[i] =
-          std::max(d.torque_variation_per_second[i], r.sub[i].total_variation / std::max(r.t_end, 1e-12));
+      d.torque_variation_rate[i] = std::max(d.torque_variation_rate[i], r.torque_variation_rate(i));
       d.residual_band[i] = std::max(d.residual_band[i], r.sub[i].residual_band);
     }
   for (std::size_t i = 0; i < names.size(); ++i) d.parameters.emplace_back(names[i], values[i]);

@@ -204,8 +204,8 @@ std::vector<Figure> sweep_figures(io::OutputSet& out, const io::SweepFile& s, co
         x1 = std::max(x1, x);
         for (Series* into : {&t, &band, &tv}) into->x.push_back(x);
         t.y.push_back(r.overall.value_or(NAN));
-        band.y.push_back(std::max(r.residual[0], r.residual[1]));
-        tv.y.push_back(r.tv_rate[1]);
+        band.y.push_back(std::max(r.residual_band[0], r.residual_band[1]));
+        tv.y.push_back(r.torque_variation_rate[1]);
         if (!r.overall) {
           ceiling.x.push_back(x);
           ceiling.y.push_back(1.05 * horizon);

@@ -24,9 +24,9 @@ io::SweepResult sweep_result(const sim::Study& study, const sim::RunSummary& run
   for (std::size_t i = 0; i < 2; ++i) {
     const auto& m = run.sub[i];
     r.settling[i] = m.settling_time;
-    r.peak[i] = m.peak_torque;
-    r.tv_rate[i] = m.total_variation / std::max(run.t_end, study.simulation.control_period);
-    r.residual[i] = m.residual_band;
+    r.peak_torque[i] = m.peak_torque;
+    r.torque_variation_rate[i] = run.torque_variation_rate(i);
+    r.residual_band[i] = m.residual_band;
     r.energy[i] = m.energy;
     r.itae[i] = m.itae;
   }
@@ -43,8 +43,8 @@ io::SweepResult sweep_result(const sim::Study& study, const std::array<sim::Chai
   const bool diverged = chains[0].diverged || chains[1].diverged;
   for (std::size_t i = 0; i < 2; ++i) {
     r.settling[i] = chains[i].settling_time;
-    r.peak[i] = chains[i].peak_abs_u;
-    r.tv_rate[i] = r.residual[i] = r.energy[i] = r.itae[i] = kNaN;
+    r.peak_torque[i] = chains[i].peak_abs_u;
+    r.torque_variation_rate[i] = r.residual_band[i] = r.energy[i] = r.itae[i] = kNaN;
   }
   if (r.settling[0] && r.settling[1]) r.overall = std::max(*r.settling[0], *r.settling[1]);
   r.status = sim::run_status(r.overall.has_value(), diverged);

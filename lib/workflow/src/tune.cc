@@ -245,12 +245,12 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
   TuneOutcome outcome{r, std::nullopt, {}, io::resolved_study_toml(io::tuned_study(r, file, options))};
   const tune::Designs designs = tune::summarize_designs(r, options, file.study.simulation.horizon);
   if (!root) {  // rank 0 certifies, writes and prints
-    outcome.tune_json = io::tune_json_text(r, designs, file.study, options, o.common.study, std::nullopt, nullptr);
+    outcome.tune_json = io::tune_json(r, designs, file.study, options, o.common.study, std::nullopt, nullptr);
     return outcome;
   }
   if (!write) {
     outcome.certificate = certificate(o, hooks, base, options, r);
-    outcome.tune_json = io::tune_json_text(r, designs, file.study, options, o.common.study, outcome.certificate, nullptr);
+    outcome.tune_json = io::tune_json(r, designs, file.study, options, o.common.study, outcome.certificate, nullptr);
     return outcome;
   }
   io::OutputSet out(o.common.out);
@@ -280,12 +280,12 @@ TuneOutcome tune(const TuneOptions& o, const Hooks& hooks, const Gatherer& world
   std::string figures = drawn.empty() ? "no figures: " + why : "";
   for (const std::string& f : drawn) figures += (figures.empty() ? "" : ",") + f;
   outcome.certificate = certificate(o, hooks, base, options, r);
-  outcome.tune_json = io::tune_json_text(r, designs, file.study, options, o.common.study, outcome.certificate,
-                                         has_front ? &front : nullptr);
+  outcome.tune_json = io::tune_json(r, designs, file.study, options, o.common.study, outcome.certificate,
+                                    has_front ? &front : nullptr);
   // The measurements, apart: tune.json holds only what the search found, the same bytes on
   // any thread count and any number of ranks.
   out.write("timing.json", io::timing_json_text(r, options.threads, world.size()));
-  out.write("tune.json", outcome.tune_json);  // the marker
+  out.write("tune.json", outcome.tune_json.dump(2) + "\n");  // the marker (the file's text: tune_json_text)
   std::vector<std::string> replaces = {"worst", "front.csv"};
   replaces.insert(replaces.end(), kTuneFigureFiles.begin(), kTuneFigureFiles.end());
   out.commit(replaces);

@@ -78,7 +78,7 @@ struct SweepResult {
   sim::RunStatus status = sim::RunStatus::kNotSettled;
   std::array<std::optional<double>, 2> settling;
   std::optional<double> overall;
-  std::array<double, 2> peak{}, tv_rate{}, residual{}, energy{}, itae{};  // NaN = not measured
+  std::array<double, 2> peak_torque{}, torque_variation_rate{}, residual_band{}, energy{}, itae{};  // NaN = not measured
   std::optional<double> diverged_at;
   double tolerance = 0.0, horizon = 0.0;
   double residual_window = 0.1;  // the study's metrics.residual_window (a fraction of the horizon)

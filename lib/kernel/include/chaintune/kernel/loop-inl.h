@@ -252,7 +252,7 @@ struct MetricsState {
   MaskOf<T> inside, reached;
   T norm_prev, entered, last_out;
   T residual_band, eps0, reaching_time, reaching_margin, max_abs_tau_r;
-  T itae, energy, peak_torque, total_variation, tau_prev, saturated;
+  T itae, energy, peak_torque, torque_variation, tau_prev, saturated;
 };
 
 template <class T>
@@ -279,7 +279,7 @@ constexpr void zip_fields(A& a, B& b, F&& f) {
   f(a.itae, b.itae);
   f(a.energy, b.energy);
   f(a.peak_torque, b.peak_torque);
-  f(a.total_variation, b.total_variation);
+  f(a.torque_variation, b.torque_variation);
   f(a.tau_prev, b.tau_prev);
   f(a.saturated, b.saturated);
 }
@@ -331,7 +331,7 @@ void metrics_add(MetricsState<T>& m, const MetricsLimits<T>& lim, const SampleCl
     m.energy = m.energy + tau * tau * c.dt;
     const T abs_tau = abs_of(tau);
     m.peak_torque = max_of(m.peak_torque, abs_tau);
-    if (!c.first) m.total_variation = m.total_variation + abs_of(tau - m.tau_prev);
+    if (!c.first) m.torque_variation = m.torque_variation + abs_of(tau - m.tau_prev);
     m.saturated = select(abs_tau >= lim.tau_max, m.saturated + 1.0, m.saturated);
     m.tau_prev = tau;
   }

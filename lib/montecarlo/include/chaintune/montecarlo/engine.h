@@ -29,8 +29,8 @@ struct SampleRecord {
   std::vector<double> drawn;
   std::optional<double> settling1, settling2, settling;  // none = not settled (the dwell rule)
   std::array<sim::NotSettled, 2> not_settled{};          // why each subsystem did not settle
-  std::array<double, 2> peak{};                          // max |tau_i|
-  std::array<double, 2> variation{};                     // total variation of tau_i per second
+  std::array<double, 2> peak_torque{};            // max |tau_i|
+  std::array<double, 2> torque_variation_rate{};  // total variation of tau_i per second
   double residual_band = 0.0;  // the larger residual band: how far a run is from settling
   // Theorem 5's a posteriori conditions on this run (verify::a_posteriori_checks).
   std::array<bool, 2> a_b_ok{}, reaching_time_ok{}, reaching_rate_ok{};

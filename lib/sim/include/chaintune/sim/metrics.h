@@ -66,7 +66,7 @@ struct SubsystemMetrics {
   double residual_band = 0.0;  // max |z|_inf over the last residual_window of the horizon
   double peak_torque = 0.0;    // max |tau_i| applied (after saturation)
   double energy = 0.0;         // int tau_i^2 dt
-  double total_variation = 0.0;  // sum |tau_i(t_k) - tau_i(t_{k-1})| (chattering)
+  double torque_variation = 0.0;  // sum |tau_i(t_k) - tau_i(t_{k-1})| (chattering)
   // The switching part's gains of the controller that ran (none for a law without one): the
   // sliding band, the reaching margin and b_i max|tau_ir| <= a_ib are measured against these.
   std::optional<control::SwitchingGains> switching;

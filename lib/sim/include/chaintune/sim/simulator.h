@@ -2,6 +2,7 @@
 // The closed loop: plant (1), moving target (2), disturbances, and a controller, either as a
 // sampled-data loop (default) or in continuous time.
 
+#include <algorithm>
 #include <functional>
 #include <limits>
 #include <optional>
@@ -69,6 +70,11 @@ struct RunSummary {
   long samples = 0;                   // control samples (or fixed steps in continuous mode)
   double tolerance = 0.0;
   bool lanes = false;  // the lanes engine ran it (lanes.h), else the scalar path
+  // Subsystem i's torque variation per second of the run (chattering): what every result calls
+  // torque_variation_rate, and what [tune] max_torque_variation_rate caps.
+  [[nodiscard]] double torque_variation_rate(std::size_t i) const {
+    return sub[i].torque_variation / std::max(t_end, 1e-12);
+  }
 };
 
 // What a caller may attach to a run: a log, a progress callback (which can stop it), and a time

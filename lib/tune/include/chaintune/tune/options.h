@@ -53,7 +53,7 @@ enum class Objective {
 };
 // What a front may trade off, each minimised: the worst cost over W, the sampled statistic, and
 // the torque's largest total variation per second over W (chattering).
-enum class FrontAxis { kWorstW, kSampled, kTorqueVariation };
+enum class FrontAxis { kWorstW, kSampled, kTorqueVariationRate };
 // kMlsl: multi-level single linkage on a Sobol sequence (NLopt's MLSL-LDS), a multi-start
 // method: local searches (the local algorithm, local_evaluations each) from low-discrepancy
 // points that are not near a point already searched from.

@@ -31,7 +31,7 @@ struct DesignSummary {
   std::optional<SampledSummary> sampled;                   // none without sampled scenarios
   double value = 0.0, worst_cost = 0.0, objective = 0.0;
   // Over W: max peak |tau_i|, max torque variation per second, max residual band.
-  std::array<double, 2> peak_torque{}, torque_variation_per_second{}, residual_band{};
+  std::array<double, 2> peak_torque{}, torque_variation_rate{}, residual_band{};
   std::optional<std::string> worst_scenario;  // its label (none: no run was made)
   bool feasible = true;
   std::vector<Violation> violations;

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "chaintune/io/pipeline_report.h"
 #include "chaintune/io/study_file.h"
 #include "chaintune/io/sweep.h"
@@ -69,7 +71,7 @@ struct TuneOptions {
 struct TuneOutcome {
   tune::TuneResult result;  // its claimed T*: tune::claimed_settling_time(result.best_eval, horizon)
   std::optional<tune::Certificate> certificate;  // rank 0's (none on the other ranks)
-  std::string tune_json;  // tune.json's text, with the certificate (what the binding returns)
+  nlohmann::json tune_json;  // tune.json, with the certificate (missing numbers NaN: what the binding reads)
   std::string tuned_toml;  // tuned.toml's text: the study with the best gains
 };
 // With an output folder: tune.json, tuned.toml, history.csv, worst/, figures. Across the
