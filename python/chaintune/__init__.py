@@ -734,5 +734,22 @@ def sweep(study, axis: Optional[Mapping] = None, overrides=(), threads: Optional
             f.write("[sweep]\nstudy = \"study.toml\"\ntitle = " + json.dumps(str(s)) + "\n[sweep.axis]\nkey = " +
                     json.dumps(key) + "\nvalues = " + _toml_value("axis", list(values)) + "\n")
         path = os.path.join(folder, "sweep.toml")
-        summary, runs = _with_progress(progress, lambda cb: _c._sweep(path, [], threads, cb), "sweep")
+        try:
+            summary, runs = _with_progress(progress, lambda cb: _c._sweep(path, [], threads, cb), "sweep")
+        except InputError as e:  # named as the caller wrote it, not as the temporary files are
+            raise _relocated(e, {path: "chaintune.sweep(axis)", os.path.join(folder, "study.toml"): s._name}) from None
     return Sweep(summary, runs)
+
+
+def _relocated(e: InputError, names: Mapping[str, str]) -> InputError:
+    """The error `e` with the files of `names` (with their line numbers, which only those files
+    have) called by the names given."""
+    import re
+    message, file = str(e), e.file
+    for temp, name in names.items():
+        message = re.sub(re.escape(temp) + r"(:\d+)?", lambda _: name, message)
+        if file == temp:
+            file = name
+    out = InputError(message)
+    out.file, out.key, out.line = file, e.key, 0 if file != e.file else e.line
+    return out

@@ -180,12 +180,12 @@ py::object python_of(const nlohmann::json& j) {
     case V::array: {
       py::list out;
       for (const nlohmann::json& x : j) out.append(python_of(x));
-      return std::move(out);
+      return out;
     }
     case V::object: {
       py::dict out;
       for (const auto& [key, x] : j.items()) out[py::str(key)] = python_of(x);
-      return std::move(out);
+      return out;
     }
     case V::null:
     case V::binary:     // never in a result

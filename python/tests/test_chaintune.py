@@ -157,6 +157,14 @@ def test_montecarlo_verify_false_skips_the_verdict_and_keeps_the_samples(tmp_pat
     skipped = chaintune.montecarlo(ROBUSTNESS, samples=16, verify=False)
     assert skipped.summary["nominal_verdict"].startswith("not run")
     assert as_file(skipped.summary) == read_json(out / "summary.json")
+    # save() refuses a folder that holds the study it ran, as --out does (force would remove it).
+    home = tmp_path / "home"
+    home.mkdir()
+    (home / "study.toml").write_text(open(ROBUSTNESS).read())
+    mine = chaintune.montecarlo(home / "study.toml", samples=4, verify=False)
+    with pytest.raises(chaintune.InputError, match="study.toml"):
+        mine.save(home, force=True)
+    assert (home / "study.toml").read_text() == open(ROBUSTNESS).read()
     verified = chaintune.montecarlo(ROBUSTNESS, samples=16)
     assert not verified.summary["nominal_verdict"].startswith("not run")
     assert list(verified.samples) == list(skipped.samples)
@@ -592,3 +600,17 @@ def test_a_monte_carlo_advances_by_lane_group_and_reaches_100_percent():
     assert len(inside) >= 4, sorted(inside)
     assert max(fractions) == 1.0 and fractions == sorted(fractions)  # never backwards
     assert len(mc.samples["index"]) == 256
+
+
+def test_an_in_code_sweep_names_its_axis_not_its_temporary_files():
+    with pytest.raises(chaintune.InputError) as e:
+        chaintune.sweep(PAPER, {"simulation.control_period": [0.001, float("nan")]})
+    message = str(e.value)
+    assert message.startswith("chaintune.sweep(axis): sweep.axis.values: expected numbers (not nan)"), message
+    assert "chaintune-sweep-" not in message and e.value.file == "chaintune.sweep(axis)" and e.value.line == 0
+    with pytest.raises(chaintune.InputError) as e:  # a run refused: named by the axis value it ran at
+        chaintune.sweep(PAPER, {"simulation.control_period": [0.001, -1.0]})
+    message = str(e.value)
+    assert message.startswith("chaintune.sweep(axis): ") and "simulation.control_period = -1.0" in message, message
+    assert "chaintune-sweep-" not in message
+

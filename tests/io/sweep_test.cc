@@ -49,6 +49,9 @@ TEST(SweepFile, BadSweepsAreRefusedNamingFileLineAndKey) {
   expect_sweep_error("[sweep.axis]\nkey = \"simulation.control_period\"\nvalues = []\n", {"sweep.axis.values", "non-empty"});
   expect_sweep_error("[sweep.axis]\nkey = \"simulation.control_period\"\nvalues = [0.001, \"x\"]\n", {"one kind"});
   expect_sweep_error("[sweep.axis]\nkey = \"simulation.mode\"\nvalues = [true, 1]\n", {"sweep.axis.values", "one kind", "got a mixed array [true, 1]"});
+  // NaN is no value to run at: said so, not taken for a mixed array.
+  expect_sweep_error("[sweep.axis]\nkey = \"simulation.control_period\"\nvalues = [0.001, nan]\n",
+                     {"sweep.axis.values: expected numbers (not nan), strings or booleans, got nan"});
   expect_sweep_error("[sweep.axis]\nkey = \"\"\nvalues = [1.0]\n", {"sweep.axis.key: expected the study key to sweep", "got \"\""});
   expect_sweep_error("[sweep.axis]\nkey = \"simulation.mode\"\n", {"sweep.axis.values: expected a non-empty array of values of one kind", "got none"});
   expect_sweep_error("[sweep.axis]\nkey = \"simulation.control_period\"\nlog = true\nvalues = [0.0, 0.001]\n",

@@ -25,7 +25,10 @@ std::string toml_float(double x) {
 // An entry of a kLiterals array as the text `--set key=` takes.
 Literal literal(const toml::node& n, const TableReader& r, const std::string& key) {
   if (auto i = n.as_integer()) return {std::to_string(i->get()), static_cast<double>(i->get())};
-  if (auto f = n.as_floating_point()) return {toml_float(f->get()), f->get()};
+  if (auto f = n.as_floating_point()) {
+    if (std::isnan(f->get())) throw InputError(r.where(key), "numbers (not nan), strings or booleans", "nan");
+    return {toml_float(f->get()), f->get()};
+  }
   if (auto s = n.as_string()) {
     for (char c : s->get())
       if (c == '"' || c == '\\' || static_cast<unsigned char>(c) < 0x20)

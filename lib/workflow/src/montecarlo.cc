@@ -367,6 +367,7 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   store->close();
   MonteCarloResult result;
   result.options = options;
+  result.inputs = input_files(o.common, base.nominal().study);
   if (!root) return result;  // rank 0 writes every output
   line.done();
   const std::string text = store->rows();
@@ -399,7 +400,7 @@ void save_montecarlo(const MonteCarloResult& r, const CommonOptions& common, con
   if (!r.complete || !r.summary.nominal_verdict)
     throw InputError({common.out, 0, "out"}, "a complete Monte Carlo run to save", "a run that stopped");
   const io::FolderLock lock(common.out);
-  io::OutputSet::check(common.out, common.force, {});
+  io::OutputSet::check(common.out, common.force, r.inputs);
   std::string text = io::samples_header(r.options);
   for (const montecarlo::SampleRecord& record : r.records)
     if (record.index >= 0) io::append_sample_row(text, record);

@@ -96,6 +96,7 @@ struct MonteCarloResult {
   bool complete = false;                          // every sample ran (false: stopped)
   montecarlo::Summary summary;                    // summary.json (complete runs)
   std::vector<std::string> worst;                 // worst/N.toml: the worst samples' studies, worst first
+  std::vector<std::string> inputs;                // the files it read: save_montecarlo refuses a folder holding one
 };
 // Without an output folder the checkpoint is kept in memory and nothing is written; with one:
 // samples.csv, summary.json, report.md, report.html, worst/, figures, and while it runs the
