@@ -87,7 +87,7 @@ TEST(Columns, SamplesAgreeWithSamplesCsvWhateverTheirValues) {
     r.drawn = {0.25 * static_cast<double>(i)};
     r.settling1 = 1.5;
     r.peak_torque = {1.0, 2.0};
-    r.a_b_ok = {true, i != 1};
+    r.a_b_aposteriori_holds = {true, i != 1};
   }
   records[0].settling2 = 2.5;
   records[0].settling = 2.5;

@@ -96,7 +96,7 @@ Columns samples_columns(const montecarlo::Options& o, const std::vector<montecar
     for (const auto* a : {&r.peak_torque, &r.torque_variation_rate})
       for (double x : *a) b.number(x);
     b.number(r.residual_band);
-    for (const auto& pair : {r.a_b_ok, r.reaching_time_ok, r.reaching_rate_ok})
+    for (const auto& pair : {r.a_b_aposteriori_holds, r.reaching_time_holds, r.reaching_rate_holds})
       for (bool ok : pair) b.integer(ok ? 1 : 0);
     for (const sim::NotSettled why : r.not_settled) b.text(not_settled_token(why));
     b.integer(r.outside_bounds ? 1 : 0);

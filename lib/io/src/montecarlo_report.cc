@@ -112,7 +112,8 @@ std::string samples_header(const montecarlo::Options& o) {
   for (const auto& v : o.vary) h += "," + v.key;
   h += ",settling_time_1,settling_time_2,settling_time,peak_torque_1,peak_torque_2,"
        "torque_variation_rate_1,torque_variation_rate_2,residual_band,"
-       "a_b_aposteriori_1,a_b_aposteriori_2,reaching_time_1,reaching_time_2,reaching_rate_1,reaching_rate_2,"
+       "a_b_aposteriori_holds_1,a_b_aposteriori_holds_2,reaching_time_holds_1,reaching_time_holds_2,"
+       "reaching_rate_holds_1,reaching_rate_holds_2,"
        "not_settled_1,not_settled_2,outside_bounds,status\n";
   return h;
 }
@@ -131,7 +132,7 @@ void append_sample_row(std::string& out, const SampleRecord& r) {
     out += ',';
     put(out, v);
   }
-  for (const auto& pair : {r.a_b_ok, r.reaching_time_ok, r.reaching_rate_ok})
+  for (const auto& pair : {r.a_b_aposteriori_holds, r.reaching_time_holds, r.reaching_rate_holds})
     for (bool ok : pair) out += ok ? ",1" : ",0";
   for (const sim::NotSettled why : r.not_settled) {
     out += ',';
@@ -165,7 +166,7 @@ std::vector<SampleRecord> parse_samples(const std::string& text, const montecarl
     }
     for (double* v : {&r.peak_torque[0], &r.peak_torque[1], &r.torque_variation_rate[0], &r.torque_variation_rate[1], &r.residual_band})
       *v = number(c[at++], file, lineno);
-    for (auto* pair : {&r.a_b_ok, &r.reaching_time_ok, &r.reaching_rate_ok})
+    for (auto* pair : {&r.a_b_aposteriori_holds, &r.reaching_time_holds, &r.reaching_rate_holds})
       for (bool& ok : *pair) ok = c[at++] == "1";
     for (sim::NotSettled& why : r.not_settled) {
       const std::string& cell = c[at++];

@@ -248,9 +248,9 @@ SampleRecord make_record(long index, std::vector<double> drawn, const sim::Study
     if (!c.subsystem) continue;
     const auto i = static_cast<std::size_t>(*c.subsystem - 1);
     const bool ok = c.status != verify::Status::kFail;
-    if (c.id == "theorem5.a_b_aposteriori") r.a_b_ok[i] = ok;
-    if (c.id == "theorem5.reaching_time") r.reaching_time_ok[i] = ok;
-    if (c.id == "theorem5.reaching_rate") r.reaching_rate_ok[i] = ok;
+    if (c.id == "theorem5.a_b_aposteriori") r.a_b_aposteriori_holds[i] = ok;
+    if (c.id == "theorem5.reaching_time") r.reaching_time_holds[i] = ok;
+    if (c.id == "theorem5.reaching_rate") r.reaching_rate_holds[i] = ok;
   }
   return r;
 }

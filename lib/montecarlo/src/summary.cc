@@ -60,11 +60,11 @@ Summary summarize(const std::vector<SampleRecord>& records, const Options& o, co
     s.failure["diverged"] = clopper_pearson(count([](const SampleRecord& r) { return r.diverged; }), n);
     for (std::size_t i = 0; i < 2; ++i) {
       const std::string sub = " (subsystem " + std::to_string(i + 1) + ")";
-      s.failure[std::string(kChecks[0]).append(sub)] = clopper_pearson(count([i](const SampleRecord& r) { return !r.a_b_ok[i]; }), n);
+      s.failure[std::string(kChecks[0]).append(sub)] = clopper_pearson(count([i](const SampleRecord& r) { return !r.a_b_aposteriori_holds[i]; }), n);
       s.failure[std::string(kChecks[1]).append(sub)] =
-          clopper_pearson(count([i](const SampleRecord& r) { return !r.reaching_time_ok[i]; }), n);
+          clopper_pearson(count([i](const SampleRecord& r) { return !r.reaching_time_holds[i]; }), n);
       s.failure[std::string(kChecks[2]).append(sub)] =
-          clopper_pearson(count([i](const SampleRecord& r) { return !r.reaching_rate_ok[i]; }), n);
+          clopper_pearson(count([i](const SampleRecord& r) { return !r.reaching_rate_holds[i]; }), n);
     }
   }
   s.confidence = 0.95;

@@ -33,7 +33,7 @@ struct SampleRecord {
   std::array<double, 2> torque_variation_rate{};  // total variation of tau_i per second
   double residual_band = 0.0;  // the larger residual band: how far a run is from settling
   // Theorem 5's a posteriori conditions on this run (verify::a_posteriori_checks).
-  std::array<bool, 2> a_b_ok{}, reaching_time_ok{}, reaching_rate_ok{};
+  std::array<bool, 2> a_b_aposteriori_holds{}, reaching_time_holds{}, reaching_rate_holds{};
   bool diverged = false;
   bool outside_bounds = false;  // the sample's disturbance exceeds the stated bounds
   [[nodiscard]] const char* status() const;  // "settled", "not_settled", "diverged"
