@@ -147,7 +147,8 @@ class TuneResult:
         history.csv: one row per evaluation (``evaluation``, ``phase``, ``objective``, the free
         gains, ...), one dtype per column; NaN where a value does not apply.
     certificate : dict or None
-        The Monte Carlo certificate of the claimed settling time, when the study has a class.
+        The Monte Carlo certificate of the claimed settling time (tune.json's ``certificate``:
+        ``{"none": reason}`` when the study has no class to certify it on).
     study : Study
         The study with the tuned gains (tuned.toml): ``study.save(path)`` writes it.
     front : list or None
@@ -241,7 +242,7 @@ class Sweep:
     Attributes
     ----------
     summary : dict
-        summary.json as a dict.
+        summary.json as a dict (a value not measured is NaN).
     runs : dict of str to numpy.ndarray
         runs.csv: one row per run (variant, value, settling times in s with NaN for not
         settled, peak torques), one dtype per column.
@@ -737,7 +738,8 @@ def sweep(study, axis: Optional[Mapping] = None, overrides=(), threads: Optional
         try:
             summary, runs = _with_progress(progress, lambda cb: _c._sweep(path, [], threads, cb), "sweep")
         except InputError as e:  # named as the caller wrote it, not as the temporary files are
-            raise _relocated(e, {path: "chaintune.sweep(axis)", os.path.join(folder, "study.toml"): s._name}) from None
+            raise _relocated(e, {path: "chaintune.sweep(axis)", os.path.join(folder, "study.toml"): s._name,
+                                 folder: "chaintune.sweep"}) from None
     return Sweep(summary, runs)
 
 

@@ -577,6 +577,8 @@ def test_the_stubs_match_the_module():
                 got = _params(m.args)
                 assert got[1:] == expected[1:] if expected and expected[0] in ("self", "cls") else got[1:] == expected, \
                     (name, m.name, got, expected)
+            if isinstance(m, ast.FunctionDef) and m.name == "__init__" and "__init__" in vars(real) and name != "Study":
+                assert _params(m.args) == list(inspect.signature(real.__init__).parameters), (name, "__init__")
 
 
 def test_every_public_call_documents_its_parameters_and_returns():

@@ -158,8 +158,8 @@ json tune_json(const tune::TuneResult& r, const tune::Designs& designs, const si
                       {"scenario", r.lower_bound.scenario},
                       {"subsystem2", detail::number_json(std::nullopt)},
                       {"ratio_tuned_subsystem1",
-                       tuned1.is_number() && r.lower_bound.subsystem1 > 0.0
-                           ? json(tuned1.get<double>() / r.lower_bound.subsystem1)
+                       r.lower_bound.subsystem1 > 0.0 && detail::number_from(tuned1)
+                           ? json(*detail::number_from(tuned1) / r.lower_bound.subsystem1)
                            : detail::number_json(std::nullopt)}};
   const double horizon = study.simulation.horizon;
   json scenarios = json::array();

@@ -4,6 +4,7 @@
 #include "results_json.h"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -98,10 +99,16 @@ nlohmann::json verify_json(const VerifyFile& f) {
                       {"detail", c.detail}});
   }
   json runs = json::array();
-  for (const auto& r : f.runs)
+  for (const auto& r : f.runs) {
+    // As every result names a run's settling times: per subsystem, and overall the later one.
+    const double overall = r.settling[0] && r.settling[1] ? std::max(*r.settling[0], *r.settling[1])
+                                                          : std::numeric_limits<double>::quiet_NaN();  // none
     runs.push_back({{"label", r.label},
-                    {"settling_time", {detail::number_json(r.settling[0]), detail::number_json(r.settling[1])}},
+                    {"settling_time", {{"subsystem1", detail::number_json(r.settling[0])},
+                                       {"subsystem2", detail::number_json(r.settling[1])},
+                                       {"overall", overall}}},
                     {"diverged", r.diverged}});
+  }
   return {{"study", f.study}, {"verdict", f.passed ? "pass" : "fail"}, {"checks", checks}, {"runs", runs}};
 }
 
@@ -139,7 +146,9 @@ VerifyFile verify_from_json(const json& v) {
                      "\"" + said + "\"");
   f.study = v.at("study").get<std::string>();
   for (const json& r : v.at("runs"))
-    f.runs.push_back({r.at("label").get<std::string>(), {detail::number_from(r.at("settling_time").at(0)), detail::number_from(r.at("settling_time").at(1))},
+    f.runs.push_back({r.at("label").get<std::string>(),
+                      {detail::number_from(r.at("settling_time").at("subsystem1")),
+                       detail::number_from(r.at("settling_time").at("subsystem2"))},
                       r.at("diverged").get<bool>()});
   return f;
 }

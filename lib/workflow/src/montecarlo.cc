@@ -368,6 +368,8 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   MonteCarloResult result;
   result.options = options;
   result.inputs = input_files(o.common, base.nominal().study);
+  for (std::string& p : result.inputs)  // as they are now: a later save may be made from elsewhere
+    if (!p.empty()) p = fs::absolute(p).string();
   if (!root) return result;  // rank 0 writes every output
   line.done();
   const std::string text = store->rows();
