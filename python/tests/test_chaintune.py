@@ -13,6 +13,7 @@ import pandas
 import pytest
 
 import chaintune
+from documents import as_file
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CLI = os.environ.get("CHAINTUNE_CLI", os.path.join(ROOT, "build", "apps", "chaintune"))
@@ -28,18 +29,6 @@ def cli(*args):
 def read_json(path):
     with open(path) as f:
         return json.load(f)
-
-
-def as_file(doc):
-    """A result's summary as its JSON file holds it: a missing number (NaN), like an infinite one,
-    is written null."""
-    if isinstance(doc, dict):
-        return {k: as_file(v) for k, v in doc.items()}
-    if isinstance(doc, list):
-        return [as_file(v) for v in doc]
-    if isinstance(doc, float) and not math.isfinite(doc):
-        return None
-    return doc
 
 
 def same_cells(text_rows, columns):

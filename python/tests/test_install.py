@@ -2,12 +2,13 @@
 from another folder: what a user does after the README's two commands."""
 
 import json
-import math
 import os
 import re
 import subprocess
 import sys
 from pathlib import Path
+
+from documents import as_file
 
 ROOT = Path(__file__).resolve().parents[2]
 CLI = os.environ.get("CHAINTUNE_CLI", str(ROOT / "build" / "apps" / "chaintune"))
@@ -45,15 +46,3 @@ def test_pip_install_into_a_fresh_venv_and_import_from_elsewhere(tmp_path):
     assert cli_run.returncode == 0, cli_run.stderr
     summary = json.loads((tmp_path / "cli" / "summary.json").read_text())
     assert as_file(got["summary"]) == summary
-
-
-def as_file(doc):
-    """A summary as its JSON file holds it: a missing number (NaN, which json.dumps writes as NaN
-    and json.loads reads back) is null there."""
-    if isinstance(doc, dict):
-        return {k: as_file(v) for k, v in doc.items()}
-    if isinstance(doc, list):
-        return [as_file(v) for v in doc]
-    if isinstance(doc, float) and not math.isfinite(doc):
-        return None
-    return doc
