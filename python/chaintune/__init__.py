@@ -107,10 +107,10 @@ class Verification:
         the check has none), ``relation``, ``source`` (the paper's equation), ``detail``.
     """
 
-    __slots__ = ("summary", "checks")
+    __slots__ = ("summary", "checks", "_deciding")
 
-    def __init__(self, summary: dict, checks: Dict[str, object]):
-        self.summary, self.checks = summary, checks
+    def __init__(self, summary: dict, checks: Dict[str, object], deciding: Sequence[int] = ()):
+        self.summary, self.checks, self._deciding = summary, checks, tuple(deciding)
 
     @property
     def verdict(self) -> str:
@@ -121,8 +121,9 @@ class Verification:
         return self.summary["verdict"] == "pass"
 
     def failing(self) -> list:
-        """The checks that decide the verdict and fail (dicts, as verify.json has them)."""
-        return [c for c in self.summary["checks"] if c["kind"] in ("a priori", "a posteriori") and c["status"] == "fail"]
+        """The checks that decide the verdict and fail (dicts, as verify.json has them), as the
+        library's report finds them."""
+        return [self.summary["checks"][i] for i in self._deciding]
 
     def __repr__(self):
         f = self.failing()
@@ -367,7 +368,9 @@ class Study:
             The file cannot be read, or the study is refused (the CLI's one-line message).
         """
         path = _path(path)
-        return cls._make(path, path, _c._read(path), os.path.dirname(path) or ".", _override_strings(overrides))
+        # The folder as it is now: a later call from another working directory finds the same files.
+        return cls._make(path, path, _c._read(path), os.path.abspath(os.path.dirname(path) or "."),
+                         _override_strings(overrides))
 
     @classmethod
     def from_toml(cls, text: str, base_dir=".", name: str = "<toml>") -> "Study":
@@ -388,7 +391,7 @@ class Study:
         """
         if not isinstance(text, str):
             raise TypeError("Study.from_toml takes the TOML as a str, got " + type(text).__name__)
-        return cls._make(name, None, text, _path(base_dir), ())
+        return cls._make(name, None, text, os.path.abspath(_path(base_dir)), ())
 
     @property
     def path(self) -> Optional[str]:
@@ -598,8 +601,8 @@ def verify(study, threads: Optional[int] = None, progress: Progress = None) -> V
     Verification
     """
     request, threads = _args(study), _int(threads, "chaintune.verify")
-    summary, checks = _with_progress(progress, lambda cb: _c._verify(*request, threads, cb), "verify")
-    return Verification(summary, checks)
+    summary, checks, deciding = _with_progress(progress, lambda cb: _c._verify(*request, threads, cb), "verify")
+    return Verification(summary, checks, deciding)
 
 
 def tune(study, free: Optional[Mapping] = None, sampled=None, seed: Optional[int] = None,
@@ -705,7 +708,8 @@ def sweep(study, axis: Optional[Mapping] = None, overrides=(), threads: Optional
         The key and its values, ``{"sub2.l1": [0.5, 1.0, 2.0]}``: any study key, an element
         (``"target.omega[1]"``) or a gain as :attr:`Study.gains` names it.
     overrides : mapping or sequence of str, optional
-        With a sweep file: overrides of every run, as ``--set`` takes them.
+        Overrides of every run, as ``--set`` takes them (with ``axis``: of the study, before the
+        axis value).
     threads : int, optional
         Worker threads (0: every core); the runs do not depend on it.
     progress : bool or callable, optional
@@ -722,7 +726,7 @@ def sweep(study, axis: Optional[Mapping] = None, overrides=(), threads: Optional
         path, sets = _path(study), list(_override_strings(overrides))
         summary, runs = _with_progress(progress, lambda cb: _c._sweep(path, sets, threads, cb), "sweep")
         return Sweep(summary, runs)
-    s = _study(study)
+    s = _study(study).with_overrides(overrides)
     if not isinstance(axis, Mapping) or len(axis) != 1:
         raise TypeError("chaintune.sweep: axis must be a mapping of one key to its values, {\"sub2.l1\": [0.5, 1, 2]}")
     (key, values), = axis.items()
@@ -740,6 +744,8 @@ def sweep(study, axis: Optional[Mapping] = None, overrides=(), threads: Optional
         except InputError as e:  # named as the caller wrote it, not as the temporary files are
             raise _relocated(e, {path: "chaintune.sweep(axis)", os.path.join(folder, "study.toml"): s._name,
                                  folder: "chaintune.sweep"}) from None
+    # The summary names the caller's study, not the temporary files it ran from.
+    summary["sweep"], summary["study"] = "chaintune.sweep(axis)", s._name
     return Sweep(summary, runs)
 
 

@@ -292,11 +292,14 @@ PYBIND11_MODULE(_chaintune, m) {
         workflow::VerifyOptions o;
         o.common = common(name, text, dir, overrides);
         o.threads = threads;
-        auto [document, checks] = run(h, [&] {
+        auto [document, checks, deciding] = run(h, [&] {
           const verify::Verification v = workflow::verify(o, h.hooks);
-          return std::make_pair(io::verify_json(v, name), io::checks_columns(v.report));
+          std::vector<std::size_t> failing;  // the checks that decide the verdict and fail, by row
+          for (const verify::Check* c : v.report.deciding_failures())
+            failing.push_back(static_cast<std::size_t>(c - v.report.checks.data()));
+          return std::make_tuple(io::verify_json(v, name), io::checks_columns(v.report), failing);
         });
-        return py::make_tuple(python_of(document), columns(std::move(checks)));
+        return py::make_tuple(python_of(document), columns(std::move(checks)), deciding);
       },
       py::arg("name"), py::arg("text"), py::arg("dir"), py::arg("overrides"), py::arg("threads") = py::none(),
       py::arg("progress") = nullptr);

@@ -489,6 +489,12 @@ def test_a_sweep_in_code_is_the_sweep_file_of_the_cli(tmp_path):
     # An array element is an axis too.
     el = chaintune.sweep(s, {"target.omega[1]": [0.2, 0.4]})
     assert len(el.runs["index"]) == 2 and repr(el) == "<chaintune.Sweep 2 runs>"
+    # Its summary names the caller's study, not the temporary files it ran from.
+    assert got.summary["study"] == PAPER and got.summary["sweep"] == "chaintune.sweep(axis)"
+    assert "chaintune-sweep-" not in json.dumps(got.summary, default=str)
+    # overrides apply to every run with an axis too: the same as the study with them.
+    short = chaintune.sweep(PAPER, {"sub2.l1": [0.5, 1.0]}, overrides={"simulation.horizon": 10.0})
+    same_cells(read_csv(out / "runs.csv")[:3], short.runs)
 
 
 def test_the_class_and_the_search_are_python_values(tmp_path):
@@ -604,4 +610,13 @@ def test_an_in_code_sweep_names_its_axis_not_its_temporary_files():
     message = str(e.value)
     assert message.startswith("chaintune.sweep(axis): ") and "simulation.control_period = -1.0" in message, message
     assert "chaintune-sweep-" not in message
+
+
+def test_a_study_keeps_its_folder_when_the_working_directory_changes(tmp_path, monkeypatch):
+    # A recorded (CSV) target named relative to the study file: found after a chdir as before it.
+    monkeypatch.chdir(ROOT)
+    s = chaintune.Study.load(os.path.join("studies", "recorded", "study.toml"), {"simulation.horizon": 2.0})
+    here = chaintune.simulate(s).summary["t_end"]
+    monkeypatch.chdir(tmp_path)
+    assert chaintune.simulate(s).summary["t_end"] == here == 2.0
 

@@ -220,7 +220,7 @@ TEST(StudyFile, SetTakesQuotedKeysAndReplacesATableWhole) {
                {"simulation=3"});
 }
 
-// The review's cases: a type the file leaves to its default, keys two types share, a quoted key
+// Edge cases of a type change: a type the file leaves to its default, keys two types share, a quoted key
 // with brackets, one number standing for a whole array, a drawn k on a study given p, q, and
 // flat names with a sign or a leading zero.
 TEST(StudyFile, OverridesKeepWhatTheyDoNotChange) {

@@ -143,8 +143,6 @@ std::string in_sample_order(const std::vector<std::string>& parts) {
   return text;
 }
 
-// A complete run's folder: samples.csv, the worst samples as studies, the figures, the report,
-// summary.json (last: the marker); then the line for the terminal.
 // The worst samples as studies that replay their rows (worst/N.toml), worst first.
 template <class Make>
 std::vector<io::StudyFile> worst_studies(const std::vector<montecarlo::SampleRecord>& records,
@@ -159,6 +157,8 @@ std::vector<io::StudyFile> worst_studies(const std::vector<montecarlo::SampleRec
   return out;
 }
 
+// A complete run's folder: samples.csv, the worst samples as studies, the figures, the report,
+// summary.json (last: the marker); then the line for the terminal.
 void write_outputs(const MonteCarloOptions& o, const Hooks& hooks, const std::string& text,
                    const std::vector<montecarlo::SampleRecord>& records, const montecarlo::Options& options,
                    const std::vector<io::StudyFile>& worst_files, const montecarlo::Summary& summary) {
@@ -263,17 +263,20 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   const auto show = [&line, &samples_done, &options](const std::string& what) {
     line.update(what, static_cast<double>(samples_done.load()) / static_cast<double>(options.samples));
   };
+  const auto raise_done = [&samples_done](long done) {  // a maximum that no thread's update undoes
+    long seen = samples_done.load();
+    while (done > seen && !samples_done.compare_exchange_weak(seen, done)) {
+    }
+  };
   cb.progress = [&](long done, long total) {
     const std::lock_guard lock(running_line);
-    samples_done = std::max(samples_done.load(), done);
+    raise_done(done);
     show(std::to_string(samples_done.load()) + " of " + std::to_string(total) + " samples");
   };
   cb.finished = [&](long done) {
     if (stop_seen) return;  // a group the stop ended early (and no stop check: they are counted)
     const std::unique_lock lock(running_line, std::try_to_lock);
-    long seen = samples_done.load();
-    while (done > seen && !samples_done.compare_exchange_weak(seen, done)) {
-    }
+    raise_done(done);
     if (!lock.owns_lock()) return;
     show(std::to_string(samples_done.load()) + " of " + std::to_string(options.samples) + " samples");
   };
