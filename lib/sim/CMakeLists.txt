@@ -1,6 +1,6 @@
 chaintune_module(sim
   SOURCES src/batch.cc src/lanes.cc src/lanes_plan.cc src/metrics.cc src/simulator.cc src/study.cc src/study_fields.cc
-          src/nominal_chain.cc
+          src/nominal_chain.cc src/pow_table.cc
   DEPS chaintune::control Boost::headers TBB::tbb hwy::hwy)
 # lanes.cc is compiled once per SIMD target by Highway (foreach_target.h) and finds itself by
 # its own name.

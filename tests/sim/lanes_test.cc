@@ -218,6 +218,96 @@ TEST(Lanes, ThePowerIsWithinTwoUlpOfTheExactOneOnEveryTarget) {
   }
 }
 
+TEST(Lanes, ThePowerOfOneExponentIsWithinFourUlpOfTheExactOneOnEveryTarget) {
+  // pow_table.h's bound (docs/simulation.md, "The lanes' pow"): the law's exponents for p/q = 5/7
+  // and random ones in (0, 7], each on 200 000 bases over the fast path's range (2^-128 to
+  // 2^127, log-uniformly, and near 1) and the edges beyond it, which take std::pow exactly.
+  r123::Philox4x64 rng;
+  std::vector<double> exponents = {0.7142857142857143, 1.4, 0.4285714285714286, 1.2857142857142856,
+                                   2.9999999999999996, 0.11111111111111116, 7.0};
+  for (std::uint64_t i = 0; i < 5; ++i) exponents.push_back(7.0 * r123::u01<double>(rng({{i, 1, 0, 0}}, {{9, 0}})[0]));
+  std::vector<double> x;
+  for (std::uint64_t i = 0; i < 200000; ++i) {
+    const double u = r123::u01<double>(rng({{i, 0, 0, 0}}, {{8, 0}})[0]);
+    x.push_back(i % 4 == 0 ? 1.0 + (u - 0.5) * 1e-3 : std::exp2((u - 0.5) * 2.0 * 127.9));
+  }
+  const std::vector<double> edge = {0.0, 4.9e-324, 1e-310, 2.2250738585072014e-308, 1e-300, 1e300, 1e-39, 1e39,
+                                    1.7976931348623157e308, std::numeric_limits<double>::infinity(),
+                                    std::numeric_limits<double>::quiet_NaN()};
+  x.insert(x.end(), edge.begin(), edge.end());
+  for (const std::string& target : available_lanes_targets()) {
+    SCOPED_TRACE(target);
+    const TargetRestriction only(target);
+    ASSERT_TRUE(only.ok);
+    for (const double a : exponents) {
+      std::vector<double> out(x.size());
+      const bool tabled = lanes_sig_fixed(x, a, out);
+      EXPECT_TRUE(tabled) << a;  // a in (0, 7]
+      double worst = 0.0;
+      std::size_t worst_i = 0;
+      for (std::size_t i = 0; i + edge.size() < x.size(); ++i) {
+        const double e = ulps(out[i], std::pow(static_cast<long double>(x[i]), static_cast<long double>(a)));
+        if (e > worst) worst = e, worst_i = i;
+      }
+      EXPECT_LE(worst, 4.0) << "x = " << x[worst_i] << ", a = " << a;
+      for (std::size_t i = x.size() - edge.size(); i < x.size(); ++i) {
+        const double want = std::pow(x[i], a);
+        if (std::isnan(want)) {
+          EXPECT_TRUE(std::isnan(out[i])) << "x = " << x[i];
+        } else if (std::isnormal(x[i]) && std::isnormal(want) && std::fabs(std::log2(x[i])) < 128.0) {
+          EXPECT_LE(ulps(out[i], std::pow(static_cast<long double>(x[i]), static_cast<long double>(a))), 4.0) << x[i];
+        } else {
+          EXPECT_EQ(out[i], want) << "x = " << x[i] << ", a = " << a;  // beyond the fast path: std::pow
+        }
+      }
+    }
+  }
+  // Beyond (0, 7]: no tables, and the general power's values.
+  const std::vector<double> some = {2.0, 1e-20, 3.5};
+  for (const double a : {7.5, -1.0, 0.0}) {
+    std::vector<double> out(some.size()), general(some.size());
+    EXPECT_FALSE(lanes_sig_fixed(some, a, out)) << a;
+    lanes_sig(some, std::vector<double>(some.size(), a), general);
+    EXPECT_EQ(out, general) << a;
+  }
+}
+
+TEST(Lanes, ARunsNumbersDoNotDependOnTheExponentsOfItsGroup) {
+  // With the vector maths, a lane's powers come from its exponent's tables whether the group
+  // shares them (one table, permuted) or not (each lane's, gathered), and the general power
+  // where there are none (k = 0: exponent 1; a large beta_2): a run alone, in a group of its
+  // own gains, and in a group of mixed degrees gives the same numbers, bit for bit.
+  std::vector<Study> mixed, same;
+  const std::vector<double> ks = {-2.0 / 7.0, -0.2, 0.0, -2.0 / 7.0, -0.1, -0.45, -0.3, -2.0 / 7.0};
+  for (std::size_t i = 0; i < ks.size(); ++i) {
+    Study s = random_study(40 + i, 0);
+    s.simulation.horizon = 4.0;
+    same.push_back(s);
+    s.gains.set_k(ks[i]);  // -0.45: beta_2 = 14.5, beyond the tables
+    mixed.push_back(s);
+  }
+  for (const std::vector<Study>* group : {&mixed, &same}) {
+    std::vector<const Study*> ptrs;
+    for (const Study& s : *group) ptrs.push_back(&s);
+    std::vector<RunSummary> together(ptrs.size());
+    simulate_lane_group(ptrs, together);
+    for (std::size_t i = 0; i < ptrs.size(); ++i) {
+      std::vector<RunSummary> alone(1);
+      simulate_lane_group(std::span<const Study* const>(&ptrs[i], 1), alone);
+      expect_identical(together[i], alone[0], (group == &mixed ? "mixed, lane " : "shared, lane ") + std::to_string(i));
+    }
+  }
+  // The vector maths are not the C library's: the runs differ from the scalar path's somewhere.
+  bool differs = false;
+  for (const Study& s : same) {
+    std::vector<const Study*> one = {&s};
+    std::vector<RunSummary> out(1);
+    simulate_lane_group(one, out);
+    differs = differs || out[0].sub[1].itae != scalar_run(s).sub[1].itae;
+  }
+  EXPECT_TRUE(differs);
+}
+
 TEST(Lanes, JitteredLanesKeepTheirOwnInstantsAndLogThem) {
   // One study, eight seeds: one group whose lanes sample at different instants.
   std::vector<Study> studies;

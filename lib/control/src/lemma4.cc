@@ -60,6 +60,10 @@ Lemma4Chain::Lemma4Chain(double k, std::vector<double> l, std::vector<double> be
     next_exponent_[i] = exponent_[i] * beta_[i + 1];
     next_gain_[i] = -std::copysign(std::pow(std::fabs(l_[i]), beta_[i + 1]), l_[i]);
   }
+  inner_exponent_ = beta_;
+  outer_exponent_ = next_exponent_;
+  outer_exponent_[n - 1] = exponent_[n - 1];
+  if (n > 1) inner_exponent_[0] = beta_[0] * next_exponent_[0];
 }
 
 void Lemma4Chain::virtual_controls(std::span<const double> z, std::span<double> v) const {
@@ -74,8 +78,8 @@ void Lemma4Chain::virtual_controls(std::span<const double> z, std::span<double> 
 }
 
 double Lemma4Chain::control(std::span<const double> z) const {
-  return kernel::lemma4_control(l_.size(), z.data(), beta_.data(), exponent_.data(), l_.data(),
-                                next_exponent_.data(), next_gain_.data());
+  return kernel::lemma4_control(l_.size(), z.data(), inner_exponent_.data(), outer_exponent_.data(), l_.data(),
+                                next_gain_.data());
 }
 
 }  // namespace chaintune::control

@@ -26,6 +26,7 @@
 #include "chaintune/kernel/number.h"
 #include "chaintune/sim/lanes.h"
 #include "imperfection_stream.h"
+#include "pow_table.h"
 #include "run_metrics.h"
 
 #include "lanes_num-inl.h"
@@ -49,18 +50,16 @@ void RunChains(const control::Lemma4Chain& chain, const ChainJob* jobs, std::siz
     for (std::size_t j = 0; j < lanes; ++j) v[j] = f(j);
     return T::load(v);
   };
-  std::array<T, control::Lemma4Chain::kMaxLength> beta, exponent, l, next_exponent, next_gain, inv_r;
+  std::array<T, control::Lemma4Chain::kMaxLength> inner, outer, l, next_gain, inv_r;
   for (std::size_t i = 0; i < n; ++i) {
-    beta[i] = T(chain.beta()[i]);
-    exponent[i] = T(chain.exponent()[i]);
+    inner[i] = T(chain.inner_exponent()[i]);
+    outer[i] = T(chain.outer_exponent()[i]);
     l[i] = T(chain.l()[i]);
-    next_exponent[i] = T(chain.next_exponent()[i]);
     next_gain[i] = T(chain.next_gain()[i]);
     inv_r[i] = T(1.0 / chain.r()[i]);
   }
   const auto control_of = [&](const std::array<T, N>& z) {
-    return k::lemma4_control(n, z.data(), beta.data(), exponent.data(), l.data(), next_exponent.data(),
-                             next_gain.data());
+    return k::lemma4_control(n, z.data(), inner.data(), outer.data(), l.data(), next_gain.data());
   };
   struct System {  // z1' = z2, ..., zn' = v_n(z)
     std::size_t n;
@@ -177,6 +176,22 @@ void EvaluateSig(const double* x, const double* a, double* out, std::size_t n, i
   }
 }
 
+// sig over an array with one exponent, through its tables (PowFixed) when make_pow_table
+// accepts it: whether it did.
+bool EvaluateSigFixed(const double* x, double a, double* out, std::size_t n) {
+  using V = Num<static_cast<int>(LaneMaths::kVector)>;
+  PowTable table;
+  const Power<V> power{V(a), make_pow_table(a, table) ? &table : nullptr};
+  const std::size_t lanes = kWays * vector_lanes();
+  for (std::size_t i = 0; i < n; i += lanes) {
+    HWY_ALIGN double xs[kMaxLanes] = {}, r[kMaxLanes] = {};
+    for (std::size_t j = 0; j < lanes; ++j) xs[j] = i + j < n ? x[i + j] : 0.0;
+    sig(V::load(xs), power).store(r);
+    for (std::size_t j = 0; j < lanes && i + j < n; ++j) out[i + j] = r[j];
+  }
+  return power.table != nullptr;
+}
+
 std::size_t LaneCount() { return kWays * vector_lanes(); }
 const char* ChosenTargetName() { return hwy::TargetName(HWY_TARGET); }
 
@@ -190,6 +205,7 @@ HWY_EXPORT(RunLaneGroup);
 HWY_EXPORT(RunChainGroup);
 HWY_EXPORT(LaneCount);
 HWY_EXPORT(EvaluateSig);
+HWY_EXPORT(EvaluateSigFixed);
 HWY_EXPORT(ChosenTargetName);
 
 LanesTarget lanes_target() {
@@ -220,6 +236,11 @@ void lanes_sig(std::span<const double> x, std::span<const double> a, std::span<d
   if (a.size() != x.size() || out.size() != x.size())
     throw std::invalid_argument("lanes_sig: x, a and out of different sizes");
   HWY_DYNAMIC_DISPATCH(EvaluateSig)(x.data(), a.data(), out.data(), x.size(), static_cast<int>(maths));
+}
+
+bool lanes_sig_fixed(std::span<const double> x, double a, std::span<double> out) {
+  if (out.size() != x.size()) throw std::invalid_argument("lanes_sig_fixed: x and out of different sizes");
+  return HWY_DYNAMIC_DISPATCH(EvaluateSigFixed)(x.data(), a, out.data(), x.size());
 }
 
 void simulate_chain_group(const control::Lemma4Chain& chain, std::span<const ChainJob> jobs, std::span<ChainRun> out,

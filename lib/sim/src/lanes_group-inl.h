@@ -39,6 +39,9 @@ class Group {
  public:
   using T = Num<kMaths>;
 
+  // Not copied nor moved: chain_'s powers point at chain_'s own tables.
+  Group(const Group&) = delete;
+  Group& operator=(const Group&) = delete;
   Group(const Study* const* studies, std::size_t count) : studies_(studies), count_(count) {
     lanes_ = T::lanes();
     for (std::size_t j = 0; j < lanes_; ++j) {
@@ -278,6 +281,46 @@ class Group {
     seen_ = hwy::MakeUniqueAlignedArray<Measurement>(ring_size_);
   }
 
+  // An exponent of the law with its tables: every lane's exponent other than 1 (which sig passes
+  // through) and in make_pow_table's range takes the tables' power, one table if the lanes share
+  // it, else each lane's own.
+  Power<T> power_of(const T& a, PowTable& shared, LaneTables& lanes) const {
+    Power<T> p{a};
+    if constexpr (!T::kScalarMaths) {
+      const double a0 = a.lane(0);
+      if (all_of(a == a0)) {
+        if (a0 != 1.0 && make_pow_table(a0, shared)) p.table = &shared;
+        return p;
+      }
+      lanes = LaneTables{};
+      std::vector<double> distinct;
+      bool any = false;
+      lanes.all_tabled = true;
+      for (std::size_t j = 0; j < lanes_; ++j) {
+        const double aj = a.lane(j);
+        lanes.a[j] = aj;
+        PowTable t;
+        const bool tabled = aj != 1.0 && make_pow_table(aj, t);
+        lanes.tabled[j] = tabled ? 1.0 : 0.0;
+        lanes.all_tabled = lanes.all_tabled && tabled;
+        if (!tabled) continue;
+        any = true;
+        const auto at = std::find(distinct.begin(), distinct.end(), aj);
+        lanes.offset[j] = PowTable::kCells * (at - distinct.begin());
+        if (at == distinct.end()) {
+          distinct.push_back(aj);
+          lanes.invc.insert(lanes.invc.end(), std::begin(t.invc), std::end(t.invc));
+          lanes.scale.insert(lanes.scale.end(), std::begin(t.scale), std::end(t.scale));
+          lanes.two_lo.insert(lanes.two_lo.end(), std::begin(t.two_lo), std::end(t.two_lo));
+          lanes.two_hi.insert(lanes.two_hi.end(), std::begin(t.two_hi), std::end(t.two_hi));
+        }
+        for (int i = 0; i < PowTable::kDegree; ++i) lanes.coef[i][j] = t.coef[i];
+      }
+      if (any) p.lanes = &lanes;
+    }
+    return p;
+  }
+
   void setup_constants() {
     for (int c = 0; c < 2; ++c) {
       const auto ci = static_cast<std::size_t>(c);
@@ -285,6 +328,8 @@ class Group {
       const std::size_t stages = chain0.size();
       Chain& ch = chain_[ci];
       ch.n = stages;
+      ch.shared.resize(2 * stages);  // sized once: the powers point into them
+      ch.lanes.resize(2 * stages);
       using Constants = const std::vector<double>& (control::Lemma4Chain::*)() const;
       for (std::size_t i = 0; i < stages; ++i) {
         auto of = [&](Constants get) {
@@ -293,10 +338,9 @@ class Group {
             return (cj.*get)()[i];
           });
         };
-        ch.beta[i] = of(&control::Lemma4Chain::beta);
-        ch.exponent[i] = of(&control::Lemma4Chain::exponent);
+        ch.inner[i] = power_of(of(&control::Lemma4Chain::inner_exponent), ch.shared[2 * i], ch.lanes[2 * i]);
+        ch.outer[i] = power_of(of(&control::Lemma4Chain::outer_exponent), ch.shared[2 * i + 1], ch.lanes[2 * i + 1]);
         ch.l[i] = of(&control::Lemma4Chain::l);
-        ch.next_exponent[i] = of(&control::Lemma4Chain::next_exponent);
         ch.next_gain[i] = of(&control::Lemma4Chain::next_gain);
       }
     }
@@ -390,7 +434,10 @@ class Group {
 
   struct Chain {
     std::size_t n = 0;
-    std::array<T, control::Lemma4Chain::kMaxLength> beta, exponent, l, next_exponent, next_gain;
+    std::array<Power<T>, control::Lemma4Chain::kMaxLength> inner, outer;
+    std::array<T, control::Lemma4Chain::kMaxLength> l, next_gain;
+    std::vector<PowTable> shared;  // stage i's inner power's tables at 2 i, its outer's at 2 i + 1
+    std::vector<LaneTables> lanes;
   };
 
   // Theorem5Controller::sample, lane by lane: (16), (17) and (15).
@@ -401,10 +448,8 @@ class Group {
     const std::array<T, 3> z2 = {z.e2, z.xt3, z.ut2};
     const Chain& c1 = chain_[0];
     const Chain& c2 = chain_[1];
-    out.tau1h = k::lemma4_control(c1.n, z1.data(), c1.beta.data(), c1.exponent.data(), c1.l.data(),
-                                  c1.next_exponent.data(), c1.next_gain.data());
-    out.tau2h = k::lemma4_control(c2.n, z2.data(), c2.beta.data(), c2.exponent.data(), c2.l.data(),
-                                  c2.next_exponent.data(), c2.next_gain.data());
+    out.tau1h = k::lemma4_control(c1.n, z1.data(), c1.inner.data(), c1.outer.data(), c1.l.data(), c1.next_gain.data());
+    out.tau2h = k::lemma4_control(c2.n, z2.data(), c2.inner.data(), c2.outer.data(), c2.l.data(), c2.next_gain.data());
     k::theorem5_switching(filter_, mode_, history, period_, x, z, ref, d[0], d[1], out);
     return out;
   }

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstddef>
 #include <utility>
+#include <vector>
 
 #include "chaintune/kernel/number.h"
 #include "chaintune/sim/lanes.h"
@@ -73,6 +74,28 @@ struct Mask {
     for (std::size_t w = 0; w < kWays; ++w) all = all && hn::AllTrue(D(), a.m[w]);
     return all;
   }
+};
+
+// The tables of a group's lanes whose exponents differ (pow_table.h): each distinct exponent's
+// entries one after another, lane j's from offset[j], its series' coefficients lane by lane,
+// and which lanes have tables (the others take sig's general power: a = 1, or a beyond (0, 7]).
+struct LaneTables {
+  std::vector<double> invc, scale, two_lo, two_hi;
+  HWY_ALIGN std::int64_t offset[kMaxLanes] = {};
+  HWY_ALIGN double coef[PowTable::kDegree][kMaxLanes] = {};
+  HWY_ALIGN double a[kMaxLanes] = {};
+  HWY_ALIGN double tabled[kMaxLanes] = {};  // 1 or 0
+  bool all_tabled = false;
+};
+
+// An exponent of the law (kernel::lemma4_control's inner and outer powers), lane by lane, and
+// its tables: one that every lane shares, or each lane's (sig(x, Power) takes the tables'
+// power, the same arithmetic either way, so that a run's numbers do not depend on its group).
+template <class T>
+struct Power {
+  T a;
+  const PowTable* table = nullptr;
+  const LaneTables* lanes = nullptr;
 };
 
 // One double per lane, with the operations number.h lists for double (found by ADL from the
@@ -152,6 +175,23 @@ struct Num {
       });
     }
   }
+  friend HWY_ATTR HWY_INLINE Num sig(Num x, const Power<Num>& p) {
+#if HWY_TARGET == HWY_SCALAR || HWY_TARGET == HWY_EMU128 || !HWY_NATIVE_FMA
+    return sig(x, p.a);
+#else
+    if constexpr (kScalarMaths) {
+      return sig(x, p.a);
+    } else {
+      if (p.table == nullptr && p.lanes == nullptr) return sig(x, p.a);
+      const D d;
+      const Num ax = abs_of(x);
+      const std::array<VD, kWays> power = p.table ? PowFixed<kWays>(d, ax.v, *p.table) : pow_lanes(ax.v, *p.lanes);
+      const Num tabled = of([&](std::size_t w) { return hn::CopySign(power[w], x.v[w]); });
+      if (p.table || p.lanes->all_tabled) return tabled;
+      return select(load(p.lanes->tabled) == 1.0, tabled, sig(x, p.a));
+    }
+#endif
+  }
   friend HWY_ATTR Num sin_of(Num x) {
     if constexpr (kScalarMaths) {
       return lanewise(x, x, [](double xj, double) { return std::sin(xj) * (1.0 + kNudge); });
@@ -177,6 +217,35 @@ struct Num {
 #else
     return PowNonNegative<kWays>(D(), x, a);
 #endif
+  }
+
+  // PowFixed's arithmetic with each lane's own tables, their entries gathered.
+  static HWY_ATTR std::array<VD, kWays> pow_lanes(const std::array<VD, kWays>& x, const LaneTables& t) {
+    const D d;
+    const hn::RebindToSigned<D> di;
+    const std::size_t l = vector_lanes();
+    std::array<VD, kWays> result;
+    std::array<MD, kWays> fast;
+    bool all_fast = true;
+    for (std::size_t w = 0; w < kWays; ++w) {
+      VD coef[PowTable::kDegree];
+      for (int i = 0; i < PowTable::kDegree; ++i) coef[i] = hn::Load(d, t.coef[i] + w * l);
+      const auto offset = hn::Load(di, t.offset + w * l);
+      const auto lookup = [&](pow_detail::Entry e, auto i) {
+        const double* table = e == pow_detail::Entry::kInvc    ? t.invc.data()
+                              : e == pow_detail::Entry::kScale ? t.scale.data()
+                              : e == pow_detail::Entry::kTwoLo ? t.two_lo.data()
+                                                               : t.two_hi.data();
+        return hn::GatherIndex(d, table, hn::Add(offset, hn::BitCast(di, hn::And(i, hn::Set(hn::DFromV<decltype(i)>(), 15)))));
+      };
+      result[w] = pow_detail::PowTablesFast(d, x[w], coef, lookup, fast[w]);
+      // Lanes without tables are not this function's: their result is sig's general power.
+      fast[w] = hn::Or(fast[w], hn::Eq(hn::Load(d, t.tabled + w * l), hn::Zero(d)));
+      all_fast = all_fast && hn::AllTrue(d, fast[w]);
+    }
+    if (HWY_UNLIKELY(!all_fast))
+      PowSlowLanes<kWays>(d, x, fast, [&](std::size_t w, std::size_t j) { return t.a[w * l + j]; }, result);
+    return result;
   }
 
   template <class F>

@@ -28,6 +28,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "pow_table.h"
+
 HWY_BEFORE_NAMESPACE();
 namespace chaintune::sim::HWY_NAMESPACE {
 namespace pow_detail {
@@ -114,6 +116,54 @@ HWY_INLINE V PowFast(D d, V x, V a, hn::Mask<D>& fast) {
   return hn::IfThenZeroElse(zero, result);
 }
 
+// The fast path of x^a from tables (pow_table.h), and in `fast` the lanes it covers: x = 0
+// (giving 0; a > 0) and normal x in [2^-128 0.6875, 2^128 0.6875). `coef` holds binom(a, i)
+// lane by lane, and lookup(table, i) gives the entry i & 15 of a lane's table (PowTable's
+// invc, scale, two_lo, two_hi): one exponent's, or each lane's own; the arithmetic is the
+// same, so a lane's power does not depend on its neighbours'.
+enum class Entry { kInvc, kScale, kTwoLo, kTwoHi };
+template <class D, class Lookup, class V = hn::Vec<D>>
+HWY_INLINE V PowTablesFast(D d, V x, const V* coef, Lookup&& lookup, hn::Mask<D>& fast) {
+  const hn::RebindToUnsigned<D> du;
+  const auto u = hn::Sub(hn::BitCast(du, x), hn::Set(du, PowTable::kBaseBits));  // (k + 128) 2^52 + m's bits
+  const V m = hn::BitCast(d, hn::Add(hn::And(u, hn::Set(du, (std::uint64_t{1} << 52) - 1)),
+                                     hn::Set(du, PowTable::kOffBits)));
+  const auto cell = hn::ShiftRight<48>(u);  // low four bits: j
+  const auto k_lo = hn::ShiftRight<52>(u);  // low four bits: (k + 128) % 16
+  const auto k_hi = hn::ShiftRight<56>(u);  // (k + 128) / 16, in [0, 16) on the fast path
+
+  // r = m invc_j - 1 (one rounding), (1 + r)^a - 1 = r Q(r) with Q of degree 8 (Estrin).
+  const V r = hn::MulSub(m, lookup(Entry::kInvc, cell), hn::Set(d, 1.0));
+  const V r2 = hn::Mul(r, r), r4 = hn::Mul(r2, r2), r8 = hn::Mul(r4, r4);
+  const V p12 = hn::MulAdd(r, coef[1], coef[0]);
+  const V p34 = hn::MulAdd(r, coef[3], coef[2]);
+  const V p56 = hn::MulAdd(r, coef[5], coef[4]);
+  const V p78 = hn::MulAdd(r, coef[7], coef[6]);
+  const V q = hn::MulAdd(r8, coef[8], hn::MulAdd(r4, hn::MulAdd(r2, p78, p56), hn::MulAdd(r2, p34, p12)));
+  const V scale = lookup(Entry::kScale, cell);
+  const V m_a = hn::MulAdd(scale, hn::Mul(r, q), scale);  // c_j^a (1 + r)^a
+  const V two_ak = hn::Mul(lookup(Entry::kTwoHi, k_hi), lookup(Entry::kTwoLo, k_lo));
+  const V result = hn::Mul(two_ak, m_a);
+
+  const auto zero = hn::Eq(x, hn::Zero(d));
+  fast = hn::Or(zero, hn::RebindMask(d, hn::Eq(hn::ShiftRight<60>(u), hn::Zero(du))));
+  return hn::IfThenZeroElse(zero, result);
+}
+
+// table[i & 15] in every lane: one two-source permute on AVX-512 (eight lanes, the table's two
+// vectors in registers), a gather elsewhere.
+template <class D, class VU, class V = hn::Vec<D>>
+HWY_INLINE V Lookup16(D d, const double* HWY_RESTRICT table, VU i) {
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
+  if constexpr (hn::MaxLanes(D()) == 8) {
+    // vpermt2pd reads the index's low four bits (Highway 1.0 has no two-table lookup).
+    return V{_mm512_permutex2var_pd(hn::Load(d, table).raw, i.raw, hn::Load(d, table + 8).raw)};
+  }
+#endif
+  const hn::RebindToSigned<D> di;
+  return hn::GatherIndex(d, table, hn::BitCast(di, hn::And(i, hn::Set(hn::DFromV<VU>(), 15))));
+}
+
 }  // namespace pow_detail
 
 // x^a, lane by lane, for W vectors at once (x >= 0 or NaN; any a): the W computations are
@@ -139,6 +189,47 @@ HWY_INLINE std::array<V, W> PowNonNegative(D d, const std::array<V, W>& x, const
       result[w] = hn::Load(d, rs);
     }
   }
+  return result;
+}
+
+// Lanes beyond the fast path: std::pow, lane by lane, with the lane's exponent.
+template <std::size_t W, class D, class V, class M, class A>
+HWY_NOINLINE void PowSlowLanes(D d, const std::array<V, W>& x, const std::array<M, W>& fast, A&& exponent,
+                               std::array<V, W>& result) {
+  namespace hn = hwy::HWY_NAMESPACE;
+  constexpr std::size_t kMost = HWY_MAX_BYTES / sizeof(double);
+  HWY_ALIGN double xs[kMost], rs[kMost], fs[kMost];
+  for (std::size_t w = 0; w < W; ++w) {
+    hn::Store(x[w], d, xs);
+    hn::Store(result[w], d, rs);
+    hn::Store(hn::IfThenElseZero(fast[w], hn::Set(d, 1.0)), d, fs);
+    for (std::size_t j = 0; j < hn::Lanes(d); ++j)
+      if (fs[j] == 0.0) rs[j] = std::pow(xs[j], exponent(w, j));
+    result[w] = hn::Load(d, rs);
+  }
+}
+
+// x^a for x >= 0 or NaN and the one exponent of `tab`, lane by lane, W vectors at once: the
+// tables' fast path (within 4 ulp: the head of pow_table.h and docs/simulation.md), std::pow
+// for the lanes beyond it.
+template <std::size_t W, class D, class V = hwy::HWY_NAMESPACE::Vec<D>>
+HWY_INLINE std::array<V, W> PowFixed(D d, const std::array<V, W>& x, const PowTable& tab) {
+  namespace hn = hwy::HWY_NAMESPACE;
+  V coef[PowTable::kDegree];
+  for (int i = 0; i < PowTable::kDegree; ++i) coef[i] = hn::Set(d, tab.coef[i]);
+  const auto lookup = [&](pow_detail::Entry e, auto i) {
+    const double* t = e == pow_detail::Entry::kInvc    ? tab.invc
+                      : e == pow_detail::Entry::kScale ? tab.scale
+                      : e == pow_detail::Entry::kTwoLo ? tab.two_lo
+                                                       : tab.two_hi;
+    return pow_detail::Lookup16(d, t, i);
+  };
+  std::array<V, W> result;
+  std::array<hn::Mask<D>, W> fast;
+  bool all_fast = true;
+  for (std::size_t w = 0; w < W; ++w) result[w] = pow_detail::PowTablesFast(d, x[w], coef, lookup, fast[w]);
+  for (std::size_t w = 0; w < W; ++w) all_fast = all_fast && hn::AllTrue(d, fast[w]);
+  if (HWY_UNLIKELY(!all_fast)) PowSlowLanes<W>(d, x, fast, [&](std::size_t, std::size_t) { return tab.a; }, result);
   return result;
 }
 

@@ -38,6 +38,11 @@ class Lemma4Chain {
   [[nodiscard]] const std::vector<double>& exponent() const { return exponent_; }
   [[nodiscard]] const std::vector<double>& next_exponent() const { return next_exponent_; }
   [[nodiscard]] const std::vector<double>& next_gain() const { return next_gain_; }
+  // The exponents of each stage's two powers as control() takes them: of sig(z_i), beta_{i-1}
+  // (beta_0 e_1 beta_1 for the first stage of a longer chain, v_0 = 0 folding its powers into
+  // one); of sig(w_i), e_i beta_i, and e_n at the last stage.
+  [[nodiscard]] const std::vector<double>& inner_exponent() const { return inner_exponent_; }
+  [[nodiscard]] const std::vector<double>& outer_exponent() const { return outer_exponent_; }
 
   // (8): u = v_n(z); z.size() must equal size(). Allocates nothing. Only sig(v_{i-1})^beta_{i-1}
   // of the intermediate stages enters w_i, so it is formed in one power:
@@ -52,6 +57,7 @@ class Lemma4Chain {
   std::vector<double> exponent_;  // e_i = (r_i + k) / (r_i beta_{i-1})
   std::vector<double> next_exponent_;  // e_i beta_i: sig(v_i)^beta_i in one power
   std::vector<double> next_gain_;      // -sgn(l_i) |l_i|^beta_i
+  std::vector<double> inner_exponent_, outer_exponent_;  // control()'s, per stage
 };
 
 }  // namespace chaintune::control

@@ -132,26 +132,26 @@ class RecentValues {
 
 // ---- Lemma 4, (8) ------------------------------------------------------------------------------
 
-// u = v_n(z) of an n-stage chain with per-stage constants: beta_{i-1}, the exponent e_i =
-// (r_i + k) / (r_i beta_{i-1}), l_i, and for i < n the folded next_exponent_i = e_i beta_i and
-// next_gain_i = -sgn(l_i) |l_i|^beta_i, so that sig(v_i)^beta_i is one power (and the first
-// stage's two powers are one).
-template <class T>
-T lemma4_control(std::size_t n, const T* z, const T* beta, const T* exponent, const T* l,
-                 const T* next_exponent, const T* next_gain) {
+// u = v_n(z) of an n-stage chain with per-stage constants (control::Lemma4Chain): the exponent
+// of stage i's sig(z_i), inner_i = beta_{i-1} (for the first stage of a longer chain, folded
+// with the next: beta_0 e_1 beta_1, since v_0 = 0 and sig(sig(z)^a)^b = sig(z)^(a b)), that of
+// its sig(w_i), outer_i = e_i beta_i (for i < n: sig(v_i)^beta_i in one power) or e_n, l_i,
+// and next_gain_i = -sgn(l_i) |l_i|^beta_i. P is an exponent: T, or what the number type's sig
+// takes besides (the lanes' Power, with the tables of an exponent every lane shares).
+template <class T, class P>
+T lemma4_control(std::size_t n, const T* z, const P* inner, const P* outer, const T* l, const T* next_gain) {
   const std::size_t last = n - 1;
   T sv = T(0.0);  // sig(v_{i-1})^beta_{i-1}; v_0 = 0
   for (std::size_t i = 0; i < last; ++i) {
     if (i == 0) {
-      // v_0 = 0, so w_1 = sig(z_1)^beta_0, and sig(sig(z)^a)^b = sig(z)^(a b): one power.
-      sv = next_gain[0] * sig(z[0], beta[0] * next_exponent[0]);
+      sv = next_gain[0] * sig(z[0], inner[0]);  // w_1 = sig(z_1)^beta_0, v_1 folded in
       continue;
     }
-    const T w = sig(z[i], beta[i]) - sv;              // (8): w_i
-    sv = next_gain[i] * sig(w, next_exponent[i]);     // sig(v_i)^beta_i
+    const T w = sig(z[i], inner[i]) - sv;  // (8): w_i
+    sv = next_gain[i] * sig(w, outer[i]);   // sig(v_i)^beta_i
   }
-  const T w = sig(z[last], beta[last]) - sv;
-  return -l[last] * sig(w, exponent[last]);  // (8): u = v_n
+  const T w = sig(z[last], inner[last]) - sv;
+  return -l[last] * sig(w, outer[last]);  // (8): u = v_n
 }
 
 // ---- Theorem 5, (15)-(17) ----------------------------------------------------------------------

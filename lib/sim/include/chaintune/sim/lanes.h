@@ -71,6 +71,11 @@ enum class LaneMaths { kVector, kScalar, kScalarNudged };
 void lanes_sig(std::span<const double> x, std::span<const double> a, std::span<double> out,
                LaneMaths maths = LaneMaths::kVector);
 
+// The same with one exponent for every element, as the lanes evaluate the law's powers: through
+// the exponent's tables (pow-inl.h's PowFixed, within 3 ulp) when it is in (0, 7], as the
+// return value says, else as lanes_sig.
+bool lanes_sig_fixed(std::span<const double> x, double a, std::span<double> out);
+
 // Runs up to lanes_target().lanes studies in lock-step; out[i] is the summary of studies[i].
 // Each must be lanes-supported and all must share one structure (std::invalid_argument
 // otherwise). A lane that ends early (diverged, or given up after control.give_up_after) is
