@@ -155,6 +155,19 @@ void BM_SigLanes(benchmark::State& state) {
 }
 BENCHMARK(BM_SigLanes);
 
+// The same with one exponent for all, as the law's powers are: through its tables (PowFixed).
+void BM_SigLanesOneExponent(benchmark::State& state) {
+  const auto x = sig_inputs(3.0);
+  std::vector<double> out(x.size());
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(chaintune::sim::lanes_sig_fixed(x, 1.4, out));
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(x.size()));
+  state.SetLabel(chaintune::sim::lanes_label());
+}
+BENCHMARK(BM_SigLanesOneExponent);
+
 // One BM_Lanes per target the CPU has, best first (the time shown is the lanes' sixteen runs).
 const bool registered = [] {
   for (const std::string& t : chaintune::sim::available_lanes_targets())

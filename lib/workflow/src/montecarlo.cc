@@ -16,6 +16,8 @@
 #include <mutex>
 #include <sstream>
 
+#include <oneapi/tbb/task_arena.h>
+
 #include "chaintune/core/error.h"
 #include "chaintune/io/montecarlo_report.h"
 #include "chaintune/io/outputs.h"
@@ -293,7 +295,9 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
   // once per nominal study in this process (the verdict depends on nothing else); or skipped.
   // It runs on a thread of its own beside the samples (its runs are few and partly serial, so
   // there it fills the cores' idle moments instead of adding its time after the samples), and
-  // if the samples end first its progress is shown until it is made.
+  // if the samples end first its progress is shown until it is made. With --threads 1 it
+  // follows the samples instead, so that the command keeps to the one core asked for; its own
+  // parallel parts use at most the threads asked for.
   struct VerifyProgress {
     std::mutex lock;
     std::string stage;
@@ -310,15 +314,16 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
       verify_progress.stage = "nominal study: " + stage + " " + std::to_string(done) + "/" + std::to_string(total);
       verify_progress.fraction = static_cast<double>(done) / total;
     };
+    tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
     const verify::Verification v =
-        verify::verify(base.nominal().study, base.nominal().verify, progress, stopped);
+        arena.execute([&] { return verify::verify(base.nominal().study, base.nominal().verify, progress, stopped); });
     if (stopped()) throw Interrupted();  // cut short: no verdict (the samples are in the checkpoint)
     const std::string verdict = verdict_text(v);
     remember_verdict(key, verdict);
     return verdict;
   };
   std::future<std::string> verdict_made;
-  if (root) verdict_made = std::async(std::launch::async, nominal_verdict);
+  if (root && options.threads != 1) verdict_made = std::async(std::launch::async, nominal_verdict);
   // Leaving without the verdict (interrupted, a refused sample): the verification stops, and
   // the future's destructor waits only for that.
   struct Abandon {
@@ -326,6 +331,7 @@ MonteCarloResult montecarlo(const MonteCarloOptions& o, const Hooks& hooks, cons
     ~Abandon() { flag = true; }
   } const abandon_on_exit{abandoned};
   const auto verdict_of_nominal = [&] {
+    if (!verdict_made.valid()) verdict_made = std::async(std::launch::async, nominal_verdict);  // --threads 1
     if (verdict_made.wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
       Progress verifying(hooks, "verify", o.common.quiet);
       while (verdict_made.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {

@@ -59,8 +59,9 @@ void check_engine(const Study& study, const SourceLocation& where);
 // disturbance parameters, the noise's amplitudes, torque limits, input gains, metrics options.
 [[nodiscard]] std::string lanes_structure(const Study& study);
 
-// How the lanes evaluate pow, sin and cos: vector functions (pow-inl.h's pow, within 2 ulp
-// of std::pow; Highway's Sin and Cos, within 3 ulp), or the C library's lane by lane, which
+// How the lanes evaluate pow, sin and cos: vector functions (pow-inl.h's: the law's powers from
+// their exponents' tables, within 4 ulp of the exact power, any other within 2 ulp; Highway's
+// Sin and Cos, within 3 ulp), or the C library's lane by lane, which
 // makes the lanes bit-identical with the scalar path (the test of the lane logic itself), or
 // that with every result 1 ulp larger: the loop's own sensitivity to last-bit differences,
 // against which the vector maths are judged (tests/sim/lanes_test.cc, docs/simulation.md, "Lanes engine").
