@@ -7,6 +7,7 @@
 
 #include <Random123/philox.h>
 #include <Random123/uniform.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -243,8 +244,10 @@ TEST(Lanes, ThePowerOfOneExponentIsWithinFourUlpOfTheExactOneOnEveryTarget) {
     ASSERT_TRUE(only.ok);
     for (const double a : exponents) {
       std::vector<double> out(x.size());
+      // a in (0, 7]: tables on the targets with vectors and a fused multiply-add; elsewhere
+      // std::pow, exact to the tests below.
       const bool tabled = lanes_sig_fixed(x, a, out);
-      EXPECT_TRUE(tabled) << a;  // a in (0, 7]
+      EXPECT_EQ(tabled, target.rfind("AVX", 0) == 0) << a;
       double worst = 0.0, signed_sum = 0.0;
       std::size_t worst_i = 0;
       for (std::size_t i = 0; i + edge.size() < x.size(); ++i) {
@@ -286,35 +289,43 @@ TEST(Lanes, ARunsNumbersDoNotDependOnTheExponentsOfItsGroup) {
   // shares them (one table, permuted) or not (each lane's, gathered), and the general power
   // where there are none (k = 0: exponent 1; a large beta_2): a run alone, in a group of its
   // own gains, and in a group of mixed degrees gives the same numbers, bit for bit.
-  std::vector<Study> mixed, same;
+  // On every target the CPU has (AVX-512 permutes the shared table and gathers the others).
   const std::vector<double> ks = {-2.0 / 7.0, -0.2, 0.0, -2.0 / 7.0, -0.1, -0.45, -0.3, -2.0 / 7.0};
-  for (std::size_t i = 0; i < ks.size(); ++i) {
-    Study s = random_study(40 + i, 0);
-    s.simulation.horizon = 4.0;
-    same.push_back(s);
-    s.gains.set_k(ks[i]);  // -0.45: beta_2 = 14.5, beyond the tables
-    mixed.push_back(s);
-  }
-  for (const std::vector<Study>* group : {&mixed, &same}) {
-    std::vector<const Study*> ptrs;
-    for (const Study& s : *group) ptrs.push_back(&s);
-    std::vector<RunSummary> together(ptrs.size());
-    simulate_lane_group(ptrs, together);
-    for (std::size_t i = 0; i < ptrs.size(); ++i) {
-      std::vector<RunSummary> alone(1);
-      simulate_lane_group(std::span<const Study* const>(&ptrs[i], 1), alone);
-      expect_identical(together[i], alone[0], (group == &mixed ? "mixed, lane " : "shared, lane ") + std::to_string(i));
+  for (const std::string& target : available_lanes_targets()) {
+    SCOPED_TRACE(target);
+    const TargetRestriction only(target);
+    ASSERT_TRUE(only.ok);
+    std::vector<Study> mixed, same;
+    for (std::size_t i = 0; i < std::min(ks.size(), lanes_target().lanes); ++i) {  // one group
+      Study s = random_study(40 + i, 0);
+      s.simulation.horizon = 4.0;
+      same.push_back(s);
+      s.gains.set_k(ks[i]);  // -0.45: beta_2 = 14.5, beyond the tables
+      mixed.push_back(s);
     }
+    for (const std::vector<Study>* group : {&mixed, &same}) {
+      std::vector<const Study*> ptrs;
+      for (const Study& s : *group) ptrs.push_back(&s);
+      std::vector<RunSummary> together(ptrs.size());
+      simulate_lane_group(ptrs, together);
+      for (std::size_t i = 0; i < ptrs.size(); ++i) {
+        std::vector<RunSummary> alone(1);
+        simulate_lane_group(std::span<const Study* const>(&ptrs[i], 1), alone);
+        expect_identical(together[i], alone[0], (group == &mixed ? "mixed, lane " : "shared, lane ") + std::to_string(i));
+      }
+    }
+    // The vector maths are not the C library's: the runs differ from the scalar path's somewhere
+    // (where the target has them).
+    if (target.rfind("AVX", 0) != 0) continue;
+    bool differs = false;
+    for (const Study& s : same) {
+      std::vector<const Study*> one = {&s};
+      std::vector<RunSummary> out(1);
+      simulate_lane_group(one, out);
+      differs = differs || out[0].sub[1].itae != scalar_run(s).sub[1].itae;
+    }
+    EXPECT_TRUE(differs);
   }
-  // The vector maths are not the C library's: the runs differ from the scalar path's somewhere.
-  bool differs = false;
-  for (const Study& s : same) {
-    std::vector<const Study*> one = {&s};
-    std::vector<RunSummary> out(1);
-    simulate_lane_group(one, out);
-    differs = differs || out[0].sub[1].itae != scalar_run(s).sub[1].itae;
-  }
-  EXPECT_TRUE(differs);
 }
 
 TEST(Lanes, JitteredLanesKeepTheirOwnInstantsAndLogThem) {

@@ -68,7 +68,9 @@ std::vector<RunSummary> simulate_batch(std::span<const Study> studies, const Bat
       if (options.finished) options.finished(1);
     }
   };
-  const int threads = options.threads > 0 ? options.threads : tbb::task_arena::automatic;
+  // Threads 0: the enclosing arena's (all the cores at the top level; a caller's arena, such as
+  // verify's with --threads, keeps its nested batches to its own count).
+  const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
   tbb::task_arena arena(threads);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, items, 1),

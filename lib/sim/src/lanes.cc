@@ -177,7 +177,7 @@ void EvaluateSig(const double* x, const double* a, double* out, std::size_t n, i
 }
 
 // sig over an array with one exponent, through its tables (PowFixed) when make_pow_table
-// accepts it: whether it did.
+// accepts it and the target takes them (vectors with a fused multiply-add): whether they served.
 bool EvaluateSigFixed(const double* x, double a, double* out, std::size_t n) {
   using V = Num<static_cast<int>(LaneMaths::kVector)>;
   PowTable table;
@@ -189,7 +189,11 @@ bool EvaluateSigFixed(const double* x, double a, double* out, std::size_t n) {
     sig(V::load(xs), power).store(r);
     for (std::size_t j = 0; j < lanes && i + j < n; ++j) out[i + j] = r[j];
   }
+#if HWY_TARGET == HWY_SCALAR || HWY_TARGET == HWY_EMU128 || !HWY_NATIVE_FMA
+  return false;  // sig(Num, Power) takes std::pow here
+#else
   return power.table != nullptr;
+#endif
 }
 
 std::size_t LaneCount() { return kWays * vector_lanes(); }

@@ -293,28 +293,34 @@ class Group {
         return p;
       }
       lanes = LaneTables{};
-      std::vector<double> distinct;
+      std::vector<double> distinct;  // the exponents with tables, in the order met
+      std::vector<PowTable> tables;
       bool any = false;
       lanes.all_tabled = true;
       for (std::size_t j = 0; j < lanes_; ++j) {
         const double aj = a.lane(j);
         lanes.a[j] = aj;
-        PowTable t;
-        const bool tabled = aj != 1.0 && make_pow_table(aj, t);
+        auto at = std::find(distinct.begin(), distinct.end(), aj);
+        if (at == distinct.end()) {  // a table made once per exponent
+          PowTable t;
+          if (aj != 1.0 && make_pow_table(aj, t)) {
+            distinct.push_back(aj);
+            tables.push_back(t);
+            lanes.invc.insert(lanes.invc.end(), std::begin(t.invc), std::end(t.invc));
+            lanes.scale.insert(lanes.scale.end(), std::begin(t.scale), std::end(t.scale));
+            lanes.two_lo.insert(lanes.two_lo.end(), std::begin(t.two_lo), std::end(t.two_lo));
+            lanes.two_hi.insert(lanes.two_hi.end(), std::begin(t.two_hi), std::end(t.two_hi));
+            at = distinct.end() - 1;
+          }
+        }
+        const bool tabled = at != distinct.end();
         lanes.tabled[j] = tabled ? 1.0 : 0.0;
         lanes.all_tabled = lanes.all_tabled && tabled;
         if (!tabled) continue;
         any = true;
-        const auto at = std::find(distinct.begin(), distinct.end(), aj);
-        lanes.offset[j] = PowTable::kCells * (at - distinct.begin());
-        if (at == distinct.end()) {
-          distinct.push_back(aj);
-          lanes.invc.insert(lanes.invc.end(), std::begin(t.invc), std::end(t.invc));
-          lanes.scale.insert(lanes.scale.end(), std::begin(t.scale), std::end(t.scale));
-          lanes.two_lo.insert(lanes.two_lo.end(), std::begin(t.two_lo), std::end(t.two_lo));
-          lanes.two_hi.insert(lanes.two_hi.end(), std::begin(t.two_hi), std::end(t.two_hi));
-        }
-        for (int i = 0; i < PowTable::kDegree; ++i) lanes.coef[i][j] = t.coef[i];
+        const auto t = static_cast<std::size_t>(at - distinct.begin());
+        lanes.offset[j] = static_cast<std::int64_t>(PowTable::kCells * t);
+        for (int i = 0; i < PowTable::kDegree; ++i) lanes.coef[i][j] = tables[t].coef[i];
       }
       if (any) p.lanes = &lanes;
     }
@@ -339,7 +345,10 @@ class Group {
           });
         };
         ch.inner[i] = power_of(of(&control::Lemma4Chain::inner_exponent), ch.shared[2 * i], ch.lanes[2 * i]);
-        ch.outer[i] = power_of(of(&control::Lemma4Chain::outer_exponent), ch.shared[2 * i + 1], ch.lanes[2 * i + 1]);
+        // The first stage of a longer chain has one power (lemma4_control reads no outer[0]).
+        ch.outer[i] = i == 0 && stages > 1
+                          ? Power<T>{of(&control::Lemma4Chain::outer_exponent)}
+                          : power_of(of(&control::Lemma4Chain::outer_exponent), ch.shared[2 * i + 1], ch.lanes[2 * i + 1]);
         ch.l[i] = of(&control::Lemma4Chain::l);
         ch.next_gain[i] = of(&control::Lemma4Chain::next_gain);
       }
@@ -433,6 +442,9 @@ class Group {
   };
 
   struct Chain {
+    Chain() = default;
+    Chain(const Chain&) = delete;  // its powers point at its own tables
+    Chain& operator=(const Chain&) = delete;
     std::size_t n = 0;
     std::array<Power<T>, control::Lemma4Chain::kMaxLength> inner, outer;
     std::array<T, control::Lemma4Chain::kMaxLength> l, next_gain;

@@ -8,8 +8,9 @@
 // routines log); cell j of 16 by the top four bits of m's significand (past the offset), with
 // c_j = 1 / invc_j exactly; r = m invc_j - 1, |r| < 0.0304. Then
 //   x^a = 2^(a k) c_j^a (1 + r)^a,  (1 + r)^a = 1 + r (a + binom(a, 2) r + ... + binom(a, 9) r^8),
-// 2^(a k) = two_hi[k / 16] two_lo[k % 16] for k in [-128, 128), and every table entry is the
-// exact value rounded once (long double powl and exp2l, 11 bits more than double).
+// 2^(a k) = two_hi[k / 16] two_lo[k % 16] for k in [-128, 128), and every table entry is
+// computed in long double (powl and exp2l, 11 bits more than double on x86) and rounded to
+// double: within half an ulp and 2^-11 ulp of the exact value.
 
 #include <cstdint>
 

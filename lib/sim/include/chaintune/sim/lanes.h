@@ -72,9 +72,10 @@ enum class LaneMaths { kVector, kScalar, kScalarNudged };
 void lanes_sig(std::span<const double> x, std::span<const double> a, std::span<double> out,
                LaneMaths maths = LaneMaths::kVector);
 
-// The same with one exponent for every element, as the lanes evaluate the law's powers: through
-// the exponent's tables (pow-inl.h's PowFixed, within 3 ulp) when it is in (0, 7], as the
-// return value says, else as lanes_sig.
+// The same with one exponent for every element, as the lane groups evaluate the law's powers:
+// through the exponent's tables (pow-inl.h's PowFixed, within 4 ulp measured) when it is in
+// (0, 7] and the target has vectors with a fused multiply-add, as the return value says; else
+// as lanes_sig.
 bool lanes_sig_fixed(std::span<const double> x, double a, std::span<double> out);
 
 // Runs up to lanes_target().lanes studies in lock-step; out[i] is the summary of studies[i].
