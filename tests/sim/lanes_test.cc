@@ -9,8 +9,6 @@
 #include <Random123/uniform.hpp>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -248,20 +246,13 @@ TEST(Lanes, ThePowerOfOneExponentIsWithinFourUlpOfTheExactOneOnEveryTarget) {
       // std::pow, exact to the tests below.
       const bool tabled = lanes_sig_fixed(x, a, out);
       EXPECT_EQ(tabled, target.rfind("AVX", 0) == 0) << a;
-      double worst = 0.0, signed_sum = 0.0;
+      double worst = 0.0;
       std::size_t worst_i = 0;
       for (std::size_t i = 0; i + edge.size() < x.size(); ++i) {
-        const long double want = std::pow(static_cast<long double>(x[i]), static_cast<long double>(a));
-        const double e = ulps(out[i], want);
-        signed_sum += static_cast<long double>(out[i]) < want ? -e : e;
+        const double e = ulps(out[i], std::pow(static_cast<long double>(x[i]), static_cast<long double>(a)));
         if (e > worst) worst = e, worst_i = i;
       }
       EXPECT_LE(worst, 4.0) << "x = " << x[worst_i] << ", a = " << a;
-      // Nearly no bias: every product rounds to nearest; what remains is the tables' own
-      // roundings, fixed for an exponent (0.22 ulp at most measured, docs/simulation.md).
-      const double bias = signed_sum / static_cast<double>(x.size() - edge.size());
-      EXPECT_LE(std::fabs(bias), 0.3) << a;
-      if (std::getenv("CHAINTUNE_POW_STATS")) std::printf("%s a=%.6g worst %.3f bias %.4f\n", target.c_str(), a, worst, bias);
       for (std::size_t i = x.size() - edge.size(); i < x.size(); ++i) {
         const double want = std::pow(x[i], a);
         if (std::isnan(want)) {

@@ -189,11 +189,7 @@ bool EvaluateSigFixed(const double* x, double a, double* out, std::size_t n) {
     sig(V::load(xs), power).store(r);
     for (std::size_t j = 0; j < lanes && i + j < n; ++j) out[i + j] = r[j];
   }
-#if HWY_TARGET == HWY_SCALAR || HWY_TARGET == HWY_EMU128 || !HWY_NATIVE_FMA
-  return false;  // sig(Num, Power) takes std::pow here
-#else
-  return power.table != nullptr;
-#endif
+  return kVectorPow && power.table != nullptr;  // without vector powers sig(Num, Power) takes std::pow
 }
 
 std::size_t LaneCount() { return kWays * vector_lanes(); }

@@ -299,17 +299,14 @@ class Group {
       lanes.all_tabled = true;
       for (std::size_t j = 0; j < lanes_; ++j) {
         const double aj = a.lane(j);
-        lanes.a[j] = aj;
         auto at = std::find(distinct.begin(), distinct.end(), aj);
         if (at == distinct.end()) {  // a table made once per exponent
           PowTable t;
           if (aj != 1.0 && make_pow_table(aj, t)) {
             distinct.push_back(aj);
             tables.push_back(t);
-            lanes.invc.insert(lanes.invc.end(), std::begin(t.invc), std::end(t.invc));
-            lanes.scale.insert(lanes.scale.end(), std::begin(t.scale), std::end(t.scale));
-            lanes.two_lo.insert(lanes.two_lo.end(), std::begin(t.two_lo), std::end(t.two_lo));
-            lanes.two_hi.insert(lanes.two_hi.end(), std::begin(t.two_hi), std::end(t.two_hi));
+            for (int e = 0; e < PowTable::kEntries; ++e)
+              lanes.entry[e].insert(lanes.entry[e].end(), std::begin(t.entry[e]), std::end(t.entry[e]));
             at = distinct.end() - 1;
           }
         }

@@ -77,16 +77,24 @@ struct Mask {
 };
 
 // The tables of a group's lanes whose exponents differ (pow_table.h): each distinct exponent's
-// entries one after another, lane j's from offset[j], its series' coefficients lane by lane,
-// and which lanes have tables (the others take sig's general power: a = 1, or a beyond (0, 7]).
+// entries one after another (entry[e], PowTable::Entry), lane j's from offset[j], its series'
+// coefficients lane by lane, and which lanes have tables (the others take sig's general power:
+// a = 1, or a beyond (0, 7]).
 struct LaneTables {
-  std::vector<double> invc, scale, two_lo, two_hi;
+  std::array<std::vector<double>, PowTable::kEntries> entry;
   HWY_ALIGN std::int64_t offset[kMaxLanes] = {};
   HWY_ALIGN double coef[PowTable::kDegree][kMaxLanes] = {};
-  HWY_ALIGN double a[kMaxLanes] = {};
   HWY_ALIGN double tabled[kMaxLanes] = {};  // 1 or 0
   bool all_tabled = false;
 };
+
+// Whether this target takes pow-inl.h's powers: vectors with a fused multiply-add, which their
+// exact products need; the others take std::pow lane by lane.
+#if HWY_TARGET == HWY_SCALAR || HWY_TARGET == HWY_EMU128 || !HWY_NATIVE_FMA
+constexpr bool kVectorPow = false;
+#else
+constexpr bool kVectorPow = true;
+#endif
 
 // An exponent of the law (kernel::lemma4_control's inner and outer powers), lane by lane, and
 // its tables: one that every lane shares, or each lane's (sig(x, Power) takes the tables'
@@ -176,21 +184,18 @@ struct Num {
     }
   }
   friend HWY_ATTR HWY_INLINE Num sig(Num x, const Power<Num>& p) {
-#if HWY_TARGET == HWY_SCALAR || HWY_TARGET == HWY_EMU128 || !HWY_NATIVE_FMA
-    return sig(x, p.a);
-#else
-    if constexpr (kScalarMaths) {
+    if constexpr (kScalarMaths || !kVectorPow) {
       return sig(x, p.a);
     } else {
       if (p.table == nullptr && p.lanes == nullptr) return sig(x, p.a);
       const D d;
       const Num ax = abs_of(x);
-      const std::array<VD, kWays> power = p.table ? PowFixed<kWays>(d, ax.v, *p.table) : pow_lanes(ax.v, *p.lanes);
+      const std::array<VD, kWays> power =
+          p.table ? PowFixed<kWays>(d, ax.v, *p.table) : pow_lanes(ax.v, p.a.v, *p.lanes);
       const Num tabled = of([&](std::size_t w) { return hn::CopySign(power[w], x.v[w]); });
       if (p.table || p.lanes->all_tabled) return tabled;
       return select(load(p.lanes->tabled) == 1.0, tabled, sig(x, p.a));
     }
-#endif
   }
   friend HWY_ATTR Num sin_of(Num x) {
     if constexpr (kScalarMaths) {
@@ -212,15 +217,16 @@ struct Num {
   // way at once; std::pow lane by lane on the targets without vectors or without a fused
   // multiply-add (SSE4), which PowNonNegative's exact products need.
   static HWY_ATTR std::array<VD, kWays> pow_of(const std::array<VD, kWays>& x, const std::array<VD, kWays>& a) {
-#if HWY_TARGET == HWY_SCALAR || HWY_TARGET == HWY_EMU128 || !HWY_NATIVE_FMA
-    return lanewise(Num(x), Num(a), [](double xj, double aj) { return std::pow(xj, aj); }).v;
-#else
-    return PowNonNegative<kWays>(D(), x, a);
-#endif
+    if constexpr (kVectorPow) {
+      return PowNonNegative<kWays>(D(), x, a);
+    } else {
+      return lanewise(Num(x), Num(a), [](double xj, double aj) { return std::pow(xj, aj); }).v;
+    }
   }
 
   // PowFixed's arithmetic with each lane's own tables, their entries gathered.
-  static HWY_ATTR std::array<VD, kWays> pow_lanes(const std::array<VD, kWays>& x, const LaneTables& t) {
+  static HWY_ATTR std::array<VD, kWays> pow_lanes(const std::array<VD, kWays>& x, const std::array<VD, kWays>& a,
+                                                   const LaneTables& t) {
     const D d;
     const hn::RebindToSigned<D> di;
     const std::size_t l = vector_lanes();
@@ -231,12 +237,9 @@ struct Num {
       VD coef[PowTable::kDegree];
       for (int i = 0; i < PowTable::kDegree; ++i) coef[i] = hn::Load(d, t.coef[i] + w * l);
       const auto offset = hn::Load(di, t.offset + w * l);
-      const auto lookup = [&](pow_detail::Entry e, auto i) {
-        const double* table = e == pow_detail::Entry::kInvc    ? t.invc.data()
-                              : e == pow_detail::Entry::kScale ? t.scale.data()
-                              : e == pow_detail::Entry::kTwoLo ? t.two_lo.data()
-                                                               : t.two_hi.data();
-        return hn::GatherIndex(d, table, hn::Add(offset, hn::BitCast(di, hn::And(i, hn::Set(hn::DFromV<decltype(i)>(), 15)))));
+      const auto lookup = [&](PowTable::Entry e, auto i) {
+        const auto cell = hn::BitCast(di, hn::And(i, hn::Set(hn::DFromV<decltype(i)>(), 15)));
+        return hn::GatherIndex(d, t.entry[e].data(), hn::Add(offset, cell));
       };
       result[w] = pow_detail::PowTablesFast(d, x[w], coef, lookup, fast[w]);
       // Lanes without tables are not this function's: their result is sig's general power.
@@ -244,7 +247,7 @@ struct Num {
       all_fast = all_fast && hn::AllTrue(d, fast[w]);
     }
     if (HWY_UNLIKELY(!all_fast))
-      PowSlowLanes<kWays>(d, x, fast, [&](std::size_t w, std::size_t j) { return t.a[w * l + j]; }, result);
+      PowSlowLanes<kWays>(d, x, fast, [&](std::size_t w, std::size_t j) { return hn::ExtractLane(a[w], j); }, result);
     return result;
   }
 

@@ -118,10 +118,8 @@ HWY_INLINE V PowFast(D d, V x, V a, hn::Mask<D>& fast) {
 
 // The fast path of x^a from tables (pow_table.h), and in `fast` the lanes it covers: x = 0
 // (giving 0; a > 0) and normal x in [2^-128 0.6875, 2^128 0.6875). `coef` holds binom(a, i)
-// lane by lane, and lookup(table, i) gives the entry i & 15 of a lane's table (PowTable's
-// invc, scale, two_lo, two_hi): one exponent's, or each lane's own; the arithmetic is the
+// lane by lane, and lookup(e, i) gives the entry i & 15 of a lane's table e (PowTable::Entry): one exponent's, or each lane's own; the arithmetic is the
 // same, so a lane's power does not depend on its neighbours'.
-enum class Entry { kInvc, kScale, kTwoLo, kTwoHi };
 template <class D, class Lookup, class V = hn::Vec<D>>
 HWY_INLINE V PowTablesFast(D d, V x, const V* coef, Lookup&& lookup, hn::Mask<D>& fast) {
   const hn::RebindToUnsigned<D> du;
@@ -133,16 +131,16 @@ HWY_INLINE V PowTablesFast(D d, V x, const V* coef, Lookup&& lookup, hn::Mask<D>
   const auto k_hi = hn::ShiftRight<56>(u);  // (k + 128) / 16, in [0, 16) on the fast path
 
   // r = m invc_j - 1 (one rounding), (1 + r)^a - 1 = r Q(r) with Q of degree 8 (Estrin).
-  const V r = hn::MulSub(m, lookup(Entry::kInvc, cell), hn::Set(d, 1.0));
+  const V r = hn::MulSub(m, lookup(PowTable::kInvc, cell), hn::Set(d, 1.0));
   const V r2 = hn::Mul(r, r), r4 = hn::Mul(r2, r2), r8 = hn::Mul(r4, r4);
   const V p12 = hn::MulAdd(r, coef[1], coef[0]);
   const V p34 = hn::MulAdd(r, coef[3], coef[2]);
   const V p56 = hn::MulAdd(r, coef[5], coef[4]);
   const V p78 = hn::MulAdd(r, coef[7], coef[6]);
   const V q = hn::MulAdd(r8, coef[8], hn::MulAdd(r4, hn::MulAdd(r2, p78, p56), hn::MulAdd(r2, p34, p12)));
-  const V scale = lookup(Entry::kScale, cell);
+  const V scale = lookup(PowTable::kScale, cell);
   const V m_a = hn::MulAdd(scale, hn::Mul(r, q), scale);  // c_j^a (1 + r)^a
-  const V two_ak = hn::Mul(lookup(Entry::kTwoHi, k_hi), lookup(Entry::kTwoLo, k_lo));
+  const V two_ak = hn::Mul(lookup(PowTable::kTwoHi, k_hi), lookup(PowTable::kTwoLo, k_lo));
   const V result = hn::Mul(two_ak, m_a);
 
   const auto zero = hn::Eq(x, hn::Zero(d));
@@ -166,32 +164,6 @@ HWY_INLINE V Lookup16(D d, const double* HWY_RESTRICT table, VU i) {
 
 }  // namespace pow_detail
 
-// x^a, lane by lane, for W vectors at once (x >= 0 or NaN; any a): the W computations are
-// independent, so that their latencies overlap. See the head of this file for its error.
-template <std::size_t W, class D, class V = hwy::HWY_NAMESPACE::Vec<D>>
-HWY_INLINE std::array<V, W> PowNonNegative(D d, const std::array<V, W>& x, const std::array<V, W>& a) {
-  namespace hn = hwy::HWY_NAMESPACE;
-  std::array<V, W> result;
-  std::array<hn::Mask<D>, W> fast;
-  bool all_fast = true;
-  for (std::size_t w = 0; w < W; ++w) result[w] = pow_detail::PowFast(d, x[w], a[w], fast[w]);
-  for (std::size_t w = 0; w < W; ++w) all_fast = all_fast && hn::AllTrue(d, fast[w]);
-  if (HWY_UNLIKELY(!all_fast)) {
-    constexpr std::size_t kMost = HWY_MAX_BYTES / sizeof(double);
-    HWY_ALIGN double xs[kMost], as[kMost], rs[kMost], fs[kMost];
-    for (std::size_t w = 0; w < W; ++w) {
-      hn::Store(x[w], d, xs);
-      hn::Store(a[w], d, as);
-      hn::Store(result[w], d, rs);
-      hn::Store(hn::IfThenElseZero(fast[w], hn::Set(d, 1.0)), d, fs);
-      for (std::size_t j = 0; j < hn::Lanes(d); ++j)
-        if (fs[j] == 0.0) rs[j] = std::pow(xs[j], as[j]);
-      result[w] = hn::Load(d, rs);
-    }
-  }
-  return result;
-}
-
 // Lanes beyond the fast path: std::pow, lane by lane, with the lane's exponent.
 template <std::size_t W, class D, class V, class M, class A>
 HWY_NOINLINE void PowSlowLanes(D d, const std::array<V, W>& x, const std::array<M, W>& fast, A&& exponent,
@@ -209,6 +181,21 @@ HWY_NOINLINE void PowSlowLanes(D d, const std::array<V, W>& x, const std::array<
   }
 }
 
+// x^a, lane by lane, for W vectors at once (x >= 0 or NaN; any a): the W computations are
+// independent, so that their latencies overlap. See the head of this file for its error.
+template <std::size_t W, class D, class V = hwy::HWY_NAMESPACE::Vec<D>>
+HWY_INLINE std::array<V, W> PowNonNegative(D d, const std::array<V, W>& x, const std::array<V, W>& a) {
+  namespace hn = hwy::HWY_NAMESPACE;
+  std::array<V, W> result;
+  std::array<hn::Mask<D>, W> fast;
+  bool all_fast = true;
+  for (std::size_t w = 0; w < W; ++w) result[w] = pow_detail::PowFast(d, x[w], a[w], fast[w]);
+  for (std::size_t w = 0; w < W; ++w) all_fast = all_fast && hn::AllTrue(d, fast[w]);
+  if (HWY_UNLIKELY(!all_fast))
+    PowSlowLanes<W>(d, x, fast, [&](std::size_t w, std::size_t j) { return hn::ExtractLane(a[w], j); }, result);
+  return result;
+}
+
 // x^a for x >= 0 or NaN and the one exponent of `tab`, lane by lane, W vectors at once: the
 // tables' fast path (within 4 ulp: the head of pow_table.h and docs/simulation.md), std::pow
 // for the lanes beyond it.
@@ -217,13 +204,7 @@ HWY_INLINE std::array<V, W> PowFixed(D d, const std::array<V, W>& x, const PowTa
   namespace hn = hwy::HWY_NAMESPACE;
   V coef[PowTable::kDegree];
   for (int i = 0; i < PowTable::kDegree; ++i) coef[i] = hn::Set(d, tab.coef[i]);
-  const auto lookup = [&](pow_detail::Entry e, auto i) {
-    const double* t = e == pow_detail::Entry::kInvc    ? tab.invc
-                      : e == pow_detail::Entry::kScale ? tab.scale
-                      : e == pow_detail::Entry::kTwoLo ? tab.two_lo
-                                                       : tab.two_hi;
-    return pow_detail::Lookup16(d, t, i);
-  };
+  const auto lookup = [&](PowTable::Entry e, auto i) { return pow_detail::Lookup16(d, tab.entry[e], i); };
   std::array<V, W> result;
   std::array<hn::Mask<D>, W> fast;
   bool all_fast = true;

@@ -14,15 +14,15 @@ bool make_pow_table(double a, PowTable& out) {
   for (int j = 0; j < PowTable::kCells; ++j) {
     const auto lo = std::bit_cast<double>(PowTable::kOffBits + (static_cast<std::uint64_t>(j) << 48));
     const auto hi = std::bit_cast<double>(PowTable::kOffBits + (static_cast<std::uint64_t>(j + 1) << 48));
-    t.invc[j] = 1.0 / (0.5 * (lo + hi));
-    const L inv = t.invc[j];
+    t.entry[PowTable::kInvc][j] = 1.0 / (0.5 * (lo + hi));
+    const L inv = t.entry[PowTable::kInvc][j];
     rho = std::fmax(rho, std::fmax(std::fabs(L(lo) * inv - 1.0L), std::fabs(L(hi) * inv - 1.0L)));
-    t.scale[j] = static_cast<double>(std::pow(inv, -L(a)));
+    t.entry[PowTable::kScale][j] = static_cast<double>(std::pow(inv, -L(a)));
   }
-  for (int i = 0; i < 16; ++i) {
+  for (int i = 0; i < PowTable::kCells; ++i) {
     // a i and 16 a (i - 8) are exact in long double: a's 53 bits times at most 8 bits.
-    t.two_lo[i] = static_cast<double>(std::exp2(L(a) * i));
-    t.two_hi[i] = static_cast<double>(std::exp2(L(a) * 16 * (i - 8)));
+    t.entry[PowTable::kTwoLo][i] = static_cast<double>(std::exp2(L(a) * i));
+    t.entry[PowTable::kTwoHi][i] = static_cast<double>(std::exp2(L(a) * 16 * (i - 8)));
   }
   L binom = 1.0L, tail = 0.0L, power = 1.0L;
   for (int i = 1; i < 400; ++i) {

@@ -24,10 +24,15 @@ struct PowTable {
   // x's bits less kBaseBits are below 2^60 exactly for normal x with k in [-128, 128).
   static constexpr std::uint64_t kBaseBits = kOffBits - (std::uint64_t{128} << 52);
 
-  alignas(64) double invc[kCells];   // 1 / c_j, c_j the centre of cell j (rounded to double)
-  alignas(64) double scale[kCells];  // c_j^a = invc_j^-a
-  alignas(64) double two_lo[16];     // 2^(a i), i = 0..15
-  alignas(64) double two_hi[16];     // 2^(16 a (i - 8)), i = 0..15
+  // The four tables of 16 entries, each read by a lane's index (pow-inl.h, PowTablesFast).
+  enum Entry : int {
+    kInvc,   // 1 / c_j, c_j the centre of cell j (rounded to double)
+    kScale,  // c_j^a = invc_j^-a
+    kTwoLo,  // 2^(a i), i = 0..15
+    kTwoHi,  // 2^(16 a (i - 8)), i = 0..15
+    kEntries
+  };
+  alignas(64) double entry[kEntries][kCells];
   double coef[kDegree];              // binom(a, 1..9)
   double a = 0.0;
 };
